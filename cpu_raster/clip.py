@@ -1,0 +1,158 @@
+"""Clipping of triangles in clip space, as OpenGL does before the perspective divide.
+
+Triangles are cut against the near plane (z >= -w) and the far plane (z <= w), so a
+triangle that crosses the near plane is cut, not distorted; and against a guard band
+|x|, |y| <= GUARD · w far outside the viewport, which changes no covered pixel but keeps
+the fixed-point edge functions of the rasterizer inside 64-bit integers.
+
+A clipped triangle becomes a fan of sub-triangles; each sub-triangle vertex is recorded as
+barycentric weights of the ORIGINAL triangle's corners, so attributes are always
+interpolated from the original corners.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+GUARD = 64.0  # guard band, in multiples of w (viewport half-widths)
+MAX_POLY = 9  # a triangle cut by 6 planes has at most 3 + 6 vertices
+
+
+@dataclass(frozen=True)
+class Clipped:
+    """Sub-triangles after clipping.
+
+    clip:   (M, 3, 4) float64 clip-space vertices of the sub-triangles
+    orig:   (M,) int32 index of the original triangle each came from (ascending)
+    ref:    (M,) int32 its own index (0..M-1), kept so a sub-triangle can name its weights
+    bary:   (M, 3, 3) float64: bary[r, k] = weights of the original corners for vertex k
+    """
+
+    clip: np.ndarray
+    orig: np.ndarray
+    ref: np.ndarray
+    bary: np.ndarray
+
+
+@njit(cache=True, inline="always")
+def _dist(pv, k, plane):
+    x, y, z, w = pv[k, 0], pv[k, 1], pv[k, 2], pv[k, 3]
+    g = GUARD * w
+    if plane == 0:
+        return z + w
+    if plane == 1:
+        return w - z
+    if plane == 2:
+        return g - x
+    if plane == 3:
+        return g + x
+    if plane == 4:
+        return g - y
+    return g + y
+
+
+@njit(cache=True)
+def _clip_polygons(clip, cand):
+    """Sutherland-Hodgman against the 6 planes for the triangles ``cand``.
+
+    Returns verts (C, MAX_POLY, 4), weights (C, MAX_POLY, 3), counts (C,).
+    """
+    c = cand.shape[0]
+    verts = np.zeros((c, MAX_POLY, 4))
+    wts = np.zeros((c, MAX_POLY, 3))
+    counts = np.zeros(c, np.int64)
+    pv = np.empty((MAX_POLY, 4))
+    pw = np.empty((MAX_POLY, 3))
+    qv = np.empty((MAX_POLY, 4))
+    qw = np.empty((MAX_POLY, 3))
+    for r in range(c):
+        t = cand[r]
+        n = 3
+        for k in range(3):
+            for j in range(4):
+                pv[k, j] = clip[t, k, j]
+            for j in range(3):
+                pw[k, j] = 1.0 if j == k else 0.0
+        for plane in range(6):
+            if n == 0:
+                break
+            m = 0
+            for k in range(n):
+                a = k
+                b = (k + 1) % n
+                da = _dist(pv, a, plane)
+                db = _dist(pv, b, plane)
+                if da >= 0.0:
+                    for j in range(4):
+                        qv[m, j] = pv[a, j]
+                    for j in range(3):
+                        qw[m, j] = pw[a, j]
+                    m += 1
+                if (da >= 0.0) != (db >= 0.0):
+                    s = da / (da - db)
+                    for j in range(4):
+                        qv[m, j] = pv[a, j] + s * (pv[b, j] - pv[a, j])
+                    for j in range(3):
+                        qw[m, j] = pw[a, j] + s * (pw[b, j] - pw[a, j])
+                    m += 1
+            n = m
+            for k in range(n):
+                for j in range(4):
+                    pv[k, j] = qv[k, j]
+                for j in range(3):
+                    pw[k, j] = qw[k, j]
+        counts[r] = n
+        for k in range(n):
+            for j in range(4):
+                verts[r, k, j] = pv[k, j]
+            for j in range(3):
+                wts[r, k, j] = pw[k, j]
+    return verts, wts, counts
+
+
+@njit(cache=True)
+def classify(clip):
+    """Per triangle of ``clip`` (F, 3, 4): 0 entirely inside all planes, 1 entirely outside
+    one plane (dropped), 2 crossing a plane (to be cut). Returns (F,) int8."""
+    f = clip.shape[0]
+    out = np.empty(f, np.int8)
+    for t in range(f):
+        allin = True
+        drop = False
+        for plane in range(6):
+            nout = 0
+            for k in range(3):
+                if _dist(clip[t], k, plane) < 0.0:
+                    nout += 1
+            if nout == 3:
+                drop = True
+            if nout > 0:
+                allin = False
+        out[t] = 0 if allin else (1 if drop else 2)
+    return out
+
+
+def clip_triangles(clip: np.ndarray, status: np.ndarray) -> Clipped:
+    """Cut the triangles whose ``status`` (from :func:`classify`) is 2.
+
+    clip: (F, 3, 4) clip coordinates; status: (F,) int8.
+    Returns the cut triangles' sub-triangles as a :class:`Clipped`, in input order.
+    """
+    cand = np.flatnonzero(status == 2).astype(np.int64)
+    if cand.size == 0:
+        return Clipped(
+            np.zeros((0, 3, 4)), np.zeros(0, np.int32), np.zeros(0, np.int32),
+            np.zeros((0, 3, 3)),
+        )
+    verts, wts, counts = _clip_polygons(clip, cand)
+    ntri = np.maximum(counts - 2, 0)
+    rows = np.repeat(np.arange(cand.size), ntri)
+    fan = np.arange(int(ntri.sum())) - np.repeat(np.cumsum(ntri) - ntri, ntri)
+    idx = np.stack([np.zeros_like(fan), fan + 1, fan + 2], axis=1)
+    return Clipped(
+        verts[rows[:, None], idx], cand[rows].astype(np.int32),
+        np.arange(rows.size, dtype=np.int32), wts[rows[:, None], idx],
+    )

@@ -1,0 +1,98 @@
+"""Mesh preparation shared by both backends: normals, tangents, de-indexing to GL corners.
+
+Everything here runs once per render in numpy; both backends consume the results, so the
+only thing that differs between them is rasterization and per-fragment arithmetic.
+Corner arrays are "GL style": one entry per triangle corner, shape (F, 3, ...).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .obj import Mesh
+
+
+def unit_rows(v: np.ndarray) -> np.ndarray:
+    """Rows of v (..., 3) divided by their length; zero rows stay zero. float64."""
+    v = np.asarray(v, dtype=np.float64)
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
+
+
+def face_normals(corners: np.ndarray) -> np.ndarray:
+    """Unit normals of triangles from their corners: normalize((p1 - p0) x (p2 - p0)).
+
+    corners: (F, 3, 3) float -> (F, 3) float64; zero-area triangles get (0, 0, 0).
+    """
+    c = np.asarray(corners, dtype=np.float64)
+    return unit_rows(np.cross(c[:, 1] - c[:, 0], c[:, 2] - c[:, 0]))
+
+
+def averaged_normals(positions: np.ndarray, face_pos: np.ndarray) -> np.ndarray:
+    """Per-position normals: the unit sum of the unit normals of every triangle that uses
+    the position (SPEC section 4). positions (P, 3), face_pos (F, 3) int -> (P, 3) float64."""
+    fn = face_normals(positions[face_pos])
+    acc = np.zeros((len(positions), 3))
+    for k in range(3):
+        np.add.at(acc, face_pos[:, k], fn)
+    return unit_rows(acc)
+
+
+def corner_tangents(
+    corners: np.ndarray, uvs: np.ndarray, keys: np.ndarray, corner_normals: np.ndarray
+) -> np.ndarray:
+    """Per-corner tangents from the UV layout, averaged like normals over corners that share
+    a key (a (position, uv) index pair, so UV seams keep their own tangents).
+
+    corners (F, 3, 3), uvs (F, 3, 2), keys (F, 3) int64, corner_normals (F, 3, 3) unit.
+    Returns (F, 3, 4) float64: xyz the unit tangent (direction of increasing u), w the
+    handedness +1 or -1 (B = cross(N, T) · w points along increasing v).
+    """
+    p = np.asarray(corners, dtype=np.float64)
+    t = np.asarray(uvs, dtype=np.float64)
+    e1, e2 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
+    d1, d2 = t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]
+    r = d1[:, 0] * d2[:, 1] - d2[:, 0] * d1[:, 1]
+    ok = np.abs(r) > 1e-20
+    inv = np.where(ok, 1.0 / np.where(ok, r, 1.0), 0.0)[:, None]
+    tan = unit_rows((e1 * d2[:, 1:2] - e2 * d1[:, 1:2]) * inv)
+    bit = unit_rows((e2 * d1[:, 0:1] - e1 * d2[:, 0:1]) * inv)
+    fn = face_normals(p)
+    hand = np.where(np.einsum("ij,ij->i", np.cross(fn, tan), bit) < 0.0, -1.0, 1.0)
+    uniq, inverse = np.unique(keys.reshape(-1), return_inverse=True)
+    acc_t = np.zeros((len(uniq), 3))
+    acc_h = np.zeros(len(uniq))
+    np.add.at(acc_t, inverse, np.repeat(tan, 3, axis=0))
+    np.add.at(acc_h, inverse, np.repeat(hand, 3))
+    out = np.empty(keys.shape + (4,))
+    out[..., :3] = unit_rows(acc_t)[inverse].reshape(keys.shape + (3,))
+    out[..., 3] = np.where(acc_h[inverse] < 0.0, -1.0, 1.0).reshape(keys.shape)
+    # A corner whose averaged tangent vanished (no usable UVs): any vector orthogonal to n.
+    bad = ~np.any(out[..., :3] != 0.0, axis=-1)
+    if np.any(bad):
+        n = corner_normals[bad]
+        helper = np.where(np.abs(n[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+        out[bad, :3] = unit_rows(np.cross(helper, n))
+    return out
+
+
+def corner_normals_model(mesh: Mesh, mode: str) -> np.ndarray:
+    """Model-space unit normals per corner, (F, 3, 3) float64.
+
+    mode "file": the ``vn`` of each corner (normalised); "average": averaged normals;
+    "auto": "file" when every face has normal indices, else "average".
+    """
+    if mode == "auto":
+        mode = "file" if mesh.has_normals else "average"
+    if mode == "file":
+        return unit_rows(mesh.normals[mesh.face_nrm])
+    return averaged_normals(mesh.positions, mesh.face_pos)[mesh.face_pos]
+
+
+def corner_uvs(mesh: Mesh) -> np.ndarray:
+    """(F, 3, 2) float64 texture coordinates per corner; (0, 0) where a face has none."""
+    if mesh.uvs.shape[0] == 0:
+        return np.zeros(mesh.face_pos.shape + (2,))
+    uv = mesh.uvs[np.maximum(mesh.face_uv, 0)]
+    uv[mesh.face_uv < 0] = 0.0
+    return uv

@@ -1,0 +1,192 @@
+"""Scene -> prepared arrays, computed once in numpy and consumed by both backends.
+
+``prepare_scene(scene)`` loads meshes and textures, builds the matrices, and de-indexes
+every object into world-space GL-style corners with their normals, texture coordinates and
+tangents, all objects concatenated in scene order (so they share one z-buffer and one draw
+order on both backends).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from PIL import Image as PILImage
+
+from . import mesh as meshlib
+from . import obj as objlib
+from .errors import RasterlabError
+from .obj import Mesh
+from .scene import Scene, SceneObject
+from .transform import look_at, model_matrix, normal_matrix, projection, view_direction
+
+SHADING_CODES = {"flat": 0, "gouraud": 1, "phong": 2}
+
+
+@dataclass(frozen=True, eq=False)
+class PreparedObject:
+    """One object's slice of the prepared arrays and its material.
+
+    first, count:  its triangles are rows first .. first + count - 1
+    shading:       0 flat, 1 Gouraud, 2 Phong (a normal map implies per-pixel lighting)
+    color:         (3,) float32 in 0..1, multiplies the texture
+    texture:       (h, w, 3) uint8 with row 0 at the BOTTOM (v = 0), or None
+    normal_map:    (h, w, 3) uint8, row 0 at the bottom, or None
+    """
+
+    name: str
+    first: int
+    count: int
+    shading: int
+    color: np.ndarray
+    texture: np.ndarray | None
+    normal_map: np.ndarray | None
+
+
+@dataclass(frozen=True, eq=False)
+class Prepared:
+    """Everything a backend needs to draw a scene. F triangles in all.
+
+    world:         (F, 3, 3) float32 world-space corner positions
+    normals:       (F, 3, 3) float32 unit world-space corner normals
+    face_normals:  (F, 3) float32 unit world-space triangle normals (flat shading)
+    uvs:           (F, 3, 2) float32 texture coordinates per corner
+    tangents:      (F, 3, 4) float32 unit world tangent xyz and handedness w
+    tri_object:    (F,) int32 index into ``objects``
+    view, proj:    (4, 4) float64; view_proj = proj @ view as float32 (what both use)
+    light:         (3,) float64 unit direction light travels, world space
+    """
+
+    width: int
+    height: int
+    background: tuple[int, int, int]
+    view: np.ndarray
+    proj: np.ndarray
+    view_proj: np.ndarray
+    light: np.ndarray
+    ambient: float
+    interpolation: str
+    filter: str
+    wrap: str
+    cull: str
+    world: np.ndarray
+    normals: np.ndarray
+    face_normals: np.ndarray
+    uvs: np.ndarray
+    tangents: np.ndarray
+    tri_object: np.ndarray
+    objects: tuple[PreparedObject, ...]
+    warnings: tuple[str, ...] = ()  # from reading the meshes, each once, in load order
+
+
+def load_texture(path: str | os.PathLike[str], what: str = "texture") -> np.ndarray:
+    """Read an image in any Pillow mode as (h, w, 3) uint8 RGB with row 0 at the BOTTOM,
+    so that row floor(v · h) is the lectures' T(w·u, h·v). Alpha is ignored."""
+    path = Path(path)
+    if not path.is_file():
+        kind = "is a directory" if path.is_dir() else "no such file"
+        raise RasterlabError(f"{what}: {kind}", path)
+    try:
+        with PILImage.open(path) as im:
+            im.load()
+            if im.mode in ("I;16", "I;16B", "I;16L", "I", "F"):
+                a = np.asarray(im, dtype=np.float64)
+                top = 65535.0 if im.mode.startswith("I;16") or a.max() > 255 else 255.0
+                g = np.clip(np.rint(a / top * 255.0), 0, 255).astype(np.uint8)
+                rgb = np.repeat(g[..., None], 3, axis=2)
+            else:
+                rgb = np.asarray(im.convert("RGB"), dtype=np.uint8)
+    except PILImage.DecompressionBombError as e:
+        raise RasterlabError(f"{what} is too large to decode safely ({e})", path) from None
+    except (OSError, ValueError, SyntaxError) as e:
+        raise RasterlabError(f"cannot read {what}: {e}", path) from None
+    return np.ascontiguousarray(rgb[::-1])
+
+
+def _corner_normals(obj: SceneObject, mesh: Mesh, model: np.ndarray) -> np.ndarray:
+    if obj.normals == "file" and not mesh.has_normals:
+        raise RasterlabError(
+            "normals = \"file\" but the mesh has no vn indices on every face", obj.mesh
+        )
+    n = meshlib.corner_normals_model(mesh, obj.normals)
+    return meshlib.unit_rows(n @ normal_matrix(model).T)
+
+
+def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str):
+    """World-space corner arrays of one object plus its :class:`PreparedObject`."""
+    model = model_matrix(obj)
+    pos_h = np.c_[mesh.positions, np.ones(len(mesh.positions))]
+    world_pos = (pos_h @ model.T)[:, :3]
+    corners = world_pos[mesh.face_pos]
+    normals = _corner_normals(obj, mesh, model)
+    face_n = meshlib.face_normals(corners)
+    uvs = meshlib.corner_uvs(mesh)
+    texture_path = obj.texture
+    if texture_path is None and obj.use_mtl_texture:
+        texture_path = mesh.texture_path
+    texture = load_texture(texture_path) if texture_path is not None else None
+    normal_map = None
+    tangents = np.zeros(corners.shape[:2] + (4,))
+    if obj.normal_map is not None:
+        normal_map = load_texture(obj.normal_map, "normal map")
+        keys = mesh.face_pos.astype(np.int64) * (len(mesh.uvs) + 1) + (mesh.face_uv + 1)
+        model_corners = mesh.positions[mesh.face_pos]
+        t = meshlib.corner_tangents(model_corners, uvs, keys, normals)
+        t[..., :3] = meshlib.unit_rows(t[..., :3] @ model[:3, :3].T)
+        tangents = t
+    kd = np.ones(3)
+    if mesh.materials and obj.texture is None:
+        used = mesh.face_mat[mesh.face_mat >= 0]
+        if used.size:
+            kd = np.asarray(mesh.materials[int(np.bincount(used).argmax())].kd)
+    color = (np.asarray(obj.color, dtype=np.float64) / 255.0) * (1.0 if texture is not None
+                                                                 else kd)
+    shading = SHADING_CODES[obj.shading]
+    if normal_map is not None:
+        shading = SHADING_CODES["phong"]
+    info = PreparedObject(name, first, len(corners), shading, color.astype(np.float32),
+                          texture, normal_map)
+    return corners, normals, face_n, uvs, tangents, info
+
+
+def prepare_scene(scene: Scene) -> Prepared:
+    """Load every object of ``scene`` and compute the arrays both backends draw."""
+    w, h = scene.image.width, scene.image.height
+    view = look_at(scene.camera.eye, scene.camera.target, scene.camera.up)
+    proj = projection(scene.camera, w, h)
+    light = (
+        np.asarray(scene.light.direction, dtype=np.float64)
+        if scene.light.direction is not None
+        else view_direction(scene.camera)
+    )
+    light = light / np.linalg.norm(light)
+    parts = []
+    first = 0
+    meshes: dict[Path, Mesh] = {}
+    loaded: list[Mesh] = []  # each mesh once, for its warnings
+    for k, obj in enumerate(scene.objects):
+        if isinstance(obj.mesh, Mesh):  # an in-memory mesh given through the Python API
+            mesh = obj.mesh
+            loaded.append(mesh)
+        else:
+            mesh = meshes.get(obj.mesh)
+            if mesh is None:
+                mesh = meshes[obj.mesh] = objlib.load_obj(obj.mesh)
+                loaded.append(mesh)
+        label = Path(mesh.source).name if mesh.source is not None else "mesh"
+        part = prepare_object(obj, mesh, first, f"{k}:{label}")
+        first += part[5].count
+        parts.append(part)
+    cat = [np.concatenate([p[i] for p in parts]).astype(np.float32) for i in range(5)]
+    tri_object = np.repeat(np.arange(len(parts), dtype=np.int32), [p[5].count for p in parts])
+    return Prepared(
+        width=w, height=h, background=tuple(scene.image.background), view=view, proj=proj,
+        view_proj=(proj @ view).astype(np.float32), light=light,
+        ambient=float(scene.light.ambient), interpolation=scene.render.interpolation,
+        filter=scene.render.filter, wrap=scene.render.wrap, cull=scene.render.cull,
+        world=cat[0], normals=cat[1], face_normals=cat[2], uvs=cat[3], tangents=cat[4],
+        tri_object=tri_object, objects=tuple(p[5] for p in parts),
+        warnings=tuple(dict.fromkeys(w for m in loaded for w in m.warnings)),
+    )

@@ -1,0 +1,67 @@
+"""``render(scene) -> Frame``: the CPU backend, end to end.
+
+scene -> :func:`prepare_scene` (numpy, shared with the GPU backend) -> clip space ->
+clipping -> setup -> rasterization into a visibility buffer -> one shading pass over the
+winning fragments -> Frame.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .fragment import corner_intensities, shade_pixels
+from .frame import Frame
+from .prepare import Prepared, prepare_scene
+from .raster import rasterize, setup_triangles, transform_corners
+from .scene import Scene
+from .shading import WRAP_CLAMP, WRAP_REPEAT
+from .transform import linearize_depth
+
+
+def _flat_textures(images: list[np.ndarray | None]) -> tuple[np.ndarray, np.ndarray]:
+    """Concatenate textures (h, w, 3) into one (N, 3) uint8 buffer; rows (offset, w, h)."""
+    rows = np.zeros((len(images), 3), np.int64)
+    chunks = []
+    off = 0
+    for k, im in enumerate(images):
+        if im is None:
+            continue
+        h, w = im.shape[:2]
+        rows[k] = (off, w, h)
+        chunks.append(im.reshape(-1, 3))
+        off += w * h
+    if not chunks:
+        return np.zeros((1, 3), np.uint8), rows
+    buf = chunks[0] if len(chunks) == 1 else np.concatenate(chunks)
+    return np.ascontiguousarray(buf), rows
+
+
+def draw(prep: Prepared, *, nbands: int | None = None) -> Frame:
+    """Rasterize and shade prepared arrays. ``nbands`` (default: one per thread) changes
+    only how the work is split, never the bytes."""
+    w, h = prep.width, prep.height
+    clip = transform_corners(prep.world, prep.view_proj)
+    setup = setup_triangles(clip, w, h, prep.cull == "back")
+    ids, zbuf = rasterize(setup, w, h, nbands)
+    color = np.empty((h, w, 3), np.uint8)
+    color[:] = np.asarray(prep.background, np.uint8)
+    if len(setup.orig):
+        tex, obj_tex = _flat_textures([o.texture for o in prep.objects])
+        nm, obj_nm = _flat_textures([o.normal_map for o in prep.objects])
+        intens = corner_intensities(prep.normals, prep.light)
+        shade_pixels(
+            ids, setup.x, setup.y, setup.invw, setup.area, setup.flip, setup.orig,
+            setup.ref, setup.bary, prep.interpolation == "perspective", prep.tri_object,
+            prep.normals, prep.face_normals, prep.uvs, prep.tangents, intens,
+            np.array([o.shading for o in prep.objects], np.int64),
+            np.array([o.color for o in prep.objects], np.float32), obj_tex, obj_nm, tex, nm,
+            prep.light, prep.ambient, WRAP_REPEAT if prep.wrap == "repeat" else WRAP_CLAMP,
+            prep.filter == "bilinear", color,
+        )
+    drawn = ids >= 0
+    return Frame(color=color, depth=linearize_depth(zbuf, prep.proj, drawn), coverage=drawn)
+
+
+def render(scene: Scene) -> Frame:
+    """Render a scene on the CPU (SPEC section 5)."""
+    return draw(prepare_scene(scene))

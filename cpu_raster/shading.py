@@ -1,0 +1,147 @@
+"""Per-fragment arithmetic: lighting, normal maps and texture sampling (SPEC section 4).
+
+Each function here that has a GLSL twin carries the same name as the GLSL function in
+``shaders/lighting.glsl``; ``tests/gpu/test_twins.py`` evaluates both on a grid of inputs
+and holds them to each other. The functions are numba ``@njit`` scalar functions over
+tuples of floats: the renderer's kernels call them per fragment, and they are callable from
+Python too (one fragment at a time), which is how the twin tests use them.
+
+Vectors are 3-tuples (x, y, z) of float64; colors are 3-tuples in 0..1.
+Textures are flattened (N, 3) uint8 arrays with row 0 at the BOTTOM of the image (v = 0),
+addressed as ``tex[off + row * w + col]`` so that several objects' textures share one buffer.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+WRAP_REPEAT = 0
+WRAP_CLAMP = 1
+
+
+@njit(cache=True)
+def lambert(n, l):  # noqa: E741 - the lectures' name for the light direction
+    """The lectures' diffuse term I = -(n · l) for unit n and unit light direction l.
+
+    Signed and unclamped: Gouraud interpolates the signed corner values; :func:`shade`
+    clamps. GLSL twin: ``float lambert(vec3 n, vec3 l)``.
+    """
+    return -(n[0] * l[0] + n[1] * l[1] + n[2] * l[2])
+
+
+@njit(cache=True)
+def shade(base, intensity, ambient):
+    """color = clamp(base · (clamp(I, 0, 1) + ambient), 0, 1), per channel.
+
+    GLSL twin: ``vec3 shade(vec3 base, float intensity, float ambient)``.
+    """
+    k = min(max(intensity, 0.0), 1.0) + ambient
+    return (
+        min(max(base[0] * k, 0.0), 1.0),
+        min(max(base[1] * k, 0.0), 1.0),
+        min(max(base[2] * k, 0.0), 1.0),
+    )
+
+
+@njit(cache=True)
+def normalize3(v):
+    """v / |v| (GLSL's builtin ``normalize``); a zero vector stays zero."""
+    s = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    if s == 0.0:
+        return (0.0, 0.0, 0.0)
+    return (v[0] / s, v[1] / s, v[2] / s)
+
+
+@njit(cache=True)
+def decode_normal(texel):
+    """A normal-map texel in 0..1 (rgb/255) to a tangent-space vector: texel · 2 - 1.
+
+    GLSL twin: ``vec3 decode_normal(vec3 texel)``.
+    """
+    return (texel[0] * 2.0 - 1.0, texel[1] * 2.0 - 1.0, texel[2] * 2.0 - 1.0)
+
+
+@njit(cache=True)
+def perturb_normal(n, t, handedness, m):
+    """Map a tangent-space normal m through the TBN basis of the interpolated normal n and
+    tangent t (neither need be unit): N = normalize(n), T = normalize(t - N (N·t)),
+    B = cross(N, T) · handedness, result normalize(T m.x + B m.y + N m.z).
+
+    GLSL twin: ``vec3 perturb_normal(vec3 n, vec3 t, float handedness, vec3 m)``.
+    """
+    nn = normalize3(n)
+    d = nn[0] * t[0] + nn[1] * t[1] + nn[2] * t[2]
+    tt = normalize3((t[0] - nn[0] * d, t[1] - nn[1] * d, t[2] - nn[2] * d))
+    b = (
+        (nn[1] * tt[2] - nn[2] * tt[1]) * handedness,
+        (nn[2] * tt[0] - nn[0] * tt[2]) * handedness,
+        (nn[0] * tt[1] - nn[1] * tt[0]) * handedness,
+    )
+    return normalize3(
+        (
+            tt[0] * m[0] + b[0] * m[1] + nn[0] * m[2],
+            tt[1] * m[0] + b[1] * m[1] + nn[1] * m[2],
+            tt[2] * m[0] + b[2] * m[1] + nn[2] * m[2],
+        )
+    )
+
+
+@njit(cache=True)
+def wrap_index(i, size, wrap):
+    """An integer texel index after the wrap mode: GL_REPEAT (i mod size) or
+    GL_CLAMP_TO_EDGE (clamped to 0..size-1)."""
+    if wrap == WRAP_REPEAT:
+        r = i % size
+        return r + size if r < 0 else r
+    return min(max(i, 0), size - 1)
+
+
+@njit(cache=True)
+def texel(tex, off, w, row, col):
+    """The texel at (row from the bottom, col) as 0..1 floats."""
+    k = off + row * w + col
+    return (tex[k, 0] / 255.0, tex[k, 1] / 255.0, tex[k, 2] / 255.0)
+
+
+@njit(cache=True)
+def sample_nearest(tex, off, w, h, u, v, wrap):
+    """GL_NEAREST: the texel at column floor(u·w), row floor(v·h) from the bottom, after wrap
+    (the lectures' T(w·u, h·v)). Twin of GLSL ``texture()`` with a NEAREST sampler."""
+    col = wrap_index(int(math.floor(u * w)), w, wrap)
+    row = wrap_index(int(math.floor(v * h)), h, wrap)
+    return texel(tex, off, w, row, col)
+
+
+@njit(cache=True)
+def sample_bilinear(tex, off, w, h, u, v, wrap):
+    """GL_LINEAR without mipmaps: the four texels around (u·w - 1/2, v·h - 1/2), each index
+    wrapped, weighted by the fractional parts. Twin of ``texture()`` with a LINEAR sampler."""
+    x = u * w - 0.5
+    y = v * h - 0.5
+    x0 = math.floor(x)
+    y0 = math.floor(y)
+    a = x - x0
+    b = y - y0
+    c0 = wrap_index(int(x0), w, wrap)
+    c1 = wrap_index(int(x0) + 1, w, wrap)
+    r0 = wrap_index(int(y0), h, wrap)
+    r1 = wrap_index(int(y0) + 1, h, wrap)
+    t00 = texel(tex, off, w, r0, c0)
+    t10 = texel(tex, off, w, r0, c1)
+    t01 = texel(tex, off, w, r1, c0)
+    t11 = texel(tex, off, w, r1, c1)
+    return (
+        (t00[0] * (1 - a) + t10[0] * a) * (1 - b) + (t01[0] * (1 - a) + t11[0] * a) * b,
+        (t00[1] * (1 - a) + t10[1] * a) * (1 - b) + (t01[1] * (1 - a) + t11[1] * a) * b,
+        (t00[2] * (1 - a) + t10[2] * a) * (1 - b) + (t01[2] * (1 - a) + t11[2] * a) * b,
+    )
+
+
+@njit(cache=True)
+def sample(tex, off, w, h, u, v, wrap, bilinear):
+    """Nearest or bilinear sampling, as the sampler state says."""
+    if bilinear:
+        return sample_bilinear(tex, off, w, h, u, v, wrap)
+    return sample_nearest(tex, off, w, h, u, v, wrap)

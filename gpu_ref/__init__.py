@@ -1,0 +1,13 @@
+"""rasterlab's reference renderer: headless OpenGL 3.3 (ModernGL on EGL) with the GLSL of
+``shaders/``, drawing the very arrays the CPU rasterizer draws.
+
+>>> from gpu_ref import render
+>>> frame = render(scene)   # same Frame as cpu_raster.render; GpuUnavailableError if no EGL
+"""
+
+from cpu_raster.errors import GpuUnavailableError
+
+from .render import GpuRenderer, render
+from .shaders import ShaderError
+
+__all__ = ["GpuRenderer", "GpuUnavailableError", "ShaderError", "render"]

@@ -1,0 +1,118 @@
+"""The one place an OpenGL context is made: a headless ModernGL context on EGL.
+
+On a machine without a GPU this is Mesa's llvmpipe; on a GPU machine the GPU's driver.
+Also the float32 depth framebuffer (moderngl's own depth textures are 24-bit), made with
+raw GL calls through the context's own GL library and wrapped with ``detect_framebuffer``.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+from dataclasses import dataclass
+
+from cpu_raster.errors import GpuUnavailableError
+
+HOW_TO_GET_EGL = (
+    "install Mesa's EGL and GL drivers (Debian/Ubuntu: apt-get install libegl1 libgl1-mesa-dri)"
+)
+
+
+def create_context():
+    """A standalone ModernGL context on EGL with OpenGL >= 3.3 core.
+
+    Raises GpuUnavailableError saying what is missing and how to get it.
+    """
+    try:
+        import moderngl
+    except ImportError as e:  # pragma: no cover - moderngl is a dependency
+        raise GpuUnavailableError(f"moderngl is not installed ({e})") from None
+    try:
+        ctx = moderngl.create_standalone_context(backend="egl", require=330)
+    except Exception as e:  # noqa: BLE001 - glcontext raises plain Exception types
+        raise GpuUnavailableError(
+            f"cannot create an EGL OpenGL 3.3 context ({str(e).strip() or type(e).__name__}); "
+            f"{HOW_TO_GET_EGL}"
+        ) from None
+    if ctx.version_code < 330:
+        version = ctx.version_code
+        ctx.release()
+        raise GpuUnavailableError(f"OpenGL {version // 100}.{version % 100 // 10} < 3.3")
+    return ctx
+
+
+def renderer_name(ctx) -> str:
+    """e.g. 'llvmpipe (LLVM 15.0.6, 256 bits)' or 'NVIDIA H100 ...'."""
+    return str(ctx.info.get("GL_RENDERER", "unknown"))
+
+
+_GL_FRAMEBUFFER = 0x8D40
+_GL_RENDERBUFFER = 0x8D41
+_GL_COLOR_ATTACHMENT0 = 0x8CE0
+_GL_DEPTH_ATTACHMENT = 0x8D00
+_GL_RGBA8 = 0x8058
+_GL_DEPTH_COMPONENT32F = 0x8CAC
+_GL_FRAMEBUFFER_COMPLETE = 0x8CD5
+
+
+@dataclass
+class Target:
+    """An offscreen framebuffer: RGBA8 color, float32 depth (24-bit where 32F failed)."""
+
+    fbo: object
+    size: tuple[int, int]
+    depth_bits: str
+    _release: object
+
+    def release(self) -> None:
+        self._release()
+
+
+def _libgl():
+    for name in ("libOpenGL.so.0", "libGL.so.1", ctypes.util.find_library("GL")):
+        if name:
+            try:
+                return ctypes.CDLL(name)
+            except OSError:
+                continue
+    return None
+
+
+def create_target(ctx, width: int, height: int) -> Target:
+    """A single-sample framebuffer of (width, height) with a 32-bit float depth buffer."""
+    gl = _libgl()
+    if gl is not None:
+        ids = (ctypes.c_uint * 2)()
+        fb = ctypes.c_uint()
+        gl.glGenRenderbuffers(2, ids)
+        gl.glBindRenderbuffer(_GL_RENDERBUFFER, ids[0])
+        gl.glRenderbufferStorage(_GL_RENDERBUFFER, _GL_RGBA8, width, height)
+        gl.glBindRenderbuffer(_GL_RENDERBUFFER, ids[1])
+        gl.glRenderbufferStorage(_GL_RENDERBUFFER, _GL_DEPTH_COMPONENT32F, width, height)
+        gl.glGenFramebuffers(1, ctypes.byref(fb))
+        gl.glBindFramebuffer(_GL_FRAMEBUFFER, fb)
+        gl.glFramebufferRenderbuffer(_GL_FRAMEBUFFER, _GL_COLOR_ATTACHMENT0, _GL_RENDERBUFFER,
+                                     ids[0])
+        gl.glFramebufferRenderbuffer(_GL_FRAMEBUFFER, _GL_DEPTH_ATTACHMENT, _GL_RENDERBUFFER,
+                                     ids[1])
+        ok = gl.glCheckFramebufferStatus(_GL_FRAMEBUFFER) == _GL_FRAMEBUFFER_COMPLETE
+        if ok and ctx.error == "GL_NO_ERROR":
+            fbo = ctx.detect_framebuffer(fb.value)
+
+            def release() -> None:
+                gl.glDeleteFramebuffers(1, ctypes.byref(fb))
+                gl.glDeleteRenderbuffers(2, ids)
+
+            return Target(fbo, (width, height), "32f", release)
+        gl.glDeleteFramebuffers(1, ctypes.byref(fb))
+        gl.glDeleteRenderbuffers(2, ids)
+    color = ctx.renderbuffer((width, height), components=4)
+    depth = ctx.depth_renderbuffer((width, height))
+    fbo = ctx.framebuffer(color_attachments=[color], depth_attachment=depth)
+
+    def release_mgl() -> None:
+        fbo.release()
+        color.release()
+        depth.release()
+
+    return Target(fbo, (width, height), "24", release_mgl)

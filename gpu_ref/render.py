@@ -1,0 +1,201 @@
+"""``render(scene) -> Frame`` on OpenGL: the same prepared arrays as the CPU backend.
+
+The scene is prepared once in numpy by :func:`cpu_raster.prepare.prepare_scene` (the very
+arrays the CPU rasterizer draws); this module only uploads them, sets the GL state that
+SPEC section 4 asks for, draws every object in order into one z-buffer, and reads back.
+"""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from cpu_raster.frame import Frame
+from cpu_raster.prepare import Prepared, prepare_scene
+from cpu_raster.scene import Scene
+from cpu_raster.transform import linearize_depth
+
+from .context import create_context, create_target, renderer_name
+from .shaders import compile_program
+
+
+def vertex_data(prep: Prepared) -> np.ndarray:
+    """Interleaved corners (F * 3, 15) float32: world xyz, normal xyz, uv, tangent xyzw,
+    face normal xyz (the same for a triangle's three corners)."""
+    f = len(prep.world)
+    face = np.broadcast_to(prep.face_normals[:, None, :], (f, 3, 3))
+    return np.ascontiguousarray(
+        np.concatenate([prep.world, prep.normals, prep.uvs, prep.tangents, face], axis=2),
+        dtype=np.float32,
+    ).reshape(-1, 15)
+
+
+class GpuRenderer:
+    """A GL context with its compiled programs and uploaded scenes.
+
+    ``draw(prepared)`` uploads a Prepared the first time it sees it (kept until
+    :meth:`release`), so repeated draws of one scene pay only for drawing and readback.
+    Use as a context manager, or call :meth:`release`.
+    """
+
+    def __init__(self, shader_dir: Path | None = None) -> None:
+        self.ctx = create_context()
+        self.shader_dir = shader_dir
+        self.max_texture_size = int(self.ctx.info["GL_MAX_TEXTURE_SIZE"])
+        self._programs: dict[str, object] = {}
+        self._uploaded: dict[int, tuple[Prepared, dict]] = {}
+        self._targets: dict[tuple[int, int], object] = {}
+
+    @property
+    def renderer(self) -> str:
+        return renderer_name(self.ctx)
+
+    def __enter__(self) -> GpuRenderer:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.release()
+
+    def release(self) -> None:
+        for _, res in self._uploaded.values():
+            for r in res["release"]:
+                r.release()
+        for t in self._targets.values():
+            t.release()
+        for p in self._programs.values():
+            p.release()
+        self._uploaded.clear()
+        self._targets.clear()
+        self._programs.clear()
+        self.ctx.release()
+
+    def program(self, interpolation: str):
+        if interpolation not in self._programs:
+            interp = "smooth" if interpolation == "perspective" else "noperspective"
+            self._programs[interpolation] = compile_program(
+                self.ctx, {"INTERP": interp}, self.shader_dir
+            )
+        return self._programs[interpolation]
+
+    def _texture(self, image: np.ndarray | None, filt: str, wrap: str, what: str):
+        import moderngl
+
+        if image is None:
+            image = np.full((1, 1, 3), 255, np.uint8)
+        h, w = image.shape[:2]
+        if max(w, h) > self.max_texture_size:
+            from PIL import Image as PILImage
+
+            s = self.max_texture_size / max(w, h)
+            size = (max(1, int(w * s)), max(1, int(h * s)))
+            warnings.warn(
+                f"{what} of {w}x{h} exceeds GL_MAX_TEXTURE_SIZE {self.max_texture_size}; "
+                f"downscaled to {size[0]}x{size[1]} on the GPU backend",
+                stacklevel=3,
+            )
+            image = np.asarray(PILImage.fromarray(image).resize(size, PILImage.BILINEAR))
+            h, w = image.shape[:2]
+        # rows are already bottom-up (row 0 = v 0), which is GL's texture row order
+        tex = self.ctx.texture((w, h), 3, np.ascontiguousarray(image).tobytes(), alignment=1)
+        f = moderngl.LINEAR if filt == "bilinear" else moderngl.NEAREST
+        tex.filter = (f, f)
+        tex.repeat_x = tex.repeat_y = wrap == "repeat"
+        return tex
+
+    def _upload(self, prep: Prepared) -> dict:
+        key = id(prep)
+        if key in self._uploaded and self._uploaded[key][0] is prep:
+            return self._uploaded[key][1]
+        prog = self.program(prep.interpolation)
+        vbo = self.ctx.buffer(vertex_data(prep).tobytes())
+        vao = self.ctx.vertex_array(
+            prog,
+            [(vbo, "3f 3f 2f 4f 3f", "a_world", "a_normal", "a_uv", "a_tangent",
+              "a_face_normal")],
+            skip_errors=True,
+        )
+        textures = [
+            (self._texture(o.texture, prep.filter, prep.wrap, "texture"),
+             self._texture(o.normal_map, prep.filter, prep.wrap, "normal map"))
+            for o in prep.objects
+        ]
+        res = {"prog": prog, "vao": vao, "textures": textures,
+               "release": [vao, vbo] + [t for pair in textures for t in pair]}
+        self._uploaded[key] = (prep, res)
+        return res
+
+    def _target(self, w: int, h: int):
+        if (w, h) not in self._targets:
+            self._targets[(w, h)] = create_target(self.ctx, w, h)
+        return self._targets[(w, h)]
+
+    def draw(self, prep: Prepared) -> Frame:
+        """Draw prepared arrays and read back a Frame (row 0 at the top)."""
+        import moderngl
+
+        ctx = self.ctx
+        res = self._upload(prep)
+        prog, vao = res["prog"], res["vao"]
+        target = self._target(prep.width, prep.height)
+        fbo = target.fbo
+        fbo.use()
+        ctx.viewport = (0, 0, prep.width, prep.height)
+        ctx.disable(moderngl.BLEND)
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.depth_func = "<"
+        ctx.front_face = "ccw"
+        if prep.cull == "back":
+            ctx.enable(moderngl.CULL_FACE)
+            ctx.cull_face = "back"  # moderngl starts with "front_and_back"
+        else:
+            ctx.disable(moderngl.CULL_FACE)
+        bg = np.asarray(prep.background, np.float64) / 255.0
+        fbo.clear(red=bg[0], green=bg[1], blue=bg[2], alpha=0.0, depth=1.0)
+        _set(prog, "u_view_proj", np.ascontiguousarray(prep.view_proj.T, np.float32).tobytes())
+        _set(prog, "u_light", tuple(float(x) for x in prep.light))
+        _set(prog, "u_ambient", float(prep.ambient))
+        _set(prog, "u_texture", 0)
+        _set(prog, "u_normal_map", 1)
+        for obj, (tex, nmap) in zip(prep.objects, res["textures"], strict=True):
+            if obj.count == 0:
+                continue
+            _set(prog, "u_color", tuple(float(x) for x in obj.color))
+            _set(prog, "u_shading", int(obj.shading))
+            _set(prog, "u_has_texture", obj.texture is not None)
+            _set(prog, "u_has_normal_map", obj.normal_map is not None)
+            tex.use(0)
+            nmap.use(1)
+            vao.render(moderngl.TRIANGLES, vertices=3 * obj.count, first=3 * obj.first)
+        rgba = np.frombuffer(fbo.read(components=4, alignment=1), np.uint8)
+        rgba = rgba.reshape(prep.height, prep.width, 4)[::-1]
+        raw = fbo.read(components=1, attachment=-1, dtype="f4", alignment=1)
+        zbuf = np.frombuffer(raw, np.float32)
+        zbuf = zbuf.reshape(prep.height, prep.width)[::-1]
+        err = ctx.error
+        if err != "GL_NO_ERROR":
+            raise RuntimeError(f"OpenGL error after drawing: {err}")
+        drawn = rgba[..., 3] > 0
+        return Frame(
+            color=np.ascontiguousarray(rgba[..., :3]),
+            depth=linearize_depth(np.ascontiguousarray(zbuf), prep.proj, drawn),
+            coverage=np.ascontiguousarray(drawn),
+        )
+
+
+def _set(prog, name: str, value) -> None:
+    """Set a uniform if the compiler kept it (unused uniforms are optimised away)."""
+    if name in prog:
+        u = prog[name]
+        if isinstance(value, bytes):
+            u.write(value)
+        else:
+            u.value = value
+
+
+def render(scene: Scene) -> Frame:
+    """Render a scene with OpenGL (SPEC section 5); raises GpuUnavailableError."""
+    prep = prepare_scene(scene)
+    with GpuRenderer() as r:
+        return r.draw(prep)

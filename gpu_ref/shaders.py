@@ -1,0 +1,69 @@
+"""Loading the GLSL sources in ``shaders/`` and compiling them with clear errors.
+
+A stage is assembled as: ``#version 330 core``, the ``#define``s of its variant,
+``lighting.glsl``, then the stage file; each part starts with a ``#line 1 N`` directive so
+the compiler's "N:LINE" in an error message names the file and line it came from.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from cpu_raster.errors import RasterlabError
+from cpu_raster.paths import shaders_dir
+
+LIBRARY = "lighting.glsl"
+
+
+class ShaderError(RasterlabError):
+    """A shader failed to compile or link; names the shader file and line."""
+
+
+def read_shader(name: str, folder: Path | None = None) -> str:
+    path = (folder or shaders_dir()) / name
+    try:
+        return path.read_text(encoding="utf-8")
+    except OSError as e:
+        raise ShaderError(f"cannot read shader: {e.strerror}", path) from None
+
+
+def assemble(stage_file: str, defines: dict[str, str], folder: Path | None = None
+             ) -> tuple[str, list[Path]]:
+    """The full source of one stage, and the files by source-string number (1-based)."""
+    folder = folder or shaders_dir()
+    files = [folder / LIBRARY, folder / stage_file]
+    parts = ["#version 330 core"]
+    parts += [f"#define {k} {v}" for k, v in defines.items()]
+    for number, path in enumerate(files, start=1):
+        parts.append(f"#line 1 {number}")
+        parts.append(read_shader(path.name, folder))
+    return "\n".join(parts) + "\n", files
+
+
+_LOCATION = re.compile(r"(?m)^\s*(?:ERROR:\s*)?(\d+):(\d+)(?:\((\d+)\))?:?\s*(.*)$")
+
+
+def explain(log: str, files: list[Path]) -> tuple[Path | None, int | None, str]:
+    """(file, line, message) of the first located error in a compiler log."""
+    for m in _LOCATION.finditer(log):
+        number, line, message = int(m.group(1)), int(m.group(2)), m.group(4).strip()
+        if 1 <= number <= len(files):
+            return files[number - 1], line, message
+    first = next((ln.strip() for ln in log.splitlines() if ln.strip()), log.strip())
+    return None, None, first
+
+
+def compile_program(ctx, defines: dict[str, str], folder: Path | None = None):
+    """Compile mesh.vert + mesh.frag (with lighting.glsl) into a ModernGL program."""
+    import moderngl
+
+    vs, vs_files = assemble("mesh.vert", defines, folder)
+    fs, fs_files = assemble("mesh.frag", defines, folder)
+    try:
+        return ctx.program(vertex_shader=vs, fragment_shader=fs)
+    except moderngl.Error as e:
+        log = str(e)
+        files = fs_files if "fragment_shader" in log.split("\n", 1)[0] else vs_files
+        path, line, message = explain(log, files)
+        raise ShaderError(f"shader does not compile: {message}", path, line) from None
