@@ -28,13 +28,18 @@ class Clipped:
     clip:   (M, 3, 4) float64 clip-space vertices of the sub-triangles
     orig:   (M,) int32 index of the original triangle each came from (ascending)
     ref:    (M,) int32 its own index (0..M-1), kept so a sub-triangle can name its weights
-    bary:   (M, 3, 3) float64: bary[r, k] = weights of the original corners for vertex k
+    bary:   (M, 3, 3) float64: bary[r, k] = weights of the original corners for vertex k,
+            for perspective-correct attributes (linear in clip space)
+    bary_np: (M, 3, 3) float64: the same for ``noperspective`` (affine) attributes, whose
+            value at a new vertex is interpolated linearly in screen space along the cut
+            edge, as Mesa's clipper does
     """
 
     clip: np.ndarray
     orig: np.ndarray
     ref: np.ndarray
     bary: np.ndarray
+    bary_np: np.ndarray
 
 
 @njit(cache=True, inline="always")
@@ -58,16 +63,20 @@ def _dist(pv, k, plane):
 def _clip_polygons(clip, cand):
     """Sutherland-Hodgman against the 6 planes for the triangles ``cand``.
 
-    Returns verts (C, MAX_POLY, 4), weights (C, MAX_POLY, 3), counts (C,).
+    Returns verts (C, MAX_POLY, 4), weights (C, MAX_POLY, 3) for perspective-correct
+    attributes, weights (C, MAX_POLY, 3) for noperspective ones, counts (C,).
     """
     c = cand.shape[0]
     verts = np.zeros((c, MAX_POLY, 4))
     wts = np.zeros((c, MAX_POLY, 3))
+    wnp = np.zeros((c, MAX_POLY, 3))
     counts = np.zeros(c, np.int64)
     pv = np.empty((MAX_POLY, 4))
     pw = np.empty((MAX_POLY, 3))
+    pn = np.empty((MAX_POLY, 3))
     qv = np.empty((MAX_POLY, 4))
     qw = np.empty((MAX_POLY, 3))
+    qn = np.empty((MAX_POLY, 3))
     for r in range(c):
         t = cand[r]
         n = 3
@@ -76,6 +85,7 @@ def _clip_polygons(clip, cand):
                 pv[k, j] = clip[t, k, j]
             for j in range(3):
                 pw[k, j] = 1.0 if j == k else 0.0
+                pn[k, j] = pw[k, j]
         for plane in range(6):
             if n == 0:
                 break
@@ -90,13 +100,25 @@ def _clip_polygons(clip, cand):
                         qv[m, j] = pv[a, j]
                     for j in range(3):
                         qw[m, j] = pw[a, j]
+                        qn[m, j] = pn[a, j]
                     m += 1
                 if (da >= 0.0) != (db >= 0.0):
                     s = da / (da - db)
                     for j in range(4):
                         qv[m, j] = pv[a, j] + s * (pv[b, j] - pv[a, j])
+                    # noperspective: the new vertex's position along the edge in screen
+                    # space (x, or y where x agrees), as Mesa's draw_pipe_clip computes it
+                    sn = s
+                    for axis in range(2):
+                        if pv[a, axis] != pv[b, axis]:
+                            na = pv[a, axis] / pv[a, 3]
+                            nb = pv[b, axis] / pv[b, 3]
+                            if nb != na:
+                                sn = (qv[m, axis] / qv[m, 3] - na) / (nb - na)
+                            break
                     for j in range(3):
                         qw[m, j] = pw[a, j] + s * (pw[b, j] - pw[a, j])
+                        qn[m, j] = pn[a, j] + sn * (pn[b, j] - pn[a, j])
                     m += 1
             n = m
             for k in range(n):
@@ -104,13 +126,15 @@ def _clip_polygons(clip, cand):
                     pv[k, j] = qv[k, j]
                 for j in range(3):
                     pw[k, j] = qw[k, j]
+                    pn[k, j] = qn[k, j]
         counts[r] = n
         for k in range(n):
             for j in range(4):
                 verts[r, k, j] = pv[k, j]
             for j in range(3):
                 wts[r, k, j] = pw[k, j]
-    return verts, wts, counts
+                wnp[r, k, j] = pn[k, j]
+    return verts, wts, wnp, counts
 
 
 @njit(cache=True)
@@ -145,14 +169,14 @@ def clip_triangles(clip: np.ndarray, status: np.ndarray) -> Clipped:
     if cand.size == 0:
         return Clipped(
             np.zeros((0, 3, 4)), np.zeros(0, np.int32), np.zeros(0, np.int32),
-            np.zeros((0, 3, 3)),
+            np.zeros((0, 3, 3)), np.zeros((0, 3, 3)),
         )
-    verts, wts, counts = _clip_polygons(clip, cand)
+    verts, wts, wnp, counts = _clip_polygons(clip, cand)
     ntri = np.maximum(counts - 2, 0)
     rows = np.repeat(np.arange(cand.size), ntri)
     fan = np.arange(int(ntri.sum())) - np.repeat(np.cumsum(ntri) - ntri, ntri)
     idx = np.stack([np.zeros_like(fan), fan + 1, fan + 2], axis=1)
     return Clipped(
         verts[rows[:, None], idx], cand[rows].astype(np.int32),
-        np.arange(rows.size, dtype=np.int32), wts[rows[:, None], idx],
+        np.arange(rows.size, dtype=np.int32), wts[rows[:, None], idx], wnp[rows[:, None], idx],
     )

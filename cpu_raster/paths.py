@@ -34,3 +34,25 @@ def assets_dir() -> Path:
 def demo_scene_path() -> Path:
     """The built-in demo scene file."""
     return assets_dir() / "demo" / "demo.toml"
+
+
+def models_dir() -> Path | None:
+    """The shared real models (``../shared/models`` beside the checkout), or None.
+
+    ``RASTERLAB_MODELS`` names another folder. The current directory's ``../shared/models``
+    and ``shared/models`` are tried too, so an installed copy finds them when run from the
+    checkout.
+    """
+    import os
+
+    env = os.environ.get("RASTERLAB_MODELS")
+    candidates = [Path(env)] if env else []
+    candidates += [
+        Path(__file__).resolve().parent.parent.parent / "shared" / "models",
+        Path.cwd().parent / "shared" / "models",
+        Path.cwd() / "shared" / "models",
+    ]
+    for c in candidates:
+        if c.is_dir():
+            return c.resolve()
+    return None

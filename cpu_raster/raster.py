@@ -7,7 +7,7 @@ Pipeline (each step one function over arrays):
 3. :func:`setup_triangles`: perspective divide, viewport (row 0 at the top), snapping to
    1/256 pixel, winding and culling, bounding boxes. One row per sub-triangle.
 4. :func:`rasterize`: pixel centers at (i + 1/2, j + 1/2), integer edge functions with the
-   top-left rule, depth test LESS in float32; writes the visibility buffer (which
+   top-left rule of GL's bottom-up rows (see :func:`edge_bias`), depth test LESS in float32; writes the visibility buffer (which
    sub-triangle won each pixel) and the depth buffer. Rows are split into interleaved
    bands of ``BAND_ROWS`` rows, one band per thread; every band walks the triangles in
    submission order, so the result is byte-identical for any number of threads.
@@ -44,6 +44,7 @@ class Setup:
     orig:    (M,) int32 original triangle index
     ref:     (M,) int32 row of ``bary`` for cut triangles, -1 for untouched ones
     bary:    (C, 3, 3) float64 weights of the original corners for each sub-vertex
+    bary_np: (C, 3, 3) float64 the same for noperspective (affine) attributes
     """
 
     x: np.ndarray
@@ -56,6 +57,7 @@ class Setup:
     orig: np.ndarray
     ref: np.ndarray
     bary: np.ndarray
+    bary_np: np.ndarray
 
 
 @njit(cache=True)
@@ -170,15 +172,21 @@ def setup_triangles(clip: np.ndarray, width: int, height: int, cull_back: bool) 
     ref = np.empty(m, np.int32)
     _setup_kernel(clip, status, offset, cut.clip, sub_first, sub_count, width, height,
                   cull_back, x, y, z, iw, area, bbox, flip, orig, ref)
-    return Setup(x, y, z, iw, area, bbox, flip, orig, ref, cut.bary)
+    return Setup(x, y, z, iw, area, bbox, flip, orig, ref, cut.bary, cut.bary_np)
 
 
 @njit(cache=True, inline="always")
 def edge_bias(ax, ay, bx, by):
-    """0 for a top or left edge a->b (winding with area > 0, y down), else -1: a pixel
-    center exactly on the edge is covered only for top and left edges (top-left rule)."""
+    """0 for a left or bottom edge a->b (winding with area > 0, y down), else -1: a pixel
+    center exactly on an edge is covered only for left edges and for horizontal edges with
+    the triangle above them.
+
+    This is the top-left rule applied in OpenGL's framebuffer rows, which run bottom-up
+    (row 0 is the bottom of the picture): seen in the picture, row 0 at the top, it
+    includes bottom edges. llvmpipe was measured to do exactly this (tests/gpu).
+    """
     dy = by - ay
-    if dy < 0 or (dy == 0 and bx > ax):
+    if dy < 0 or (dy == 0 and bx < ax):
         return 0
     return -1
 

@@ -45,13 +45,15 @@ def draw(prep: Prepared, *, nbands: int | None = None) -> Frame:
     ids, zbuf = rasterize(setup, w, h, nbands)
     color = np.empty((h, w, 3), np.uint8)
     color[:] = np.asarray(prep.background, np.uint8)
+    perspective = prep.interpolation == "perspective"
     if len(setup.orig):
         tex, obj_tex = _flat_textures([o.texture for o in prep.objects])
         nm, obj_nm = _flat_textures([o.normal_map for o in prep.objects])
         intens = corner_intensities(prep.normals, prep.light)
         shade_pixels(
             ids, setup.x, setup.y, setup.invw, setup.area, setup.flip, setup.orig,
-            setup.ref, setup.bary, prep.interpolation == "perspective", prep.tri_object,
+            setup.ref, setup.bary if perspective else setup.bary_np, perspective,
+            prep.tri_object,
             prep.normals, prep.face_normals, prep.uvs, prep.tangents, intens,
             np.array([o.shading for o in prep.objects], np.int64),
             np.array([o.color for o in prep.objects], np.float32), obj_tex, obj_nm, tex, nm,

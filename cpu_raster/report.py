@@ -48,6 +48,8 @@ class CaseResult:
             order, e.g. ``{"cpu": "x-cpu.png", "gpu": "x-gpu.png", "heatmap": "x-heat.png"}``.
         seconds: label -> seconds, e.g. ``{"cpu": 0.012, "gpu": 0.030}`` render times.
         error: what went wrong if the case crashed (it then counts as failed), else None.
+        checks: further named checks of the case beyond the CPU/GPU comparison (exact
+            references, coverage counts), label -> one line that starts with PASS or FAIL.
     """
 
     name: str
@@ -58,6 +60,7 @@ class CaseResult:
     images: dict[str, str] = field(default_factory=dict)
     seconds: dict[str, float] = field(default_factory=dict)
     error: str | None = None
+    checks: dict[str, str] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-friendly; see :meth:`Metrics.to_dict` for how infinities are written."""
@@ -70,6 +73,7 @@ class CaseResult:
             "images": {str(k): str(v) for k, v in self.images.items()},
             "seconds": _jsonable(self.seconds),
             "error": self.error,
+            "checks": {str(k): str(v) for k, v in self.checks.items()},
         }
 
     @classmethod
@@ -84,6 +88,7 @@ class CaseResult:
             images=dict(d.get("images") or {}),
             seconds=dict(d.get("seconds") or {}),
             error=d.get("error"),
+            checks=dict(d.get("checks") or {}),
         )
 
     @property
@@ -220,6 +225,8 @@ figcaption { font-size: .85em; color: #555; }
 .over { color: #c62828; font-weight: bold; }
 .error { color: #c62828; font-family: monospace; white-space: pre-wrap; }
 .reason { color: #444; font-style: italic; }
+.check { font-size: 90%; margin-top: 4px; }
+.check.fail { color: #b00; }
 """
 
 
@@ -346,6 +353,9 @@ def _tolerance_cell(c: CaseResult) -> str:
     reason = tol.get("reason")
     if reason:
         text += f'<div class="reason">{_e(reason)}</div>'
+    for label, line in c.checks.items():
+        cls = "fail" if not str(line).startswith("PASS") else "pass"
+        text += f'<div class="check {cls}"><b>{_e(label)}</b>: {_e(line)}</div>'
     return text or "&mdash;"
 
 

@@ -74,6 +74,7 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10
     import tomli as tomllib  # type: ignore[no-redef]
 
 from .errors import RasterlabError
+from .obj import Mesh
 
 Vec3 = tuple[float, float, float]
 Color = tuple[int, int, int]
@@ -142,7 +143,7 @@ class RenderSettings:
 class SceneObject:
     """One ``[[object]]``: a mesh file and how to draw it. Paths are absolute."""
 
-    mesh: Path
+    mesh: Path | Mesh  # a file (as loaded from a scene) or an in-memory Mesh (Python API)
     shading: str = "phong"
     normals: str = "auto"
     texture: Path | None = None  # None: the MTL's map_Kd if any, else plain color

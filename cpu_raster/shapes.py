@@ -62,3 +62,63 @@ def grid_plane(nx: int, ny: int, size: tuple[float, float] = (2.0, 2.0),
     tri = np.concatenate([np.stack([a, b, d], -1), np.stack([a, d, c], -1)], 0).reshape(-1, 3)
     nrm = np.array([[0.0, 0.0, 1.0]])
     return _mesh(pos, uv * uv_repeat, nrm, tri, tri, np.zeros_like(tri))
+
+
+def box(size: float = 1.0) -> Mesh:
+    """An axis-aligned cube of edge ``size`` centered at the origin: 12 triangles, one
+    ``vn`` per face (flat-looking under any shading), uv 0..1 on every face."""
+    h = size / 2.0
+    faces = [  # (normal, u axis, v axis)
+        ((1, 0, 0), (0, 0, -1), (0, 1, 0)), ((-1, 0, 0), (0, 0, 1), (0, 1, 0)),
+        ((0, 1, 0), (1, 0, 0), (0, 0, -1)), ((0, -1, 0), (1, 0, 0), (0, 0, 1)),
+        ((0, 0, 1), (1, 0, 0), (0, 1, 0)), ((0, 0, -1), (-1, 0, 0), (0, 1, 0)),
+    ]
+    pos, uv, tri, nrm_idx = [], [], [], []
+    for k, (n, u, v) in enumerate(faces):
+        n, u, v = (np.asarray(a, np.float64) for a in (n, u, v))
+        base = len(pos)
+        for su, sv in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
+            pos.append(h * (n + su * u + sv * v))
+            uv.append(((su + 1) / 2, (sv + 1) / 2))
+        tri += [(base, base + 1, base + 2), (base, base + 2, base + 3)]
+        nrm_idx += [(k, k, k)] * 2
+    return _mesh(pos, uv, [f[0] for f in faces], tri, tri, nrm_idx)
+
+
+def lattice_tiling(width: int, height: int, cell: int = 8, seed: int = 0):
+    """A mesh tiling the rectangle [0, width] x [0, height] exactly, for coverage tests.
+
+    A grid of cells of ``cell`` pixels whose inner vertices are jittered by whole
+    half-pixels (so pixel centers fall exactly on many edges and vertices: ties), each
+    quad split along a random diagonal. Positions are in PIXELS with y down
+    (x = column, y = row, z = 0); map them with :func:`pixel_plane_mesh`.
+    Returns (positions (P, 2) float64, triangles (F, 3) int32, color classes (F,) int32)
+    where two triangles of one class never share a vertex.
+    """
+    rng = np.random.default_rng(seed)
+    nx, ny = width // cell, height // cell
+    gx = np.linspace(0, width, nx + 1)
+    gy = np.linspace(0, height, ny + 1)
+    px, py = np.meshgrid(gx, gy, indexing="xy")
+    jitter = rng.integers(-3, 4, size=(2,) + px.shape) * 0.5
+    jitter[0][:, [0, -1]] = 0.0  # keep the border on the border
+    jitter[1][[0, -1], :] = 0.0
+    pos = np.stack([px + jitter[0], py + jitter[1]], -1).reshape(-1, 2)
+    idx = np.arange((ny + 1) * (nx + 1)).reshape(ny + 1, nx + 1)
+    a, b, c, d = idx[:-1, :-1], idx[:-1, 1:], idx[1:, :-1], idx[1:, 1:]
+    diag = rng.integers(0, 2, size=a.shape).astype(bool)
+    t1 = np.where(diag[..., None], np.stack([a, b, d], -1), np.stack([a, b, c], -1))
+    t2 = np.where(diag[..., None], np.stack([a, d, c], -1), np.stack([b, d, c], -1))
+    cy, cx = np.meshgrid(np.arange(ny), np.arange(nx), indexing="ij")
+    klass = (cy % 3) * 3 + (cx % 3)
+    tris = np.concatenate([t1.reshape(-1, 3), t2.reshape(-1, 3)])
+    classes = np.concatenate([klass.reshape(-1) * 2, klass.reshape(-1) * 2 + 1])
+    return pos, tris.astype(np.int32), classes.astype(np.int32)
+
+
+def pixel_plane_mesh(pixels: np.ndarray, tris: np.ndarray, width: int, height: int) -> Mesh:
+    """Triangles given in pixel coordinates (x = column, y = row from the top) as a mesh in
+    the plane z = 0 for :func:`pixel_camera`, wound counter-clockwise on screen... as given:
+    the winding is whatever ``tris`` says (use cull "none" for mixed windings)."""
+    pos = np.c_[pixels[:, 0], -pixels[:, 1], np.zeros(len(pixels))]
+    return _mesh(pos, np.zeros((0, 2)), np.zeros((0, 3)), tris)

@@ -1,0 +1,356 @@
+"""The conformance cases: scenes both backends draw, each with its tolerance and reason.
+
+A :class:`Case` builds a Scene (or several, for coverage counting) and states how close the
+two backends must be. Analytic cases also carry an exact reference image that each backend
+is held to. ``all_cases(workdir)`` lists them; the runner is :mod:`cpu_raster.conformance`.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from . import shapes
+from .compare import save_png
+from .paths import assets_dir, models_dir
+from .scene import Camera, Image, Light, RenderSettings, Scene, SceneObject, load_scene
+
+
+@dataclass(frozen=True)
+class Tolerance:
+    """A case passes when, between the CPU and the GPU images, the fraction of pixels whose
+    largest channel difference exceeds ``max_diff`` is at most ``max_bad_fraction`` and the
+    coverage mismatch is at most ``max_coverage_fraction`` of the pixels."""
+
+    reason: str
+    max_diff: int = 2
+    max_bad_fraction: float = 0.001
+    max_coverage_fraction: float = 0.0001
+
+    def as_dict(self) -> dict:
+        return {"max_diff": self.max_diff, "max_bad_fraction": self.max_bad_fraction,
+                "max_coverage_fraction": self.max_coverage_fraction, "reason": self.reason}
+
+
+DEFAULT = Tolerance(
+    "Same arrays and matrices on both; what differs is float32 rounding in the GPU's "
+    "interpolation and 8-bit fixed-point filter weights in llvmpipe's bilinear sampler "
+    "(1 LSB), and texel choice where an interpolated uv lands within ~1e-6 of a texel edge."
+)
+EXACT_COVERAGE = Tolerance(
+    "Vertices on the 1/256 sub-pixel grid with exact float arithmetic: both backends must "
+    "make the same tie decisions (top-left rule) on every pixel.",
+    max_coverage_fraction=0.0,
+)
+
+
+@dataclass(frozen=True)
+class Reference:
+    """An exact expected image that each backend is held to (on ``mask`` pixels)."""
+
+    image: np.ndarray  # (H, W, 3) uint8
+    mask: np.ndarray  # (H, W) bool: pixels the reference is exact for
+    max_diff: int
+    min_fraction: float  # of mask pixels within max_diff
+    reason: str
+
+
+@dataclass(frozen=True)
+class Case:
+    """name, one-line description, the scene, its tolerance; ``reference`` for analytic
+    cases; ``passes`` for coverage-counting cases (scenes whose coverages must sum to
+    exactly one per pixel)."""
+
+    name: str
+    description: str
+    scene: Scene
+    tolerance: Tolerance = DEFAULT
+    reference: Reference | None = None
+    passes: tuple[Scene, ...] = field(default=())
+
+
+def pixel_camera(width: int, height: int) -> Camera:
+    """A camera under which the point (x, -y, 0) lands exactly at column x, row y (w = 1):
+    intrinsics fx = fy = 1, cx = cy = 0, eye (0, 0, 1). For exact 2D tests."""
+    return Camera(eye=(0.0, 0.0, 1.0), target=(0.0, 0.0, 0.0), up=(0.0, 1.0, 0.0), fov=None,
+                  fx=1.0, fy=1.0, cx=0.0, cy=0.0, near=0.5, far=2.0)
+
+
+def _scene(objects, w=320, h=240, camera=None, light=None, render=None, bg=(20, 24, 32)):
+    return Scene(Image(w, h, bg), camera or Camera(eye=(0.0, 0.6, 3.2), fov=45.0),
+                 light or Light(direction=(-0.4, -0.5, -0.75), ambient=0.1),
+                 render or RenderSettings(), tuple(objects))
+
+
+def checker_texture(path: Path, n: int = 8, size: int = 64) -> Path:
+    """An n x n checker PNG (row 0 at the top as stored), red-ish and white, with a blue
+    marker in the top-left cell so orientation errors show."""
+    cell = size // n
+    ij = np.indices((size, size)) // cell
+    img = np.where(((ij[0] + ij[1]) % 2 == 0)[..., None], [230, 230, 230], [200, 60, 50])
+    img[:cell, :cell] = [40, 80, 220]
+    save_png(path, img.astype(np.uint8))
+    return path
+
+
+def _mode_cases(tex: Path, nmap: Path) -> list[Case]:
+    sphere = shapes.uv_sphere(48, 96)
+    # uv 0..3 so that the wrap mode matters; 3 wide so that no vertex leaves the viewport
+    # sideways (see the case "affine-offscreen-vertices")
+    floor = shapes.grid_plane(4, 4, (3.0, 4.0), uv_repeat=3.0)
+    back = shapes.grid_plane(1, 1, (1.2, 1.2), uv_repeat=1.5)  # turned away from the camera
+    out = []
+    combos = itertools.product(("flat", "gouraud", "phong"), ("perspective", "affine"),
+                               ("nearest", "bilinear"), ("repeat", "clamp"), ("back", "none"))
+    for shading, interp, filt, wrap, cull in combos:
+        objs = [
+            SceneObject(mesh=sphere, shading=shading, texture=tex, translate=(-0.5, 0.3, 0.0)),
+            SceneObject(mesh=floor, shading=shading, texture=tex, rotate=(-80.0, 0.0, 0.0),
+                        translate=(0.0, -0.8, -0.5), color=(255, 230, 200)),
+            SceneObject(mesh=back, shading=shading, texture=tex, rotate=(0.0, 200.0, 0.0),
+                        translate=(1.0, 0.2, 0.2)),
+        ]
+        name = f"mode-{shading}-{interp}-{filt}-{wrap}-cull{cull}"
+        out.append(Case(
+            name, f"{shading} shading, {interp} interpolation, {filt} {wrap} texture, "
+            f"cull {cull}: a textured sphere, a receding floor (uv 0..3), a back-facing quad",
+            _scene(objs, render=RenderSettings(interp, filt, wrap, cull)),
+        ))
+    wide = shapes.grid_plane(1, 1, (4.0, 4.0))
+    for interp in ("perspective", "affine"):
+        objs = [SceneObject(mesh=wide, shading="flat", texture=tex, rotate=(-80.0, 0.0, 0.0),
+                            translate=(0.0, -0.8, -0.5))]
+        known = interp == "affine"
+        out.append(Case(
+            f"{'affine' if known else 'perspective'}-offscreen-vertices",
+            f"{interp} texturing of a floor whose near corners lie far outside the viewport "
+            "(x_ndc = +-1.8), so that the GPU's clipper cuts it against the side planes",
+            _scene(objs, render=RenderSettings(interpolation=interp, cull="none")),
+            Tolerance("llvmpipe (Mesa 22.3) loses noperspective varyings (they read as 0) "
+                      "on triangles its clipper cuts against the x/y planes; the CPU follows "
+                      "the affine formula (checked against the screen-space reference in "
+                      "tests/unit). Allowed: that triangle's share of the image.",
+                      max_bad_fraction=0.30) if known else DEFAULT,
+        ))
+    for filt in ("nearest", "bilinear"):
+        objs = [SceneObject(mesh=sphere, shading="phong", texture=tex, normal_map=nmap,
+                            rotate=(10.0, 30.0, 0.0))]
+        out.append(Case(f"normalmap-{filt}", f"tangent-space normal map, {filt}",
+                        _scene(objs, render=RenderSettings(filter=filt),
+                               light=Light((0.6, -0.5, -0.6), 0.15))))
+    return out
+
+
+def _structure_cases(tex: Path) -> list[Case]:
+    sphere = shapes.uv_sphere(32, 64)
+    cube = shapes.box(0.9)
+    objs = [SceneObject(mesh=cube, shading="flat", rotate=(20.0, 35.0, 0.0),
+                        translate=(0.3, 0.0, -0.4), color=(90, 200, 120)),
+            SceneObject(mesh=sphere, shading="phong", texture=tex, translate=(-0.3, 0.1, 0.2),
+                        scale=(0.8, 0.8, 0.8)),
+            SceneObject(mesh=cube, shading="gouraud", scale=(3.0, 0.2, 3.0),
+                        translate=(0.0, -0.9, 0.0), color=(180, 180, 220))]
+    near_cut = Camera(eye=(0.0, 0.0, 1.6), fov=70.0, near=1.0, far=10.0)
+    inside = Camera(eye=(0.0, 0.0, 0.3), target=(0.0, 0.0, -1.0), fov=80.0, near=0.05)
+    return [
+        Case("objects-shared-zbuffer", "three objects interpenetrating in one z-buffer",
+             _scene(objs)),
+        Case("near-plane-cut", "the near plane cuts a textured sphere (clipped in clip "
+             "space, not distorted)", _scene([SceneObject(mesh=sphere, texture=tex)],
+                                             camera=near_cut,
+                                             render=RenderSettings(cull="none"))),
+        Case("camera-inside", "the camera inside a sphere with culling off: every triangle "
+             "crosses or nears the near plane or the guard band",
+             _scene([SceneObject(mesh=sphere, texture=tex, scale=(2.0, 2.0, 2.0))],
+                    camera=inside, render=RenderSettings(cull="none"))),
+    ]
+
+
+def _lambert_reference(w: int, h: int, cam: Camera, light: np.ndarray) -> Reference:
+    """The exact Lambert image of a unit sphere at the origin (ray-sphere normals)."""
+    from .transform import look_at, projection
+
+    view = look_at(cam.eye, cam.target, cam.up)
+    inv = np.linalg.inv(projection(cam, w, h) @ view)
+    jj, ii = np.mgrid[0:h, 0:w]
+    ndc = np.stack([(ii + 0.5) / w * 2 - 1, 1 - (jj + 0.5) / h * 2, np.ones_like(ii * 1.0),
+                    np.ones_like(ii * 1.0)], -1)
+    far = ndc @ inv.T
+    far = far[..., :3] / far[..., 3:]
+    eye = np.asarray(cam.eye, np.float64)
+    d = far - eye
+    d /= np.linalg.norm(d, axis=-1, keepdims=True)
+    b = d @ eye
+    disc = b * b - (eye @ eye - 1.0)
+    hit = disc > 0
+    t = -b - np.sqrt(np.where(hit, disc, 0.0))
+    n = eye + t[..., None] * d
+    inten = np.clip(-(n @ light), 0.0, 1.0)
+    img = np.floor(inten * 255.0 + 0.5).astype(np.uint8)
+    # interior: at least two pixels from the silhouette (the tessellated outline differs)
+    r = np.sqrt(np.maximum(disc, 0.0))
+    mask = hit & (r > 0.03)
+    return Reference(np.repeat(np.where(hit, img, 0)[..., None], 3, axis=2), mask, 1, 0.995,
+                     "Phong on a 512x1024-segment sphere: interpolated normals are within "
+                     "~1e-5 of the true normal, so the exact image is met to 1 LSB")
+
+
+def _pixel_scene(base: Scene, pix: np.ndarray, tris: np.ndarray) -> Scene:
+    """``base`` with one flat object made of triangles given in pixel coordinates."""
+    w, h = base.image.width, base.image.height
+    return replace(base, objects=(SceneObject(mesh=shapes.pixel_plane_mesh(pix, tris, w, h),
+                                              shading="flat"),))
+
+
+def _analytic_cases(workdir: Path) -> list[Case]:
+    out = []
+    cam = Camera(eye=(0.0, 0.0, 3.0), fov=45.0, near=1.0, far=5.0)
+    light = np.array([-0.3, -0.4, -0.866])
+    light /= np.linalg.norm(light)
+    sphere = shapes.uv_sphere(512, 1024)
+    scene = Scene(Image(256, 256, (0, 0, 0)), cam, Light(tuple(light), 0.0), RenderSettings(),
+                  (SceneObject(mesh=sphere, shading="phong", normals="file"),))
+    out.append(Case("analytic-lambert-sphere", "Phong sphere against the exact Lambert "
+                    "image from ray-sphere normals", scene,
+                    reference=_lambert_reference(256, 256, cam, light)))
+    # the tie-forcing tiling: every pixel exactly once, on both backends
+    w = h = 64
+    pix, tris, classes = shapes.lattice_tiling(w, h, cell=8, seed=3)
+    flip = np.random.default_rng(4).random(len(tris)) < 0.5
+    tris = np.where(flip[:, None], tris[:, [0, 2, 1]], tris)  # both windings
+    base = Scene(Image(w, h, (0, 0, 0)), pixel_camera(w, h), Light((0.0, 0.0, -1.0), 0.0),
+                 RenderSettings(cull="none"), ())
+    base = _pixel_scene(base, pix, tris)
+    passes = tuple(_pixel_scene(base, pix, tris[classes == k]) for k in np.unique(classes))
+    out.append(Case("tie-fan-exactly-once", "a tiling with vertices on the half-pixel "
+                    "lattice (every tie case): each pixel covered exactly once, both windings",
+                    base, EXACT_COVERAGE, passes=passes))
+    # a true fan around a center vertex, rim on the screen border
+    step = np.arange(0.0, 64.0, 3.5)
+    rim = np.concatenate([np.c_[step, 0 * step], np.c_[0 * step + 64, step],
+                          np.c_[64 - step, 0 * step + 64], np.c_[0 * step, 64 - step]])
+    fan_pix = np.r_[[[31.5, 32.5]], rim]
+    k = np.arange(1, len(fan_pix))
+    fan_tris = np.stack([np.zeros_like(k), k, k % (len(fan_pix) - 1) + 1], -1).astype(np.int32)
+    fan_scene = _pixel_scene(base, fan_pix, fan_tris)
+    # every triangle touches the center: count coverage one triangle at a time
+    fan_passes = tuple(_pixel_scene(base, fan_pix, fan_tris[i:i + 1])
+                       for i in range(len(fan_tris)))
+    out.append(Case("tie-fan-center", "a triangle fan around a center vertex on a pixel "
+                    "edge, rim on the screen border: each pixel exactly once", fan_scene,
+                    EXACT_COVERAGE, passes=fan_passes))
+    # piglit-style: random triangles with vertices on the 1/256 grid
+    rng = np.random.default_rng(7)
+    n = 300
+    pts = rng.integers(-8 * 256, 72 * 256, size=(n * 3, 2)) / 256.0
+    tri = np.arange(n * 3, dtype=np.int32).reshape(n, 3)
+    objs = tuple(  # several objects so that overlapping triangles get distinct colors
+        SceneObject(mesh=shapes.pixel_plane_mesh(pts, tri[c::6], w, h), shading="flat",
+                    color=(40 * c + 40, 255 - 30 * c, 120))
+        for c in range(6)
+    )
+    out.append(Case("subpixel-grid-triangles", "300 random triangles with vertices on the "
+                    "1/256 sub-pixel grid, both windings, in the style of piglit's "
+                    "triangle-rasterization test", replace(base, objects=objs),
+                    EXACT_COVERAGE))
+    # tilted checker plane under perspective, against ray-plane texture lookup
+    tex = checker_texture(workdir / "checker8.png")
+    out.append(_checker_case(tex))
+    return out
+
+
+def _checker_case(tex: Path) -> Case:
+    w, h = 256, 192
+    cam = Camera(eye=(0.0, 1.0, 2.5), target=(0.0, 0.0, -1.0), fov=50.0, near=0.2, far=20.0)
+    plane = shapes.grid_plane(1, 1, (4.0, 8.0), uv_repeat=1.0)
+    obj = SceneObject(mesh=plane, shading="flat", texture=tex, rotate=(-90.0, 0.0, 0.0),
+                      translate=(0.0, 0.0, -2.0))
+    scene = Scene(Image(w, h, (0, 0, 0)), cam, Light((0.0, -1.0, 0.0), 0.0), RenderSettings(),
+                  (obj,))
+    from .prepare import load_texture
+    from .transform import look_at, projection
+
+    texels = load_texture(tex)  # row 0 at the bottom
+    th, tw = texels.shape[:2]
+    inv = np.linalg.inv(projection(cam, w, h) @ look_at(cam.eye, cam.target, cam.up))
+    jj, ii = np.mgrid[0:h, 0:w]
+    ndc = np.stack([(ii + 0.5) / w * 2 - 1, 1 - (jj + 0.5) / h * 2, np.ones((h, w)),
+                    np.ones((h, w))], -1)
+    far = ndc @ inv.T
+    far = far[..., :3] / far[..., 3:]
+    eye = np.asarray(cam.eye)
+    d = far - eye
+    t = -eye[1] / np.where(d[..., 1] == 0, -1e-30, d[..., 1])
+    p = eye + t[..., None] * d  # on y = 0
+    # the plane's (x, y, 0) is rotated to (x, 0, -y) and moved to z - 2: u = (x + 2) / 4,
+    # v = (y + 4) / 8 with y = -(z + 2)
+    u = (p[..., 0] + 2.0) / 4.0
+    v = (2.0 - p[..., 2]) / 8.0
+    inside = (t > 0) & (u > 0) & (u < 1) & (v > 0) & (v < 1)
+    col = np.clip(np.floor(u * tw), 0, tw - 1).astype(int)
+    row = np.clip(np.floor(v * th), 0, th - 1).astype(int)
+    img = np.where(inside[..., None], texels[row, col], 0).astype(np.uint8)
+    # exact only away from texel edges: the uv of a pixel is exact to ~1e-5
+    fu, fv = u * tw - np.floor(u * tw), v * th - np.floor(v * th)
+    safe = inside & (np.minimum(fu, 1 - fu) > 0.02) & (np.minimum(fv, 1 - fv) > 0.02)
+    ref = Reference(img, safe, 0, 0.999, "nearest sampling of the perspective-correct uv "
+                    "from ray-plane intersection, away from texel edges")
+    return Case("analytic-checker-plane", "a receding checker plane: perspective-correct "
+                "nearest texturing against ray-plane intersection", scene, reference=ref)
+
+
+def _model_cases() -> list[Case]:
+    root = models_dir()
+    if root is None:
+        return []
+    out = []
+
+    def obj_case(name: str, rel: str, description: str, **kw) -> None:
+        path = root / rel
+        if path.is_file():
+            s = load_scene(path)
+            s = replace(s, image=Image(400, 300, (0, 0, 0)))
+            if kw:
+                s = replace(s, objects=tuple(replace(o, **kw) for o in s.objects))
+            out.append(Case(name, description, s))
+
+    obj_case("model-spot", "spot/spot.obj", "spot with vn and its MTL texture (bare OBJ "
+             "default scene: seen from +z)")
+    obj_case("model-spot-quads", "spot/spot_quadrangulated.obj", "spot as quads, averaged "
+             "normals, Gouraud", shading="gouraud")
+    obj_case("model-spot-ngons", "spot/spot_control_mesh.obj", "spot's control mesh: mixed "
+             "n-gons triangulated as fans, flat", shading="flat")
+    obj_case("model-bob", "bob/bob_tri.obj", "bob: vn from file, mtllib mid-file")
+    obj_case("model-blub-quads", "blub/blub_quadrangulated.obj", "blub as quads, averaged "
+             "normals, its 2048x2048 texture", texture=root / "blub" / "blub_texture.png")
+    head = root / "african_head"
+    if (head / "african_head.obj").is_file():
+        cam = Camera(eye=(1.0, 0.5, 3.0), fov=40.0, near=1.0, far=10.0)
+        objs = tuple(
+            SceneObject(mesh=head / f"{m}.obj", shading="phong", texture=head / f"{m}_diffuse.tga",
+                        normal_map=head / f"{m}_nm_tangent.tga")
+            for m in ("african_head", "african_head_eye_inner")
+        )
+        out.append(Case("model-african-head", "african_head and its eyes (two meshes), "
+                        "diffuse TGA and tangent-space normal map",
+                        _scene(objs, w=400, h=400, camera=cam,
+                               light=Light((-0.4, -0.3, -1.0), 0.1))))
+    return out
+
+
+def all_cases(workdir: Path) -> list[Case]:
+    """Every conformance case. ``workdir`` receives generated inputs (textures)."""
+    demo = assets_dir() / "demo"
+    tex = demo / "sphere_albedo.png"
+    nmap = demo / "sphere_normal.png"
+    cases = _mode_cases(tex, nmap) + _structure_cases(tex) + _analytic_cases(workdir)
+    cases += _model_cases()
+    cases.append(Case("demo-scene", "the built-in demo scene", load_scene(None)))
+    return cases
+
+
+CaseFilter = Callable[[Case], bool]

@@ -1,0 +1,424 @@
+"""The ``rasterlab`` command line (SPEC.md section 2).
+
+::
+
+    rasterlab [--debug] render [INPUT] [-o OUT.png] [--backend cpu|gpu] [...]
+    rasterlab [--debug] diff A.png B.png [--heatmap OUT.png] [--max-diff N]
+                                         [--max-bad-fraction F] [--json]
+    rasterlab [--debug] conformance [...]     (cpu_raster.conformance.main)
+    rasterlab [--debug] bench [...]           (cpu_raster.bench.main)
+
+Exit codes: 0 success; 1 a comparison outside its tolerance; 2 bad input or usage (one
+line ``rasterlab: error: ...`` on stderr, never a traceback); 3 the GPU backend cannot run
+here (one line ``rasterlab: error: GPU backend unavailable: <why>``); 130 interrupted
+(Ctrl-C, quietly). ``--debug`` (before or after the subcommand) prints the traceback of a
+user error or of a GPU failure before the one line; the exit code stays the same. Any
+other exception is a bug and propagates with its traceback.
+
+Choices made where SPEC.md is silent:
+
+- ``-o`` must end in ``.png`` (the output is always a PNG); ``--depth`` must end in
+  ``.npy`` or ``.png``; anything else is a usage error (exit 2), checked before rendering,
+  as are a missing or unwritable output folder and an output path that is a folder.
+- ``--depth OUT.npy``: the float32 (H, W) ``Frame.depth`` (distance along the view axis,
+  0 = nothing drawn), written with ``np.save``. ``--depth OUT.png``: a 16-bit grayscale PNG
+  (mode I;16): 0 where nothing was drawn; drawn pixels mapped linearly from the nearest
+  drawn depth (65535, bright) to the farthest (1); all drawn pixels are 65535 when the drawn
+  depths are all equal. Both are written atomically (temporary file + ``os.replace``).
+- ``diff`` passes when ``bad_fraction <= --max-bad-fraction`` (default 0.001, i.e. 0.1% of
+  the pixels may differ by more than ``--max-diff``, default 2). ``--background R,G,B``
+  (optional) also reports coverage mismatch (not part of pass/fail). ``--json`` prints one
+  JSON object: the metrics (``Metrics.to_dict()``) plus ``passed``, ``max_bad_fraction``,
+  ``a`` and ``b``. ``--heatmap`` is written whether or not the images pass.
+- OBJ warnings are printed once each on stderr as ``rasterlab: warning: ...``.
+- The success line on stdout: ``wrote OUT.png (WxH, cpu, 0.41 s)`` (render time only,
+  loading included, writing not), with ``, depth DEPTH`` when ``--depth`` is given.
+- The first CPU render compiles the numba kernels; when they are not cached yet one line
+  ``rasterlab: compiling render kernels (first run only, ~15 s)...`` goes to stderr first.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import hashlib
+import json
+import os
+import sys
+import tempfile
+import time
+import traceback
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import IO, NoReturn
+
+import numpy as np
+
+from .errors import GpuUnavailableError, RasterlabError
+from .scene import CULLS, FILTERS, INTERPOLATIONS, SHADINGS, WRAPS
+
+PROG = "rasterlab"
+DEFAULT_MAX_DIFF = 2
+DEFAULT_MAX_BAD_FRACTION = 0.001
+COMPILING_NOTE = f"{PROG}: compiling render kernels (first run only, ~15 s)..."
+_KERNEL_INDEX_GLOB = "fragment.shade_pixels-*.nbi"
+
+
+class UsageError(Exception):
+    """A command-line mistake found by argparse or by the checks here (exit 2)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line and an exception, not usage text + exit."""
+
+    def error(self, message: str) -> NoReturn:
+        raise UsageError(message)
+
+
+# --------------------------------------------------------------------------- kernel cache
+
+
+def _numba_cache_dirs(source: Path) -> list[Path]:
+    """Where numba keeps the cache of functions defined in ``source`` (its locator order)."""
+    subdir = source.parent
+    subpath = f"{subdir.name}_{hashlib.sha1(str(subdir).encode()).hexdigest()}"
+    user_dir = os.environ.get("NUMBA_CACHE_DIR")
+    if user_dir:
+        return [Path(user_dir) / subpath]
+    dirs = [subdir / "__pycache__"]
+    try:
+        from numba.misc.appdirs import AppDirs
+
+        dirs.append(Path(AppDirs(appname="numba", appauthor=False).user_cache_dir) / subpath)
+    except ImportError:  # pragma: no cover - a numba without appdirs
+        pass
+    return dirs
+
+
+def kernels_cached() -> bool:
+    """Whether numba has the shading kernel on disk, newer than its source (then the render
+    kernels need not be compiled). A heuristic: it looks for ``shade_pixels``' index file."""
+    from . import fragment
+
+    source = Path(os.path.abspath(fragment.__file__))
+    try:
+        source_mtime = source.stat().st_mtime
+    except OSError:
+        return False
+    for directory in _numba_cache_dirs(source):
+        with contextlib.suppress(OSError):
+            for index in directory.glob(_KERNEL_INDEX_GLOB):
+                if index.stat().st_mtime >= source_mtime:
+                    return True
+    return False
+
+
+# --------------------------------------------------------------------------- parser
+
+
+def _non_negative_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, got {text!r}")
+    return value
+
+
+def _fraction(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not 0.0 <= value <= 1.0:
+        raise argparse.ArgumentTypeError(f"expected a number 0..1, got {text!r}")
+    return value
+
+
+def _rgb(text: str) -> tuple[int, int, int]:
+    parts = text.split(",")
+    try:
+        values = tuple(int(p) for p in parts)
+    except ValueError:
+        values = ()
+    if len(values) != 3 or not all(0 <= v <= 255 for v in values):
+        raise argparse.ArgumentTypeError(f"expected R,G,B integers 0..255, got {text!r}")
+    return values  # type: ignore[return-value]
+
+
+def _add_debug(parser: argparse.ArgumentParser, *, top: bool) -> None:
+    # On the subcommands the default is SUPPRESS, so that "--debug render" is not undone.
+    parser.add_argument(
+        "--debug",
+        action="store_true",
+        default=False if top else argparse.SUPPRESS,
+        help="show the traceback of an error (the exit code stays the same)",
+    )
+
+
+RENDER_EPILOG = """\
+--depth OUT.npy saves the float32 (H, W) depth: distance along the view axis, 0 where
+nothing was drawn. --depth OUT.png saves a 16-bit grayscale PNG: 0 where nothing was
+drawn, drawn pixels mapped linearly from the nearest (65535, bright) to the farthest (1).
+Flags override the scene file for every object.
+"""
+
+DIFF_EPILOG = f"""\
+A pixel is bad when its largest channel difference exceeds --max-diff (default
+{DEFAULT_MAX_DIFF}). Exit 0 when the fraction of bad pixels is at most --max-bad-fraction
+(default {DEFAULT_MAX_BAD_FRACTION:g}), 1 otherwise, 2 for bad input.
+"""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog=PROG,
+        description="A software rasterizer, a ModernGL reference renderer and an image diff.",
+        epilog="Exit codes: 0 ok, 1 outside tolerance, 2 bad input or usage, "
+        "3 GPU backend unavailable.",
+    )
+    _add_debug(parser, top=True)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+
+    fmt = argparse.RawDescriptionHelpFormatter
+    r = sub.add_parser("render", help="render a scene (.toml), a mesh (.obj) or the demo",
+                       epilog=RENDER_EPILOG, formatter_class=fmt)
+    _add_debug(r, top=False)
+    r.add_argument("input", nargs="?", metavar="INPUT",
+                   help="scene file (.toml) or mesh (.obj); default: the built-in demo scene")
+    r.add_argument("-o", "--output", default="render.png", metavar="OUT.png",
+                   help="the 8-bit RGB PNG to write (default: render.png)")
+    r.add_argument("--backend", choices=("cpu", "gpu"), default="cpu",
+                   help="cpu (default) or gpu (the ModernGL reference, gpu_ref)")
+    r.add_argument("--shading", choices=SHADINGS)
+    r.add_argument("--texture", metavar="PATH|none", help="texture for every object, or none")
+    r.add_argument("--normal-map", metavar="PATH|none",
+                   help="tangent-space normal map for every object, or none")
+    r.add_argument("--size", metavar="W[xH]", help="image size in pixels (W alone: square)")
+    r.add_argument("--interpolation", choices=INTERPOLATIONS)
+    r.add_argument("--filter", choices=FILTERS)
+    r.add_argument("--wrap", choices=WRAPS)
+    r.add_argument("--cull", choices=CULLS)
+    r.add_argument("--light", metavar="X,Y,Z", help="direction the light travels (world space)")
+    r.add_argument("--depth", metavar="OUT.npy|OUT.png", help="also save the depth (see below)")
+
+    d = sub.add_parser("diff", help="compare two images", epilog=DIFF_EPILOG,
+                       formatter_class=fmt)
+    _add_debug(d, top=False)
+    d.add_argument("a", metavar="A.png", help="the image under test")
+    d.add_argument("b", metavar="B.png", help="the reference image")
+    d.add_argument("--heatmap", metavar="OUT.png", help="write a heat map of the differences")
+    d.add_argument("--max-diff", type=_non_negative_int, default=DEFAULT_MAX_DIFF, metavar="N",
+                   help=f"per-channel threshold of a bad pixel (default {DEFAULT_MAX_DIFF})")
+    d.add_argument("--max-bad-fraction", type=_fraction, default=DEFAULT_MAX_BAD_FRACTION,
+                   metavar="F",
+                   help=f"allowed fraction of bad pixels (default {DEFAULT_MAX_BAD_FRACTION:g})")
+    d.add_argument("--background", type=_rgb, metavar="R,G,B",
+                   help="background color: also report the coverage mismatch")
+    d.add_argument("--json", action="store_true", help="print one JSON object")
+
+    # These two own their flags: everything after the subcommand is passed through.
+    for name, what in (("conformance", "run the CPU-vs-GPU conformance suite"),
+                       ("bench", "time the CPU renderer")):
+        p = sub.add_parser(name, help=what, add_help=False)
+        _add_debug(p, top=False)
+    return parser
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def _say(stream: IO[str], message: str) -> None:
+    print(message, file=stream, flush=True)
+
+
+def _check_output(path: str, flag: str, suffixes: tuple[str, ...]) -> Path:
+    """An output file name that can be written: right suffix, folder exists and writable."""
+    p = Path(path)
+    if p.suffix.lower() not in suffixes:
+        want = " or ".join(suffixes)
+        raise UsageError(f"{flag} {path}: the file name must end in {want}")
+    if p.is_dir():
+        raise RasterlabError("is a directory, not a file to write", file=path)
+    parent = p.parent
+    if not parent.is_dir():
+        raise RasterlabError(f"cannot write: no such directory {str(parent)!r}", file=path)
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise RasterlabError(f"cannot write: directory {str(parent)!r} is not writable",
+                             file=path)
+    return p
+
+
+def _atomic_write(path: Path, write: Callable[[IO[bytes]], None]) -> None:
+    """Write through ``write(file)`` into a temporary file next to ``path``, then replace."""
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as e:
+        raise RasterlabError(f"cannot write: {e.strerror or e}", file=path) from None
+    try:
+        with os.fdopen(fd, "wb") as f:
+            umask = os.umask(0)
+            os.umask(umask)
+            with contextlib.suppress(AttributeError, OSError):
+                os.fchmod(f.fileno(), 0o666 & ~umask)
+            write(f)
+        os.replace(tmp, path)
+    except BaseException as e:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        if isinstance(e, OSError):
+            raise RasterlabError(f"cannot write: {e.strerror or e}", file=path) from None
+        raise
+
+
+def depth_to_png16(depth: np.ndarray, coverage: np.ndarray | None = None) -> np.ndarray:
+    """(H, W) float depth -> (H, W) uint16: 0 not drawn, nearest 65535 .. farthest 1."""
+    depth = np.asarray(depth, dtype=np.float64)
+    drawn = depth > 0 if coverage is None else np.asarray(coverage, dtype=bool)
+    out = np.zeros(depth.shape, np.uint16)
+    if drawn.any():
+        values = depth[drawn]
+        lo, hi = float(values.min()), float(values.max())
+        if hi > lo:
+            t = (hi - values) / (hi - lo)  # 1 at the nearest, 0 at the farthest
+            out[drawn] = (1.0 + np.rint(t * 65534.0)).astype(np.uint16)
+        else:
+            out[drawn] = 65535
+    return out
+
+
+def save_depth(path: Path, depth: np.ndarray, coverage: np.ndarray | None = None) -> None:
+    """``.npy``: the float32 array; ``.png``: :func:`depth_to_png16` as a 16-bit PNG."""
+    if path.suffix.lower() == ".npy":
+        array = np.ascontiguousarray(depth, dtype=np.float32)
+        _atomic_write(path, lambda f: np.save(f, array, allow_pickle=False))
+    else:
+        from PIL import Image
+
+        image = Image.fromarray(depth_to_png16(depth, coverage))
+        _atomic_write(path, lambda f: image.save(f, format="PNG"))
+
+
+# --------------------------------------------------------------------------- commands
+
+
+def cmd_render(args: argparse.Namespace) -> int:
+    from .compare import save_png
+    from .prepare import prepare_scene
+    from .scene import apply_overrides, load_scene, parse_size, parse_vec3
+
+    out = _check_output(args.output, "-o", (".png",))
+    depth_path = _check_output(args.depth, "--depth", (".npy", ".png")) if args.depth else None
+    size = parse_size(args.size) if args.size is not None else None
+    light = parse_vec3(args.light, "--light") if args.light is not None else None
+
+    start = time.perf_counter()
+    scene = load_scene(args.input)
+    scene = apply_overrides(
+        scene, shading=args.shading, texture=args.texture, normal_map=args.normal_map,
+        size=size, interpolation=args.interpolation, filter=args.filter, light=light,
+        wrap=args.wrap, cull=args.cull,
+    )
+    prep = prepare_scene(scene)
+    for warning in prep.warnings:
+        _say(sys.stderr, f"{PROG}: warning: {warning}")
+
+    if args.backend == "gpu":
+        try:
+            import gpu_ref
+        except ImportError as e:
+            raise GpuUnavailableError(f"the GPU backend is not installed ({e})") from e
+        renderer = getattr(gpu_ref, "GpuRenderer", None)
+        if renderer is None:  # only render(scene): it prepares the scene again
+            frame = gpu_ref.render(scene)
+        else:
+            with renderer() as r:
+                frame = r.draw(prep)
+    else:
+        from .render import draw
+
+        if not kernels_cached():
+            _say(sys.stderr, COMPILING_NOTE)
+        frame = draw(prep)
+    seconds = time.perf_counter() - start
+
+    save_png(out, frame.color)
+    if depth_path is not None:
+        save_depth(depth_path, frame.depth, frame.coverage)
+    h, w = frame.color.shape[:2]
+    also = f", depth {depth_path}" if depth_path is not None else ""
+    _say(sys.stdout, f"wrote {out} ({w}x{h}, {args.backend}, {seconds:.2f} s{also})")
+    return 0
+
+
+def cmd_diff(args: argparse.Namespace) -> int:
+    from .compare import compare_images, heatmap, load_rgb, save_png
+
+    heat_path = _check_output(args.heatmap, "--heatmap", (".png",)) if args.heatmap else None
+    a = load_rgb(args.a)
+    b = load_rgb(args.b)
+    if a.shape != b.shape:
+        raise RasterlabError(
+            f"{args.a} is {a.shape[1]}x{a.shape[0]} but {args.b} is {b.shape[1]}x{b.shape[0]}"
+        )
+    metrics = compare_images(a, b, max_diff=args.max_diff, background=args.background)
+    passed = metrics.within(max_bad_fraction=args.max_bad_fraction)
+    if heat_path is not None:
+        save_png(heat_path, heatmap(a, b, max_diff=args.max_diff, background=args.background))
+    if args.json:
+        record = metrics.to_dict()
+        record.update(passed=passed, max_bad_fraction=args.max_bad_fraction, a=args.a, b=args.b)
+        _say(sys.stdout, json.dumps(record))
+    else:
+        verdict = "PASS" if passed else "FAIL"
+        _say(sys.stdout, metrics.format())
+        _say(sys.stdout, f"{verdict}: bad pixel fraction {metrics.bad_fraction:.6g} "
+                         f"{'<=' if passed else '>'} {args.max_bad_fraction:g}")
+    return 0 if passed else 1
+
+
+def _delegate(module: str, argv: list[str]) -> int:
+    import importlib
+
+    try:
+        mod = importlib.import_module(f"cpu_raster.{module}")
+    except ModuleNotFoundError as e:
+        if e.name != f"cpu_raster.{module}":
+            raise
+        raise RasterlabError(f"'{module}' is not available in this installation") from None
+    return int(mod.main(argv))
+
+
+# --------------------------------------------------------------------------- main
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``rasterlab`` with ``argv`` (default ``sys.argv[1:]``); returns the exit code."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    debug = False
+    try:
+        parser = build_parser()
+        try:
+            args, rest = parser.parse_known_args(argv)
+        except SystemExit as e:  # --help
+            return e.code if isinstance(e.code, int) else 0
+        debug = bool(getattr(args, "debug", False))
+        if args.command in ("conformance", "bench"):
+            return _delegate(args.command, rest)
+        if rest:
+            raise UsageError(f"unrecognized arguments: {' '.join(rest)}")
+        return cmd_render(args) if args.command == "render" else cmd_diff(args)
+    except KeyboardInterrupt:
+        return 130
+    except (UsageError, RasterlabError) as e:
+        if debug and not isinstance(e, UsageError):
+            traceback.print_exc()
+        _say(sys.stderr, f"{PROG}: error: {e}")
+        return 2
+    except GpuUnavailableError as e:
+        if debug:
+            traceback.print_exc()
+        _say(sys.stderr, f"{PROG}: error: GPU backend unavailable: {e}")
+        return 3

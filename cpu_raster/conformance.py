@@ -1,0 +1,144 @@
+"""``rasterlab conformance``: every case of :mod:`cpu_raster.cases` on both backends.
+
+For each case: prepare the scene once, draw it with the CPU rasterizer and with gpu_ref
+(OpenGL), compare (SPEC section 6) against the case's tolerance, run the case's extra
+checks (an exact reference image, coverage counted over passes), save cpu / gpu / heat map
+PNGs, and finally write report.html and report.json. Exit 1 if any case fails.
+"""
+
+from __future__ import annotations
+
+import argparse
+import fnmatch
+import sys
+import tempfile
+import time
+import traceback
+from pathlib import Path
+
+import numpy as np
+
+from .cases import Case, all_cases
+from .compare import compare_images, heatmap, save_png
+from .prepare import prepare_scene
+from .render import draw
+from .report import CaseResult, default_environment, write_report
+
+
+def select(cases: list[Case], pattern: str | None) -> list[Case]:
+    """Cases whose name contains ``pattern`` or matches it as a glob (``-k``)."""
+    if not pattern:
+        return cases
+    return [c for c in cases if pattern in c.name or fnmatch.fnmatch(c.name, pattern)]
+
+
+def reference_check(name: str, image: np.ndarray, case: Case) -> str:
+    """PASS/FAIL line: the fraction of reference pixels within the reference's max_diff."""
+    ref = case.reference
+    d = np.abs(image.astype(np.int16) - ref.image.astype(np.int16)).max(axis=2)
+    n = int(ref.mask.sum())
+    ok = float((d[ref.mask] <= ref.max_diff).mean()) if n else 0.0
+    verdict = "PASS" if ok >= ref.min_fraction else "FAIL"
+    return (f"{verdict} {name}: {ok:.4%} of {n} exact pixels within {ref.max_diff} "
+            f"(need {ref.min_fraction:.2%}; max diff {int(d[ref.mask].max()) if n else 0})")
+
+
+def coverage_count(coverages: list[np.ndarray]) -> np.ndarray:
+    """(H, W) int: how many passes covered each pixel."""
+    return np.sum(np.stack(coverages), axis=0)
+
+
+def count_check(name: str, counts: np.ndarray) -> str:
+    zero = int((counts == 0).sum())
+    many = int((counts > 1).sum())
+    verdict = "PASS" if zero == 0 and many == 0 else "FAIL"
+    return (f"{verdict} {name}: {counts.size - zero - many} of {counts.size} pixels covered "
+            f"exactly once ({zero} never, {many} more than once)")
+
+
+def run_case(case: Case, gpu, out_dir: Path) -> CaseResult:
+    """Render one case on both backends and judge it."""
+    tol = case.tolerance
+    prep = prepare_scene(case.scene)
+    t0 = time.perf_counter()
+    cpu = draw(prep)
+    t1 = time.perf_counter()
+    ref_gpu = gpu.draw(prep)
+    t2 = time.perf_counter()
+    metrics = compare_images(cpu.color, ref_gpu.color, max_diff=tol.max_diff,
+                             coverage_a=cpu.coverage, coverage_b=ref_gpu.coverage)
+    passed = metrics.within(max_bad_fraction=tol.max_bad_fraction,
+                            max_coverage_fraction=tol.max_coverage_fraction)
+    checks: dict[str, str] = {}
+    images = {"cpu": f"{case.name}-cpu.png", "gpu": f"{case.name}-gpu.png",
+              "heatmap": f"{case.name}-heat.png"}
+    save_png(out_dir / images["cpu"], cpu.color)
+    save_png(out_dir / images["gpu"], ref_gpu.color)
+    save_png(out_dir / images["heatmap"], heatmap(cpu.color, ref_gpu.color,
+                                                  max_diff=tol.max_diff,
+                                                  coverage_a=cpu.coverage,
+                                                  coverage_b=ref_gpu.coverage))
+    if case.reference is not None:
+        images["exact"] = f"{case.name}-exact.png"
+        save_png(out_dir / images["exact"], case.reference.image)
+        checks["cpu vs exact"] = reference_check("cpu", cpu.color, case)
+        checks["gpu vs exact"] = reference_check("gpu", ref_gpu.color, case)
+    if case.passes:
+        preps = [prepare_scene(s) for s in case.passes]
+        checks["cpu coverage"] = count_check(
+            "cpu", coverage_count([draw(p).coverage for p in preps]))
+        checks["gpu coverage"] = count_check(
+            "gpu", coverage_count([gpu.draw(p).coverage for p in preps]))
+    passed = passed and all(v.startswith("PASS") for v in checks.values())
+    return CaseResult(case.name, case.description, tol.as_dict(), metrics, passed, images,
+                      {"cpu": t1 - t0, "gpu": t2 - t1}, None, checks)
+
+
+def run(out_dir: Path, pattern: str | None = None, *, progress=None) -> list[CaseResult]:
+    """Run the selected cases and write the report into ``out_dir``."""
+    from gpu_ref import GpuRenderer
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    results: list[CaseResult] = []
+    with tempfile.TemporaryDirectory(prefix="rasterlab-cases-") as work, GpuRenderer() as gpu:
+        cases = select(all_cases(Path(work)), pattern)
+        for k, case in enumerate(cases, 1):
+            try:
+                res = run_case(case, gpu, out_dir)
+            except Exception as e:  # noqa: BLE001 - a crashed case is reported, not fatal
+                res = CaseResult(case.name, case.description, case.tolerance.as_dict(), None,
+                                 False, error="".join(traceback.format_exception_only(e)))
+                if progress is not None:
+                    traceback.print_exc()
+            results.append(res)
+            if progress is not None:
+                progress(k, len(cases), res)
+        env = default_environment()
+        env["gl_renderer"] = gpu.renderer
+        write_report(out_dir, results, environment=env)
+    return results
+
+
+def _progress(k: int, n: int, res: CaseResult) -> None:
+    m = res.metrics
+    detail = res.error.strip() if res.error else (
+        f"bad {m.bad_fraction:.4%}, coverage {m.coverage_mismatch}, max {m.max_abs}")
+    status = "FAIL" if res.failed else "ok"
+    print(f"[{k:3d}/{n}] {status:4s} {res.name}: {detail}", file=sys.stderr, flush=True)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``rasterlab conformance [--out DIR] [-k PATTERN]``; returns the exit code."""
+    parser = argparse.ArgumentParser(prog="rasterlab conformance",
+                                     description="Render every conformance case on the CPU "
+                                     "and GPU backends and compare them.")
+    parser.add_argument("--out", default="conformance-out", type=Path,
+                        help="report folder (default: conformance-out)")
+    parser.add_argument("-k", dest="pattern", default=None,
+                        help="only cases whose name contains PATTERN (or matches the glob)")
+    args = parser.parse_args(argv)
+    results = run(args.out, args.pattern, progress=_progress)
+    failed = [r for r in results if r.failed]
+    print(f"{len(results) - len(failed)} passed, {len(failed)} failed; report: "
+          f"{args.out / 'report.html'}")
+    return 1 if failed else 0

@@ -1,0 +1,980 @@
+"""Wavefront OBJ / MTL reading, as the lectures use it.
+
+``load_obj(path) -> Mesh``: positions, texture coordinates and normals each with their own
+index arrays (``f v/vt/vn`` may use different indices per stream), polygons triangulated as
+fans, relative (negative) indices resolved, materials from ``mtllib`` / ``usemtl``.
+``parse_obj_text(text, source) -> Mesh`` does the same for text already in memory (``source``
+names the file in messages, and MTL files are looked up beside it).
+
+What is read
+------------
+- ``v x y z [w]`` and ``v x y z r g b [a]``: the position; a w component is dropped (not
+  divided by: rational OBJ geometry is not supported), vertex colors are dropped.
+- ``vt u [v [w]]``: (u, v); a missing v is 0, a third value is dropped.
+- ``vn x y z``: kept as written, not normalised.
+- ``f`` (and the old ``fo``) in the four forms ``v``, ``v/vt``, ``v//vn``, ``v/vt/vn``, with
+  separate position / texture / normal indices. Negative indices count back from the
+  elements read so far (``-1`` is the last ``v`` above the face); positive ones may refer to
+  elements further down the file. Polygons become fans (v0, vi, vi+1). An empty texture or
+  normal field (``1/``, ``1//``, ``1/2/``) is read as absent.
+- ``mtllib`` (any number, anywhere in the file; the rest of the line is the file name, or,
+  when no file of that name exists, a list of names), ``usemtl`` (the rest of the line),
+  and in the MTL ``newmtl``, ``Kd`` and ``map_Kd`` (options such as ``-s 1 1 1`` before the
+  file name are skipped; the name is resolved relative to the MTL's folder and stored as an
+  absolute path). Other MTL statements are ignored silently.
+- ``o``, ``g``, ``s`` are ignored silently. Comments run from ``#`` to the end of the line.
+  A line ending in ``\\`` continues on the next one. CRLF, CR, tabs, repeated spaces, a last
+  line without a newline, UTF-8 with or without a BOM and UTF-16 / UTF-32 with a BOM (or
+  UTF-16 without one, recognised by its zero bytes) are all read.
+
+What happens with bad input
+---------------------------
+Errors are :class:`~cpu_raster.errors.RasterlabError` naming the file and, where there is
+one, the 1-based line (the first offending line of the file). No other exception escapes
+for any file contents.
+
+- Missing file, a directory, an unreadable file: error (no line).
+- Bytes that are not valid UTF-8 / UTF-16, or a NUL character: error at that line.
+- A number that is not a plain decimal (``1,5``, ``1_0``, ``0x10``, ``1.#QNAN``): error.
+- ``nan`` / ``inf``: error "non-finite"; a magnitude above 1e30: error "coordinate too large".
+- ``v`` or ``vn`` with fewer than 3 numbers, ``vt`` with none, or more numbers than the forms
+  above allow: error.
+- Face index 0, a non-integer index, an index out of range (positive indices are checked
+  against the file's final counts, negative ones against the counts read so far), more than
+  two ``/`` in a face vertex: error at the face's line.
+- A face where some vertices have a texture (or normal) index and others do not: error.
+  Different faces may differ: a face without ``vt`` gets -1 in ``face_uv``.
+- A file with no faces (empty, only comments, only vertices): error "no faces".
+- In an MTL: malformed ``Kd`` numbers (or not 1 or 3 of them), ``newmtl`` or ``map_Kd``
+  without a name, undecodable bytes: error naming the MTL file and line. A missing or
+  unreadable-as-file (directory) MTL is only a warning.
+
+Warnings (kept in ``Mesh.warnings``, not raised or printed here; the CLI prints them):
+
+- Faces with fewer than 3 vertices: skipped, one warning with their count.
+- ``l`` and ``p`` elements: ignored, one warning per kind with the count.
+- Any other unknown keyword: ignored, one warning per keyword.
+- A missing MTL file, a ``usemtl`` name defined in no MTL (the faces get a plain white
+  ``Material`` of that name), a material defined twice (the first wins), a ``map_Kd`` whose
+  image does not exist (the path is kept; the renderer fails when it loads it).
+
+Degenerate triangles (repeated indices, collinear or coincident corners) are kept: the
+rasterizer draws nothing for a zero-area triangle, and dropping them here would change the
+face numbering.
+"""
+
+from __future__ import annotations
+
+import codecs
+import os
+import re
+from dataclasses import dataclass, field
+from itertools import compress
+from pathlib import Path
+
+import numpy as np
+
+from cpu_raster.errors import RasterlabError
+
+
+@dataclass(frozen=True)
+class Material:
+    """One ``newmtl`` block: diffuse color ``Kd`` (0..1 floats) and ``map_Kd`` (absolute path or None)."""  # noqa: E501
+
+    name: str
+    kd: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    map_kd: Path | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class Mesh:
+    """A triangulated OBJ mesh.
+
+    positions:   (P, 3) float64, the ``v`` lines (a w component or vertex colors dropped)
+    uvs:         (T, 2) float64, the ``vt`` lines (u, v; a third value dropped, a missing v is 0)
+    normals:     (N, 3) float64, the ``vn`` lines as written (not normalised)
+    face_pos:    (F, 3) int32, 0-based indices into positions
+    face_uv:     (F, 3) int32, 0-based indices into uvs, -1 where the face gave none
+    face_nrm:    (F, 3) int32, 0-based indices into normals, -1 where the face gave none
+    face_mat:    (F,)   int32, index into materials, -1 where no ``usemtl`` applied
+    materials:   the materials named by ``usemtl``, in first-use order
+    source:      the file it came from
+    warnings:    human-readable warnings met while reading (missing MTL, ignored elements)
+    """
+
+    positions: np.ndarray
+    uvs: np.ndarray
+    normals: np.ndarray
+    face_pos: np.ndarray
+    face_uv: np.ndarray
+    face_nrm: np.ndarray
+    face_mat: np.ndarray
+    materials: tuple[Material, ...] = ()
+    source: Path | None = None
+    warnings: tuple[str, ...] = field(default_factory=tuple)
+
+    @property
+    def has_uvs(self) -> bool:
+        """True when every face has texture indices."""
+        return self.face_uv.size > 0 and bool(np.all(self.face_uv >= 0))
+
+    @property
+    def has_normals(self) -> bool:
+        """True when every face has normal indices."""
+        return self.face_nrm.size > 0 and bool(np.all(self.face_nrm >= 0))
+
+    @property
+    def texture_path(self) -> Path | None:
+        """The ``map_Kd`` of the first material that has one (the object's texture), else None."""
+        for m in self.materials:
+            if m.map_kd is not None:
+                return m.map_kd
+        return None
+
+
+# ------------------------------------------------------------------------------------------
+# Public entry points
+# ------------------------------------------------------------------------------------------
+
+#: Largest coordinate magnitude accepted in ``v`` / ``vt`` / ``vn`` lines.
+MAX_COORDINATE = 1e30
+
+
+def load_obj(path: str | os.PathLike[str]) -> Mesh:
+    """Read an OBJ file (and the MTL files it names) into a :class:`Mesh`.
+
+    Raises :class:`RasterlabError` (file, line, reason) for anything wrong with the file;
+    see the module docstring for what counts as an error and what only as a warning.
+    """
+    source = Path(path)
+    return parse_obj_text(read_text(source), source)
+
+
+def parse_obj_text(text: str, source: str | os.PathLike[str]) -> Mesh:
+    """Parse OBJ text already in memory. ``source`` names it in messages; MTL files named by
+    ``mtllib`` are looked up in ``source``'s folder."""
+    src = Path(source)
+    return _ObjParser(text, src).parse()
+
+
+def read_text(path: str | os.PathLike[str]) -> str:
+    """Read a text file as OBJ / MTL files are read: UTF-8 (BOM optional), or UTF-16 /
+    UTF-32 with a BOM, or UTF-16 without one. Line ends are left as they are.
+
+    Raises :class:`RasterlabError` for a missing file, a directory, an unreadable file, bytes
+    that do not decode (naming the line) and NUL characters (naming the line).
+    """
+    p = Path(path)
+    try:
+        data = p.read_bytes()
+    except FileNotFoundError:
+        raise RasterlabError("file not found", p) from None
+    except IsADirectoryError:
+        raise RasterlabError("is a directory, not a file", p) from None
+    except OSError as e:
+        raise RasterlabError(f"cannot read file: {e.strerror or e}", p) from None
+    except ValueError as e:  # e.g. an embedded NUL in the file name
+        raise RasterlabError(f"invalid file name: {e}", p) from None
+    return _decode(data, p)
+
+
+# ------------------------------------------------------------------------------------------
+# Decoding
+# ------------------------------------------------------------------------------------------
+
+
+def _line_number(text_before: str) -> int:
+    """1-based number of the line that starts after ``text_before`` (CRLF, CR, LF ends)."""
+    return text_before.count("\n") + text_before.count("\r") - text_before.count("\r\n") + 1
+
+
+def _guess_encoding(data: bytes) -> str:
+    if data.startswith((codecs.BOM_UTF32_LE, codecs.BOM_UTF32_BE)):
+        return "utf-32"
+    if data.startswith((codecs.BOM_UTF16_LE, codecs.BOM_UTF16_BE)):
+        return "utf-16"
+    if data.startswith(codecs.BOM_UTF8):
+        return "utf-8-sig"
+    if b"\x00" in data and len(data) % 2 == 0:
+        half = len(data) // 2
+        if data[1::2].count(0) == half:
+            return "utf-16-le"
+        if data[0::2].count(0) == half:
+            return "utf-16-be"
+    return "utf-8"
+
+
+def _decode(data: bytes, source: Path) -> str:
+    encoding = _guess_encoding(data)
+    try:
+        text = data.decode(encoding)
+    except UnicodeDecodeError as e:
+        before = data[: e.start].decode(encoding, errors="replace")
+        raise RasterlabError(
+            f"not valid {encoding.upper()} text ({e.reason})", source, _line_number(before)
+        ) from None
+    nul = text.find("\x00")
+    if nul >= 0:
+        raise RasterlabError(
+            "binary data (NUL character), not a text file", source, _line_number(text[:nul])
+        )
+    return text
+
+
+def _normalize(text: str) -> str:
+    """Drop BOM characters (U+FEFF anywhere) and turn CRLF and CR line ends into LF."""
+    if "\ufeff" in text:
+        text = text.replace("\ufeff", "")
+    if "\r" in text:
+        text = text.replace("\r\n", "\n").replace("\r", "\n")
+    return text
+
+
+def _split_lines(text: str) -> list[str]:
+    """Physical lines (LF, CRLF or CR ends) with continuation lines (``\\``) merged into the
+    first of them and the others left empty, so list index + 1 stays the line number."""
+    text = _normalize(text)
+    lines = text.split("\n")
+    if "\\" not in text:
+        return lines
+    n = len(lines)
+    i = 0
+    while i < n:
+        s = lines[i]
+        j = i
+        while True:
+            body = s.split("#", 1)[0].rstrip()
+            if not body.endswith("\\"):
+                break
+            s = body[:-1] + " "
+            if j + 1 >= n:
+                break
+            j += 1
+            s += lines[j]
+            lines[j] = ""
+        lines[i] = s
+        i = j + 1
+    return lines
+
+
+# ------------------------------------------------------------------------------------------
+# Numbers
+# ------------------------------------------------------------------------------------------
+
+_FLOAT_RE = re.compile(r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?", re.ASCII)
+_INT_RE = re.compile(r"[-+]?[0-9]+", re.ASCII)
+_NONFINITE_WORDS = ("nan", "inf", "infinity")
+
+
+def _number_error(token: str, what: str) -> str:
+    if token.lstrip("+-").lower() in _NONFINITE_WORDS:
+        return f"non-finite {what} {token!r}"
+    if _FLOAT_RE.fullmatch(token):
+        return f"{what} too large: {token!r} (limit {MAX_COORDINATE:g})"
+    return f"malformed number {token!r} in {what}"
+
+
+def _floats(flat: list[str], lens: np.ndarray, lines: list[int], what: str, source: Path):
+    """All tokens as float64, checked: plain decimals, finite, at most MAX_COORDINATE."""
+    ok = False
+    vals = None
+    joined = "".join(flat)
+    if joined.isascii() and "_" not in joined:
+        try:
+            vals = np.fromiter(map(float, flat), dtype=np.float64, count=len(flat))
+            ok = True
+        except ValueError:
+            ok = False
+    if not ok:
+        # Slow path: find the first token that is not a plain decimal number.
+        owner = np.repeat(np.arange(len(lens)), lens)
+        for k, tok in enumerate(flat):
+            if not _FLOAT_RE.fullmatch(tok):
+                raise RasterlabError(_number_error(tok, what), source, lines[owner[k]])
+        raise AssertionError("unreachable: every token matched")  # pragma: no cover
+    bad = ~(np.abs(vals) <= MAX_COORDINATE)  # catches nan too
+    if bad.any():
+        k = int(np.argmax(bad))
+        owner = int(np.searchsorted(np.cumsum(lens), k, side="right"))
+        raise RasterlabError(_number_error(flat[k], what), source, lines[owner])
+    return vals
+
+
+def _vectors(
+    flat: list[str],
+    lens_list: list[int],
+    lines: list[int],
+    keyword: str,
+    nmin: int,
+    nmax: int,
+    keep: int,
+    what: str,
+    source: Path,
+) -> np.ndarray:
+    """Rows of ``keep`` floats from lines of ``nmin..nmax`` numbers (missing columns 0)."""
+    if not lens_list:
+        return np.zeros((0, keep), dtype=np.float64)
+    lens = np.asarray(lens_list, dtype=np.int64)
+    bad = (lens < nmin) | (lens > nmax)
+    if bad.any():
+        j = int(np.argmax(bad))
+        expect = f"{nmin}" if nmin == nmax else f"{nmin} to {nmax}"
+        raise RasterlabError(
+            f"'{keyword}' needs {expect} numbers, got {int(lens[j])}", source, lines[j]
+        )
+    vals = _floats(flat, lens, lines, what, source)
+    if (lens == keep).all():
+        return vals.reshape(-1, keep)
+    starts = np.cumsum(lens) - lens
+    out = np.zeros((len(lens), keep), dtype=np.float64)
+    for c in range(keep):
+        has = lens > c
+        out[has, c] = vals[starts[has] + c]
+    return out
+
+
+# ------------------------------------------------------------------------------------------
+# Face vertices
+# ------------------------------------------------------------------------------------------
+
+# Bytes allowed in the joined face tokens of the fast path: digits, '/', '-', '+', ' '.
+_FACE_BYTE_OK = np.zeros(256, dtype=bool)
+_FACE_BYTE_OK[[ord(c) for c in "0123456789/-+ "]] = True
+_MAX_INDEX_DIGITS = 18  # fits int64 without overflow
+
+
+def _face_vertices_fast(tokens: list[str]) -> tuple[np.ndarray, bool, bool] | None:
+    """Parse face-vertex tokens that all share one form, vectorised.
+
+    Returns (raw (n, 3) int64 with 0 for absent fields, has_uv, has_normal), or None when
+    the tokens are not uniform and well-formed (the slow path then finds the error)."""
+    t0 = tokens[0]
+    ns = t0.count("/")
+    ntok = len(tokens)
+    s = " ".join(tokens)
+    if ns == 0:
+        cols, has_t, has_n = (0,), False, False
+    elif ns == 1:
+        cols, has_t, has_n = (0, 1), True, False
+    elif ns == 2 and "//" in t0:
+        if s.count("//") != ntok:
+            return None
+        s = s.replace("//", "/")
+        ns = 1
+        cols, has_t, has_n = (0, 2), False, True
+    elif ns == 2:
+        cols, has_t, has_n = (0, 1, 2), True, True
+    else:
+        return None
+    if not s.isascii():
+        return None
+    b = np.frombuffer(s.encode("ascii"), dtype=np.uint8)
+    if not _FACE_BYTE_OK[b].all():
+        return None
+    sp = b == 32
+    sl = b == 47
+    if np.count_nonzero(sl) != ns * ntok:
+        return None
+    sep_at = np.flatnonzero(sp | sl)
+    # Every token has exactly ns slashes: the separators run (ns slashes, one space) repeated.
+    if sep_at.size != ntok * (ns + 1) - 1:
+        return None
+    if ns and not (sp[sep_at] == (np.arange(1, sep_at.size + 1) % (ns + 1) == 0)).all():
+        return None
+    starts = np.concatenate(([0], sep_at + 1))
+    ends = np.concatenate((sep_at, [b.size]))
+    width = ends - starts
+    if width.min() < 1 or width.max() > _MAX_INDEX_DIGITS:
+        return None
+    sign = (b == 45) | (b == 43)
+    if sign.any():
+        at_start = np.zeros(b.size, dtype=bool)
+        at_start[starts] = True
+        if (sign & ~at_start).any():
+            return None
+        if (sign[starts] & (width < 2)).any():
+            return None
+    vals = np.fromstring(s.replace("/", " "), dtype=np.int64, sep=" ")
+    k = len(cols)
+    if vals.size != ntok * k:  # pragma: no cover - guarded by the checks above
+        return None
+    raw = np.zeros((ntok, 3), dtype=np.int64)
+    raw[:, list(cols)] = vals.reshape(ntok, k)
+    return raw, has_t, has_n
+
+
+_INDEX_CLAMP = 1 << 62  # larger indices are out of range anyway; keeps int64 arithmetic safe
+
+
+def _parse_index(field_text: str) -> int | None:
+    if not _INT_RE.fullmatch(field_text):
+        return None
+    v = int(field_text) if len(field_text) <= 20 else (1 << 63)
+    return max(-_INDEX_CLAMP, min(_INDEX_CLAMP, v))
+
+
+def _face_vertices_slow(
+    tokens: list[str], lens: list[int], lines: list[int], source: Path
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Token by token, with exact errors. Returns raw (n, 3) int64, has_uv (n,), has_nrm (n,)."""
+    raw: list[tuple[int, int, int]] = []
+    has_t: list[bool] = []
+    has_n: list[bool] = []
+    k = 0
+    for nverts, line in zip(lens, lines, strict=True):
+        face_t = face_n = None
+        for tok in tokens[k : k + nverts]:
+            parts = tok.split("/")
+            if len(parts) > 3:
+                raise RasterlabError(
+                    f"malformed face vertex {tok!r} (more than three fields)", source, line
+                )
+            vals = [0, 0, 0]
+            present = [False, False, False]
+            for c, part in enumerate(parts):
+                if part == "" and c > 0:
+                    continue
+                v = _parse_index(part)
+                if v is None:
+                    what = ("position", "texture", "normal")[c]
+                    raise RasterlabError(
+                        f"malformed {what} index {part!r} in face vertex {tok!r}", source, line
+                    )
+                vals[c] = v
+                present[c] = True
+            if face_t is None:
+                face_t, face_n = present[1], present[2]
+            elif present[1] != face_t:
+                raise RasterlabError(
+                    "face mixes vertices with and without texture coordinates", source, line
+                )
+            elif present[2] != face_n:
+                raise RasterlabError("face mixes vertices with and without normals", source, line)
+            raw.append((vals[0], vals[1], vals[2]))
+            has_t.append(present[1])
+            has_n.append(present[2])
+        k += nverts
+    return (
+        np.array(raw, dtype=np.int64).reshape(-1, 3),
+        np.array(has_t, dtype=bool),
+        np.array(has_n, dtype=bool),
+    )
+
+
+# ------------------------------------------------------------------------------------------
+# MTL
+# ------------------------------------------------------------------------------------------
+
+# map_* options and how many arguments each takes (min, max); numbers unless noted.
+_MAP_OPTIONS = {
+    "-blendu": (1, 1),
+    "-blendv": (1, 1),
+    "-boost": (1, 1),
+    "-cc": (1, 1),
+    "-clamp": (1, 1),
+    "-imfchan": (1, 1),
+    "-mm": (1, 2),
+    "-o": (1, 3),
+    "-s": (1, 3),
+    "-t": (1, 3),
+    "-texres": (1, 1),
+    "-bm": (1, 1),
+    "-type": (1, 1),
+}
+
+
+def _strip_map_options(rest: str) -> str | None:
+    """The part of a ``map_Kd`` argument after its leading options (original spacing kept),
+    or None when an option is not understood."""
+    spans = [(m.start(), m.group()) for m in re.finditer(r"\S+", rest)]
+    i = 0
+    while i < len(spans) and spans[i][1].startswith("-") and not _FLOAT_RE.fullmatch(spans[i][1]):
+        opt = spans[i][1].lower()
+        if opt not in _MAP_OPTIONS:
+            return None
+        lo, hi = _MAP_OPTIONS[opt]
+        i += 1
+        taken = 0
+        while taken < hi and i < len(spans) - 1:  # never eat the last token (the file)
+            arg = spans[i][1]
+            if taken >= lo and not _FLOAT_RE.fullmatch(arg):
+                break
+            i += 1
+            taken += 1
+        if taken < lo:
+            return None
+    if i >= len(spans):
+        return None
+    return rest[spans[i][0] :].strip()
+
+
+def _existing(folder: Path, name: str) -> Path | None:
+    for variant in dict.fromkeys((name, name.replace("\\", "/"))):
+        try:
+            p = folder / variant
+            if p.is_file():
+                return p
+        except (OSError, ValueError):
+            continue
+    return None
+
+
+def _absolute(p: Path) -> Path:
+    return Path(os.path.abspath(p))
+
+
+def _resolve_map(rest: str, folder: Path) -> tuple[Path, bool]:
+    """(absolute path, exists) for a ``map_Kd`` argument: the whole rest of the line if such
+    a file exists, else the name after the options, else the last token."""
+    rest = rest.strip()
+    stripped = _strip_map_options(rest)
+    last = rest.split()[-1]
+    for cand in (rest, stripped, last):
+        if cand:
+            hit = _existing(folder, cand)
+            if hit is not None:
+                return _absolute(hit), True
+    name = stripped if stripped else last
+    return _absolute(folder / name.replace("\\", "/")), False
+
+
+def _parse_mtl(text: str, source: Path, warn: list[str]) -> dict[str, Material]:
+    """``newmtl`` / ``Kd`` / ``map_Kd`` of one MTL file; other statements are ignored."""
+    folder = source.parent
+    found: dict[str, Material] = {}
+    name: str | None = None
+    kd = (1.0, 1.0, 1.0)
+    map_kd: Path | None = None
+
+    def finish() -> None:
+        if name is None:
+            return
+        if name in found:
+            warn.append(f"{source}: material {name!r} defined twice; the first one is used")
+            return
+        found[name] = Material(name=name, kd=kd, map_kd=map_kd)
+
+    for lineno, line in enumerate(_split_lines(text), 1):
+        if "#" in line:
+            line = line[: line.index("#")]
+        parts = line.split(None, 1)
+        if not parts:
+            continue
+        kw = parts[0].lower()
+        rest = parts[1].strip() if len(parts) > 1 else ""
+        if kw == "newmtl":
+            finish()
+            if not rest:
+                raise RasterlabError("'newmtl' without a material name", source, lineno)
+            name, kd, map_kd = rest, (1.0, 1.0, 1.0), None
+        elif kw == "kd":
+            if name is None:
+                warn.append(f"{source}:{lineno}: 'Kd' before any 'newmtl' ignored")
+                continue
+            toks = rest.split()
+            if toks and toks[0].lower() in ("spectral", "xyz"):
+                warn.append(f"{source}:{lineno}: 'Kd {toks[0]}' not supported, ignored")
+                continue
+            if len(toks) not in (1, 3):
+                raise RasterlabError(f"'Kd' needs 1 or 3 numbers, got {len(toks)}", source, lineno)
+            for tok in toks:
+                if not _FLOAT_RE.fullmatch(tok) or not abs(float(tok)) <= MAX_COORDINATE:
+                    raise RasterlabError(_number_error(tok, "'Kd' color"), source, lineno)
+            v = [float(t) for t in toks]
+            kd = (v[0], v[0], v[0]) if len(v) == 1 else (v[0], v[1], v[2])
+        elif kw == "map_kd":
+            if name is None:
+                warn.append(f"{source}:{lineno}: 'map_Kd' before any 'newmtl' ignored")
+                continue
+            if not rest:
+                raise RasterlabError("'map_Kd' without a file name", source, lineno)
+            map_kd, exists = _resolve_map(rest, folder)
+            if not exists:
+                warn.append(
+                    f"{source}:{lineno}: texture {str(map_kd)!r} (map_Kd of material "
+                    f"{name!r}) not found"
+                )
+    finish()
+    return found
+
+
+# ------------------------------------------------------------------------------------------
+# OBJ
+# ------------------------------------------------------------------------------------------
+
+_SILENT = frozenset(("o", "g", "s"))
+_ELEMENT_NAMES = {"l": "line elements (l)", "p": "point elements (p)"}
+_STREAM_NAMES = ("position", "texture", "normal")
+_STREAM_PLURAL = ("positions (v)", "texture coordinates (vt)", "normals (vn)")
+
+
+_FAST_SCAN = True  # tests switch it off to check both scanners agree
+
+
+@dataclass
+class _Scan:
+    """What one pass over the lines collects: per stream (tokens, tokens per line, line
+    numbers), skipped short faces, mtllib / usemtl (rest of line, line) and ignored keywords."""
+
+    v: tuple[list[str], list[int], list[int]]
+    t: tuple[list[str], list[int], list[int]]
+    n: tuple[list[str], list[int], list[int]]
+    f: tuple[list[str], list[int], list[int]]
+    short_faces: list[int] = field(default_factory=list)
+    mtllibs: list[tuple[str, int]] = field(default_factory=list)
+    usemtl: list[tuple[str, int]] = field(default_factory=list)
+    ignored: dict[str, list[int]] = field(default_factory=dict)  # keyword -> [count, first line]
+
+    def other_line(self, lineno: int, line: str) -> bool:
+        """Handle a line that is not v / vt / vn / f. False if it is one of those."""
+        if "#" in line:
+            line = line[: line.index("#")]
+        toks = line.split()
+        if not toks:
+            return True
+        kw = toks[0]
+        if kw in _STREAM_KEYWORDS:
+            return False
+        if kw in _SILENT:
+            pass
+        elif kw == "usemtl":
+            self.usemtl.append((_rest_of_line(line, kw), lineno))
+        elif kw == "mtllib":
+            self.mtllibs.append((_rest_of_line(line, kw), lineno))
+        else:
+            entry = self.ignored.setdefault(kw, [0, lineno])
+            entry[0] += 1
+        return True
+
+
+_STREAM_KEYWORDS = frozenset(("v", "vt", "vn", "f", "fo"))
+
+
+def _scan_slow(lines: list[str]) -> _Scan:
+    """The reference scanner: one Python step per line."""
+    sc = _Scan(([], [], []), ([], [], []), ([], [], []), ([], [], []))
+    streams = {"v": sc.v, "vt": sc.t, "vn": sc.n}
+    f_flat, f_lens, f_lines = sc.f
+    for lineno, line in enumerate(lines, 1):
+        if "#" in line:
+            line = line[: line.index("#")]
+        toks = line.split()
+        if not toks:
+            continue
+        kw = toks[0]
+        stream = streams.get(kw)
+        if stream is not None:
+            stream[0].extend(toks[1:])
+            stream[1].append(len(toks) - 1)
+            stream[2].append(lineno)
+        elif kw == "f" or kw == "fo":
+            if len(toks) < 4:
+                sc.short_faces.append(lineno)
+                continue
+            f_flat.extend(toks[1:])
+            f_lens.append(len(toks) - 1)
+            f_lines.append(lineno)
+        else:
+            sc.other_line(lineno, line)
+    return sc
+
+
+_OTHER_WS = "\t\x0b\x0c\x1c\x1d\x1e\x1f"  # ASCII whitespace to str.split besides " \\n"
+_OTHER_WS_RE = re.compile(f"[{_OTHER_WS}]")
+_COMMENT_RE = re.compile(r"#[^\n]*")
+_LEADING_WS_RE = re.compile(r"^ +", re.MULTILINE)
+_SPACE, _NL, _V, _T, _N, _F, _O = (ord(c) for c in " \nvtnfo")
+
+
+def _scan_fast(text: str) -> _Scan | None:
+    """The same as ``_scan_slow(_split_lines(text))`` for ASCII text without continuation
+    lines, with the v / vt / vn / f lines classified and tokenised by numpy over bytes and
+    only the other lines (comments, usemtl, ...) visited in Python. None: use the slow one."""
+    canon = text
+    if "#" in canon:
+        canon = _COMMENT_RE.sub("", canon)
+    if any(c in canon for c in _OTHER_WS):
+        canon = _OTHER_WS_RE.sub(" ", canon)
+    if canon.startswith(" ") or "\n " in canon:
+        canon = _LEADING_WS_RE.sub("", canon)
+    b = np.frombuffer(canon.encode("ascii"), dtype=np.uint8)
+    nl = np.flatnonzero(b == _NL)
+    starts = np.concatenate(([0], nl + 1))
+    ends = np.concatenate((nl, [b.size]))
+    pad = np.concatenate((b, np.full(3, _NL, dtype=np.uint8)))
+    c0, c1, c2 = pad[starts], pad[starts + 1], pad[starts + 2]
+    # A keyword of one byte ends at c1, of two bytes at c2 (space, or the line's end).
+    end1 = (c1 == _SPACE) | (ends - starts == 1)
+    end2 = (c2 == _SPACE) | (ends - starts == 2)
+    kind = np.zeros(starts.size, dtype=np.uint8)  # 0 other, 1 v, 2 vt, 3 vn, 4 f
+    kind[(c0 == _V) & end1] = 1
+    kind[(c0 == _V) & (c1 == _T) & end2] = 2
+    kind[(c0 == _V) & (c1 == _N) & end2] = 3
+    kind[(c0 == _F) & end1] = 4
+    kind[(c0 == _F) & (c1 == _O) & end2] = 4
+    kwlen = np.where((kind == 2) | (kind == 3) | ((kind == 4) & (c1 == _O)), 2, 1)
+
+    sc = _Scan(([], [], []), ([], [], []), ([], [], []), ([], [], []))
+    other = np.flatnonzero(kind == 0)
+    if other.size:
+        orig = text.split("\n")
+        for i in other.tolist():
+            if not sc.other_line(i + 1, orig[i]):
+                return None  # pragma: no cover - cannot happen after the canonicalisation
+
+    blank = b.copy()
+    has_kw = kind > 0
+    blank[starts[has_kw]] = _SPACE
+    two = has_kw & (kwlen == 2)
+    blank[starts[two] + 1] = _SPACE
+    line_bytes = ends - starts + 1  # with its newline
+    line_bytes[-1] -= 1
+    byte_kind = np.repeat(kind, line_bytes)
+    for k, target in ((1, sc.v), (2, sc.t), (3, sc.n), (4, None)):
+        rows = np.flatnonzero(kind == k)
+        if rows.size == 0:
+            continue
+        sel = blank[byte_kind == k]
+        toks = sel.tobytes().decode("ascii").split()
+        ws = (sel == _SPACE) | (sel == _NL)
+        tok_start = np.flatnonzero(~ws & np.concatenate(([True], ws[:-1])))
+        row_start = np.cumsum(line_bytes[rows]) - line_bytes[rows]
+        owner = np.searchsorted(row_start, tok_start, side="right") - 1
+        lens = np.bincount(owner, minlength=rows.size)
+        if int(lens.sum()) != len(toks):  # pragma: no cover - defensive
+            return None
+        lines = (rows + 1).tolist()
+        if target is not None:
+            target[0].extend(toks)
+            target[1].extend(lens.tolist())
+            target[2].extend(lines)
+            continue
+        keep = lens >= 3
+        if not keep.all():
+            sc.short_faces.extend((rows[~keep] + 1).tolist())
+            toks = list(compress(toks, np.repeat(keep, lens).tolist()))
+            lens = lens[keep]
+            lines = (rows[keep] + 1).tolist()
+        sc.f[0].extend(toks)
+        sc.f[1].extend(lens.tolist())
+        sc.f[2].extend(lines)
+    return sc
+
+
+class _ObjParser:
+    """One pass over the lines collecting tokens per keyword; then vectorised conversion."""
+
+    def __init__(self, text: str, source: Path) -> None:
+        self.text = text
+        self.source = source
+        self.warnings: list[str] = []
+
+    def parse(self) -> Mesh:
+        source = self.source
+        text = _normalize(self.text)
+        sc = None
+        if _FAST_SCAN and text.isascii() and "\\" not in text:
+            sc = _scan_fast(text)
+        if sc is None:
+            sc = _scan_slow(_split_lines(text))
+        v_flat, v_lens, v_lines = sc.v
+        t_flat, t_lens, t_lines = sc.t
+        n_flat, n_lens, n_lines = sc.n
+        f_flat, f_lens, f_lines = sc.f
+        short_faces, mtllibs, ignored = sc.short_faces, sc.mtllibs, sc.ignored
+        f_line_arr = np.asarray(f_lines, dtype=np.int64)
+        mat_events = [
+            (int(np.searchsorted(f_line_arr, lineno)), name, lineno) for name, lineno in sc.usemtl
+        ]
+
+        positions = _vectors(v_flat, v_lens, v_lines, "v", 3, 7, 3, "coordinate", source)
+        uvs = _vectors(t_flat, t_lens, t_lines, "vt", 1, 3, 2, "texture coordinate", source)
+        normals = _vectors(n_flat, n_lens, n_lines, "vn", 3, 3, 3, "normal", source)
+
+        self._warn_ignored(ignored, short_faces)
+        if not f_lines:
+            extra = (
+                f" ({len(short_faces)} with fewer than 3 vertices skipped)" if short_faces else ""
+            )
+            raise RasterlabError(f"no faces{extra}", source)
+
+        stream_lines = (v_lines, t_lines, n_lines)
+        counts = (len(positions), len(uvs), len(normals))
+        resolved = self._face_indices(f_flat, f_lens, f_lines, stream_lines, counts)
+        face_pos, face_uv, face_nrm, tri_owner = _fans(resolved, f_lens)
+
+        materials, face_line_mat = self._materials(mtllibs, mat_events, len(f_lines))
+        face_mat = face_line_mat[tri_owner].astype(np.int32)
+
+        return Mesh(
+            positions=positions,
+            uvs=uvs,
+            normals=normals,
+            face_pos=face_pos,
+            face_uv=face_uv,
+            face_nrm=face_nrm,
+            face_mat=face_mat,
+            materials=materials,
+            source=source,
+            warnings=tuple(self.warnings),
+        )
+
+    # -- faces ------------------------------------------------------------------------------
+
+    def _face_indices(self, f_flat, f_lens, f_lines, stream_lines, counts):
+        """0-based (position, texture, normal) index per face vertex, (n, 3) int64, -1 absent."""
+        source = self.source
+        nfl = len(f_lines)
+        fast = _face_vertices_fast(f_flat)
+        if fast is not None:
+            raw, ht, hn = fast
+            has = np.empty((len(f_flat), 3), dtype=bool)
+            has[:, 0] = True
+            has[:, 1] = ht
+            has[:, 2] = hn
+        else:
+            raw, ht_tok, hn_tok = _face_vertices_slow(f_flat, f_lens, f_lines, source)
+            has = np.column_stack((np.ones(len(raw), dtype=bool), ht_tok, hn_tok))
+
+        owner = np.repeat(np.arange(nfl), f_lens)
+        resolved = np.full(raw.shape, -1, dtype=np.int64)
+        first_bad = len(raw)
+        bad_stream = -1
+        for c in range(3):
+            col = raw[:, c]
+            neg = col < 0
+            idx = col - 1
+            if neg.any():
+                so_far = np.searchsorted(
+                    np.asarray(stream_lines[c], dtype=np.int64), np.asarray(f_lines)
+                )
+                idx = np.where(neg, col + so_far[owner], idx)
+            bad = has[:, c] & ((col == 0) | (idx < 0) | (idx >= counts[c]))
+            if bad.any():
+                k = int(np.argmax(bad))
+                if k < first_bad:
+                    first_bad, bad_stream = k, c
+            resolved[:, c] = np.where(has[:, c], idx, -1)
+        if bad_stream >= 0:
+            k, c = first_bad, bad_stream
+            line = f_lines[int(owner[k])]
+            tok = f_flat[k]
+            if raw[k, c] == 0:
+                reason = (
+                    f"{_STREAM_NAMES[c]} index 0 in face vertex {tok!r} "
+                    "(OBJ indices start at 1; negative ones count back)"
+                )
+            else:
+                reason = (
+                    f"{_STREAM_NAMES[c]} index out of range in face vertex {tok!r} "
+                    f"(the file has {counts[c]} {_STREAM_PLURAL[c]}"
+                    + (
+                        f", {int(_so_far_at(stream_lines[c], line))} before this line)"
+                        if raw[k, c] < 0
+                        else ")"
+                    )
+                )
+            raise RasterlabError(reason, source, line)
+        return resolved
+
+    # -- materials --------------------------------------------------------------------------
+
+    def _materials(self, mtllibs, mat_events, nfl):
+        source = self.source
+        folder = source.parent
+        library: dict[str, Material] = {}
+        seen: set[str] = set()
+        for rest, lineno in mtllibs:
+            if not rest:
+                self.warnings.append(f"{source}:{lineno}: 'mtllib' without a file name")
+                continue
+            whole = _existing(folder, rest)
+            if whole is not None:
+                names = [(rest, whole)]
+            else:
+                parts = rest.split()
+                hits = [(p, _existing(folder, p)) for p in parts]
+                names = hits if len(parts) > 1 and any(h for _, h in hits) else [(rest, None)]
+            for name, path in names:
+                if path is None:
+                    self.warnings.append(f"{source}:{lineno}: material library {name!r} not found")
+                    continue
+                key = os.path.abspath(path)
+                if key in seen:
+                    continue
+                seen.add(key)
+                for mname, mat in _parse_mtl(read_text(path), path, self.warnings).items():
+                    if mname in library:
+                        self.warnings.append(
+                            f"{path}: material {mname!r} also defined in an earlier "
+                            "library; the first one is used"
+                        )
+                    else:
+                        library[mname] = mat
+
+        face_line_mat = np.full(nfl, -1, dtype=np.int64)
+        materials: list[Material] = []
+        index_of: dict[str, int] = {}
+        for e, (start, name, lineno) in enumerate(mat_events):
+            stop = mat_events[e + 1][0] if e + 1 < len(mat_events) else nfl
+            if stop <= start or not name:
+                continue  # no faces use it, or an empty usemtl (no material)
+            if name not in index_of:
+                if name in library:
+                    mat = library[name]
+                else:
+                    mat = Material(name=name)
+                    self.warnings.append(
+                        f"{source}:{lineno}: material {name!r} not found in any material "
+                        "library; plain white used"
+                    )
+                index_of[name] = len(materials)
+                materials.append(mat)
+            face_line_mat[start:stop] = index_of[name]
+        return tuple(materials), face_line_mat
+
+    # -- warnings ---------------------------------------------------------------------------
+
+    def _warn_ignored(self, ignored: dict[str, list[int]], short_faces: list[int]) -> None:
+        source = self.source
+        if short_faces:
+            n = len(short_faces)
+            self.warnings.append(
+                f"{source}:{short_faces[0]}: {n} face{'s' if n != 1 else ''} with fewer "
+                "than 3 vertices skipped"
+            )
+        for kw, (count, first) in ignored.items():
+            if kw in _ELEMENT_NAMES:
+                self.warnings.append(f"{source}:{first}: {count} {_ELEMENT_NAMES[kw]} ignored")
+            else:
+                self.warnings.append(
+                    f"{source}:{first}: unknown keyword {kw!r} ignored "
+                    f"({count} line{'s' if count != 1 else ''})"
+                )
+
+
+def _so_far_at(lines: list[int], line: int) -> int:
+    """How many elements whose line numbers are ``lines`` come before ``line``."""
+    return int(np.searchsorted(np.asarray(lines, dtype=np.int64), line))
+
+
+def _rest_of_line(line: str, keyword: str) -> str:
+    s = line.strip()
+    return s[len(keyword) :].strip()
+
+
+def _fans(resolved: np.ndarray, f_lens: list[int]):
+    """Fan-triangulate polygons: (v0, vi, vi+1). Returns face_pos, face_uv, face_nrm (F, 3)
+    int32 and the polygon each triangle came from (F,)."""
+    lens = np.asarray(f_lens, dtype=np.int64)
+    ntri = lens - 2
+    starts = np.cumsum(lens) - lens
+    owner = np.repeat(np.arange(len(lens)), ntri)
+    first_tri = np.cumsum(ntri) - ntri
+    k = np.arange(int(ntri.sum()), dtype=np.int64) - first_tri[owner] + 1
+    a = starts[owner]
+    corners = np.stack((a, a + k, a + k + 1), axis=1)
+    face_pos = resolved[corners, 0].astype(np.int32)
+    face_uv = resolved[corners, 1].astype(np.int32)
+    face_nrm = resolved[corners, 2].astype(np.int32)
+    return face_pos, face_uv, face_nrm, owner

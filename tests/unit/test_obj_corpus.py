@@ -1,0 +1,426 @@
+"""The OBJ corpus in tests/data/obj (odd files that load, broken files that must fail with a
+RasterlabError naming the line), and property tests: no input text or bytes makes the loader
+raise anything but RasterlabError, and the vectorised scanner agrees with the line-by-line one.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import cpu_raster.obj as obj_module
+from cpu_raster.errors import RasterlabError
+from cpu_raster.obj import Mesh, load_obj, parse_obj_text
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib  # type: ignore[no-redef]
+
+CORPUS = Path(__file__).resolve().parents[1] / "data" / "obj"
+EXPECTED = tomllib.loads((CORPUS / "EXPECTED.toml").read_text(encoding="utf-8"))
+SUPPORT = set(EXPECTED.pop("support"))
+CASES = sorted(EXPECTED)
+
+
+def test_every_file_is_listed():
+    on_disk = {p.name for p in CORPUS.iterdir()} - {"EXPECTED.toml"}
+    assert on_disk == set(CASES) | SUPPORT
+    assert all(name.endswith(".obj") for name in CASES)
+    assert len(CASES) >= 30
+
+
+def test_corpus_has_both_kinds():
+    loads = [n for n in CASES if "faces" in EXPECTED[n]]
+    fails = [n for n in CASES if "error" in EXPECTED[n]]
+    assert len(loads) >= 15 and len(fails) >= 15
+    assert len(loads) + len(fails) == len(CASES)
+
+
+def _check_mesh(mesh: Mesh) -> None:
+    assert mesh.positions.dtype == np.float64 and mesh.positions.shape[1:] == (3,)
+    assert mesh.uvs.dtype == np.float64 and mesh.uvs.shape[1:] == (2,)
+    assert mesh.normals.dtype == np.float64 and mesh.normals.shape[1:] == (3,)
+    f = len(mesh.face_pos)
+    for arr in (mesh.face_pos, mesh.face_uv, mesh.face_nrm):
+        assert arr.dtype == np.int32 and arr.shape == (f, 3)
+    assert mesh.face_mat.dtype == np.int32 and mesh.face_mat.shape == (f,)
+    assert mesh.face_pos.min() >= 0 and mesh.face_pos.max() < len(mesh.positions)
+    assert mesh.face_uv.max() < len(mesh.uvs) and mesh.face_uv.min() >= -1
+    assert mesh.face_nrm.max() < len(mesh.normals) and mesh.face_nrm.min() >= -1
+    assert mesh.face_mat.min() >= -1 and mesh.face_mat.max() < len(mesh.materials)
+    assert np.isfinite(mesh.positions).all()
+    assert isinstance(mesh.warnings, tuple) and all(isinstance(w, str) for w in mesh.warnings)
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_corpus_file(name: str):
+    exp = EXPECTED[name]
+    path = CORPUS / name
+    if "faces" in exp:
+        mesh = load_obj(path)
+        _check_mesh(mesh)
+        assert len(mesh.face_pos) == exp["faces"]
+        assert len(mesh.warnings) == exp["warnings"], mesh.warnings
+    else:
+        with pytest.raises(RasterlabError) as info:
+            load_obj(path)
+        err = info.value
+        assert exp["error"] in err.reason
+        assert err.line == exp.get("line")
+        assert Path(err.file).name == exp.get("file", name)
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_corpus_scanners_agree(name: str, monkeypatch: pytest.MonkeyPatch):
+    """The vectorised scanner and the line-by-line one give the same mesh or the same error."""
+    path = CORPUS / name
+    fast = _outcome(lambda: load_obj(path))
+    monkeypatch.setattr(obj_module, "_FAST_SCAN", False)
+    slow = _outcome(lambda: load_obj(path))
+    assert fast == slow
+
+
+# -- a few corpus files checked in detail -------------------------------------------------------
+
+
+def test_w_component_dropped_not_divided():
+    mesh = load_obj(CORPUS / "w_component.obj")
+    np.testing.assert_array_equal(mesh.positions, [[0, 0, 0], [2, 0, 0], [0, 2, 0]])
+
+
+def test_number_forms_values():
+    mesh = load_obj(CORPUS / "number_forms.obj")
+    np.testing.assert_array_equal(mesh.positions[0], [1e-3, 0.5, 0.0])
+    np.testing.assert_array_equal(mesh.positions[1], [1.0, 100.0, -0.25])
+    assert np.signbit(mesh.positions[0, 2])  # -0 stays -0
+
+
+def test_encodings_give_the_same_mesh():
+    ref = load_obj(CORPUS / "crlf.obj")
+    for name in (
+        "bom_utf8.obj",
+        "utf16_le_bom.obj",
+        "utf16_be_bom.obj",
+        "utf16_le_nobom.obj",
+        "cr_only.obj",
+        "no_trailing_newline.obj",
+        "utf8_names.obj",
+    ):
+        mesh = load_obj(CORPUS / name)
+        np.testing.assert_array_equal(mesh.positions, ref.positions, err_msg=name)
+        np.testing.assert_array_equal(mesh.face_pos, ref.face_pos, err_msg=name)
+
+
+def test_degenerate_triangles_kept():
+    mesh = load_obj(CORPUS / "degenerate.obj")
+    np.testing.assert_array_equal(mesh.face_pos, [[0, 0, 1], [0, 1, 3], [2, 2, 2]])
+
+
+def test_negative_indices_relative_to_lines_above():
+    mesh = load_obj(CORPUS / "negative_indices.obj")
+    np.testing.assert_array_equal(mesh.face_pos, [[0, 1, 2], [1, 3, 2]])
+
+
+def test_continuation_lines():
+    mesh = load_obj(CORPUS / "continuation.obj")
+    np.testing.assert_array_equal(mesh.positions[1], [1, 0, 0])
+    np.testing.assert_array_equal(mesh.face_pos, [[0, 1, 2]])
+
+
+def test_empty_fields_are_absent():
+    mesh = load_obj(CORPUS / "empty_fields.obj")
+    np.testing.assert_array_equal(mesh.face_uv, [[-1, -1, -1], [-1, -1, -1], [0, 0, 0]])
+    assert (mesh.face_nrm == -1).all()
+
+
+def test_midfile_mtllib_and_names_with_spaces():
+    mesh = load_obj(CORPUS / "mtllib_midfile.obj")
+    assert [m.name for m in mesh.materials] == ["blue", "red paint"]
+    np.testing.assert_array_equal(mesh.face_mat, [0, 1])
+    assert mesh.materials[1].kd == (0.8, 0.1, 0.1)
+    assert mesh.materials[1].map_kd == CORPUS / "tex 1.png"
+    assert mesh.texture_path == CORPUS / "tex 1.png"
+
+
+def test_mtllib_with_options_and_spaces():
+    mesh = load_obj(CORPUS / "mtllib_spaces.obj")
+    (mat,) = mesh.materials
+    assert mat.name == "red paint" and mat.kd == (1.0, 0.0, 0.0)
+    assert mat.map_kd == CORPUS / "tex 1.png"
+    assert mat.map_kd.is_absolute()
+
+
+def test_several_libraries_on_one_line():
+    mesh = load_obj(CORPUS / "mtllib_several.obj")
+    assert [m.name for m in mesh.materials] == ["blue", "green"]
+    assert mesh.materials[1].map_kd == CORPUS / "tex.png"
+    assert mesh.texture_path == CORPUS / "tex.png"
+
+
+def test_missing_texture_kept_with_warning():
+    mesh = load_obj(CORPUS / "missing_texture.obj")
+    (mat,) = mesh.materials
+    assert mat.kd == (0.5, 0.5, 0.5)
+    assert mat.map_kd == CORPUS / "not_there.png"
+    assert "not_there.png" in mesh.warnings[0] and "not found" in mesh.warnings[0]
+
+
+def test_usemtl_without_faces_not_listed():
+    mesh = load_obj(CORPUS / "usemtl_no_faces.obj")
+    assert mesh.materials == ()
+    np.testing.assert_array_equal(mesh.face_mat, [-1])
+
+
+def test_warning_texts():
+    (w,) = [w for w in load_obj(CORPUS / "short_faces.obj").warnings]
+    assert "3 faces with fewer than 3 vertices skipped" in w and ":4:" in w
+    ws = load_obj(CORPUS / "lines_points.obj").warnings
+    assert any("3 line elements (l) ignored" in w for w in ws)
+    assert any("2 point elements (p) ignored" in w for w in ws)
+    ws = load_obj(CORPUS / "unknown_keywords.obj").warnings
+    assert any("'vp'" in w and "2 lines" in w for w in ws)
+    ws = load_obj(CORPUS / "missing_mtl.obj").warnings
+    assert any("nowhere.mtl" in w for w in ws) and any("'ghost'" in w for w in ws)
+
+
+# -- property tests -----------------------------------------------------------------------------
+
+KEYWORDS = [
+    "v",
+    "vt",
+    "vn",
+    "f",
+    "fo",
+    "l",
+    "p",
+    "o",
+    "g",
+    "s",
+    "usemtl",
+    "mtllib",
+    "vp",
+    "#",
+    "",
+    "V",
+    "f#",
+    "newmtl",
+    "Kd",
+    "map_Kd",
+]
+TOKENS = [
+    "0",
+    "1",
+    "2",
+    "3",
+    "-1",
+    "-2",
+    "-4",
+    "4",
+    "1/1",
+    "2/2",
+    "3/3",
+    "1/1/1",
+    "2//2",
+    "3/3/3",
+    "1//",
+    "1/",
+    "/1",
+    "1/2/3/4",
+    "0.5",
+    ".5",
+    "-0",
+    "1e-3",
+    "1e40",
+    "1e400",
+    "nan",
+    "inf",
+    "-inf",
+    "1,5",
+    "1_0",
+    "x",
+    "#",
+    "\\",
+    "\t",
+    "  ",
+    "\u00e9",
+    "\u0661",
+    "\x00",
+    "\r",
+    "\r\n",
+    "\ufeff",
+    "99999999999999999999",
+    "+1",
+    "1.",
+    "e5",
+    "-",
+    "lib.mtl",
+    "m",
+    "my materials.mtl",
+    "9/9/9",
+]
+
+lines_strategy = st.lists(
+    st.tuples(st.sampled_from(KEYWORDS), st.lists(st.sampled_from(TOKENS), max_size=6)),
+    max_size=14,
+)
+random_lines = lines_strategy.map(lambda ls: [" ".join([kw, *toks]) for kw, toks in ls])
+
+NUMBERS = st.sampled_from(["0", "1", "-1", "0.5", ".25", "-0", "1e-3", "2.5E+1", "3"])
+INDICES = st.sampled_from([1, 2, 3, -1, -2, 4])
+FORMS = ["{p}", "{p}/{t}", "{p}//{n}", "{p}/{t}/{n}"]
+
+
+@st.composite
+def face_line(draw) -> str:
+    form = draw(st.sampled_from(FORMS))
+    corners = draw(st.lists(st.tuples(INDICES, INDICES, INDICES), min_size=2, max_size=6))
+    return "f " + " ".join(form.format(p=p, t=t, n=n) for p, t, n in corners)
+
+
+good_line = st.one_of(
+    st.lists(NUMBERS, min_size=3, max_size=4).map(lambda ns: "v " + " ".join(ns)),
+    st.lists(NUMBERS, min_size=1, max_size=3).map(lambda ns: "vt " + "\t".join(ns)),
+    st.lists(NUMBERS, min_size=3, max_size=3).map(lambda ns: "vn  " + " ".join(ns)),
+    face_line(),
+    st.sampled_from(
+        [
+            "usemtl m",
+            "usemtl red paint",
+            "mtllib lib.mtl",
+            "o x",
+            "g",
+            "s 1",
+            "# c",
+            "l 1 2",
+            "  v 1 2 3 # c",
+            "\tf 1 2 3",
+            "usemtl",
+            "mtllib",
+        ]
+    ),
+)
+PREFIX = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvn 0 0 1\nvn 0 1 0\nvn 1 0 0\n"
+texts = st.tuples(
+    st.booleans(),
+    st.lists(
+        st.one_of(face_line(), good_line, good_line, random_lines.map("\n".join)),
+        min_size=1,
+        max_size=12,
+    ),
+    st.sampled_from(["\n", "\r\n", "\r"]),
+).map(lambda t: (PREFIX if t[0] else "") + t[2].join(t[1]))
+
+
+def _outcome(fn):
+    """A comparable summary of a load: the mesh arrays and messages, or the error."""
+    try:
+        mesh = fn()
+    except RasterlabError as e:
+        return ("error", e.reason, e.line, e.file)
+    return (
+        "mesh",
+        mesh.positions.tobytes(),
+        mesh.uvs.tobytes(),
+        mesh.normals.tobytes(),
+        mesh.face_pos.tobytes(),
+        mesh.face_uv.tobytes(),
+        mesh.face_nrm.tobytes(),
+        mesh.face_mat.tobytes(),
+        mesh.materials,
+        mesh.warnings,
+    )
+
+
+@settings(max_examples=200, derandomize=True, deadline=None)
+@given(texts)
+def test_random_text_only_raises_rasterlab_error(text: str):
+    try:
+        mesh = parse_obj_text(text, CORPUS / "random.obj")
+    except RasterlabError as e:
+        assert e.file is not None
+        assert e.line is None or e.line >= 1
+    else:
+        _check_mesh(mesh)
+
+
+@settings(
+    max_examples=200, derandomize=True, deadline=None, suppress_health_check=[HealthCheck.too_slow]
+)
+@given(texts)
+def test_random_text_scanners_agree(text: str):
+    fast = _outcome(lambda: parse_obj_text(text, CORPUS / "random.obj"))
+    obj_module._FAST_SCAN = False
+    try:
+        slow = _outcome(lambda: parse_obj_text(text, CORPUS / "random.obj"))
+    finally:
+        obj_module._FAST_SCAN = True
+    assert fast == slow
+
+
+@settings(max_examples=200, derandomize=True, deadline=None)
+@given(
+    st.one_of(
+        st.binary(max_size=300),
+        texts.map(lambda t: t.encode("utf-8")),
+        texts.map(lambda t: t.encode("utf-16")),
+        st.tuples(texts, st.binary(max_size=20)).map(lambda p: p[0].encode() + p[1]),
+    ),
+    st.binary(max_size=120) | texts.map(lambda t: t.replace("v", "Kd").encode()),
+)
+def test_random_bytes_only_raise_rasterlab_error(obj_bytes: bytes, mtl_bytes: bytes):
+    """Random bytes as the OBJ, and as an MTL it may name (lib.mtl, my materials.mtl)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        (folder / "x.obj").write_bytes(obj_bytes)
+        (folder / "lib.mtl").write_bytes(mtl_bytes)
+        (folder / "my materials.mtl").write_bytes(b"newmtl m\n" + mtl_bytes)
+        try:
+            mesh = load_obj(folder / "x.obj")
+        except RasterlabError as e:
+            assert e.file is not None
+            assert e.line is None or e.line >= 1
+        else:
+            _check_mesh(mesh)
+
+
+FIELD = st.one_of(
+    st.integers(-50, 50).map(str),
+    st.integers(-(10**21), 10**21).map(str),
+    st.sampled_from(["+3", "-0", "", "x", "1.5", "--1", "+", "1-2", "00", "\u0661", "1_0"]),
+)
+
+
+@st.composite
+def vertex_tokens(draw) -> list[str]:
+    form = draw(st.sampled_from(FORMS))
+    n = draw(st.integers(1, 8))
+    toks = [form.format(p=draw(FIELD), t=draw(FIELD), n=draw(FIELD)) for _ in range(n)]
+    return [t for t in toks if t and not any(c.isspace() for c in t)] or ["1"]
+
+
+@settings(max_examples=200, derandomize=True, deadline=None)
+@given(vertex_tokens())
+def test_fast_face_vertices_agree_with_slow(tokens: list[str]):
+    """Whenever the vectorised face-vertex parser accepts tokens, the token-by-token parser
+    reads the same indices; and it only refuses tokens the slow parser rejects or reads as
+    mixed forms."""
+    fast = obj_module._face_vertices_fast(tokens)
+    try:
+        raw, has_t, has_n = obj_module._face_vertices_slow(tokens, [len(tokens)], [1], Path("x"))
+    except RasterlabError:
+        assert fast is None
+        return
+    if fast is None:
+        uniform = len(set(has_t.tolist())) == 1 and len(set(has_n.tolist())) == 1
+        big = np.abs(raw).max() >= 10**17
+        empty_field = any(p == "" for t in tokens for p in t.split("/")[1:])
+        assert not uniform or big or empty_field
+        return
+    np.testing.assert_array_equal(fast[0], raw)
+    assert (has_t == fast[1]).all() and (has_n == fast[2]).all()
