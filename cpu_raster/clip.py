@@ -43,7 +43,9 @@ class Clipped:
 
 
 @njit(cache=True, inline="always")
-def _dist(pv, k, plane):
+def plane_distance(pv, k, plane):
+    """Signed distance (inside >= 0) of vertex k of pv (n, 4) to clip plane 0..5:
+    near z >= -w, far z <= w, then the guard band x <= G w, x >= -G w, y <= G w, y >= -G w."""
     x, y, z, w = pv[k, 0], pv[k, 1], pv[k, 2], pv[k, 3]
     g = GUARD * w
     if plane == 0:
@@ -93,8 +95,8 @@ def _clip_polygons(clip, cand):
             for k in range(n):
                 a = k
                 b = (k + 1) % n
-                da = _dist(pv, a, plane)
-                db = _dist(pv, b, plane)
+                da = plane_distance(pv, a, plane)
+                db = plane_distance(pv, b, plane)
                 if da >= 0.0:
                     for j in range(4):
                         qv[m, j] = pv[a, j]
@@ -137,35 +139,13 @@ def _clip_polygons(clip, cand):
     return verts, wts, wnp, counts
 
 
-@njit(cache=True)
-def classify(clip):
-    """Per triangle of ``clip`` (F, 3, 4): 0 entirely inside all planes, 1 entirely outside
-    one plane (dropped), 2 crossing a plane (to be cut). Returns (F,) int8."""
-    f = clip.shape[0]
-    out = np.empty(f, np.int8)
-    for t in range(f):
-        allin = True
-        drop = False
-        for plane in range(6):
-            nout = 0
-            for k in range(3):
-                if _dist(clip[t], k, plane) < 0.0:
-                    nout += 1
-            if nout == 3:
-                drop = True
-            if nout > 0:
-                allin = False
-        out[t] = 0 if allin else (1 if drop else 2)
-    return out
+def clip_triangles(clip: np.ndarray) -> Clipped:
+    """Cut triangles that cross a clip plane into their visible sub-triangles.
 
-
-def clip_triangles(clip: np.ndarray, status: np.ndarray) -> Clipped:
-    """Cut the triangles whose ``status`` (from :func:`classify`) is 2.
-
-    clip: (F, 3, 4) clip coordinates; status: (F,) int8.
-    Returns the cut triangles' sub-triangles as a :class:`Clipped`, in input order.
+    clip: (C, 3, 4) clip coordinates. Returns the sub-triangles as a :class:`Clipped`
+    (``orig`` indexes ``clip``), in input order.
     """
-    cand = np.flatnonzero(status == 2).astype(np.int64)
+    cand = np.arange(len(clip), dtype=np.int64)
     if cand.size == 0:
         return Clipped(
             np.zeros((0, 3, 4)), np.zeros(0, np.int32), np.zeros(0, np.int32),

@@ -34,7 +34,7 @@ def corner_intensities(normals, light):
 
 
 @njit(cache=True)
-def _shade_row(j, ids, sx, sy, invw, area, flip, orig, ref, bary, perspective,
+def _shade_row(j, ids, sx, sy, invw, area, flip, nmain, extra_orig, bary, perspective,
                tri_object, normals, face_normals, uvs, tangents, intensities,
                obj_shading, obj_color, obj_tex, obj_nm, tex, nm_tex, light, ambient,
                wrap, bilinear, color):
@@ -48,8 +48,8 @@ def _shade_row(j, ids, sx, sy, invw, area, flip, orig, ref, bary, perspective,
         if t < 0:
             continue
         px = np.int64(i) * SUBPIXEL + half
-        ax, bx, cx = sx[t, 0], sx[t, 1], sx[t, 2]
-        ay, by, cy = sy[t, 0], sy[t, 1], sy[t, 2]
+        ax, bx, cx = np.int64(sx[t, 0]), np.int64(sx[t, 1]), np.int64(sx[t, 2])
+        ay, by, cy = np.int64(sy[t, 0]), np.int64(sy[t, 1]), np.int64(sy[t, 2])
         inv_area = 1.0 / area[t]
         l0 = ((cx - bx) * (py - by) - (cy - by) * (px - bx)) * inv_area
         l1 = ((ax - cx) * (py - cy) - (ay - cy) * (px - cx)) * inv_area
@@ -62,14 +62,14 @@ def _shade_row(j, ids, sx, sy, invw, area, flip, orig, ref, bary, perspective,
             l0, l1, l2 = q0 / s, q1 / s, q2 / s
         if flip[t]:
             l1, l2 = l2, l1
-        r = ref[t]
+        r = t - nmain
         if r >= 0:
             b0 = l0 * bary[r, 0, 0] + l1 * bary[r, 1, 0] + l2 * bary[r, 2, 0]
             b1 = l0 * bary[r, 0, 1] + l1 * bary[r, 1, 1] + l2 * bary[r, 2, 1]
             b2 = l0 * bary[r, 0, 2] + l1 * bary[r, 1, 2] + l2 * bary[r, 2, 2]
         else:
             b0, b1, b2 = l0, l1, l2
-        o = orig[t]
+        o = t if r < 0 else extra_orig[r]
         k = tri_object[o]
         base = (np.float64(obj_color[k, 0]), np.float64(obj_color[k, 1]),
                 np.float64(obj_color[k, 2]))
@@ -115,21 +115,21 @@ def _shade_row(j, ids, sx, sy, invw, area, flip, orig, ref, bary, perspective,
 
 
 @njit(cache=True, parallel=True)
-def shade_pixels(ids, sx, sy, invw, area, flip, orig, ref, bary, perspective,
+def shade_pixels(ids, sx, sy, invw, area, flip, nmain, extra_orig, bary, perspective,
                  tri_object, normals, face_normals, uvs, tangents, intensities,
                  obj_shading, obj_color, obj_tex, obj_nm, tex, nm_tex, light, ambient,
                  wrap, bilinear, color):
     """Shade every pixel whose ``ids`` >= 0 into ``color`` (H, W, 3) uint8, rows in
     parallel.
 
-    ids: (H, W) int32 winning setup rows; sx, sy, invw, area, flip, orig, ref, bary: the
-    :class:`~cpu_raster.raster.Setup` arrays; the rest: the
+    ids: (H, W) int32 winning setup rows; sx, sy, invw, area, flip, nmain (F), extra_orig,
+    bary: the :class:`~cpu_raster.raster.Setup` arrays (rows >= F are sub-triangles); the rest: the
     :class:`~cpu_raster.prepare.Prepared` arrays, ``intensities`` (F, 3) the Gouraud corner
     values, obj_tex / obj_nm (K, 3) int64 rows (offset, w, h) into the flat texel buffers
     ``tex`` / ``nm_tex`` ((N, 3) uint8, row 0 at the bottom), w = 0 meaning none.
     """
     for j in prange(ids.shape[0]):
-        _shade_row(j, ids, sx, sy, invw, area, flip, orig, ref, bary, perspective,
+        _shade_row(j, ids, sx, sy, invw, area, flip, nmain, extra_orig, bary, perspective,
                    tri_object, normals, face_normals, uvs, tangents, intensities,
                    obj_shading, obj_color, obj_tex, obj_nm, tex, nm_tex, light, ambient,
                    wrap, bilinear, color)

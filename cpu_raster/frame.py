@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .transform import linearize_depth
+
 
 @dataclass(frozen=True, eq=False)
 class Frame:
@@ -18,3 +20,11 @@ class Frame:
     color: np.ndarray
     depth: np.ndarray
     coverage: np.ndarray
+
+
+def frame_from_buffers(color: np.ndarray, zbuf: np.ndarray, drawn: np.ndarray,
+                       proj: np.ndarray) -> Frame:
+    """The Frame of a backend's color (H, W, 3) uint8 and window-depth (H, W) float32
+    buffers (row 0 at the top) and its coverage (H, W) bool; the same for both backends."""
+    return Frame(color=color, depth=linearize_depth(zbuf, proj, drawn),
+                 coverage=drawn)

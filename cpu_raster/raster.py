@@ -2,10 +2,11 @@
 
 Pipeline (each step one function over arrays):
 
-1. :func:`transform_corners`: world-space corners -> clip space (float32, as a GPU does).
-2. ``clip.classify`` / ``clip.clip_triangles``: near, far and guard-band clipping.
-3. :func:`setup_triangles`: perspective divide, viewport (row 0 at the top), snapping to
-   1/256 pixel, winding and culling, bounding boxes. One row per sub-triangle.
+1. :func:`setup_triangles`: world-space corners -> clip space (float32, as a vertex
+   shader computes it), near / far / guard-band classification, perspective divide,
+   viewport (row 0 at the top), snapping to 1/256 pixel, winding and culling, bounding
+   boxes: one fused pass over the triangles. The few triangles that cross a clip plane
+   are cut by ``clip.clip_triangles`` and their sub-triangles set up after the others.
 4. :func:`rasterize`: pixel centers at (i + 1/2, j + 1/2), integer edge functions with the
    top-left rule of GL's bottom-up rows (see :func:`edge_bias`), depth test LESS in
    float32; writes the visibility buffer (which sub-triangle won each pixel) and the
@@ -25,7 +26,7 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from .clip import classify, clip_triangles
+from .clip import clip_triangles, plane_distance
 
 SUBPIXEL = 256  # 8 bits of sub-pixel precision, as GPUs (and llvmpipe) snap
 BAND_ROWS = 8
@@ -33,19 +34,25 @@ BAND_ROWS = 8
 
 @dataclass(frozen=True)
 class Setup:
-    """Window-space sub-triangles ready for rasterization; M rows.
+    """Window-space triangles ready for rasterization.
 
-    x, y:    (M, 3) int64 snapped window coordinates in 1/256 px, y down (row 0 at top);
-             winding normalised so that ``area`` > 0 (``flip`` says corners 1, 2 swapped)
-    z:       (M, 3) float64 window depth in [0, 1]
-    invw:    (M, 3) float64 1 / w_clip, for perspective-correct interpolation
-    area:    (M,) int64 twice the signed area in (1/256 px)^2, > 0; 0 for skipped rows
-    bbox:    (M, 4) int32 xmin, xmax, ymin, ymax in pixels (inclusive); empty for skipped
-    flip:    (M,) bool
-    orig:    (M,) int32 original triangle index
-    ref:     (M,) int32 row of ``bary`` for cut triangles, -1 for untouched ones
-    bary:    (C, 3, 3) float64 weights of the original corners for each sub-vertex
-    bary_np: (C, 3, 3) float64 the same for noperspective (affine) attributes
+    Rows 0 .. F-1 are the submitted triangles, in order; rows F .. M-1 the sub-triangles of
+    the triangles that were cut by a clip plane (``status`` 2), found through
+    ``sub_first`` / ``sub_count``. A row that is not drawn (culled, degenerate, cut or
+    outside) has an empty bounding box.
+
+    x, y:      (M, 3) int32 snapped window coordinates in 1/256 px, y down (row 0 at the
+               top), winding normalised so that ``area`` > 0 (``flip``: corners 1, 2 swapped)
+    z:         (M, 3) float32 window depth in [0, 1]
+    invw:      (M, 3) float32 1 / w_clip, for perspective-correct interpolation
+    area:      (M,) int64 twice the area in (1/256 px)^2
+    bbox:      (M, 4) int32 xmin, xmax, ymin, ymax in pixels, inclusive
+    flip:      (M,) bool
+    status:    (F,) int8: 0 inside, 1 outside a plane (dropped), 2 cut
+    sub_first: (F,) int32 first sub-triangle row of a cut triangle; sub_count (F,) int32
+    extra_orig:(M - F,) int32 the original triangle of each sub-triangle
+    bary, bary_np: (M - F, 3, 3) float64 weights of the original corners for each
+               sub-vertex, for perspective-correct and for noperspective attributes
     """
 
     x: np.ndarray
@@ -55,60 +62,98 @@ class Setup:
     area: np.ndarray
     bbox: np.ndarray
     flip: np.ndarray
-    orig: np.ndarray
-    ref: np.ndarray
+    status: np.ndarray
+    sub_first: np.ndarray
+    sub_count: np.ndarray
+    extra_orig: np.ndarray
     bary: np.ndarray
     bary_np: np.ndarray
 
+    @property
+    def n_main(self) -> int:
+        return int(self.status.shape[0])
+
+
+@njit(cache=True, inline="always")
+def _corner_clip(world, t, k, m, out):
+    """out[:] = m · (world[t, k], 1) in float32, as a vertex shader computes it."""
+    x, y, z = world[t, k, 0], world[t, k, 1], world[t, k, 2]
+    for r in range(4):
+        out[r] = m[r, 0] * x + m[r, 1] * y + m[r, 2] * z + m[r, 3]
+
+
+def transform_corners(world: np.ndarray, view_proj: np.ndarray) -> np.ndarray:
+    """Clip coordinates (F, 3, 4) float32 of world corners (F, 3, 3) float32."""
+    return _transform_corners(np.ascontiguousarray(world, np.float32),
+                              np.ascontiguousarray(view_proj, np.float32))
+
 
 @njit(cache=True)
-def transform_corners(world, view_proj):
-    """clip = view_proj · (p, 1) for every corner, in float32 like a vertex shader.
-
-    world: (F, 3, 3) float32; view_proj: (4, 4) float32 -> (F, 3, 4) float32.
-    """
+def _transform_corners(world, m):
     f = world.shape[0]
     out = np.empty((f, 3, 4), np.float32)
-    m = view_proj
     for t in range(f):
         for k in range(3):
-            x, y, z = world[t, k, 0], world[t, k, 1], world[t, k, 2]
-            for r in range(4):
-                out[t, k, r] = m[r, 0] * x + m[r, 1] * y + m[r, 2] * z + m[r, 3]
+            _corner_clip(world, t, k, m, out[t, k])
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def _plane_status(cv):
+    """0 inside all planes, 1 outside one plane (dropped), 2 crossing a plane (cut)."""
+    allin = True
+    for plane in range(6):
+        nout = 0
+        for k in range(3):
+            if plane_distance(cv, k, plane) < 0.0:
+                nout += 1
+        if nout == 3:
+            return 1
+        if nout > 0:
+            allin = False
+    return 0 if allin else 2
+
+
+@njit(cache=True, inline="always")
+def _empty_row(o, bbox, area, flip):
+    area[o] = 0
+    bbox[o, 0] = 1
+    bbox[o, 1] = 0
+    bbox[o, 2] = 1
+    bbox[o, 3] = 0
+    flip[o] = False
+
+
+@njit(cache=True, inline="always")
 def _setup_one(cv, width, height, cull_back, out_x, out_y, out_z, out_iw, out_area,
                out_bbox, out_flip, o):
     """Set up one clip-space triangle cv (3, 4) into row o of the output arrays."""
     hw = 0.5 * width
     hh = 0.5 * height
+    sx = np.empty(3, np.int64)
+    sy = np.empty(3, np.int64)
     for k in range(3):
-        iw = 1.0 / cv[k, 3]
-        out_x[o, k] = np.int64(np.rint((cv[k, 0] * iw * hw + hw) * SUBPIXEL))
-        out_y[o, k] = np.int64(np.rint((hh - cv[k, 1] * iw * hh) * SUBPIXEL))
+        iw = 1.0 / np.float64(cv[k, 3])
+        sx[k] = np.int64(np.rint((cv[k, 0] * iw * hw + hw) * SUBPIXEL))
+        sy[k] = np.int64(np.rint((hh - cv[k, 1] * iw * hh) * SUBPIXEL))
         out_z[o, k] = cv[k, 2] * iw * 0.5 + 0.5
         out_iw[o, k] = iw
-    x0, x1, x2 = out_x[o, 0], out_x[o, 1], out_x[o, 2]
-    y0, y1, y2 = out_y[o, 0], out_y[o, 1], out_y[o, 2]
+    x0, x1, x2 = sx[0], sx[1], sx[2]
+    y0, y1, y2 = sy[0], sy[1], sy[2]
     area = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)
     # y is down: a counter-clockwise (front) triangle of GL window space has area < 0 here
     front = area < 0
     if area == 0 or (cull_back and not front):
-        out_area[o] = 0
-        out_bbox[o, 0] = 1
-        out_bbox[o, 1] = 0
-        out_bbox[o, 2] = 1
-        out_bbox[o, 3] = 0
-        out_flip[o] = False
+        _empty_row(o, out_bbox, out_area, out_flip)
         return
     if front:
         area = -area
-        out_x[o, 1], out_x[o, 2] = x2, x1
-        out_y[o, 1], out_y[o, 2] = y2, y1
+        x1, x2 = x2, x1
+        y1, y2 = y2, y1
         out_z[o, 1], out_z[o, 2] = out_z[o, 2], out_z[o, 1]
         out_iw[o, 1], out_iw[o, 2] = out_iw[o, 2], out_iw[o, 1]
+    out_x[o, 0], out_x[o, 1], out_x[o, 2] = x0, x1, x2
+    out_y[o, 0], out_y[o, 1], out_y[o, 2] = y0, y1, y2
     out_flip[o] = front
     out_area[o] = area
     half = SUBPIXEL // 2
@@ -124,56 +169,75 @@ def _setup_one(cv, width, height, cull_back, out_x, out_y, out_z, out_iw, out_ar
 
 
 @njit(cache=True, parallel=True)
-def _setup_kernel(clip, status, offset, sub_clip, sub_first, sub_count, width, height,
-                  cull_back, out_x, out_y, out_z, out_iw, out_area, out_bbox, out_flip,
-                  out_orig, out_ref):
-    f = clip.shape[0]
+def _classify_kernel(world, m):
+    f = world.shape[0]
+    status = np.empty(f, np.int8)
     for t in prange(f):
-        o = offset[t]
-        if status[t] == 0:
-            _setup_one(clip[t], width, height, cull_back, out_x, out_y, out_z, out_iw,
-                       out_area, out_bbox, out_flip, o)
-            out_orig[o] = t
-            out_ref[o] = -1
-        elif status[t] == 2:
-            for s in range(sub_count[t]):
-                r = sub_first[t] + s
-                _setup_one(sub_clip[r], width, height, cull_back, out_x, out_y, out_z,
-                           out_iw, out_area, out_bbox, out_flip, o + s)
-                out_orig[o + s] = t
-                out_ref[o + s] = r
+        cv = np.empty((3, 4), np.float32)
+        for k in range(3):
+            _corner_clip(world, t, k, m, cv[k])
+        status[t] = _plane_status(cv)
+    return status
 
 
-def setup_triangles(clip: np.ndarray, width: int, height: int, cull_back: bool) -> Setup:
-    """Clip, project, snap and cull triangles given in clip space.
+@njit(cache=True, parallel=True)
+def _setup_main(world, m, status, width, height, cull_back, x, y, z, iw, area, bbox, flip):
+    f = world.shape[0]
+    for t in prange(f):
+        if status[t] != 0:
+            _empty_row(t, bbox, area, flip)
+            continue
+        cv = np.empty((3, 4), np.float32)
+        for k in range(3):
+            _corner_clip(world, t, k, m, cv[k])
+        _setup_one(cv, width, height, cull_back, x, y, z, iw, area, bbox, flip, t)
 
-    clip: (F, 3, 4) float32 -> :class:`Setup` with one row per surviving sub-triangle,
-    in submission order (the order of ``clip``, sub-triangles of a cut one together).
+
+@njit(cache=True)
+def _setup_extra(sub_clip, first, width, height, cull_back, x, y, z, iw, area, bbox, flip):
+    for r in range(sub_clip.shape[0]):
+        _setup_one(sub_clip[r], width, height, cull_back, x, y, z, iw, area, bbox, flip,
+                   first + r)
+
+
+def setup_triangles(world: np.ndarray, view_proj: np.ndarray, width: int, height: int,
+                    cull_back: bool) -> Setup:
+    """Transform, clip, project, snap and cull triangles given by their world corners.
+
+    world: (F, 3, 3) float32; view_proj: (4, 4) float32. Returns a :class:`Setup`.
     """
-    status = classify(clip)
-    cut = clip_triangles(clip, status)
-    sub_count = np.zeros(len(clip), np.int64)
-    sub_count[status == 0] = 1
-    if cut.orig.size:
-        np.add.at(sub_count, cut.orig, 1)
-    sub_first = np.zeros(len(clip), np.int64)
-    if cut.orig.size:
-        firsts = np.flatnonzero(np.r_[True, cut.orig[1:] != cut.orig[:-1]])
-        sub_first[cut.orig[firsts]] = firsts
-    offset = np.cumsum(sub_count) - sub_count
-    m = int(sub_count.sum())
-    x = np.empty((m, 3), np.int64)
-    y = np.empty((m, 3), np.int64)
-    z = np.empty((m, 3), np.float64)
-    iw = np.empty((m, 3), np.float64)
-    area = np.empty(m, np.int64)
-    bbox = np.empty((m, 4), np.int32)
-    flip = np.empty(m, np.bool_)
-    orig = np.empty(m, np.int32)
-    ref = np.empty(m, np.int32)
-    _setup_kernel(clip, status, offset, cut.clip, sub_first, sub_count, width, height,
-                  cull_back, x, y, z, iw, area, bbox, flip, orig, ref)
-    return Setup(x, y, z, iw, area, bbox, flip, orig, ref, cut.bary, cut.bary_np)
+    world = np.ascontiguousarray(world, np.float32)
+    m = np.ascontiguousarray(view_proj, np.float32)
+    f = world.shape[0]
+    status = _classify_kernel(world, m)
+    cand = np.flatnonzero(status == 2)
+    cut = None
+    n_extra = 0
+    if cand.size:
+        cut = clip_triangles(transform_corners(world[cand], m))
+        n_extra = len(cut.orig)
+    rows = f + n_extra
+    x = np.empty((rows, 3), np.int32)
+    y = np.empty((rows, 3), np.int32)
+    z = np.empty((rows, 3), np.float32)
+    iw = np.empty((rows, 3), np.float32)
+    area = np.empty(rows, np.int64)
+    bbox = np.empty((rows, 4), np.int32)
+    flip = np.empty(rows, np.bool_)
+    _setup_main(world, m, status, width, height, cull_back, x, y, z, iw, area, bbox, flip)
+    sub_first = np.zeros(f, np.int32)
+    sub_count = np.zeros(f, np.int32)
+    extra_orig = np.zeros(0, np.int32)
+    bary = bary_np = np.zeros((0, 3, 3))
+    if cut is not None:
+        _setup_extra(cut.clip, f, width, height, cull_back, x, y, z, iw, area, bbox, flip)
+        extra_orig = cand[cut.orig].astype(np.int32)  # cut.orig indexes ``cand``
+        starts = np.flatnonzero(np.r_[True, extra_orig[1:] != extra_orig[:-1]])
+        sub_first[extra_orig[starts]] = f + starts
+        np.add.at(sub_count, extra_orig, 1)
+        bary, bary_np = cut.bary, cut.bary_np
+    return Setup(x, y, z, iw, area, bbox, flip, status, sub_first, sub_count, extra_orig,
+                 bary, bary_np)
 
 
 @njit(cache=True, inline="always")
@@ -192,68 +256,79 @@ def edge_bias(ax, ay, bx, by):
     return -1
 
 
-@njit(cache=True)
-def _raster_band(band, x, y, z, area, bbox, nbands, depth, ids):
-    """Rasterize every triangle into the rows of one band (see :func:`rasterize`)."""
-    m = x.shape[0]
+@njit(cache=True, inline="always")
+def _raster_tri(t, band, nbands, x, y, z, area, bbox, depth, ids):
+    """Rasterize setup row t into the rows of one band."""
     half = SUBPIXEL // 2
-    for t in range(m):
-        y0p = bbox[t, 2]
-        y1p = bbox[t, 3]
-        if y0p > y1p or bbox[t, 0] > bbox[t, 1]:
-            continue
-        # first row of this band at or after y0p
-        tile = y0p // BAND_ROWS
-        r = tile % nbands
-        first_tile = tile + ((band - r) % nbands)
-        if first_tile * BAND_ROWS > y1p:
-            continue
-        ax, bx, cx = x[t, 0], x[t, 1], x[t, 2]
-        ay, by, cy = y[t, 0], y[t, 1], y[t, 2]
-        # E0: edge 1->2 (weight of corner 0), E1: 2->0, E2: 0->1
-        b0 = edge_bias(bx, by, cx, cy)
-        b1 = edge_bias(cx, cy, ax, ay)
-        b2 = edge_bias(ax, ay, bx, by)
-        za = z[t, 0]
-        dz1 = z[t, 1] - za
-        dz2 = z[t, 2] - za
-        inv_area = 1.0 / area[t]
-        i0 = bbox[t, 0]
-        i1 = bbox[t, 1]
-        px0 = np.int64(i0) * SUBPIXEL + half
-        tl = first_tile
-        while tl * BAND_ROWS <= y1p:
-            jr0 = max(tl * BAND_ROWS, y0p)
-            jr1 = min(tl * BAND_ROWS + BAND_ROWS - 1, y1p)
-            for j in range(jr0, jr1 + 1):
-                py = np.int64(j) * SUBPIXEL + half
-                e0 = (cx - bx) * (py - by) - (cy - by) * (px0 - bx) + b0
-                e1 = (ax - cx) * (py - cy) - (ay - cy) * (px0 - cx) + b1
-                e2 = (bx - ax) * (py - ay) - (by - ay) * (px0 - ax) + b2
-                s0 = -(cy - by) * SUBPIXEL
-                s1 = -(ay - cy) * SUBPIXEL
-                s2 = -(by - ay) * SUBPIXEL
-                for i in range(i0, i1 + 1):
-                    if (e0 | e1 | e2) >= 0:
-                        zz = np.float32(za + ((e1 - b1) * dz1 + (e2 - b2) * dz2) * inv_area)
-                        if zz < depth[j, i]:
-                            depth[j, i] = zz
-                            ids[j, i] = t
-                    e0 += s0
-                    e1 += s1
-                    e2 += s2
-            tl += nbands
+    y0p = bbox[t, 2]
+    y1p = bbox[t, 3]
+    if y0p > y1p or bbox[t, 0] > bbox[t, 1]:
+        return
+    # first tile of this band at or after row y0p
+    tile = y0p // BAND_ROWS
+    first_tile = tile + ((band - tile % nbands) % nbands)
+    if first_tile * BAND_ROWS > y1p:
+        return
+    ax, bx, cx = np.int64(x[t, 0]), np.int64(x[t, 1]), np.int64(x[t, 2])
+    ay, by, cy = np.int64(y[t, 0]), np.int64(y[t, 1]), np.int64(y[t, 2])
+    # E0: edge 1->2 (weight of corner 0), E1: 2->0, E2: 0->1
+    b0 = edge_bias(bx, by, cx, cy)
+    b1 = edge_bias(cx, cy, ax, ay)
+    b2 = edge_bias(ax, ay, bx, by)
+    za = np.float64(z[t, 0])
+    dz1 = z[t, 1] - za
+    dz2 = z[t, 2] - za
+    inv_area = 1.0 / area[t]
+    i0 = bbox[t, 0]
+    i1 = bbox[t, 1]
+    px0 = np.int64(i0) * SUBPIXEL + half
+    s0 = -(cy - by) * SUBPIXEL
+    s1 = -(ay - cy) * SUBPIXEL
+    s2 = -(by - ay) * SUBPIXEL
+    tl = first_tile
+    while tl * BAND_ROWS <= y1p:
+        jr0 = max(tl * BAND_ROWS, y0p)
+        jr1 = min(tl * BAND_ROWS + BAND_ROWS - 1, y1p)
+        for j in range(jr0, jr1 + 1):
+            py = np.int64(j) * SUBPIXEL + half
+            e0 = (cx - bx) * (py - by) - (cy - by) * (px0 - bx) + b0
+            e1 = (ax - cx) * (py - cy) - (ay - cy) * (px0 - cx) + b1
+            e2 = (bx - ax) * (py - ay) - (by - ay) * (px0 - ax) + b2
+            for i in range(i0, i1 + 1):
+                if (e0 | e1 | e2) >= 0:
+                    zz = np.float32(za + ((e1 - b1) * dz1 + (e2 - b2) * dz2) * inv_area)
+                    if zz < depth[j, i]:
+                        depth[j, i] = zz
+                        ids[j, i] = t
+                e0 += s0
+                e1 += s1
+                e2 += s2
+        tl += nbands
+
+
+@njit(cache=True)
+def _raster_band(band, nbands, x, y, z, area, bbox, status, sub_first, sub_count, depth,
+                 ids):
+    """Rasterize every triangle, in submission order, into the rows of one band."""
+    for t in range(status.shape[0]):
+        s = status[t]
+        if s == 0:
+            _raster_tri(t, band, nbands, x, y, z, area, bbox, depth, ids)
+        elif s == 2:
+            for r in range(sub_first[t], sub_first[t] + sub_count[t]):
+                _raster_tri(r, band, nbands, x, y, z, area, bbox, depth, ids)
 
 
 @njit(cache=True, parallel=True)
-def _raster_kernel(x, y, z, area, bbox, nbands, depth, ids):
+def _raster_kernel(nbands, x, y, z, area, bbox, status, sub_first, sub_count, depth, ids):
     for band in prange(nbands):
-        _raster_band(band, x, y, z, area, bbox, nbands, depth, ids)
+        _raster_band(band, nbands, x, y, z, area, bbox, status, sub_first, sub_count, depth,
+                     ids)
     return 0
 
 
 def rasterize(setup: Setup, width: int, height: int, nbands: int | None = None):
-    """Coverage and depth test of every sub-triangle, in order.
+    """Coverage and depth test of every triangle, in submission order.
 
     Returns ``(ids, depth)``: ids (H, W) int32, the winning row of ``setup`` per pixel or
     -1; depth (H, W) float32 window depth, 1.0 (the cleared value) where nothing was drawn.
@@ -263,6 +338,6 @@ def rasterize(setup: Setup, width: int, height: int, nbands: int | None = None):
         nbands = numba.get_num_threads()
     depth = np.ones((height, width), np.float32)
     ids = np.full((height, width), -1, np.int32)
-    _raster_kernel(setup.x, setup.y, setup.z, setup.area, setup.bbox, max(1, nbands),
-                   depth, ids)
+    _raster_kernel(max(1, int(nbands)), setup.x, setup.y, setup.z, setup.area, setup.bbox,
+                   setup.status, setup.sub_first, setup.sub_count, depth, ids)
     return ids, depth

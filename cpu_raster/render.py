@@ -9,13 +9,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from .fragment import corner_intensities, shade_pixels
-from .frame import Frame
+from .fragment import GOURAUD, corner_intensities, shade_pixels
+from .frame import Frame, frame_from_buffers
 from .prepare import Prepared, prepare_scene
-from .raster import rasterize, setup_triangles, transform_corners
+from .raster import rasterize, setup_triangles
 from .scene import Scene
 from .shading import WRAP_CLAMP, WRAP_REPEAT
-from .transform import linearize_depth
 
 
 def _flat_textures(images: list[np.ndarray | None]) -> tuple[np.ndarray, np.ndarray]:
@@ -40,28 +39,27 @@ def draw(prep: Prepared, *, nbands: int | None = None) -> Frame:
     """Rasterize and shade prepared arrays. ``nbands`` (default: one per thread) changes
     only how the work is split, never the bytes."""
     w, h = prep.width, prep.height
-    clip = transform_corners(prep.world, prep.view_proj)
-    setup = setup_triangles(clip, w, h, prep.cull == "back")
+    setup = setup_triangles(prep.world, prep.view_proj, w, h, prep.cull == "back")
     ids, zbuf = rasterize(setup, w, h, nbands)
     color = np.empty((h, w, 3), np.uint8)
     color[:] = np.asarray(prep.background, np.uint8)
     perspective = prep.interpolation == "perspective"
-    if len(setup.orig):
-        tex, obj_tex = _flat_textures([o.texture for o in prep.objects])
-        nm, obj_nm = _flat_textures([o.normal_map for o in prep.objects])
+    tex, obj_tex = _flat_textures([o.texture for o in prep.objects])
+    nm, obj_nm = _flat_textures([o.normal_map for o in prep.objects])
+    shading = np.array([o.shading for o in prep.objects], np.int64)
+    if np.any(shading == GOURAUD):
         intens = corner_intensities(prep.normals, prep.light)
-        shade_pixels(
-            ids, setup.x, setup.y, setup.invw, setup.area, setup.flip, setup.orig,
-            setup.ref, setup.bary if perspective else setup.bary_np, perspective,
-            prep.tri_object,
-            prep.normals, prep.face_normals, prep.uvs, prep.tangents, intens,
-            np.array([o.shading for o in prep.objects], np.int64),
-            np.array([o.color for o in prep.objects], np.float32), obj_tex, obj_nm, tex, nm,
-            prep.light, prep.ambient, WRAP_REPEAT if prep.wrap == "repeat" else WRAP_CLAMP,
-            prep.filter == "bilinear", color,
-        )
-    drawn = ids >= 0
-    return Frame(color=color, depth=linearize_depth(zbuf, prep.proj, drawn), coverage=drawn)
+    else:
+        intens = np.zeros((0, 3), np.float32)
+    shade_pixels(
+        ids, setup.x, setup.y, setup.invw, setup.area, setup.flip, setup.n_main,
+        setup.extra_orig, setup.bary if perspective else setup.bary_np, perspective,
+        prep.tri_object, prep.normals, prep.face_normals, prep.uvs, prep.tangents, intens,
+        shading, np.array([o.color for o in prep.objects], np.float32), obj_tex, obj_nm, tex,
+        nm, prep.light, prep.ambient, WRAP_REPEAT if prep.wrap == "repeat" else WRAP_CLAMP,
+        prep.filter == "bilinear", color,
+    )
+    return frame_from_buffers(color, zbuf, ids >= 0, prep.proj)
 
 
 def render(scene: Scene) -> Frame:

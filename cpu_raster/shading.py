@@ -21,7 +21,7 @@ WRAP_REPEAT = 0
 WRAP_CLAMP = 1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def lambert(n, l):  # noqa: E741 - the lectures' name for the light direction
     """The lectures' diffuse term I = -(n · l) for unit n and unit light direction l.
 
@@ -31,7 +31,7 @@ def lambert(n, l):  # noqa: E741 - the lectures' name for the light direction
     return -(n[0] * l[0] + n[1] * l[1] + n[2] * l[2])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def shade(base, intensity, ambient):
     """color = clamp(base · (clamp(I, 0, 1) + ambient), 0, 1), per channel.
 
@@ -45,7 +45,7 @@ def shade(base, intensity, ambient):
     )
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def normalize3(v):
     """v / |v| (GLSL's builtin ``normalize``); a zero vector stays zero."""
     s = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
@@ -54,7 +54,7 @@ def normalize3(v):
     return (v[0] / s, v[1] / s, v[2] / s)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def decode_normal(texel):
     """A normal-map texel in 0..1 (rgb/255) to a tangent-space vector: texel · 2 - 1.
 
@@ -88,7 +88,7 @@ def perturb_normal(n, t, handedness, m):
     )
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def wrap_index(i, size, wrap):
     """An integer texel index after the wrap mode: GL_REPEAT (i mod size) or
     GL_CLAMP_TO_EDGE (clamped to 0..size-1)."""
@@ -98,7 +98,7 @@ def wrap_index(i, size, wrap):
     return min(max(i, 0), size - 1)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def texel(tex, off, w, row, col):
     """The texel at (row from the bottom, col) as 0..1 floats."""
     k = off + row * w + col

@@ -10,6 +10,7 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
+from numba import njit, prange
 
 from .scene import Camera, SceneObject
 
@@ -141,15 +142,24 @@ def view_direction(camera: Camera) -> np.ndarray:
     return _unit(np.asarray(camera.target, dtype=np.float64) - np.asarray(camera.eye))
 
 
+@njit(cache=True, parallel=True)
+def _distance(zbuf, drawn, a, b, out):
+    for j in prange(zbuf.shape[0]):
+        for i in range(zbuf.shape[1]):
+            if drawn[j, i]:
+                # z_ndc = (a z_e + b) / (-z_e)  =>  -z_e = b / (z_ndc + a)
+                out[j, i] = b / (2.0 * np.float64(zbuf[j, i]) - 1.0 + a)
+            else:
+                out[j, i] = 0.0
+
+
 def linearize_depth(window_z: np.ndarray, proj: np.ndarray, drawn: np.ndarray) -> np.ndarray:
     """Window depth in [0, 1] -> distance along the view axis (-z_eye), 0 where not drawn.
 
     window_z: (H, W) float32; proj: the (4, 4) projection; drawn: (H, W) bool.
     Returns (H, W) float32.
     """
-    z_ndc = 2.0 * window_z.astype(np.float64) - 1.0
-    # z_ndc = (A z_e + B) / (-z_e)  =>  -z_e = B / (z_ndc + A)
-    a, b = proj[2, 2], proj[2, 3]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        d = b / (z_ndc + a)
-    return np.where(drawn, d, 0.0).astype(np.float32)
+    out = np.empty(np.shape(window_z), np.float32)
+    _distance(np.ascontiguousarray(window_z, np.float32), np.ascontiguousarray(drawn, bool),
+              float(proj[2, 2]), float(proj[2, 3]), out)
+    return out

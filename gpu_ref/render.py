@@ -12,10 +12,9 @@ from pathlib import Path
 
 import numpy as np
 
-from cpu_raster.frame import Frame
+from cpu_raster.frame import Frame, frame_from_buffers
 from cpu_raster.prepare import Prepared, prepare_scene
 from cpu_raster.scene import Scene
-from cpu_raster.transform import linearize_depth
 
 from .context import create_context, create_target, renderer_name
 from .shaders import compile_program
@@ -59,6 +58,11 @@ class GpuRenderer:
         self.release()
 
     def release(self) -> None:
+        with self.ctx:
+            self._release_resources()
+        self.ctx.release()
+
+    def _release_resources(self) -> None:
         for _, res in self._uploaded.values():
             for r in res["release"]:
                 r.release()
@@ -69,7 +73,6 @@ class GpuRenderer:
         self._uploaded.clear()
         self._targets.clear()
         self._programs.clear()
-        self.ctx.release()
 
     def program(self, interpolation: str):
         if interpolation not in self._programs:
@@ -133,6 +136,10 @@ class GpuRenderer:
 
     def draw(self, prep: Prepared) -> Frame:
         """Draw prepared arrays and read back a Frame (row 0 at the top)."""
+        with self.ctx:  # this renderer's context, whichever another renderer made current
+            return self._draw(prep)
+
+    def _draw(self, prep: Prepared) -> Frame:
         import moderngl
 
         ctx = self.ctx
@@ -176,12 +183,9 @@ class GpuRenderer:
         err = ctx.error
         if err != "GL_NO_ERROR":
             raise RuntimeError(f"OpenGL error after drawing: {err}")
-        drawn = rgba[..., 3] > 0
-        return Frame(
-            color=np.ascontiguousarray(rgba[..., :3]),
-            depth=linearize_depth(np.ascontiguousarray(zbuf), prep.proj, drawn),
-            coverage=np.ascontiguousarray(drawn),
-        )
+        drawn = np.ascontiguousarray(rgba[..., 3] > 0)
+        return frame_from_buffers(np.ascontiguousarray(rgba[..., :3]),
+                                  np.ascontiguousarray(zbuf), drawn, prep.proj)
 
 
 def _set(prog, name: str, value) -> None:

@@ -64,6 +64,13 @@ def compile_program(ctx, defines: dict[str, str], folder: Path | None = None):
         return ctx.program(vertex_shader=vs, fragment_shader=fs)
     except moderngl.Error as e:
         log = str(e)
-        files = fs_files if "fragment_shader" in log.split("\n", 1)[0] else vs_files
+        # moderngl names the failing stage on a line of its own: "fragment_shader"
+        stage = next((ln.strip() for ln in log.splitlines()
+                      if ln.strip() in ("vertex_shader", "fragment_shader", "Program")), "")
+        if stage == "Program":
+            reason = next((ln.strip() for ln in log.splitlines()
+                           if ln.strip().lower().startswith("error")), log.strip())
+            raise ShaderError(f"shaders do not link: {reason}", vs_files[-1]) from None
+        files = fs_files if stage == "fragment_shader" else vs_files
         path, line, message = explain(log, files)
         raise ShaderError(f"shader does not compile: {message}", path, line) from None
