@@ -41,7 +41,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import hashlib
 import json
 import os
 import sys
@@ -56,12 +55,12 @@ import numpy as np
 
 from .errors import GpuUnavailableError, RasterlabError
 from .scene import CULLS, FILTERS, INTERPOLATIONS, SHADINGS, WRAPS
+from .warmup import compile_kernels, kernels_cached
 
 PROG = "rasterlab"
 DEFAULT_MAX_DIFF = 2
 DEFAULT_MAX_BAD_FRACTION = 0.001
 COMPILING_NOTE = f"{PROG}: compiling render kernels (first run only, ~15 s)..."
-_KERNEL_INDEX_GLOB = "fragment.shade_pixels-*.nbi"
 
 
 class UsageError(Exception):
@@ -73,44 +72,6 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message: str) -> NoReturn:
         raise UsageError(message)
-
-
-# --------------------------------------------------------------------------- kernel cache
-
-
-def _numba_cache_dirs(source: Path) -> list[Path]:
-    """Where numba keeps the cache of functions defined in ``source`` (its locator order)."""
-    subdir = source.parent
-    subpath = f"{subdir.name}_{hashlib.sha1(str(subdir).encode()).hexdigest()}"
-    user_dir = os.environ.get("NUMBA_CACHE_DIR")
-    if user_dir:
-        return [Path(user_dir) / subpath]
-    dirs = [subdir / "__pycache__"]
-    try:
-        from numba.misc.appdirs import AppDirs
-
-        dirs.append(Path(AppDirs(appname="numba", appauthor=False).user_cache_dir) / subpath)
-    except ImportError:  # pragma: no cover - a numba without appdirs
-        pass
-    return dirs
-
-
-def kernels_cached() -> bool:
-    """Whether numba has the shading kernel on disk, newer than its source (then the render
-    kernels need not be compiled). A heuristic: it looks for ``shade_pixels``' index file."""
-    from . import fragment
-
-    source = Path(os.path.abspath(fragment.__file__))
-    try:
-        source_mtime = source.stat().st_mtime
-    except OSError:
-        return False
-    for directory in _numba_cache_dirs(source):
-        with contextlib.suppress(OSError):
-            for index in directory.glob(_KERNEL_INDEX_GLOB):
-                if index.stat().st_mtime >= source_mtime:
-                    return True
-    return False
 
 
 # --------------------------------------------------------------------------- parser
@@ -341,6 +302,7 @@ def cmd_render(args: argparse.Namespace) -> int:
 
         if not kernels_cached():
             _say(sys.stderr, COMPILING_NOTE)
+            compile_kernels()
         frame = draw(prep)
     seconds = time.perf_counter() - start
 

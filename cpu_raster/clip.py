@@ -42,7 +42,7 @@ class Clipped:
     bary_np: np.ndarray
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy")
 def plane_distance(pv, k, plane):
     """Signed distance (inside >= 0) of vertex k of pv (n, 4) to clip plane 0..5:
     near z >= -w, far z <= w, then the guard band x <= G w, x >= -G w, y <= G w, y >= -G w."""
@@ -61,7 +61,7 @@ def plane_distance(pv, k, plane):
     return g + y
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _clip_polygons(clip, cand):
     """Sutherland-Hodgman against the 6 planes for the triangles ``cand``.
 
@@ -113,10 +113,11 @@ def _clip_polygons(clip, cand):
                     sn = s
                     for axis in range(2):
                         if pv[a, axis] != pv[b, axis]:
-                            na = pv[a, axis] / pv[a, 3]
-                            nb = pv[b, axis] / pv[b, 3]
-                            if nb != na:
-                                sn = (qv[m, axis] / qv[m, 3] - na) / (nb - na)
+                            if pv[a, 3] != 0.0 and pv[b, 3] != 0.0 and qv[m, 3] != 0.0:
+                                na = pv[a, axis] / pv[a, 3]
+                                nb = pv[b, axis] / pv[b, 3]
+                                if nb != na:
+                                    sn = (qv[m, axis] / qv[m, 3] - na) / (nb - na)
                             break
                     for j in range(3):
                         qw[m, j] = pw[a, j] + s * (pw[b, j] - pw[a, j])

@@ -11,12 +11,22 @@ import numpy as np
 from numba import njit, prange
 
 from .raster import SUBPIXEL
-from .shading import decode_normal, lambert, normalize3, perturb_normal, sample, shade
+from .shading import (
+    bilinear_taps,
+    blend,
+    decode_normal,
+    lambert,
+    nearest_index,
+    normalize3,
+    perturb_normal,
+    sample,
+    shade,
+)
 
 FLAT, GOURAUD, PHONG = 0, 1, 2
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def corner_intensities(normals, light):
     """The Gouraud vertex stage: I_i = lambert(normalize(n_i), l) at every corner.
 
@@ -33,94 +43,135 @@ def corner_intensities(normals, light):
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _shade_row(j, ids, sx, sy, invw, area, flip, nmain, extra_orig, bary, perspective,
                tri_object, normals, face_normals, uvs, tangents, intensities,
                obj_shading, obj_color, obj_tex, obj_nm, tex, nm_tex, light, ambient,
-               wrap, bilinear, color):
-    """Shade row j (see :func:`shade_pixels`)."""
+               wrap, bilinear, background, color):
+    """Shade row j (see :func:`shade_pixels`).
+
+    The screen-space barycentrics of a triangle are affine in the pixel indices:
+    lambda_k = a_k i + b_k j + c_k, from the same snapped fixed-point vertices the
+    rasterizer used. The coefficients depend only on the triangle, so they are made when
+    the triangle changes along the row and reused while it does not.
+    """
     width = ids.shape[1]
     half = SUBPIXEL // 2
     lt = (light[0], light[1], light[2])
-    py = np.int64(j) * SUBPIXEL + half
+    last = -1
+    # per-triangle state, set when t changes
+    a0 = b0j = a1 = b1j = 0.0
+    w0 = w1 = w2 = 1.0
+    flipped = False
+    r = -1
+    o = 0
+    k = 0
+    mode = 0
+    has_tex = False
+    has_nm = False
+    flat_i = 0.0
+    base0 = (1.0, 1.0, 1.0)
     for i in range(width):
         t = ids[j, i]
         if t < 0:
+            color[j, i, 0] = background[0]
+            color[j, i, 1] = background[1]
+            color[j, i, 2] = background[2]
             continue
-        px = np.int64(i) * SUBPIXEL + half
-        ax, bx, cx = np.int64(sx[t, 0]), np.int64(sx[t, 1]), np.int64(sx[t, 2])
-        ay, by, cy = np.int64(sy[t, 0]), np.int64(sy[t, 1]), np.int64(sy[t, 2])
-        inv_area = 1.0 / area[t]
-        l0 = ((cx - bx) * (py - by) - (cy - by) * (px - bx)) * inv_area
-        l1 = ((ax - cx) * (py - cy) - (ay - cy) * (px - cx)) * inv_area
+        if t != last:
+            last = t
+            ax, bx, cx = np.int64(sx[t, 0]), np.int64(sx[t, 1]), np.int64(sx[t, 2])
+            ay, by, cy = np.int64(sy[t, 0]), np.int64(sy[t, 1]), np.int64(sy[t, 2])
+            inv_area = 1.0 / area[t]
+            py = np.int64(j) * SUBPIXEL + half
+            # lambda_0 at pixel i is a0 * i + b0j; likewise lambda_1
+            a0 = -(cy - by) * SUBPIXEL * inv_area
+            b0j = ((cx - bx) * (py - by) - (cy - by) * (half - bx)) * inv_area
+            a1 = -(ay - cy) * SUBPIXEL * inv_area
+            b1j = ((ax - cx) * (py - cy) - (ay - cy) * (half - cx)) * inv_area
+            w0, w1, w2 = np.float64(invw[t, 0]), np.float64(invw[t, 1]), np.float64(invw[t, 2])
+            flipped = flip[t]
+            r = t - nmain
+            o = t if r < 0 else extra_orig[r]
+            k = tri_object[o]
+            mode = obj_shading[k]
+            has_tex = obj_tex[k, 1] > 0
+            has_nm = obj_nm[k, 1] > 0
+            base0 = (np.float64(obj_color[k, 0]), np.float64(obj_color[k, 1]),
+                     np.float64(obj_color[k, 2]))
+            if mode == FLAT:
+                flat_i = lambert((np.float64(face_normals[o, 0]),
+                                  np.float64(face_normals[o, 1]),
+                                  np.float64(face_normals[o, 2])), lt)
+        l0 = a0 * i + b0j
+        l1 = a1 * i + b1j
         l2 = 1.0 - l0 - l1
         if perspective:
-            q0 = l0 * invw[t, 0]
-            q1 = l1 * invw[t, 1]
-            q2 = l2 * invw[t, 2]
-            s = q0 + q1 + q2
-            l0, l1, l2 = q0 / s, q1 / s, q2 / s
-        if flip[t]:
+            q0 = l0 * w0
+            q1 = l1 * w1
+            q2 = l2 * w2
+            s = 1.0 / (q0 + q1 + q2)
+            l0, l1, l2 = q0 * s, q1 * s, q2 * s
+        if flipped:
             l1, l2 = l2, l1
-        r = t - nmain
         if r >= 0:
-            b0 = l0 * bary[r, 0, 0] + l1 * bary[r, 1, 0] + l2 * bary[r, 2, 0]
-            b1 = l0 * bary[r, 0, 1] + l1 * bary[r, 1, 1] + l2 * bary[r, 2, 1]
-            b2 = l0 * bary[r, 0, 2] + l1 * bary[r, 1, 2] + l2 * bary[r, 2, 2]
-        else:
-            b0, b1, b2 = l0, l1, l2
-        o = t if r < 0 else extra_orig[r]
-        k = tri_object[o]
-        base = (np.float64(obj_color[k, 0]), np.float64(obj_color[k, 1]),
-                np.float64(obj_color[k, 2]))
+            c0 = l0 * bary[r, 0, 0] + l1 * bary[r, 1, 0] + l2 * bary[r, 2, 0]
+            c1 = l0 * bary[r, 0, 1] + l1 * bary[r, 1, 1] + l2 * bary[r, 2, 1]
+            c2 = l0 * bary[r, 0, 2] + l1 * bary[r, 1, 2] + l2 * bary[r, 2, 2]
+            l0, l1, l2 = c0, c1, c2
+        base = base0
         u = 0.0
         v = 0.0
-        if obj_tex[k, 1] > 0 or obj_nm[k, 1] > 0:
-            u = b0 * uvs[o, 0, 0] + b1 * uvs[o, 1, 0] + b2 * uvs[o, 2, 0]
-            v = b0 * uvs[o, 0, 1] + b1 * uvs[o, 1, 1] + b2 * uvs[o, 2, 1]
-        if obj_tex[k, 1] > 0:
-            c = sample(tex, obj_tex[k, 0], obj_tex[k, 1], obj_tex[k, 2], u, v, wrap,
-                       bilinear)
+        if has_tex or has_nm:
+            u = l0 * uvs[o, 0, 0] + l1 * uvs[o, 1, 0] + l2 * uvs[o, 2, 0]
+            v = l0 * uvs[o, 0, 1] + l1 * uvs[o, 1, 1] + l2 * uvs[o, 2, 1]
+        if has_tex:
+            # sample_nearest / sample_bilinear, with the texel reads here in the loop
+            toff = obj_tex[k, 0]
+            if bilinear:
+                k00, k10, k01, k11, fa, fb = bilinear_taps(obj_tex[k, 1], obj_tex[k, 2], u, v,
+                                                           wrap)
+                c = (blend(tex, toff, k00, k10, k01, k11, fa, fb, 0),
+                     blend(tex, toff, k00, k10, k01, k11, fa, fb, 1),
+                     blend(tex, toff, k00, k10, k01, k11, fa, fb, 2))
+            else:
+                kt = toff + nearest_index(obj_tex[k, 1], obj_tex[k, 2], u, v, wrap)
+                c = (tex[kt, 0] / 255.0, tex[kt, 1] / 255.0, tex[kt, 2] / 255.0)
             base = (base[0] * c[0], base[1] * c[1], base[2] * c[2])
-        mode = obj_shading[k]
         if mode == FLAT:
-            intensity = lambert((np.float64(face_normals[o, 0]),
-                                 np.float64(face_normals[o, 1]),
-                                 np.float64(face_normals[o, 2])), lt)
+            intensity = flat_i
         elif mode == GOURAUD:
-            intensity = (b0 * intensities[o, 0] + b1 * intensities[o, 1]
-                         + b2 * intensities[o, 2])
+            intensity = (l0 * intensities[o, 0] + l1 * intensities[o, 1]
+                         + l2 * intensities[o, 2])
         else:
-            n = (b0 * normals[o, 0, 0] + b1 * normals[o, 1, 0] + b2 * normals[o, 2, 0],
-                 b0 * normals[o, 0, 1] + b1 * normals[o, 1, 1] + b2 * normals[o, 2, 1],
-                 b0 * normals[o, 0, 2] + b1 * normals[o, 1, 2] + b2 * normals[o, 2, 2])
-            if obj_nm[k, 1] > 0:
-                tg = (b0 * tangents[o, 0, 0] + b1 * tangents[o, 1, 0]
-                      + b2 * tangents[o, 2, 0],
-                      b0 * tangents[o, 0, 1] + b1 * tangents[o, 1, 1]
-                      + b2 * tangents[o, 2, 1],
-                      b0 * tangents[o, 0, 2] + b1 * tangents[o, 1, 2]
-                      + b2 * tangents[o, 2, 2])
-                hw = (b0 * tangents[o, 0, 3] + b1 * tangents[o, 1, 3]
-                      + b2 * tangents[o, 2, 3])
-                m = decode_normal(sample(nm_tex, obj_nm[k, 0], obj_nm[k, 1],
-                                         obj_nm[k, 2], u, v, wrap, bilinear))
+            n = (l0 * normals[o, 0, 0] + l1 * normals[o, 1, 0] + l2 * normals[o, 2, 0],
+                 l0 * normals[o, 0, 1] + l1 * normals[o, 1, 1] + l2 * normals[o, 2, 1],
+                 l0 * normals[o, 0, 2] + l1 * normals[o, 1, 2] + l2 * normals[o, 2, 2])
+            if has_nm:
+                tg = (l0 * tangents[o, 0, 0] + l1 * tangents[o, 1, 0] + l2 * tangents[o, 2, 0],
+                      l0 * tangents[o, 0, 1] + l1 * tangents[o, 1, 1] + l2 * tangents[o, 2, 1],
+                      l0 * tangents[o, 0, 2] + l1 * tangents[o, 1, 2] + l2 * tangents[o, 2, 2])
+                hw = l0 * tangents[o, 0, 3] + l1 * tangents[o, 1, 3] + l2 * tangents[o, 2, 3]
+                m = decode_normal(sample(nm_tex, obj_nm[k, 0], obj_nm[k, 1], obj_nm[k, 2],
+                                         u, v, wrap, bilinear))
                 n = perturb_normal(n, tg, -1.0 if hw < 0.0 else 1.0, m)
             else:
                 n = normalize3(n)
             intensity = lambert(n, lt)
         c = shade(base, intensity, ambient)
-        for ch in range(3):
-            color[j, i, ch] = np.uint8(np.floor(c[ch] * 255.0 + 0.5))
+        # float -> unorm8 as GL converts: round(c * 255); c is in [0, 1]
+        color[j, i, 0] = np.uint8(np.int32(c[0] * 255.0 + 0.5))
+        color[j, i, 1] = np.uint8(np.int32(c[1] * 255.0 + 0.5))
+        color[j, i, 2] = np.uint8(np.int32(c[2] * 255.0 + 0.5))
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, error_model="numpy", parallel=True)
 def shade_pixels(ids, sx, sy, invw, area, flip, nmain, extra_orig, bary, perspective,
                  tri_object, normals, face_normals, uvs, tangents, intensities,
                  obj_shading, obj_color, obj_tex, obj_nm, tex, nm_tex, light, ambient,
-                 wrap, bilinear, color):
-    """Shade every pixel whose ``ids`` >= 0 into ``color`` (H, W, 3) uint8, rows in
-    parallel.
+                 wrap, bilinear, background, color):
+    """Shade every pixel whose ``ids`` >= 0 into ``color`` (H, W, 3) uint8, and set the
+    others to ``background`` (3,) uint8; rows in parallel.
 
     ids: (H, W) int32 winning setup rows; sx, sy, invw, area, flip, nmain (F), extra_orig,
     bary: the :class:`~cpu_raster.raster.Setup` arrays (rows >= F are sub-triangles); the rest: the
@@ -132,5 +183,5 @@ def shade_pixels(ids, sx, sy, invw, area, flip, nmain, extra_orig, bary, perspec
         _shade_row(j, ids, sx, sy, invw, area, flip, nmain, extra_orig, bary, perspective,
                    tri_object, normals, face_normals, uvs, tangents, intensities,
                    obj_shading, obj_color, obj_tex, obj_nm, tex, nm_tex, light, ambient,
-                   wrap, bilinear, color)
+                   wrap, bilinear, background, color)
     return 0

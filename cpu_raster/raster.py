@@ -74,7 +74,7 @@ class Setup:
         return int(self.status.shape[0])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy")
 def _corner_clip(world, t, k, m, out):
     """out[:] = m · (world[t, k], 1) in float32, as a vertex shader computes it."""
     x, y, z = world[t, k, 0], world[t, k, 1], world[t, k, 2]
@@ -88,7 +88,7 @@ def transform_corners(world: np.ndarray, view_proj: np.ndarray) -> np.ndarray:
                               np.ascontiguousarray(view_proj, np.float32))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _transform_corners(world, m):
     f = world.shape[0]
     out = np.empty((f, 3, 4), np.float32)
@@ -98,7 +98,7 @@ def _transform_corners(world, m):
     return out
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy")
 def _plane_status(cv):
     """0 inside all planes, 1 outside one plane (dropped), 2 crossing a plane (cut)."""
     allin = True
@@ -114,7 +114,7 @@ def _plane_status(cv):
     return 0 if allin else 2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy")
 def _empty_row(o, bbox, area, flip):
     area[o] = 0
     bbox[o, 0] = 1
@@ -124,7 +124,7 @@ def _empty_row(o, bbox, area, flip):
     flip[o] = False
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy")
 def _setup_one(cv, width, height, cull_back, out_x, out_y, out_z, out_iw, out_area,
                out_bbox, out_flip, o):
     """Set up one clip-space triangle cv (3, 4) into row o of the output arrays."""
@@ -168,11 +168,11 @@ def _setup_one(cv, width, height, cull_back, out_x, out_y, out_z, out_iw, out_ar
     out_bbox[o, 3] = min((ymax - half) // SUBPIXEL, height - 1)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, error_model="numpy")
 def _classify_kernel(world, m):
     f = world.shape[0]
     status = np.empty(f, np.int8)
-    for t in prange(f):
+    for t in range(f):
         cv = np.empty((3, 4), np.float32)
         for k in range(3):
             _corner_clip(world, t, k, m, cv[k])
@@ -180,7 +180,7 @@ def _classify_kernel(world, m):
     return status
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, error_model="numpy", parallel=True)
 def _setup_main(world, m, status, width, height, cull_back, x, y, z, iw, area, bbox, flip):
     f = world.shape[0]
     for t in prange(f):
@@ -193,11 +193,26 @@ def _setup_main(world, m, status, width, height, cull_back, x, y, z, iw, area, b
         _setup_one(cv, width, height, cull_back, x, y, z, iw, area, bbox, flip, t)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _setup_extra(sub_clip, first, width, height, cull_back, x, y, z, iw, area, bbox, flip):
     for r in range(sub_clip.shape[0]):
         _setup_one(sub_clip[r], width, height, cull_back, x, y, z, iw, area, bbox, flip,
                    first + r)
+
+
+def _allocate(rows: int):
+    """Uninitialised per-row setup arrays: x, y, z, invw, area, bbox, flip."""
+    return (np.empty((rows, 3), np.int32), np.empty((rows, 3), np.int32),
+            np.empty((rows, 3), np.float32), np.empty((rows, 3), np.float32),
+            np.empty(rows, np.int64), np.empty((rows, 4), np.int32), np.empty(rows, np.bool_))
+
+
+def empty_setup() -> Setup:
+    """A Setup of no triangles, typed exactly as :func:`setup_triangles` returns one (so
+    kernels can be compiled for it without drawing anything)."""
+    return Setup(*_allocate(0), np.zeros(0, np.int8), np.zeros(0, np.int32),
+                 np.zeros(0, np.int32), np.zeros(0, np.int32), np.zeros((0, 3, 3)),
+                 np.zeros((0, 3, 3)))
 
 
 def setup_triangles(world: np.ndarray, view_proj: np.ndarray, width: int, height: int,
@@ -216,14 +231,7 @@ def setup_triangles(world: np.ndarray, view_proj: np.ndarray, width: int, height
     if cand.size:
         cut = clip_triangles(transform_corners(world[cand], m))
         n_extra = len(cut.orig)
-    rows = f + n_extra
-    x = np.empty((rows, 3), np.int32)
-    y = np.empty((rows, 3), np.int32)
-    z = np.empty((rows, 3), np.float32)
-    iw = np.empty((rows, 3), np.float32)
-    area = np.empty(rows, np.int64)
-    bbox = np.empty((rows, 4), np.int32)
-    flip = np.empty(rows, np.bool_)
+    x, y, z, iw, area, bbox, flip = _allocate(f + n_extra)
     _setup_main(world, m, status, width, height, cull_back, x, y, z, iw, area, bbox, flip)
     sub_first = np.zeros(f, np.int32)
     sub_count = np.zeros(f, np.int32)
@@ -240,7 +248,7 @@ def setup_triangles(world: np.ndarray, view_proj: np.ndarray, width: int, height
                  bary, bary_np)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy")
 def edge_bias(ax, ay, bx, by):
     """0 for a left or bottom edge a->b (winding with area > 0, y down), else -1: a pixel
     center exactly on an edge is covered only for left edges and for horizontal edges with
@@ -256,7 +264,7 @@ def edge_bias(ax, ay, bx, by):
     return -1
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy")
 def _raster_tri(t, band, nbands, x, y, z, area, bbox, depth, ids):
     """Rasterize setup row t into the rows of one band."""
     half = SUBPIXEL // 2
@@ -285,6 +293,7 @@ def _raster_tri(t, band, nbands, x, y, z, area, bbox, depth, ids):
     s0 = -(cy - by) * SUBPIXEL
     s1 = -(ay - cy) * SUBPIXEL
     s2 = -(by - ay) * SUBPIXEL
+    dzdx = (s1 * dz1 + s2 * dz2) * inv_area
     tl = first_tile
     while tl * BAND_ROWS <= y1p:
         jr0 = max(tl * BAND_ROWS, y0p)
@@ -294,9 +303,11 @@ def _raster_tri(t, band, nbands, x, y, z, area, bbox, depth, ids):
             e0 = (cx - bx) * (py - by) - (cy - by) * (px0 - bx) + b0
             e1 = (ax - cx) * (py - cy) - (ay - cy) * (px0 - cx) + b1
             e2 = (bx - ax) * (py - ay) - (by - ay) * (px0 - ax) + b2
+            # window depth is affine in i along the row: z = zrow + (i - i0) dzdx
+            zrow = za + ((e1 - b1) * dz1 + (e2 - b2) * dz2) * inv_area
             for i in range(i0, i1 + 1):
                 if (e0 | e1 | e2) >= 0:
-                    zz = np.float32(za + ((e1 - b1) * dz1 + (e2 - b2) * dz2) * inv_area)
+                    zz = np.float32(zrow + (i - i0) * dzdx)
                     if zz < depth[j, i]:
                         depth[j, i] = zz
                         ids[j, i] = t
@@ -306,10 +317,18 @@ def _raster_tri(t, band, nbands, x, y, z, area, bbox, depth, ids):
         tl += nbands
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _raster_band(band, nbands, x, y, z, area, bbox, status, sub_first, sub_count, depth,
                  ids):
-    """Rasterize every triangle, in submission order, into the rows of one band."""
+    """Clear the rows of one band, then rasterize every triangle into them, in submission
+    order."""
+    height = depth.shape[0]
+    tl = band
+    while tl * BAND_ROWS < height:
+        for j in range(tl * BAND_ROWS, min(tl * BAND_ROWS + BAND_ROWS, height)):
+            depth[j, :] = 1.0
+            ids[j, :] = -1
+        tl += nbands
     for t in range(status.shape[0]):
         s = status[t]
         if s == 0:
@@ -319,7 +338,7 @@ def _raster_band(band, nbands, x, y, z, area, bbox, status, sub_first, sub_count
                 _raster_tri(r, band, nbands, x, y, z, area, bbox, depth, ids)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, error_model="numpy", parallel=True)
 def _raster_kernel(nbands, x, y, z, area, bbox, status, sub_first, sub_count, depth, ids):
     for band in prange(nbands):
         _raster_band(band, nbands, x, y, z, area, bbox, status, sub_first, sub_count, depth,
@@ -336,8 +355,8 @@ def rasterize(setup: Setup, width: int, height: int, nbands: int | None = None):
     """
     if nbands is None:
         nbands = numba.get_num_threads()
-    depth = np.ones((height, width), np.float32)
-    ids = np.full((height, width), -1, np.int32)
+    depth = np.empty((height, width), np.float32)  # cleared by the bands
+    ids = np.empty((height, width), np.int32)
     _raster_kernel(max(1, int(nbands)), setup.x, setup.y, setup.z, setup.area, setup.bbox,
                    setup.status, setup.sub_first, setup.sub_count, depth, ids)
     return ids, depth

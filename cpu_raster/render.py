@@ -12,7 +12,7 @@ import numpy as np
 from .fragment import GOURAUD, corner_intensities, shade_pixels
 from .frame import Frame, frame_from_buffers
 from .prepare import Prepared, prepare_scene
-from .raster import rasterize, setup_triangles
+from .raster import Setup, rasterize, setup_triangles
 from .scene import Scene
 from .shading import WRAP_CLAMP, WRAP_REPEAT
 
@@ -35,14 +35,8 @@ def _flat_textures(images: list[np.ndarray | None]) -> tuple[np.ndarray, np.ndar
     return np.ascontiguousarray(buf), rows
 
 
-def draw(prep: Prepared, *, nbands: int | None = None) -> Frame:
-    """Rasterize and shade prepared arrays. ``nbands`` (default: one per thread) changes
-    only how the work is split, never the bytes."""
-    w, h = prep.width, prep.height
-    setup = setup_triangles(prep.world, prep.view_proj, w, h, prep.cull == "back")
-    ids, zbuf = rasterize(setup, w, h, nbands)
-    color = np.empty((h, w, 3), np.uint8)
-    color[:] = np.asarray(prep.background, np.uint8)
+def shade(prep: Prepared, setup: Setup, ids: np.ndarray) -> np.ndarray:
+    """The fragment stage: (H, W, 3) uint8 colors of the visibility buffer ``ids``."""
     perspective = prep.interpolation == "perspective"
     tex, obj_tex = _flat_textures([o.texture for o in prep.objects])
     nm, obj_nm = _flat_textures([o.normal_map for o in prep.objects])
@@ -51,15 +45,25 @@ def draw(prep: Prepared, *, nbands: int | None = None) -> Frame:
         intens = corner_intensities(prep.normals, prep.light)
     else:
         intens = np.zeros((0, 3), np.float32)
+    color = np.empty(ids.shape + (3,), np.uint8)  # every pixel is written by shade_pixels
     shade_pixels(
         ids, setup.x, setup.y, setup.invw, setup.area, setup.flip, setup.n_main,
         setup.extra_orig, setup.bary if perspective else setup.bary_np, perspective,
         prep.tri_object, prep.normals, prep.face_normals, prep.uvs, prep.tangents, intens,
         shading, np.array([o.color for o in prep.objects], np.float32), obj_tex, obj_nm, tex,
-        nm, prep.light, prep.ambient, WRAP_REPEAT if prep.wrap == "repeat" else WRAP_CLAMP,
-        prep.filter == "bilinear", color,
+        nm, prep.light, float(prep.ambient), WRAP_REPEAT if prep.wrap == "repeat" else WRAP_CLAMP,
+        prep.filter == "bilinear", np.asarray(prep.background, np.uint8), color,
     )
-    return frame_from_buffers(color, zbuf, ids >= 0, prep.proj)
+    return color
+
+
+def draw(prep: Prepared, *, nbands: int | None = None) -> Frame:
+    """Rasterize and shade prepared arrays. ``nbands`` (default: one per thread) changes
+    only how the work is split, never the bytes."""
+    w, h = prep.width, prep.height
+    setup = setup_triangles(prep.world, prep.view_proj, w, h, prep.cull == "back")
+    ids, zbuf = rasterize(setup, w, h, nbands)
+    return frame_from_buffers(shade(prep, setup, ids), zbuf, ids >= 0, prep.proj)
 
 
 def render(scene: Scene) -> Frame:

@@ -21,7 +21,7 @@ WRAP_REPEAT = 0
 WRAP_CLAMP = 1
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy")
 def lambert(n, l):  # noqa: E741 - the lectures' name for the light direction
     """The lectures' diffuse term I = -(n · l) for unit n and unit light direction l.
 
@@ -31,7 +31,7 @@ def lambert(n, l):  # noqa: E741 - the lectures' name for the light direction
     return -(n[0] * l[0] + n[1] * l[1] + n[2] * l[2])
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy")
 def shade(base, intensity, ambient):
     """color = clamp(base · (clamp(I, 0, 1) + ambient), 0, 1), per channel.
 
@@ -45,7 +45,7 @@ def shade(base, intensity, ambient):
     )
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy")
 def normalize3(v):
     """v / |v| (GLSL's builtin ``normalize``); a zero vector stays zero."""
     s = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
@@ -54,7 +54,7 @@ def normalize3(v):
     return (v[0] / s, v[1] / s, v[2] / s)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy")
 def decode_normal(texel):
     """A normal-map texel in 0..1 (rgb/255) to a tangent-space vector: texel · 2 - 1.
 
@@ -63,7 +63,7 @@ def decode_normal(texel):
     return (texel[0] * 2.0 - 1.0, texel[1] * 2.0 - 1.0, texel[2] * 2.0 - 1.0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def perturb_normal(n, t, handedness, m):
     """Map a tangent-space normal m through the TBN basis of the interpolated normal n and
     tangent t (neither need be unit): N = normalize(n), T = normalize(t - N (N·t)),
@@ -88,58 +88,79 @@ def perturb_normal(n, t, handedness, m):
     )
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy")
 def wrap_index(i, size, wrap):
     """An integer texel index after the wrap mode: GL_REPEAT (i mod size) or
     GL_CLAMP_TO_EDGE (clamped to 0..size-1)."""
+    if 0 <= i < size:  # the common case, without an integer division
+        return i
     if wrap == WRAP_REPEAT:
         r = i % size
         return r + size if r < 0 else r
     return min(max(i, 0), size - 1)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy")
 def texel(tex, off, w, row, col):
     """The texel at (row from the bottom, col) as 0..1 floats."""
     k = off + row * w + col
     return (tex[k, 0] / 255.0, tex[k, 1] / 255.0, tex[k, 2] / 255.0)
 
 
-@njit(cache=True)
-def sample_nearest(tex, off, w, h, u, v, wrap):
-    """GL_NEAREST: the texel at column floor(u·w), row floor(v·h) from the bottom, after wrap
-    (the lectures' T(w·u, h·v)). Twin of GLSL ``texture()`` with a NEAREST sampler."""
+@njit(cache=True, error_model="numpy")
+def nearest_index(w, h, u, v, wrap):
+    """GL_NEAREST: the row-major index (row from the bottom) of the texel at column
+    floor(u·w), row floor(v·h), after wrap: the lectures' T(w·u, h·v)."""
     col = wrap_index(int(math.floor(u * w)), w, wrap)
     row = wrap_index(int(math.floor(v * h)), h, wrap)
-    return texel(tex, off, w, row, col)
+    return row * w + col
 
 
-@njit(cache=True)
-def sample_bilinear(tex, off, w, h, u, v, wrap):
-    """GL_LINEAR without mipmaps: the four texels around (u·w - 1/2, v·h - 1/2), each index
-    wrapped, weighted by the fractional parts. Twin of ``texture()`` with a LINEAR sampler."""
+@njit(cache=True, error_model="numpy")
+def bilinear_taps(w, h, u, v, wrap):
+    """GL_LINEAR without mipmaps: the four texels around (u·w - 1/2, v·h - 1/2), each
+    index wrapped, and the fractional weights (a along u, b along v).
+
+    Returns (k00, k10, k01, k11, a, b): row-major indices of (col0, row0), (col1, row0),
+    (col0, row1), (col1, row1)."""
     x = u * w - 0.5
     y = v * h - 0.5
     x0 = math.floor(x)
     y0 = math.floor(y)
-    a = x - x0
-    b = y - y0
     c0 = wrap_index(int(x0), w, wrap)
     c1 = wrap_index(int(x0) + 1, w, wrap)
-    r0 = wrap_index(int(y0), h, wrap)
-    r1 = wrap_index(int(y0) + 1, h, wrap)
-    t00 = texel(tex, off, w, r0, c0)
-    t10 = texel(tex, off, w, r0, c1)
-    t01 = texel(tex, off, w, r1, c0)
-    t11 = texel(tex, off, w, r1, c1)
-    return (
-        (t00[0] * (1 - a) + t10[0] * a) * (1 - b) + (t01[0] * (1 - a) + t11[0] * a) * b,
-        (t00[1] * (1 - a) + t10[1] * a) * (1 - b) + (t01[1] * (1 - a) + t11[1] * a) * b,
-        (t00[2] * (1 - a) + t10[2] * a) * (1 - b) + (t01[2] * (1 - a) + t11[2] * a) * b,
-    )
+    r0 = wrap_index(int(y0), h, wrap) * w
+    r1 = wrap_index(int(y0) + 1, h, wrap) * w
+    return r0 + c0, r0 + c1, r1 + c0, r1 + c1, x - x0, y - y0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
+def sample_nearest(tex, off, w, h, u, v, wrap):
+    """GL_NEAREST sampling (see :func:`nearest_index`); 0..1 floats.
+    Twin of GLSL ``texture()`` with a NEAREST sampler."""
+    k = off + nearest_index(w, h, u, v, wrap)
+    return (tex[k, 0] / 255.0, tex[k, 1] / 255.0, tex[k, 2] / 255.0)
+
+
+@njit(cache=True, error_model="numpy")
+def sample_bilinear(tex, off, w, h, u, v, wrap):
+    """GL_LINEAR sampling (see :func:`bilinear_taps`); 0..1 floats.
+    Twin of GLSL ``texture()`` with a LINEAR sampler."""
+    k00, k10, k01, k11, a, b = bilinear_taps(w, h, u, v, wrap)
+    return (blend(tex, off, k00, k10, k01, k11, a, b, 0),
+            blend(tex, off, k00, k10, k01, k11, a, b, 1),
+            blend(tex, off, k00, k10, k01, k11, a, b, 2))
+
+
+@njit(cache=True, error_model="numpy")
+def blend(tex, off, k00, k10, k01, k11, a, b, ch):
+    """Channel ch of the bilinear blend of four texels, 0..1."""
+    top = tex[off + k00, ch] * (1.0 - a) + tex[off + k10, ch] * a
+    bot = tex[off + k01, ch] * (1.0 - a) + tex[off + k11, ch] * a
+    return (top * (1.0 - b) + bot * b) / 255.0
+
+
+@njit(cache=True, error_model="numpy")
 def sample(tex, off, w, h, u, v, wrap, bilinear):
     """Nearest or bilinear sampling, as the sampler state says."""
     if bilinear:

@@ -89,7 +89,7 @@ def lattice_tiling(width: int, height: int, cell: int = 8, seed: int = 0):
     """A mesh tiling the rectangle [0, width] x [0, height] exactly, for coverage tests.
 
     A grid of cells of ``cell`` pixels whose inner vertices are jittered by whole
-    half-pixels (so pixel centers fall exactly on many edges and vertices: ties), each
+    half-pixels (at most 1.5 px, and at most cell / 2 - 1 half-pixels) (so pixel centers fall exactly on many edges and vertices: ties), each
     quad split along a random diagonal. Positions are in PIXELS with y down
     (x = column, y = row, z = 0); map them with :func:`pixel_plane_mesh`.
     Returns (positions (P, 2) float64, triangles (F, 3) int32, color classes (F,) int32)
@@ -100,7 +100,9 @@ def lattice_tiling(width: int, height: int, cell: int = 8, seed: int = 0):
     gx = np.linspace(0, width, nx + 1)
     gy = np.linspace(0, height, ny + 1)
     px, py = np.meshgrid(gx, gy, indexing="xy")
-    jitter = rng.integers(-3, 4, size=(2,) + px.shape) * 0.5
+    # up to 1.5 px, and less for small cells so that no quad folds over
+    steps = min(3, cell // 2 - 1)
+    jitter = rng.integers(-steps, steps + 1, size=(2,) + px.shape) * 0.5
     jitter[0][:, [0, -1]] = 0.0  # keep the border on the border
     jitter[1][[0, -1], :] = 0.0
     pos = np.stack([px + jitter[0], py + jitter[1]], -1).reshape(-1, 2)

@@ -10,7 +10,7 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from .scene import Camera, SceneObject
 
@@ -142,9 +142,9 @@ def view_direction(camera: Camera) -> np.ndarray:
     return _unit(np.asarray(camera.target, dtype=np.float64) - np.asarray(camera.eye))
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, error_model="numpy")
 def _distance(zbuf, drawn, a, b, out):
-    for j in prange(zbuf.shape[0]):
+    for j in range(zbuf.shape[0]):
         for i in range(zbuf.shape[1]):
             if drawn[j, i]:
                 # z_ndc = (a z_e + b) / (-z_e)  =>  -z_e = b / (z_ndc + a)

@@ -158,22 +158,25 @@ def test_obj_warnings_printed_once(tmp_path, capsys):
 def test_compiling_note_only_when_kernels_are_not_cached(tmp_path, capsys, monkeypatch):
     args = ("render", "-o", tmp_path / "k.png", "--size", "8")
     monkeypatch.setattr(cli, "kernels_cached", lambda: False)
+    compiled = []
+    monkeypatch.setattr(cli, "compile_kernels", lambda: compiled.append(True))
     rc, _, err = run(capsys, *args)
     assert rc == 0 and err.splitlines() == [cli.COMPILING_NOTE]
+    assert compiled == [True]
     monkeypatch.setattr(cli, "kernels_cached", lambda: True)
     rc, _, err = run(capsys, *args)
     assert rc == 0 and err == ""
 
 
 def test_kernels_cached_looks_in_numba_cache_dir(tmp_path, monkeypatch):
-    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
-    assert cli.kernels_cached() is False
-    from cpu_raster import fragment
+    from cpu_raster import fragment, warmup
 
-    (cache,) = cli._numba_cache_dirs(Path(os.path.abspath(fragment.__file__)))
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    assert warmup.kernels_cached() is False
+    (cache,) = warmup._numba_cache_dirs(Path(os.path.abspath(fragment.__file__)))
     cache.mkdir(parents=True)
     (cache / "fragment.shade_pixels-117.py311.nbi").write_bytes(b"")
-    assert cli.kernels_cached() is True
+    assert warmup.kernels_cached() is True
 
 
 # --------------------------------------------------------------------------- errors

@@ -1,0 +1,119 @@
+"""Compiling the render kernels ahead of the first render, on both cores.
+
+numba compiles each kernel the first time it is called and keeps the machine code in its
+cache (``cache=True``), so only the first render on a machine pays for compilation. That
+first compilation is split in two here: a second process compiles the shading kernel
+while this one compiles the geometry kernels (setup, clipping, rasterization), and then
+this process loads the shading kernel from the cache the other one wrote.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+KERNEL_INDEX_GLOB = "fragment.shade_pixels-*.nbi"
+
+
+def _numba_cache_dirs(source: Path) -> list[Path]:
+    """Where numba keeps the cache of functions defined in ``source`` (its locator order)."""
+    subdir = source.parent
+    subpath = f"{subdir.name}_{hashlib.sha1(str(subdir).encode()).hexdigest()}"
+    user_dir = os.environ.get("NUMBA_CACHE_DIR")
+    if user_dir:
+        return [Path(user_dir) / subpath]
+    dirs = [subdir / "__pycache__"]
+    try:
+        from numba.misc.appdirs import AppDirs
+
+        dirs.append(Path(AppDirs(appname="numba", appauthor=False).user_cache_dir) / subpath)
+    except ImportError:  # pragma: no cover - a numba without appdirs
+        pass
+    return dirs
+
+
+def kernels_cached() -> bool:
+    """Whether numba has the shading kernel on disk, newer than its source (then the render
+    kernels need not be compiled). A heuristic: it looks for ``shade_pixels``' index file."""
+    from . import fragment
+
+    source = Path(os.path.abspath(fragment.__file__))
+    try:
+        source_mtime = source.stat().st_mtime
+    except OSError:
+        return False
+    for directory in _numba_cache_dirs(source):
+        with contextlib.suppress(OSError):
+            for index in directory.glob(KERNEL_INDEX_GLOB):
+                if index.stat().st_mtime >= source_mtime:
+                    return True
+    return False
+
+
+def _tiny_prepared():
+    """A 16x16 scene with a textured, normal-mapped quad and a Gouraud triangle that
+    crosses the near plane: every kernel and branch type is met."""
+    from . import shapes
+    from .prepare import PreparedObject, prepare_scene
+    from .scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
+
+    quad = shapes.grid_plane(1, 1)
+    scene = Scene(Image(16, 16), Camera(eye=(0.0, 0.0, 1.0), near=0.5),
+                  Light(), RenderSettings(cull="none"),
+                  (SceneObject(mesh=quad, shading="gouraud", scale=(4.0, 4.0, 4.0)),))
+    prep = prepare_scene(scene)
+    texel = np.full((2, 2, 3), 128, np.uint8)
+    obj = prep.objects[0]
+    textured = PreparedObject(obj.name, obj.first, obj.count, obj.shading, obj.color, texel,
+                              texel)
+    from dataclasses import replace
+
+    return replace(prep, objects=(textured,))
+
+
+def compile_geometry() -> None:
+    """Compile (or load) the setup, clipping, rasterization and depth kernels."""
+    from .fragment import corner_intensities
+    from .raster import rasterize, setup_triangles
+    from .transform import linearize_depth
+
+    prep = _tiny_prepared()
+    setup = setup_triangles(prep.world, prep.view_proj, prep.width, prep.height, False)
+    ids, zbuf = rasterize(setup, prep.width, prep.height)
+    corner_intensities(prep.normals, prep.light)
+    linearize_depth(zbuf, prep.proj, ids >= 0)
+
+
+def compile_shading() -> None:
+    """Compile (or load) the shading kernel, without drawing anything."""
+    from .raster import empty_setup
+    from .render import shade
+
+    prep = _tiny_prepared()
+    shade(prep, empty_setup(), np.full((prep.height, prep.width), -1, np.int32))
+
+
+def compile_kernels() -> None:
+    """Compile every render kernel: the shading kernel in a second process, the rest here.
+
+    Falls back to compiling everything here if the second process cannot run.
+    """
+    cmd = [sys.executable, "-c", "from cpu_raster.warmup import compile_shading as c; c()"]
+    env = dict(os.environ)
+    root = str(Path(__file__).resolve().parent.parent)
+    env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    try:
+        helper = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL,
+                                  stderr=subprocess.DEVNULL)
+    except OSError:
+        helper = None
+    compile_geometry()
+    if helper is not None:
+        helper.wait()
+    compile_shading()  # loads what the helper cached, or compiles it here

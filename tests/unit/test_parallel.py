@@ -1,0 +1,114 @@
+"""Parallel rasterization gives the same bytes for any split of the work (raster.rasterize:
+interleaved row bands, each walking the triangles in submission order)."""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+import pytest
+
+from cpu_raster.prepare import prepare_scene
+from cpu_raster.render import draw
+from cpu_raster.scene import Camera, Light, RenderSettings, SceneObject
+from cpu_raster.shapes import grid_plane, uv_sphere
+from tests.helpers import make_scene, texture_file, visibility
+
+
+@pytest.fixture(scope="module")
+def busy_prepared(tmp_path_factory):
+    """Many overlapping triangles: spheres in each other, a textured floor reaching behind
+    the camera (near clipping), two coplanar walls (depth ties), odd image size."""
+    tmp = tmp_path_factory.mktemp("tex")
+    rng = np.random.default_rng(4)
+    tex = texture_file(tmp, rng.integers(0, 256, (8, 8, 3), dtype=np.uint8))
+    objs = [
+        SceneObject(mesh=uv_sphere(32, 64), shading="phong", color=(250, 200, 150)),
+        SceneObject(
+            mesh=uv_sphere(16, 32),
+            shading="gouraud",
+            translate=(0.6, 0.2, 0.3),
+            scale=(0.7, 0.7, 0.7),
+            texture=tex,
+        ),
+        SceneObject(
+            mesh=uv_sphere(12, 24),
+            shading="flat",
+            translate=(-0.7, -0.2, 0.5),
+            scale=(0.6, 0.9, 0.6),
+            rotate=(10.0, 20.0, 30.0),
+        ),
+        SceneObject(
+            mesh=grid_plane(8, 8, (14.0, 14.0), uv_repeat=3.0),
+            shading="phong",
+            translate=(0.0, -0.8, 0.0),
+            rotate=(-90.0, 0.0, 0.0),
+            texture=tex,
+        ),
+        SceneObject(
+            mesh=grid_plane(4, 4, (5.0, 3.0)),
+            translate=(0.0, 0.5, -1.5),
+            color=(0, 0, 255),
+            shading="flat",
+        ),
+        SceneObject(
+            mesh=grid_plane(4, 4, (5.0, 3.0)),
+            translate=(0.0, 0.5, -1.5),
+            color=(255, 0, 0),
+            shading="flat",
+        ),
+    ]
+    scene = make_scene(
+        objs,
+        101,
+        75,
+        camera=Camera(eye=(0.3, 0.4, 4.0), fov=60.0, near=0.5, far=30.0),
+        light=Light(direction=(-0.4, -1.0, -0.6), ambient=0.15),
+        render=RenderSettings(filter="bilinear", cull="back"),
+    )
+    return prepare_scene(scene)
+
+
+def test_scene_is_busy(busy_prepared):
+    prep = busy_prepared
+    owner, _, n_cut = visibility(prep, nbands=1)
+    assert len(prep.world) > 5000
+    assert n_cut > 0, "some triangles must be cut by the near plane"
+    drawn = owner >= 0
+    assert drawn.mean() > 0.5
+    # several objects are visible
+    assert len(np.unique(prep.tri_object[owner[drawn]])) >= 4
+
+
+@pytest.mark.parametrize("nbands", [2, 3, 7, 50])
+def test_bands_give_identical_bytes(busy_prepared, nbands):
+    ref = draw(busy_prepared, nbands=1)
+    got = draw(busy_prepared, nbands=nbands)
+    np.testing.assert_array_equal(got.color, ref.color)
+    np.testing.assert_array_equal(got.depth.view(np.uint32), ref.depth.view(np.uint32))
+    np.testing.assert_array_equal(got.coverage, ref.coverage)
+    ids1, z1, _ = visibility(busy_prepared, nbands=1)
+    idsn, zn, _ = visibility(busy_prepared, nbands=nbands)
+    np.testing.assert_array_equal(idsn, ids1)
+    np.testing.assert_array_equal(zn.view(np.uint32), z1.view(np.uint32))
+
+
+def test_one_thread_equals_default_threads(busy_prepared):
+    default = draw(busy_prepared)
+    before = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        single = draw(busy_prepared)
+    finally:
+        numba.set_num_threads(before)
+    np.testing.assert_array_equal(single.color, default.color)
+    np.testing.assert_array_equal(single.depth.view(np.uint32), default.depth.view(np.uint32))
+
+
+def test_coplanar_tie_is_decided_by_submission_order(busy_prepared):
+    # the blue wall comes first; where the walls are the visible surface, blue stays
+    frame = draw(busy_prepared, nbands=3)
+    r, g, b = (frame.color[..., k].astype(int) for k in range(3))
+    blue = (r == 0) & (g == 0) & (b > 0)
+    red_only = (r > 0) & (g == 0) & (b == 0)
+    assert blue.sum() > 50
+    assert red_only.sum() == 0
