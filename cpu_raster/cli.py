@@ -47,6 +47,7 @@ import sys
 import tempfile
 import time
 import traceback
+import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import IO, NoReturn
@@ -265,6 +266,23 @@ def save_depth(path: Path, depth: np.ndarray, coverage: np.ndarray | None = None
 # --------------------------------------------------------------------------- commands
 
 
+def _draw(prep, backend: str):
+    """Draw prepared arrays on the chosen backend."""
+    if backend == "gpu":
+        try:
+            import gpu_ref
+        except ImportError as e:
+            raise GpuUnavailableError(f"the GPU backend is not installed ({e})") from e
+        with gpu_ref.GpuRenderer() as r:
+            return r.draw(prep)
+    from .render import draw
+
+    if not kernels_cached():
+        _say(sys.stderr, COMPILING_NOTE)
+        compile_kernels()
+    return draw(prep)
+
+
 def cmd_render(args: argparse.Namespace) -> int:
     from .compare import save_png
     from .prepare import prepare_scene
@@ -276,34 +294,20 @@ def cmd_render(args: argparse.Namespace) -> int:
     light = parse_vec3(args.light, "--light") if args.light is not None else None
 
     start = time.perf_counter()
-    scene = load_scene(args.input)
-    scene = apply_overrides(
-        scene, shading=args.shading, texture=args.texture, normal_map=args.normal_map,
-        size=size, interpolation=args.interpolation, filter=args.filter, light=light,
-        wrap=args.wrap, cull=args.cull,
-    )
-    prep = prepare_scene(scene)
-    for warning in prep.warnings:
-        _say(sys.stderr, f"{PROG}: warning: {warning}")
-
-    if args.backend == "gpu":
-        try:
-            import gpu_ref
-        except ImportError as e:
-            raise GpuUnavailableError(f"the GPU backend is not installed ({e})") from e
-        renderer = getattr(gpu_ref, "GpuRenderer", None)
-        if renderer is None:  # only render(scene): it prepares the scene again
-            frame = gpu_ref.render(scene)
-        else:
-            with renderer() as r:
-                frame = r.draw(prep)
-    else:
-        from .render import draw
-
-        if not kernels_cached():
-            _say(sys.stderr, COMPILING_NOTE)
-            compile_kernels()
-        frame = draw(prep)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        scene = load_scene(args.input)
+        scene = apply_overrides(
+            scene, shading=args.shading, texture=args.texture, normal_map=args.normal_map,
+            size=size, interpolation=args.interpolation, filter=args.filter, light=light,
+            wrap=args.wrap, cull=args.cull,
+        )
+        prep = prepare_scene(scene)
+        for warning in prep.warnings:
+            _say(sys.stderr, f"{PROG}: warning: {warning}")
+        frame = _draw(prep, args.backend)
+    for w in caught:  # e.g. a texture downscaled for the GPU, a large texture
+        _say(sys.stderr, f"{PROG}: warning: {w.message}")
     seconds = time.perf_counter() - start
 
     save_png(out, frame.color)

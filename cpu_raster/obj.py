@@ -56,7 +56,7 @@ Warnings (kept in ``Mesh.warnings``, not raised or printed here; the CLI prints 
 - Any other unknown keyword: ignored, one warning per keyword.
 - A missing MTL file, a ``usemtl`` name defined in no MTL (the faces get a plain white
   ``Material`` of that name), a material defined twice (the first wins), a ``map_Kd`` whose
-  image does not exist (the path is kept; the renderer fails when it loads it).
+  image does not exist (the path is kept; the renderer then draws the object untextured).
 
 Degenerate triangles (repeated indices, collinear or coincident corners) are kept: the
 rasterizer draws nothing for a zero-area triangle, and dropping them here would change the

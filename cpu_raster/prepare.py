@@ -9,6 +9,7 @@ order on both backends).
 from __future__ import annotations
 
 import os
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -89,7 +90,8 @@ def load_texture(path: str | os.PathLike[str], what: str = "texture") -> np.ndar
         kind = "is a directory" if path.is_dir() else "no such file"
         raise RasterlabError(f"{what}: {kind}", path)
     try:
-        with PILImage.open(path) as im:
+        with warnings.catch_warnings(record=True) as caught, PILImage.open(path) as im:
+            warnings.simplefilter("always", PILImage.DecompressionBombWarning)
             im.load()
             if im.mode in ("I;16", "I;16B", "I;16L", "I", "F"):
                 a = np.asarray(im, dtype=np.float64)
@@ -102,6 +104,8 @@ def load_texture(path: str | os.PathLike[str], what: str = "texture") -> np.ndar
         raise RasterlabError(f"{what} is too large to decode safely ({e})", path) from None
     except (OSError, ValueError, SyntaxError) as e:
         raise RasterlabError(f"cannot read {what}: {e}", path) from None
+    for w in caught:
+        warnings.warn(f"{path}: {what}: {w.message}", UserWarning, stacklevel=2)
     return np.ascontiguousarray(rgb[::-1])
 
 
@@ -126,6 +130,8 @@ def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str):
     texture_path = obj.texture
     if texture_path is None and obj.use_mtl_texture:
         texture_path = mesh.texture_path
+        if texture_path is not None and not Path(texture_path).is_file():
+            texture_path = None  # the OBJ reader warned about the missing map_Kd image
     texture = load_texture(texture_path) if texture_path is not None else None
     normal_map = None
     tangents = np.zeros(corners.shape[:2] + (4,))

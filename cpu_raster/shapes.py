@@ -89,8 +89,9 @@ def lattice_tiling(width: int, height: int, cell: int = 8, seed: int = 0):
     """A mesh tiling the rectangle [0, width] x [0, height] exactly, for coverage tests.
 
     A grid of cells of ``cell`` pixels whose inner vertices are jittered by whole
-    half-pixels (at most 1.5 px, and at most cell / 2 - 1 half-pixels) (so pixel centers fall exactly on many edges and vertices: ties), each
-    quad split along a random diagonal. Positions are in PIXELS with y down
+    half-pixels, at most 1.5 px and at most cell / 2 - 1 half-pixels (so pixel centers
+    fall exactly on many edges and vertices: ties), each quad split along a random
+    diagonal. Positions are in PIXELS with y down
     (x = column, y = row, z = 0); map them with :func:`pixel_plane_mesh`.
     Returns (positions (P, 2) float64, triangles (F, 3) int32, color classes (F,) int32)
     where two triangles of one class never share a vertex.

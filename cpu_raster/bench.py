@@ -1,0 +1,266 @@
+"""``rasterlab bench [--json] [-k PATTERN] [--repeat N] [--no-cold]``: CPU against GPU.
+
+Standard scenes are made on the fly (a textured, Phong-shaded UV sphere of 10k, 100k and
+1M triangles at 1024², 2048² and 4096², the three shadings, and the spot and blub models
+when ``../shared/models`` is there). Each is prepared once (the same arrays for both) and
+rendered by ``cpu_raster.render.draw`` and by ``gpu_ref.GpuRenderer.draw`` in this process:
+one render first (it pays compilation and the GPU's upload), then the median of
+``--repeat`` warm renders. Both produce the same Frame (color, depth, coverage read back
+into numpy). With cold runs on (the default) each scene is also rendered once in a fresh
+process per backend, which gives the cold first render (with numba's cache already on
+disk) and that process's peak memory.
+"""
+
+from __future__ import annotations
+
+import argparse
+import fnmatch
+import json
+import os
+import platform
+import resource
+import statistics
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from .paths import assets_dir, models_dir
+from .scene import (
+    Camera,
+    Image,
+    Light,
+    RenderSettings,
+    Scene,
+    SceneObject,
+    apply_overrides,
+    load_scene,
+)
+
+
+@dataclass(frozen=True)
+class BenchScene:
+    name: str
+    triangles: str  # nominal, for the table
+    size: int
+    build: Callable[[], Scene]
+
+
+def _sphere_scene(n_triangles: int, size: int, shading: str = "phong") -> Callable[[], Scene]:
+    def build() -> Scene:
+        from .shapes import sphere_with_triangles
+
+        mesh = sphere_with_triangles(n_triangles)
+        return Scene(
+            Image(size, size, (16, 18, 24)),
+            Camera(eye=(0.0, 0.4, 3.0), fov=45.0, near=0.5, far=10.0),
+            Light(direction=(-0.4, -0.5, -0.75), ambient=0.1),
+            RenderSettings(),
+            (SceneObject(mesh=mesh, shading=shading, normals="file",
+                         texture=assets_dir() / "demo" / "sphere_albedo.png",
+                         rotate=(0.0, 30.0, 0.0)),),
+        )
+
+    return build
+
+
+def _model_scene(path: Path, size: int, **overrides) -> Callable[[], Scene]:
+    def build() -> Scene:
+        s = apply_overrides(load_scene(path), size=(size, size))  # re-frames a bare OBJ
+        if overrides:
+            s = replace(s, objects=tuple(replace(o, **overrides) for o in s.objects))
+        return s
+
+    return build
+
+
+def standard_scenes() -> list[BenchScene]:
+    """The benchmark's scenes, in table order."""
+    out = [
+        BenchScene("sphere-10k-1024", "10k", 1024, _sphere_scene(10_000, 1024)),
+        BenchScene("sphere-100k-1024", "100k", 1024, _sphere_scene(100_000, 1024)),
+        BenchScene("sphere-1M-1024", "1M", 1024, _sphere_scene(1_000_000, 1024)),
+        BenchScene("sphere-100k-2048", "100k", 2048, _sphere_scene(100_000, 2048)),
+        BenchScene("sphere-100k-4096", "100k", 4096, _sphere_scene(100_000, 4096)),
+        BenchScene("sphere-1M-4096", "1M", 4096, _sphere_scene(1_000_000, 4096)),
+        BenchScene("sphere-100k-1024-flat", "100k", 1024, _sphere_scene(100_000, 1024, "flat")),
+        BenchScene("sphere-100k-1024-gouraud", "100k", 1024,
+                   _sphere_scene(100_000, 1024, "gouraud")),
+    ]
+    root = models_dir()
+    if root is not None:
+        for name, rel in (("spot", "spot/spot.obj"), ("blub", "blub/blub_triangulated.obj")):
+            path = root / rel
+            if path.is_file():
+                kw = {}
+                if name == "blub":
+                    kw["texture"] = root / "blub" / "blub_texture.png"
+                out.append(BenchScene(f"{name}-1024", "model", 1024,
+                                      _model_scene(path, 1024, **kw)))
+    return out
+
+
+def _median_ms(fn: Callable[[], object], repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    return statistics.median(times) * 1000.0
+
+
+def _peak_mib() -> float:
+    """This process's peak resident memory (Linux reports KiB)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def cold_run(name: str, backend: str) -> dict:
+    """In this (fresh) process: build and prepare one scene, render it once; the time of
+    that first render and the peak memory of the process."""
+    from .prepare import prepare_scene
+
+    scene = next(s for s in standard_scenes() if s.name == name).build()
+    prep = prepare_scene(scene)
+    t = time.perf_counter()
+    if backend == "cpu":
+        from .render import draw
+
+        draw(prep)
+    else:
+        from gpu_ref import GpuRenderer
+
+        with GpuRenderer() as r:
+            r.draw(prep)
+    return {"seconds": time.perf_counter() - t, "peak_mib": _peak_mib()}
+
+
+def _cold(name: str, backend: str) -> dict | None:
+    cmd = [sys.executable, "-m", "cpu_raster.bench", "--cold-run", name, backend]
+    env = dict(os.environ)
+    root = str(Path(__file__).resolve().parent.parent)
+    env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    res = subprocess.run(cmd, capture_output=True, text=True, env=env, check=False)
+    if res.returncode != 0:
+        return None
+    return json.loads(res.stdout.strip().splitlines()[-1])
+
+
+def machine() -> dict:
+    """What the numbers came from."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    import numba
+
+    return {"cpu": cpu, "cores": os.cpu_count(), "numba_threads": numba.get_num_threads(),
+            "python": platform.python_version(), "numba": numba.__version__,
+            "platform": platform.platform()}
+
+
+def run(pattern: str | None, repeat: int, cold: bool, progress=None) -> dict:
+    from gpu_ref import GpuRenderer
+
+    from .prepare import prepare_scene
+    from .render import draw
+
+    rows = []
+    scenes = [s for s in standard_scenes()
+              if not pattern or pattern in s.name or fnmatch.fnmatch(s.name, pattern)]
+    with GpuRenderer() as gpu:
+        env = machine()
+        env["gl_renderer"] = gpu.renderer
+        for s in scenes:
+            prep = prepare_scene(s.build())
+            n = int(len(prep.world))
+            draw(prep)
+            gpu.draw(prep)
+            reps = max(1, repeat if s.size < 4096 else min(repeat, 3))
+            cpu_ms = _median_ms(lambda p=prep: draw(p), reps)
+            gpu_ms = _median_ms(lambda p=prep: gpu.draw(p), reps)
+            row = {"scene": s.name, "triangles": n, "pixels": s.size * s.size,
+                   "cpu_ms": cpu_ms, "gpu_ms": gpu_ms, "ratio": cpu_ms / gpu_ms}
+            if cold:
+                for backend in ("cpu", "gpu"):
+                    c = _cold(s.name, backend)
+                    row[f"{backend}_cold_s"] = None if c is None else c["seconds"]
+                    row[f"{backend}_peak_mib"] = None if c is None else c["peak_mib"]
+            rows.append(row)
+            if progress is not None:
+                progress(row)
+            del prep
+    return {"machine": env, "repeat": repeat, "rows": rows, "scaling": scaling(rows)}
+
+
+def scaling(rows: list[dict]) -> dict:
+    """Cost growth: 10x the triangles, 4x the pixels (CPU and GPU)."""
+    by = {r["scene"]: r for r in rows}
+    out = {}
+    for label, a, b in (("triangles 10k->100k", "sphere-10k-1024", "sphere-100k-1024"),
+                        ("triangles 100k->1M", "sphere-100k-1024", "sphere-1M-1024"),
+                        ("pixels 1024->2048", "sphere-100k-1024", "sphere-100k-2048"),
+                        ("pixels 2048->4096", "sphere-100k-2048", "sphere-100k-4096")):
+        if a in by and b in by:
+            out[label] = {k: by[b][f"{k}_ms"] / by[a][f"{k}_ms"] for k in ("cpu", "gpu")}
+    return out
+
+
+def format_table(result: dict) -> str:
+    m = result["machine"]
+    lines = [f"machine: {m['cpu']}, {m['cores']} cores ({m['numba_threads']} numba threads), "
+             f"{m['platform']}; GPU backend: {m['gl_renderer']}",
+             f"warm: median of {result['repeat']} renders (3 at 4096x4096) after a first one",
+             "",
+             "| scene | triangles | pixels | CPU ms | llvmpipe ms | CPU/GPU | CPU cold s "
+             "| GPU cold s | CPU peak MiB | GPU peak MiB |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+
+    def f(x, fmt):
+        return "-" if x is None else format(x, fmt)
+
+    for r in result["rows"]:
+        side = int(r["pixels"] ** 0.5)
+        lines.append(
+            f"| {r['scene']} | {r['triangles']:,} | {side}x{side} | {r['cpu_ms']:.1f} | "
+            f"{r['gpu_ms']:.1f} | {r['ratio']:.2f} | {f(r.get('cpu_cold_s'), '.2f')} | "
+            f"{f(r.get('gpu_cold_s'), '.2f')} | {f(r.get('cpu_peak_mib'), '.0f')} | "
+            f"{f(r.get('gpu_peak_mib'), '.0f')} |")
+    if result["scaling"]:
+        lines += ["", "| growth | CPU | llvmpipe |", "|---|---:|---:|"]
+        for label, v in result["scaling"].items():
+            lines.append(f"| {label} | {v['cpu']:.2f}x | {v['gpu']:.2f}x |")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``rasterlab bench``; returns the exit code."""
+    parser = argparse.ArgumentParser(prog="rasterlab bench", description=__doc__.split("\n\n")[1])
+    parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    parser.add_argument("-k", dest="pattern", help="only scenes whose name contains PATTERN")
+    parser.add_argument("--repeat", type=int, default=5, help="warm renders per scene (5)")
+    parser.add_argument("--no-cold", action="store_true",
+                        help="skip the fresh-process cold renders and peak memory")
+    parser.add_argument("--cold-run", nargs=2, metavar=("SCENE", "BACKEND"),
+                        help=argparse.SUPPRESS)
+    args = parser.parse_args(argv)
+    if args.cold_run:
+        print(json.dumps(cold_run(*args.cold_run)))
+        return 0
+
+    def progress(row: dict) -> None:
+        print(f"{row['scene']}: cpu {row['cpu_ms']:.1f} ms, gpu {row['gpu_ms']:.1f} ms",
+              file=sys.stderr, flush=True)
+
+    result = run(args.pattern, args.repeat, not args.no_cold, progress)
+    print(json.dumps(result, indent=2) if args.json else format_table(result))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

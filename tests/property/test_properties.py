@@ -1,0 +1,350 @@
+"""Property tests (hypothesis) over both backends: random triangle soups render without
+crashing and with matching coverage, random tilings cover every pixel exactly once, and
+renders are deterministic (the same bytes twice, and for every band split).
+
+Every test is ``@settings(max_examples=N, derandomize=True, deadline=None)``: the examples
+are the same on every run, and N keeps the whole file well under ~90 s on 2 cores (numba's
+first compile excluded). Images are small (64 x 64 and below).
+
+The GPU side uses one module-scoped :class:`gpu_ref.GpuRenderer`; where no EGL / OpenGL 3.3
+context can be made, its tests are skipped, unless ``RASTERLAB_REQUIRE_GPU=1`` (then they
+fail). Each GPU draw makes the renderer's context current first (``with renderer.ctx``),
+since other tests in the session may create contexts of their own.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from cpu_raster import shapes
+from cpu_raster.cases import pixel_camera
+from cpu_raster.errors import GpuUnavailableError
+from cpu_raster.obj import Mesh
+from cpu_raster.prepare import Prepared, prepare_scene
+from cpu_raster.render import draw
+from cpu_raster.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
+
+W = H = 64  # power-of-two sizes: the pixel-exact arithmetic is exact
+PIXELS = W * H
+SLOW_OK = [HealthCheck.too_slow, HealthCheck.data_too_large]
+
+
+# ----------------------------------------------------------------------------- fixtures
+
+
+@pytest.fixture(scope="module")
+def gpu():
+    """One GpuRenderer for this module; skip (or fail under RASTERLAB_REQUIRE_GPU=1)."""
+    from gpu_ref import GpuRenderer
+
+    try:
+        renderer = GpuRenderer()
+    except GpuUnavailableError as e:
+        if os.environ.get("RASTERLAB_REQUIRE_GPU", "") == "1":
+            pytest.fail(f"RASTERLAB_REQUIRE_GPU=1 but the GPU backend is unavailable: {e}")
+        pytest.skip(f"GPU backend unavailable: {e}")
+    yield renderer
+    renderer.release()
+
+
+def gpu_draw(renderer, prep: Prepared):
+    with renderer.ctx:
+        frame = renderer.draw(prep)
+        assert renderer.ctx.error == "GL_NO_ERROR"
+    return frame
+
+
+def _mismatch(a: np.ndarray, b: np.ndarray) -> int:
+    return int(np.count_nonzero(a != b))
+
+
+# In 1/256 pixel: how close to an edge's line llvmpipe was seen to misjudge a pixel center
+# (0.004 for a sliver, 0.063 for an exactly collinear triangle, which it drew). 1e-3 px.
+NEAR_EDGE = 0.25
+
+
+def _near_an_edge(pix: np.ndarray, idx: np.ndarray, rows: np.ndarray, cols: np.ndarray
+                  ) -> np.ndarray:
+    """For each pixel (rows[k], cols[k]): is its center within NEAR_EDGE sub-pixel units
+    of an edge (as a segment's line, between its end rows) of one of the triangles, with
+    corners snapped to 1/256 as both backends do? Exact integer arithmetic."""
+    q = np.rint(np.asarray(pix, np.float64) * 256.0).astype(np.int64)
+    cx = cols.astype(np.int64) * 256 + 128
+    cy = rows.astype(np.int64) * 256 + 128
+    near = np.zeros(len(rows), bool)
+    for tri in np.asarray(idx):
+        for i in range(3):
+            (ax, ay), (bx, by) = q[tri[i]], q[tri[(i + 1) % 3]]
+            length = float(np.hypot(bx - ax, by - ay))
+            if length == 0.0:
+                continue
+            e = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)  # exact int64
+            within = (np.minimum(ay, by) <= cy) & (cy <= np.maximum(ay, by))
+            near |= within & (np.abs(e) <= NEAR_EDGE * length)
+    return near
+
+
+# ----------------------------------------------------------------------------- scenes
+
+
+def _tri_mesh(positions: np.ndarray) -> Mesh:
+    """Independent triangles from (F, 3, 3) world corners (no vt, no vn)."""
+    f = np.arange(positions.shape[0] * 3, dtype=np.int32).reshape(-1, 3)
+    return shapes._mesh(positions.reshape(-1, 3), np.zeros((0, 2)), np.zeros((0, 3)), f)
+
+
+def pixel_scene(pixels: np.ndarray, tris: np.ndarray, cull: str, w: int = W,
+                h: int = H) -> Scene:
+    """One white flat object of triangles given in pixels, under the pixel camera (what
+    matters here is coverage; the colors are whatever flat lighting gives)."""
+    mesh = shapes.pixel_plane_mesh(np.asarray(pixels, np.float64), np.asarray(tris, np.int32),
+                                   w, h)
+    return Scene(Image(w, h, (0, 0, 0)), pixel_camera(w, h), Light((0.0, 0.0, -1.0), 1.0),
+                 RenderSettings(cull=cull), (SceneObject(mesh=mesh, shading="flat"),))
+
+
+PERSPECTIVE = Camera(eye=(0.0, 0.0, 3.0), target=(0.0, 0.0, 0.0), up=(0.0, 1.0, 0.0),
+                     fov=50.0, near=0.5, far=20.0)
+
+
+def soup_scene(corners: np.ndarray, cull: str, shading: str = "flat", w: int = W,
+               h: int = H) -> Scene:
+    mesh = _tri_mesh(np.asarray(corners, np.float64))
+    return Scene(Image(w, h, (0, 0, 0)), PERSPECTIVE, Light((-0.3, -0.4, -0.8), 0.2),
+                 RenderSettings(cull=cull), (SceneObject(mesh=mesh, shading=shading),))
+
+
+# Pixel-exact soups: vertex positions on the 1/256 grid, in and around the 64 x 64 view.
+grid_coord = st.integers(-16 * 256, 80 * 256).map(lambda k: k / 256.0)
+grid_point = st.tuples(grid_coord, grid_coord)
+
+
+@st.composite
+def grid_triangle(draw) -> list[tuple[float, float]]:
+    a = draw(grid_point)
+    kind = draw(st.sampled_from(["free", "free", "free", "small", "repeat", "collinear"]))
+    if kind == "small":  # a tiny triangle near a: often covers no pixel center, or one
+        d = st.integers(-512, 512).map(lambda k: k / 256.0)
+        return [a, (a[0] + draw(d), a[1] + draw(d)), (a[0] + draw(d), a[1] + draw(d))]
+    b = draw(grid_point)
+    if kind == "repeat":  # two corners the same: zero area
+        return [a, b, a]
+    if kind == "collinear":  # zero area, three distinct corners, still on the grid
+        return [a, b, (2.0 * b[0] - a[0], 2.0 * b[1] - a[1])]
+    return [a, b, draw(grid_point)]
+
+
+# General 3D soups: in and around the view frustum, some behind the camera (eye at z = 3),
+# some crossing the near plane (z = 2.5); random windings.
+coord3 = st.floats(-2.5, 2.5, allow_nan=False, width=32)
+depth3 = st.floats(-6.0, 4.5, allow_nan=False, width=32)
+point3 = st.tuples(coord3, coord3, depth3)
+
+
+@st.composite
+def triangle3(draw) -> list[tuple[float, float, float]]:
+    kind = draw(st.sampled_from(["free", "free", "free", "front", "degenerate"]))
+    if kind == "front":  # comfortably in front of the camera
+        z = st.floats(-3.0, 1.5, allow_nan=False, width=32)
+        return [(draw(coord3), draw(coord3), draw(z)) for _ in range(3)]
+    a, b = draw(point3), draw(point3)
+    if kind == "degenerate":
+        return [a, b, a]
+    return [a, b, draw(point3)]
+
+
+# ----------------------------------------------------------------------------- (a) soups
+
+
+@settings(max_examples=100, derandomize=True, deadline=None, suppress_health_check=SLOW_OK)
+@given(tris=st.lists(grid_triangle(), min_size=1, max_size=50),
+       cull=st.sampled_from(["none", "back"]))
+def test_grid_soup_cpu_renders(tris, cull):
+    pix = np.asarray(tris, np.float64).reshape(-1, 2)
+    idx = np.arange(len(pix), dtype=np.int32).reshape(-1, 3)
+    frame = draw(prepare_scene(pixel_scene(pix, idx, cull)))
+    assert frame.color.shape == (H, W, 3) and frame.color.dtype == np.uint8
+    assert frame.coverage.shape == (H, W)
+    assert np.isfinite(frame.depth).all()
+    # nothing drawn where coverage is False
+    assert (frame.color[~frame.coverage] == 0).all()
+
+
+@settings(max_examples=150, derandomize=True, deadline=None, suppress_health_check=SLOW_OK)
+@given(tris=st.lists(grid_triangle(), min_size=1, max_size=50),
+       cull=st.sampled_from(["none", "back"]))
+def test_grid_soup_coverage_matches_gpu_exactly(gpu, tris, cull):
+    """Vertices on the 1/256 grid, pixel camera, 64 x 64: both backends make the same
+    top-left-rule decision on every pixel."""
+    pix = np.asarray(tris, np.float64).reshape(-1, 2)
+    idx = np.arange(len(pix), dtype=np.int32).reshape(-1, 3)
+    prep = prepare_scene(pixel_scene(pix, idx, cull))
+    cpu = draw(prep)
+    gpu_frame = gpu_draw(gpu, prep)
+    rows, cols = np.nonzero(cpu.coverage != gpu_frame.coverage)
+    # Exact, except for one limitation of llvmpipe found by this test: a pixel center
+    # within ~1e-3 px of an edge's line (a long near-degenerate sliver, or even an exactly
+    # collinear zero-area triangle, which it may draw) can be misjudged by it,
+    # while the CPU's exact integer edge functions get it right (see
+    # test_llvmpipe_misjudges_a_center_very_close_to_a_long_edge). Only such pixels may
+    # differ; any other mismatch fails.
+    unexplained = ~_near_an_edge(pix, idx, rows, cols)
+    assert not unexplained.any(), (
+        f"{int(unexplained.sum())} pixels differ in coverage (cull {cull}, {len(tris)} "
+        f"triangles) at (row, col) {np.c_[rows, cols][unexplained][:5].tolist()}")
+
+
+@settings(max_examples=120, derandomize=True, deadline=None, suppress_health_check=SLOW_OK)
+@given(tris=st.lists(triangle3(), min_size=1, max_size=50),
+       cull=st.sampled_from(["none", "back"]))
+def test_3d_soup_coverage_matches_gpu(gpu, tris, cull):
+    """Random 3D soups through a perspective camera, some behind it or crossing the near
+    plane: both render, and coverage differs on at most 0.1% of the pixels (float32
+    rounding of projected vertices may move a tie by a pixel)."""
+    prep = prepare_scene(soup_scene(np.asarray(tris, np.float64), cull))
+    cpu = draw(prep)
+    gpu_frame = gpu_draw(gpu, prep)
+    assert np.isfinite(cpu.depth).all() and np.isfinite(gpu_frame.depth).all()
+    bad = _mismatch(cpu.coverage, gpu_frame.coverage)
+    assert bad <= 0.001 * PIXELS, f"{bad} of {PIXELS} pixels differ in coverage"
+
+
+# ----------------------------------------------------------------------------- (b) tilings
+
+
+def _tiling_passes(w: int, h: int, cell: int, seed: int, flip_seed: int):
+    pix, tris, classes = shapes.lattice_tiling(w, h, cell, seed)
+    flip = np.random.default_rng(flip_seed).random(len(tris)) < 0.5
+    tris = np.where(flip[:, None], tris[:, [0, 2, 1]], tris)  # both windings
+    return [prepare_scene(pixel_scene(pix, tris[classes == k], "none", w, h))
+            for k in np.unique(classes)]
+
+
+tilings = st.tuples(
+    st.sampled_from([(64, 64), (32, 32), (64, 32), (16, 16)]),
+    # every cell size, 2 included: see test_lattice_tiling_is_a_tiling_for_small_cells
+    st.sampled_from([2, 4, 8, 16]),
+    st.integers(0, 2**31 - 1),
+    st.integers(0, 2**31 - 1),
+)
+
+
+@settings(max_examples=40, derandomize=True, deadline=None, suppress_health_check=SLOW_OK)
+@given(tilings)
+def test_tiling_covers_each_pixel_once_cpu(params):
+    (w, h), cell, seed, flip_seed = params
+    count = np.zeros((h, w), np.int64)
+    for prep in _tiling_passes(w, h, cell, seed, flip_seed):
+        count += draw(prep).coverage
+    assert count.min() == 1 and count.max() == 1, (
+        f"{int((count == 0).sum())} pixels never covered, {int((count > 1).sum())} twice")
+
+
+@settings(max_examples=25, derandomize=True, deadline=None, suppress_health_check=SLOW_OK)
+@given(tilings)
+def test_tiling_covers_each_pixel_once_gpu(gpu, params):
+    (w, h), cell, seed, flip_seed = params
+    count = np.zeros((h, w), np.int64)
+    for prep in _tiling_passes(w, h, cell, seed, flip_seed):
+        count += gpu_draw(gpu, prep).coverage
+    assert count.min() == 1 and count.max() == 1, (
+        f"{int((count == 0).sum())} pixels never covered, {int((count > 1).sum())} twice")
+
+
+# ----------------------------------------------------------------------------- (c) determinism
+
+
+def _signed_areas(pix: np.ndarray, tris: np.ndarray) -> np.ndarray:
+    a = pix[tris]
+    return ((a[:, 1, 0] - a[:, 0, 0]) * (a[:, 2, 1] - a[:, 0, 1])
+            - (a[:, 2, 0] - a[:, 0, 0]) * (a[:, 1, 1] - a[:, 0, 1])) / 2.0
+
+
+@pytest.mark.parametrize("cell", [2, 3, 4, 5, 8, 16])
+@pytest.mark.parametrize("seed", range(8))
+def test_lattice_tiling_is_a_tiling_for_small_cells(cell, seed):
+    """lattice_tiling must give a true tiling for every cell size: no triangle folded
+    over, areas summing to the rectangle. Found by the tiling property test: it used to
+    jitter inner vertices by up to 1.5 px whatever the cell, so for cell 2 and 4 quads
+    folded (64x64, seed 0: cell 2 -> 399 flipped triangles, sum |area| 4763 > 4096; cell 4
+    -> 5 flipped, 4102.75). shapes.py now limits the jitter for small cells."""
+    pix, tris, _ = shapes.lattice_tiling(64, 64, cell, seed=seed)
+    areas = _signed_areas(pix, tris)
+    assert np.all(np.sign(areas) == np.sign(areas[0])), "some triangles are folded over"
+    assert np.isclose(np.abs(areas).sum(), 64 * 64, rtol=1e-12, atol=0.0)
+
+
+def _bytes(frame) -> tuple[bytes, bytes, bytes]:
+    return frame.color.tobytes(), frame.depth.tobytes(), frame.coverage.tobytes()
+
+
+scenes3 = st.tuples(st.lists(triangle3(), min_size=1, max_size=50),
+                    st.sampled_from(["none", "back"]),
+                    st.sampled_from(["flat", "gouraud", "phong"]))
+
+
+@settings(max_examples=50, derandomize=True, deadline=None, suppress_health_check=SLOW_OK)
+@given(scenes3)
+def test_cpu_deterministic_and_band_independent(params):
+    tris, cull, shading = params
+    scene = soup_scene(np.asarray(tris, np.float64), cull, shading)
+    first = _bytes(draw(prepare_scene(scene)))
+    assert _bytes(draw(prepare_scene(scene))) == first
+    prep = prepare_scene(scene)
+    for k in range(1, 5):
+        assert _bytes(draw(prep, nbands=k)) == first, f"nbands={k} changed the bytes"
+
+
+@settings(max_examples=40, derandomize=True, deadline=None, suppress_health_check=SLOW_OK)
+@given(scenes3)
+def test_gpu_deterministic(gpu, params):
+    tris, cull, shading = params
+    scene = soup_scene(np.asarray(tris, np.float64), cull, shading)
+    first = _bytes(gpu_draw(gpu, prepare_scene(scene)))
+    again = prepare_scene(scene)
+    assert _bytes(gpu_draw(gpu, again)) == first
+    assert _bytes(gpu_draw(gpu, again)) == first  # drawn again from the uploaded buffers
+
+
+# ----------------------------------------------------------------------------- found by (a)
+
+
+SLIVER = [(0.0, 79.7421875), (0.97265625, -0.484375), (124 / 256, 39.62890625)]
+
+
+def test_sliver_center_decided_by_exact_edge_functions_cpu():
+    """A long sliver on the 1/256 grid (found by test_grid_soup_coverage_matches_gpu_exactly):
+    pixel (38, 0)'s center (128, 9856) in 1/256 px gives the edge functions -78, -4951,
+    -5240 against a signed area of -10269: strictly inside, so it is covered. The CPU
+    agrees with this exact arithmetic."""
+    prep = prepare_scene(pixel_scene(np.array(SLIVER), np.array([[0, 1, 2]], np.int32),
+                                     "none"))
+    assert np.argwhere(draw(prep).coverage).tolist() == [[38, 0]]
+
+
+def test_zero_area_triangle_draws_nothing_cpu():
+    """Exactly collinear corners on the grid (found by the soup test: llvmpipe drew pixel
+    (15, 0) of this one): the CPU draws nothing."""
+    pix = np.array([(0.0, -4.6484375), (0.46875, 14.25), (0.9375, 33.1484375)])
+    prep = prepare_scene(pixel_scene(pix, np.array([[0, 1, 2]], np.int32), "none"))
+    assert not draw(prep).coverage.any()
+
+
+def test_llvmpipe_misjudges_a_center_very_close_to_a_long_edge(gpu):
+    """The same sliver on the GPU backend. llvmpipe (Mesa 22.3, seen here) leaves pixel
+    (38, 0) empty, and covers it when the third corner moves one sub-pixel right (where
+    the exact answer is: not covered). The center is 0.004 sub-pixel units from the long
+    edge. Moving the triangle up by 16 rows makes llvmpipe agree again, so this is
+    llvmpipe's precision, not a rule: recorded here so that a change shows."""
+    prep = prepare_scene(pixel_scene(np.array(SLIVER), np.array([[0, 1, 2]], np.int32),
+                                     "none"))
+    got = np.argwhere(gpu_draw(gpu, prep).coverage).tolist()
+    if "llvmpipe" not in gpu.renderer:
+        assert got == [[38, 0]]  # a GPU with exact edge functions
+    else:
+        assert got in ([], [[38, 0]])
