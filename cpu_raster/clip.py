@@ -43,10 +43,11 @@ class Clipped:
 
 
 @njit(cache=True, error_model="numpy")
-def plane_distance(pv, k, plane):
-    """Signed distance (inside >= 0) of vertex k of pv (n, 4) to clip plane 0..5:
-    near z >= -w, far z <= w, then the guard band x <= G w, x >= -G w, y <= G w, y >= -G w."""
-    x, y, z, w = pv[k, 0], pv[k, 1], pv[k, 2], pv[k, 3]
+def point_plane_distance(c, plane):
+    """Signed distance (inside >= 0) of a clip-space point c = (x, y, z, w) to clip plane
+    0..5: near z >= -w, far z <= w, then the guard band x <= G w, x >= -G w, y <= G w,
+    y >= -G w."""
+    x, y, z, w = c[0], c[1], c[2], c[3]
     g = GUARD * w
     if plane == 0:
         return z + w
@@ -59,6 +60,12 @@ def plane_distance(pv, k, plane):
     if plane == 4:
         return g - y
     return g + y
+
+
+@njit(cache=True, error_model="numpy")
+def plane_distance(pv, k, plane):
+    """:func:`point_plane_distance` of vertex k of pv (n, 4)."""
+    return point_plane_distance((pv[k, 0], pv[k, 1], pv[k, 2], pv[k, 3]), plane)
 
 
 @njit(cache=True, error_model="numpy")

@@ -21,7 +21,9 @@ from .shading import (
     perturb_normal,
     sample,
     shade,
+    texel,
 )
+from .transform import window_to_distance
 
 FLAT, GOURAUD, PHONG = 0, 1, 2
 
@@ -43,11 +45,11 @@ def corner_intensities(normals, light):
     return out
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=True)
 def _shade_row(j, ids, sx, sy, invw, area, flip, nmain, extra_orig, bary, perspective,
                tri_object, normals, face_normals, uvs, tangents, intensities,
                obj_shading, obj_color, obj_tex, obj_nm, tex, nm_tex, light, ambient,
-               wrap, bilinear, background, color):
+               wrap, bilinear, background, zbuf, za, zb, color, depth, cover):
     """Shade row j (see :func:`shade_pixels`).
 
     The screen-space barycentrics of a triangle are affine in the pixel indices:
@@ -71,13 +73,19 @@ def _shade_row(j, ids, sx, sy, invw, area, flip, nmain, extra_orig, bary, perspe
     has_nm = False
     flat_i = 0.0
     base0 = (1.0, 1.0, 1.0)
+    tw = th = toff = 0
+    ua = ub = uc = va = vb = vc = 0.0  # the triangle's corner uvs
+    na = nb = nc = (0.0, 0.0, 0.0)  # its corner normals
     for i in range(width):
         t = ids[j, i]
         if t < 0:
             color[j, i, 0] = background[0]
             color[j, i, 1] = background[1]
             color[j, i, 2] = background[2]
+            depth[j, i] = 0.0
+            cover[j, i] = False
             continue
+        cover[j, i] = True
         if t != last:
             last = t
             ax, bx, cx = np.int64(sx[t, 0]), np.int64(sx[t, 1]), np.int64(sx[t, 2])
@@ -95,8 +103,16 @@ def _shade_row(j, ids, sx, sy, invw, area, flip, nmain, extra_orig, bary, perspe
             o = t if r < 0 else extra_orig[r]
             k = tri_object[o]
             mode = obj_shading[k]
-            has_tex = obj_tex[k, 1] > 0
+            toff, tw, th = obj_tex[k, 0], obj_tex[k, 1], obj_tex[k, 2]
+            has_tex = tw > 0
             has_nm = obj_nm[k, 1] > 0
+            if has_tex or has_nm:
+                ua, ub, uc = uvs[o, 0, 0], uvs[o, 1, 0], uvs[o, 2, 0]
+                va, vb, vc = uvs[o, 0, 1], uvs[o, 1, 1], uvs[o, 2, 1]
+            if mode == PHONG:
+                na = (normals[o, 0, 0], normals[o, 0, 1], normals[o, 0, 2])
+                nb = (normals[o, 1, 0], normals[o, 1, 1], normals[o, 1, 2])
+                nc = (normals[o, 2, 0], normals[o, 2, 1], normals[o, 2, 2])
             base0 = (np.float64(obj_color[k, 0]), np.float64(obj_color[k, 1]),
                      np.float64(obj_color[k, 2]))
             if mode == FLAT:
@@ -112,6 +128,10 @@ def _shade_row(j, ids, sx, sy, invw, area, flip, nmain, extra_orig, bary, perspe
             q2 = l2 * w2
             s = 1.0 / (q0 + q1 + q2)
             l0, l1, l2 = q0 * s, q1 * s, q2 * s
+            # s = 1 / (interpolated 1 / w) = w = -z_eye: the distance along the view axis
+            depth[j, i] = s
+        else:
+            depth[j, i] = window_to_distance(zbuf[j, i], za, zb)
         if flipped:
             l1, l2 = l2, l1
         if r >= 0:
@@ -123,20 +143,17 @@ def _shade_row(j, ids, sx, sy, invw, area, flip, nmain, extra_orig, bary, perspe
         u = 0.0
         v = 0.0
         if has_tex or has_nm:
-            u = l0 * uvs[o, 0, 0] + l1 * uvs[o, 1, 0] + l2 * uvs[o, 2, 0]
-            v = l0 * uvs[o, 0, 1] + l1 * uvs[o, 1, 1] + l2 * uvs[o, 2, 1]
+            u = l0 * ua + l1 * ub + l2 * uc
+            v = l0 * va + l1 * vb + l2 * vc
         if has_tex:
             # sample_nearest / sample_bilinear, with the texel reads here in the loop
-            toff = obj_tex[k, 0]
             if bilinear:
-                k00, k10, k01, k11, fa, fb = bilinear_taps(obj_tex[k, 1], obj_tex[k, 2], u, v,
-                                                           wrap)
+                k00, k10, k01, k11, fa, fb = bilinear_taps(tw, th, u, v, wrap)
                 c = (blend(tex, toff, k00, k10, k01, k11, fa, fb, 0),
                      blend(tex, toff, k00, k10, k01, k11, fa, fb, 1),
                      blend(tex, toff, k00, k10, k01, k11, fa, fb, 2))
             else:
-                kt = toff + nearest_index(obj_tex[k, 1], obj_tex[k, 2], u, v, wrap)
-                c = (tex[kt, 0] / 255.0, tex[kt, 1] / 255.0, tex[kt, 2] / 255.0)
+                c = texel(tex, toff + nearest_index(tw, th, u, v, wrap))
             base = (base[0] * c[0], base[1] * c[1], base[2] * c[2])
         if mode == FLAT:
             intensity = flat_i
@@ -144,9 +161,9 @@ def _shade_row(j, ids, sx, sy, invw, area, flip, nmain, extra_orig, bary, perspe
             intensity = (l0 * intensities[o, 0] + l1 * intensities[o, 1]
                          + l2 * intensities[o, 2])
         else:
-            n = (l0 * normals[o, 0, 0] + l1 * normals[o, 1, 0] + l2 * normals[o, 2, 0],
-                 l0 * normals[o, 0, 1] + l1 * normals[o, 1, 1] + l2 * normals[o, 2, 1],
-                 l0 * normals[o, 0, 2] + l1 * normals[o, 1, 2] + l2 * normals[o, 2, 2])
+            n = (l0 * na[0] + l1 * nb[0] + l2 * nc[0],
+                 l0 * na[1] + l1 * nb[1] + l2 * nc[1],
+                 l0 * na[2] + l1 * nb[2] + l2 * nc[2])
             if has_nm:
                 tg = (l0 * tangents[o, 0, 0] + l1 * tangents[o, 1, 0] + l2 * tangents[o, 2, 0],
                       l0 * tangents[o, 0, 1] + l1 * tangents[o, 1, 1] + l2 * tangents[o, 2, 1],
@@ -169,9 +186,14 @@ def _shade_row(j, ids, sx, sy, invw, area, flip, nmain, extra_orig, bary, perspe
 def shade_pixels(ids, sx, sy, invw, area, flip, nmain, extra_orig, bary, perspective,
                  tri_object, normals, face_normals, uvs, tangents, intensities,
                  obj_shading, obj_color, obj_tex, obj_nm, tex, nm_tex, light, ambient,
-                 wrap, bilinear, background, color):
+                 wrap, bilinear, background, zbuf, za, zb, color, depth, cover):
     """Shade every pixel whose ``ids`` >= 0 into ``color`` (H, W, 3) uint8, and set the
-    others to ``background`` (3,) uint8; rows in parallel.
+    others to ``background`` (3,) uint8; rows in parallel. Also writes ``depth`` (H, W)
+    float32, the distance along the view axis (0 where nothing was drawn), and ``cover``
+    (H, W) bool, True where something was drawn. With perspective interpolation the
+    distance is w, the reciprocal of the interpolated 1 / w; with affine interpolation it
+    comes from the window depth ``zbuf`` (projection entries za, zb; see
+    :func:`~cpu_raster.transform.window_to_distance`).
 
     ids: (H, W) int32 winning setup rows; sx, sy, invw, area, flip, nmain (F), extra_orig,
     bary: the :class:`~cpu_raster.raster.Setup` arrays (rows >= F are sub-triangles); the rest: the
@@ -183,5 +205,5 @@ def shade_pixels(ids, sx, sy, invw, area, flip, nmain, extra_orig, bary, perspec
         _shade_row(j, ids, sx, sy, invw, area, flip, nmain, extra_orig, bary, perspective,
                    tri_object, normals, face_normals, uvs, tangents, intensities,
                    obj_shading, obj_color, obj_tex, obj_nm, tex, nm_tex, light, ambient,
-                   wrap, bilinear, background, color)
+                   wrap, bilinear, background, zbuf, za, zb, color, depth, cover)
     return 0

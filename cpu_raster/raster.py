@@ -26,7 +26,7 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from .clip import clip_triangles, plane_distance
+from .clip import clip_triangles, point_plane_distance
 
 SUBPIXEL = 256  # 8 bits of sub-pixel precision, as GPUs (and llvmpipe) snap
 BAND_ROWS = 8
@@ -74,12 +74,14 @@ class Setup:
         return int(self.status.shape[0])
 
 
-@njit(cache=True, error_model="numpy")
-def _corner_clip(world, t, k, m, out):
-    """out[:] = m · (world[t, k], 1) in float32, as a vertex shader computes it."""
+@njit(cache=True, error_model="numpy", inline="always")
+def _corner_clip(world, t, k, m):
+    """m · (world[t, k], 1) as a float32 4-tuple, as a vertex shader computes it."""
     x, y, z = world[t, k, 0], world[t, k, 1], world[t, k, 2]
-    for r in range(4):
-        out[r] = m[r, 0] * x + m[r, 1] * y + m[r, 2] * z + m[r, 3]
+    return (m[0, 0] * x + m[0, 1] * y + m[0, 2] * z + m[0, 3],
+            m[1, 0] * x + m[1, 1] * y + m[1, 2] * z + m[1, 3],
+            m[2, 0] * x + m[2, 1] * y + m[2, 2] * z + m[2, 3],
+            m[3, 0] * x + m[3, 1] * y + m[3, 2] * z + m[3, 3])
 
 
 def transform_corners(world: np.ndarray, view_proj: np.ndarray) -> np.ndarray:
@@ -94,19 +96,19 @@ def _transform_corners(world, m):
     out = np.empty((f, 3, 4), np.float32)
     for t in range(f):
         for k in range(3):
-            _corner_clip(world, t, k, m, out[t, k])
+            c = _corner_clip(world, t, k, m)
+            out[t, k, 0], out[t, k, 1], out[t, k, 2], out[t, k, 3] = c
     return out
 
 
-@njit(cache=True, error_model="numpy")
-def _plane_status(cv):
-    """0 inside all planes, 1 outside one plane (dropped), 2 crossing a plane (cut)."""
+@njit(cache=True, error_model="numpy", inline="always")
+def _plane_status(c0, c1, c2):
+    """0 inside all planes, 1 outside one plane (dropped), 2 crossing a plane (cut), for
+    a triangle of clip-space 4-tuples."""
     allin = True
     for plane in range(6):
-        nout = 0
-        for k in range(3):
-            if plane_distance(cv, k, plane) < 0.0:
-                nout += 1
+        nout = ((point_plane_distance(c0, plane) < 0.0) + (point_plane_distance(c1, plane) < 0.0)
+                + (point_plane_distance(c2, plane) < 0.0))
         if nout == 3:
             return 1
         if nout > 0:
@@ -114,7 +116,7 @@ def _plane_status(cv):
     return 0 if allin else 2
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _empty_row(o, bbox, area, flip):
     area[o] = 0
     bbox[o, 0] = 1
@@ -124,22 +126,25 @@ def _empty_row(o, bbox, area, flip):
     flip[o] = False
 
 
-@njit(cache=True, error_model="numpy")
-def _setup_one(cv, width, height, cull_back, out_x, out_y, out_z, out_iw, out_area,
+@njit(cache=True, error_model="numpy", inline="always")
+def _window(c, hw, hh):
+    """A clip-space 4-tuple -> (x, y) snapped to 1/256 px (row 0 at the top), window z in
+    [0, 1], and 1 / w."""
+    iw = 1.0 / np.float64(c[3])
+    x = np.int64(np.rint((c[0] * iw * hw + hw) * SUBPIXEL))
+    y = np.int64(np.rint((hh - c[1] * iw * hh) * SUBPIXEL))
+    return x, y, c[2] * iw * 0.5 + 0.5, iw
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _setup_one(c0, c1, c2, width, height, cull_back, out_x, out_y, out_z, out_iw, out_area,
                out_bbox, out_flip, o):
-    """Set up one clip-space triangle cv (3, 4) into row o of the output arrays."""
+    """Set up one triangle of clip-space 4-tuples into row o of the output arrays."""
     hw = 0.5 * width
     hh = 0.5 * height
-    sx = np.empty(3, np.int64)
-    sy = np.empty(3, np.int64)
-    for k in range(3):
-        iw = 1.0 / np.float64(cv[k, 3])
-        sx[k] = np.int64(np.rint((cv[k, 0] * iw * hw + hw) * SUBPIXEL))
-        sy[k] = np.int64(np.rint((hh - cv[k, 1] * iw * hh) * SUBPIXEL))
-        out_z[o, k] = cv[k, 2] * iw * 0.5 + 0.5
-        out_iw[o, k] = iw
-    x0, x1, x2 = sx[0], sx[1], sx[2]
-    y0, y1, y2 = sy[0], sy[1], sy[2]
+    x0, y0, z0, w0 = _window(c0, hw, hh)
+    x1, y1, z1, w1 = _window(c1, hw, hh)
+    x2, y2, z2, w2 = _window(c2, hw, hh)
     area = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)
     # y is down: a counter-clockwise (front) triangle of GL window space has area < 0 here
     front = area < 0
@@ -150,10 +155,12 @@ def _setup_one(cv, width, height, cull_back, out_x, out_y, out_z, out_iw, out_ar
         area = -area
         x1, x2 = x2, x1
         y1, y2 = y2, y1
-        out_z[o, 1], out_z[o, 2] = out_z[o, 2], out_z[o, 1]
-        out_iw[o, 1], out_iw[o, 2] = out_iw[o, 2], out_iw[o, 1]
+        z1, z2 = z2, z1
+        w1, w2 = w2, w1
     out_x[o, 0], out_x[o, 1], out_x[o, 2] = x0, x1, x2
     out_y[o, 0], out_y[o, 1], out_y[o, 2] = y0, y1, y2
+    out_z[o, 0], out_z[o, 1], out_z[o, 2] = z0, z1, z2
+    out_iw[o, 0], out_iw[o, 1], out_iw[o, 2] = w0, w1, w2
     out_flip[o] = front
     out_area[o] = area
     half = SUBPIXEL // 2
@@ -168,15 +175,13 @@ def _setup_one(cv, width, height, cull_back, out_x, out_y, out_z, out_iw, out_ar
     out_bbox[o, 3] = min((ymax - half) // SUBPIXEL, height - 1)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", parallel=True)
 def _classify_kernel(world, m):
     f = world.shape[0]
     status = np.empty(f, np.int8)
-    for t in range(f):
-        cv = np.empty((3, 4), np.float32)
-        for k in range(3):
-            _corner_clip(world, t, k, m, cv[k])
-        status[t] = _plane_status(cv)
+    for t in prange(f):
+        status[t] = _plane_status(_corner_clip(world, t, 0, m), _corner_clip(world, t, 1, m),
+                                  _corner_clip(world, t, 2, m))
     return status
 
 
@@ -187,17 +192,18 @@ def _setup_main(world, m, status, width, height, cull_back, x, y, z, iw, area, b
         if status[t] != 0:
             _empty_row(t, bbox, area, flip)
             continue
-        cv = np.empty((3, 4), np.float32)
-        for k in range(3):
-            _corner_clip(world, t, k, m, cv[k])
-        _setup_one(cv, width, height, cull_back, x, y, z, iw, area, bbox, flip, t)
+        _setup_one(_corner_clip(world, t, 0, m), _corner_clip(world, t, 1, m),
+                   _corner_clip(world, t, 2, m), width, height, cull_back, x, y, z, iw, area,
+                   bbox, flip, t)
 
 
 @njit(cache=True, error_model="numpy")
 def _setup_extra(sub_clip, first, width, height, cull_back, x, y, z, iw, area, bbox, flip):
     for r in range(sub_clip.shape[0]):
-        _setup_one(sub_clip[r], width, height, cull_back, x, y, z, iw, area, bbox, flip,
-                   first + r)
+        c = sub_clip[r]
+        _setup_one((c[0, 0], c[0, 1], c[0, 2], c[0, 3]), (c[1, 0], c[1, 1], c[1, 2], c[1, 3]),
+                   (c[2, 0], c[2, 1], c[2, 2], c[2, 3]), width, height, cull_back, x, y, z,
+                   iw, area, bbox, flip, first + r)
 
 
 def _allocate(rows: int):
@@ -248,7 +254,7 @@ def setup_triangles(world: np.ndarray, view_proj: np.ndarray, width: int, height
                  bary, bary_np)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def edge_bias(ax, ay, bx, by):
     """0 for a left or bottom edge a->b (winding with area > 0, y down), else -1: a pixel
     center exactly on an edge is covered only for left edges and for horizontal edges with
@@ -264,7 +270,7 @@ def edge_bias(ax, ay, bx, by):
     return -1
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _raster_tri(t, band, nbands, x, y, z, area, bbox, depth, ids):
     """Rasterize setup row t into the rows of one band."""
     half = SUBPIXEL // 2

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from .fragment import GOURAUD, corner_intensities, shade_pixels
-from .frame import Frame, frame_from_buffers
+from .frame import Frame
 from .prepare import Prepared, prepare_scene
 from .raster import Setup, rasterize, setup_triangles
 from .scene import Scene
@@ -35,8 +35,9 @@ def _flat_textures(images: list[np.ndarray | None]) -> tuple[np.ndarray, np.ndar
     return np.ascontiguousarray(buf), rows
 
 
-def shade(prep: Prepared, setup: Setup, ids: np.ndarray) -> np.ndarray:
-    """The fragment stage: (H, W, 3) uint8 colors of the visibility buffer ``ids``."""
+def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray) -> Frame:
+    """The fragment stage: the Frame of the visibility buffer ``ids`` (H, W) int32 and the
+    window depth ``zbuf`` (H, W) float32."""
     perspective = prep.interpolation == "perspective"
     tex, obj_tex = _flat_textures([o.texture for o in prep.objects])
     nm, obj_nm = _flat_textures([o.normal_map for o in prep.objects])
@@ -46,15 +47,18 @@ def shade(prep: Prepared, setup: Setup, ids: np.ndarray) -> np.ndarray:
     else:
         intens = np.zeros((0, 3), np.float32)
     color = np.empty(ids.shape + (3,), np.uint8)  # every pixel is written by shade_pixels
+    depth = np.empty(ids.shape, np.float32)
+    cover = np.empty(ids.shape, np.bool_)
     shade_pixels(
         ids, setup.x, setup.y, setup.invw, setup.area, setup.flip, setup.n_main,
         setup.extra_orig, setup.bary if perspective else setup.bary_np, perspective,
         prep.tri_object, prep.normals, prep.face_normals, prep.uvs, prep.tangents, intens,
         shading, np.array([o.color for o in prep.objects], np.float32), obj_tex, obj_nm, tex,
         nm, prep.light, float(prep.ambient), WRAP_REPEAT if prep.wrap == "repeat" else WRAP_CLAMP,
-        prep.filter == "bilinear", np.asarray(prep.background, np.uint8), color,
+        prep.filter == "bilinear", np.asarray(prep.background, np.uint8), zbuf,
+        float(prep.proj[2, 2]), float(prep.proj[2, 3]), color, depth, cover,
     )
-    return color
+    return Frame(color=color, depth=depth, coverage=cover)
 
 
 def draw(prep: Prepared, *, nbands: int | None = None) -> Frame:
@@ -63,7 +67,7 @@ def draw(prep: Prepared, *, nbands: int | None = None) -> Frame:
     w, h = prep.width, prep.height
     setup = setup_triangles(prep.world, prep.view_proj, w, h, prep.cull == "back")
     ids, zbuf = rasterize(setup, w, h, nbands)
-    return frame_from_buffers(shade(prep, setup, ids), zbuf, ids >= 0, prep.proj)
+    return shade(prep, setup, ids, zbuf)
 
 
 def render(scene: Scene) -> Frame:

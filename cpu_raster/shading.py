@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 WRAP_REPEAT = 0
@@ -51,7 +52,8 @@ def normalize3(v):
     s = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
     if s == 0.0:
         return (0.0, 0.0, 0.0)
-    return (v[0] / s, v[1] / s, v[2] / s)
+    r = 1.0 / s
+    return (v[0] * r, v[1] * r, v[2] * r)
 
 
 @njit(cache=True, error_model="numpy")
@@ -100,19 +102,28 @@ def wrap_index(i, size, wrap):
     return min(max(i, 0), size - 1)
 
 
+INV255 = 1.0 / 255.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def texel(tex, k):
+    """Texel k of a flat (N, 3) uint8 texture as 0..1 floats (GL's unorm8 -> float)."""
+    return (tex[k, 0] * INV255, tex[k, 1] * INV255, tex[k, 2] * INV255)
+
+
 @njit(cache=True, error_model="numpy")
-def texel(tex, off, w, row, col):
-    """The texel at (row from the bottom, col) as 0..1 floats."""
-    k = off + row * w + col
-    return (tex[k, 0] / 255.0, tex[k, 1] / 255.0, tex[k, 2] / 255.0)
+def ifloor(x):
+    """floor(x) as an integer, without a call to libm."""
+    i = np.int64(x)
+    return i - 1 if x < i else i
 
 
 @njit(cache=True, error_model="numpy")
 def nearest_index(w, h, u, v, wrap):
     """GL_NEAREST: the row-major index (row from the bottom) of the texel at column
     floor(u·w), row floor(v·h), after wrap: the lectures' T(w·u, h·v)."""
-    col = wrap_index(int(math.floor(u * w)), w, wrap)
-    row = wrap_index(int(math.floor(v * h)), h, wrap)
+    col = wrap_index(ifloor(u * w), w, wrap)
+    row = wrap_index(ifloor(v * h), h, wrap)
     return row * w + col
 
 
@@ -125,12 +136,12 @@ def bilinear_taps(w, h, u, v, wrap):
     (col0, row1), (col1, row1)."""
     x = u * w - 0.5
     y = v * h - 0.5
-    x0 = math.floor(x)
-    y0 = math.floor(y)
-    c0 = wrap_index(int(x0), w, wrap)
-    c1 = wrap_index(int(x0) + 1, w, wrap)
-    r0 = wrap_index(int(y0), h, wrap) * w
-    r1 = wrap_index(int(y0) + 1, h, wrap) * w
+    x0 = ifloor(x)
+    y0 = ifloor(y)
+    c0 = wrap_index(x0, w, wrap)
+    c1 = wrap_index(x0 + 1, w, wrap)
+    r0 = wrap_index(y0, h, wrap) * w
+    r1 = wrap_index(y0 + 1, h, wrap) * w
     return r0 + c0, r0 + c1, r1 + c0, r1 + c1, x - x0, y - y0
 
 
@@ -138,8 +149,7 @@ def bilinear_taps(w, h, u, v, wrap):
 def sample_nearest(tex, off, w, h, u, v, wrap):
     """GL_NEAREST sampling (see :func:`nearest_index`); 0..1 floats.
     Twin of GLSL ``texture()`` with a NEAREST sampler."""
-    k = off + nearest_index(w, h, u, v, wrap)
-    return (tex[k, 0] / 255.0, tex[k, 1] / 255.0, tex[k, 2] / 255.0)
+    return texel(tex, off + nearest_index(w, h, u, v, wrap))
 
 
 @njit(cache=True, error_model="numpy")
@@ -157,7 +167,7 @@ def blend(tex, off, k00, k10, k01, k11, a, b, ch):
     """Channel ch of the bilinear blend of four texels, 0..1."""
     top = tex[off + k00, ch] * (1.0 - a) + tex[off + k10, ch] * a
     bot = tex[off + k01, ch] * (1.0 - a) + tex[off + k11, ch] * a
-    return (top * (1.0 - b) + bot * b) / 255.0
+    return (top * (1.0 - b) + bot * b) * INV255
 
 
 @njit(cache=True, error_model="numpy")

@@ -143,14 +143,18 @@ def view_direction(camera: Camera) -> np.ndarray:
 
 
 @njit(cache=True, error_model="numpy")
+def window_to_distance(z, a, b):
+    """One window depth z in [0, 1] -> distance along the view axis, for a projection with
+    proj[2, 2] = a and proj[2, 3] = b: z_ndc = (a z_e + b) / (-z_e), so -z_e = b / (z_ndc + a).
+    """
+    return b / (2.0 * np.float64(z) - 1.0 + a)
+
+
+@njit(cache=True, error_model="numpy")
 def _distance(zbuf, drawn, a, b, out):
     for j in range(zbuf.shape[0]):
         for i in range(zbuf.shape[1]):
-            if drawn[j, i]:
-                # z_ndc = (a z_e + b) / (-z_e)  =>  -z_e = b / (z_ndc + a)
-                out[j, i] = b / (2.0 * np.float64(zbuf[j, i]) - 1.0 + a)
-            else:
-                out[j, i] = 0.0
+            out[j, i] = window_to_distance(zbuf[j, i], a, b) if drawn[j, i] else 0.0
 
 
 def linearize_depth(window_z: np.ndarray, proj: np.ndarray, drawn: np.ndarray) -> np.ndarray:

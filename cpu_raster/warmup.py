@@ -96,7 +96,8 @@ def compile_shading() -> None:
     from .render import shade
 
     prep = _tiny_prepared()
-    shade(prep, empty_setup(), np.full((prep.height, prep.width), -1, np.int32))
+    shape = (prep.height, prep.width)
+    shade(prep, empty_setup(), np.full(shape, -1, np.int32), np.ones(shape, np.float32))
 
 
 def compile_kernels() -> None:
