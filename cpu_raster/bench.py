@@ -112,7 +112,14 @@ def _median_ms(fn: Callable[[], object], repeat: int) -> float:
 
 
 def _peak_mib() -> float:
-    """This process's peak resident memory (Linux reports KiB)."""
+    """This process's peak resident memory in MiB: VmHWM of /proc/self/status (getrusage's
+    ru_maxrss would include the parent's peak, which Linux carries over a fork)."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 

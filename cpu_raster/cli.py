@@ -34,26 +34,26 @@ Choices made where SPEC.md is silent:
 - The success line on stdout: ``wrote OUT.png (WxH, cpu, 0.41 s)`` (render time only,
   loading included, writing not), with ``, depth DEPTH`` when ``--depth`` is given.
 - The first CPU render compiles the numba kernels; when they are not cached yet one line
-  ``rasterlab: compiling render kernels (first run only, ~15 s)...`` goes to stderr first.
+  ``rasterlab: compiling render kernels (first run only, about 20 s)...`` goes to stderr
+  first, and the kernels are compiled on two processes (:mod:`cpu_raster.warmup`).
 """
 
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
 import os
 import sys
-import tempfile
 import time
 import traceback
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import IO, NoReturn
 
 import numpy as np
 
+from .atomic import write_atomic
 from .errors import GpuUnavailableError, RasterlabError
 from .scene import CULLS, FILTERS, INTERPOLATIONS, SHADINGS, WRAPS
 from .warmup import compile_kernels, kernels_cached
@@ -61,7 +61,7 @@ from .warmup import compile_kernels, kernels_cached
 PROG = "rasterlab"
 DEFAULT_MAX_DIFF = 2
 DEFAULT_MAX_BAD_FRACTION = 0.001
-COMPILING_NOTE = f"{PROG}: compiling render kernels (first run only, ~15 s)..."
+COMPILING_NOTE = f"{PROG}: compiling render kernels (first run only, about 20 s)..."
 
 
 class UsageError(Exception):
@@ -213,28 +213,6 @@ def _check_output(path: str, flag: str, suffixes: tuple[str, ...]) -> Path:
     return p
 
 
-def _atomic_write(path: Path, write: Callable[[IO[bytes]], None]) -> None:
-    """Write through ``write(file)`` into a temporary file next to ``path``, then replace."""
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    except OSError as e:
-        raise RasterlabError(f"cannot write: {e.strerror or e}", file=path) from None
-    try:
-        with os.fdopen(fd, "wb") as f:
-            umask = os.umask(0)
-            os.umask(umask)
-            with contextlib.suppress(AttributeError, OSError):
-                os.fchmod(f.fileno(), 0o666 & ~umask)
-            write(f)
-        os.replace(tmp, path)
-    except BaseException as e:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        if isinstance(e, OSError):
-            raise RasterlabError(f"cannot write: {e.strerror or e}", file=path) from None
-        raise
-
-
 def depth_to_png16(depth: np.ndarray, coverage: np.ndarray | None = None) -> np.ndarray:
     """(H, W) float depth -> (H, W) uint16: 0 not drawn, nearest 65535 .. farthest 1."""
     depth = np.asarray(depth, dtype=np.float64)
@@ -255,12 +233,12 @@ def save_depth(path: Path, depth: np.ndarray, coverage: np.ndarray | None = None
     """``.npy``: the float32 array; ``.png``: :func:`depth_to_png16` as a 16-bit PNG."""
     if path.suffix.lower() == ".npy":
         array = np.ascontiguousarray(depth, dtype=np.float32)
-        _atomic_write(path, lambda f: np.save(f, array, allow_pickle=False))
+        write_atomic(path, lambda f: np.save(f, array, allow_pickle=False), "depth")
     else:
         from PIL import Image
 
         image = Image.fromarray(depth_to_png16(depth, coverage))
-        _atomic_write(path, lambda f: image.save(f, format="PNG"))
+        write_atomic(path, lambda f: image.save(f, format="PNG"), "depth PNG")
 
 
 # --------------------------------------------------------------------------- commands

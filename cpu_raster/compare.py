@@ -31,11 +31,9 @@ All PNG output of the project goes through :func:`save_png`, which writes atomic
 
 from __future__ import annotations
 
-import contextlib
 import math
 import os
 import re
-import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -44,6 +42,7 @@ from typing import Any
 import numpy as np
 from PIL import Image
 
+from .atomic import write_atomic
 from .errors import RasterlabError
 
 __all__ = [
@@ -71,10 +70,6 @@ HEAT_LOW = (255, 255, 0)
 HEAT_HIGH = (255, 0, 0)
 HEAT_COVERAGE = (255, 0, 255)
 
-# The process umask, read once, so that save_png's files get the usual permissions
-# (mkstemp creates them 0600).
-_UMASK = os.umask(0)
-os.umask(_UMASK)
 
 
 # --------------------------------------------------------------------------- metrics
@@ -547,28 +542,8 @@ def save_png(path: str | os.PathLike, image: np.ndarray) -> Path:
         RasterlabError: the file cannot be written (directory missing or not writable, the
             path is a directory), naming the path.
     """
-    path = Path(path)
     pil = _to_pil(image)  # before touching the disk
-    directory = path.parent
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
-    except OSError as e:
-        raise RasterlabError(
-            f"cannot write PNG: directory {str(directory)!r}: {e.strerror or e}", file=path
-        ) from None
-    try:
-        with os.fdopen(fd, "wb") as f:
-            with contextlib.suppress(AttributeError, OSError):
-                os.fchmod(f.fileno(), 0o666 & ~_UMASK)
-            pil.save(f, format="PNG")
-        os.replace(tmp, path)
-    except BaseException as e:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        if isinstance(e, OSError):
-            raise RasterlabError(f"cannot write PNG: {e.strerror or e}", file=path) from None
-        raise
-    return path
+    return write_atomic(path, lambda f: pil.save(f, format="PNG"), "PNG")
 
 
 # --------------------------------------------------------------------------- pytest helper

@@ -9,14 +9,12 @@ data for scripts.
 
 from __future__ import annotations
 
-import contextlib
 import html
 import json
 import math
 import os
 import platform
 import sys
-import tempfile
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -25,6 +23,7 @@ from urllib.parse import quote
 
 import numpy as np
 
+from .atomic import write_atomic
 from .compare import Metrics
 from .errors import RasterlabError
 
@@ -138,20 +137,7 @@ def _jsonable(x: Any) -> Any:
 
 
 def _write_text_atomic(path: Path, text: str) -> None:
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    except OSError as e:
-        raise RasterlabError(f"cannot write report: {e.strerror or e}", file=path) from None
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException as e:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        if isinstance(e, OSError):
-            raise RasterlabError(f"cannot write report: {e.strerror or e}", file=path) from None
-        raise
+    write_atomic(path, lambda f: f.write(text.encode("utf-8")), "report")
 
 
 def write_report(

@@ -299,7 +299,9 @@ def test_save_png_round_trip(tmp_path) -> None:
     assert (load_rgb(out) == img).all()
     assert os.listdir(tmp_path) == ["x.png"]
     mode = os.stat(out).st_mode & 0o777
-    assert mode == 0o666 & ~compare._UMASK  # the usual permissions, not mkstemp's 0600
+    umask = os.umask(0)
+    os.umask(umask)
+    assert mode == 0o666 & ~umask  # the usual permissions, not mkstemp's 0600
 
 
 def _only_png(tmp_path) -> list[str]:
