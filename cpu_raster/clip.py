@@ -27,7 +27,6 @@ class Clipped:
 
     clip:   (M, 3, 4) float64 clip-space vertices of the sub-triangles
     orig:   (M,) int32 index of the original triangle each came from (ascending)
-    ref:    (M,) int32 its own index (0..M-1), kept so a sub-triangle can name its weights
     bary:   (M, 3, 3) float64: bary[r, k] = weights of the original corners for vertex k,
             for perspective-correct attributes (linear in clip space)
     bary_np: (M, 3, 3) float64: the same for ``noperspective`` (affine) attributes, whose
@@ -37,7 +36,6 @@ class Clipped:
 
     clip: np.ndarray
     orig: np.ndarray
-    ref: np.ndarray
     bary: np.ndarray
     bary_np: np.ndarray
 
@@ -156,8 +154,8 @@ def clip_triangles(clip: np.ndarray) -> Clipped:
     cand = np.arange(len(clip), dtype=np.int64)
     if cand.size == 0:
         return Clipped(
-            np.zeros((0, 3, 4)), np.zeros(0, np.int32), np.zeros(0, np.int32),
-            np.zeros((0, 3, 3)), np.zeros((0, 3, 3)),
+            np.zeros((0, 3, 4)), np.zeros(0, np.int32), np.zeros((0, 3, 3)),
+            np.zeros((0, 3, 3)),
         )
     verts, wts, wnp, counts = _clip_polygons(clip, cand)
     ntri = np.maximum(counts - 2, 0)
@@ -165,6 +163,6 @@ def clip_triangles(clip: np.ndarray) -> Clipped:
     fan = np.arange(int(ntri.sum())) - np.repeat(np.cumsum(ntri) - ntri, ntri)
     idx = np.stack([np.zeros_like(fan), fan + 1, fan + 2], axis=1)
     return Clipped(
-        verts[rows[:, None], idx], cand[rows].astype(np.int32),
-        np.arange(rows.size, dtype=np.int32), wts[rows[:, None], idx], wnp[rows[:, None], idx],
+        verts[rows[:, None], idx], cand[rows].astype(np.int32), wts[rows[:, None], idx],
+        wnp[rows[:, None], idx],
     )

@@ -336,12 +336,13 @@ def _raster_band(band, nbands, x, y, z, area, bbox, status, sub_first, sub_count
             ids[j, :] = -1
         tl += nbands
     for t in range(status.shape[0]):
+        # a triangle is its own row; a cut one is drawn as its sub-triangles, in its place
         s = status[t]
-        if s == 0:
-            _raster_tri(t, band, nbands, x, y, z, area, bbox, depth, ids)
-        elif s == 2:
-            for r in range(sub_first[t], sub_first[t] + sub_count[t]):
-                _raster_tri(r, band, nbands, x, y, z, area, bbox, depth, ids)
+        if s == 1:
+            continue
+        lo, hi = (t, t + 1) if s == 0 else (sub_first[t], sub_first[t] + sub_count[t])
+        for row in range(lo, hi):
+            _raster_tri(row, band, nbands, x, y, z, area, bbox, depth, ids)
 
 
 @njit(cache=True, error_model="numpy", parallel=True)

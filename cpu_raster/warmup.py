@@ -78,24 +78,25 @@ def _tiny_prepared():
 
 
 def compile_geometry() -> None:
-    """Compile (or load) the setup, clipping, rasterization and depth kernels."""
-    from .fragment import corner_intensities
+    """Compile (or load) the setup, clipping and rasterization kernels."""
     from .raster import rasterize, setup_triangles
-    from .transform import linearize_depth
 
     prep = _tiny_prepared()
     setup = setup_triangles(prep.world, prep.view_proj, prep.width, prep.height, False)
-    ids, zbuf = rasterize(setup, prep.width, prep.height)
-    corner_intensities(prep.normals, prep.light)
-    linearize_depth(zbuf, prep.proj, ids >= 0)
+    rasterize(setup, prep.width, prep.height)
 
 
 def compile_shading() -> None:
-    """Compile (or load) the shading kernel, without drawing anything."""
+    """Compile (or load) the shading kernels (Gouraud's vertex stage, the fragment stage,
+    the depth conversion of the GPU backend), without drawing anything."""
+    from .fragment import corner_intensities
     from .raster import empty_setup
     from .render import shade
+    from .transform import linearize_depth
 
     prep = _tiny_prepared()
+    corner_intensities(prep.normals, prep.light)
+    linearize_depth(np.ones((2, 2), np.float32), prep.proj, np.ones((2, 2), bool))
     shape = (prep.height, prep.width)
     shade(prep, empty_setup(), np.full(shape, -1, np.int32), np.ones(shape, np.float32))
 

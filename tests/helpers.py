@@ -10,7 +10,6 @@ fx = fy = 1, cx = 0, cy = height. A world point (x, y, 0) lands at column x and 
 from __future__ import annotations
 
 import dataclasses
-import inspect
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -20,7 +19,7 @@ from PIL import Image as PILImage
 from cpu_raster.compare import assert_images_close
 from cpu_raster.obj import Mesh
 from cpu_raster.prepare import Prepared, prepare_scene
-from cpu_raster.raster import rasterize, setup_triangles, transform_corners
+from cpu_raster.raster import rasterize, setup_triangles
 from cpu_raster.render import draw
 from cpu_raster.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
 from cpu_raster.shapes import _mesh
@@ -113,30 +112,19 @@ def texture_file(tmp_path: Path, array: np.ndarray, name: str = "tex.png") -> Pa
 
 
 def _setup(prep: Prepared, world: np.ndarray):
-    """raster.setup_triangles for some world corners of ``prep``, whichever of its two
-    signatures this checkout has (clip corners, or world corners and the matrix)."""
-    params = list(inspect.signature(setup_triangles).parameters)
-    cull_back = prep.cull == "back"
-    if params[0] == "world":
-        return setup_triangles(world, prep.view_proj, prep.width, prep.height, cull_back)
-    clip = transform_corners(world, prep.view_proj)
-    return setup_triangles(clip, prep.width, prep.height, cull_back)
+    """raster.setup_triangles for some world corners of ``prep``."""
+    return setup_triangles(world, prep.view_proj, prep.width, prep.height, prep.cull == "back")
 
 
 def visibility(prep: Prepared, nbands: int | None = None):
     """Run the coverage stages alone. Returns ``(owner, depth, n_cut)``: owner (H, W) int
     the index of the ORIGINAL triangle of ``prep`` that won each pixel, -1 for none; depth
     (H, W) float32 window depth; n_cut how many triangles were cut by a clip plane.
-    (Hides the layout of raster.Setup, which has had two shapes.)"""
+    (Setup rows 0..F-1 are the triangles, then the sub-triangles of the cut ones.)"""
     setup = _setup(prep, prep.world)
     ids, depth = rasterize(setup, prep.width, prep.height, nbands)
-    if hasattr(setup, "orig"):  # one row per sub-triangle, each naming its original
-        orig = np.asarray(setup.orig)
-        n_cut = len(np.unique(orig[np.asarray(setup.ref) >= 0]))
-    else:  # rows 0..F-1 the triangles, then the sub-triangles of the cut ones
-        n_main = len(setup.status)
-        orig = np.r_[np.arange(n_main), np.asarray(setup.extra_orig)]
-        n_cut = int(np.sum(np.asarray(setup.status) == 2))
+    orig = np.r_[np.arange(setup.n_main), np.asarray(setup.extra_orig)]
+    n_cut = int(np.sum(np.asarray(setup.status) == 2))
     owner = np.where(ids >= 0, orig[np.maximum(ids, 0)], -1)
     return owner, depth, n_cut
 
