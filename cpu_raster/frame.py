@@ -24,7 +24,9 @@ class Frame:
 
 def frame_from_buffers(color: np.ndarray, zbuf: np.ndarray, drawn: np.ndarray,
                        proj: np.ndarray) -> Frame:
-    """The Frame of a backend's color (H, W, 3) uint8 and window-depth (H, W) float32
-    buffers (row 0 at the top) and its coverage (H, W) bool; the same for both backends."""
+    """The Frame of read-back color (H, W, 3) uint8 and window-depth (H, W) float32
+    buffers (row 0 at the top) and coverage (H, W) bool, as the GPU backend has them. (The
+    CPU's shading pass writes the distance and coverage itself, from the same formula,
+    :func:`~cpu_raster.transform.window_to_distance`, or from the interpolated w.)"""
     return Frame(color=color, depth=linearize_depth(zbuf, proj, drawn),
                  coverage=drawn)
