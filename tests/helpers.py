@@ -225,3 +225,15 @@ def assert_close(
         out_dir=FAILURE_DIR,
         name=name,
     )
+
+
+def one_error_line(err: str, *needles: str) -> str:
+    """Assert that stderr is exactly one ``rasterlab: error: ...`` line containing every
+    needle (and no traceback); return that line."""
+    assert "Traceback" not in err, err
+    lines = err.splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("rasterlab: error: "), err
+    for needle in needles:
+        assert needle in lines[0], (needle, err)
+    return lines[0]

@@ -19,6 +19,7 @@ from PIL import Image
 from cpu_raster import cli
 from cpu_raster.render import render
 from cpu_raster.scene import apply_overrides, load_scene
+from tests.helpers import one_error_line
 
 REPO = Path(__file__).resolve().parents[2]
 RENDER_MODULE = sys.modules["cpu_raster.render"]  # the package exports render() as well
@@ -36,16 +37,6 @@ def run(capsys, *argv: str | os.PathLike[str]) -> tuple[int, str, str]:
     rc = cli.main([os.fspath(a) for a in argv])
     out, err = capsys.readouterr()
     return rc, out, err
-
-
-def assert_one_error_line(err: str, *needles: str) -> str:
-    assert "Traceback" not in err
-    lines = err.splitlines()
-    assert len(lines) == 1, err
-    assert lines[0].startswith("rasterlab: error: "), err
-    for needle in needles:
-        assert needle in lines[0], (needle, err)
-    return lines[0]
 
 
 def write(path: Path, text: str) -> Path:
@@ -186,7 +177,7 @@ def test_missing_input_file(tmp_path, capsys):
     missing = tmp_path / "nope.toml"
     rc, _, err = run(capsys, "render", missing, "-o", tmp_path / "x.png")
     assert rc == 2
-    assert_one_error_line(err, "nope.toml", "no such file")
+    one_error_line(err, "nope.toml", "no such file")
     assert not (tmp_path / "x.png").exists()
 
 
@@ -194,20 +185,20 @@ def test_bad_toml_names_file_and_line(tmp_path, capsys):
     scene = write(tmp_path / "bad.toml", "[image]\nwidth = 64\nheight = = 3\n")
     rc, _, err = run(capsys, "render", scene, "-o", tmp_path / "x.png")
     assert rc == 2
-    assert_one_error_line(err, "bad.toml:3:")
+    one_error_line(err, "bad.toml:3:")
 
 
 def test_bad_scene_key_names_the_key(tmp_path, capsys, triangle):
     scene = write(tmp_path / "s.toml", f'[[object]]\nmesh = "{triangle.name}"\nshading = 1\n')
     rc, _, err = run(capsys, "render", scene, "-o", tmp_path / "x.png")
     assert rc == 2
-    assert_one_error_line(err, "s.toml", "shading")
+    one_error_line(err, "s.toml", "shading")
 
 
 def test_directory_as_input(tmp_path, capsys):
     rc, _, err = run(capsys, "render", tmp_path, "-o", tmp_path / "x.png")
     assert rc == 2
-    assert_one_error_line(err, str(tmp_path), "directory")
+    one_error_line(err, str(tmp_path), "directory")
 
 
 @pytest.mark.parametrize(
@@ -231,7 +222,7 @@ def test_bad_flags_exit_2_with_one_line(tmp_path, capsys, monkeypatch, flags, ne
     monkeypatch.chdir(tmp_path)
     rc, out, err = run(capsys, "render", *flags)
     assert rc == 2
-    assert_one_error_line(err, needle)
+    one_error_line(err, needle)
     assert out == ""
     assert not (tmp_path / "render.png").exists()
 
@@ -240,7 +231,7 @@ def test_bad_flags_exit_2_with_one_line(tmp_path, capsys, monkeypatch, flags, ne
 def test_usage_errors(capsys, argv):
     rc, _, err = run(capsys, *argv)
     assert rc == 2
-    assert_one_error_line(err)
+    one_error_line(err)
 
 
 def test_help_exits_0(capsys):
@@ -254,15 +245,15 @@ def test_help_exits_0(capsys):
 def test_unwritable_output(tmp_path, capsys):
     rc, _, err = run(capsys, "render", "-o", tmp_path / "no" / "dir" / "x.png", "--size", "8")
     assert rc == 2
-    assert_one_error_line(err, "x.png", "no such directory")
+    one_error_line(err, "x.png", "no such directory")
     (tmp_path / "adir.png").mkdir()
     rc, _, err = run(capsys, "render", "-o", tmp_path / "adir.png", "--size", "8")
     assert rc == 2
-    assert_one_error_line(err, "adir.png", "directory")
+    one_error_line(err, "adir.png", "directory")
     rc, _, err = run(capsys, "render", "-o", tmp_path / "c.png", "--size", "8",
                      "--depth", tmp_path / "missing" / "d.npy")
     assert rc == 2
-    assert_one_error_line(err, "d.npy")
+    one_error_line(err, "d.npy")
 
 
 @pytest.mark.parametrize("where", ["before", "after"])
@@ -313,7 +304,7 @@ def test_gpu_backend_exit_0_or_3(tmp_path, capsys):
         assert ", gpu, " in out
         assert "compiling" not in err
     else:
-        line = assert_one_error_line(err, "GPU backend unavailable: ")
+        line = one_error_line(err, "GPU backend unavailable: ")
         assert len(line) > len("rasterlab: error: GPU backend unavailable: ")
         assert not out_png.exists()
 
@@ -330,13 +321,13 @@ def test_gpu_backend_unavailable_is_exit_3(tmp_path, capsys, monkeypatch):
     monkeypatch.setitem(sys.modules, "gpu_ref", fake)
     rc, _, err = run(capsys, "render", "--backend", "gpu", "-o", tmp_path / "g.png", "--size", "8")
     assert rc == 3
-    assert assert_one_error_line(err) == (
+    assert one_error_line(err) == (
         "rasterlab: error: GPU backend unavailable: no EGL display"
     )
     monkeypatch.setitem(sys.modules, "gpu_ref", None)  # import gpu_ref -> ImportError
     rc, _, err = run(capsys, "render", "--backend", "gpu", "-o", tmp_path / "g.png", "--size", "8")
     assert rc == 3
-    assert_one_error_line(err, "GPU backend unavailable: the GPU backend is not installed")
+    one_error_line(err, "GPU backend unavailable: the GPU backend is not installed")
 
 
 # --------------------------------------------------------------------------- diff
@@ -403,7 +394,7 @@ def test_diff_heatmap(images, tmp_path, capsys):
 def test_diff_size_mismatch_exit_2(images, capsys):
     rc, out, err = run(capsys, "diff", images["a"], images["small"])
     assert rc == 2 and out == ""
-    assert_one_error_line(err, "a.png is 30x20 but", "small.png is 10x10")
+    one_error_line(err, "a.png is 30x20 but", "small.png is 10x10")
 
 
 @pytest.mark.parametrize(
@@ -417,7 +408,7 @@ def test_diff_size_mismatch_exit_2(images, capsys):
 def test_diff_bad_input_exit_2(images, tmp_path, capsys, make, needle):
     rc, _, err = run(capsys, "diff", images["a"], make(tmp_path))
     assert rc == 2
-    assert_one_error_line(err, needle)
+    one_error_line(err, needle)
 
 
 @pytest.mark.parametrize(
@@ -427,7 +418,7 @@ def test_diff_bad_input_exit_2(images, tmp_path, capsys, make, needle):
 def test_diff_bad_flags_exit_2(images, capsys, flags):
     rc, _, err = run(capsys, "diff", images["a"], images["a"], *flags)
     assert rc == 2
-    assert_one_error_line(err, flags[0])
+    one_error_line(err, flags[0])
 
 
 # --------------------------------------------------------------------------- delegation
@@ -463,4 +454,4 @@ def test_python_m_cpu_raster_real_process(tmp_path):
                          capture_output=True, text=True, timeout=300)
     assert bad.returncode == 2
     assert bad.stdout == ""
-    assert_one_error_line(bad.stderr, "--size")
+    one_error_line(bad.stderr, "--size")

@@ -31,6 +31,7 @@ from cpu_raster.errors import GpuUnavailableError
 from cpu_raster.prepare import prepare_scene
 from cpu_raster.render import draw
 from cpu_raster.scene import apply_overrides, load_scene
+from tests.helpers import one_error_line
 
 try:
     import tomllib
@@ -70,16 +71,6 @@ def run(capsys, *argv) -> tuple[int, str, str]:
     rc = cli.main([os.fspath(a) for a in argv])
     out, err = capsys.readouterr()
     return rc, out, err
-
-
-def one_error_line(err: str, *needles: str) -> str:
-    assert "Traceback" not in err, err
-    lines = err.splitlines()
-    assert len(lines) == 1, err
-    assert lines[0].startswith("rasterlab: error: "), err
-    for needle in needles:
-        assert needle in lines[0], (needle, err)
-    return lines[0]
 
 
 def gpu_or_skip(rc: int, err: str) -> None:
