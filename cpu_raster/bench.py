@@ -5,10 +5,10 @@ Standard scenes are made on the fly (a textured, Phong-shaded UV sphere of 10k, 
 when ``../shared/models`` is there). Each is prepared once (the same arrays for both) and
 rendered by ``cpu_raster.render.draw`` and by ``gpu_ref.GpuRenderer.draw`` in this process:
 one render first (it pays compilation and the GPU's upload), then the median of
-``--repeat`` warm renders. Both produce the same Frame (color, depth, coverage read back
-into numpy). With cold runs on (the default) each scene is also rendered once in a fresh
-process per backend, which gives the cold first render (with numba's cache already on
-disk) and that process's peak memory.
+``--repeat`` warm renders, CPU and GPU taking turns. Both produce the same Frame (color,
+depth, coverage read back into numpy). With cold runs on (the default) each scene is also
+rendered once in a fresh process per backend, which gives the cold first render (with
+numba's cache already on disk) and that process's peak memory.
 """
 
 from __future__ import annotations
@@ -102,13 +102,17 @@ def standard_scenes() -> list[BenchScene]:
     return out
 
 
-def _median_ms(fn: Callable[[], object], repeat: int) -> float:
-    times = []
+def _interleaved_medians_ms(fns: list[Callable[[], object]], repeat: int) -> list[float]:
+    """Median wall time of each function over ``repeat`` rounds, the functions taking
+    turns within each round, so that a machine whose speed drifts (a shared VM) slows
+    them alike and their ratio holds."""
+    times: list[list[float]] = [[] for _ in fns]
     for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times) * 1000.0
+        for fn, ts in zip(fns, times, strict=True):
+            t = time.perf_counter()
+            fn()
+            ts.append(time.perf_counter() - t)
+    return [statistics.median(ts) * 1000.0 for ts in times]
 
 
 def _peak_mib() -> float:
@@ -189,8 +193,8 @@ def run(pattern: str | None, repeat: int, cold: bool, progress=None) -> dict:
             draw(prep)
             gpu.draw(prep)
             reps = max(1, repeat if s.size < 4096 else min(repeat, 3))
-            cpu_ms = _median_ms(lambda p=prep: draw(p), reps)
-            gpu_ms = _median_ms(lambda p=prep: gpu.draw(p), reps)
+            cpu_ms, gpu_ms = _interleaved_medians_ms(
+                [lambda p=prep: draw(p), lambda p=prep: gpu.draw(p)], reps)
             row = {"scene": s.name, "triangles": n, "pixels": s.size * s.size,
                    "cpu_ms": cpu_ms, "gpu_ms": gpu_ms, "ratio": cpu_ms / gpu_ms}
             if cold:

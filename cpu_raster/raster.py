@@ -280,7 +280,8 @@ def _raster_tri(t, band, nbands, x, y, z, area, bbox, depth, ids):
         return
     # first tile of this band at or after row y0p
     tile = y0p // BAND_ROWS
-    first_tile = tile + ((band - tile % nbands) % nbands)
+    # nbands is a power of two: the band of a tile is tile & (nbands - 1), no division
+    first_tile = tile + ((band - (tile & (nbands - 1))) & (nbands - 1))
     if first_tile * BAND_ROWS > y1p:
         return
     ax, bx, cx = np.int64(x[t, 0]), np.int64(x[t, 1]), np.int64(x[t, 2])
@@ -358,12 +359,14 @@ def rasterize(setup: Setup, width: int, height: int, nbands: int | None = None):
 
     Returns ``(ids, depth)``: ids (H, W) int32, the winning row of ``setup`` per pixel or
     -1; depth (H, W) float32 window depth, 1.0 (the cleared value) where nothing was drawn.
-    ``nbands`` defaults to the number of numba threads; any value gives the same bytes.
+    ``nbands`` defaults to the number of numba threads (rounded down to a power of two);
+    any value gives the same bytes.
     """
     if nbands is None:
         nbands = numba.get_num_threads()
+    nbands = 1 << (max(1, int(nbands)).bit_length() - 1)  # a power of two, at most nbands
     depth = np.empty((height, width), np.float32)  # cleared by the bands
     ids = np.empty((height, width), np.int32)
-    _raster_kernel(max(1, int(nbands)), setup.x, setup.y, setup.z, setup.area, setup.bbox,
+    _raster_kernel(nbands, setup.x, setup.y, setup.z, setup.area, setup.bbox,
                    setup.status, setup.sub_first, setup.sub_count, depth, ids)
     return ids, depth
