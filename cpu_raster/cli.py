@@ -284,8 +284,11 @@ def cmd_render(args: argparse.Namespace) -> int:
         for warning in prep.warnings:
             _say(sys.stderr, f"{PROG}: warning: {warning}")
         frame = _draw(prep, args.backend)
-    for w in caught:  # e.g. a texture downscaled for the GPU, a large texture
-        _say(sys.stderr, f"{PROG}: warning: {w.message}")
+    for w in caught:
+        if issubclass(w.category, UserWarning):  # ours: a texture downscaled for the GPU,
+            _say(sys.stderr, f"{PROG}: warning: {w.message}")  # a large texture
+        else:  # a library's (deprecations and the like): shown the usual way
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
     seconds = time.perf_counter() - start
 
     save_png(out, frame.color)
