@@ -118,8 +118,12 @@ def _corner_normals(obj: SceneObject, mesh: Mesh, model: np.ndarray) -> np.ndarr
     return meshlib.unit_rows(n @ normal_matrix(model).T)
 
 
-def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str):
-    """World-space corner arrays of one object plus its :class:`PreparedObject`."""
+def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str,
+                   texture_loader=load_texture):
+    """World-space corner arrays of one object plus its :class:`PreparedObject`.
+
+    ``texture_loader(path, what)`` reads an image as :func:`load_texture` does; the scene
+    passes one that reads each file once, so objects that share a file share its array."""
     model = model_matrix(obj)
     pos_h = np.c_[mesh.positions, np.ones(len(mesh.positions))]
     world_pos = (pos_h @ model.T)[:, :3]
@@ -132,23 +136,20 @@ def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str):
         texture_path = mesh.texture_path
         if texture_path is not None and not Path(texture_path).is_file():
             texture_path = None  # the OBJ reader warned about the missing map_Kd image
-    texture = load_texture(texture_path) if texture_path is not None else None
+    texture = texture_loader(texture_path, "texture") if texture_path is not None else None
     normal_map = None
     tangents = np.zeros(corners.shape[:2] + (4,))
     if obj.normal_map is not None:
-        normal_map = load_texture(obj.normal_map, "normal map")
+        normal_map = texture_loader(obj.normal_map, "normal map")
         keys = mesh.face_pos.astype(np.int64) * (len(mesh.uvs) + 1) + (mesh.face_uv + 1)
         model_corners = mesh.positions[mesh.face_pos]
         t = meshlib.corner_tangents(model_corners, uvs, keys, normals)
         t[..., :3] = meshlib.unit_rows(t[..., :3] @ model[:3, :3].T)
         tangents = t
-    kd = np.ones(3)
-    if mesh.materials and obj.texture is None:
-        used = mesh.face_mat[mesh.face_mat >= 0]
-        if used.size:
-            kd = np.asarray(mesh.materials[int(np.bincount(used).argmax())].kd)
-    color = (np.asarray(obj.color, dtype=np.float64) / 255.0) * (1.0 if texture is not None
-                                                                 else kd)
+    color = np.asarray(obj.color, dtype=np.float64) / 255.0
+    used = mesh.face_mat[mesh.face_mat >= 0] if mesh.materials else mesh.face_mat[:0]
+    if texture is None and used.size:  # untextured: the MTL's Kd (of most of its faces)
+        color = color * np.asarray(mesh.materials[int(np.bincount(used).argmax())].kd)
     shading = SHADING_CODES[obj.shading]
     if normal_map is not None:
         shading = SHADING_CODES["phong"]
@@ -172,6 +173,14 @@ def prepare_scene(scene: Scene) -> Prepared:
     first = 0
     meshes: dict[Path, Mesh] = {}
     loaded: list[Mesh] = []  # each mesh once, for its warnings
+    images: dict[tuple[Path, str], np.ndarray] = {}
+
+    def texture_loader(path, what: str) -> np.ndarray:
+        key = (Path(path), what)
+        if key not in images:
+            images[key] = load_texture(path, what)
+        return images[key]
+
     for k, obj in enumerate(scene.objects):
         if isinstance(obj.mesh, Mesh):  # an in-memory mesh given through the Python API
             mesh = obj.mesh
@@ -182,7 +191,7 @@ def prepare_scene(scene: Scene) -> Prepared:
                 mesh = meshes[obj.mesh] = objlib.load_obj(obj.mesh)
                 loaded.append(mesh)
         label = Path(mesh.source).name if mesh.source is not None else "mesh"
-        part = prepare_object(obj, mesh, first, f"{k}:{label}")
+        part = prepare_object(obj, mesh, first, f"{k}:{label}", texture_loader)
         first += part[5].count
         parts.append(part)
     cat = [np.concatenate([p[i] for p in parts]).astype(np.float32) for i in range(5)]

@@ -18,17 +18,21 @@ from .shading import WRAP_CLAMP, WRAP_REPEAT
 
 
 def _flat_textures(images: list[np.ndarray | None]) -> tuple[np.ndarray, np.ndarray]:
-    """Concatenate textures (h, w, 3) into one (N, 3) uint8 buffer; rows (offset, w, h)."""
+    """Concatenate textures (h, w, 3) into one (N, 3) uint8 buffer; rows (offset, w, h).
+    A texture shared by several objects (the same array) is stored once."""
     rows = np.zeros((len(images), 3), np.int64)
     chunks = []
+    placed: dict[int, tuple[int, int, int]] = {}
     off = 0
     for k, im in enumerate(images):
         if im is None:
             continue
-        h, w = im.shape[:2]
-        rows[k] = (off, w, h)
-        chunks.append(im.reshape(-1, 3))
-        off += w * h
+        if id(im) not in placed:
+            h, w = im.shape[:2]
+            placed[id(im)] = (off, w, h)
+            chunks.append(im.reshape(-1, 3))
+            off += w * h
+        rows[k] = placed[id(im)]
     if not chunks:
         return np.zeros((1, 3), np.uint8), rows
     buf = chunks[0] if len(chunks) == 1 else np.concatenate(chunks)

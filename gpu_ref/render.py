@@ -119,13 +119,17 @@ class GpuRenderer:
               "a_face_normal")],
             skip_errors=True,
         )
-        textures = [
-            (self._texture(o.texture, prep.filter, prep.wrap, "texture"),
-             self._texture(o.normal_map, prep.filter, prep.wrap, "normal map"))
-            for o in prep.objects
-        ]
+        uploaded: dict[int, object] = {}  # one GL texture per image array (None: white)
+
+        def texture(image: np.ndarray | None, what: str):
+            if id(image) not in uploaded:
+                uploaded[id(image)] = self._texture(image, prep.filter, prep.wrap, what)
+            return uploaded[id(image)]
+
+        textures = [(texture(o.texture, "texture"), texture(o.normal_map, "normal map"))
+                    for o in prep.objects]
         res = {"prog": prog, "vao": vao, "textures": textures,
-               "release": [vao, vbo] + [t for pair in textures for t in pair]}
+               "release": [vao, vbo, *uploaded.values()]}
         self._uploaded[key] = (prep, res)
         return res
 
