@@ -170,19 +170,23 @@ def _structure_cases(tex: Path) -> list[Case]:
     ]
 
 
-def _lambert_reference(w: int, h: int, cam: Camera, light: np.ndarray) -> Reference:
-    """The exact Lambert image of a unit sphere at the origin (ray-sphere normals)."""
+def pixel_rays(cam: Camera, w: int, h: int) -> tuple[np.ndarray, np.ndarray]:
+    """The eye (3,) and, for every pixel center, a direction (H, W, 3) float64 from the
+    eye through it (to the far plane; not unit), for exact reference images."""
     from .transform import look_at, projection
 
-    view = look_at(cam.eye, cam.target, cam.up)
-    inv = np.linalg.inv(projection(cam, w, h) @ view)
+    inv = np.linalg.inv(projection(cam, w, h) @ look_at(cam.eye, cam.target, cam.up))
     jj, ii = np.mgrid[0:h, 0:w]
-    ndc = np.stack([(ii + 0.5) / w * 2 - 1, 1 - (jj + 0.5) / h * 2, np.ones_like(ii * 1.0),
-                    np.ones_like(ii * 1.0)], -1)
+    ones = np.ones((h, w))
+    ndc = np.stack([(ii + 0.5) / w * 2 - 1, 1 - (jj + 0.5) / h * 2, ones, ones], -1)
     far = ndc @ inv.T
-    far = far[..., :3] / far[..., 3:]
     eye = np.asarray(cam.eye, np.float64)
-    d = far - eye
+    return eye, far[..., :3] / far[..., 3:] - eye
+
+
+def _lambert_reference(w: int, h: int, cam: Camera, light: np.ndarray) -> Reference:
+    """The exact Lambert image of a unit sphere at the origin (ray-sphere normals)."""
+    eye, d = pixel_rays(cam, w, h)
     d /= np.linalg.norm(d, axis=-1, keepdims=True)
     b = d @ eye
     disc = b * b - (eye @ eye - 1.0)
@@ -272,18 +276,10 @@ def _checker_case(tex: Path) -> Case:
     scene = Scene(Image(w, h, (0, 0, 0)), cam, Light((0.0, -1.0, 0.0), 0.0), RenderSettings(),
                   (obj,))
     from .prepare import load_texture
-    from .transform import look_at, projection
 
     texels = load_texture(tex)  # row 0 at the bottom
     th, tw = texels.shape[:2]
-    inv = np.linalg.inv(projection(cam, w, h) @ look_at(cam.eye, cam.target, cam.up))
-    jj, ii = np.mgrid[0:h, 0:w]
-    ndc = np.stack([(ii + 0.5) / w * 2 - 1, 1 - (jj + 0.5) / h * 2, np.ones((h, w)),
-                    np.ones((h, w))], -1)
-    far = ndc @ inv.T
-    far = far[..., :3] / far[..., 3:]
-    eye = np.asarray(cam.eye)
-    d = far - eye
+    eye, d = pixel_rays(cam, w, h)
     t = -eye[1] / np.where(d[..., 1] == 0, -1e-30, d[..., 1])
     p = eye + t[..., None] * d  # on y = 0
     # the plane's (x, y, 0) is rotated to (x, 0, -y) and moved to z - 2: u = (x + 2) / 4,
