@@ -57,28 +57,26 @@ def kernels_cached() -> bool:
 
 
 def _tiny_prepared():
-    """A 16x16 scene with a textured, normal-mapped quad and a Gouraud triangle that
-    crosses the near plane: every kernel and branch type is met."""
-    from . import shapes
-    from .prepare import PreparedObject, prepare_scene
-    from .scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
-
-    quad = shapes.grid_plane(1, 1)
-    scene = Scene(Image(16, 16), Camera(eye=(0.0, 0.0, 1.0), near=0.5),
-                  Light(), RenderSettings(cull="none"),
-                  (SceneObject(mesh=quad, shading="gouraud", scale=(4.0, 4.0, 4.0)),))
-    prep = prepare_scene(scene)
-    texel = np.full((2, 2, 3), 128, np.uint8)
-    obj = prep.objects[0]
-    textured = PreparedObject(obj.name, obj.first, obj.count, obj.shading, obj.color, texel,
-                              texel)
+    """A 16x16 scene: a Gouraud quad facing the camera, given a texture and a normal map.
+    It meets every kernel but the clipper's (about 2 s more), which compiles when a scene
+    first needs it, so that the first demo render (nothing to clip) does not wait for it."""
     from dataclasses import replace
 
+    from . import shapes
+    from .prepare import prepare_scene
+    from .scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
+
+    quad = SceneObject(mesh=shapes.grid_plane(1, 1), shading="gouraud", scale=(4.0, 4.0, 4.0))
+    scene = Scene(Image(16, 16), Camera(eye=(0.0, 0.0, 1.0), near=0.5), Light(),
+                  RenderSettings(cull="none"), (quad,))
+    prep = prepare_scene(scene)
+    texel = np.full((2, 2, 3), 128, np.uint8)
+    textured = replace(prep.objects[0], texture=texel, normal_map=texel)
     return replace(prep, objects=(textured,))
 
 
 def compile_geometry() -> None:
-    """Compile (or load) the setup, clipping and rasterization kernels."""
+    """Compile (or load) the setup and rasterization kernels."""
     from .raster import rasterize, setup_triangles
 
     prep = _tiny_prepared()
