@@ -1,28 +1,25 @@
 """The fragment stage: shade the pixels the visibility buffer says were won.
 
 Only winning fragments are shaded (one pass after all depth tests), so the cost per pixel
-does not grow with depth complexity. Rows are shaded in parallel; every pixel depends only
+does not grow with depth complexity. Bands of rows are shaded in parallel; every pixel depends only
 on its own inputs, so the bytes do not depend on the number of threads.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from .raster import SUBPIXEL
 from .shading import (
-    bilinear_taps,
-    blend,
     decode_normal,
     lambert,
-    nearest_index,
     normalize3,
     perturb_normal,
     sample,
     shade,
-    texel,
 )
+from .threads import run_parts, thread_count
 from .transform import window_to_distance
 
 FLAT, GOURAUD, PHONG = 0, 1, 2
@@ -146,14 +143,7 @@ def _shade_row(j, ids, sx, sy, invw, area, flip, nmain, extra_orig, bary, perspe
             u = l0 * ua + l1 * ub + l2 * uc
             v = l0 * va + l1 * vb + l2 * vc
         if has_tex:
-            # sample_nearest / sample_bilinear, with the texel reads here in the loop
-            if bilinear:
-                k00, k10, k01, k11, fa, fb = bilinear_taps(tw, th, u, v, wrap)
-                c = (blend(tex, toff, k00, k10, k01, k11, fa, fb, 0),
-                     blend(tex, toff, k00, k10, k01, k11, fa, fb, 1),
-                     blend(tex, toff, k00, k10, k01, k11, fa, fb, 2))
-            else:
-                c = texel(tex, toff + nearest_index(tw, th, u, v, wrap))
+            c = sample(tex, toff, tw, th, u, v, wrap, bilinear)
             base = (base[0] * c[0], base[1] * c[1], base[2] * c[2])
         if mode == FLAT:
             intensity = flat_i
@@ -182,28 +172,47 @@ def _shade_row(j, ids, sx, sy, invw, area, flip, nmain, extra_orig, bary, perspe
         color[j, i, 2] = np.uint8(np.int32(c[2] * 255.0 + 0.5))
 
 
-@njit(cache=True, error_model="numpy", parallel=True)
-def shade_pixels(ids, sx, sy, invw, area, flip, nmain, extra_orig, bary, perspective,
-                 tri_object, normals, face_normals, uvs, tangents, intensities,
-                 obj_shading, obj_color, obj_tex, obj_nm, tex, nm_tex, light, ambient,
-                 wrap, bilinear, background, zbuf, za, zb, color, depth, cover):
+SHADE_BAND_ROWS = 8  # rows of a band of :func:`shade_part`; bands are dealt out in turn
+
+
+@njit(cache=True, error_model="numpy", nogil=True)
+def shade_part(part, parts, ids, sx, sy, invw, area, flip, nmain, extra_orig, bary,
+               perspective, tri_object, normals, face_normals, uvs, tangents, intensities,
+               obj_shading, obj_color, obj_tex, obj_nm, tex, nm_tex, light, ambient, wrap,
+               bilinear, background, zbuf, za, zb, color, depth, cover):
+    """Shade one part of the picture: the bands of ``SHADE_BAND_ROWS`` rows numbered
+    part, part + parts, part + 2 parts, ... (see :func:`shade_pixels`)."""
+    height = ids.shape[0]
+    band = part
+    while band * SHADE_BAND_ROWS < height:
+        for j in range(band * SHADE_BAND_ROWS, min(band * SHADE_BAND_ROWS + SHADE_BAND_ROWS,
+                                                   height)):
+            _shade_row(j, ids, sx, sy, invw, area, flip, nmain, extra_orig, bary,
+                       perspective, tri_object, normals, face_normals, uvs, tangents,
+                       intensities, obj_shading, obj_color, obj_tex, obj_nm, tex, nm_tex,
+                       light, ambient, wrap, bilinear, background, zbuf, za, zb, color,
+                       depth, cover)
+        band += parts
+
+
+def shade_pixels(*args: object, parts: int | None = None) -> None:
     """Shade every pixel whose ``ids`` >= 0 into ``color`` (H, W, 3) uint8, and set the
-    others to ``background`` (3,) uint8; rows in parallel. Also writes ``depth`` (H, W)
-    float32, the distance along the view axis (0 where nothing was drawn), and ``cover``
-    (H, W) bool, True where something was drawn. With perspective interpolation the
-    distance is w, the reciprocal of the interpolated 1 / w; with affine interpolation it
-    comes from the window depth ``zbuf`` (projection entries za, zb; see
+    others to ``background`` (3,) uint8; bands of rows on :func:`~cpu_raster.threads.
+    thread_count` threads (``parts`` bands at a time; any value gives the same bytes, as
+    every pixel depends only on its own inputs). Also writes ``depth`` (H, W) float32, the
+    distance along the view axis (0 where nothing was drawn), and ``cover`` (H, W) bool,
+    True where something was drawn. With perspective interpolation the distance is w, the
+    reciprocal of the interpolated 1 / w; with affine interpolation it comes from the
+    window depth ``zbuf`` (projection entries za, zb; see
     :func:`~cpu_raster.transform.window_to_distance`).
 
-    ids: (H, W) int32 winning setup rows; sx, sy, invw, area, flip, nmain (F), extra_orig,
-    bary: the :class:`~cpu_raster.raster.Setup` arrays (rows >= F are sub-triangles); the rest: the
-    :class:`~cpu_raster.prepare.Prepared` arrays, ``intensities`` (F, 3) the Gouraud corner
-    values, obj_tex / obj_nm (K, 3) int64 rows (offset, w, h) into the flat texel buffers
-    ``tex`` / ``nm_tex`` ((N, 3) uint8, row 0 at the bottom), w = 0 meaning none.
+    ``args``, in order: ids (H, W) int32 winning setup rows; sx, sy, invw, area, flip,
+    nmain (F), extra_orig, bary: the :class:`~cpu_raster.raster.Setup` arrays (rows >= F
+    are sub-triangles); perspective; tri_object, normals, face_normals, uvs, tangents: the
+    :class:`~cpu_raster.prepare.Prepared` arrays; intensities (F, 3) the Gouraud corner
+    values; obj_shading, obj_color; obj_tex / obj_nm (K, 3) int64 rows (offset, w, h) into
+    the flat texel buffers tex / nm_tex ((N, 3) uint8, row 0 at the bottom), w = 0 meaning
+    none; light, ambient, wrap, bilinear, background, zbuf, za, zb; then the outputs
+    color, depth, cover.
     """
-    for j in prange(ids.shape[0]):
-        _shade_row(j, ids, sx, sy, invw, area, flip, nmain, extra_orig, bary, perspective,
-                   tri_object, normals, face_normals, uvs, tangents, intensities,
-                   obj_shading, obj_color, obj_tex, obj_nm, tex, nm_tex, light, ambient,
-                   wrap, bilinear, background, zbuf, za, zb, color, depth, cover)
-    return 0
+    run_parts(shade_part, thread_count() if parts is None else parts, *args)

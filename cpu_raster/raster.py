@@ -22,11 +22,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numba
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from .clip import clip_triangles, point_plane_distance
+from .threads import run_parts, thread_count
 
 SUBPIXEL = 256  # 8 bits of sub-pixel precision, as GPUs (and llvmpipe) snap
 BAND_ROWS = 8
@@ -75,13 +75,22 @@ class Setup:
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _corner_clip(world, t, k, m):
-    """m · (world[t, k], 1) as a float32 4-tuple, as a vertex shader computes it."""
-    x, y, z = world[t, k, 0], world[t, k, 1], world[t, k, 2]
-    return (m[0, 0] * x + m[0, 1] * y + m[0, 2] * z + m[0, 3],
-            m[1, 0] * x + m[1, 1] * y + m[1, 2] * z + m[1, 3],
-            m[2, 0] * x + m[2, 1] * y + m[2, 2] * z + m[2, 3],
-            m[3, 0] * x + m[3, 1] * y + m[3, 2] * z + m[3, 3])
+def _matrix(m):
+    """A (4, 4) float32 matrix as a 16-tuple, row-major (held in registers by the kernels,
+    which then pass no array to their per-triangle helpers: each such pass would cost a
+    reference-count update, an atomic operation, per triangle)."""
+    return (m[0, 0], m[0, 1], m[0, 2], m[0, 3], m[1, 0], m[1, 1], m[1, 2], m[1, 3],
+            m[2, 0], m[2, 1], m[2, 2], m[2, 3], m[3, 0], m[3, 1], m[3, 2], m[3, 3])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _corner_clip(x, y, z, m):
+    """m · (x, y, z, 1) as a float32 4-tuple, as a vertex shader computes it (m: the
+    16-tuple of :func:`_matrix`; x, y, z float32)."""
+    return (m[0] * x + m[1] * y + m[2] * z + m[3],
+            m[4] * x + m[5] * y + m[6] * z + m[7],
+            m[8] * x + m[9] * y + m[10] * z + m[11],
+            m[12] * x + m[13] * y + m[14] * z + m[15])
 
 
 def transform_corners(world: np.ndarray, view_proj: np.ndarray) -> np.ndarray:
@@ -93,37 +102,36 @@ def transform_corners(world: np.ndarray, view_proj: np.ndarray) -> np.ndarray:
 @njit(cache=True, error_model="numpy")
 def _transform_corners(world, m):
     f = world.shape[0]
+    mt = _matrix(m)
     out = np.empty((f, 3, 4), np.float32)
     for t in range(f):
         for k in range(3):
-            c = _corner_clip(world, t, k, m)
+            c = _corner_clip(world[t, k, 0], world[t, k, 1], world[t, k, 2], mt)
             out[t, k, 0], out[t, k, 1], out[t, k, 2], out[t, k, 3] = c
     return out
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _outcode(c):
+    """Bit p set where the clip-space 4-tuple c is outside clip plane p (0..5, as
+    :func:`~cpu_raster.clip.point_plane_distance` numbers them)."""
+    return ((point_plane_distance(c, 0) < 0.0) | ((point_plane_distance(c, 1) < 0.0) << 1)
+            | ((point_plane_distance(c, 2) < 0.0) << 2)
+            | ((point_plane_distance(c, 3) < 0.0) << 3)
+            | ((point_plane_distance(c, 4) < 0.0) << 4)
+            | ((point_plane_distance(c, 5) < 0.0) << 5))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _plane_status(c0, c1, c2):
     """0 inside all planes, 1 outside one plane (dropped), 2 crossing a plane (cut), for
     a triangle of clip-space 4-tuples."""
-    allin = True
-    for plane in range(6):
-        nout = ((point_plane_distance(c0, plane) < 0.0) + (point_plane_distance(c1, plane) < 0.0)
-                + (point_plane_distance(c2, plane) < 0.0))
-        if nout == 3:
-            return 1
-        if nout > 0:
-            allin = False
-    return 0 if allin else 2
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _empty_row(o, bbox, area, flip):
-    area[o] = 0
-    bbox[o, 0] = 1
-    bbox[o, 1] = 0
-    bbox[o, 2] = 1
-    bbox[o, 3] = 0
-    flip[o] = False
+    o0 = _outcode(c0)
+    o1 = _outcode(c1)
+    o2 = _outcode(c2)
+    if o0 & o1 & o2:
+        return 1
+    return 2 if o0 | o1 | o2 else 0
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -137,9 +145,15 @@ def _window(c, hw, hh):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _setup_one(c0, c1, c2, width, height, cull_back, out_x, out_y, out_z, out_iw, out_area,
-               out_bbox, out_flip, o):
-    """Set up one triangle of clip-space 4-tuples into row o of the output arrays."""
+def _setup_one(c0, c1, c2, width, height, cull_back):
+    """Set up one triangle of clip-space 4-tuples.
+
+    Returns (area, xs, ys, zs, iws, box, front): area 0 for a triangle that is not drawn
+    (degenerate or culled; the rest is then meaningless), else twice its area in
+    (1/256 px)^2, made positive by swapping corners 1 and 2 when ``front``; xs, ys the
+    snapped corners, zs the window depths, iws the 1 / w; box (xmin, xmax, ymin, ymax) in
+    pixels, inclusive.
+    """
     hw = 0.5 * width
     hh = 0.5 * height
     x0, y0, z0, w0 = _window(c0, hw, hh)
@@ -148,62 +162,75 @@ def _setup_one(c0, c1, c2, width, height, cull_back, out_x, out_y, out_z, out_iw
     area = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)
     # y is down: a counter-clockwise (front) triangle of GL window space has area < 0 here
     front = area < 0
-    if area == 0 or (cull_back and not front):
-        _empty_row(o, out_bbox, out_area, out_flip)
-        return
+    if cull_back and not front:
+        area = np.int64(0)
     if front:
         area = -area
         x1, x2 = x2, x1
         y1, y2 = y2, y1
         z1, z2 = z2, z1
         w1, w2 = w2, w1
-    out_x[o, 0], out_x[o, 1], out_x[o, 2] = x0, x1, x2
-    out_y[o, 0], out_y[o, 1], out_y[o, 2] = y0, y1, y2
-    out_z[o, 0], out_z[o, 1], out_z[o, 2] = z0, z1, z2
-    out_iw[o, 0], out_iw[o, 1], out_iw[o, 2] = w0, w1, w2
-    out_flip[o] = front
-    out_area[o] = area
     half = SUBPIXEL // 2
     xmin = min(x0, min(x1, x2))
     xmax = max(x0, max(x1, x2))
     ymin = min(y0, min(y1, y2))
     ymax = max(y0, max(y1, y2))
     # pixel i has its center at SUBPIXEL * i + half
-    out_bbox[o, 0] = max((xmin - half + SUBPIXEL - 1) // SUBPIXEL, 0)
-    out_bbox[o, 1] = min((xmax - half) // SUBPIXEL, width - 1)
-    out_bbox[o, 2] = max((ymin - half + SUBPIXEL - 1) // SUBPIXEL, 0)
-    out_bbox[o, 3] = min((ymax - half) // SUBPIXEL, height - 1)
+    box = (max((xmin - half + SUBPIXEL - 1) // SUBPIXEL, 0),
+           min((xmax - half) // SUBPIXEL, width - 1),
+           max((ymin - half + SUBPIXEL - 1) // SUBPIXEL, 0),
+           min((ymax - half) // SUBPIXEL, height - 1))
+    return area, (x0, x1, x2), (y0, y1, y2), (z0, z1, z2), (w0, w1, w2), box, front
 
 
-@njit(cache=True, error_model="numpy", parallel=True)
-def _classify_kernel(world, m):
-    f = world.shape[0]
-    status = np.empty(f, np.int8)
-    for t in prange(f):
-        status[t] = _plane_status(_corner_clip(world, t, 0, m), _corner_clip(world, t, 1, m),
-                                  _corner_clip(world, t, 2, m))
-    return status
+@njit(cache=True, error_model="numpy", nogil=True)
+def _setup_part(part, parts, world, m, sub_clip, first, width, height, cull_back, status, x,
+                y, z, iw, area, bbox, flip):
+    """Set up one part of the triangles, in one of two modes.
 
-
-@njit(cache=True, error_model="numpy", parallel=True)
-def _setup_main(world, m, status, width, height, cull_back, x, y, z, iw, area, bbox, flip):
-    f = world.shape[0]
-    for t in prange(f):
-        if status[t] != 0:
-            _empty_row(t, bbox, area, flip)
+    With no ``sub_clip`` rows: the submitted triangles, from their world corners: each gets
+    its ``status`` (:func:`_plane_status`) and, when inside (0), its row t; the others get
+    empty rows. Else the sub-triangles of the cut ones, from their clip-space corners
+    ``sub_clip[r]`` (R, 3, 4), into rows first + r. An empty row has area 0 and an empty box.
+    """
+    main = sub_clip.shape[0] == 0
+    n = world.shape[0] if main else sub_clip.shape[0]
+    mt = _matrix(m)
+    for q in range(n * part // parts, n * (part + 1) // parts):
+        if main:
+            t = q
+            p0 = _corner_clip(world[t, 0, 0], world[t, 0, 1], world[t, 0, 2], mt)
+            p1 = _corner_clip(world[t, 1, 0], world[t, 1, 1], world[t, 1, 2], mt)
+            p2 = _corner_clip(world[t, 2, 0], world[t, 2, 1], world[t, 2, 2], mt)
+            st = _plane_status(p0, p1, p2)
+            status[t] = st
+            # float32 -> float64 is exact: the corners keep their float32 values
+            c0 = (np.float64(p0[0]), np.float64(p0[1]), np.float64(p0[2]), np.float64(p0[3]))
+            c1 = (np.float64(p1[0]), np.float64(p1[1]), np.float64(p1[2]), np.float64(p1[3]))
+            c2 = (np.float64(p2[0]), np.float64(p2[1]), np.float64(p2[2]), np.float64(p2[3]))
+        else:
+            t = first + q
+            st = 0
+            c0 = (sub_clip[q, 0, 0], sub_clip[q, 0, 1], sub_clip[q, 0, 2], sub_clip[q, 0, 3])
+            c1 = (sub_clip[q, 1, 0], sub_clip[q, 1, 1], sub_clip[q, 1, 2], sub_clip[q, 1, 3])
+            c2 = (sub_clip[q, 2, 0], sub_clip[q, 2, 1], sub_clip[q, 2, 2], sub_clip[q, 2, 3])
+        a = np.int64(0)
+        if st == 0:
+            a, xs, ys, zs, ws, box, front = _setup_one(c0, c1, c2, width, height, cull_back)
+        area[t] = a
+        if a == 0:
+            bbox[t, 0], bbox[t, 1], bbox[t, 2], bbox[t, 3] = 1, 0, 1, 0
+            flip[t] = False
             continue
-        _setup_one(_corner_clip(world, t, 0, m), _corner_clip(world, t, 1, m),
-                   _corner_clip(world, t, 2, m), width, height, cull_back, x, y, z, iw, area,
-                   bbox, flip, t)
+        flip[t] = front
+        x[t, 0], x[t, 1], x[t, 2] = xs
+        y[t, 0], y[t, 1], y[t, 2] = ys
+        z[t, 0], z[t, 1], z[t, 2] = zs
+        iw[t, 0], iw[t, 1], iw[t, 2] = ws
+        bbox[t, 0], bbox[t, 1], bbox[t, 2], bbox[t, 3] = box
 
 
-@njit(cache=True, error_model="numpy")
-def _setup_extra(sub_clip, first, width, height, cull_back, x, y, z, iw, area, bbox, flip):
-    for r in range(sub_clip.shape[0]):
-        c = sub_clip[r]
-        _setup_one((c[0, 0], c[0, 1], c[0, 2], c[0, 3]), (c[1, 0], c[1, 1], c[1, 2], c[1, 3]),
-                   (c[2, 0], c[2, 1], c[2, 2], c[2, 3]), width, height, cull_back, x, y, z,
-                   iw, area, bbox, flip, first + r)
+SUB_RESERVE = 8192  # rows set aside for sub-triangles; more cost one copy of the arrays
 
 
 def _allocate(rows: int):
@@ -230,21 +257,28 @@ def setup_triangles(world: np.ndarray, view_proj: np.ndarray, width: int, height
     world = np.ascontiguousarray(world, np.float32)
     m = np.ascontiguousarray(view_proj, np.float32)
     f = world.shape[0]
-    status = _classify_kernel(world, m)
+    parts = thread_count()
+    status = np.empty(f, np.int8)
+    # rows beyond f are only touched if sub-triangles need them (np.empty pages that are
+    # never written cost no memory)
+    arrays = _allocate(f + SUB_RESERVE)
+    no_sub = np.zeros((0, 3, 4))
+    run_parts(_setup_part, parts, world, m, no_sub, f, width, height, cull_back, status,
+              *arrays)
     cand = np.flatnonzero(status == 2)
-    cut = None
-    n_extra = 0
-    if cand.size:
-        cut = clip_triangles(transform_corners(world[cand], m))
-        n_extra = len(cut.orig)
-    x, y, z, iw, area, bbox, flip = _allocate(f + n_extra)
-    _setup_main(world, m, status, width, height, cull_back, x, y, z, iw, area, bbox, flip)
+    cut = clip_triangles(transform_corners(world[cand], m)) if cand.size else None
+    n_sub = 0 if cut is None else len(cut.orig)
+    if n_sub > SUB_RESERVE:
+        arrays = tuple(np.concatenate([a[:f], np.empty((n_sub,) + a.shape[1:], a.dtype)])
+                       for a in arrays)
+    if n_sub:
+        _setup_part(0, 1, world, m, cut.clip, f, width, height, cull_back, status, *arrays)
+    x, y, z, iw, area, bbox, flip = (a[:f + n_sub] for a in arrays)
     sub_first = np.zeros(f, np.int32)
     sub_count = np.zeros(f, np.int32)
     extra_orig = np.zeros(0, np.int32)
     bary = bary_np = np.zeros((0, 3, 3))
     if cut is not None:
-        _setup_extra(cut.clip, f, width, height, cull_back, x, y, z, iw, area, bbox, flip)
         extra_orig = cand[cut.orig].astype(np.int32)  # cut.orig indexes ``cand``
         starts = np.flatnonzero(np.r_[True, extra_orig[1:] != extra_orig[:-1]])
         sub_first[extra_orig[starts]] = f + starts
@@ -270,88 +304,78 @@ def edge_bias(ax, ay, bx, by):
     return -1
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def _raster_tri(t, band, nbands, x, y, z, area, bbox, depth, ids):
-    """Rasterize setup row t into the rows of one band."""
-    half = SUBPIXEL // 2
-    y0p = bbox[t, 2]
-    y1p = bbox[t, 3]
-    if y0p > y1p or bbox[t, 0] > bbox[t, 1]:
-        return
-    # first tile of this band at or after row y0p
-    tile = y0p // BAND_ROWS
-    # nbands is a power of two: the band of a tile is tile & (nbands - 1), no division
-    first_tile = tile + ((band - (tile & (nbands - 1))) & (nbands - 1))
-    if first_tile * BAND_ROWS > y1p:
-        return
-    ax, bx, cx = np.int64(x[t, 0]), np.int64(x[t, 1]), np.int64(x[t, 2])
-    ay, by, cy = np.int64(y[t, 0]), np.int64(y[t, 1]), np.int64(y[t, 2])
-    # E0: edge 1->2 (weight of corner 0), E1: 2->0, E2: 0->1
-    b0 = edge_bias(bx, by, cx, cy)
-    b1 = edge_bias(cx, cy, ax, ay)
-    b2 = edge_bias(ax, ay, bx, by)
-    za = np.float64(z[t, 0])
-    dz1 = z[t, 1] - za
-    dz2 = z[t, 2] - za
-    inv_area = 1.0 / area[t]
-    i0 = bbox[t, 0]
-    i1 = bbox[t, 1]
-    px0 = np.int64(i0) * SUBPIXEL + half
-    s0 = -(cy - by) * SUBPIXEL
-    s1 = -(ay - cy) * SUBPIXEL
-    s2 = -(by - ay) * SUBPIXEL
-    dzdx = (s1 * dz1 + s2 * dz2) * inv_area
-    tl = first_tile
-    while tl * BAND_ROWS <= y1p:
-        jr0 = max(tl * BAND_ROWS, y0p)
-        jr1 = min(tl * BAND_ROWS + BAND_ROWS - 1, y1p)
-        for j in range(jr0, jr1 + 1):
-            py = np.int64(j) * SUBPIXEL + half
-            e0 = (cx - bx) * (py - by) - (cy - by) * (px0 - bx) + b0
-            e1 = (ax - cx) * (py - cy) - (ay - cy) * (px0 - cx) + b1
-            e2 = (bx - ax) * (py - ay) - (by - ay) * (px0 - ax) + b2
-            # window depth is affine in i along the row: z = zrow + (i - i0) dzdx
-            zrow = za + ((e1 - b1) * dz1 + (e2 - b2) * dz2) * inv_area
-            for i in range(i0, i1 + 1):
-                if (e0 | e1 | e2) >= 0:
-                    zz = np.float32(zrow + (i - i0) * dzdx)
-                    if zz < depth[j, i]:
-                        depth[j, i] = zz
-                        ids[j, i] = t
-                e0 += s0
-                e1 += s1
-                e2 += s2
-        tl += nbands
-
-
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", nogil=True)
 def _raster_band(band, nbands, x, y, z, area, bbox, status, sub_first, sub_count, depth,
                  ids):
     """Clear the rows of one band, then rasterize every triangle into them, in submission
-    order."""
+    order: a triangle is its own row of the setup; a cut one is drawn as its sub-triangles,
+    in its place.
+
+    The loop over a triangle's pixels is written out here rather than in a helper: a helper
+    given the arrays would update their reference counts (atomic operations) per triangle.
+    """
     height = depth.shape[0]
+    half = SUBPIXEL // 2
     tl = band
     while tl * BAND_ROWS < height:
         for j in range(tl * BAND_ROWS, min(tl * BAND_ROWS + BAND_ROWS, height)):
             depth[j, :] = 1.0
             ids[j, :] = -1
         tl += nbands
-    for t in range(status.shape[0]):
-        # a triangle is its own row; a cut one is drawn as its sub-triangles, in its place
-        s = status[t]
+    for tri in range(status.shape[0]):
+        s = status[tri]
         if s == 1:
             continue
-        lo, hi = (t, t + 1) if s == 0 else (sub_first[t], sub_first[t] + sub_count[t])
-        for row in range(lo, hi):
-            _raster_tri(row, band, nbands, x, y, z, area, bbox, depth, ids)
-
-
-@njit(cache=True, error_model="numpy", parallel=True)
-def _raster_kernel(nbands, x, y, z, area, bbox, status, sub_first, sub_count, depth, ids):
-    for band in prange(nbands):
-        _raster_band(band, nbands, x, y, z, area, bbox, status, sub_first, sub_count, depth,
-                     ids)
-    return 0
+        lo, hi = (tri, tri + 1) if s == 0 else (sub_first[tri], sub_first[tri] + sub_count[tri])
+        for t in range(lo, hi):
+            y0p = bbox[t, 2]
+            y1p = bbox[t, 3]
+            if y0p > y1p or bbox[t, 0] > bbox[t, 1]:
+                continue
+            # first tile of this band at or after row y0p; nbands is a power of two, so the
+            # band of a tile is tile & (nbands - 1), without a division
+            tile = y0p // BAND_ROWS
+            first_tile = tile + ((band - (tile & (nbands - 1))) & (nbands - 1))
+            if first_tile * BAND_ROWS > y1p:
+                continue
+            ax, bx, cx = np.int64(x[t, 0]), np.int64(x[t, 1]), np.int64(x[t, 2])
+            ay, by, cy = np.int64(y[t, 0]), np.int64(y[t, 1]), np.int64(y[t, 2])
+            # E0: edge 1->2 (weight of corner 0), E1: 2->0, E2: 0->1
+            b0 = edge_bias(bx, by, cx, cy)
+            b1 = edge_bias(cx, cy, ax, ay)
+            b2 = edge_bias(ax, ay, bx, by)
+            za = np.float64(z[t, 0])
+            dz1 = z[t, 1] - za
+            dz2 = z[t, 2] - za
+            inv_area = 1.0 / area[t]
+            i0 = bbox[t, 0]
+            i1 = bbox[t, 1]
+            px0 = np.int64(i0) * SUBPIXEL + half
+            s0 = -(cy - by) * SUBPIXEL
+            s1 = -(ay - cy) * SUBPIXEL
+            s2 = -(by - ay) * SUBPIXEL
+            dzdx = (s1 * dz1 + s2 * dz2) * inv_area
+            tl = first_tile
+            while tl * BAND_ROWS <= y1p:
+                jr0 = max(tl * BAND_ROWS, y0p)
+                jr1 = min(tl * BAND_ROWS + BAND_ROWS - 1, y1p)
+                for j in range(jr0, jr1 + 1):
+                    py = np.int64(j) * SUBPIXEL + half
+                    e0 = (cx - bx) * (py - by) - (cy - by) * (px0 - bx) + b0
+                    e1 = (ax - cx) * (py - cy) - (ay - cy) * (px0 - cx) + b1
+                    e2 = (bx - ax) * (py - ay) - (by - ay) * (px0 - ax) + b2
+                    # window depth is affine in i along the row: z = zrow + (i - i0) dzdx
+                    zrow = za + ((e1 - b1) * dz1 + (e2 - b2) * dz2) * inv_area
+                    for i in range(i0, i1 + 1):
+                        if (e0 | e1 | e2) >= 0:
+                            zz = np.float32(zrow + (i - i0) * dzdx)
+                            if zz < depth[j, i]:
+                                depth[j, i] = zz
+                                ids[j, i] = t
+                        e0 += s0
+                        e1 += s1
+                        e2 += s2
+                tl += nbands
 
 
 def rasterize(setup: Setup, width: int, height: int, nbands: int | None = None):
@@ -359,14 +383,14 @@ def rasterize(setup: Setup, width: int, height: int, nbands: int | None = None):
 
     Returns ``(ids, depth)``: ids (H, W) int32, the winning row of ``setup`` per pixel or
     -1; depth (H, W) float32 window depth, 1.0 (the cleared value) where nothing was drawn.
-    ``nbands`` defaults to the number of numba threads (rounded down to a power of two);
-    any value gives the same bytes.
+    ``nbands`` defaults to :func:`~cpu_raster.threads.thread_count`; it is rounded down to
+    a power of two, and any value gives the same bytes.
     """
     if nbands is None:
-        nbands = numba.get_num_threads()
+        nbands = thread_count()
     nbands = 1 << (max(1, int(nbands)).bit_length() - 1)  # a power of two, at most nbands
     depth = np.empty((height, width), np.float32)  # cleared by the bands
     ids = np.empty((height, width), np.int32)
-    _raster_kernel(nbands, setup.x, setup.y, setup.z, setup.area, setup.bbox,
-                   setup.status, setup.sub_first, setup.sub_count, depth, ids)
+    run_parts(_raster_band, nbands, setup.x, setup.y, setup.z, setup.area, setup.bbox,
+              setup.status, setup.sub_first, setup.sub_count, depth, ids)
     return ids, depth

@@ -39,9 +39,10 @@ def _flat_textures(images: list[np.ndarray | None]) -> tuple[np.ndarray, np.ndar
     return np.ascontiguousarray(buf), rows
 
 
-def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray) -> Frame:
+def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
+          nbands: int | None = None) -> Frame:
     """The fragment stage: the Frame of the visibility buffer ``ids`` (H, W) int32 and the
-    window depth ``zbuf`` (H, W) float32."""
+    window depth ``zbuf`` (H, W) float32. ``nbands``: as in :func:`draw`."""
     perspective = prep.interpolation == "perspective"
     tex, obj_tex = _flat_textures([o.texture for o in prep.objects])
     nm, obj_nm = _flat_textures([o.normal_map for o in prep.objects])
@@ -60,18 +61,19 @@ def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray) -> Fr
         shading, np.array([o.color for o in prep.objects], np.float32), obj_tex, obj_nm, tex,
         nm, prep.light, float(prep.ambient), WRAP_REPEAT if prep.wrap == "repeat" else WRAP_CLAMP,
         prep.filter == "bilinear", np.asarray(prep.background, np.uint8), zbuf,
-        float(prep.proj[2, 2]), float(prep.proj[2, 3]), color, depth, cover,
+        float(prep.proj[2, 2]), float(prep.proj[2, 3]), color, depth, cover, parts=nbands,
     )
     return Frame(color=color, depth=depth, coverage=cover)
 
 
 def draw(prep: Prepared, *, nbands: int | None = None) -> Frame:
-    """Rasterize and shade prepared arrays. ``nbands`` (default: one per thread) changes
-    only how the work is split, never the bytes."""
+    """Rasterize and shade prepared arrays. ``nbands`` (default: one per thread, see
+    :func:`~cpu_raster.threads.thread_count`) changes only how the work is split, never
+    the bytes."""
     w, h = prep.width, prep.height
     setup = setup_triangles(prep.world, prep.view_proj, w, h, prep.cull == "back")
     ids, zbuf = rasterize(setup, w, h, nbands)
-    return shade(prep, setup, ids, zbuf)
+    return shade(prep, setup, ids, zbuf, nbands=nbands)
 
 
 def render(scene: Scene) -> Frame:

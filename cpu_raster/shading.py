@@ -118,7 +118,7 @@ def ifloor(x):
     return i - 1 if x < i else i
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def nearest_index(w, h, u, v, wrap):
     """GL_NEAREST: the row-major index (row from the bottom) of the texel at column
     floor(u·w), row floor(v·h), after wrap: the lectures' T(w·u, h·v)."""
@@ -127,7 +127,7 @@ def nearest_index(w, h, u, v, wrap):
     return row * w + col
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def bilinear_taps(w, h, u, v, wrap):
     """GL_LINEAR without mipmaps: the four texels around (u·w - 1/2, v·h - 1/2), each
     index wrapped, and the fractional weights (a along u, b along v).
@@ -145,14 +145,14 @@ def bilinear_taps(w, h, u, v, wrap):
     return r0 + c0, r0 + c1, r1 + c0, r1 + c1, x - x0, y - y0
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def sample_nearest(tex, off, w, h, u, v, wrap):
     """GL_NEAREST sampling (see :func:`nearest_index`); 0..1 floats.
     Twin of GLSL ``texture()`` with a NEAREST sampler."""
     return texel(tex, off + nearest_index(w, h, u, v, wrap))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def sample_bilinear(tex, off, w, h, u, v, wrap):
     """GL_LINEAR sampling (see :func:`bilinear_taps`); 0..1 floats.
     Twin of GLSL ``texture()`` with a LINEAR sampler."""
@@ -170,7 +170,7 @@ def blend(tex, off, k00, k10, k01, k11, a, b, ch):
     return (top * (1.0 - b) + bot * b) * INV255
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def sample(tex, off, w, h, u, v, wrap, bilinear):
     """Nearest or bilinear sampling, as the sampler state says."""
     if bilinear:

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-KERNEL_INDEX_GLOB = "fragment.shade_pixels-*.nbi"
+KERNEL_INDEX_GLOB = "fragment.shade_part-*.nbi"
 
 
 def _numba_cache_dirs(source: Path) -> list[Path]:
@@ -40,7 +40,7 @@ def _numba_cache_dirs(source: Path) -> list[Path]:
 
 def kernels_cached() -> bool:
     """Whether numba has the shading kernel on disk, newer than its source (then the render
-    kernels need not be compiled). A heuristic: it looks for ``shade_pixels``' index file."""
+    kernels need not be compiled). A heuristic: it looks for ``shade_part``'s index file."""
     from . import fragment
 
     source = Path(os.path.abspath(fragment.__file__))

@@ -166,7 +166,7 @@ def test_kernels_cached_looks_in_numba_cache_dir(tmp_path, monkeypatch):
     assert warmup.kernels_cached() is False
     (cache,) = warmup._numba_cache_dirs(Path(os.path.abspath(fragment.__file__)))
     cache.mkdir(parents=True)
-    (cache / "fragment.shade_pixels-117.py311.nbi").write_bytes(b"")
+    (cache / "fragment.shade_part-117.py311.nbi").write_bytes(b"")
     assert warmup.kernels_cached() is True
 
 

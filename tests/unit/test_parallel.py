@@ -1,16 +1,20 @@
-"""Parallel rasterization gives the same bytes for any split of the work (raster.rasterize:
-interleaved row bands, each walking the triangles in submission order)."""
+"""Parallel rendering gives the same bytes for any split of the work and any number of
+threads (raster.rasterize: interleaved row bands, each walking the triangles in submission
+order; fragment.shade_pixels: interleaved bands of rows; threads.run_parts runs them)."""
 
 from __future__ import annotations
 
-import numba
+import threading
+
 import numpy as np
 import pytest
 
+from cpu_raster.errors import RasterlabError
 from cpu_raster.prepare import prepare_scene
 from cpu_raster.render import draw
 from cpu_raster.scene import Camera, Light, RenderSettings, SceneObject
 from cpu_raster.shapes import grid_plane, uv_sphere
+from cpu_raster.threads import THREADS_ENV, run_parts, thread_count
 from tests.helpers import make_scene, texture_file, visibility
 
 
@@ -92,16 +96,51 @@ def test_bands_give_identical_bytes(busy_prepared, nbands):
     np.testing.assert_array_equal(zn.view(np.uint32), z1.view(np.uint32))
 
 
-def test_one_thread_equals_default_threads(busy_prepared):
+@pytest.mark.parametrize("threads", ["1", "2", "4"])
+def test_thread_count_does_not_change_the_bytes(busy_prepared, monkeypatch, threads):
     default = draw(busy_prepared)
-    before = numba.get_num_threads()
-    try:
-        numba.set_num_threads(1)
-        single = draw(busy_prepared)
-    finally:
-        numba.set_num_threads(before)
-    np.testing.assert_array_equal(single.color, default.color)
-    np.testing.assert_array_equal(single.depth.view(np.uint32), default.depth.view(np.uint32))
+    monkeypatch.setenv(THREADS_ENV, threads)
+    assert thread_count() == int(threads)
+    other = draw(busy_prepared)
+    np.testing.assert_array_equal(other.color, default.color)
+    np.testing.assert_array_equal(other.depth.view(np.uint32), default.depth.view(np.uint32))
+    np.testing.assert_array_equal(other.coverage, default.coverage)
+
+
+def test_parts_run_on_several_threads(monkeypatch):
+    monkeypatch.setenv(THREADS_ENV, "3")
+    seen: dict[int, int] = {}
+    barrier = threading.Barrier(3, timeout=10)
+
+    def kernel(part, parts, out):
+        assert parts == 6
+        if part < 3:
+            barrier.wait()  # only passes if three parts run at once
+        seen[part] = threading.get_ident()
+        out[part] = part * 10
+
+    out = np.zeros(6, np.int64)
+    run_parts(kernel, 6, out)
+    assert out.tolist() == [0, 10, 20, 30, 40, 50]
+    assert len(set(seen.values())) == 3
+
+
+def test_a_failing_part_raises(monkeypatch):
+    monkeypatch.setenv(THREADS_ENV, "2")
+
+    def kernel(part, parts):
+        if part == 1:
+            raise ZeroDivisionError("part 1")
+
+    with pytest.raises(ZeroDivisionError, match="part 1"):
+        run_parts(kernel, 2)
+
+
+@pytest.mark.parametrize("value", ["0", "-2", "two", "1.5"])
+def test_bad_thread_count_is_a_user_error(monkeypatch, value):
+    monkeypatch.setenv(THREADS_ENV, value)
+    with pytest.raises(RasterlabError, match=THREADS_ENV):
+        thread_count()
 
 
 def test_coplanar_tie_is_decided_by_submission_order(busy_prepared):

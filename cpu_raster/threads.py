@@ -1,0 +1,63 @@
+"""Running a compiled kernel on several threads: the CPU backend's one kind of parallelism.
+
+The kernels that do the heavy work are numba functions compiled with ``nogil=True``. Each
+takes its share of the work as two leading integers ``(part, parts)`` and writes only the
+output elements of that share (rows of a band, a range of triangles), so the result does
+not depend on how many threads ran the parts, or in which order they finished.
+
+Threads rather than numba's ``parallel=True``: the same speed on these loops, and a
+``parallel=True`` kernel costs about 4 s more to compile, which the first render pays.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+
+from .errors import RasterlabError
+
+THREADS_ENV = "RASTERLAB_THREADS"
+
+
+def thread_count() -> int:
+    """How many threads the CPU backend uses: ``$RASTERLAB_THREADS`` if set (an integer
+    >= 1), else the number of CPUs this process may run on."""
+    value = os.environ.get(THREADS_ENV, "").strip()
+    if value:
+        try:
+            n = int(value)
+        except ValueError:
+            n = 0
+        if n < 1:
+            raise RasterlabError(f"{THREADS_ENV}={value!r} must be an integer >= 1")
+        return n
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - platforms without sched_getaffinity
+        return max(1, os.cpu_count() or 1)
+
+
+def run_parts(kernel: Callable[..., object], parts: int, *args: object) -> None:
+    """Call ``kernel(part, parts, *args)`` for every part in ``range(parts)``, on up to
+    :func:`thread_count` threads (the calling thread takes part 0).
+
+    ``kernel`` must release the GIL (numba ``nogil=True``) for the threads to overlap, and
+    write only its own part's outputs. An exception in any part is raised here.
+    """
+    parts = max(1, int(parts))
+    threads = min(parts, thread_count())
+    if threads == 1:
+        for part in range(parts):
+            kernel(part, parts, *args)
+        return
+
+    def work(first: int) -> None:
+        for part in range(first, parts, threads):
+            kernel(part, parts, *args)
+
+    with ThreadPoolExecutor(max_workers=threads - 1) as pool:
+        futures = [pool.submit(work, k) for k in range(1, threads)]
+        work(0)
+        for f in futures:
+            f.result()
