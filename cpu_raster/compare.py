@@ -543,7 +543,8 @@ def save_png(path: str | os.PathLike, image: np.ndarray) -> Path:
             path is a directory), naming the path.
     """
     pil = _to_pil(image)  # before touching the disk
-    return write_atomic(path, lambda f: pil.save(f, format="PNG"), "PNG")
+    # zlib level 3: half the time of the default 6 for files under 1% larger
+    return write_atomic(path, lambda f: pil.save(f, format="PNG", compress_level=3), "PNG")
 
 
 # --------------------------------------------------------------------------- pytest helper

@@ -7,6 +7,8 @@ on its own inputs, so the bytes do not depend on the number of threads.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -43,7 +45,7 @@ def corner_intensities(normals, light):
 
 
 @njit(cache=True, error_model="numpy", fastmath=True)
-def _shade_row(j, ids, sx, sy, invw, area, flip, nmain, extra_orig, bary, perspective,
+def _shade_row(j, ids, sx, sy, invw, area, flip, nmain, tri, bary, perspective,
                tri_object, normals, face_normals, uvs, tangents, intensities,
                obj_shading, obj_color, obj_tex, obj_nm, tex, nm_tex, light, ambient,
                wrap, bilinear, background, zbuf, za, zb, color, depth, cover):
@@ -64,7 +66,7 @@ def _shade_row(j, ids, sx, sy, invw, area, flip, nmain, extra_orig, bary, perspe
     flipped = False
     r = -1
     o = 0
-    k = 0
+    k = -1  # no object yet
     mode = 0
     has_tex = False
     has_nm = False
@@ -97,12 +99,15 @@ def _shade_row(j, ids, sx, sy, invw, area, flip, nmain, extra_orig, bary, perspe
             w0, w1, w2 = np.float64(invw[t, 0]), np.float64(invw[t, 1]), np.float64(invw[t, 2])
             flipped = flip[t]
             r = t - nmain
-            o = t if r < 0 else extra_orig[r]
-            k = tri_object[o]
-            mode = obj_shading[k]
-            toff, tw, th = obj_tex[k, 0], obj_tex[k, 1], obj_tex[k, 2]
-            has_tex = tw > 0
-            has_nm = obj_nm[k, 1] > 0
+            o = tri[t]
+            if tri_object[o] != k:  # the object's state, reloaded only when it changes
+                k = tri_object[o]
+                mode = obj_shading[k]
+                toff, tw, th = obj_tex[k, 0], obj_tex[k, 1], obj_tex[k, 2]
+                has_tex = tw > 0
+                has_nm = obj_nm[k, 1] > 0
+                base0 = (np.float64(obj_color[k, 0]), np.float64(obj_color[k, 1]),
+                         np.float64(obj_color[k, 2]))
             if has_tex or has_nm:
                 ua, ub, uc = uvs[o, 0, 0], uvs[o, 1, 0], uvs[o, 2, 0]
                 va, vb, vc = uvs[o, 0, 1], uvs[o, 1, 1], uvs[o, 2, 1]
@@ -110,8 +115,6 @@ def _shade_row(j, ids, sx, sy, invw, area, flip, nmain, extra_orig, bary, perspe
                 na = (normals[o, 0, 0], normals[o, 0, 1], normals[o, 0, 2])
                 nb = (normals[o, 1, 0], normals[o, 1, 1], normals[o, 1, 2])
                 nc = (normals[o, 2, 0], normals[o, 2, 1], normals[o, 2, 2])
-            base0 = (np.float64(obj_color[k, 0]), np.float64(obj_color[k, 1]),
-                     np.float64(obj_color[k, 2]))
             if mode == FLAT:
                 flat_i = lambert((np.float64(face_normals[o, 0]),
                                   np.float64(face_normals[o, 1]),
@@ -161,10 +164,12 @@ def _shade_row(j, ids, sx, sy, invw, area, flip, nmain, extra_orig, bary, perspe
                 hw = l0 * tangents[o, 0, 3] + l1 * tangents[o, 1, 3] + l2 * tangents[o, 2, 3]
                 m = decode_normal(sample(nm_tex, obj_nm[k, 0], obj_nm[k, 1], obj_nm[k, 2],
                                          u, v, wrap, bilinear))
-                n = perturb_normal(n, tg, -1.0 if hw < 0.0 else 1.0, m)
+                intensity = lambert(perturb_normal(n, tg, -1.0 if hw < 0.0 else 1.0, m), lt)
             else:
-                n = normalize3(n)
-            intensity = lambert(n, lt)
+                # lambert(normalize3(n), l) as -(n . l) / |n|: the dot product and the
+                # square root are computed side by side, not one after the other
+                nn = n[0] * n[0] + n[1] * n[1] + n[2] * n[2]
+                intensity = lambert(n, lt) / math.sqrt(nn) if nn > 0.0 else 0.0
         c = shade(base, intensity, ambient)
         # float -> unorm8 as GL converts: round(c * 255); c is in [0, 1]
         color[j, i, 0] = np.uint8(np.int32(c[0] * 255.0 + 0.5))
@@ -176,7 +181,7 @@ SHADE_BAND_ROWS = 8  # rows of a band of :func:`shade_part`; bands are dealt out
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def shade_part(part, parts, ids, sx, sy, invw, area, flip, nmain, extra_orig, bary,
+def shade_part(part, parts, ids, sx, sy, invw, area, flip, nmain, tri, bary,
                perspective, tri_object, normals, face_normals, uvs, tangents, intensities,
                obj_shading, obj_color, obj_tex, obj_nm, tex, nm_tex, light, ambient, wrap,
                bilinear, background, zbuf, za, zb, color, depth, cover):
@@ -187,7 +192,7 @@ def shade_part(part, parts, ids, sx, sy, invw, area, flip, nmain, extra_orig, ba
     while band * SHADE_BAND_ROWS < height:
         for j in range(band * SHADE_BAND_ROWS, min(band * SHADE_BAND_ROWS + SHADE_BAND_ROWS,
                                                    height)):
-            _shade_row(j, ids, sx, sy, invw, area, flip, nmain, extra_orig, bary,
+            _shade_row(j, ids, sx, sy, invw, area, flip, nmain, tri, bary,
                        perspective, tri_object, normals, face_normals, uvs, tangents,
                        intensities, obj_shading, obj_color, obj_tex, obj_nm, tex, nm_tex,
                        light, ambient, wrap, bilinear, background, zbuf, za, zb, color,
@@ -207,7 +212,7 @@ def shade_pixels(*args: object, parts: int | None = None) -> None:
     :func:`~cpu_raster.transform.window_to_distance`).
 
     ``args``, in order: ids (H, W) int32 winning setup rows; sx, sy, invw, area, flip,
-    nmain (F), extra_orig, bary: the :class:`~cpu_raster.raster.Setup` arrays (rows >= F
+    nmain (F), tri, bary: the :class:`~cpu_raster.raster.Setup` arrays (rows >= F
     are sub-triangles); perspective; tri_object, normals, face_normals, uvs, tangents: the
     :class:`~cpu_raster.prepare.Prepared` arrays; intensities (F, 3) the Gouraud corner
     values; obj_shading, obj_color; obj_tex / obj_nm (K, 3) int64 rows (offset, w, h) into

@@ -34,12 +34,18 @@ BAND_ROWS = 8
 
 @dataclass(frozen=True)
 class Setup:
-    """Window-space triangles ready for rasterization.
+    """Window-space triangles ready for rasterization, stored compactly: only the rows
+    that can cover a pixel.
 
-    Rows 0 .. F-1 are the submitted triangles, in order; rows F .. M-1 the sub-triangles of
-    the triangles that were cut by a clip plane (``status`` 2), found through
-    ``sub_first`` / ``sub_count``. A row that is not drawn (culled, degenerate, cut or
-    outside) has an empty bounding box.
+    The submitted triangles were set up in P parts (contiguous ranges, in order); part p
+    wrote its rows densely from row ``run_start[p]`` on, ``run_count[p]`` of them, in
+    submission order. Rows past a run are never written (nor touched: an uninitialised
+    array's pages cost no memory until written). A triangle that is culled, degenerate,
+    outside a clip plane or covers no pixel center has no row. A triangle cut by a clip
+    plane (``status`` 2) has a row with ``area`` 0 that stands for its sub-triangles: rows
+    F + r (F = :attr:`n_main`, the number of submitted triangles), found through
+    ``sub_first`` / ``sub_count``, drawn in its place; a sub-triangle row that covers
+    nothing has an empty bounding box.
 
     x, y:      (M, 3) int32 snapped window coordinates in 1/256 px, y down (row 0 at the
                top), winding normalised so that ``area`` > 0 (``flip``: corners 1, 2 swapped)
@@ -48,9 +54,11 @@ class Setup:
     area:      (M,) int64 twice the area in (1/256 px)^2
     bbox:      (M, 4) int32 xmin, xmax, ymin, ymax in pixels, inclusive
     flip:      (M,) bool
+    tri:       (M,) int32 the submitted triangle of each row (of a sub-triangle: the one
+               it was cut from)
+    run_start, run_count: (P,) int64 the runs of rows of the parts
     status:    (F,) int8: 0 inside, 1 outside a plane (dropped), 2 cut
     sub_first: (F,) int32 first sub-triangle row of a cut triangle; sub_count (F,) int32
-    extra_orig:(M - F,) int32 the original triangle of each sub-triangle
     bary, bary_np: (M - F, 3, 3) float64 weights of the original corners for each
                sub-vertex, for perspective-correct and for noperspective attributes
     """
@@ -62,10 +70,12 @@ class Setup:
     area: np.ndarray
     bbox: np.ndarray
     flip: np.ndarray
+    tri: np.ndarray
+    run_start: np.ndarray
+    run_count: np.ndarray
     status: np.ndarray
     sub_first: np.ndarray
     sub_count: np.ndarray
-    extra_orig: np.ndarray
     bary: np.ndarray
     bary_np: np.ndarray
 
@@ -184,68 +194,82 @@ def _setup_one(c0, c1, c2, width, height, cull_back):
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def _setup_part(part, parts, world, m, sub_clip, first, width, height, cull_back, status, x,
-                y, z, iw, area, bbox, flip):
-    """Set up one part of the triangles, in one of two modes.
+def _setup_part(part, parts, world, m, sub_clip, sub_tri, first, width, height, cull_back,
+                status, run_count, x, y, z, iw, area, bbox, flip, tri):
+    """Set up one part of the triangles, in one of two modes (see :class:`Setup`).
 
-    With no ``sub_clip`` rows: the submitted triangles, from their world corners: each gets
-    its ``status`` (:func:`_plane_status`) and, when inside (0), its row t; the others get
-    empty rows. Else the sub-triangles of the cut ones, from their clip-space corners
-    ``sub_clip[r]`` (R, 3, 4), into rows first + r. An empty row has area 0 and an empty box.
+    With no ``sub_clip`` rows: the submitted triangles of range part of ``parts``, from
+    their world corners: each gets its ``status`` (:func:`_plane_status`); those that can
+    cover a pixel get a row, written densely from the first row of the range on, and a cut
+    one a stand-in row (area 0); ``run_count[part]`` is how many rows were written. Else
+    the sub-triangles, from their clip-space corners ``sub_clip[r]`` (R, 3, 4) and their
+    submitted triangles ``sub_tri[r]``, into rows first + r, each written.
     """
     main = sub_clip.shape[0] == 0
     n = world.shape[0] if main else sub_clip.shape[0]
     mt = _matrix(m)
-    for q in range(n * part // parts, n * (part + 1) // parts):
+    lo = n * part // parts
+    out = lo if main else first + lo
+    for q in range(lo, n * (part + 1) // parts):
         if main:
-            t = q
-            p0 = _corner_clip(world[t, 0, 0], world[t, 0, 1], world[t, 0, 2], mt)
-            p1 = _corner_clip(world[t, 1, 0], world[t, 1, 1], world[t, 1, 2], mt)
-            p2 = _corner_clip(world[t, 2, 0], world[t, 2, 1], world[t, 2, 2], mt)
+            p0 = _corner_clip(world[q, 0, 0], world[q, 0, 1], world[q, 0, 2], mt)
+            p1 = _corner_clip(world[q, 1, 0], world[q, 1, 1], world[q, 1, 2], mt)
+            p2 = _corner_clip(world[q, 2, 0], world[q, 2, 1], world[q, 2, 2], mt)
             st = _plane_status(p0, p1, p2)
-            status[t] = st
+            status[q] = st
+            if st == 1:
+                continue
+            tri[out] = q
+            if st == 2:
+                area[out] = 0
+                out += 1
+                continue
             # float32 -> float64 is exact: the corners keep their float32 values
             c0 = (np.float64(p0[0]), np.float64(p0[1]), np.float64(p0[2]), np.float64(p0[3]))
             c1 = (np.float64(p1[0]), np.float64(p1[1]), np.float64(p1[2]), np.float64(p1[3]))
             c2 = (np.float64(p2[0]), np.float64(p2[1]), np.float64(p2[2]), np.float64(p2[3]))
         else:
-            t = first + q
-            st = 0
+            tri[out] = sub_tri[q]
             c0 = (sub_clip[q, 0, 0], sub_clip[q, 0, 1], sub_clip[q, 0, 2], sub_clip[q, 0, 3])
             c1 = (sub_clip[q, 1, 0], sub_clip[q, 1, 1], sub_clip[q, 1, 2], sub_clip[q, 1, 3])
             c2 = (sub_clip[q, 2, 0], sub_clip[q, 2, 1], sub_clip[q, 2, 2], sub_clip[q, 2, 3])
-        a = np.int64(0)
-        if st == 0:
-            a, xs, ys, zs, ws, box, front = _setup_one(c0, c1, c2, width, height, cull_back)
-        area[t] = a
-        if a == 0:
-            bbox[t, 0], bbox[t, 1], bbox[t, 2], bbox[t, 3] = 1, 0, 1, 0
-            flip[t] = False
+        a, xs, ys, zs, ws, box, front = _setup_one(c0, c1, c2, width, height, cull_back)
+        if a == 0 or box[0] > box[1] or box[2] > box[3]:
+            if not main:  # every sub-triangle has its row; this one covers nothing
+                area[out] = 0
+                bbox[out, 0], bbox[out, 1], bbox[out, 2], bbox[out, 3] = 1, 0, 1, 0
+                flip[out] = False
+                out += 1
             continue
-        flip[t] = front
-        x[t, 0], x[t, 1], x[t, 2] = xs
-        y[t, 0], y[t, 1], y[t, 2] = ys
-        z[t, 0], z[t, 1], z[t, 2] = zs
-        iw[t, 0], iw[t, 1], iw[t, 2] = ws
-        bbox[t, 0], bbox[t, 1], bbox[t, 2], bbox[t, 3] = box
+        area[out] = a
+        flip[out] = front
+        x[out, 0], x[out, 1], x[out, 2] = xs
+        y[out, 0], y[out, 1], y[out, 2] = ys
+        z[out, 0], z[out, 1], z[out, 2] = zs
+        iw[out, 0], iw[out, 1], iw[out, 2] = ws
+        bbox[out, 0], bbox[out, 1], bbox[out, 2], bbox[out, 3] = box
+        out += 1
+    if main:
+        run_count[part] = out - lo
 
 
 SUB_RESERVE = 8192  # rows set aside for sub-triangles; more cost one copy of the arrays
 
 
 def _allocate(rows: int):
-    """Uninitialised per-row setup arrays: x, y, z, invw, area, bbox, flip."""
+    """Uninitialised per-row setup arrays: x, y, z, invw, area, bbox, flip, tri."""
     return (np.empty((rows, 3), np.int32), np.empty((rows, 3), np.int32),
             np.empty((rows, 3), np.float32), np.empty((rows, 3), np.float32),
-            np.empty(rows, np.int64), np.empty((rows, 4), np.int32), np.empty(rows, np.bool_))
+            np.empty(rows, np.int64), np.empty((rows, 4), np.int32), np.empty(rows, np.bool_),
+            np.empty(rows, np.int32))
 
 
 def empty_setup() -> Setup:
     """A Setup of no triangles, typed exactly as :func:`setup_triangles` returns one (so
     kernels can be compiled for it without drawing anything)."""
-    return Setup(*_allocate(0), np.zeros(0, np.int8), np.zeros(0, np.int32),
-                 np.zeros(0, np.int32), np.zeros(0, np.int32), np.zeros((0, 3, 3)),
-                 np.zeros((0, 3, 3)))
+    return Setup(*_allocate(0), np.zeros(1, np.int64), np.zeros(1, np.int64),
+                 np.zeros(0, np.int8), np.zeros(0, np.int32), np.zeros(0, np.int32),
+                 np.zeros((0, 3, 3)), np.zeros((0, 3, 3)))
 
 
 def setup_triangles(world: np.ndarray, view_proj: np.ndarray, width: int, height: int,
@@ -259,33 +283,32 @@ def setup_triangles(world: np.ndarray, view_proj: np.ndarray, width: int, height
     f = world.shape[0]
     parts = thread_count()
     status = np.empty(f, np.int8)
-    # rows beyond f are only touched if sub-triangles need them (np.empty pages that are
-    # never written cost no memory)
+    run_count = np.zeros(parts, np.int64)
+    run_start = np.array([f * p // parts for p in range(parts)], np.int64)
     arrays = _allocate(f + SUB_RESERVE)
     no_sub = np.zeros((0, 3, 4))
-    run_parts(_setup_part, parts, world, m, no_sub, f, width, height, cull_back, status,
-              *arrays)
+    no_tri = np.zeros(0, np.int32)
+    run_parts(_setup_part, parts, world, m, no_sub, no_tri, f, width, height, cull_back,
+              status, run_count, *arrays)
     cand = np.flatnonzero(status == 2)
     cut = clip_triangles(transform_corners(world[cand], m)) if cand.size else None
     n_sub = 0 if cut is None else len(cut.orig)
-    if n_sub > SUB_RESERVE:
-        arrays = tuple(np.concatenate([a[:f], np.empty((n_sub,) + a.shape[1:], a.dtype)])
-                       for a in arrays)
-    if n_sub:
-        _setup_part(0, 1, world, m, cut.clip, f, width, height, cull_back, status, *arrays)
-    x, y, z, iw, area, bbox, flip = (a[:f + n_sub] for a in arrays)
     sub_first = np.zeros(f, np.int32)
     sub_count = np.zeros(f, np.int32)
-    extra_orig = np.zeros(0, np.int32)
     bary = bary_np = np.zeros((0, 3, 3))
     if cut is not None:
-        extra_orig = cand[cut.orig].astype(np.int32)  # cut.orig indexes ``cand``
-        starts = np.flatnonzero(np.r_[True, extra_orig[1:] != extra_orig[:-1]])
-        sub_first[extra_orig[starts]] = f + starts
-        np.add.at(sub_count, extra_orig, 1)
+        if n_sub > SUB_RESERVE:
+            arrays = tuple(np.concatenate([a[:f], np.empty((n_sub,) + a.shape[1:], a.dtype)])
+                           for a in arrays)
+        sub_tri = cand[cut.orig].astype(np.int32)  # cut.orig indexes ``cand``
+        _setup_part(0, 1, world, m, cut.clip, sub_tri, f, width, height, cull_back, status,
+                    run_count, *arrays)
+        starts = np.flatnonzero(np.r_[True, sub_tri[1:] != sub_tri[:-1]])
+        sub_first[sub_tri[starts]] = f + starts
+        np.add.at(sub_count, sub_tri, 1)
         bary, bary_np = cut.bary, cut.bary_np
-    return Setup(x, y, z, iw, area, bbox, flip, status, sub_first, sub_count, extra_orig,
-                 bary, bary_np)
+    rows = tuple(a[:f + n_sub] for a in arrays)
+    return Setup(*rows, run_start, run_count, status, sub_first, sub_count, bary, bary_np)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -305,11 +328,10 @@ def edge_bias(ax, ay, bx, by):
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def _raster_band(band, nbands, x, y, z, area, bbox, status, sub_first, sub_count, depth,
-                 ids):
-    """Clear the rows of one band, then rasterize every triangle into them, in submission
-    order: a triangle is its own row of the setup; a cut one is drawn as its sub-triangles,
-    in its place.
+def _raster_band(band, nbands, x, y, z, area, bbox, tri, run_start, run_count, sub_first,
+                 sub_count, depth, ids):
+    """Clear the rows of one band, then rasterize every row of the setup into them, in
+    submission order (the runs in order; see :class:`Setup`).
 
     The loop over a triangle's pixels is written out here rather than in a helper: a helper
     given the arrays would update their reference counts (atomic operations) per triangle.
@@ -322,60 +344,63 @@ def _raster_band(band, nbands, x, y, z, area, bbox, status, sub_first, sub_count
             depth[j, :] = 1.0
             ids[j, :] = -1
         tl += nbands
-    for tri in range(status.shape[0]):
-        s = status[tri]
-        if s == 1:
-            continue
-        lo, hi = (tri, tri + 1) if s == 0 else (sub_first[tri], sub_first[tri] + sub_count[tri])
-        for t in range(lo, hi):
-            y0p = bbox[t, 2]
-            y1p = bbox[t, 3]
-            if y0p > y1p or bbox[t, 0] > bbox[t, 1]:
-                continue
-            # first tile of this band at or after row y0p; nbands is a power of two, so the
-            # band of a tile is tile & (nbands - 1), without a division
-            tile = y0p // BAND_ROWS
-            first_tile = tile + ((band - (tile & (nbands - 1))) & (nbands - 1))
-            if first_tile * BAND_ROWS > y1p:
-                continue
-            ax, bx, cx = np.int64(x[t, 0]), np.int64(x[t, 1]), np.int64(x[t, 2])
-            ay, by, cy = np.int64(y[t, 0]), np.int64(y[t, 1]), np.int64(y[t, 2])
-            # E0: edge 1->2 (weight of corner 0), E1: 2->0, E2: 0->1
-            b0 = edge_bias(bx, by, cx, cy)
-            b1 = edge_bias(cx, cy, ax, ay)
-            b2 = edge_bias(ax, ay, bx, by)
-            za = np.float64(z[t, 0])
-            dz1 = z[t, 1] - za
-            dz2 = z[t, 2] - za
-            inv_area = 1.0 / area[t]
-            i0 = bbox[t, 0]
-            i1 = bbox[t, 1]
-            px0 = np.int64(i0) * SUBPIXEL + half
-            s0 = -(cy - by) * SUBPIXEL
-            s1 = -(ay - cy) * SUBPIXEL
-            s2 = -(by - ay) * SUBPIXEL
-            dzdx = (s1 * dz1 + s2 * dz2) * inv_area
-            tl = first_tile
-            while tl * BAND_ROWS <= y1p:
-                jr0 = max(tl * BAND_ROWS, y0p)
-                jr1 = min(tl * BAND_ROWS + BAND_ROWS - 1, y1p)
-                for j in range(jr0, jr1 + 1):
-                    py = np.int64(j) * SUBPIXEL + half
-                    e0 = (cx - bx) * (py - by) - (cy - by) * (px0 - bx) + b0
-                    e1 = (ax - cx) * (py - cy) - (ay - cy) * (px0 - cx) + b1
-                    e2 = (bx - ax) * (py - ay) - (by - ay) * (px0 - ax) + b2
-                    # window depth is affine in i along the row: z = zrow + (i - i0) dzdx
-                    zrow = za + ((e1 - b1) * dz1 + (e2 - b2) * dz2) * inv_area
-                    for i in range(i0, i1 + 1):
-                        if (e0 | e1 | e2) >= 0:
-                            zz = np.float32(zrow + (i - i0) * dzdx)
-                            if zz < depth[j, i]:
-                                depth[j, i] = zz
-                                ids[j, i] = t
-                        e0 += s0
-                        e1 += s1
-                        e2 += s2
-                tl += nbands
+    for p in range(run_start.shape[0]):
+        for row in range(run_start[p], run_start[p] + run_count[p]):
+            # a cut triangle's row stands for its sub-triangles, drawn in its place
+            if area[row] == 0:
+                lo = np.int64(sub_first[tri[row]])
+                hi = lo + sub_count[tri[row]]
+            else:
+                lo, hi = row, row + 1
+            for t in range(lo, hi):
+                y0p = bbox[t, 2]
+                y1p = bbox[t, 3]
+                if y0p > y1p or bbox[t, 0] > bbox[t, 1]:
+                    continue
+                # first tile of this band at or after row y0p; nbands is a power of two, so the
+                # band of a tile is tile & (nbands - 1), without a division
+                tile = y0p // BAND_ROWS
+                first_tile = tile + ((band - (tile & (nbands - 1))) & (nbands - 1))
+                if first_tile * BAND_ROWS > y1p:
+                    continue
+                ax, bx, cx = np.int64(x[t, 0]), np.int64(x[t, 1]), np.int64(x[t, 2])
+                ay, by, cy = np.int64(y[t, 0]), np.int64(y[t, 1]), np.int64(y[t, 2])
+                # E0: edge 1->2 (weight of corner 0), E1: 2->0, E2: 0->1
+                b0 = edge_bias(bx, by, cx, cy)
+                b1 = edge_bias(cx, cy, ax, ay)
+                b2 = edge_bias(ax, ay, bx, by)
+                za = np.float64(z[t, 0])
+                dz1 = z[t, 1] - za
+                dz2 = z[t, 2] - za
+                inv_area = 1.0 / area[t]
+                i0 = bbox[t, 0]
+                i1 = bbox[t, 1]
+                px0 = np.int64(i0) * SUBPIXEL + half
+                s0 = -(cy - by) * SUBPIXEL
+                s1 = -(ay - cy) * SUBPIXEL
+                s2 = -(by - ay) * SUBPIXEL
+                dzdx = (s1 * dz1 + s2 * dz2) * inv_area
+                tl = first_tile
+                while tl * BAND_ROWS <= y1p:
+                    jr0 = max(tl * BAND_ROWS, y0p)
+                    jr1 = min(tl * BAND_ROWS + BAND_ROWS - 1, y1p)
+                    for j in range(jr0, jr1 + 1):
+                        py = np.int64(j) * SUBPIXEL + half
+                        e0 = (cx - bx) * (py - by) - (cy - by) * (px0 - bx) + b0
+                        e1 = (ax - cx) * (py - cy) - (ay - cy) * (px0 - cx) + b1
+                        e2 = (bx - ax) * (py - ay) - (by - ay) * (px0 - ax) + b2
+                        # window depth is affine in i along the row: z = zrow + (i - i0) dzdx
+                        zrow = za + ((e1 - b1) * dz1 + (e2 - b2) * dz2) * inv_area
+                        for i in range(i0, i1 + 1):
+                            if (e0 | e1 | e2) >= 0:
+                                zz = np.float32(zrow + (i - i0) * dzdx)
+                                if zz < depth[j, i]:
+                                    depth[j, i] = zz
+                                    ids[j, i] = t
+                            e0 += s0
+                            e1 += s1
+                            e2 += s2
+                    tl += nbands
 
 
 def rasterize(setup: Setup, width: int, height: int, nbands: int | None = None):
@@ -392,5 +417,6 @@ def rasterize(setup: Setup, width: int, height: int, nbands: int | None = None):
     depth = np.empty((height, width), np.float32)  # cleared by the bands
     ids = np.empty((height, width), np.int32)
     run_parts(_raster_band, nbands, setup.x, setup.y, setup.z, setup.area, setup.bbox,
-              setup.status, setup.sub_first, setup.sub_count, depth, ids)
+              setup.tri, setup.run_start, setup.run_count, setup.sub_first, setup.sub_count,
+              depth, ids)
     return ids, depth

@@ -56,7 +56,7 @@ def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
     cover = np.empty(ids.shape, np.bool_)
     shade_pixels(
         ids, setup.x, setup.y, setup.invw, setup.area, setup.flip, setup.n_main,
-        setup.extra_orig, setup.bary if perspective else setup.bary_np, perspective,
+        setup.tri, setup.bary if perspective else setup.bary_np, perspective,
         prep.tri_object, prep.normals, prep.face_normals, prep.uvs, prep.tangents, intens,
         shading, np.array([o.color for o in prep.objects], np.float32), obj_tex, obj_nm, tex,
         nm, prep.light, float(prep.ambient), WRAP_REPEAT if prep.wrap == "repeat" else WRAP_CLAMP,

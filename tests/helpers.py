@@ -120,10 +120,10 @@ def visibility(prep: Prepared, nbands: int | None = None):
     """Run the coverage stages alone. Returns ``(owner, depth, n_cut)``: owner (H, W) int
     the index of the ORIGINAL triangle of ``prep`` that won each pixel, -1 for none; depth
     (H, W) float32 window depth; n_cut how many triangles were cut by a clip plane.
-    (Setup rows 0..F-1 are the triangles, then the sub-triangles of the cut ones.)"""
+    (Each setup row knows its original triangle: ``Setup.tri``.)"""
     setup = _setup(prep, prep.world)
     ids, depth = rasterize(setup, prep.width, prep.height, nbands)
-    orig = np.r_[np.arange(setup.n_main), np.asarray(setup.extra_orig)]
+    orig = np.asarray(setup.tri)
     n_cut = int(np.sum(np.asarray(setup.status) == 2))
     owner = np.where(ids >= 0, orig[np.maximum(ids, 0)], -1)
     return owner, depth, n_cut

@@ -151,3 +151,40 @@ def test_coplanar_tie_is_decided_by_submission_order(busy_prepared):
     red_only = (r > 0) & (g == 0) & (b == 0)
     assert blue.sum() > 50
     assert red_only.sum() == 0
+
+
+def test_sub_triangles_past_the_reserve_give_the_same_bytes(busy_prepared, monkeypatch):
+    """More sub-triangles than SUB_RESERVE rows: the arrays are grown by a copy instead."""
+    from cpu_raster import raster
+
+    ref = draw(busy_prepared)
+    setup = raster.setup_triangles(busy_prepared.world, busy_prepared.view_proj,
+                                   busy_prepared.width, busy_prepared.height, True)
+    n_sub = len(setup.tri) - setup.n_main
+    assert 0 < n_sub
+    monkeypatch.setattr(raster, "SUB_RESERVE", n_sub - 1)
+    got = draw(busy_prepared)
+    np.testing.assert_array_equal(got.color, ref.color)
+    np.testing.assert_array_equal(got.depth.view(np.uint32), ref.depth.view(np.uint32))
+
+
+def test_setup_keeps_only_rows_that_can_cover_a_pixel(busy_prepared):
+    """Culled, dropped and empty triangles get no row; every row knows its triangle."""
+    from cpu_raster import raster
+
+    prep = busy_prepared
+    setup = raster.setup_triangles(prep.world, prep.view_proj, prep.width, prep.height, True)
+    f = setup.n_main
+    rows = np.concatenate([np.arange(s, s + c) for s, c in
+                           zip(setup.run_start, setup.run_count, strict=True)])
+    assert 0 < len(rows) < f  # the spheres' back faces are culled
+    tri = setup.tri[rows]
+    assert np.all(np.diff(tri) > 0), "rows keep submission order"
+    stand_in = setup.area[rows] == 0
+    np.testing.assert_array_equal(np.sort(tri[stand_in]), np.flatnonzero(setup.status == 2))
+    drawn = rows[~stand_in]
+    box = setup.bbox[drawn]
+    assert np.all((box[:, 0] <= box[:, 1]) & (box[:, 2] <= box[:, 3]))
+    assert np.all(setup.status[setup.tri[drawn]] == 0)
+    # sub-triangle rows point back at the cut triangles
+    assert np.all(setup.status[setup.tri[f:]] == 2)
