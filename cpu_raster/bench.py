@@ -170,7 +170,9 @@ def machine() -> dict:
         pass
     import numba
 
-    return {"cpu": cpu, "cores": os.cpu_count(), "numba_threads": numba.get_num_threads(),
+    from .threads import thread_count
+
+    return {"cpu": cpu, "cores": os.cpu_count(), "threads": thread_count(),
             "python": platform.python_version(), "numba": numba.__version__,
             "platform": platform.platform()}
 
@@ -224,7 +226,7 @@ def scaling(rows: list[dict]) -> dict:
 
 def format_table(result: dict) -> str:
     m = result["machine"]
-    lines = [f"machine: {m['cpu']}, {m['cores']} cores ({m['numba_threads']} numba threads), "
+    lines = [f"machine: {m['cpu']}, {m['cores']} cores ({m['threads']} CPU threads), "
              f"{m['platform']}; GPU backend: {m['gl_renderer']}",
              f"warm: median of {result['repeat']} renders (3 at 4096x4096) after a first one",
              "",

@@ -5,8 +5,9 @@ takes its share of the work as two leading integers ``(part, parts)`` and writes
 output elements of that share (rows of a band, a range of triangles), so the result does
 not depend on how many threads ran the parts, or in which order they finished.
 
-Threads rather than numba's ``parallel=True``: the same speed on these loops, and a
-``parallel=True`` kernel costs about 4 s more to compile, which the first render pays.
+Threads rather than numba's ``parallel=True``: as fast on these loops (whose helpers take
+no arrays, see :func:`~cpu_raster.raster._raster_band`), and each ``parallel=True`` kernel
+costs about 4 s more to compile, which the first render pays.
 """
 
 from __future__ import annotations
