@@ -42,7 +42,9 @@ def _flat_textures(images: list[np.ndarray | None]) -> tuple[np.ndarray, np.ndar
 def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
           nbands: int | None = None) -> Frame:
     """The fragment stage: the Frame of the visibility buffer ``ids`` (H, W) int32 and the
-    window depth ``zbuf`` (H, W) float32. ``nbands``: as in :func:`draw`."""
+    window depth ``zbuf`` (H, W) float32 C-contiguous, which is overwritten: it becomes the
+    Frame's depth (each pixel's distance is made from its own window depth, so no other
+    buffer is needed). ``nbands``: as in :func:`draw`."""
     perspective = prep.interpolation == "perspective"
     tex, obj_tex = _flat_textures([o.texture for o in prep.objects])
     nm, obj_nm = _flat_textures([o.normal_map for o in prep.objects])
@@ -52,7 +54,7 @@ def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
     else:
         intens = np.zeros((0, 3), np.float32)
     color = np.empty(ids.shape + (3,), np.uint8)  # every pixel is written by shade_pixels
-    depth = np.empty(ids.shape, np.float32)
+    depth = zbuf  # written in place, pixel by pixel
     cover = np.empty(ids.shape, np.bool_)
     shade_pixels(
         ids, setup.x, setup.y, setup.invw, setup.area, setup.flip, setup.n_main,
