@@ -7,8 +7,6 @@ on its own inputs, so the bytes do not depend on the number of threads.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit
 
@@ -16,6 +14,7 @@ from .raster import SUBPIXEL
 from .shading import (
     decode_normal,
     lambert,
+    lambert_normalized,
     normalize3,
     perturb_normal,
     sample,
@@ -166,10 +165,7 @@ def _shade_row(j, ids, sx, sy, invw, area, flip, nmain, tri, bary, perspective,
                                          u, v, wrap, bilinear))
                 intensity = lambert(perturb_normal(n, tg, -1.0 if hw < 0.0 else 1.0, m), lt)
             else:
-                # lambert(normalize3(n), l) as -(n . l) / |n|: the dot product and the
-                # square root are computed side by side, not one after the other
-                nn = n[0] * n[0] + n[1] * n[1] + n[2] * n[2]
-                intensity = lambert(n, lt) / math.sqrt(nn) if nn > 0.0 else 0.0
+                intensity = lambert_normalized(n, lt)
         c = shade(base, intensity, ambient)
         # float -> unorm8 as GL converts: round(c * 255); c is in [0, 1]
         color[j, i, 0] = np.uint8(np.int32(c[0] * 255.0 + 0.5))

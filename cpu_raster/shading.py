@@ -33,6 +33,20 @@ def lambert(n, l):  # noqa: E741 - the lectures' name for the light direction
 
 
 @njit(cache=True, error_model="numpy")
+def lambert_normalized(n, l):  # noqa: E741 - the lectures' name for the light direction
+    """The diffuse term of the direction of n (n need not be unit): lambert(normalize(n), l)
+    computed as -(n · l) / |n|, so that the square root and the dot product do not wait for
+    each other; 0 where n = 0. Phong's per-pixel term for an interpolated normal.
+
+    GLSL twin: ``float lambert_normalized(vec3 n, vec3 l)``.
+    """
+    nn = n[0] * n[0] + n[1] * n[1] + n[2] * n[2]
+    if nn > 0.0:
+        return lambert(n, l) / math.sqrt(nn)
+    return 0.0
+
+
+@njit(cache=True, error_model="numpy")
 def shade(base, intensity, ambient):
     """color = clamp(base · (clamp(I, 0, 1) + ambient), 0, 1), per channel.
 

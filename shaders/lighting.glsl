@@ -8,6 +8,13 @@ float lambert(vec3 n, vec3 l) {
     return -(n.x * l.x + n.y * l.y + n.z * l.z);
 }
 
+// The diffuse term of the direction of n (n need not be unit): lambert(normalize(n), l)
+// computed as -(n . l) / |n|; 0 where n = 0. Twin: cpu_raster.shading.lambert_normalized
+float lambert_normalized(vec3 n, vec3 l) {
+    float s = length(n);
+    return s > 0.0 ? lambert(n, l) / s : 0.0;
+}
+
 // color = clamp(base * (clamp(I, 0, 1) + ambient), 0, 1). Twin: cpu_raster.shading.shade
 vec3 shade(vec3 base, float intensity, float ambient) {
     float k = clamp(intensity, 0.0, 1.0) + ambient;

@@ -29,15 +29,12 @@ void main() {
         intensity = lambert(v_face_normal, u_light);
     } else if (u_shading == 1) {
         intensity = v_intensity;
-    } else {
-        vec3 n;
-        if (u_has_normal_map) {
-            vec3 m = decode_normal(texture(u_normal_map, v_uv).rgb);
-            n = perturb_normal(v_normal, v_tangent.xyz, v_tangent.w < 0.0 ? -1.0 : 1.0, m);
-        } else {
-            n = normalize(v_normal);
-        }
+    } else if (u_has_normal_map) {
+        vec3 m = decode_normal(texture(u_normal_map, v_uv).rgb);
+        vec3 n = perturb_normal(v_normal, v_tangent.xyz, v_tangent.w < 0.0 ? -1.0 : 1.0, m);
         intensity = lambert(n, u_light);
+    } else {
+        intensity = lambert_normalized(v_normal, u_light);
     }
     // alpha 1 marks coverage (the framebuffer is cleared with alpha 0)
     f_color = vec4(shade(base, intensity, u_ambient), 1.0);

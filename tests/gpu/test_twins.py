@@ -211,6 +211,26 @@ def test_lambert(ctx):
     assert gpu.reshape(-1, 4)[0, 0] == -float(np.dot(e[0], e[0]))  # n = x, l = x: -1
 
 
+def test_lambert_normalized(ctx):
+    g = rng()
+    n_cases = SIDE * SIDE
+    # interpolated normals are not unit: lengths from 1e-3 to 1e3, the axes, and zero
+    lengths = np.exp(g.uniform(np.log(1e-3), np.log(1e3), n_cases))[:, None]
+    n = with_edges([[0, 0, 0], [2, 0, 0], [0, -0.5, 0], [0, 0, 3], [1, 1, 1]],
+                   random_units(g, n_cases) * lengths)
+    ln = unit_cases(g)
+    gpu = run_fragment(
+        ctx, [pack(n), pack(ln)],
+        "f_out = vec4(lambert_normalized(in0.xyz, in1.xyz), 0.0, 0.0, 1.0);",
+    )
+    cpu = twin(shading.lambert_normalized, n, ln)[:, 0]
+    float32_close(gpu.reshape(-1, 4)[:, 0], cpu, "lambert_normalized")
+    assert gpu.reshape(-1, 4)[0, 0] == 0.0 and cpu[0] == 0.0  # n = 0
+    # it is lambert of the normalized vector
+    unit = n[1:] / np.linalg.norm(n[1:].astype(np.float64), axis=1, keepdims=True)
+    np.testing.assert_allclose(cpu[1:], -np.sum(unit * ln[1:], axis=1), atol=1e-12)
+
+
 def test_shade(ctx):
     g = rng()
     n = SIDE * SIDE
