@@ -1,8 +1,8 @@
 """The fragment stage: shade the pixels the visibility buffer says were won.
 
 Only winning fragments are shaded (one pass after all depth tests), so the cost per pixel
-does not grow with depth complexity. Bands of rows are shaded in parallel; every pixel depends only
-on its own inputs, so the bytes do not depend on the number of threads.
+does not grow with depth complexity. Bands of rows are shaded in parallel; every pixel
+depends only on its own inputs, so the bytes do not depend on the number of threads.
 """
 
 from __future__ import annotations

@@ -5,14 +5,15 @@ Pipeline (each step one function over arrays):
 1. :func:`setup_triangles`: world-space corners -> clip space (float32, as a vertex
    shader computes it), near / far / guard-band classification, perspective divide,
    viewport (row 0 at the top), snapping to 1/256 pixel, winding and culling, bounding
-   boxes: one fused pass over the triangles. The few triangles that cross a clip plane
-   are cut by ``clip.clip_triangles`` and their sub-triangles set up after the others.
-4. :func:`rasterize`: pixel centers at (i + 1/2, j + 1/2), integer edge functions with the
+   boxes: one fused pass over the triangles, which keeps only the rows that can cover a
+   pixel (see :class:`Setup`). The few triangles that cross a clip plane are cut by
+   ``clip.clip_triangles`` and their sub-triangles set up after the others.
+2. :func:`rasterize`: pixel centers at (i + 1/2, j + 1/2), integer edge functions with the
    top-left rule of GL's bottom-up rows (see :func:`edge_bias`), depth test LESS in
-   float32; writes the visibility buffer (which sub-triangle won each pixel) and the
-   depth buffer. Rows are split into interleaved bands of ``BAND_ROWS`` rows, one band
-   per thread; every band walks the triangles in submission order, so the result is
-   byte-identical for any number of threads.
+   float32; writes the visibility buffer (which setup row won each pixel) and the depth
+   buffer. Rows are split into interleaved bands of ``BAND_ROWS`` rows, one band per
+   thread; every band walks the rows in submission order, so the result is byte-identical
+   for any number of threads.
 
 Fixed point: window coordinates are integers in units of 1/256 pixel (``SUBPIXEL``); edge
 functions are exact 64-bit integers, so ties are decided exactly.
