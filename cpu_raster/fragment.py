@@ -20,7 +20,7 @@ from .shading import (
     sample,
     shade,
 )
-from .threads import run_parts, thread_count
+from .threads import parts_for, run_parts, thread_count
 from .transform import window_to_distance
 
 FLAT, GOURAUD, PHONG = 0, 1, 2
@@ -43,6 +43,28 @@ def corner_intensities(normals, light):
     return out
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _corner(x0, x1, x2, r, bary, flipped, slot):
+    """The value of an attribute (x0, x1, x2 at the submitted triangle's corners) at corner
+    ``slot`` of a setup row: of the triangle itself, or with r >= 0 of its sub-triangle r
+    (weights ``bary[r]`` of the original corners); slots 1 and 2 swapped when ``flipped``
+    (setup made the winding positive)."""
+    k = 3 - slot if flipped and slot > 0 else slot
+    if r < 0:
+        return x0 if k == 0 else (x1 if k == 1 else x2)
+    return bary[r, k, 0] * x0 + bary[r, k, 1] * x1 + bary[r, k, 2] * x2
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _plane(p0, p1, p2, q0, q1, q2, x0, x1, x2, r, bary, flipped):
+    """(A, B): an attribute's weighted sum sum_k weight_k(i) x_k along a row as A di + B,
+    for weights p_k di + q_k in the setup's corner order."""
+    c0 = _corner(x0, x1, x2, r, bary, flipped, 0)
+    c1 = _corner(x0, x1, x2, r, bary, flipped, 1)
+    c2 = _corner(x0, x1, x2, r, bary, flipped, 2)
+    return p0 * c0 + p1 * c1 + p2 * c2, q0 * c0 + q1 * c1 + q2 * c2
+
+
 @njit(cache=True, error_model="numpy", fastmath=True)
 def _shade_row(j, ids, sx, sy, invw, area, flip, nmain, tri, bary, perspective,
                tri_object, normals, face_normals, uvs, tangents, intensities,
@@ -50,30 +72,36 @@ def _shade_row(j, ids, sx, sy, invw, area, flip, nmain, tri, bary, perspective,
                wrap, bilinear, background, zbuf, za, zb, color, depth, cover):
     """Shade row j (see :func:`shade_pixels`).
 
-    The screen-space barycentrics of a triangle are affine in the pixel indices:
-    lambda_k = a_k i + b_k j + c_k, from the same snapped fixed-point vertices the
-    rasterizer used. The coefficients depend only on the triangle, so they are made when
-    the triangle changes along the row and reused while it does not.
+    The screen-space barycentrics of a triangle are affine in the pixel index along a row:
+    lambda_k(i) = lambda_k(i0) + (i - i0) d_k, from the same snapped fixed-point vertices
+    the rasterizer used. With perspective interpolation an attribute is
+    sum_k (lambda_k / w_k) x_k / sum_k (lambda_k / w_k): numerator and denominator are
+    affine in i too. So when the triangle changes along the row (at pixel i0), each
+    attribute gets its two coefficients, A and B, and every pixel of the run evaluates
+    A (i - i0) + B: one multiply-add per attribute, and one division for the run's
+    perspective. Normals and tangents are left unscaled by the denominator (lighting takes
+    only their directions, see :func:`~cpu_raster.shading.lambert_normalized` and
+    :func:`~cpu_raster.shading.perturb_normal`).
     """
     width = ids.shape[1]
     half = SUBPIXEL // 2
     lt = (light[0], light[1], light[2])
     last = -1
-    # per-triangle state, set when t changes
-    a0 = b0j = a1 = b1j = 0.0
-    w0 = w1 = w2 = 1.0
-    flipped = False
-    r = -1
-    o = 0
+    # per-run state, set when t changes: the coefficients of the run's planes
+    i0 = 0
+    ad = bd = 0.0  # sum of the weights (perspective: 1 / w)
+    au = bu = av = bv = 0.0
+    anx = bnx = any_ = bny = anz = bnz = 0.0
+    atx = btx = aty = bty = atz = btz = ahw = bhw = 0.0
+    ai = bi = 0.0  # Gouraud intensity
     k = -1  # no object yet
     mode = 0
     has_tex = False
     has_nm = False
+    has_uv = False
     flat_i = 0.0
     base0 = (1.0, 1.0, 1.0)
     tw = th = toff = 0
-    ua = ub = uc = va = vb = vc = 0.0  # the triangle's corner uvs
-    na = nb = nc = (0.0, 0.0, 0.0)  # its corner normals
     for i in range(width):
         t = ids[j, i]
         if t < 0:
@@ -86,16 +114,29 @@ def _shade_row(j, ids, sx, sy, invw, area, flip, nmain, tri, bary, perspective,
         cover[j, i] = True
         if t != last:
             last = t
+            i0 = i
             ax, bx, cx = np.int64(sx[t, 0]), np.int64(sx[t, 1]), np.int64(sx[t, 2])
             ay, by, cy = np.int64(sy[t, 0]), np.int64(sy[t, 1]), np.int64(sy[t, 2])
             inv_area = 1.0 / area[t]
             py = np.int64(j) * SUBPIXEL + half
-            # lambda_0 at pixel i is a0 * i + b0j; likewise lambda_1
-            a0 = -(cy - by) * SUBPIXEL * inv_area
-            b0j = ((cx - bx) * (py - by) - (cy - by) * (half - bx)) * inv_area
-            a1 = -(ay - cy) * SUBPIXEL * inv_area
-            b1j = ((ax - cx) * (py - cy) - (ay - cy) * (half - cx)) * inv_area
-            w0, w1, w2 = np.float64(invw[t, 0]), np.float64(invw[t, 1]), np.float64(invw[t, 2])
+            px = np.int64(i) * SUBPIXEL + half
+            # the barycentrics at pixel i0 and their steps per pixel
+            l0 = ((cx - bx) * (py - by) - (cy - by) * (px - bx)) * inv_area
+            l1 = ((ax - cx) * (py - cy) - (ay - cy) * (px - cx)) * inv_area
+            l2 = 1.0 - l0 - l1
+            d0 = -(cy - by) * SUBPIXEL * inv_area
+            d1 = -(ay - cy) * SUBPIXEL * inv_area
+            d2 = -(d0 + d1)
+            if perspective:
+                w0, w1, w2 = (np.float64(invw[t, 0]), np.float64(invw[t, 1]),
+                              np.float64(invw[t, 2]))
+                p0, p1, p2 = d0 * w0, d1 * w1, d2 * w2
+                q0, q1, q2 = l0 * w0, l1 * w1, l2 * w2
+                ad = p0 + p1 + p2
+                bd = q0 + q1 + q2
+            else:
+                p0, p1, p2 = d0, d1, d2
+                q0, q1, q2 = l0, l1, l2
             flipped = flip[t]
             r = t - nmain
             o = tri[t]
@@ -105,65 +146,76 @@ def _shade_row(j, ids, sx, sy, invw, area, flip, nmain, tri, bary, perspective,
                 toff, tw, th = obj_tex[k, 0], obj_tex[k, 1], obj_tex[k, 2]
                 has_tex = tw > 0
                 has_nm = obj_nm[k, 1] > 0
+                has_uv = has_tex or has_nm
                 base0 = (np.float64(obj_color[k, 0]), np.float64(obj_color[k, 1]),
                          np.float64(obj_color[k, 2]))
-            if has_tex or has_nm:
-                ua, ub, uc = uvs[o, 0, 0], uvs[o, 1, 0], uvs[o, 2, 0]
-                va, vb, vc = uvs[o, 0, 1], uvs[o, 1, 1], uvs[o, 2, 1]
+            if has_uv:
+                au, bu = _plane(p0, p1, p2, q0, q1, q2, np.float64(uvs[o, 0, 0]),
+                                np.float64(uvs[o, 1, 0]), np.float64(uvs[o, 2, 0]), r, bary,
+                                flipped)
+                av, bv = _plane(p0, p1, p2, q0, q1, q2, np.float64(uvs[o, 0, 1]),
+                                np.float64(uvs[o, 1, 1]), np.float64(uvs[o, 2, 1]), r, bary,
+                                flipped)
             if mode == PHONG:
-                na = (normals[o, 0, 0], normals[o, 0, 1], normals[o, 0, 2])
-                nb = (normals[o, 1, 0], normals[o, 1, 1], normals[o, 1, 2])
-                nc = (normals[o, 2, 0], normals[o, 2, 1], normals[o, 2, 2])
-            if mode == FLAT:
+                anx, bnx = _plane(p0, p1, p2, q0, q1, q2, np.float64(normals[o, 0, 0]),
+                                  np.float64(normals[o, 1, 0]), np.float64(normals[o, 2, 0]),
+                                  r, bary, flipped)
+                any_, bny = _plane(p0, p1, p2, q0, q1, q2, np.float64(normals[o, 0, 1]),
+                                   np.float64(normals[o, 1, 1]),
+                                   np.float64(normals[o, 2, 1]), r, bary, flipped)
+                anz, bnz = _plane(p0, p1, p2, q0, q1, q2, np.float64(normals[o, 0, 2]),
+                                  np.float64(normals[o, 1, 2]), np.float64(normals[o, 2, 2]),
+                                  r, bary, flipped)
+                if has_nm:
+                    atx, btx = _plane(p0, p1, p2, q0, q1, q2, np.float64(tangents[o, 0, 0]),
+                                      np.float64(tangents[o, 1, 0]),
+                                      np.float64(tangents[o, 2, 0]), r, bary, flipped)
+                    aty, bty = _plane(p0, p1, p2, q0, q1, q2, np.float64(tangents[o, 0, 1]),
+                                      np.float64(tangents[o, 1, 1]),
+                                      np.float64(tangents[o, 2, 1]), r, bary, flipped)
+                    atz, btz = _plane(p0, p1, p2, q0, q1, q2, np.float64(tangents[o, 0, 2]),
+                                      np.float64(tangents[o, 1, 2]),
+                                      np.float64(tangents[o, 2, 2]), r, bary, flipped)
+                    ahw, bhw = _plane(p0, p1, p2, q0, q1, q2, np.float64(tangents[o, 0, 3]),
+                                      np.float64(tangents[o, 1, 3]),
+                                      np.float64(tangents[o, 2, 3]), r, bary, flipped)
+            elif mode == GOURAUD:
+                ai, bi = _plane(p0, p1, p2, q0, q1, q2, np.float64(intensities[o, 0]),
+                                np.float64(intensities[o, 1]), np.float64(intensities[o, 2]),
+                                r, bary, flipped)
+            else:
                 flat_i = lambert((np.float64(face_normals[o, 0]),
                                   np.float64(face_normals[o, 1]),
                                   np.float64(face_normals[o, 2])), lt)
-        l0 = a0 * i + b0j
-        l1 = a1 * i + b1j
-        l2 = 1.0 - l0 - l1
+        di = np.float64(i - i0)
         if perspective:
-            q0 = l0 * w0
-            q1 = l1 * w1
-            q2 = l2 * w2
-            s = 1.0 / (q0 + q1 + q2)
-            l0, l1, l2 = q0 * s, q1 * s, q2 * s
             # s = 1 / (interpolated 1 / w) = w = -z_eye: the distance along the view axis
+            s = 1.0 / (ad * di + bd)
             depth[j, i] = s
         else:
+            s = 1.0
             depth[j, i] = window_to_distance(zbuf[j, i], za, zb)
-        if flipped:
-            l1, l2 = l2, l1
-        if r >= 0:
-            c0 = l0 * bary[r, 0, 0] + l1 * bary[r, 1, 0] + l2 * bary[r, 2, 0]
-            c1 = l0 * bary[r, 0, 1] + l1 * bary[r, 1, 1] + l2 * bary[r, 2, 1]
-            c2 = l0 * bary[r, 0, 2] + l1 * bary[r, 1, 2] + l2 * bary[r, 2, 2]
-            l0, l1, l2 = c0, c1, c2
         base = base0
         u = 0.0
         v = 0.0
-        if has_tex or has_nm:
-            u = l0 * ua + l1 * ub + l2 * uc
-            v = l0 * va + l1 * vb + l2 * vc
+        if has_uv:
+            u = (au * di + bu) * s
+            v = (av * di + bv) * s
         if has_tex:
             c = sample(tex, toff, tw, th, u, v, wrap, bilinear)
             base = (base[0] * c[0], base[1] * c[1], base[2] * c[2])
         if mode == FLAT:
             intensity = flat_i
         elif mode == GOURAUD:
-            intensity = (l0 * intensities[o, 0] + l1 * intensities[o, 1]
-                         + l2 * intensities[o, 2])
+            intensity = (ai * di + bi) * s
         else:
-            n = (l0 * na[0] + l1 * nb[0] + l2 * nc[0],
-                 l0 * na[1] + l1 * nb[1] + l2 * nc[1],
-                 l0 * na[2] + l1 * nb[2] + l2 * nc[2])
+            n = (anx * di + bnx, any_ * di + bny, anz * di + bnz)
             if has_nm:
-                tg = (l0 * tangents[o, 0, 0] + l1 * tangents[o, 1, 0] + l2 * tangents[o, 2, 0],
-                      l0 * tangents[o, 0, 1] + l1 * tangents[o, 1, 1] + l2 * tangents[o, 2, 1],
-                      l0 * tangents[o, 0, 2] + l1 * tangents[o, 1, 2] + l2 * tangents[o, 2, 2])
-                hw = l0 * tangents[o, 0, 3] + l1 * tangents[o, 1, 3] + l2 * tangents[o, 2, 3]
                 m = decode_normal(sample(nm_tex, obj_nm[k, 0], obj_nm[k, 1], obj_nm[k, 2],
                                          u, v, wrap, bilinear))
-                intensity = lambert(perturb_normal(n, tg, -1.0 if hw < 0.0 else 1.0, m), lt)
+                intensity = lambert(perturb_normal(
+                    n, (atx * di + btx, aty * di + bty, atz * di + btz),
+                    -1.0 if ahw * di + bhw < 0.0 else 1.0, m), lt)
             else:
                 intensity = lambert_normalized(n, lt)
         c = shade(base, intensity, ambient)
@@ -173,6 +225,7 @@ def _shade_row(j, ids, sx, sy, invw, area, flip, nmain, tri, bary, perspective,
         color[j, i, 2] = np.uint8(np.int32(c[2] * 255.0 + 0.5))
 
 
+SHADE_PARTS_PER_THREAD = 8  # parts of the picture per thread (see threads.run_parts)
 SHADE_BAND_ROWS = 8  # rows of a band of :func:`shade_part`; bands are dealt out in turn
 
 
@@ -216,4 +269,6 @@ def shade_pixels(*args: object, parts: int | None = None) -> None:
     none; light, ambient, wrap, bilinear, background, zbuf, za, zb; then the outputs
     color, depth, cover.
     """
-    run_parts(shade_part, thread_count() if parts is None else parts, *args)
+    if parts is None:
+        parts = parts_for(thread_count(), SHADE_PARTS_PER_THREAD)
+    run_parts(shade_part, parts, *args)

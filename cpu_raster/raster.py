@@ -27,10 +27,12 @@ import numpy as np
 from numba import njit
 
 from .clip import clip_triangles, point_plane_distance
-from .threads import run_parts, thread_count
+from .threads import parts_for, run_parts, thread_count
 
 SUBPIXEL = 256  # 8 bits of sub-pixel precision, as GPUs (and llvmpipe) snap
 BAND_ROWS = 8
+SETUP_PARTS_PER_THREAD = 4  # contiguous ranges of triangles (see threads.run_parts)
+BANDS_PER_THREAD = 2  # few: each band walks every row of the setup
 
 
 @dataclass(frozen=True)
@@ -282,7 +284,7 @@ def setup_triangles(world: np.ndarray, view_proj: np.ndarray, width: int, height
     world = np.ascontiguousarray(world, np.float32)
     m = np.ascontiguousarray(view_proj, np.float32)
     f = world.shape[0]
-    parts = thread_count()
+    parts = parts_for(thread_count(), SETUP_PARTS_PER_THREAD)
     status = np.empty(f, np.int8)
     run_count = np.zeros(parts, np.int64)
     run_start = np.array([f * p // parts for p in range(parts)], np.int64)
@@ -413,7 +415,7 @@ def rasterize(setup: Setup, width: int, height: int, nbands: int | None = None):
     a power of two, and any value gives the same bytes.
     """
     if nbands is None:
-        nbands = thread_count()
+        nbands = parts_for(thread_count(), BANDS_PER_THREAD)
     nbands = 1 << (max(1, int(nbands)).bit_length() - 1)  # a power of two, at most nbands
     depth = np.empty((height, width), np.float32)  # cleared by the bands
     ids = np.empty((height, width), np.int32)

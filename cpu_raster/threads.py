@@ -12,6 +12,7 @@ costs about 4 s more to compile, which the first render pays.
 
 from __future__ import annotations
 
+import itertools
 import os
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
@@ -41,10 +42,13 @@ def thread_count() -> int:
 
 def run_parts(kernel: Callable[..., object], parts: int, *args: object) -> None:
     """Call ``kernel(part, parts, *args)`` for every part in ``range(parts)``, on up to
-    :func:`thread_count` threads (the calling thread takes part 0).
+    :func:`thread_count` threads (the calling thread is one of them).
 
-    ``kernel`` must release the GIL (numba ``nogil=True``) for the threads to overlap, and
-    write only its own part's outputs. An exception in any part is raised here.
+    The parts are handed out one at a time, in order, to whichever thread is free: a thread
+    that runs slower (a busy core, a shared VM's neighbour) takes fewer of them, so giving a
+    kernel more parts than threads (see :func:`parts_for`) balances the load. ``kernel``
+    must release the GIL (numba ``nogil=True``) for the threads to overlap, and write only
+    its own part's outputs. An exception in any part is raised here.
     """
     parts = max(1, int(parts))
     threads = min(parts, thread_count())
@@ -52,13 +56,20 @@ def run_parts(kernel: Callable[..., object], parts: int, *args: object) -> None:
         for part in range(parts):
             kernel(part, parts, *args)
         return
+    counter = itertools.count()  # next() on it is atomic under the GIL
 
-    def work(first: int) -> None:
-        for part in range(first, parts, threads):
+    def work() -> None:
+        while (part := next(counter)) < parts:
             kernel(part, parts, *args)
 
     with ThreadPoolExecutor(max_workers=threads - 1) as pool:
-        futures = [pool.submit(work, k) for k in range(1, threads)]
-        work(0)
+        futures = [pool.submit(work) for _ in range(threads - 1)]
+        work()
         for f in futures:
             f.result()
+
+
+def parts_for(threads: int, per_thread: int) -> int:
+    """How many parts to cut a kernel's work into for ``threads`` threads: ``per_thread``
+    parts each (enough that a slow thread's share can move to a fast one), 1 for 1."""
+    return 1 if threads <= 1 else threads * per_thread
