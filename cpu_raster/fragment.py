@@ -20,7 +20,7 @@ from .shading import (
     sample,
     shade,
 )
-from .threads import parts_for, run_parts, thread_count
+from .threads import Workers, parts_for, run_parts, thread_count
 from .transform import window_to_distance
 
 FLAT, GOURAUD, PHONG = 0, 1, 2
@@ -249,11 +249,14 @@ def shade_part(part, parts, ids, sx, sy, invw, area, flip, nmain, tri, bary,
         band += parts
 
 
-def shade_pixels(*args: object, parts: int | None = None) -> None:
+def shade_pixels(*args: object, parts: int | None = None,
+                 workers: Workers | None = None) -> None:
     """Shade every pixel whose ``ids`` >= 0 into ``color`` (H, W, 3) uint8, and set the
     others to ``background`` (3,) uint8; bands of rows on :func:`~cpu_raster.threads.
-    thread_count` threads (``parts`` bands at a time; any value gives the same bytes, as
-    every pixel depends only on its own inputs). Also writes ``depth`` (H, W) float32, the
+    thread_count` threads (cut into ``parts`` parts, by default ``SHADE_PARTS_PER_THREAD``
+    per thread, handed out as threads come free; any value gives the same bytes, as every
+    pixel depends only on its own inputs; ``workers``: see
+    :func:`~cpu_raster.threads.run_parts`). Also writes ``depth`` (H, W) float32, the
     distance along the view axis (0 where nothing was drawn), and ``cover`` (H, W) bool,
     True where something was drawn. With perspective interpolation the distance is w, the
     reciprocal of the interpolated 1 / w; with affine interpolation it comes from the
@@ -271,4 +274,4 @@ def shade_pixels(*args: object, parts: int | None = None) -> None:
     """
     if parts is None:
         parts = parts_for(thread_count(), SHADE_PARTS_PER_THREAD)
-    run_parts(shade_part, parts, *args)
+    run_parts(shade_part, parts, *args, workers=workers)

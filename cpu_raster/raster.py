@@ -11,9 +11,9 @@ Pipeline (each step one function over arrays):
 2. :func:`rasterize`: pixel centers at (i + 1/2, j + 1/2), integer edge functions with the
    top-left rule of GL's bottom-up rows (see :func:`edge_bias`), depth test LESS in
    float32; writes the visibility buffer (which setup row won each pixel) and the depth
-   buffer. Rows are split into interleaved bands of ``BAND_ROWS`` rows, one band per
-   thread; every band walks the rows in submission order, so the result is byte-identical
-   for any number of threads.
+   buffer. Rows are split into interleaved bands of ``BAND_ROWS`` rows, a few bands per
+   thread (``BANDS_PER_THREAD``, handed out as threads come free); every band walks the
+   rows in submission order, so the result is byte-identical for any number of threads.
 
 Fixed point: window coordinates are integers in units of 1/256 pixel (``SUBPIXEL``); edge
 functions are exact 64-bit integers, so ties are decided exactly.
@@ -27,7 +27,7 @@ import numpy as np
 from numba import njit
 
 from .clip import clip_triangles, point_plane_distance
-from .threads import parts_for, run_parts, thread_count
+from .threads import Workers, parts_for, run_parts, thread_count
 
 SUBPIXEL = 256  # 8 bits of sub-pixel precision, as GPUs (and llvmpipe) snap
 BAND_ROWS = 8
@@ -276,10 +276,11 @@ def empty_setup() -> Setup:
 
 
 def setup_triangles(world: np.ndarray, view_proj: np.ndarray, width: int, height: int,
-                    cull_back: bool) -> Setup:
+                    cull_back: bool, *, workers: Workers | None = None) -> Setup:
     """Transform, clip, project, snap and cull triangles given by their world corners.
 
     world: (F, 3, 3) float32; view_proj: (4, 4) float32. Returns a :class:`Setup`.
+    ``workers``: the threads to use (see :func:`~cpu_raster.threads.run_parts`).
     """
     world = np.ascontiguousarray(world, np.float32)
     m = np.ascontiguousarray(view_proj, np.float32)
@@ -292,7 +293,7 @@ def setup_triangles(world: np.ndarray, view_proj: np.ndarray, width: int, height
     no_sub = np.zeros((0, 3, 4))
     no_tri = np.zeros(0, np.int32)
     run_parts(_setup_part, parts, world, m, no_sub, no_tri, f, width, height, cull_back,
-              status, run_count, *arrays)
+              status, run_count, *arrays, workers=workers)
     cand = np.flatnonzero(status == 2)
     cut = clip_triangles(transform_corners(world[cand], m)) if cand.size else None
     n_sub = 0 if cut is None else len(cut.orig)
@@ -406,13 +407,15 @@ def _raster_band(band, nbands, x, y, z, area, bbox, tri, run_start, run_count, s
                     tl += nbands
 
 
-def rasterize(setup: Setup, width: int, height: int, nbands: int | None = None):
+def rasterize(setup: Setup, width: int, height: int, nbands: int | None = None, *,
+              workers: Workers | None = None):
     """Coverage and depth test of every triangle, in submission order.
 
     Returns ``(ids, depth)``: ids (H, W) int32, the winning row of ``setup`` per pixel or
     -1; depth (H, W) float32 window depth, 1.0 (the cleared value) where nothing was drawn.
-    ``nbands`` defaults to :func:`~cpu_raster.threads.thread_count`; it is rounded down to
-    a power of two, and any value gives the same bytes.
+    ``nbands`` defaults to ``BANDS_PER_THREAD`` per thread (see
+    :func:`~cpu_raster.threads.thread_count`); it is rounded down to a power of two, and
+    any value gives the same bytes. ``workers``: see :func:`~cpu_raster.threads.run_parts`.
     """
     if nbands is None:
         nbands = parts_for(thread_count(), BANDS_PER_THREAD)
@@ -421,5 +424,5 @@ def rasterize(setup: Setup, width: int, height: int, nbands: int | None = None):
     ids = np.empty((height, width), np.int32)
     run_parts(_raster_band, nbands, setup.x, setup.y, setup.z, setup.area, setup.bbox,
               setup.tri, setup.run_start, setup.run_count, setup.sub_first, setup.sub_count,
-              depth, ids)
+              depth, ids, workers=workers)
     return ids, depth

@@ -15,6 +15,7 @@ from .prepare import Prepared, prepare_scene
 from .raster import Setup, rasterize, setup_triangles
 from .scene import Scene
 from .shading import WRAP_CLAMP, WRAP_REPEAT
+from .threads import Workers
 
 
 def _flat_textures(images: list[np.ndarray | None]) -> tuple[np.ndarray, np.ndarray]:
@@ -40,11 +41,11 @@ def _flat_textures(images: list[np.ndarray | None]) -> tuple[np.ndarray, np.ndar
 
 
 def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
-          nbands: int | None = None) -> Frame:
+          nbands: int | None = None, workers: Workers | None = None) -> Frame:
     """The fragment stage: the Frame of the visibility buffer ``ids`` (H, W) int32 and the
     window depth ``zbuf`` (H, W) float32 C-contiguous, which is overwritten: it becomes the
     Frame's depth (each pixel's distance is made from its own window depth, so no other
-    buffer is needed). ``nbands``: as in :func:`draw`."""
+    buffer is needed). ``nbands``, ``workers``: as in :func:`draw`."""
     perspective = prep.interpolation == "perspective"
     tex, obj_tex = _flat_textures([o.texture for o in prep.objects])
     nm, obj_nm = _flat_textures([o.normal_map for o in prep.objects])
@@ -64,18 +65,21 @@ def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
         nm, prep.light, float(prep.ambient), WRAP_REPEAT if prep.wrap == "repeat" else WRAP_CLAMP,
         prep.filter == "bilinear", np.asarray(prep.background, np.uint8), zbuf,
         float(prep.proj[2, 2]), float(prep.proj[2, 3]), color, depth, cover, parts=nbands,
+        workers=workers,
     )
     return Frame(color=color, depth=depth, coverage=cover)
 
 
 def draw(prep: Prepared, *, nbands: int | None = None) -> Frame:
-    """Rasterize and shade prepared arrays. ``nbands`` (default: one per thread, see
-    :func:`~cpu_raster.threads.thread_count`) changes only how the work is split, never
-    the bytes."""
+    """Rasterize and shade prepared arrays, on :func:`~cpu_raster.threads.thread_count`
+    threads (made once for the draw). ``nbands`` (default: a few per thread) changes only
+    how the work is split, never the bytes."""
     w, h = prep.width, prep.height
-    setup = setup_triangles(prep.world, prep.view_proj, w, h, prep.cull == "back")
-    ids, zbuf = rasterize(setup, w, h, nbands)
-    return shade(prep, setup, ids, zbuf, nbands=nbands)
+    with Workers() as workers:
+        setup = setup_triangles(prep.world, prep.view_proj, w, h, prep.cull == "back",
+                                workers=workers)
+        ids, zbuf = rasterize(setup, w, h, nbands, workers=workers)
+        return shade(prep, setup, ids, zbuf, nbands=nbands, workers=workers)
 
 
 def render(scene: Scene) -> Frame:

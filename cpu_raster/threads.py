@@ -40,9 +40,46 @@ def thread_count() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def run_parts(kernel: Callable[..., object], parts: int, *args: object) -> None:
+class Workers:
+    """The threads of one draw: made once, used by every stage's :func:`run_parts` (a new
+    thread costs ~0.2 ms on a small VM), and joined when the ``with`` block ends."""
+
+    def __init__(self, threads: int | None = None) -> None:
+        self.threads = thread_count() if threads is None else max(1, int(threads))
+        self._pool = ThreadPoolExecutor(self.threads - 1) if self.threads > 1 else None
+
+    def __enter__(self) -> Workers:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True)
+
+    def run(self, kernel: Callable[..., object], parts: int, *args: object) -> None:
+        """Call ``kernel(part, parts, *args)`` for every part; see :func:`run_parts`."""
+        parts = max(1, int(parts))
+        threads = min(parts, self.threads)
+        if threads == 1 or self._pool is None:
+            for part in range(parts):
+                kernel(part, parts, *args)
+            return
+        counter = itertools.count()  # next() on it is atomic under the GIL
+
+        def work() -> None:
+            while (part := next(counter)) < parts:
+                kernel(part, parts, *args)
+
+        futures = [self._pool.submit(work) for _ in range(threads - 1)]
+        work()
+        for f in futures:
+            f.result()
+
+
+def run_parts(kernel: Callable[..., object], parts: int, *args: object,
+              workers: Workers | None = None) -> None:
     """Call ``kernel(part, parts, *args)`` for every part in ``range(parts)``, on up to
-    :func:`thread_count` threads (the calling thread is one of them).
+    :func:`thread_count` threads (the calling thread is one of them), those of ``workers``
+    if given, else threads made for this call.
 
     The parts are handed out one at a time, in order, to whichever thread is free: a thread
     that runs slower (a busy core, a shared VM's neighbour) takes fewer of them, so giving a
@@ -50,23 +87,11 @@ def run_parts(kernel: Callable[..., object], parts: int, *args: object) -> None:
     must release the GIL (numba ``nogil=True``) for the threads to overlap, and write only
     its own part's outputs. An exception in any part is raised here.
     """
-    parts = max(1, int(parts))
-    threads = min(parts, thread_count())
-    if threads == 1:
-        for part in range(parts):
-            kernel(part, parts, *args)
+    if workers is not None:
+        workers.run(kernel, parts, *args)
         return
-    counter = itertools.count()  # next() on it is atomic under the GIL
-
-    def work() -> None:
-        while (part := next(counter)) < parts:
-            kernel(part, parts, *args)
-
-    with ThreadPoolExecutor(max_workers=threads - 1) as pool:
-        futures = [pool.submit(work) for _ in range(threads - 1)]
-        work()
-        for f in futures:
-            f.result()
+    with Workers(min(max(1, int(parts)), thread_count())) as own:
+        own.run(kernel, parts, *args)
 
 
 def parts_for(threads: int, per_thread: int) -> int:

@@ -188,3 +188,30 @@ def test_setup_keeps_only_rows_that_can_cover_a_pixel(busy_prepared):
     assert np.all(setup.status[setup.tri[drawn]] == 0)
     # sub-triangle rows point back at the cut triangles
     assert np.all(setup.status[setup.tri[f:]] == 2)
+
+
+def test_workers_are_reused_across_stages(monkeypatch):
+    """One Workers object serves several run_parts calls (a draw's three stages) with the
+    same threads, and its parts still cover every index exactly once."""
+    from cpu_raster.threads import Workers
+
+    monkeypatch.setenv(THREADS_ENV, "2")
+    barrier = threading.Barrier(2, timeout=10)
+    used: list[set[threading.Thread]] = []
+    with Workers() as workers:
+        for _ in range(3):
+            seen: set[threading.Thread] = set()
+            out = np.zeros(16, np.int64)
+
+            def kernel(part, parts, out, seen=seen):
+                if part < 2:
+                    barrier.wait()  # parts 0 and 1 run at once: both threads take part
+                seen.add(threading.current_thread())
+                out[part] += 1
+
+            run_parts(kernel, 16, out, workers=workers)
+            assert out.tolist() == [1] * 16
+            used.append(seen - {threading.current_thread()})
+    # the same worker thread (the same Thread object, kept alive here) every time
+    assert len(used[0]) == 1
+    assert used[0] == used[1] == used[2]
