@@ -44,25 +44,21 @@ def corner_intensities(normals, light):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _corner(x0, x1, x2, r, bary, flipped, slot):
-    """The value of an attribute (x0, x1, x2 at the submitted triangle's corners) at corner
-    ``slot`` of a setup row: of the triangle itself, or with r >= 0 of its sub-triangle r
-    (weights ``bary[r]`` of the original corners); slots 1 and 2 swapped when ``flipped``
-    (setup made the winding positive)."""
-    k = 3 - slot if flipped and slot > 0 else slot
-    if r < 0:
-        return x0 if k == 0 else (x1 if k == 1 else x2)
-    return bary[r, k, 0] * x0 + bary[r, k, 1] * x1 + bary[r, k, 2] * x2
+def _plane(p, q, x0, x1, x2):
+    """(A, B): an attribute's weighted sum along a row, sum_k (p_k di + q_k) x_k, as
+    A di + B; p, q 3-tuples of weights of the submitted triangle's corners."""
+    return (p[0] * x0 + p[1] * x1 + p[2] * x2, q[0] * x0 + q[1] * x1 + q[2] * x2)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _plane(p0, p1, p2, q0, q1, q2, x0, x1, x2, r, bary, flipped):
-    """(A, B): an attribute's weighted sum sum_k weight_k(i) x_k along a row as A di + B,
-    for weights p_k di + q_k in the setup's corner order."""
-    c0 = _corner(x0, x1, x2, r, bary, flipped, 0)
-    c1 = _corner(x0, x1, x2, r, bary, flipped, 1)
-    c2 = _corner(x0, x1, x2, r, bary, flipped, 2)
-    return p0 * c0 + p1 * c1 + p2 * c2, q0 * c0 + q1 * c1 + q2 * c2
+def _to_corners(w0, w1, w2, r, bary):
+    """Weights of a setup row's corners (in the sub-triangle's vertex order) as weights of
+    the submitted triangle's corners: themselves for r < 0, else through ``bary[r]``."""
+    if r < 0:
+        return (w0, w1, w2)
+    return (w0 * bary[r, 0, 0] + w1 * bary[r, 1, 0] + w2 * bary[r, 2, 0],
+            w0 * bary[r, 0, 1] + w1 * bary[r, 1, 1] + w2 * bary[r, 2, 1],
+            w0 * bary[r, 0, 2] + w1 * bary[r, 1, 2] + w2 * bary[r, 2, 2])
 
 
 @njit(cache=True, error_model="numpy", fastmath=True)
@@ -137,8 +133,12 @@ def _shade_row(j, ids, sx, sy, invw, area, flip, nmain, tri, bary, perspective,
             else:
                 p0, p1, p2 = d0, d1, d2
                 q0, q1, q2 = l0, l1, l2
-            flipped = flip[t]
+            if flip[t]:  # setup swapped corners 1 and 2 to make the winding positive
+                p1, p2 = p2, p1
+                q1, q2 = q2, q1
             r = t - nmain
+            pw = _to_corners(p0, p1, p2, r, bary)
+            qw = _to_corners(q0, q1, q2, r, bary)
             o = tri[t]
             if tri_object[o] != k:  # the object's state, reloaded only when it changes
                 k = tri_object[o]
@@ -150,39 +150,34 @@ def _shade_row(j, ids, sx, sy, invw, area, flip, nmain, tri, bary, perspective,
                 base0 = (np.float64(obj_color[k, 0]), np.float64(obj_color[k, 1]),
                          np.float64(obj_color[k, 2]))
             if has_uv:
-                au, bu = _plane(p0, p1, p2, q0, q1, q2, np.float64(uvs[o, 0, 0]),
-                                np.float64(uvs[o, 1, 0]), np.float64(uvs[o, 2, 0]), r, bary,
-                                flipped)
-                av, bv = _plane(p0, p1, p2, q0, q1, q2, np.float64(uvs[o, 0, 1]),
-                                np.float64(uvs[o, 1, 1]), np.float64(uvs[o, 2, 1]), r, bary,
-                                flipped)
+                au, bu = _plane(pw, qw, np.float64(uvs[o, 0, 0]),
+                                np.float64(uvs[o, 1, 0]), np.float64(uvs[o, 2, 0]))
+                av, bv = _plane(pw, qw, np.float64(uvs[o, 0, 1]),
+                                np.float64(uvs[o, 1, 1]), np.float64(uvs[o, 2, 1]))
             if mode == PHONG:
-                anx, bnx = _plane(p0, p1, p2, q0, q1, q2, np.float64(normals[o, 0, 0]),
-                                  np.float64(normals[o, 1, 0]), np.float64(normals[o, 2, 0]),
-                                  r, bary, flipped)
-                any_, bny = _plane(p0, p1, p2, q0, q1, q2, np.float64(normals[o, 0, 1]),
+                anx, bnx = _plane(pw, qw, np.float64(normals[o, 0, 0]),
+                                  np.float64(normals[o, 1, 0]), np.float64(normals[o, 2, 0]))
+                any_, bny = _plane(pw, qw, np.float64(normals[o, 0, 1]),
                                    np.float64(normals[o, 1, 1]),
-                                   np.float64(normals[o, 2, 1]), r, bary, flipped)
-                anz, bnz = _plane(p0, p1, p2, q0, q1, q2, np.float64(normals[o, 0, 2]),
-                                  np.float64(normals[o, 1, 2]), np.float64(normals[o, 2, 2]),
-                                  r, bary, flipped)
+                                   np.float64(normals[o, 2, 1]))
+                anz, bnz = _plane(pw, qw, np.float64(normals[o, 0, 2]),
+                                  np.float64(normals[o, 1, 2]), np.float64(normals[o, 2, 2]))
                 if has_nm:
-                    atx, btx = _plane(p0, p1, p2, q0, q1, q2, np.float64(tangents[o, 0, 0]),
+                    atx, btx = _plane(pw, qw, np.float64(tangents[o, 0, 0]),
                                       np.float64(tangents[o, 1, 0]),
-                                      np.float64(tangents[o, 2, 0]), r, bary, flipped)
-                    aty, bty = _plane(p0, p1, p2, q0, q1, q2, np.float64(tangents[o, 0, 1]),
+                                      np.float64(tangents[o, 2, 0]))
+                    aty, bty = _plane(pw, qw, np.float64(tangents[o, 0, 1]),
                                       np.float64(tangents[o, 1, 1]),
-                                      np.float64(tangents[o, 2, 1]), r, bary, flipped)
-                    atz, btz = _plane(p0, p1, p2, q0, q1, q2, np.float64(tangents[o, 0, 2]),
+                                      np.float64(tangents[o, 2, 1]))
+                    atz, btz = _plane(pw, qw, np.float64(tangents[o, 0, 2]),
                                       np.float64(tangents[o, 1, 2]),
-                                      np.float64(tangents[o, 2, 2]), r, bary, flipped)
-                    ahw, bhw = _plane(p0, p1, p2, q0, q1, q2, np.float64(tangents[o, 0, 3]),
+                                      np.float64(tangents[o, 2, 2]))
+                    ahw, bhw = _plane(pw, qw, np.float64(tangents[o, 0, 3]),
                                       np.float64(tangents[o, 1, 3]),
-                                      np.float64(tangents[o, 2, 3]), r, bary, flipped)
+                                      np.float64(tangents[o, 2, 3]))
             elif mode == GOURAUD:
-                ai, bi = _plane(p0, p1, p2, q0, q1, q2, np.float64(intensities[o, 0]),
-                                np.float64(intensities[o, 1]), np.float64(intensities[o, 2]),
-                                r, bary, flipped)
+                ai, bi = _plane(pw, qw, np.float64(intensities[o, 0]),
+                                np.float64(intensities[o, 1]), np.float64(intensities[o, 2]))
             else:
                 flat_i = lambert((np.float64(face_normals[o, 0]),
                                   np.float64(face_normals[o, 1]),
