@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .clip import clip_triangles, point_plane_distance
+from .clip import GUARD, clip_triangles, point_plane_distance
 from .threads import Workers, parts_for, run_parts, thread_count
 
 SUBPIXEL = 256  # 8 bits of sub-pixel precision, as GPUs (and llvmpipe) snap
@@ -136,9 +136,21 @@ def _outcode(c):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _inside(c):
+    """True where the clip-space 4-tuple c is inside every clip plane: |x|, |y| <= G w and
+    |z| <= w, which is exactly no bit of :func:`_outcode` set for finite coordinates (a
+    difference of two floats has the sign of their order). NaN gives False, which leaves
+    the decision to the outcodes."""
+    g = GUARD * c[3]
+    return max(abs(c[0]), abs(c[1])) <= g and abs(c[2]) <= c[3]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _plane_status(c0, c1, c2):
     """0 inside all planes, 1 outside one plane (dropped), 2 crossing a plane (cut), for
     a triangle of clip-space 4-tuples."""
+    if _inside(c0) and _inside(c1) and _inside(c2):  # the common case, without outcodes
+        return 0
     o0 = _outcode(c0)
     o1 = _outcode(c1)
     o2 = _outcode(c2)
