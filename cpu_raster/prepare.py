@@ -58,6 +58,11 @@ class Prepared:
     tri_object:    (F,) int32 index into ``objects``
     view, proj:    (4, 4) float64; view_proj = proj @ view as float32 (what both use)
     light:         (3,) float64 unit direction light travels, world space
+    positions, corner_index: (V, 3) float32 world vertex positions and (F, 3) int32 the
+                   vertex of each corner, world == positions[corner_index] (the CPU's
+                   setup does each shared vertex's work once); None when not known.
+                   A copy with other ``world`` corners must replace these too (or set
+                   them to None)
     """
 
     width: int
@@ -80,6 +85,8 @@ class Prepared:
     tri_object: np.ndarray
     objects: tuple[PreparedObject, ...]
     warnings: tuple[str, ...] = ()  # from reading the meshes, each once, in load order
+    positions: np.ndarray | None = None
+    corner_index: np.ndarray | None = None
 
 
 def load_texture(path: str | os.PathLike[str], what: str = "texture") -> np.ndarray:
@@ -120,7 +127,8 @@ def _corner_normals(obj: SceneObject, mesh: Mesh, model: np.ndarray) -> np.ndarr
 
 def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str,
                    texture_loader=load_texture):
-    """World-space corner arrays of one object plus its :class:`PreparedObject`.
+    """World-space corner arrays of one object, its :class:`PreparedObject`, and its world
+    vertex positions (V, 3) with the vertex of each corner (F, 3).
 
     ``texture_loader(path, what)`` reads an image as :func:`load_texture` does; the scene
     passes one that reads each file once, so objects that share a file share its array."""
@@ -155,7 +163,7 @@ def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str,
         shading = SHADING_CODES["phong"]
     info = PreparedObject(name, first, len(corners), shading, color.astype(np.float32),
                           texture, normal_map)
-    return corners, normals, face_n, uvs, tangents, info
+    return corners, normals, face_n, uvs, tangents, info, world_pos, mesh.face_pos
 
 
 def prepare_scene(scene: Scene) -> Prepared:
@@ -196,6 +204,10 @@ def prepare_scene(scene: Scene) -> Prepared:
         parts.append(part)
     cat = [np.concatenate([p[i] for p in parts]).astype(np.float32) for i in range(5)]
     tri_object = np.repeat(np.arange(len(parts), dtype=np.int32), [p[5].count for p in parts])
+    vertex_first = np.cumsum([0] + [len(p[6]) for p in parts])
+    positions = np.concatenate([p[6] for p in parts]).astype(np.float32)
+    corner_index = np.concatenate([np.asarray(p[7], np.int64) + vertex_first[k]
+                                   for k, p in enumerate(parts)]).astype(np.int32)
     return Prepared(
         width=w, height=h, background=tuple(scene.image.background), view=view, proj=proj,
         view_proj=(proj @ view).astype(np.float32), light=light,
@@ -204,4 +216,5 @@ def prepare_scene(scene: Scene) -> Prepared:
         world=cat[0], normals=cat[1], face_normals=cat[2], uvs=cat[3], tangents=cat[4],
         tri_object=tri_object, objects=tuple(p[5] for p in parts),
         warnings=tuple(dict.fromkeys(w for m in loaded for w in m.warnings)),
+        positions=positions, corner_index=corner_index,
     )

@@ -6,7 +6,10 @@ Pipeline (each step one function over arrays):
    shader computes it), near / far / guard-band classification, perspective divide,
    viewport (row 0 at the top), snapping to 1/256 pixel, winding and culling, bounding
    boxes: one fused pass over the triangles, which keeps only the rows that can cover a
-   pixel (see :class:`Setup`). The few triangles that cross a clip plane are cut by
+   pixel (see :class:`Setup`). Given the shared vertices of the corners, the per-corner
+   arithmetic is done once per vertex first (:func:`_vertex_part`), then the triangles
+   only gather it (:func:`_setup_part_indexed`): the same results, a third less time on
+   a closed mesh. The few triangles that cross a clip plane are cut by
    ``clip.clip_triangles`` and their sub-triangles set up after the others.
 2. :func:`rasterize`: pixel centers at (i + 1/2, j + 1/2), integer edge functions with the
    top-left rule of GL's bottom-up rows (see :func:`edge_bias`), depth test LESS in
@@ -170,8 +173,9 @@ def _window(c, hw, hh):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _setup_one(c0, c1, c2, width, height, cull_back):
-    """Set up one triangle of clip-space 4-tuples.
+def _setup_snapped(x0, y0, z0, w0, x1, y1, z1, w1, x2, y2, z2, w2, width, height, cull_back):
+    """Set up one triangle from its corners in window space (:func:`_window`: x, y int64
+    snapped, z, w = 1 / w_clip).
 
     Returns (area, xs, ys, zs, iws, box, front): area 0 for a triangle that is not drawn
     (degenerate or culled; the rest is then meaningless), else twice its area in
@@ -179,11 +183,6 @@ def _setup_one(c0, c1, c2, width, height, cull_back):
     snapped corners, zs the window depths, iws the 1 / w; box (xmin, xmax, ymin, ymax) in
     pixels, inclusive.
     """
-    hw = 0.5 * width
-    hh = 0.5 * height
-    x0, y0, z0, w0 = _window(c0, hw, hh)
-    x1, y1, z1, w1 = _window(c1, hw, hh)
-    x2, y2, z2, w2 = _window(c2, hw, hh)
     area = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)
     # y is down: a counter-clockwise (front) triangle of GL window space has area < 0 here
     front = area < 0
@@ -206,6 +205,81 @@ def _setup_one(c0, c1, c2, width, height, cull_back):
            max((ymin - half + SUBPIXEL - 1) // SUBPIXEL, 0),
            min((ymax - half) // SUBPIXEL, height - 1))
     return area, (x0, x1, x2), (y0, y1, y2), (z0, z1, z2), (w0, w1, w2), box, front
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _setup_one(c0, c1, c2, width, height, cull_back):
+    """Set up one triangle of clip-space 4-tuples (float64): :func:`_window` of each corner,
+    then :func:`_setup_snapped`."""
+    hw = 0.5 * width
+    hh = 0.5 * height
+    x0, y0, z0, w0 = _window(c0, hw, hh)
+    x1, y1, z1, w1 = _window(c1, hw, hh)
+    x2, y2, z2, w2 = _window(c2, hw, hh)
+    return _setup_snapped(x0, y0, z0, w0, x1, y1, z1, w1, x2, y2, z2, w2, width, height,
+                          cull_back)
+
+
+@njit(cache=True, error_model="numpy", nogil=True)
+def _vertex_part(part, parts, positions, m, width, height, vx, vy, vz, viw, vcode):
+    """The per-vertex half of setup, for vertices part of ``parts`` (contiguous ranges):
+    clip space as :func:`_corner_clip` computes it, its outcode (:func:`_outcode`) into
+    ``vcode`` (V,) int8, and :func:`_window` into ``vx``, ``vy`` (V,) int32 (meaningful
+    where the vertex is inside every plane, the only case they are read), ``vz``, ``viw``
+    (V,) float32, the values a triangle's row stores. positions: (V, 3) float32 world."""
+    n = positions.shape[0]
+    mt = _matrix(m)
+    hw = 0.5 * width
+    hh = 0.5 * height
+    for v in range(n * part // parts, n * (part + 1) // parts):
+        p = _corner_clip(positions[v, 0], positions[v, 1], positions[v, 2], mt)
+        vcode[v] = 0 if _inside(p) else _outcode(p)
+        c = (np.float64(p[0]), np.float64(p[1]), np.float64(p[2]), np.float64(p[3]))
+        x, y_, z_, w_ = _window(c, hw, hh)
+        vx[v] = x
+        vy[v] = y_
+        vz[v] = z_
+        viw[v] = w_
+
+
+@njit(cache=True, error_model="numpy", nogil=True)
+def _setup_part_indexed(part, parts, corners, vx, vy, vz, viw, vcode, width, height,
+                        cull_back, status, run_count, x, y, z, iw, area, bbox, flip, tri):
+    """The per-triangle half of setup for triangles whose corners are vertices
+    ``corners`` (F, 3) int32 of :func:`_vertex_part`'s arrays: what :func:`_setup_part`
+    does for the submitted triangles of range part of ``parts``, with the same results
+    (status, rows and run counts), each vertex's arithmetic done once for all its
+    triangles."""
+    n = corners.shape[0]
+    lo = n * part // parts
+    out = lo
+    for q in range(lo, n * (part + 1) // parts):
+        k0, k1, k2 = corners[q, 0], corners[q, 1], corners[q, 2]
+        o0, o1, o2 = vcode[k0], vcode[k1], vcode[k2]
+        st = 1 if o0 & o1 & o2 else (2 if o0 | o1 | o2 else 0)
+        status[q] = st
+        if st == 1:
+            continue
+        tri[out] = q
+        if st == 2:
+            area[out] = 0
+            out += 1
+            continue
+        a, xs, ys, zs, ws, box, front = _setup_snapped(
+            np.int64(vx[k0]), np.int64(vy[k0]), vz[k0], viw[k0],
+            np.int64(vx[k1]), np.int64(vy[k1]), vz[k1], viw[k1],
+            np.int64(vx[k2]), np.int64(vy[k2]), vz[k2], viw[k2], width, height, cull_back)
+        if a == 0 or box[0] > box[1] or box[2] > box[3]:
+            continue
+        area[out] = a
+        flip[out] = front
+        x[out, 0], x[out, 1], x[out, 2] = xs
+        y[out, 0], y[out, 1], y[out, 2] = ys
+        z[out, 0], z[out, 1], z[out, 2] = zs
+        iw[out, 0], iw[out, 1], iw[out, 2] = ws
+        bbox[out, 0], bbox[out, 1], bbox[out, 2], bbox[out, 3] = box
+        out += 1
+    run_count[part] = out - lo
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
@@ -288,10 +362,15 @@ def empty_setup() -> Setup:
 
 
 def setup_triangles(world: np.ndarray, view_proj: np.ndarray, width: int, height: int,
-                    cull_back: bool, *, workers: Workers | None = None) -> Setup:
+                    cull_back: bool, *, positions: np.ndarray | None = None,
+                    corners: np.ndarray | None = None,
+                    workers: Workers | None = None) -> Setup:
     """Transform, clip, project, snap and cull triangles given by their world corners.
 
     world: (F, 3, 3) float32; view_proj: (4, 4) float32. Returns a :class:`Setup`.
+    ``positions`` (V, 3) float32 and ``corners`` (F, 3) int32, if given, say the same
+    corners as shared vertices (world == positions[corners]): then each vertex is
+    transformed and snapped once rather than once per triangle, with the same results.
     ``workers``: the threads to use (see :func:`~cpu_raster.threads.run_parts`).
     """
     world = np.ascontiguousarray(world, np.float32)
@@ -304,8 +383,20 @@ def setup_triangles(world: np.ndarray, view_proj: np.ndarray, width: int, height
     arrays = _allocate(f + SUB_RESERVE)
     no_sub = np.zeros((0, 3, 4))
     no_tri = np.zeros(0, np.int32)
-    run_parts(_setup_part, parts, world, m, no_sub, no_tri, f, width, height, cull_back,
-              status, run_count, *arrays, workers=workers)
+    if positions is not None and corners is not None:
+        positions = np.ascontiguousarray(positions, np.float32)
+        corners = np.ascontiguousarray(corners, np.int32)
+        nv = positions.shape[0]
+        vx, vy = np.empty(nv, np.int32), np.empty(nv, np.int32)
+        vz, viw = np.empty(nv, np.float32), np.empty(nv, np.float32)
+        vcode = np.empty(nv, np.int8)
+        run_parts(_vertex_part, parts, positions, m, width, height, vx, vy, vz, viw, vcode,
+                  workers=workers)
+        run_parts(_setup_part_indexed, parts, corners, vx, vy, vz, viw, vcode, width,
+                  height, cull_back, status, run_count, *arrays, workers=workers)
+    else:
+        run_parts(_setup_part, parts, world, m, no_sub, no_tri, f, width, height, cull_back,
+                  status, run_count, *arrays, workers=workers)
     cand = np.flatnonzero(status == 2)
     cut = clip_triangles(transform_corners(world[cand], m)) if cand.size else None
     n_sub = 0 if cut is None else len(cut.orig)

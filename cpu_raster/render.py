@@ -75,9 +75,12 @@ def draw(prep: Prepared, *, nbands: int | None = None) -> Frame:
     threads (made once for the draw). ``nbands`` (default: a few per thread) changes only
     how the work is split, never the bytes."""
     w, h = prep.width, prep.height
+    corners = prep.corner_index
+    if corners is not None and len(corners) != len(prep.world):  # world was replaced alone
+        corners = None
     with Workers() as workers:
         setup = setup_triangles(prep.world, prep.view_proj, w, h, prep.cull == "back",
-                                workers=workers)
+                                positions=prep.positions, corners=corners, workers=workers)
         ids, zbuf = rasterize(setup, w, h, nbands, workers=workers)
         return shade(prep, setup, ids, zbuf, nbands=nbands, workers=workers)
 

@@ -140,6 +140,7 @@ def subset(prep: Prepared, tris) -> Prepared:
         uvs=prep.uvs[t],
         tangents=prep.tangents[t],
         tri_object=prep.tri_object[t],
+        corner_index=None if prep.corner_index is None else prep.corner_index[t],
     )
 
 

@@ -190,6 +190,47 @@ def test_setup_keeps_only_rows_that_can_cover_a_pixel(busy_prepared):
     assert np.all(setup.status[setup.tri[f:]] == 2)
 
 
+@pytest.mark.parametrize("cull_back", [True, False])
+def test_setup_from_shared_vertices_is_the_setup_from_corners(busy_prepared, cull_back):
+    """Setting up each shared vertex once (positions + corner_index) gives exactly the
+    rows, statuses and sub-triangles of setting up every corner of every triangle: here
+    with near-plane cuts, several objects, culling on and off."""
+    from cpu_raster import raster
+
+    prep = busy_prepared
+    assert np.array_equal(prep.positions[prep.corner_index], prep.world)
+    args = (prep.world, prep.view_proj, prep.width, prep.height, cull_back)
+    a = raster.setup_triangles(*args)
+    b = raster.setup_triangles(*args, positions=prep.positions, corners=prep.corner_index)
+    assert np.any(a.status == 2)  # the floor is cut by the near plane
+    for name in ("status", "run_start", "run_count", "sub_first", "sub_count", "bary"):
+        np.testing.assert_array_equal(getattr(b, name), getattr(a, name), err_msg=name)
+    runs = zip(a.run_start, a.run_count, strict=True)
+    rows = np.concatenate([np.arange(s, s + c) for s, c in runs]
+                          + [np.arange(a.n_main, len(a.tri))])
+    for name in ("area", "tri"):
+        np.testing.assert_array_equal(getattr(b, name)[rows], getattr(a, name)[rows],
+                                      err_msg=name)
+    drawn = rows[a.area[rows] != 0]  # a stand-in row (area 0) has nothing else written
+    for name in ("x", "y", "z", "invw", "bbox", "flip"):
+        np.testing.assert_array_equal(getattr(b, name)[drawn], getattr(a, name)[drawn],
+                                      err_msg=name)
+
+
+def test_a_copy_with_other_corners_alone_is_drawn_from_its_corners(busy_prepared):
+    """A Prepared whose ``world`` was replaced without ``corner_index`` (a different
+    triangle count) is drawn from ``world``, not from the stale vertices."""
+    import dataclasses
+
+    from tests.helpers import subset
+
+    prep = busy_prepared
+    keep = np.arange(0, len(prep.world), 2)
+    proper = subset(prep, keep)
+    stale = dataclasses.replace(proper, corner_index=prep.corner_index)
+    np.testing.assert_array_equal(draw(stale).color, draw(proper).color)
+
+
 def test_workers_are_reused_across_stages(monkeypatch):
     """One Workers object serves several run_parts calls (a draw's three stages) with the
     same threads, and its parts still cover every index exactly once."""
