@@ -221,7 +221,7 @@ def _shade_row(j, ids, sx, sy, invw, area, flip, nmain, tri, bary, perspective,
 
 
 SHADE_PARTS_PER_THREAD = 8  # parts of the picture per thread (see threads.run_parts)
-SHADE_BAND_ROWS = 8  # rows of a band of :func:`shade_part`; bands are dealt out in turn
+SHADE_BAND_ROWS = 16  # rows of a band of :func:`shade_part`; bands are dealt out in turn
 
 
 @njit(cache=True, error_model="numpy", nogil=True)

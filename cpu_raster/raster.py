@@ -33,7 +33,7 @@ from .clip import GUARD, clip_triangles, point_plane_distance
 from .threads import Workers, parts_for, run_parts, thread_count
 
 SUBPIXEL = 256  # 8 bits of sub-pixel precision, as GPUs (and llvmpipe) snap
-BAND_ROWS = 8
+BAND_ROWS = 16
 SETUP_PARTS_PER_THREAD = 4  # contiguous ranges of triangles (see threads.run_parts)
 BANDS_PER_THREAD = 2  # few: each band walks every row of the setup
 
