@@ -149,20 +149,6 @@ def _inside(c):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _plane_status(c0, c1, c2):
-    """0 inside all planes, 1 outside one plane (dropped), 2 crossing a plane (cut), for
-    a triangle of clip-space 4-tuples."""
-    if _inside(c0) and _inside(c1) and _inside(c2):  # the common case, without outcodes
-        return 0
-    o0 = _outcode(c0)
-    o1 = _outcode(c1)
-    o2 = _outcode(c2)
-    if o0 & o1 & o2:
-        return 1
-    return 2 if o0 | o1 | o2 else 0
-
-
-@njit(cache=True, error_model="numpy", inline="always")
 def _window(c, hw, hh):
     """A clip-space 4-tuple -> (x, y) snapped to 1/256 px (row 0 at the top), window z in
     [0, 1], and 1 / w."""
@@ -246,10 +232,12 @@ def _vertex_part(part, parts, positions, m, width, height, vx, vy, vz, viw, vcod
 def _setup_part_indexed(part, parts, corners, vx, vy, vz, viw, vcode, width, height,
                         cull_back, status, run_count, x, y, z, iw, area, bbox, flip, tri):
     """The per-triangle half of setup for triangles whose corners are vertices
-    ``corners`` (F, 3) int32 of :func:`_vertex_part`'s arrays: what :func:`_setup_part`
-    does for the submitted triangles of range part of ``parts``, with the same results
-    (status, rows and run counts), each vertex's arithmetic done once for all its
-    triangles."""
+    ``corners`` (F, 3) int32 of :func:`_vertex_part`'s arrays, range part of ``parts``
+    (see :class:`Setup`): each gets its ``status`` (0 inside every clip plane, 1 outside
+    one: dropped, 2 crossing one: cut, from the corners' outcodes); those that can cover a
+    pixel get a row (:func:`_setup_snapped`), written densely from the first row of the
+    range on, and a cut one a stand-in row (area 0); ``run_count[part]`` is how many rows
+    were written. Each vertex's arithmetic is done once for all its triangles."""
     n = corners.shape[0]
     lo = n * part // parts
     out = lo
@@ -282,53 +270,23 @@ def _setup_part_indexed(part, parts, corners, vx, vy, vz, viw, vcode, width, hei
     run_count[part] = out - lo
 
 
-@njit(cache=True, error_model="numpy", nogil=True)
-def _setup_part(part, parts, world, m, sub_clip, sub_tri, first, width, height, cull_back,
-                status, run_count, x, y, z, iw, area, bbox, flip, tri):
-    """Set up one part of the triangles, in one of two modes (see :class:`Setup`).
-
-    With no ``sub_clip`` rows: the submitted triangles of range part of ``parts``, from
-    their world corners: each gets its ``status`` (:func:`_plane_status`); those that can
-    cover a pixel get a row, written densely from the first row of the range on, and a cut
-    one a stand-in row (area 0); ``run_count[part]`` is how many rows were written. Else
-    the sub-triangles, from their clip-space corners ``sub_clip[r]`` (R, 3, 4) and their
-    submitted triangles ``sub_tri[r]``, into rows first + r, each written.
-    """
-    main = sub_clip.shape[0] == 0
-    n = world.shape[0] if main else sub_clip.shape[0]
-    mt = _matrix(m)
-    lo = n * part // parts
-    out = lo if main else first + lo
-    for q in range(lo, n * (part + 1) // parts):
-        if main:
-            p0 = _corner_clip(world[q, 0, 0], world[q, 0, 1], world[q, 0, 2], mt)
-            p1 = _corner_clip(world[q, 1, 0], world[q, 1, 1], world[q, 1, 2], mt)
-            p2 = _corner_clip(world[q, 2, 0], world[q, 2, 1], world[q, 2, 2], mt)
-            st = _plane_status(p0, p1, p2)
-            status[q] = st
-            if st == 1:
-                continue
-            tri[out] = q
-            if st == 2:
-                area[out] = 0
-                out += 1
-                continue
-            # float32 -> float64 is exact: the corners keep their float32 values
-            c0 = (np.float64(p0[0]), np.float64(p0[1]), np.float64(p0[2]), np.float64(p0[3]))
-            c1 = (np.float64(p1[0]), np.float64(p1[1]), np.float64(p1[2]), np.float64(p1[3]))
-            c2 = (np.float64(p2[0]), np.float64(p2[1]), np.float64(p2[2]), np.float64(p2[3]))
-        else:
-            tri[out] = sub_tri[q]
-            c0 = (sub_clip[q, 0, 0], sub_clip[q, 0, 1], sub_clip[q, 0, 2], sub_clip[q, 0, 3])
-            c1 = (sub_clip[q, 1, 0], sub_clip[q, 1, 1], sub_clip[q, 1, 2], sub_clip[q, 1, 3])
-            c2 = (sub_clip[q, 2, 0], sub_clip[q, 2, 1], sub_clip[q, 2, 2], sub_clip[q, 2, 3])
+@njit(cache=True, error_model="numpy")
+def _setup_sub(sub_clip, sub_tri, first, width, height, cull_back, x, y, z, iw, area, bbox,
+               flip, tri):
+    """Set up the sub-triangles of the cut triangles, from their clip-space corners
+    ``sub_clip[r]`` (R, 3, 4) float64 and their submitted triangles ``sub_tri[r]``, into
+    rows first + r, each written (one that covers nothing gets area 0 and an empty box)."""
+    for q in range(sub_clip.shape[0]):
+        out = first + q
+        tri[out] = sub_tri[q]
+        c0 = (sub_clip[q, 0, 0], sub_clip[q, 0, 1], sub_clip[q, 0, 2], sub_clip[q, 0, 3])
+        c1 = (sub_clip[q, 1, 0], sub_clip[q, 1, 1], sub_clip[q, 1, 2], sub_clip[q, 1, 3])
+        c2 = (sub_clip[q, 2, 0], sub_clip[q, 2, 1], sub_clip[q, 2, 2], sub_clip[q, 2, 3])
         a, xs, ys, zs, ws, box, front = _setup_one(c0, c1, c2, width, height, cull_back)
         if a == 0 or box[0] > box[1] or box[2] > box[3]:
-            if not main:  # every sub-triangle has its row; this one covers nothing
-                area[out] = 0
-                bbox[out, 0], bbox[out, 1], bbox[out, 2], bbox[out, 3] = 1, 0, 1, 0
-                flip[out] = False
-                out += 1
+            area[out] = 0
+            bbox[out, 0], bbox[out, 1], bbox[out, 2], bbox[out, 3] = 1, 0, 1, 0
+            flip[out] = False
             continue
         area[out] = a
         flip[out] = front
@@ -337,9 +295,6 @@ def _setup_part(part, parts, world, m, sub_clip, sub_tri, first, width, height, 
         z[out, 0], z[out, 1], z[out, 2] = zs
         iw[out, 0], iw[out, 1], iw[out, 2] = ws
         bbox[out, 0], bbox[out, 1], bbox[out, 2], bbox[out, 3] = box
-        out += 1
-    if main:
-        run_count[part] = out - lo
 
 
 SUB_RESERVE = 8192  # rows set aside for sub-triangles; more cost one copy of the arrays
@@ -381,22 +336,19 @@ def setup_triangles(world: np.ndarray, view_proj: np.ndarray, width: int, height
     run_count = np.zeros(parts, np.int64)
     run_start = np.array([f * p // parts for p in range(parts)], np.int64)
     arrays = _allocate(f + SUB_RESERVE)
-    no_sub = np.zeros((0, 3, 4))
-    no_tri = np.zeros(0, np.int32)
-    if positions is not None and corners is not None:
-        positions = np.ascontiguousarray(positions, np.float32)
-        corners = np.ascontiguousarray(corners, np.int32)
-        nv = positions.shape[0]
-        vx, vy = np.empty(nv, np.int32), np.empty(nv, np.int32)
-        vz, viw = np.empty(nv, np.float32), np.empty(nv, np.float32)
-        vcode = np.empty(nv, np.int8)
-        run_parts(_vertex_part, parts, positions, m, width, height, vx, vy, vz, viw, vcode,
-                  workers=workers)
-        run_parts(_setup_part_indexed, parts, corners, vx, vy, vz, viw, vcode, width,
-                  height, cull_back, status, run_count, *arrays, workers=workers)
-    else:
-        run_parts(_setup_part, parts, world, m, no_sub, no_tri, f, width, height, cull_back,
-                  status, run_count, *arrays, workers=workers)
+    if positions is None or corners is None:  # every corner its own vertex
+        positions = world.reshape(-1, 3)
+        corners = np.arange(3 * f, dtype=np.int32).reshape(f, 3)
+    positions = np.ascontiguousarray(positions, np.float32)
+    corners = np.ascontiguousarray(corners, np.int32)
+    nv = positions.shape[0]
+    vx, vy = np.empty(nv, np.int32), np.empty(nv, np.int32)
+    vz, viw = np.empty(nv, np.float32), np.empty(nv, np.float32)
+    vcode = np.empty(nv, np.int8)
+    run_parts(_vertex_part, parts, positions, m, width, height, vx, vy, vz, viw, vcode,
+              workers=workers)
+    run_parts(_setup_part_indexed, parts, corners, vx, vy, vz, viw, vcode, width, height,
+              cull_back, status, run_count, *arrays, workers=workers)
     cand = np.flatnonzero(status == 2)
     cut = clip_triangles(transform_corners(world[cand], m)) if cand.size else None
     n_sub = 0 if cut is None else len(cut.orig)
@@ -408,8 +360,7 @@ def setup_triangles(world: np.ndarray, view_proj: np.ndarray, width: int, height
             arrays = tuple(np.concatenate([a[:f], np.empty((n_sub,) + a.shape[1:], a.dtype)])
                            for a in arrays)
         sub_tri = cand[cut.orig].astype(np.int32)  # cut.orig indexes ``cand``
-        _setup_part(0, 1, world, m, cut.clip, sub_tri, f, width, height, cull_back, status,
-                    run_count, *arrays)
+        _setup_sub(cut.clip, sub_tri, f, width, height, cull_back, *arrays)
         starts = np.flatnonzero(np.r_[True, sub_tri[1:] != sub_tri[:-1]])
         sub_first[sub_tri[starts]] = f + starts
         np.add.at(sub_count, sub_tri, 1)

@@ -80,7 +80,8 @@ def compile_geometry() -> None:
     from .raster import rasterize, setup_triangles
 
     prep = _tiny_prepared()
-    setup = setup_triangles(prep.world, prep.view_proj, prep.width, prep.height, False)
+    setup = setup_triangles(prep.world, prep.view_proj, prep.width, prep.height, False,
+                            positions=prep.positions, corners=prep.corner_index)
     rasterize(setup, prep.width, prep.height)
 
 
