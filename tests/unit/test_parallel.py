@@ -218,8 +218,9 @@ def test_setup_from_shared_vertices_is_the_setup_from_corners(busy_prepared, cul
 
 
 def test_a_copy_with_other_corners_alone_is_drawn_from_its_corners(busy_prepared):
-    """A Prepared whose ``world`` was replaced without ``corner_index`` (a different
-    triangle count) is drawn from ``world``, not from the stale vertices."""
+    """A Prepared whose ``world`` was replaced without ``positions`` / ``corner_index``
+    (another triangle count, or the same count moved) is drawn from ``world``, not from
+    the stale vertices."""
     import dataclasses
 
     from tests.helpers import subset
@@ -227,8 +228,14 @@ def test_a_copy_with_other_corners_alone_is_drawn_from_its_corners(busy_prepared
     prep = busy_prepared
     keep = np.arange(0, len(prep.world), 2)
     proper = subset(prep, keep)
-    stale = dataclasses.replace(proper, corner_index=prep.corner_index)
-    np.testing.assert_array_equal(draw(stale).color, draw(proper).color)
+    ref = draw(proper).color
+    stale = dataclasses.replace(proper, corner_index=prep.corner_index)  # other length
+    np.testing.assert_array_equal(draw(stale).color, ref)
+    # the same length, other vertices: the corners of every other triangle, moved
+    moved = dataclasses.replace(prep, world=prep.world + np.float32(0.25))
+    ref_moved = draw(dataclasses.replace(moved, positions=None, corner_index=None)).color
+    np.testing.assert_array_equal(draw(moved).color, ref_moved)
+    assert not np.array_equal(ref_moved, draw(prep).color)
 
 
 def test_workers_are_reused_across_stages(monkeypatch):
