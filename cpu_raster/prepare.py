@@ -61,8 +61,8 @@ class Prepared:
     positions, corner_index: (V, 3) float32 world vertex positions and (F, 3) int32 the
                    vertex of each corner, world == positions[corner_index] (the CPU's
                    setup does each shared vertex's work once); None when not known.
-                   A copy with other ``world`` corners must replace these too (or set
-                   them to None)
+                   A copy with other ``world`` corners should replace these too or set
+                   them to None (``render.draw`` checks a sample and falls back to world)
     """
 
     width: int

@@ -220,6 +220,7 @@ def _vertex_part(part, parts, positions, m, width, height, vx, vy, vz, viw, vcod
     for v in range(n * part // parts, n * (part + 1) // parts):
         p = _corner_clip(positions[v, 0], positions[v, 1], positions[v, 2], mt)
         vcode[v] = 0 if _inside(p) else _outcode(p)
+        # float32 -> float64 is exact: the corner keeps its float32 values
         c = (np.float64(p[0]), np.float64(p[1]), np.float64(p[2]), np.float64(p[3]))
         x, y_, z_, w_ = _window(c, hw, hh)
         vx[v] = x
@@ -275,7 +276,9 @@ def _setup_sub(sub_clip, sub_tri, first, width, height, cull_back, x, y, z, iw, 
                flip, tri):
     """Set up the sub-triangles of the cut triangles, from their clip-space corners
     ``sub_clip[r]`` (R, 3, 4) float64 and their submitted triangles ``sub_tri[r]``, into
-    rows first + r, each written (one that covers nothing gets area 0 and an empty box)."""
+    rows first + r, each written (one that covers nothing gets area 0 and an empty box).
+    The row is stored as :func:`_setup_part_indexed` stores one, written out in both: a
+    helper given the arrays would update their reference counts per triangle."""
     for q in range(sub_clip.shape[0]):
         out = first + q
         tri[out] = sub_tri[q]
