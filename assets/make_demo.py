@@ -3,7 +3,7 @@
 Run ``python assets/make_demo.py`` (optionally ``--out DIR``). Everything is procedural and
 deterministic (numpy + pillow, one fixed seed), so the same files come out every time.
 
-The scene (SPEC section 3, ``demo/demo.toml``):
+The scene (docs/contract.md §3, ``demo/demo.toml``):
 
 - ``sphere.obj`` + ``sphere.mtl``: a UV sphere, radius 1, ``f v/vt/vn`` with the ``vt`` indices
   differing from the ``v``/``vn`` ones (the seam and the poles have their own texture
@@ -15,9 +15,10 @@ The scene (SPEC section 3, ``demo/demo.toml``):
 - ``cube.obj``: a unit cube with one ``vn`` per face (24 corners), drawn Gouraud with no
   texture: it looks faceted because its normals are per face.
 
-Conventions (SPEC section 4): right-handed, y up, counter-clockwise triangles seen from outside,
-texture v up (row 0 of a PNG is v = 1), normal map texel rgb / 255 * 2 - 1 in the (T, B, N) frame
-where T points along +u and B along +v. The script checks all of this before it exits.
+Conventions (docs/contract.md §4): right-handed, y up, counter-clockwise triangles seen from
+outside, texture v up (row 0 of a PNG is v = 1), normal map texel rgb / 255 * 2 - 1 in the
+(T, B, N) frame where T points along +u and B along +v. The script checks all of this
+before it exits.
 """
 
 from __future__ import annotations

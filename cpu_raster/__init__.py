@@ -1,13 +1,13 @@
-"""rasterlab's CPU rasterizer: the lectures' pipeline, exact to the pixel.
+"""rasterlab's CPU rasterizer: the lectures' pipeline in numba kernels, exact to the pixel.
 
->>> from cpu_raster import load_scene, render
+>>> from rasterlab import load_scene
+>>> from cpu_raster import render
 >>> frame = render(load_scene("scene.toml"))   # frame.color (H, W, 3) uint8, row 0 on top
+
+It stands on the core (:mod:`rasterlab`: scene, OBJ, prepared arrays, Frame) and imports no
+other backend.
 """
 
-from .errors import GpuUnavailableError, RasterlabError
-from .frame import Frame
-from .render import draw, render
-from .scene import Scene, load_scene
+from cpu_raster.render import draw, render
 
-__all__ = ["Frame", "GpuUnavailableError", "RasterlabError", "Scene", "draw", "load_scene",
-           "render"]
+__all__ = ["draw", "render"]

@@ -10,8 +10,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .raster import SUBPIXEL
-from .shading import (
+from cpu_raster.raster import SUBPIXEL
+from cpu_raster.shading import (
     decode_normal,
     lambert,
     lambert_normalized,
@@ -20,10 +20,18 @@ from .shading import (
     sample,
     shade,
 )
-from .threads import Workers, parts_for, run_parts, thread_count
-from .transform import window_to_distance
+from cpu_raster.threads import Workers, parts_for, run_parts, thread_count
 
 FLAT, GOURAUD, PHONG = 0, 1, 2
+
+
+@njit(cache=True, error_model="numpy")
+def window_to_distance(z, a, b):
+    """One window depth z in [0, 1] -> distance along the view axis, for a projection with
+    proj[2, 2] = a and proj[2, 3] = b: z_ndc = (a z_e + b) / (-z_e), so -z_e = b / (z_ndc + a).
+    The same formula as the core's :func:`rasterlab.transform.linearize_depth`, per pixel.
+    """
+    return b / (2.0 * np.float64(z) - 1.0 + a)
 
 
 @njit(cache=True, error_model="numpy")
@@ -256,12 +264,12 @@ def shade_pixels(*args: object, parts: int | None = None,
     True where something was drawn. With perspective interpolation the distance is w, the
     reciprocal of the interpolated 1 / w; with affine interpolation it comes from the
     window depth ``zbuf`` (projection entries za, zb; see
-    :func:`~cpu_raster.transform.window_to_distance`).
+    :func:`window_to_distance`).
 
     ``args``, in order: ids (H, W) int32 winning setup rows; sx, sy, invw, area, flip,
     nmain (F), tri, bary: the :class:`~cpu_raster.raster.Setup` arrays (rows >= F
     are sub-triangles); perspective; tri_object, normals, face_normals, uvs, tangents: the
-    :class:`~cpu_raster.prepare.Prepared` arrays; intensities (F, 3) the Gouraud corner
+    :class:`~rasterlab.prepare.Prepared` arrays; intensities (F, 3) the Gouraud corner
     values; obj_shading, obj_color; obj_tex / obj_nm (K, 3) int64 rows (offset, w, h) into
     the flat texel buffers tex / nm_tex ((N, 3) uint8, row 0 at the bottom), w = 0 meaning
     none; light, ambient, wrap, bilinear, background, zbuf, za, zb; then the outputs

@@ -1,4 +1,4 @@
-"""Coverage and depth: the compiled kernels of the CPU rasterizer (SPEC section 4).
+"""Coverage and depth: the compiled kernels of the CPU rasterizer (docs/contract.md §4).
 
 Pipeline (each step one function over arrays):
 
@@ -29,8 +29,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .clip import GUARD, clip_triangles, point_plane_distance
-from .threads import Workers, parts_for, run_parts, thread_count
+from cpu_raster.clip import GUARD, clip_triangles, point_plane_distance
+from cpu_raster.threads import Workers, parts_for, run_parts, thread_count
 
 SUBPIXEL = 256  # 8 bits of sub-pixel precision, as GPUs (and llvmpipe) snap
 BAND_ROWS = 16

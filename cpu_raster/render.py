@@ -9,13 +9,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from .fragment import GOURAUD, corner_intensities, shade_pixels
-from .frame import Frame
-from .prepare import Prepared, prepare_scene
-from .raster import Setup, rasterize, setup_triangles
-from .scene import Scene
-from .shading import WRAP_CLAMP, WRAP_REPEAT
-from .threads import Workers
+from cpu_raster.fragment import GOURAUD, corner_intensities, shade_pixels
+from cpu_raster.raster import Setup, rasterize, setup_triangles
+from cpu_raster.shading import WRAP_CLAMP, WRAP_REPEAT
+from cpu_raster.threads import Workers
+from rasterlab.frame import Frame
+from rasterlab.prepare import Prepared, prepare_scene
+from rasterlab.scene import Scene
 
 
 def _flat_textures(images: list[np.ndarray | None]) -> tuple[np.ndarray, np.ndarray]:
@@ -100,5 +100,5 @@ def draw(prep: Prepared, *, nbands: int | None = None) -> Frame:
 
 
 def render(scene: Scene) -> Frame:
-    """Render a scene on the CPU (SPEC section 5)."""
+    """Render a scene on the CPU (docs/contract.md §5)."""
     return draw(prepare_scene(scene))

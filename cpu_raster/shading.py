@@ -1,4 +1,4 @@
-"""Per-fragment arithmetic: lighting, normal maps and texture sampling (SPEC section 4).
+"""Per-fragment arithmetic: lighting, normal maps and texture sampling (docs/contract.md §4).
 
 Each function here that has a GLSL twin carries the same name as the GLSL function in
 ``shaders/lighting.glsl``; ``tests/gpu/test_twins.py`` evaluates both on a grid of inputs

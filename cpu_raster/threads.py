@@ -17,7 +17,7 @@ import os
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 
-from .errors import RasterlabError
+from rasterlab.errors import RasterlabError
 
 THREADS_ENV = "RASTERLAB_THREADS"
 

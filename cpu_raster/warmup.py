@@ -41,7 +41,7 @@ def _numba_cache_dirs(source: Path) -> list[Path]:
 def kernels_cached() -> bool:
     """Whether numba has the shading kernel on disk, newer than its source (then the render
     kernels need not be compiled). A heuristic: it looks for ``shade_part``'s index file."""
-    from . import fragment
+    from cpu_raster import fragment
 
     source = Path(os.path.abspath(fragment.__file__))
     try:
@@ -62,9 +62,9 @@ def _tiny_prepared():
     first needs it, so that the first demo render (nothing to clip) does not wait for it."""
     from dataclasses import replace
 
-    from . import shapes
-    from .prepare import prepare_scene
-    from .scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
+    from rasterlab import shapes
+    from rasterlab.prepare import prepare_scene
+    from rasterlab.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
 
     quad = SceneObject(mesh=shapes.grid_plane(1, 1), shading="gouraud", scale=(4.0, 4.0, 4.0))
     scene = Scene(Image(16, 16), Camera(eye=(0.0, 0.0, 1.0), near=0.5), Light(),
@@ -77,7 +77,7 @@ def _tiny_prepared():
 
 def compile_geometry() -> None:
     """Compile (or load) the setup and rasterization kernels."""
-    from .raster import rasterize, setup_triangles
+    from cpu_raster.raster import rasterize, setup_triangles
 
     prep = _tiny_prepared()
     setup = setup_triangles(prep.world, prep.view_proj, prep.width, prep.height, False,
@@ -86,16 +86,14 @@ def compile_geometry() -> None:
 
 
 def compile_shading() -> None:
-    """Compile (or load) the shading kernels (Gouraud's vertex stage, the fragment stage,
-    the depth conversion of the GPU backend), without drawing anything."""
-    from .fragment import corner_intensities
-    from .raster import empty_setup
-    from .render import shade
-    from .transform import linearize_depth
+    """Compile (or load) the shading kernels (Gouraud's vertex stage, the fragment stage),
+    without drawing anything."""
+    from cpu_raster.fragment import corner_intensities
+    from cpu_raster.raster import empty_setup
+    from cpu_raster.render import shade
 
     prep = _tiny_prepared()
     corner_intensities(prep.normals, prep.light)
-    linearize_depth(np.ones((2, 2), np.float32), prep.proj, np.ones((2, 2), bool))
     shape = (prep.height, prep.width)
     shade(prep, empty_setup(), np.full(shape, -1, np.int32), np.ones(shape, np.float32))
 

@@ -5,7 +5,7 @@
 >>> frame = render(scene)   # same Frame as cpu_raster.render; GpuUnavailableError if no EGL
 """
 
-from cpu_raster.errors import GpuUnavailableError
+from rasterlab.errors import GpuUnavailableError
 
 from .render import GpuRenderer, render
 from .shaders import ShaderError

@@ -11,7 +11,7 @@ import ctypes
 import ctypes.util
 from dataclasses import dataclass
 
-from cpu_raster.errors import GpuUnavailableError
+from rasterlab.errors import GpuUnavailableError
 
 HOW_TO_GET_EGL = (
     "install Mesa's EGL and GL drivers (Debian/Ubuntu: apt-get install libegl1 libgl1-mesa-dri)"

@@ -1,8 +1,8 @@
 """``render(scene) -> Frame`` on OpenGL: the same prepared arrays as the CPU backend.
 
-The scene is prepared once in numpy by :func:`cpu_raster.prepare.prepare_scene` (the very
+The scene is prepared once in numpy by :func:`rasterlab.prepare.prepare_scene` (the very
 arrays the CPU rasterizer draws); this module only uploads them, sets the GL state that
-SPEC section 4 asks for, draws every object in order into one z-buffer, and reads back.
+docs/contract.md §4 asks for, draws every object in order into one z-buffer, and reads back.
 """
 
 from __future__ import annotations
@@ -12,9 +12,9 @@ from pathlib import Path
 
 import numpy as np
 
-from cpu_raster.frame import Frame, frame_from_buffers
-from cpu_raster.prepare import Prepared, prepare_scene
-from cpu_raster.scene import Scene
+from rasterlab.frame import Frame, frame_from_buffers
+from rasterlab.prepare import Prepared, prepare_scene
+from rasterlab.scene import Scene
 
 from .context import create_context, create_target, renderer_name
 from .shaders import compile_program
@@ -203,7 +203,7 @@ def _set(prog, name: str, value) -> None:
 
 
 def render(scene: Scene) -> Frame:
-    """Render a scene with OpenGL (SPEC section 5); raises GpuUnavailableError."""
+    """Render a scene with OpenGL (docs/contract.md §5); raises GpuUnavailableError."""
     prep = prepare_scene(scene)
     with GpuRenderer() as r:
         return r.draw(prep)

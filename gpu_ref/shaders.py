@@ -10,8 +10,8 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from cpu_raster.errors import RasterlabError
-from cpu_raster.paths import shaders_dir
+from rasterlab.errors import RasterlabError
+from rasterlab.paths import shaders_dir
 
 LIBRARY = "lighting.glsl"
 

@@ -1,4 +1,4 @@
-// mesh.frag: flat / Gouraud / Phong, texture and tangent-space normal map (SPEC section 4).
+// mesh.frag: flat / Gouraud / Phong, texture and tangent-space normal map (docs/contract.md §4).
 // Sampling (nearest or bilinear, repeat or clamp) is sampler state set by gpu_ref; the
 // CPU twins are cpu_raster.shading.sample_nearest / sample_bilinear.
 

@@ -1,5 +1,5 @@
 // mesh.vert: world-space corners in, clip space out. The matrix is made in numpy
-// (cpu_raster.prepare: view_proj = proj @ view); GLSL only multiplies.
+// (rasterlab.prepare: view_proj = proj @ view); GLSL only multiplies.
 // INTERP is defined by gpu_ref as `smooth` (perspective-correct) or `noperspective` (affine).
 
 uniform mat4 u_view_proj;

@@ -16,13 +16,13 @@ from pathlib import Path
 import numpy as np
 from PIL import Image as PILImage
 
-from cpu_raster.compare import assert_images_close
-from cpu_raster.obj import Mesh
-from cpu_raster.prepare import Prepared, prepare_scene
 from cpu_raster.raster import rasterize, setup_triangles
 from cpu_raster.render import draw
-from cpu_raster.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
-from cpu_raster.shapes import _mesh
+from rasterlab.check.compare import assert_images_close
+from rasterlab.obj import Mesh
+from rasterlab.prepare import Prepared, prepare_scene
+from rasterlab.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
+from rasterlab.shapes import _mesh
 
 FAILURE_DIR = Path(__file__).resolve().parent.parent / "image-failures"
 

@@ -21,7 +21,7 @@ import os
 
 import pytest
 
-from cpu_raster.errors import GpuUnavailableError
+from rasterlab.errors import GpuUnavailableError
 
 
 def require_gpu() -> bool:

@@ -1,4 +1,4 @@
-"""The conformance suite (cpu_raster.cases) under pytest: every case on both backends,
+"""The conformance suite (rasterlab.check.cases) under pytest: every case on both backends,
 judged by the same rule as ``rasterlab conformance``. On failure the case's cpu, gpu and
 heat-map images are written to ``RASTERLAB_FAILURE_DIR`` (default ./image-failures)."""
 
@@ -9,9 +9,9 @@ from pathlib import Path
 
 import pytest
 
-from cpu_raster.cases import all_cases
-from cpu_raster.conformance import run_case
-from cpu_raster.paths import models_dir
+from rasterlab.check.cases import all_cases
+from rasterlab.check.conformance import run_case
+from rasterlab.paths import models_dir
 
 
 def _case_names(tmp: Path) -> list[str]:

@@ -9,12 +9,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cpu_raster.errors import GpuUnavailableError, RasterlabError
-from cpu_raster.paths import shaders_dir
-from cpu_raster.prepare import prepare_scene
 from cpu_raster.render import draw as cpu_draw
-from cpu_raster.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
-from cpu_raster.shapes import grid_plane, uv_sphere
+from rasterlab.errors import GpuUnavailableError, RasterlabError
+from rasterlab.paths import shaders_dir
+from rasterlab.prepare import prepare_scene
+from rasterlab.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
+from rasterlab.shapes import grid_plane, uv_sphere
 
 from .conftest import assert_no_gl_error
 

@@ -1,5 +1,5 @@
 """The GPU backend (gpu_ref) on small scenes, against the CPU rasterizer and against what
-SPEC section 4 says: coverage, background, culling, depth, one z-buffer, row order.
+docs/contract.md §4 says: coverage, background, culling, depth, one z-buffer, row order.
 
 Tolerances: coverage mismatch at most 0.01% of the pixels, and at most 0.1% of the pixels
 with a channel differing by more than 2 (dEQP style: a threshold plus allowed outliers).
@@ -10,10 +10,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cpu_raster.prepare import prepare_scene
 from cpu_raster.render import draw as cpu_draw
-from cpu_raster.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
-from cpu_raster.shapes import grid_plane, uv_sphere
+from rasterlab.prepare import prepare_scene
+from rasterlab.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
+from rasterlab.shapes import grid_plane, uv_sphere
 from tests.helpers import FAILURE_DIR, exact_camera, make_scene, px, quad_mesh, unlit
 
 from .conftest import assert_no_gl_error
@@ -43,7 +43,7 @@ def gpu_draw(renderer, prep):
 
 
 def assert_frames_match(gpu, cpu, name: str) -> None:
-    from cpu_raster.compare import assert_images_close
+    from rasterlab.check.compare import assert_images_close
 
     n = gpu.coverage.size
     assert_images_close(

@@ -21,13 +21,13 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from cpu_raster import shapes
-from cpu_raster.cases import pixel_camera
-from cpu_raster.errors import GpuUnavailableError
-from cpu_raster.obj import Mesh
-from cpu_raster.prepare import Prepared, prepare_scene
 from cpu_raster.render import draw
-from cpu_raster.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
+from rasterlab import shapes
+from rasterlab.check.cases import pixel_camera
+from rasterlab.errors import GpuUnavailableError
+from rasterlab.obj import Mesh
+from rasterlab.prepare import Prepared, prepare_scene
+from rasterlab.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
 
 W = H = 64  # power-of-two sizes: the pixel-exact arithmetic is exact
 PIXELS = W * H

@@ -1,4 +1,4 @@
-"""The ``rasterlab`` command line (SPEC.md section 2): commands, flags, exit codes, messages.
+"""The ``rasterlab`` command line (docs/contract.md §2): commands, flags, exit codes, messages.
 
 main() runs in-process with argv lists; one test runs ``python3 -m cpu_raster`` for real.
 """
@@ -16,9 +16,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from cpu_raster import cli
 from cpu_raster.render import render
-from cpu_raster.scene import apply_overrides, load_scene
+from rasterlab import cli
+from rasterlab.scene import apply_overrides, load_scene
 from tests.helpers import one_error_line
 
 REPO = Path(__file__).resolve().parents[2]
@@ -148,13 +148,15 @@ def test_obj_warnings_printed_once(tmp_path, capsys):
 
 def test_compiling_note_only_when_kernels_are_not_cached(tmp_path, capsys, monkeypatch):
     args = ("render", "-o", tmp_path / "k.png", "--size", "8")
-    monkeypatch.setattr(cli, "kernels_cached", lambda: False)
+    from cpu_raster import warmup
+
+    monkeypatch.setattr(warmup, "kernels_cached", lambda: False)
     compiled = []
-    monkeypatch.setattr(cli, "compile_kernels", lambda: compiled.append(True))
+    monkeypatch.setattr(warmup, "compile_kernels", lambda: compiled.append(True))
     rc, _, err = run(capsys, *args)
     assert rc == 0 and err.splitlines() == [cli.COMPILING_NOTE]
     assert compiled == [True]
-    monkeypatch.setattr(cli, "kernels_cached", lambda: True)
+    monkeypatch.setattr(warmup, "kernels_cached", lambda: True)
     rc, _, err = run(capsys, *args)
     assert rc == 0 and err == ""
 
@@ -310,7 +312,7 @@ def test_gpu_backend_exit_0_or_3(tmp_path, capsys):
 
 
 def test_gpu_backend_unavailable_is_exit_3(tmp_path, capsys, monkeypatch):
-    from cpu_raster.errors import GpuUnavailableError
+    from rasterlab.errors import GpuUnavailableError
 
     class NoGpu:
         def __init__(self):
@@ -439,10 +441,10 @@ def test_conformance_and_bench_get_the_rest_of_argv(command, capsys, monkeypatch
 # --------------------------------------------------------------------------- for real
 
 
-def test_python_m_cpu_raster_real_process(tmp_path):
+def test_python_m_rasterlab_real_process(tmp_path):
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(
         p for p in (str(REPO), os.environ.get("PYTHONPATH", "")) if p))
-    cmd = [sys.executable, "-m", "cpu_raster", "render"]
+    cmd = [sys.executable, "-m", "rasterlab", "render"]
     ok = subprocess.run(cmd + ["--size", "16x12", "-o", "out.png"], cwd=tmp_path, env=env,
                         capture_output=True, text=True, timeout=300)
     assert ok.returncode == 0, ok.stderr

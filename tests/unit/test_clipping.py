@@ -1,11 +1,11 @@
-"""Near / far / guard-band clipping (SPEC section 4: cut, not distorted)."""
+"""Near / far / guard-band clipping (docs/contract.md §4: cut, not distorted)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from cpu_raster.scene import Camera, RenderSettings, SceneObject
+from rasterlab.scene import Camera, RenderSettings, SceneObject
 from tests.helpers import (
     make_scene,
     px,

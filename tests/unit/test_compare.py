@@ -1,4 +1,4 @@
-"""Tests for cpu_raster.compare: metrics, heat maps, the pytest helper, PNG I/O."""
+"""Tests for rasterlab.check.compare: metrics, heat maps, the pytest helper, PNG I/O."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from cpu_raster import compare
-from cpu_raster.compare import (
+from rasterlab.check import compare
+from rasterlab.check.compare import (
     HEAT_COVERAGE,
     HEAT_EQUAL,
     HEAT_HIGH,
@@ -24,7 +24,7 @@ from cpu_raster.compare import (
     save_png,
     side_by_side,
 )
-from cpu_raster.errors import RasterlabError
+from rasterlab.errors import RasterlabError
 
 
 def _img(h: int = 4, w: int = 4, value: int = 100) -> np.ndarray:

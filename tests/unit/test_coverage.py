@@ -1,4 +1,4 @@
-"""Coverage: pixel centers, the top-left rule and sub-pixel snapping (SPEC section 4).
+"""Coverage: pixel centers, the top-left rule and sub-pixel snapping (docs/contract.md §4).
 
 Every test uses the exact camera of tests.helpers (world (x, y, 0) = pixel column x, row
 H - y), so vertices sit at exact pixel positions and the expected coverage is known.
@@ -9,8 +9,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cpu_raster.prepare import prepare_scene
-from cpu_raster.scene import RenderSettings
+from rasterlab.prepare import prepare_scene
+from rasterlab.scene import RenderSettings
 from tests.helpers import (
     coverage_count,
     make_scene,
@@ -143,7 +143,7 @@ def test_tiling_cull_back_draws_exactly_the_front_triangles(name):
 
 
 # ---------------------------------------------------------------------- single-triangle ties
-# The tie rule (README "Conventions"; a deviation from SPEC section 4's wording): a center
+# The tie rule (README "Conventions"; a deviation from docs/contract.md §4's wording): a center
 # exactly on an edge is covered when that edge is a LEFT edge, or a horizontal edge with the
 # triangle above it in the picture (row 0 at the top): the top-left rule applied in OpenGL's
 # bottom-up framebuffer rows, which is what llvmpipe does (tests/gpu and the conformance
@@ -196,12 +196,12 @@ def test_top_left_rule_exact_pixels(winding):
     b = _cover(TRI_B, winding=winding)
     np.testing.assert_array_equal(a, _expected_a())
     np.testing.assert_array_equal(b, _expected_b())
-    # spelled out: the left edge (column 0) is drawn by A, and (SPEC) its top edge (row 2)
+    # spelled out: the left edge (column 0) is drawn by A, and (contract) its top edge (row 2)
     assert a[5, 0] and a[9, 0]
     assert bool(a[2, 0] and a[2, 7]) == (INCLUSIVE_HORIZONTAL == "top")
     # the pixel centered on A's diagonal is not drawn by A; B, whose left edge it is, draws it
     assert not a[2, 8] and not a[5, 5] and b[5, 5] and not b[2, 8]  # (2, 8): a corner
-    # B's right edge (column 8) is not drawn; its bottom edge (row 10) not either (SPEC)
+    # B's right edge (column 8) is not drawn; its bottom edge (row 10) not either (contract)
     assert not b[9, 8] and b[9, 7]
     assert bool(b[10, 1]) == (INCLUSIVE_HORIZONTAL == "bottom")
     # together: the square (shifted a row by the horizontal rule), once

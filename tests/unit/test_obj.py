@@ -1,4 +1,4 @@
-"""cpu_raster.obj: OBJ / MTL reading, on small files written here and on the real models."""
+"""rasterlab.obj: OBJ / MTL reading, on small files written here and on the real models."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cpu_raster.errors import RasterlabError
-from cpu_raster.obj import Material, Mesh, load_obj, parse_obj_text
+from rasterlab.errors import RasterlabError
+from rasterlab.obj import Material, Mesh, load_obj, parse_obj_text
 
 MODELS = Path(__file__).resolve().parents[3] / "shared" / "models"
 REQUIRE_MODELS = os.environ.get("RASTERLAB_REQUIRE_MODELS") == "1"

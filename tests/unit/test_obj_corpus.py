@@ -13,9 +13,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-import cpu_raster.obj as obj_module
-from cpu_raster.errors import RasterlabError
-from cpu_raster.obj import Mesh, load_obj, parse_obj_text
+import rasterlab.obj as obj_module
+from rasterlab.errors import RasterlabError
+from rasterlab.obj import Mesh, load_obj, parse_obj_text
 
 try:
     import tomllib

@@ -9,12 +9,12 @@ import threading
 import numpy as np
 import pytest
 
-from cpu_raster.errors import RasterlabError
-from cpu_raster.prepare import prepare_scene
 from cpu_raster.render import draw
-from cpu_raster.scene import Camera, Light, RenderSettings, SceneObject
-from cpu_raster.shapes import grid_plane, uv_sphere
 from cpu_raster.threads import THREADS_ENV, run_parts, thread_count
+from rasterlab.errors import RasterlabError
+from rasterlab.prepare import prepare_scene
+from rasterlab.scene import Camera, Light, RenderSettings, SceneObject
+from rasterlab.shapes import grid_plane, uv_sphere
 from tests.helpers import make_scene, texture_file, visibility
 
 

@@ -1,4 +1,4 @@
-"""Tests for cpu_raster.report: report.html and report.json."""
+"""Tests for rasterlab.check.report: report.html and report.json."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ import re
 import numpy as np
 import pytest
 
-from cpu_raster.compare import compare_images
-from cpu_raster.errors import RasterlabError
-from cpu_raster.report import CaseResult, default_environment, write_report
+from rasterlab.check.compare import compare_images
+from rasterlab.check.report import CaseResult, default_environment, write_report
+from rasterlab.errors import RasterlabError
 
 ENV = {"platform": "Linux-test", "python": "3.11.7", "numpy": "2.4.6", "gl": "llvmpipe <x>"}
 

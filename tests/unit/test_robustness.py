@@ -26,11 +26,11 @@ import PIL.Image
 import pytest
 from PIL import Image
 
-from cpu_raster import cli
-from cpu_raster.errors import GpuUnavailableError
-from cpu_raster.prepare import prepare_scene
 from cpu_raster.render import draw
-from cpu_raster.scene import apply_overrides, load_scene
+from rasterlab import cli
+from rasterlab.errors import GpuUnavailableError
+from rasterlab.prepare import prepare_scene
+from rasterlab.scene import apply_overrides, load_scene
 from tests.helpers import one_error_line
 
 try:
@@ -230,7 +230,7 @@ def test_bad_input_path(folder, capsys, which):
 def test_too_large_image_is_refused_before_anything_is_allocated(folder, capsys, monkeypatch):
     """[image] width = 100000 and --size 100000x10: refused while reading, before
     prepare_scene or any buffer."""
-    import cpu_raster.prepare as prepare_module
+    import rasterlab.prepare as prepare_module
 
     def must_not_run(*args, **kwargs):
         raise AssertionError("prepare_scene ran for an image that is too large")
@@ -541,7 +541,7 @@ def _env() -> dict[str, str]:
 
 
 def test_real_process_bad_scene_and_bad_texture(folder):
-    cmd = [sys.executable, "-m", "cpu_raster", "render"]
+    cmd = [sys.executable, "-m", "rasterlab", "render"]
     scene = write_scene(folder, scene_text(camera="target = [0.0, 0.0, 3.0]"))
     bad = subprocess.run(cmd + [str(scene), "-o", "o.png"], cwd=folder, env=_env(),
                          capture_output=True, text=True, timeout=300)
@@ -574,7 +574,7 @@ GPU_SMALL_MAX = textwrap.dedent("""\
             super().__init__(*args, **kwargs)
             self.max_texture_size = 16
     gpu_ref.GpuRenderer = Small
-    from cpu_raster import cli
+    from rasterlab import cli
     sys.exit(cli.main(sys.argv[1:]))
     """)
 
@@ -599,7 +599,7 @@ def test_gpu_texture_beyond_max_size_is_downscaled_with_a_cli_warning(folder):
 def test_texture_near_the_bomb_limit_warns_in_the_cli_format(folder):
     """Between MAX_IMAGE_PIXELS and twice it, Pillow only warns: the render goes on."""
     script = ("import sys, PIL.Image; PIL.Image.MAX_IMAGE_PIXELS = 3000; "
-              "from cpu_raster import cli; sys.exit(cli.main(sys.argv[1:]))")
+              "from rasterlab import cli; sys.exit(cli.main(sys.argv[1:]))")
     proc = subprocess.run(
         [sys.executable, "-c", script, "render", "quad.obj", "--texture", "tex64.png",
          "--size", "8", "-o", "o.png"],

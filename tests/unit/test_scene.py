@@ -1,4 +1,4 @@
-"""load_scene / apply_overrides / parse_size / parse_vec3 (SPEC sections 2 and 3)."""
+"""load_scene / apply_overrides / parse_size / parse_vec3 (docs/contract.md §2, §3)."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from cpu_raster.errors import RasterlabError
-from cpu_raster.scene import (
+from rasterlab.errors import RasterlabError
+from rasterlab.scene import (
     Camera,
     Image,
     Light,
@@ -416,7 +416,7 @@ def test_uppercase_suffix_and_str_path(folder: Path) -> None:
 
 
 def test_demo_scene_loads_or_reports_missing_assets() -> None:
-    from cpu_raster.paths import demo_scene_path
+    from rasterlab.paths import demo_scene_path
 
     try:
         demo = demo_scene_path()

@@ -1,4 +1,4 @@
-"""Shading and texturing on the CPU backend against analytic images (SPEC section 4)."""
+"""Shading and texturing on the CPU backend against analytic images (docs/contract.md §4)."""
 
 from __future__ import annotations
 
@@ -7,10 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from cpu_raster.prepare import prepare_scene
 from cpu_raster.render import draw
-from cpu_raster.scene import Camera, Light, RenderSettings, SceneObject
-from cpu_raster.shapes import uv_sphere
+from rasterlab.prepare import prepare_scene
+from rasterlab.scene import Camera, Light, RenderSettings, SceneObject
+from rasterlab.shapes import uv_sphere
 from tests.helpers import (
     assert_close,
     make_scene,

@@ -1,4 +1,4 @@
-"""cpu_raster.transform: matrices against hand values and the conventions of SPEC section 4."""
+"""rasterlab.transform: matrices against hand values and the conventions of docs/contract.md §4."""
 
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from cpu_raster.scene import Camera, Light, SceneObject
-from cpu_raster.shapes import uv_sphere
-from cpu_raster.transform import (
+from rasterlab.scene import Camera, Light, SceneObject
+from rasterlab.shapes import uv_sphere
+from rasterlab.transform import (
     linearize_depth,
     look_at,
     model_matrix,

@@ -1,4 +1,4 @@
-"""The result of a render, the same for both backends (SPEC section 5)."""
+"""The result of a render, the same for both backends (docs/contract.md §5)."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .transform import linearize_depth
+from rasterlab.transform import linearize_depth
 
 
 @dataclass(frozen=True, eq=False)
@@ -27,6 +27,6 @@ def frame_from_buffers(color: np.ndarray, zbuf: np.ndarray, drawn: np.ndarray,
     """The Frame of read-back color (H, W, 3) uint8 and window-depth (H, W) float32
     buffers (row 0 at the top) and coverage (H, W) bool, as the GPU backend has them. (The
     CPU's shading pass writes the distance and coverage itself, from the same formula,
-    :func:`~cpu_raster.transform.window_to_distance`, or from the interpolated w.)"""
+    :func:`cpu_raster.fragment.window_to_distance`, or from the interpolated w.)"""
     return Frame(color=color, depth=linearize_depth(zbuf, proj, drawn),
                  coverage=drawn)

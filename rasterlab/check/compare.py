@@ -2,7 +2,7 @@
 
 Everything here works on 8-bit RGB images as numpy arrays of shape (H, W, 3), dtype uint8,
 row 0 at the top (the layout of ``Frame.color`` and of :func:`load_rgb`). The metrics are
-those of SPEC.md section 6; the pass/fail rule (a per-channel threshold plus an allowed
+those of docs/contract.md §6; the pass/fail rule (a per-channel threshold plus an allowed
 fraction of outlier pixels, and an allowed coverage mismatch) follows dEQP's threshold
 compare, and :func:`assert_images_close` writes the failing images and a heat map next to
 each other as matplotlib's ``check_figures_equal`` / pytest-mpl do.
@@ -42,8 +42,8 @@ from typing import Any
 import numpy as np
 from PIL import Image
 
-from .atomic import write_atomic
-from .errors import RasterlabError
+from rasterlab.atomic import write_atomic
+from rasterlab.errors import RasterlabError
 
 __all__ = [
     "HEAT_COVERAGE",
@@ -77,7 +77,7 @@ HEAT_COVERAGE = (255, 0, 255)
 
 @dataclass(frozen=True)
 class Metrics:
-    """The comparison of two RGB images of one size (SPEC.md section 6).
+    """The comparison of two RGB images of one size (docs/contract.md §6).
 
     Attributes:
         max_abs: largest absolute channel difference, 0..255.
@@ -486,7 +486,7 @@ def load_rgb(path: str | os.PathLike) -> np.ndarray:
     """Read an image file as (H, W, 3) uint8 RGB, row 0 at the top.
 
     Any Pillow mode is converted to RGB (gray is repeated, a palette is looked up, alpha is
-    dropped, not composited: SPEC.md ignores alpha).
+    dropped, not composited: the contract ignores alpha).
 
     Raises:
         RasterlabError: the file is missing, unreadable or not an image, naming the path.

@@ -1,7 +1,7 @@
-"""``rasterlab conformance``: every case of :mod:`cpu_raster.cases` on both backends.
+"""``rasterlab conformance``: every case of :mod:`rasterlab.check.cases` on both backends.
 
 For each case: prepare the scene once, draw it with the CPU rasterizer and with gpu_ref
-(OpenGL), compare (SPEC section 6) against the case's tolerance, run the case's extra
+(OpenGL), compare (docs/contract.md §6) against the case's tolerance, run the case's extra
 checks (an exact reference image, coverage counted over passes), save cpu / gpu / heat map
 PNGs, and finally write report.html and report.json. Exit 1 if any case fails.
 """
@@ -18,11 +18,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .cases import Case, all_cases
-from .compare import compare_images, heatmap, save_png
-from .prepare import prepare_scene
-from .render import draw
-from .report import CaseResult, default_environment, write_report
+from rasterlab.check.cases import Case, all_cases
+from rasterlab.check.compare import compare_images, heatmap, save_png
+from rasterlab.check.report import CaseResult, default_environment, write_report
+from rasterlab.prepare import prepare_scene
 
 
 def select(cases: list[Case], pattern: str | None) -> list[Case]:
@@ -58,6 +57,8 @@ def count_check(name: str, counts: np.ndarray) -> str:
 
 def run_case(case: Case, gpu, out_dir: Path) -> CaseResult:
     """Render one case on both backends and judge it."""
+    from cpu_raster.render import draw
+
     tol = case.tolerance
     prep = prepare_scene(case.scene)
     t0 = time.perf_counter()

@@ -2,7 +2,7 @@
 
 A :class:`Case` builds a Scene (or several, for coverage counting) and states how close the
 two backends must be. Analytic cases also carry an exact reference image that each backend
-is held to. ``all_cases(workdir)`` lists them; the runner is :mod:`cpu_raster.conformance`.
+is held to. ``all_cases(workdir)`` lists them; the runner is :mod:`rasterlab.check.conformance`.
 """
 
 from __future__ import annotations
@@ -14,10 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import shapes
-from .compare import save_png
-from .paths import assets_dir, models_dir
-from .scene import Camera, Image, Light, RenderSettings, Scene, SceneObject, load_scene
+from rasterlab import shapes
+from rasterlab.check.compare import save_png
+from rasterlab.paths import assets_dir, models_dir
+from rasterlab.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject, load_scene
 
 
 @dataclass(frozen=True)
@@ -173,7 +173,7 @@ def _structure_cases(tex: Path) -> list[Case]:
 def pixel_rays(cam: Camera, w: int, h: int) -> tuple[np.ndarray, np.ndarray]:
     """The eye (3,) and, for every pixel center, a direction (H, W, 3) float64 from the
     eye through it (to the far plane; not unit), for exact reference images."""
-    from .transform import look_at, projection
+    from rasterlab.transform import look_at, projection
 
     inv = np.linalg.inv(projection(cam, w, h) @ look_at(cam.eye, cam.target, cam.up))
     jj, ii = np.mgrid[0:h, 0:w]
@@ -275,7 +275,7 @@ def _checker_case(tex: Path) -> Case:
                       translate=(0.0, 0.0, -2.0))
     scene = Scene(Image(w, h, (0, 0, 0)), cam, Light((0.0, -1.0, 0.0), 0.0), RenderSettings(),
                   (obj,))
-    from .prepare import load_texture
+    from rasterlab.prepare import load_texture
 
     texels = load_texture(tex)  # row 0 at the bottom
     th, tw = texels.shape[:2]

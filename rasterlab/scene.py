@@ -1,4 +1,4 @@
-"""The scene: frozen dataclasses (SPEC section 3), ``load_scene`` and the CLI overrides.
+"""The scene: frozen dataclasses (docs/contract.md §3), ``load_scene`` and the CLI overrides.
 
 A scene comes from a TOML file, from a bare ``.obj`` (a default scene with a camera that
 frames the model), or is the built-in demo scene (``load_scene(None)``).
@@ -7,7 +7,7 @@ Scene file format
 -----------------
 TOML, UTF-8. Every table is optional except at least one ``[[object]]``; a missing key takes
 the default shown. Unknown tables or keys, wrong types and out-of-range values are errors
-(:class:`~cpu_raster.errors.RasterlabError`) that name the table and key. Integers are
+(:class:`~rasterlab.errors.RasterlabError`) that name the table and key. Integers are
 accepted wherever a number is expected (booleans are not); every number must be finite.
 Relative paths are relative to the scene file's folder and are stored absolute; a missing
 file, or a folder where a file is expected, is an error. ::
@@ -73,8 +73,8 @@ try:  # Python >= 3.11
 except ModuleNotFoundError:  # pragma: no cover - Python 3.10
     import tomli as tomllib  # type: ignore[no-redef]
 
-from .errors import RasterlabError
-from .obj import Mesh
+from rasterlab.errors import RasterlabError
+from rasterlab.obj import Mesh
 
 Vec3 = tuple[float, float, float]
 Color = tuple[int, int, int]
@@ -560,7 +560,7 @@ def default_camera(positions: Any, width: int = 800, height: int = 600) -> Camer
 
 
 def _load_bare_obj(path: Path) -> Scene:
-    from .obj import load_obj  # late import: obj.py is only needed for bare OBJ input
+    from rasterlab.obj import load_obj  # late import: obj.py is only needed for bare OBJ input
 
     mesh = load_obj(path)
     if len(mesh.positions) == 0:
@@ -579,7 +579,7 @@ def _load_bare_obj(path: Path) -> Scene:
 def load_scene(path: str | os.PathLike[str] | None = None) -> Scene:
     """Read a scene.
 
-    - ``None``: the built-in demo scene (``cpu_raster.paths.demo_scene_path()``).
+    - ``None``: the built-in demo scene (``rasterlab.paths.demo_scene_path()``).
     - a ``.toml`` file: the scene format in this module's docstring, fully validated.
     - a ``.obj`` file: a default scene: one object with that mesh, Phong shading, normals
       "auto", the MTL's ``map_Kd`` texture if any (``texture=None, use_mtl_texture=True``),
@@ -592,7 +592,7 @@ def load_scene(path: str | os.PathLike[str] | None = None) -> Scene:
     """
     if path is None:
         try:
-            from .paths import demo_scene_path
+            from rasterlab.paths import demo_scene_path
 
             demo = demo_scene_path()
         except FileNotFoundError as e:
@@ -633,7 +633,7 @@ def apply_overrides(
     wrap: str | None = None,
     cull: str | None = None,
 ) -> Scene:
-    """The command-line flags, applied to every object (SPEC section 2). None = not given.
+    """The command-line flags, applied to every object (docs/contract.md §2). None = not given.
 
     texture / normal_map: a path (relative to the current directory, must be a file) or
     "none" (texture "none": no texture, not even the MTL's). size: (width, height), checked

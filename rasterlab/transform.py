@@ -1,4 +1,4 @@
-"""Matrices, made once in numpy and shared by both backends (SPEC section 4).
+"""Matrices, made once in numpy and shared by both backends (docs/contract.md §4).
 
 All matrices are (4, 4) float64 acting on column vectors: ``p' = M @ p``.
 World and camera are right-handed, the camera looks down -z with y up (OpenGL).
@@ -10,9 +10,8 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-from numba import njit
 
-from .scene import Camera, SceneObject
+from rasterlab.scene import Camera, SceneObject
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -142,28 +141,15 @@ def view_direction(camera: Camera) -> np.ndarray:
     return _unit(np.asarray(camera.target, dtype=np.float64) - np.asarray(camera.eye))
 
 
-@njit(cache=True, error_model="numpy")
-def window_to_distance(z, a, b):
-    """One window depth z in [0, 1] -> distance along the view axis, for a projection with
-    proj[2, 2] = a and proj[2, 3] = b: z_ndc = (a z_e + b) / (-z_e), so -z_e = b / (z_ndc + a).
-    """
-    return b / (2.0 * np.float64(z) - 1.0 + a)
-
-
-@njit(cache=True, error_model="numpy")
-def _distance(zbuf, drawn, a, b, out):
-    for j in range(zbuf.shape[0]):
-        for i in range(zbuf.shape[1]):
-            out[j, i] = window_to_distance(zbuf[j, i], a, b) if drawn[j, i] else 0.0
-
-
 def linearize_depth(window_z: np.ndarray, proj: np.ndarray, drawn: np.ndarray) -> np.ndarray:
     """Window depth in [0, 1] -> distance along the view axis (-z_eye), 0 where not drawn.
 
     window_z: (H, W) float32; proj: the (4, 4) projection; drawn: (H, W) bool.
     Returns (H, W) float32.
     """
-    out = np.empty(np.shape(window_z), np.float32)
-    _distance(np.ascontiguousarray(window_z, np.float32), np.ascontiguousarray(drawn, bool),
-              float(proj[2, 2]), float(proj[2, 3]), out)
-    return out
+    a, b = float(proj[2, 2]), float(proj[2, 3])
+    z = np.asarray(window_z, np.float32).astype(np.float64)
+    drawn = np.asarray(drawn, bool)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        distance = b / (2.0 * z - 1.0 + a)
+    return np.where(drawn, distance, 0.0).astype(np.float32)

@@ -1,12 +1,12 @@
-"""The ``rasterlab`` command line (SPEC.md section 2).
+"""The ``rasterlab`` command line (docs/contract.md §2).
 
 ::
 
     rasterlab [--debug] render [INPUT] [-o OUT.png] [--backend cpu|gpu] [...]
     rasterlab [--debug] diff A.png B.png [--heatmap OUT.png] [--max-diff N]
                                          [--max-bad-fraction F] [--json]
-    rasterlab [--debug] conformance [...]     (cpu_raster.conformance.main)
-    rasterlab [--debug] bench [...]           (cpu_raster.bench.main)
+    rasterlab [--debug] conformance [...]     (rasterlab.check.conformance.main)
+    rasterlab [--debug] bench [...]           (rasterlab.check.bench.main)
 
 Exit codes: 0 success; 1 a comparison outside its tolerance; 2 bad input or usage (one
 line ``rasterlab: error: ...`` on stderr, never a traceback); 3 the GPU backend cannot run
@@ -15,7 +15,7 @@ here (one line ``rasterlab: error: GPU backend unavailable: <why>``); 130 interr
 user error or of a GPU failure before the one line; the exit code stays the same. Any
 other exception is a bug and propagates with its traceback.
 
-Choices made where SPEC.md is silent:
+Choices made where the contract (docs/contract.md) is silent:
 
 - ``-o`` must end in ``.png`` (the output is always a PNG); ``--depth`` must end in
   ``.npy`` or ``.png``; anything else is a usage error (exit 2), checked before rendering,
@@ -53,10 +53,9 @@ from typing import IO, NoReturn
 
 import numpy as np
 
-from .atomic import write_atomic
-from .errors import GpuUnavailableError, RasterlabError
-from .scene import CULLS, FILTERS, INTERPOLATIONS, SHADINGS, WRAPS
-from .warmup import compile_kernels, kernels_cached
+from rasterlab.atomic import write_atomic
+from rasterlab.errors import GpuUnavailableError, RasterlabError
+from rasterlab.scene import CULLS, FILTERS, INTERPOLATIONS, SHADINGS, WRAPS
 
 PROG = "rasterlab"
 DEFAULT_MAX_DIFF = 2
@@ -253,7 +252,8 @@ def _draw(prep, backend: str):
             raise GpuUnavailableError(f"the GPU backend is not installed ({e})") from e
         with gpu_ref.GpuRenderer() as r:
             return r.draw(prep)
-    from .render import draw
+    from cpu_raster.render import draw
+    from cpu_raster.warmup import compile_kernels, kernels_cached
 
     if not kernels_cached():
         _say(sys.stderr, COMPILING_NOTE)
@@ -262,9 +262,9 @@ def _draw(prep, backend: str):
 
 
 def cmd_render(args: argparse.Namespace) -> int:
-    from .compare import save_png
-    from .prepare import prepare_scene
-    from .scene import apply_overrides, load_scene, parse_size, parse_vec3
+    from rasterlab.check.compare import save_png
+    from rasterlab.prepare import prepare_scene
+    from rasterlab.scene import apply_overrides, load_scene, parse_size, parse_vec3
 
     out = _check_output(args.output, "-o", (".png",))
     depth_path = _check_output(args.depth, "--depth", (".npy", ".png")) if args.depth else None
@@ -301,7 +301,7 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 
 def cmd_diff(args: argparse.Namespace) -> int:
-    from .compare import compare_images, heatmap, load_rgb, save_png
+    from rasterlab.check.compare import compare_images, heatmap, load_rgb, save_png
 
     heat_path = _check_output(args.heatmap, "--heatmap", (".png",)) if args.heatmap else None
     a = load_rgb(args.a)

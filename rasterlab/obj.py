@@ -29,7 +29,7 @@ What is read
 
 What happens with bad input
 ---------------------------
-Errors are :class:`~cpu_raster.errors.RasterlabError` naming the file and, where there is
+Errors are :class:`~rasterlab.errors.RasterlabError` naming the file and, where there is
 one, the 1-based line (the first offending line of the file). No other exception escapes
 for any file contents.
 
@@ -74,7 +74,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cpu_raster.errors import RasterlabError
+from rasterlab.errors import RasterlabError
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .obj import Mesh
+from rasterlab.obj import Mesh
 
 
 def unit_rows(v: np.ndarray) -> np.ndarray:
@@ -30,7 +30,7 @@ def face_normals(corners: np.ndarray) -> np.ndarray:
 
 def averaged_normals(positions: np.ndarray, face_pos: np.ndarray) -> np.ndarray:
     """Per-position normals: the unit sum of the unit normals of every triangle that uses
-    the position (SPEC section 4). positions (P, 3), face_pos (F, 3) int -> (P, 3) float64."""
+    the position (docs/contract.md §4). positions (P, 3), face_pos (F, 3) int -> (P, 3) float64."""
     fn = face_normals(positions[face_pos])
     acc = np.zeros((len(positions), 3))
     for k in range(3):

@@ -27,8 +27,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from .paths import assets_dir, models_dir
-from .scene import (
+from rasterlab.paths import assets_dir, models_dir
+from rasterlab.scene import (
     Camera,
     Image,
     Light,
@@ -50,7 +50,7 @@ class BenchScene:
 
 def _sphere_scene(n_triangles: int, size: int, shading: str = "phong") -> Callable[[], Scene]:
     def build() -> Scene:
-        from .shapes import sphere_with_triangles
+        from rasterlab.shapes import sphere_with_triangles
 
         mesh = sphere_with_triangles(n_triangles)
         return Scene(
@@ -130,13 +130,13 @@ def _peak_mib() -> float:
 def cold_run(name: str, backend: str) -> dict:
     """In this (fresh) process: build and prepare one scene, render it once; the time of
     that first render and the peak memory of the process."""
-    from .prepare import prepare_scene
+    from rasterlab.prepare import prepare_scene
 
     scene = next(s for s in standard_scenes() if s.name == name).build()
     prep = prepare_scene(scene)
     t = time.perf_counter()
     if backend == "cpu":
-        from .render import draw
+        from cpu_raster.render import draw
 
         draw(prep)
     else:
@@ -148,7 +148,7 @@ def cold_run(name: str, backend: str) -> dict:
 
 
 def _cold(name: str, backend: str) -> dict | None:
-    cmd = [sys.executable, "-m", "cpu_raster.bench", "--cold-run", name, backend]
+    cmd = [sys.executable, "-m", "rasterlab.check.bench", "--cold-run", name, backend]
     env = dict(os.environ)
     root = str(Path(__file__).resolve().parent.parent)
     env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
@@ -170,7 +170,7 @@ def machine() -> dict:
         pass
     import numba
 
-    from .threads import thread_count
+    from cpu_raster.threads import thread_count
 
     return {"cpu": cpu, "cores": os.cpu_count(), "threads": thread_count(),
             "python": platform.python_version(), "numba": numba.__version__,
@@ -178,10 +178,9 @@ def machine() -> dict:
 
 
 def run(pattern: str | None, repeat: int, cold: bool, progress=None) -> dict:
+    from cpu_raster.render import draw
     from gpu_ref import GpuRenderer
-
-    from .prepare import prepare_scene
-    from .render import draw
+    from rasterlab.prepare import prepare_scene
 
     rows = []
     scenes = [s for s in standard_scenes()

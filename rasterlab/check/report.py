@@ -1,7 +1,7 @@
 """The conformance report: one self-contained ``report.html`` and a ``report.json``.
 
 The conformance runner renders each case on both backends, compares them with
-:func:`cpu_raster.compare.compare_images`, saves the PNGs into the output directory and
+:func:`rasterlab.check.compare.compare_images`, saves the PNGs into the output directory and
 hands a list of :class:`CaseResult` to :func:`write_report`. The HTML needs no JavaScript
 and no other file except those PNGs (linked by relative name); the JSON holds the same
 data for scripts.
@@ -23,9 +23,9 @@ from urllib.parse import quote
 
 import numpy as np
 
-from .atomic import write_atomic
-from .compare import Metrics
-from .errors import RasterlabError
+from rasterlab.atomic import write_atomic
+from rasterlab.check.compare import Metrics
+from rasterlab.errors import RasterlabError
 
 __all__ = ["CaseResult", "default_environment", "write_report"]
 

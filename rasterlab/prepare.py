@@ -16,12 +16,12 @@ from pathlib import Path
 import numpy as np
 from PIL import Image as PILImage
 
-from . import mesh as meshlib
-from . import obj as objlib
-from .errors import RasterlabError
-from .obj import Mesh
-from .scene import Scene, SceneObject
-from .transform import look_at, model_matrix, normal_matrix, projection, view_direction
+from rasterlab import mesh as meshlib
+from rasterlab import obj as objlib
+from rasterlab.errors import RasterlabError
+from rasterlab.obj import Mesh
+from rasterlab.scene import Scene, SceneObject
+from rasterlab.transform import look_at, model_matrix, normal_matrix, projection, view_direction
 
 SHADING_CODES = {"flat": 0, "gouraud": 1, "phong": 2}
 

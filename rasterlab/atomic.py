@@ -15,7 +15,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import IO
 
-from .errors import RasterlabError
+from rasterlab.errors import RasterlabError
 
 
 def write_atomic(path: str | os.PathLike, write: Callable[[IO[bytes]], None],

@@ -1,0 +1,120 @@
+"""The layering of the packages (README "Layout"), held by parsing every module's imports.
+
+- ``rasterlab`` (the core) imports neither backend, nor numba, nor moderngl;
+- ``cpu_raster`` does not import ``gpu_ref`` (nor moderngl); ``gpu_ref`` does not import
+  ``cpu_raster`` (nor numba);
+- only ``rasterlab.check`` and ``rasterlab.cli`` import both backends, and only inside
+  functions (lazily), so that importing them, ``rasterlab --help`` and ``rasterlab diff``
+  load no numba and no moderngl.
+"""
+
+from __future__ import annotations
+
+import ast
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+BACKENDS = ("cpu_raster", "gpu_ref")
+HEAVY = ("numba", "moderngl", "glcontext", "llvmlite")
+
+
+def _modules(package: str) -> list[Path]:
+    return sorted((REPO / package).rglob("*.py"))
+
+
+def _imports(path: Path) -> list[tuple[str, bool]]:
+    """(top-level module name, at module level?) for every import in the file."""
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    in_function = {id(sub) for node in ast.walk(tree)
+                   if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef))
+                   for sub in ast.walk(node)}
+    found = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:  # relative: resolve against the file's package
+                pkg = path.relative_to(REPO).parts[:-1]
+                base = list(pkg[: len(pkg) - node.level + 1])
+                names = [".".join(base + ([node.module] if node.module else []))]
+            else:
+                names = [node.module or ""]
+        else:
+            continue
+        for name in names:
+            found.append((name.split(".")[0], id(node) not in in_function))
+    return found
+
+
+def test_every_package_has_modules():
+    for package in ("rasterlab", "rasterlab/check", "cpu_raster", "gpu_ref"):
+        assert _modules(package), package
+
+
+@pytest.mark.parametrize("path", _modules("rasterlab"), ids=lambda p: str(p.relative_to(REPO)))
+def test_core_and_tools_import_rules(path: Path):
+    rel = path.relative_to(REPO).as_posix()
+    is_tool = rel.startswith("rasterlab/check/") or rel == "rasterlab/cli.py"
+    for name, at_top in _imports(path):
+        if name in BACKENDS or name in HEAVY:
+            assert is_tool, f"{rel}: the core imports {name}"
+            assert not at_top, f"{rel}: imports {name} at module level (must be lazy)"
+
+
+@pytest.mark.parametrize(("package", "forbidden"), [
+    ("cpu_raster", ("gpu_ref", "moderngl", "glcontext")),
+    ("gpu_ref", ("cpu_raster", "numba", "llvmlite")),
+])
+def test_backends_do_not_import_each_other(package: str, forbidden: tuple[str, ...]):
+    for path in _modules(package):
+        for name, _ in _imports(path):
+            assert name not in forbidden, f"{path.relative_to(REPO)} imports {name}"
+
+
+def _loaded_after(code: str) -> set[str]:
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        p for p in (str(REPO), os.environ.get("PYTHONPATH", "")) if p))
+    probe = code + "\nimport json, sys\nprint(json.dumps(sorted(sys.modules)))"
+    out = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True,
+                         text=True, timeout=120, check=True).stdout
+    return {m.split(".")[0] for m in json.loads(out.splitlines()[-1])}
+
+
+@pytest.mark.parametrize("code", [
+    "import rasterlab, rasterlab.check, rasterlab.cli, rasterlab.prepare, rasterlab.obj",
+    "from rasterlab import cli\ntry:\n    cli.main(['--help'])\nexcept SystemExit:\n    pass",
+    "from rasterlab import cli\ntry:\n    cli.main(['render', '--help'])\nexcept SystemExit:\n"
+    "    pass",
+])
+def test_help_and_core_load_neither_numba_nor_moderngl(code: str):
+    loaded = _loaded_after(code)
+    assert not loaded & set(HEAVY + BACKENDS), sorted(loaded & set(HEAVY + BACKENDS))
+
+
+def test_diff_loads_neither_numba_nor_moderngl(tmp_path):
+    import numpy as np
+    from PIL import Image
+
+    a = tmp_path / "a.png"
+    Image.fromarray(np.zeros((4, 4, 3), np.uint8)).save(a)
+    loaded = _loaded_after(
+        "from rasterlab import cli\n"
+        f"rc = cli.main(['diff', {json.dumps(str(a))}, {json.dumps(str(a))}])\n"
+        "assert rc == 0, rc")
+    assert not loaded & set(HEAVY + BACKENDS), sorted(loaded & set(HEAVY + BACKENDS))
+
+
+def test_gpu_backend_loads_no_numba():
+    loaded = _loaded_after("import gpu_ref")
+    assert "numba" not in loaded and "cpu_raster" not in loaded
+
+
+def test_cpu_backend_loads_no_moderngl():
+    loaded = _loaded_after("import cpu_raster")
+    assert "moderngl" not in loaded and "gpu_ref" not in loaded
