@@ -1,4 +1,5 @@
-"""Mesh preparation shared by both backends: normals, tangents, de-indexing to GL corners.
+"""The triangulated mesh (:class:`Mesh`, what the OBJ reader and rasterlab.shapes make) and
+its preparation shared by both backends: normals, tangents, de-indexing to GL corners.
 
 Everything here runs once per render in numpy; both backends consume the results, so the
 only thing that differs between them is rasterization and per-fragment arithmetic.
@@ -7,9 +8,60 @@ Corner arrays are "GL style": one entry per triangle corner, shape (F, 3, ...).
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from rasterlab.obj import Mesh
+if TYPE_CHECKING:  # Material lives with the MTL reader, which imports this module
+    from rasterlab.obj import Material
+
+
+@dataclass(frozen=True, eq=False)
+class Mesh:
+    """A triangulated OBJ mesh.
+
+    positions:   (P, 3) float64, the ``v`` lines (a w component or vertex colors dropped)
+    uvs:         (T, 2) float64, the ``vt`` lines (u, v; a third value dropped, a missing v is 0)
+    normals:     (N, 3) float64, the ``vn`` lines as written (not normalised)
+    face_pos:    (F, 3) int32, 0-based indices into positions
+    face_uv:     (F, 3) int32, 0-based indices into uvs, -1 where the face gave none
+    face_nrm:    (F, 3) int32, 0-based indices into normals, -1 where the face gave none
+    face_mat:    (F,)   int32, index into materials, -1 where no ``usemtl`` applied
+    materials:   the materials named by ``usemtl``, in first-use order
+    source:      the file it came from
+    warnings:    human-readable warnings met while reading (missing MTL, ignored elements)
+    """
+
+    positions: np.ndarray
+    uvs: np.ndarray
+    normals: np.ndarray
+    face_pos: np.ndarray
+    face_uv: np.ndarray
+    face_nrm: np.ndarray
+    face_mat: np.ndarray
+    materials: tuple[Material, ...] = ()
+    source: Path | None = None
+    warnings: tuple[str, ...] = field(default_factory=tuple)
+
+    @property
+    def has_uvs(self) -> bool:
+        """True when every face has texture indices."""
+        return self.face_uv.size > 0 and bool(np.all(self.face_uv >= 0))
+
+    @property
+    def has_normals(self) -> bool:
+        """True when every face has normal indices."""
+        return self.face_nrm.size > 0 and bool(np.all(self.face_nrm >= 0))
+
+    @property
+    def texture_path(self) -> Path | None:
+        """The ``map_Kd`` of the first material that has one (the object's texture), else None."""
+        for m in self.materials:
+            if m.map_kd is not None:
+                return m.map_kd
+        return None
 
 
 def unit_rows(v: np.ndarray) -> np.ndarray:

@@ -75,6 +75,7 @@ from pathlib import Path
 import numpy as np
 
 from rasterlab.errors import RasterlabError
+from rasterlab.mesh import Mesh
 
 
 @dataclass(frozen=True)
@@ -84,52 +85,6 @@ class Material:
     name: str
     kd: tuple[float, float, float] = (1.0, 1.0, 1.0)
     map_kd: Path | None = None
-
-
-@dataclass(frozen=True, eq=False)
-class Mesh:
-    """A triangulated OBJ mesh.
-
-    positions:   (P, 3) float64, the ``v`` lines (a w component or vertex colors dropped)
-    uvs:         (T, 2) float64, the ``vt`` lines (u, v; a third value dropped, a missing v is 0)
-    normals:     (N, 3) float64, the ``vn`` lines as written (not normalised)
-    face_pos:    (F, 3) int32, 0-based indices into positions
-    face_uv:     (F, 3) int32, 0-based indices into uvs, -1 where the face gave none
-    face_nrm:    (F, 3) int32, 0-based indices into normals, -1 where the face gave none
-    face_mat:    (F,)   int32, index into materials, -1 where no ``usemtl`` applied
-    materials:   the materials named by ``usemtl``, in first-use order
-    source:      the file it came from
-    warnings:    human-readable warnings met while reading (missing MTL, ignored elements)
-    """
-
-    positions: np.ndarray
-    uvs: np.ndarray
-    normals: np.ndarray
-    face_pos: np.ndarray
-    face_uv: np.ndarray
-    face_nrm: np.ndarray
-    face_mat: np.ndarray
-    materials: tuple[Material, ...] = ()
-    source: Path | None = None
-    warnings: tuple[str, ...] = field(default_factory=tuple)
-
-    @property
-    def has_uvs(self) -> bool:
-        """True when every face has texture indices."""
-        return self.face_uv.size > 0 and bool(np.all(self.face_uv >= 0))
-
-    @property
-    def has_normals(self) -> bool:
-        """True when every face has normal indices."""
-        return self.face_nrm.size > 0 and bool(np.all(self.face_nrm >= 0))
-
-    @property
-    def texture_path(self) -> Path | None:
-        """The ``map_Kd`` of the first material that has one (the object's texture), else None."""
-        for m in self.materials:
-            if m.map_kd is not None:
-                return m.map_kd
-        return None
 
 
 # ------------------------------------------------------------------------------------------

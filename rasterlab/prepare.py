@@ -19,7 +19,7 @@ from PIL import Image as PILImage
 from rasterlab import mesh as meshlib
 from rasterlab import obj as objlib
 from rasterlab.errors import RasterlabError
-from rasterlab.obj import Mesh
+from rasterlab.mesh import Mesh
 from rasterlab.scene import Scene, SceneObject
 from rasterlab.transform import look_at, model_matrix, normal_matrix, projection, view_direction
 

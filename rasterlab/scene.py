@@ -74,7 +74,7 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10
     import tomli as tomllib  # type: ignore[no-redef]
 
 from rasterlab.errors import RasterlabError
-from rasterlab.obj import Mesh
+from rasterlab.mesh import Mesh
 
 Vec3 = tuple[float, float, float]
 Color = tuple[int, int, int]

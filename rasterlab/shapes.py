@@ -1,6 +1,6 @@
 """Procedural meshes for tests, benchmarks and conformance cases (no files needed).
 
-Each returns a :class:`~rasterlab.obj.Mesh` exactly as ``load_obj`` would for the
+Each returns a :class:`~rasterlab.mesh.Mesh` exactly as ``load_obj`` would for the
 equivalent OBJ file: counter-clockwise triangles seen from outside, +y up.
 """
 
@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rasterlab.obj import Mesh
+from rasterlab.mesh import Mesh
 
 
 def _mesh(pos, uv, nrm, face_pos, face_uv=None, face_nrm=None) -> Mesh:

@@ -19,7 +19,7 @@ from PIL import Image as PILImage
 from cpu_raster.raster import rasterize, setup_triangles
 from cpu_raster.render import draw
 from rasterlab.check.compare import assert_images_close
-from rasterlab.obj import Mesh
+from rasterlab.mesh import Mesh
 from rasterlab.prepare import Prepared, prepare_scene
 from rasterlab.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
 from rasterlab.shapes import _mesh

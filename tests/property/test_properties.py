@@ -25,7 +25,7 @@ from cpu_raster.render import draw
 from rasterlab import shapes
 from rasterlab.check.cases import pixel_camera
 from rasterlab.errors import GpuUnavailableError
-from rasterlab.obj import Mesh
+from rasterlab.mesh import Mesh
 from rasterlab.prepare import Prepared, prepare_scene
 from rasterlab.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
 

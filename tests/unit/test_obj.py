@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from rasterlab.errors import RasterlabError
-from rasterlab.obj import Material, Mesh, load_obj, parse_obj_text
+from rasterlab.mesh import Mesh
+from rasterlab.obj import Material, load_obj, parse_obj_text
 
 MODELS = Path(__file__).resolve().parents[3] / "shared" / "models"
 REQUIRE_MODELS = os.environ.get("RASTERLAB_REQUIRE_MODELS") == "1"

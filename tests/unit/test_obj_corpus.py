@@ -15,7 +15,8 @@ from hypothesis import strategies as st
 
 import rasterlab.obj as obj_module
 from rasterlab.errors import RasterlabError
-from rasterlab.obj import Mesh, load_obj, parse_obj_text
+from rasterlab.mesh import Mesh
+from rasterlab.obj import load_obj, parse_obj_text
 
 try:
     import tomllib
