@@ -42,7 +42,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
+import re
 import sys
 import time
 import traceback
@@ -55,7 +57,16 @@ import numpy as np
 
 from rasterlab.atomic import write_atomic
 from rasterlab.errors import GpuUnavailableError, RasterlabError
-from rasterlab.scene import CULLS, FILTERS, INTERPOLATIONS, SHADINGS, WRAPS
+from rasterlab.scene import (
+    CULLS,
+    FILTERS,
+    INTERPOLATIONS,
+    SHADINGS,
+    WRAPS,
+    _check_size,
+    _Invalid,
+    _show,
+)
 
 PROG = "rasterlab"
 DEFAULT_MAX_DIFF = 2
@@ -75,6 +86,39 @@ class _Parser(argparse.ArgumentParser):
 
 
 # --------------------------------------------------------------------------- parser
+
+_SIZE_RE = re.compile(r"\s*(\d+)\s*(?:[xX]\s*(\d+)\s*)?")
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    """``--size``: "W" (a square W x W) or "WxH", positive integers, within the image limits."""
+    m = _SIZE_RE.fullmatch(text) if isinstance(text, str) else None
+    if m is None:
+        raise RasterlabError(f"--size: expected W or WxH (e.g. 800x600), got {_show(text)}")
+    w = int(m.group(1))
+    h = int(m.group(2)) if m.group(2) is not None else w
+    try:
+        _check_size(w, h, "--size")
+    except _Invalid as e:
+        raise RasterlabError(str(e)) from None
+    return (w, h)
+
+
+def parse_vec3(text: str, flag: str) -> tuple[float, float, float]:
+    """``X,Y,Z`` -> three finite floats; errors name ``flag`` (e.g. "--light")."""
+    parts = text.split(",") if isinstance(text, str) else []
+    try:
+        if len(parts) != 3:
+            raise ValueError
+        x, y, z = (float(s) for s in parts)
+    except ValueError:
+        raise RasterlabError(
+            f"{flag}: expected three numbers X,Y,Z (e.g. 0,0,-1), got {_show(text)}"
+        ) from None
+    if not all(math.isfinite(v) for v in (x, y, z)):
+        raise RasterlabError(f"{flag}: the numbers must be finite, got {_show(text)}")
+    return (x, y, z)
+
 
 
 def _non_negative_int(text: str) -> int:
@@ -264,7 +308,7 @@ def _draw(prep, backend: str):
 def cmd_render(args: argparse.Namespace) -> int:
     from rasterlab.check.compare import save_png
     from rasterlab.prepare import prepare_scene
-    from rasterlab.scene import apply_overrides, load_scene, parse_size, parse_vec3
+    from rasterlab.scene import apply_overrides, load_scene
 
     out = _check_output(args.output, "-o", (".png",))
     depth_path = _check_output(args.depth, "--depth", (".npy", ".png")) if args.depth else None

@@ -692,36 +692,3 @@ def apply_overrides(
     return dataclasses.replace(
         scene, image=image, camera=camera, light=new_light, render=render, objects=objects
     )
-
-
-_SIZE_RE = re.compile(r"\s*(\d+)\s*(?:[xX]\s*(\d+)\s*)?")
-
-
-def parse_size(text: str) -> tuple[int, int]:
-    """``--size``: "W" (a square W x W) or "WxH", positive integers, within the image limits."""
-    m = _SIZE_RE.fullmatch(text) if isinstance(text, str) else None
-    if m is None:
-        raise RasterlabError(f"--size: expected W or WxH (e.g. 800x600), got {_show(text)}")
-    w = int(m.group(1))
-    h = int(m.group(2)) if m.group(2) is not None else w
-    try:
-        _check_size(w, h, "--size")
-    except _Invalid as e:
-        raise RasterlabError(str(e)) from None
-    return (w, h)
-
-
-def parse_vec3(text: str, flag: str) -> tuple[float, float, float]:
-    """``X,Y,Z`` -> three finite floats; errors name ``flag`` (e.g. "--light")."""
-    parts = text.split(",") if isinstance(text, str) else []
-    try:
-        if len(parts) != 3:
-            raise ValueError
-        x, y, z = (float(s) for s in parts)
-    except ValueError:
-        raise RasterlabError(
-            f"{flag}: expected three numbers X,Y,Z (e.g. 0,0,-1), got {_show(text)}"
-        ) from None
-    if not all(math.isfinite(v) for v in (x, y, z)):
-        raise RasterlabError(f"{flag}: the numbers must be finite, got {_show(text)}")
-    return (x, y, z)

@@ -1,4 +1,4 @@
-"""load_scene / apply_overrides / parse_size / parse_vec3 (docs/contract.md §2, §3)."""
+"""load_scene / apply_overrides, and the CLI's parse_size / parse_vec3 (docs/contract.md §2, §3)."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 
+from rasterlab.cli import parse_size, parse_vec3
 from rasterlab.errors import RasterlabError
 from rasterlab.scene import (
     Camera,
@@ -18,8 +19,6 @@ from rasterlab.scene import (
     apply_overrides,
     default_camera,
     load_scene,
-    parse_size,
-    parse_vec3,
 )
 
 CUBE_OBJ = """\
