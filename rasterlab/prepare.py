@@ -12,6 +12,7 @@ import os
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 from PIL import Image as PILImage
@@ -89,6 +90,30 @@ class Prepared:
     corner_index: np.ndarray | None = None
 
 
+class PreparedPart(NamedTuple):
+    """One object's arrays before the scene concatenates them (F triangles, V vertices).
+
+    corners:       (F, 3, 3) float64 world-space corner positions
+    normals:       (F, 3, 3) float64 unit world-space corner normals
+    face_normals:  (F, 3) float64 unit world-space triangle normals
+    uvs:           (F, 3, 2) float64 texture coordinates per corner
+    tangents:      (F, 3, 4) float64 unit world tangent xyz and handedness w (zeros
+                   without a normal map)
+    info:          its :class:`PreparedObject` (slice, shading, color, textures)
+    positions:     (V, 3) float64 world-space vertex positions
+    corner_index:  (F, 3) int the vertex of each corner: corners == positions[corner_index]
+    """
+
+    corners: np.ndarray
+    normals: np.ndarray
+    face_normals: np.ndarray
+    uvs: np.ndarray
+    tangents: np.ndarray
+    info: PreparedObject
+    positions: np.ndarray
+    corner_index: np.ndarray
+
+
 def load_texture(path: str | os.PathLike[str], what: str = "texture") -> np.ndarray:
     """Read an image in any Pillow mode as (h, w, 3) uint8 RGB with row 0 at the BOTTOM,
     so that row floor(v · h) is the lectures' T(w·u, h·v). Alpha is ignored."""
@@ -126,9 +151,9 @@ def _corner_normals(obj: SceneObject, mesh: Mesh, model: np.ndarray) -> np.ndarr
 
 
 def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str,
-                   texture_loader=load_texture):
+                   texture_loader=load_texture) -> PreparedPart:
     """World-space corner arrays of one object, its :class:`PreparedObject`, and its world
-    vertex positions (V, 3) with the vertex of each corner (F, 3).
+    vertex positions with the vertex of each corner, as a :class:`PreparedPart`.
 
     ``texture_loader(path, what)`` reads an image as :func:`load_texture` does; the scene
     passes one that reads each file once, so objects that share a file share its array."""
@@ -163,7 +188,9 @@ def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str,
         shading = SHADING_CODES["phong"]
     info = PreparedObject(name, first, len(corners), shading, color.astype(np.float32),
                           texture, normal_map)
-    return corners, normals, face_n, uvs, tangents, info, world_pos, mesh.face_pos
+    return PreparedPart(corners=corners, normals=normals, face_normals=face_n, uvs=uvs,
+                        tangents=tangents, info=info, positions=world_pos,
+                        corner_index=mesh.face_pos)
 
 
 def prepare_scene(scene: Scene) -> Prepared:
@@ -200,21 +227,25 @@ def prepare_scene(scene: Scene) -> Prepared:
                 loaded.append(mesh)
         label = Path(mesh.source).name if mesh.source is not None else "mesh"
         part = prepare_object(obj, mesh, first, f"{k}:{label}", texture_loader)
-        first += part[5].count
+        first += part.info.count
         parts.append(part)
-    cat = [np.concatenate([p[i] for p in parts]).astype(np.float32) for i in range(5)]
-    tri_object = np.repeat(np.arange(len(parts), dtype=np.int32), [p[5].count for p in parts])
-    vertex_first = np.cumsum([0] + [len(p[6]) for p in parts])
-    positions = np.concatenate([p[6] for p in parts]).astype(np.float32)
-    corner_index = np.concatenate([np.asarray(p[7], np.int64) + vertex_first[k]
+
+    def cat(field: str) -> np.ndarray:
+        return np.concatenate([getattr(p, field) for p in parts]).astype(np.float32)
+
+    tri_object = np.repeat(np.arange(len(parts), dtype=np.int32), [p.info.count for p in parts])
+    vertex_first = np.cumsum([0] + [len(p.positions) for p in parts])
+    positions = cat("positions")
+    corner_index = np.concatenate([np.asarray(p.corner_index, np.int64) + vertex_first[k]
                                    for k, p in enumerate(parts)]).astype(np.int32)
     return Prepared(
         width=w, height=h, background=tuple(scene.image.background), view=view, proj=proj,
         view_proj=(proj @ view).astype(np.float32), light=light,
         ambient=float(scene.light.ambient), interpolation=scene.render.interpolation,
         filter=scene.render.filter, wrap=scene.render.wrap, cull=scene.render.cull,
-        world=cat[0], normals=cat[1], face_normals=cat[2], uvs=cat[3], tangents=cat[4],
-        tri_object=tri_object, objects=tuple(p[5] for p in parts),
+        world=cat("corners"), normals=cat("normals"), face_normals=cat("face_normals"),
+        uvs=cat("uvs"), tangents=cat("tangents"),
+        tri_object=tri_object, objects=tuple(p.info for p in parts),
         warnings=tuple(dict.fromkeys(w for m in loaded for w in m.warnings)),
         positions=positions, corner_index=corner_index,
     )
