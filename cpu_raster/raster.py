@@ -121,9 +121,9 @@ def _transform_corners(world, m):
     mt = _matrix(m)
     out = np.empty((f, 3, 4), np.float32)
     for t in range(f):
-        for k in range(3):
-            c = _corner_clip(world[t, k, 0], world[t, k, 1], world[t, k, 2], mt)
-            out[t, k, 0], out[t, k, 1], out[t, k, 2], out[t, k, 3] = c
+        for corner in range(3):
+            c = _corner_clip(world[t, corner, 0], world[t, corner, 1], world[t, corner, 2], mt)
+            out[t, corner, 0], out[t, corner, 1], out[t, corner, 2], out[t, corner, 3] = c
     return out
 
 
@@ -399,12 +399,13 @@ def _raster_band(band, nbands, x, y, z, area, bbox, tri, run_start, run_count, s
     """
     height = depth.shape[0]
     half = SUBPIXEL // 2
-    tl = band
-    while tl * BAND_ROWS < height:
-        for j in range(tl * BAND_ROWS, min(tl * BAND_ROWS + BAND_ROWS, height)):
+    # the band owns the tiles (runs of BAND_ROWS rows) band, band + nbands, band + 2 nbands...
+    tile = band
+    while tile * BAND_ROWS < height:
+        for j in range(tile * BAND_ROWS, min(tile * BAND_ROWS + BAND_ROWS, height)):
             depth[j, :] = 1.0
             ids[j, :] = -1
-        tl += nbands
+        tile += nbands
     for p in range(run_start.shape[0]):
         for row in range(run_start[p], run_start[p] + run_count[p]):
             # a cut triangle's row stands for its sub-triangles, drawn in its place
@@ -420,8 +421,8 @@ def _raster_band(band, nbands, x, y, z, area, bbox, tri, run_start, run_count, s
                     continue
                 # first tile of this band at or after row y0p; nbands is a power of two, so the
                 # band of a tile is tile & (nbands - 1), without a division
-                tile = y0p // BAND_ROWS
-                first_tile = tile + ((band - (tile & (nbands - 1))) & (nbands - 1))
+                top_tile = y0p // BAND_ROWS
+                first_tile = top_tile + ((band - (top_tile & (nbands - 1))) & (nbands - 1))
                 if first_tile * BAND_ROWS > y1p:
                     continue
                 ax, bx, cx = np.int64(x[t, 0]), np.int64(x[t, 1]), np.int64(x[t, 2])
@@ -430,9 +431,10 @@ def _raster_band(band, nbands, x, y, z, area, bbox, tri, run_start, run_count, s
                 b0 = edge_bias(bx, by, cx, cy)
                 b1 = edge_bias(cx, cy, ax, ay)
                 b2 = edge_bias(ax, ay, bx, by)
-                za = np.float64(z[t, 0])
-                dz1 = z[t, 1] - za
-                dz2 = z[t, 2] - za
+                # window depth (0..1) of corner 0, and of corners 1, 2 relative to it
+                win_z0 = np.float64(z[t, 0])
+                win_dz1 = z[t, 1] - win_z0
+                win_dz2 = z[t, 2] - win_z0
                 inv_area = 1.0 / area[t]
                 i0 = bbox[t, 0]
                 i1 = bbox[t, 1]
@@ -440,28 +442,29 @@ def _raster_band(band, nbands, x, y, z, area, bbox, tri, run_start, run_count, s
                 s0 = -(cy - by) * SUBPIXEL
                 s1 = -(ay - cy) * SUBPIXEL
                 s2 = -(by - ay) * SUBPIXEL
-                dzdx = (s1 * dz1 + s2 * dz2) * inv_area
-                tl = first_tile
-                while tl * BAND_ROWS <= y1p:
-                    jr0 = max(tl * BAND_ROWS, y0p)
-                    jr1 = min(tl * BAND_ROWS + BAND_ROWS - 1, y1p)
+                win_dzdx = (s1 * win_dz1 + s2 * win_dz2) * inv_area
+                tile = first_tile
+                while tile * BAND_ROWS <= y1p:
+                    jr0 = max(tile * BAND_ROWS, y0p)
+                    jr1 = min(tile * BAND_ROWS + BAND_ROWS - 1, y1p)
                     for j in range(jr0, jr1 + 1):
                         py = np.int64(j) * SUBPIXEL + half
                         e0 = (cx - bx) * (py - by) - (cy - by) * (px0 - bx) + b0
                         e1 = (ax - cx) * (py - cy) - (ay - cy) * (px0 - cx) + b1
                         e2 = (bx - ax) * (py - ay) - (by - ay) * (px0 - ax) + b2
-                        # window depth is affine in i along the row: z = zrow + (i - i0) dzdx
-                        zrow = za + ((e1 - b1) * dz1 + (e2 - b2) * dz2) * inv_area
+                        # window depth is affine in i along the row:
+                        # win_z = win_zrow + (i - i0) win_dzdx
+                        win_zrow = win_z0 + ((e1 - b1) * win_dz1 + (e2 - b2) * win_dz2) * inv_area
                         for i in range(i0, i1 + 1):
                             if (e0 | e1 | e2) >= 0:
-                                zz = np.float32(zrow + (i - i0) * dzdx)
-                                if zz < depth[j, i]:
-                                    depth[j, i] = zz
+                                win_z = np.float32(win_zrow + (i - i0) * win_dzdx)
+                                if win_z < depth[j, i]:
+                                    depth[j, i] = win_z
                                     ids[j, i] = t
                             e0 += s0
                             e1 += s1
                             e2 += s2
-                    tl += nbands
+                    tile += nbands
 
 
 def rasterize(setup: Setup, width: int, height: int, nbands: int | None = None, *,
