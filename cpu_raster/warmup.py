@@ -76,8 +76,11 @@ def _tiny_prepared():
 
 
 def compile_geometry() -> None:
-    """Compile (or load) the setup and rasterization kernels."""
+    """Compile (or load) the setup and rasterization kernels, and the OBJ fast path."""
     from cpu_raster.raster import rasterize, setup_triangles
+    from rasterlab.obj_fast import scan_bytes
+
+    scan_bytes(b"v 0 0 0\nf 1 1 1\n")
 
     prep = _tiny_prepared()
     setup = setup_triangles(prep.world, prep.view_proj, prep.width, prep.height, False,

@@ -66,10 +66,11 @@ face numbering.
 from __future__ import annotations
 
 import codecs
+import importlib.util
 import os
 import re
+import sys
 from dataclasses import dataclass, field
-from itertools import compress
 from pathlib import Path
 
 import numpy as np
@@ -95,21 +96,73 @@ class Material:
 MAX_COORDINATE = 1e30
 
 
-def load_obj(path: str | os.PathLike[str]) -> Mesh:
+#: The parsers ``load_obj`` and ``parse_obj_text`` may use (``parser=``): "general" reads
+#: every line in Python; "fast" tries the compiled fast path (:mod:`rasterlab.obj_fast`)
+#: first, which hands every file it does not fully understand to the general parser; "auto"
+#: is "fast" when numba is already loaded or the file has at least ``FAST_MIN_BYTES``
+#: (where the fast path pays for importing numba), else "general". All three give the
+#: same mesh, or the same error, for every file.
+PARSERS = ("auto", "fast", "general")
+FAST_MIN_BYTES = 1 << 20
+
+
+def load_obj(path: str | os.PathLike[str], *, parser: str = "auto") -> Mesh:
     """Read an OBJ file (and the MTL files it names) into a :class:`Mesh`.
 
     Raises :class:`RasterlabError` (file, line, reason) for anything wrong with the file;
     see the module docstring for what counts as an error and what only as a warning.
+    ``parser``: one of :data:`PARSERS`.
     """
     source = Path(path)
-    return parse_obj_text(read_text(source), source)
+    return parse_obj_bytes(read_bytes(source), source, parser=parser)
 
 
-def parse_obj_text(text: str, source: str | os.PathLike[str]) -> Mesh:
+def parse_obj_text(text: str, source: str | os.PathLike[str], *, parser: str = "auto") -> Mesh:
     """Parse OBJ text already in memory. ``source`` names it in messages; MTL files named by
     ``mtllib`` are looked up in ``source``'s folder."""
     src = Path(source)
-    return _ObjParser(text, src).parse()
+    if parser != "general" and text.isascii():
+        return parse_obj_bytes(text.encode("ascii"), src, parser=parser)
+    return _ObjParser(src).parse(text)
+
+
+def parse_obj_bytes(data: bytes, source: str | os.PathLike[str], *,
+                    parser: str = "auto") -> Mesh:
+    """Parse the bytes of an OBJ file (decoded as :func:`read_text` does)."""
+    src = Path(source)
+    if parser not in PARSERS:
+        raise ValueError(f"parser must be one of {PARSERS}, got {parser!r}")
+    if _fast_path_wanted(len(data), parser):
+        from rasterlab import obj_fast  # numba, imported only here (README "Layout")
+
+        fast = obj_fast.scan_bytes(data)
+        if fast is not None:
+            return _ObjParser(src).from_fast(fast)
+    return _ObjParser(src).parse(_decode(data, src))
+
+
+def _fast_path_wanted(nbytes: int, parser: str) -> bool:
+    if parser == "general" or nbytes == 0:
+        return False
+    if parser == "auto" and "numba" not in sys.modules and nbytes < FAST_MIN_BYTES:
+        return False
+    return importlib.util.find_spec("numba") is not None
+
+
+def read_bytes(path: str | os.PathLike[str]) -> bytes:
+    """The bytes of a file; :class:`RasterlabError` for a missing file, a directory, an
+    unreadable file."""
+    p = Path(path)
+    try:
+        return p.read_bytes()
+    except FileNotFoundError:
+        raise RasterlabError("file not found", p) from None
+    except IsADirectoryError:
+        raise RasterlabError("is a directory, not a file", p) from None
+    except OSError as e:
+        raise RasterlabError(f"cannot read file: {e.strerror or e}", p) from None
+    except ValueError as e:  # e.g. an embedded NUL in the file name
+        raise RasterlabError(f"invalid file name: {e}", p) from None
 
 
 def read_text(path: str | os.PathLike[str]) -> str:
@@ -120,17 +173,7 @@ def read_text(path: str | os.PathLike[str]) -> str:
     that do not decode (naming the line) and NUL characters (naming the line).
     """
     p = Path(path)
-    try:
-        data = p.read_bytes()
-    except FileNotFoundError:
-        raise RasterlabError("file not found", p) from None
-    except IsADirectoryError:
-        raise RasterlabError("is a directory, not a file", p) from None
-    except OSError as e:
-        raise RasterlabError(f"cannot read file: {e.strerror or e}", p) from None
-    except ValueError as e:  # e.g. an embedded NUL in the file name
-        raise RasterlabError(f"invalid file name: {e}", p) from None
-    return _decode(data, p)
+    return _decode(read_bytes(p), p)
 
 
 # ------------------------------------------------------------------------------------------
@@ -292,72 +335,6 @@ def _vectors(
 # Face vertices
 # ------------------------------------------------------------------------------------------
 
-# Bytes allowed in the joined face tokens of the fast path: digits, '/', '-', '+', ' '.
-_FACE_BYTE_OK = np.zeros(256, dtype=bool)
-_FACE_BYTE_OK[[ord(c) for c in "0123456789/-+ "]] = True
-_MAX_INDEX_DIGITS = 18  # fits int64 without overflow
-
-
-def _face_vertices_fast(tokens: list[str]) -> tuple[np.ndarray, bool, bool] | None:
-    """Parse face-vertex tokens that all share one form, vectorised.
-
-    Returns (raw (n, 3) int64 with 0 for absent fields, has_uv, has_normal), or None when
-    the tokens are not uniform and well-formed (the slow path then finds the error)."""
-    t0 = tokens[0]
-    ns = t0.count("/")
-    ntok = len(tokens)
-    s = " ".join(tokens)
-    if ns == 0:
-        cols, has_t, has_n = (0,), False, False
-    elif ns == 1:
-        cols, has_t, has_n = (0, 1), True, False
-    elif ns == 2 and "//" in t0:
-        if s.count("//") != ntok:
-            return None
-        s = s.replace("//", "/")
-        ns = 1
-        cols, has_t, has_n = (0, 2), False, True
-    elif ns == 2:
-        cols, has_t, has_n = (0, 1, 2), True, True
-    else:
-        return None
-    if not s.isascii():
-        return None
-    b = np.frombuffer(s.encode("ascii"), dtype=np.uint8)
-    if not _FACE_BYTE_OK[b].all():
-        return None
-    sp = b == 32
-    sl = b == 47
-    if np.count_nonzero(sl) != ns * ntok:
-        return None
-    sep_at = np.flatnonzero(sp | sl)
-    # Every token has exactly ns slashes: the separators run (ns slashes, one space) repeated.
-    if sep_at.size != ntok * (ns + 1) - 1:
-        return None
-    if ns and not (sp[sep_at] == (np.arange(1, sep_at.size + 1) % (ns + 1) == 0)).all():
-        return None
-    starts = np.concatenate(([0], sep_at + 1))
-    ends = np.concatenate((sep_at, [b.size]))
-    width = ends - starts
-    if width.min() < 1 or width.max() > _MAX_INDEX_DIGITS:
-        return None
-    sign = (b == 45) | (b == 43)
-    if sign.any():
-        at_start = np.zeros(b.size, dtype=bool)
-        at_start[starts] = True
-        if (sign & ~at_start).any():
-            return None
-        if (sign[starts] & (width < 2)).any():
-            return None
-    vals = np.fromstring(s.replace("/", " "), dtype=np.int64, sep=" ")
-    k = len(cols)
-    if vals.size != ntok * k:  # pragma: no cover - guarded by the checks above
-        return None
-    raw = np.zeros((ntok, 3), dtype=np.int64)
-    raw[:, list(cols)] = vals.reshape(ntok, k)
-    return raw, has_t, has_n
-
-
 _INDEX_CLAMP = 1 << 62  # larger indices are out of range anyway; keeps int64 arithmetic safe
 
 
@@ -368,7 +345,7 @@ def _parse_index(field_text: str) -> int | None:
     return max(-_INDEX_CLAMP, min(_INDEX_CLAMP, v))
 
 
-def _face_vertices_slow(
+def _face_vertices(
     tokens: list[str], lens: list[int], lines: list[int], source: Path
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Token by token, with exact errors. Returns raw (n, 3) int64, has_uv (n,), has_nrm (n,)."""
@@ -563,9 +540,6 @@ _STREAM_NAMES = ("position", "texture", "normal")
 _STREAM_PLURAL = ("positions (v)", "texture coordinates (vt)", "normals (vn)")
 
 
-_FAST_SCAN = True  # tests switch it off to check both scanners agree
-
-
 @dataclass
 class _Scan:
     """What one pass over the lines collects: per stream (tokens, tokens per line, line
@@ -605,8 +579,8 @@ class _Scan:
 _STREAM_KEYWORDS = frozenset(("v", "vt", "vn", "f", "fo"))
 
 
-def _scan_slow(lines: list[str]) -> _Scan:
-    """The reference scanner: one Python step per line."""
+def _scan_lines(lines: list[str]) -> _Scan:
+    """One Python step per line: the tokens of each stream, and the other lines handled."""
     sc = _Scan(([], [], []), ([], [], []), ([], [], []), ([], [], []))
     streams = {"v": sc.v, "vt": sc.t, "vn": sc.n}
     f_flat, f_lens, f_lines = sc.f
@@ -634,109 +608,23 @@ def _scan_slow(lines: list[str]) -> _Scan:
     return sc
 
 
-_OTHER_WS = "\t\x0b\x0c\x1c\x1d\x1e\x1f"  # ASCII whitespace to str.split besides " \\n"
-_OTHER_WS_RE = re.compile(f"[{_OTHER_WS}]")
-_COMMENT_RE = re.compile(r"#[^\n]*")
-_LEADING_WS_RE = re.compile(r"^ +", re.MULTILINE)
-_SPACE, _NL, _V, _T, _N, _F, _O = (ord(c) for c in " \nvtnfo")
-
-
-def _scan_fast(text: str) -> _Scan | None:
-    """The same as ``_scan_slow(_split_lines(text))`` for ASCII text without continuation
-    lines, with the v / vt / vn / f lines classified and tokenised by numpy over bytes and
-    only the other lines (comments, usemtl, ...) visited in Python. None: use the slow one."""
-    canon = text
-    if "#" in canon:
-        canon = _COMMENT_RE.sub("", canon)
-    if any(c in canon for c in _OTHER_WS):
-        canon = _OTHER_WS_RE.sub(" ", canon)
-    if canon.startswith(" ") or "\n " in canon:
-        canon = _LEADING_WS_RE.sub("", canon)
-    b = np.frombuffer(canon.encode("ascii"), dtype=np.uint8)
-    nl = np.flatnonzero(b == _NL)
-    starts = np.concatenate(([0], nl + 1))
-    ends = np.concatenate((nl, [b.size]))
-    pad = np.concatenate((b, np.full(3, _NL, dtype=np.uint8)))
-    c0, c1, c2 = pad[starts], pad[starts + 1], pad[starts + 2]
-    # A keyword of one byte ends at c1, of two bytes at c2 (space, or the line's end).
-    end1 = (c1 == _SPACE) | (ends - starts == 1)
-    end2 = (c2 == _SPACE) | (ends - starts == 2)
-    kind = np.zeros(starts.size, dtype=np.uint8)  # 0 other, 1 v, 2 vt, 3 vn, 4 f
-    kind[(c0 == _V) & end1] = 1
-    kind[(c0 == _V) & (c1 == _T) & end2] = 2
-    kind[(c0 == _V) & (c1 == _N) & end2] = 3
-    kind[(c0 == _F) & end1] = 4
-    kind[(c0 == _F) & (c1 == _O) & end2] = 4
-    kwlen = np.where((kind == 2) | (kind == 3) | ((kind == 4) & (c1 == _O)), 2, 1)
-
-    sc = _Scan(([], [], []), ([], [], []), ([], [], []), ([], [], []))
-    other = np.flatnonzero(kind == 0)
-    if other.size:
-        orig = text.split("\n")
-        for i in other.tolist():
-            if not sc.other_line(i + 1, orig[i]):
-                return None  # pragma: no cover - cannot happen after the canonicalisation
-
-    blank = b.copy()
-    has_kw = kind > 0
-    blank[starts[has_kw]] = _SPACE
-    two = has_kw & (kwlen == 2)
-    blank[starts[two] + 1] = _SPACE
-    line_bytes = ends - starts + 1  # with its newline
-    line_bytes[-1] -= 1
-    byte_kind = np.repeat(kind, line_bytes)
-    for k, target in ((1, sc.v), (2, sc.t), (3, sc.n), (4, None)):
-        rows = np.flatnonzero(kind == k)
-        if rows.size == 0:
-            continue
-        sel = blank[byte_kind == k]
-        toks = sel.tobytes().decode("ascii").split()
-        ws = (sel == _SPACE) | (sel == _NL)
-        tok_start = np.flatnonzero(~ws & np.concatenate(([True], ws[:-1])))
-        row_start = np.cumsum(line_bytes[rows]) - line_bytes[rows]
-        owner = np.searchsorted(row_start, tok_start, side="right") - 1
-        lens = np.bincount(owner, minlength=rows.size)
-        if int(lens.sum()) != len(toks):  # pragma: no cover - defensive
-            return None
-        lines = (rows + 1).tolist()
-        if target is not None:
-            target[0].extend(toks)
-            target[1].extend(lens.tolist())
-            target[2].extend(lines)
-            continue
-        keep = lens >= 3
-        if not keep.all():
-            sc.short_faces.extend((rows[~keep] + 1).tolist())
-            toks = list(compress(toks, np.repeat(keep, lens).tolist()))
-            lens = lens[keep]
-            lines = (rows[keep] + 1).tolist()
-        sc.f[0].extend(toks)
-        sc.f[1].extend(lens.tolist())
-        sc.f[2].extend(lines)
-    return sc
-
-
 class _ObjParser:
-    """One pass over the lines collecting tokens per keyword; then vectorised conversion."""
+    """The general parser: one Python step per line collecting tokens per keyword, then the
+    conversion of each stream with its errors; or, given the fast path's arrays, only the
+    other lines, the warnings and the materials (:meth:`from_fast`)."""
 
-    def __init__(self, text: str, source: Path) -> None:
-        self.text = text
+    def __init__(self, source: Path) -> None:
         self.source = source
         self.warnings: list[str] = []
 
-    def parse(self) -> Mesh:
+    def parse(self, text: str) -> Mesh:
         source = self.source
-        text = _normalize(self.text)
-        sc = None
-        if _FAST_SCAN and text.isascii() and "\\" not in text:
-            sc = _scan_fast(text)
-        if sc is None:
-            sc = _scan_slow(_split_lines(text))
+        sc = _scan_lines(_split_lines(text))
         v_flat, v_lens, v_lines = sc.v
         t_flat, t_lens, t_lines = sc.t
         n_flat, n_lens, n_lines = sc.n
         f_flat, f_lens, f_lines = sc.f
-        short_faces, mtllibs, ignored = sc.short_faces, sc.mtllibs, sc.ignored
+        short_faces, ignored = sc.short_faces, sc.ignored
         f_line_arr = np.asarray(f_lines, dtype=np.int64)
         mat_events = [
             (int(np.searchsorted(f_line_arr, lineno)), name, lineno) for name, lineno in sc.usemtl
@@ -757,10 +645,27 @@ class _ObjParser:
         counts = (len(positions), len(uvs), len(normals))
         resolved = self._face_indices(f_flat, f_lens, f_lines, stream_lines, counts)
         face_pos, face_uv, face_nrm, tri_owner = _fans(resolved, f_lens)
+        return self._mesh(positions, uvs, normals, face_pos, face_uv, face_nrm, tri_owner,
+                          len(f_lines), sc.mtllibs, mat_events)
 
-        materials, face_line_mat = self._materials(mtllibs, mat_events, len(f_lines))
+    def from_fast(self, fast) -> Mesh:
+        """The mesh from :func:`rasterlab.obj_fast.scan_bytes`'s arrays:
+        its other lines go through the general line handler, then warnings and materials."""
+        sc = _Scan(([], [], []), ([], [], []), ([], [], []), ([], [], []))
+        polygons_before: dict[int, int] = {}
+        for s0, s1, lineno, npoly in fast.other.tolist():
+            sc.other_line(lineno, fast.data[s0:s1].decode("ascii"))
+            polygons_before[lineno] = npoly
+        mat_events = [(polygons_before[lineno], name, lineno) for name, lineno in sc.usemtl]
+        self._warn_ignored(sc.ignored, fast.short_faces.tolist())
+        npoly = int(fast.tri_owner[-1]) + 1
+        return self._mesh(fast.positions, fast.uvs, fast.normals, fast.face_pos, fast.face_uv,
+                          fast.face_nrm, fast.tri_owner, npoly, sc.mtllibs, mat_events)
+
+    def _mesh(self, positions, uvs, normals, face_pos, face_uv, face_nrm, tri_owner, npoly,
+              mtllibs, mat_events) -> Mesh:
+        materials, face_line_mat = self._materials(mtllibs, mat_events, npoly)
         face_mat = face_line_mat[tri_owner].astype(np.int32)
-
         return Mesh(
             positions=positions,
             uvs=uvs,
@@ -770,7 +675,7 @@ class _ObjParser:
             face_nrm=face_nrm,
             face_mat=face_mat,
             materials=materials,
-            source=source,
+            source=self.source,
             warnings=tuple(self.warnings),
         )
 
@@ -780,16 +685,8 @@ class _ObjParser:
         """0-based (position, texture, normal) index per face vertex, (n, 3) int64, -1 absent."""
         source = self.source
         nfl = len(f_lines)
-        fast = _face_vertices_fast(f_flat)
-        if fast is not None:
-            raw, ht, hn = fast
-            has = np.empty((len(f_flat), 3), dtype=bool)
-            has[:, 0] = True
-            has[:, 1] = ht
-            has[:, 2] = hn
-        else:
-            raw, ht_tok, hn_tok = _face_vertices_slow(f_flat, f_lens, f_lines, source)
-            has = np.column_stack((np.ones(len(raw), dtype=bool), ht_tok, hn_tok))
+        raw, ht_tok, hn_tok = _face_vertices(f_flat, f_lens, f_lines, source)
+        has = np.column_stack((np.ones(len(raw), dtype=bool), ht_tok, hn_tok))
 
         owner = np.repeat(np.arange(nfl), f_lens)
         resolved = np.full(raw.shape, -1, dtype=np.int64)

@@ -125,3 +125,34 @@ def pixel_plane_mesh(pixels: np.ndarray, tris: np.ndarray, width: int, height: i
     the winding is whatever ``tris`` says (use cull "none" for mixed windings)."""
     pos = np.c_[pixels[:, 0], -pixels[:, 1], np.zeros(len(pixels))]
     return _mesh(pos, np.zeros((0, 2)), np.zeros((0, 3)), tris)
+
+
+def write_obj(path, mesh: Mesh, fmt: str = "%.9g") -> None:
+    """Write ``mesh`` as an OBJ file: its ``v``, ``vt``, ``vn`` lines (numbers in ``fmt``)
+    and one ``f`` line per triangle in the form its indices allow (``v``, ``v/vt``,
+    ``v//vn`` or ``v/vt/vn``; 1-based). Materials are not written. For benchmarks and
+    tests: ``load_obj`` reads back the same indices and, with ``fmt="%r"``-exact numbers,
+    the same positions."""
+    parts = ["# written by rasterlab.shapes.write_obj\n"]
+    for kw, arr in (("v", mesh.positions), ("vt", mesh.uvs), ("vn", mesh.normals)):
+        if len(arr):
+            line = kw + (" " + fmt) * arr.shape[1] + "\n"
+            parts.append((line * len(arr)) % tuple(np.asarray(arr, np.float64).ravel().tolist()))
+    has_t = mesh.face_uv.size > 0 and bool(np.all(mesh.face_uv >= 0))
+    has_n = mesh.face_nrm.size > 0 and bool(np.all(mesh.face_nrm >= 0))
+    cols = [mesh.face_pos + 1]
+    corner = "%d"
+    if has_t and has_n:
+        cols += [mesh.face_uv + 1, mesh.face_nrm + 1]
+        corner = "%d/%d/%d"
+    elif has_t:
+        cols.append(mesh.face_uv + 1)
+        corner = "%d/%d"
+    elif has_n:
+        cols.append(mesh.face_nrm + 1)
+        corner = "%d//%d"
+    idx = np.stack(cols, axis=-1).reshape(len(mesh.face_pos), -1)  # (F, 3 * len(cols))
+    line = "f " + " ".join([corner] * 3) + "\n"
+    parts.append((line * len(idx)) % tuple(idx.ravel().tolist()))
+    with open(path, "w", encoding="ascii", newline="\n") as f:
+        f.writelines(parts)

@@ -1,6 +1,8 @@
 """The layering of the packages (README "Layout"), held by parsing every module's imports.
 
-- ``rasterlab`` (the core) imports neither backend, nor numba, nor moderngl;
+- ``rasterlab`` (the core) imports neither backend, nor numba, nor moderngl; the one
+  exception is ``rasterlab/obj_fast.py``, the compiled OBJ fast path, which imports numba
+  and which the core imports only inside ``rasterlab.obj.parse_obj_bytes`` (lazily);
 - ``cpu_raster`` does not import ``gpu_ref`` (nor moderngl); ``gpu_ref`` does not import
   ``cpu_raster`` (nor numba);
 - only ``rasterlab.check`` and ``rasterlab.cli`` import both backends, and only inside
@@ -57,14 +59,47 @@ def test_every_package_has_modules():
         assert _modules(package), package
 
 
+NUMBA_MODULE = "rasterlab/obj_fast.py"  # the core's one numba module (README "Layout")
+
+
 @pytest.mark.parametrize("path", _modules("rasterlab"), ids=lambda p: str(p.relative_to(REPO)))
 def test_core_and_tools_import_rules(path: Path):
     rel = path.relative_to(REPO).as_posix()
     is_tool = rel.startswith("rasterlab/check/") or rel == "rasterlab/cli.py"
     for name, at_top in _imports(path):
+        if rel == NUMBA_MODULE and name in ("numba", "llvmlite"):
+            continue
         if name in BACKENDS or name in HEAVY:
             assert is_tool, f"{rel}: the core imports {name}"
             assert not at_top, f"{rel}: imports {name} at module level (must be lazy)"
+
+
+def _imports_of_module(path: Path, module: str) -> list[bool]:
+    """For each import of ``module`` (``import module`` or ``from pkg import leaf``) in
+    the file: whether it is at module level."""
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    in_function = {id(sub) for node in ast.walk(tree)
+                   if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef))
+                   for sub in ast.walk(node)}
+    pkg, _, leaf = module.rpartition(".")
+    found = []
+    for node in ast.walk(tree):
+        hit = (isinstance(node, ast.Import) and any(a.name == module for a in node.names)) or (
+            isinstance(node, ast.ImportFrom) and (node.module == module or (
+                node.module == pkg and any(a.name == leaf for a in node.names))))
+        if hit:
+            found.append(id(node) not in in_function)
+    return found
+
+
+@pytest.mark.parametrize("path", _modules("rasterlab"), ids=lambda p: str(p.relative_to(REPO)))
+def test_the_numba_module_is_imported_only_lazily(path: Path):
+    """rasterlab.obj_fast (numba) is imported only inside functions, and only by obj.py."""
+    rel = path.relative_to(REPO).as_posix()
+    found = _imports_of_module(path, "rasterlab.obj_fast")
+    assert not any(found), f"{rel}: imports rasterlab.obj_fast at module level"
+    if found:
+        assert rel == "rasterlab/obj.py", f"{rel}: only rasterlab/obj.py imports obj_fast"
 
 
 @pytest.mark.parametrize(("package", "forbidden"), [
@@ -108,6 +143,14 @@ def test_diff_loads_neither_numba_nor_moderngl(tmp_path):
         f"rc = cli.main(['diff', {json.dumps(str(a))}, {json.dumps(str(a))}])\n"
         "assert rc == 0, rc")
     assert not loaded & set(HEAVY + BACKENDS), sorted(loaded & set(HEAVY + BACKENDS))
+
+
+def test_small_obj_loads_no_numba():
+    """A small OBJ read with the default parser ("auto") in a process without numba: the
+    general parser, no numba import (it pays only from obj.FAST_MIN_BYTES on)."""
+    path = REPO / "tests" / "data" / "obj" / "crlf.obj"
+    loaded = _loaded_after(f"from rasterlab.obj import load_obj\nload_obj({str(path)!r})")
+    assert "numba" not in loaded
 
 
 def test_gpu_backend_loads_no_numba():

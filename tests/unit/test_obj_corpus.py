@@ -1,6 +1,8 @@
 """The OBJ corpus in tests/data/obj (odd files that load, broken files that must fail with a
 RasterlabError naming the line), and property tests: no input text or bytes makes the loader
-raise anything but RasterlabError, and the vectorised scanner agrees with the line-by-line one.
+raise anything but RasterlabError, and the compiled fast path (rasterlab/obj_fast.py) gives
+exactly the general parser's mesh or error on every corpus file, on generated files with
+every index form and number form, and on random text.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-import rasterlab.obj as obj_module
+from rasterlab import obj_fast
 from rasterlab.errors import RasterlabError
 from rasterlab.mesh import Mesh
 from rasterlab.obj import load_obj, parse_obj_text
@@ -59,18 +61,19 @@ def _check_mesh(mesh: Mesh) -> None:
     assert isinstance(mesh.warnings, tuple) and all(isinstance(w, str) for w in mesh.warnings)
 
 
+@pytest.mark.parametrize("parser", ["general", "fast"])
 @pytest.mark.parametrize("name", CASES)
-def test_corpus_file(name: str):
+def test_corpus_file(name: str, parser: str):
     exp = EXPECTED[name]
     path = CORPUS / name
     if "faces" in exp:
-        mesh = load_obj(path)
+        mesh = load_obj(path, parser=parser)
         _check_mesh(mesh)
         assert len(mesh.face_pos) == exp["faces"]
         assert len(mesh.warnings) == exp["warnings"], mesh.warnings
     else:
         with pytest.raises(RasterlabError) as info:
-            load_obj(path)
+            load_obj(path, parser=parser)
         err = info.value
         assert exp["error"] in err.reason
         assert err.line == exp.get("line")
@@ -78,13 +81,40 @@ def test_corpus_file(name: str):
 
 
 @pytest.mark.parametrize("name", CASES)
-def test_corpus_scanners_agree(name: str, monkeypatch: pytest.MonkeyPatch):
-    """The vectorised scanner and the line-by-line one give the same mesh or the same error."""
+def test_corpus_parsers_agree(name: str):
+    """The fast path and the general parser give the same mesh (arrays byte for byte,
+    materials, warnings) or the same error (reason, line, file)."""
     path = CORPUS / name
-    fast = _outcome(lambda: load_obj(path))
-    monkeypatch.setattr(obj_module, "_FAST_SCAN", False)
-    slow = _outcome(lambda: load_obj(path))
-    assert fast == slow
+    assert _outcome(lambda: load_obj(path, parser="fast")) == _outcome(
+        lambda: load_obj(path, parser="general"))
+
+
+# The loadable corpus files the fast path hands to the general parser, and why.
+DECLINED = {
+    "continuation.obj": "a backslash (continuation lines)",
+    "cr_only.obj": "CR line ends",
+    "empty_fields.obj": "empty trailing index fields (1/ 1// 1/2/)",
+    "utf16_be_bom.obj": "not ASCII",
+    "utf16_le_bom.obj": "not ASCII",
+    "utf16_le_nobom.obj": "not ASCII",
+    "utf8_names.obj": "not ASCII",
+}
+
+
+@pytest.mark.parametrize("name", [n for n in CASES if "faces" in EXPECTED[n]])
+def test_fast_path_reads_what_it_should(name: str):
+    """The fast path itself reads every loadable corpus file but the listed ones (so the
+    agreement above is not the general parser agreeing with itself)."""
+    took = obj_fast.scan_bytes((CORPUS / name).read_bytes()) is not None
+    assert took == (name not in DECLINED), DECLINED.get(name, "should be read by the fast path")
+
+
+@pytest.mark.parametrize("name", [n for n in CASES if "error" in EXPECTED[n]
+                                  and EXPECTED[n].get("file", n) == n])
+def test_fast_path_declines_every_broken_file(name: str):
+    """(Files whose error is in their MTL are read by the fast path: the MTL's reader,
+    shared by both, gives the error.)"""
+    assert obj_fast.scan_bytes((CORPUS / name).read_bytes()) is None
 
 
 # -- a few corpus files checked in detail -------------------------------------------------------
@@ -354,13 +384,9 @@ def test_random_text_only_raises_rasterlab_error(text: str):
     max_examples=200, derandomize=True, deadline=None, suppress_health_check=[HealthCheck.too_slow]
 )
 @given(texts)
-def test_random_text_scanners_agree(text: str):
-    fast = _outcome(lambda: parse_obj_text(text, CORPUS / "random.obj"))
-    obj_module._FAST_SCAN = False
-    try:
-        slow = _outcome(lambda: parse_obj_text(text, CORPUS / "random.obj"))
-    finally:
-        obj_module._FAST_SCAN = True
+def test_random_text_parsers_agree(text: str):
+    fast = _outcome(lambda: parse_obj_text(text, CORPUS / "random.obj", parser="fast"))
+    slow = _outcome(lambda: parse_obj_text(text, CORPUS / "random.obj", parser="general"))
     assert fast == slow
 
 
@@ -405,23 +431,77 @@ def vertex_tokens(draw) -> list[str]:
     return [t for t in toks if t and not any(c.isspace() for c in t)] or ["1"]
 
 
-@settings(max_examples=200, derandomize=True, deadline=None)
-@given(vertex_tokens())
-def test_fast_face_vertices_agree_with_slow(tokens: list[str]):
-    """Whenever the vectorised face-vertex parser accepts tokens, the token-by-token parser
-    reads the same indices; and it only refuses tokens the slow parser rejects or reads as
-    mixed forms."""
-    fast = obj_module._face_vertices_fast(tokens)
-    try:
-        raw, has_t, has_n = obj_module._face_vertices_slow(tokens, [len(tokens)], [1], Path("x"))
-    except RasterlabError:
-        assert fast is None
-        return
-    if fast is None:
-        uniform = len(set(has_t.tolist())) == 1 and len(set(has_n.tolist())) == 1
-        big = np.abs(raw).max() >= 10**17
-        empty_field = any(p == "" for t in tokens for p in t.split("/")[1:])
-        assert not uniform or big or empty_field
-        return
-    np.testing.assert_array_equal(fast[0], raw)
-    assert (has_t == fast[1]).all() and (has_n == fast[2]).all()
+@settings(max_examples=300, derandomize=True, deadline=None)
+@given(st.lists(vertex_tokens(), min_size=1, max_size=4), st.integers(1, 3))
+def test_face_lines_parsers_agree(faces: list[list[str]], threads: int):
+    """Faces of every index form and odd fields, after three of each stream: the fast
+    path and the general parser agree (mesh or error), on any number of threads."""
+    text = PREFIX + "".join("f " + " ".join(toks) + "\n" for toks in faces)
+    data = text.encode("utf-8")
+    general = _outcome(lambda: parse_obj_text(text, CORPUS / "faces.obj", parser="general"))
+    fast = _outcome(lambda: parse_obj_text(text, CORPUS / "faces.obj", parser="fast"))
+    assert fast == general
+    scanned = obj_fast.scan_bytes(data, threads=threads) if data.isascii() else None
+    if scanned is not None:
+        assert general[0] == "mesh"
+        for got, want in zip(scanned[:6], general[1:7], strict=True):
+            assert got.tobytes() == want
+
+
+NUMBER = st.one_of(
+    st.floats(allow_nan=False, allow_infinity=False, width=64).map(repr),
+    st.floats(-1e3, 1e3, allow_nan=False).map(lambda x: f"{x:.6f}"),
+    st.floats(-1e3, 1e3, allow_nan=False).map(lambda x: f"{x:.9g}"),
+    st.floats(-1e30, 1e30, allow_nan=False).map(lambda x: f"{x:.17e}"),
+    st.integers(-(10**25), 10**25).map(str),
+    st.tuples(st.integers(0, 10**20), st.integers(-40, 40)).map(lambda t: f"{t[0]}e{t[1]}"),
+    st.sampled_from(["0", "-0", "+0.", ".5", "-.5e-3", "1.", "1e400", "1e-400", "00012.5000",
+                     "1E5", "nan", "inf", "1,5", "1_0", "0x10", "1e", "1e+", "--1", "+-1",
+                     "9007199254740993", "0.30000000000000004", "1e30", "1.0000001e30"]),
+)
+
+
+@settings(max_examples=300, derandomize=True, deadline=None)
+@given(st.lists(st.tuples(st.sampled_from(["v", "vt", "vn"]),
+                          st.lists(NUMBER, min_size=1, max_size=4)), min_size=1, max_size=6))
+def test_number_lines_parsers_agree(lines: list[tuple[str, list[str]]]):
+    """Numbers in every form (shortest repr, fixed, many digits, huge and tiny exponents,
+    malformed): the fast path converts them exactly as Python's float does, or declines."""
+    text = PREFIX + "".join(f"{kw} {' '.join(nums)}\n" for kw, nums in lines) + "f 1 2 3\n"
+    general = _outcome(lambda: parse_obj_text(text, CORPUS / "numbers.obj", parser="general"))
+    fast = _outcome(lambda: parse_obj_text(text, CORPUS / "numbers.obj", parser="fast"))
+    assert fast == general
+
+
+@pytest.mark.parametrize("form", ["{p}", "{p}/{p}", "{p}//{p}", "{p}/{p}/{p}"])
+@pytest.mark.parametrize("sign", [1, -1])
+@pytest.mark.parametrize("newline", ["\n", "\r\n"])
+def test_generated_file_every_index_form(tmp_path, form: str, sign: int, newline: str):
+    """A generated mesh of quads and n-gons in each index form, with positive or negative
+    indices and LF or CRLF: the fast path reads it (it does not decline) and gives the
+    general parser's arrays, on 1 and 3 threads."""
+    rng = np.random.default_rng(7)
+    lines = []
+    nv = 0
+    for _ in range(40):
+        k = int(rng.integers(3, 7))
+        for _ in range(k):
+            x, y, z = rng.normal(size=3)
+            lines += [f"v {x:.6f} {y:.6f} {z:.6f}", f"vt {x:.5f} {y:.5f}",
+                      f"vn {x:.4f} {y:.4f} {z:.4f}"]
+        nv += k
+        idx = [nv - k + i + 1 for i in range(k)] if sign > 0 else [-(k - i) for i in range(k)]
+        lines.append("f " + " ".join(form.format(p=i) for i in idx))
+        lines.append(f"usemtl m{int(rng.integers(0, 3))}" if rng.random() < 0.2 else "g x")
+    path = tmp_path / "gen.obj"
+    path.write_bytes((newline.join(lines) + newline).encode("ascii"))
+    general = load_obj(path, parser="general")
+    assert general.face_pos.shape[0] > 40
+    for threads in (1, 3):
+        scanned = obj_fast.scan_bytes(path.read_bytes(), threads=threads)
+        assert scanned is not None
+        assert scanned.positions.tobytes() == general.positions.tobytes()
+        assert scanned.face_pos.tobytes() == general.face_pos.tobytes()
+        assert scanned.face_uv.tobytes() == general.face_uv.tobytes()
+        assert scanned.face_nrm.tobytes() == general.face_nrm.tobytes()
+    assert _outcome(lambda: load_obj(path, parser="fast")) == _outcome(lambda: general)

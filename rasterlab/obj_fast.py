@@ -1,0 +1,516 @@
+"""The compiled OBJ fast path: one numba pass over the file's bytes.
+
+``scan_bytes(data)`` reads the common case of an OBJ file, the case exporters write, at
+hundreds of MB/s, and gives exactly the arrays of the general parser (:mod:`rasterlab.obj`)
+or declines. It declines (returns None) for everything it does not fully understand, and
+the general parser then reads the file and gives the messages of docs/bad-input.md:
+
+- bytes other than printable ASCII, tab, CR, LF and the other ASCII white space (so UTF-16,
+  non-ASCII names, NUL; a UTF-8 BOM at the very start is skipped), or a backslash anywhere
+  (continuation lines);
+- any error: a malformed number or index, ``nan`` / ``inf``, a magnitude above 1e30, a wrong
+  count of numbers, index 0, an index out of range, a face that mixes forms;
+- face vertices with empty trailing fields (``1/``, ``1//``, ``1/2/``).
+
+Numbers are converted exactly as Python's ``float`` does: a decimal with at most 19
+significant digits whose mantissa fits 53 bits and whose decimal exponent is within ±22
+is one correctly rounded IEEE multiplication or division of two exact doubles (Clinger's
+fast path, as strtod uses it); any other number is handed back to ``float`` by position.
+
+Lines other than ``v``, ``vt``, ``vn``, ``f``, ``fo`` and the silent ``o``, ``g``, ``s``
+(``usemtl``, ``mtllib``, unknown keywords) are returned by position for the general
+parser's line handler, so their warnings are the same.
+
+This module imports numba at module level; the core imports it only inside
+:func:`rasterlab.obj.load_obj` (README "Layout").
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+MAX_COORDINATE = 1e30
+_MAX_INDEX_DIGITS = 18
+
+_POW10 = np.array([10.0**k for k in range(23)], dtype=np.float64)
+
+# kernel status codes
+OK = 0
+DECLINE = 1
+
+# line kinds
+_OTHER, _V, _VT, _VN, _F, _SILENT, _EMPTY = 0, 1, 2, 3, 4, 5, 6
+
+
+class FastScan(NamedTuple):
+    """What the fast path read: the final arrays of the file's v / vt / vn / f lines.
+
+    positions (P, 3), uvs (T, 2), normals (N, 3) float64; face_pos, face_uv, face_nrm
+    (F, 3) int32 (-1 where a face gave no texture / normal index); tri_owner (F,) int64,
+    the polygon (kept face line) of each triangle; other (K, 4) int64 (start byte, end
+    byte, line number, polygons before it) of the lines left to the general line handler;
+    short_faces (S,) int64 the line numbers of faces with fewer than 3 vertices; data the
+    bytes those positions refer to (the file's, CRLF turned into LF).
+    """
+
+    positions: np.ndarray
+    uvs: np.ndarray
+    normals: np.ndarray
+    face_pos: np.ndarray
+    face_uv: np.ndarray
+    face_nrm: np.ndarray
+    tri_owner: np.ndarray
+    other: np.ndarray
+    short_faces: np.ndarray
+    data: bytes
+
+
+@njit(cache=True)
+def _is_space(c):
+    # what str.split() treats as white space in ASCII, less the line ends \n and \r
+    return c == 32 or c == 9 or c == 11 or c == 12 or (28 <= c <= 31)
+
+
+@njit(cache=True)
+def _is_end(c):
+    # the end of a line's content: LF, CR or the start of a comment
+    return c == 10 or c == 13 or c == 35
+
+
+@njit(cache=True)
+def _float_at(b, i, n, pow10):
+    """Parse the token at b[i:n] as a plain decimal (``[-+]?(D+.?D*|.D+)([eE][-+]?D+)?``).
+
+    Returns (value, end, status): status 0 exact, 1 well-formed but left to Python's
+    ``float`` (more than 18 digits, or a decimal exponent beyond ±22 or a mantissa beyond
+    2^53), 2 not a plain decimal (decline)."""
+    neg = False
+    c = b[i]
+    if c == 45 or c == 43:  # - +
+        neg = c == 45
+        i += 1
+    mant = np.int64(0)
+    ndig = 0
+    while i < n:
+        d = np.int64(b[i]) - 48
+        if d < 0 or d > 9:
+            break
+        mant = mant * 10 + d
+        ndig += 1
+        i += 1
+    exp10 = 0
+    if i < n and b[i] == 46:  # .
+        i += 1
+        while i < n:
+            d = np.int64(b[i]) - 48
+            if d < 0 or d > 9:
+                break
+            mant = mant * 10 + d
+            ndig += 1
+            exp10 -= 1
+            i += 1
+    if ndig == 0:
+        return 0.0, i, 2
+    if i < n and (b[i] == 101 or b[i] == 69):  # e E
+        i += 1
+        eneg = False
+        if i < n and (b[i] == 45 or b[i] == 43):
+            eneg = b[i] == 45
+            i += 1
+        e = 0
+        edig = 0
+        while i < n:
+            d = np.int64(b[i]) - 48
+            if d < 0 or d > 9:
+                break
+            if e < 100000:
+                e = e * 10 + d
+            edig += 1
+            i += 1
+        if edig == 0:
+            return 0.0, i, 2
+        exp10 += -e if eneg else e
+    if i < n and not (_is_space(b[i]) or _is_end(b[i])):
+        return 0.0, i, 2
+    if ndig > 18:
+        return 0.0, i, 1
+    if mant == 0:
+        v = 0.0
+    elif mant > 9007199254740992 or exp10 < -22 or exp10 > 22:
+        return 0.0, i, 1
+    elif exp10 < 0:
+        v = np.float64(mant) / pow10[-exp10]
+    else:
+        v = np.float64(mant) * pow10[exp10]
+    if neg:
+        v = -v
+    return v, i, 0
+
+
+@njit(cache=True)
+def _index_at(b, i, n):
+    """An optionally signed decimal integer at b[i:]: (value, end, ok)."""
+    neg = False
+    c = b[i]
+    if c == 45 or c == 43:
+        neg = c == 45
+        i += 1
+    v = np.int64(0)
+    nd = 0
+    while i < n and 48 <= b[i] <= 57:
+        if nd >= _MAX_INDEX_DIGITS:
+            return np.int64(0), i, False
+        v = v * 10 + (b[i] - 48)
+        nd += 1
+        i += 1
+    if nd == 0:
+        return np.int64(0), i, False
+    return (-v if neg else v), i, True
+
+
+@njit(cache=True)
+def _kind(b, j, k):
+    """The kind of a line whose keyword is b[j:k]."""
+    m = k - j
+    if m == 0:
+        return _EMPTY
+    c0 = b[j]
+    if m == 1:
+        if c0 == 118:  # v
+            return _V
+        if c0 == 102:  # f
+            return _F
+        if c0 == 111 or c0 == 103 or c0 == 115:  # o g s
+            return _SILENT
+        return _OTHER
+    if m == 2:
+        c1 = b[j + 1]
+        if c0 == 118 and c1 == 116:
+            return _VT
+        if c0 == 118 and c1 == 110:
+            return _VN
+        if c0 == 102 and c1 == 111:  # fo
+            return _F
+    return _OTHER
+
+
+
+
+@njit(cache=True, nogil=True)
+def _classify(b, lo, hi, line_start, line_end, start, end, kind, ntok):
+    """Pass 1 over physical lines lo..hi-1 (``line_start``/``line_end``: their bytes, the
+    line end excluded): each line's kind, where its content starts (after the keyword; the
+    line's first byte for other lines) and ends (at ``#`` or the line end), and for face
+    lines the count of vertex tokens."""
+    for li in range(lo, hi):
+        i = line_start[li]
+        n = line_end[li]
+        first = i
+        while i < n:
+            c = b[i]
+            if not (c == 32 or c == 9 or c == 11 or c == 12 or (28 <= c <= 31)):
+                break
+            i += 1
+        j = i
+        while i < n:
+            c = b[i]
+            if c == 32 or c == 9 or c == 11 or c == 12 or (28 <= c <= 31) or c == 35:
+                break
+            i += 1
+        k = _kind(b, j, i)
+        kind[li] = k
+        if k == _OTHER:
+            start[li] = first
+            end[li] = n
+        elif k != _SILENT and k != _EMPTY:
+            start[li] = i
+            t = 0
+            prev_space = True
+            while i < n:
+                c = b[i]
+                if c == 35:
+                    break
+                sp = c == 32 or c == 9 or c == 11 or c == 12 or (28 <= c <= 31)
+                if prev_space and not sp:
+                    t += 1
+                prev_space = sp
+                i += 1
+            end[li] = i
+            ntok[li] = t
+
+
+@njit(cache=True, nogil=True)
+def _parse_lines(b, lo, hi, start, end, kind, row, before, tri_first, pow10,
+                 pos, uv, nrm, fp, ft, fn, owner, line_status, max_index):
+    """Pass 2 over lines lo..hi-1 of pass 1 (a chunk; chunks run on threads): the numbers
+    of v / vt / vn lines into their rows, the face lines fanned into their triangles.
+    ``row``: the line's row in its stream (faces: the polygon); ``before`` (L, 3) the v, vt,
+    vn lines above it; ``tri_first`` its first triangle. ``line_status`` gets 1 where the
+    line must go to the general parser, 2 where it has a number for Python's ``float``;
+    ``max_index`` (3,) the largest 0-based index of each stream met in the chunk."""
+    mp = np.int64(-1)
+    mt = np.int64(-1)
+    mn = np.int64(-1)
+    for li in range(lo, hi):
+        k = kind[li]
+        i = start[li]
+        n = end[li]
+        st = 0
+        if k == _V or k == _VT or k == _VN:
+            r = row[li]
+            nmax = 7 if k == _V else 3
+            nmin = 1 if k == _VT else 3
+            keep = 2 if k == _VT else 3
+            cnt = 0
+            while True:
+                while i < n and _is_space(b[i]):
+                    i += 1
+                if i >= n:
+                    break
+                if cnt >= nmax:
+                    st = 1
+                    break
+                v, i, fs = _float_at(b, i, n, pow10)
+                if fs == 2:
+                    st = 1
+                    break
+                if fs == 1:
+                    st = 2
+                    v = 0.0
+                elif not abs(v) <= MAX_COORDINATE:
+                    st = 1
+                    break
+                if cnt < keep:
+                    if k == _V:
+                        pos[r, cnt] = v
+                    elif k == _VT:
+                        uv[r, cnt] = v
+                    else:
+                        nrm[r, cnt] = v
+                cnt += 1
+            if st != 1 and cnt < nmin:
+                st = 1
+            if st != 1 and k == _VT and cnt == 1:
+                uv[r, 1] = 0.0
+        elif k == _F:
+            t0 = tri_first[li]
+            nv_before = before[li, 0]
+            nt_before = before[li, 1]
+            nn_before = before[li, 2]
+            poly = row[li]
+            m = 0
+            form = -1
+            p0 = t0_ = n0 = np.int64(-1)
+            p1 = t1 = n1 = np.int64(-1)
+            while True:
+                while i < n and _is_space(b[i]):
+                    i += 1
+                if i >= n:
+                    break
+                p, i, ok = _index_at(b, i, n)
+                if not ok:
+                    st = 1
+                    break
+                t = np.int64(0)
+                q = np.int64(0)
+                f = 0
+                if i < n and b[i] == 47:  # /
+                    i += 1
+                    if i < n and b[i] == 47:
+                        i += 1
+                        if i >= n or _is_space(b[i]):
+                            st = 1  # "1//": an empty trailing field
+                            break
+                        q, i, ok = _index_at(b, i, n)
+                        f = 2
+                    else:
+                        if i >= n or _is_space(b[i]):
+                            st = 1  # "1/"
+                            break
+                        t, i, ok = _index_at(b, i, n)
+                        f = 1
+                        if ok and i < n and b[i] == 47:
+                            i += 1
+                            if i >= n or _is_space(b[i]):
+                                st = 1  # "1/2/"
+                                break
+                            q, i, ok = _index_at(b, i, n)
+                            f = 3
+                    if not ok:
+                        st = 1
+                        break
+                if i < n and not _is_space(b[i]):
+                    st = 1
+                    break
+                if form == -1:
+                    form = f
+                elif f != form:
+                    st = 1
+                    break
+                has_t = f == 1 or f == 3
+                has_n = f == 2 or f == 3
+                if p == 0 or (has_t and t == 0) or (has_n and q == 0):
+                    st = 1
+                    break
+                # negative indices count back from the elements read so far
+                p = p + nv_before if p < 0 else p - 1
+                if p < 0:
+                    st = 1
+                    break
+                mp = max(mp, p)
+                if has_t:
+                    t = t + nt_before if t < 0 else t - 1
+                    if t < 0:
+                        st = 1
+                        break
+                    mt = max(mt, t)
+                else:
+                    t = -1
+                if has_n:
+                    q = q + nn_before if q < 0 else q - 1
+                    if q < 0:
+                        st = 1
+                        break
+                    mn = max(mn, q)
+                else:
+                    q = -1
+                if m == 0:
+                    p0, t0_, n0 = p, t, q
+                elif m >= 2 and poly >= 0:
+                    tri = t0 + m - 2
+                    fp[tri, 0] = p0
+                    fp[tri, 1] = p1
+                    fp[tri, 2] = p
+                    ft[tri, 0] = t0_
+                    ft[tri, 1] = t1
+                    ft[tri, 2] = t
+                    fn[tri, 0] = n0
+                    fn[tri, 1] = n1
+                    fn[tri, 2] = q
+                    owner[tri] = poly
+                p1, t1, n1 = p, t, q
+                m += 1
+        line_status[li] = st
+    max_index[0] = mp
+    max_index[1] = mt
+    max_index[2] = mn
+
+
+def _chunks(nlines: int, parts: int) -> list[tuple[int, int]]:
+    bounds = np.linspace(0, nlines, parts + 1).astype(np.int64)
+    return [(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:], strict=True) if b > a]
+
+
+def _run_parts(nthreads: int, nparts: int, work) -> None:
+    if nthreads > 1 and nparts > 1:
+        with ThreadPoolExecutor(nthreads) as pool:
+            list(pool.map(work, range(nparts)))
+    else:
+        for c in range(nparts):
+            work(c)
+
+
+def _run(nthreads: int, nlines: int, fn) -> None:
+    """fn(lo, hi) over chunks of lines on ``nthreads`` threads (the kernels release the GIL)."""
+    parts = _chunks(nlines, 4 * nthreads)
+    _run_parts(nthreads, len(parts), lambda c: fn(*parts[c]))
+
+
+def _threads() -> int:
+    env = os.environ.get("RASTERLAB_THREADS", "")
+    if env.strip().isdigit() and int(env) > 0:
+        return int(env)
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def scan_bytes(data: bytes, threads: int | None = None) -> FastScan | None:
+    """Read the v / vt / vn / f lines of an OBJ file's bytes; None when the general parser
+    must read the file (see the module docstring). ``threads``: how many threads parse the
+    lines (default: the CPUs of the process, or ``RASTERLAB_THREADS``); any number gives
+    the same arrays."""
+    if data.startswith(b"\xef\xbb\xbf"):
+        data = data[3:]  # a UTF-8 BOM
+    if not data or not data.isascii() or b"\\" in data or b"\x00" in data:
+        return None
+    if b"\r" in data:
+        if data.count(b"\r") != data.count(b"\r\n"):
+            return None  # CR line ends: the general parser reads them
+        data = data.replace(b"\r\n", b"\n")  # the same lines, the same numbers
+    b = np.frombuffer(data, dtype=np.uint8)
+    nlines_all = data.count(b"\n") + 1
+    line_end = np.empty(nlines_all, np.int64)
+    line_end[:-1] = np.flatnonzero(b == 10)
+    line_end[-1] = b.size
+    line_start = np.empty(nlines_all, np.int64)
+    line_start[0] = 0
+    line_start[1:] = line_end[:-1] + 1
+    start_all = np.zeros(nlines_all, np.int64)
+    end_all = np.zeros(nlines_all, np.int64)
+    kind_all = np.empty(nlines_all, np.uint8)
+    ntok_all = np.zeros(nlines_all, np.int64)
+    nthreads = threads or _threads()
+    _run(nthreads, nlines_all, lambda lo, hi: _classify(
+        b, lo, hi, line_start, line_end, start_all, end_all, kind_all, ntok_all))
+    keep_line = (kind_all != _SILENT) & (kind_all != _EMPTY)
+    rows_kept = np.flatnonzero(keep_line)
+    start, end, kind, ntok = (a[rows_kept] for a in (start_all, end_all, kind_all, ntok_all))
+    lineno = rows_kept + 1
+    is_v, is_t, is_n = kind == _V, kind == _VT, kind == _VN
+    is_f = kind == _F
+    counts = np.stack([np.cumsum(is_v), np.cumsum(is_t), np.cumsum(is_n)], axis=1)
+    before = counts - np.stack([is_v, is_t, is_n], axis=1)
+    nv, nt, nn = (int(c) for c in counts[-1]) if len(kind) else (0, 0, 0)
+    kept = is_f & (ntok >= 3)
+    if not kept.any():
+        return None  # no faces: the general parser says so
+    poly_of = np.cumsum(kept) - 1
+    ntri_line = np.where(kept, ntok - 2, 0)
+    tri_first = np.cumsum(ntri_line) - ntri_line
+    row = np.where(is_v, before[:, 0], np.where(is_t, before[:, 1],
+                   np.where(is_n, before[:, 2], np.where(kept, poly_of, -1))))
+    ntri = int(ntri_line.sum())
+    pos = np.empty((nv, 3))
+    uv = np.empty((nt, 2))
+    nrm = np.empty((nn, 3))
+    fp = np.empty((ntri, 3), np.int32)
+    ft = np.empty((ntri, 3), np.int32)
+    fn = np.empty((ntri, 3), np.int32)
+    owner = np.empty(ntri, np.int64)
+    line_status = np.zeros(len(kind), np.uint8)
+    parts = _chunks(len(kind), 4 * nthreads)
+    max_index = np.full((len(parts), 3), -1, np.int64)
+
+    def work(c: int) -> None:
+        lo, hi = parts[c]
+        _parse_lines(b, lo, hi, start, end, kind, row, before, tri_first, _POW10, pos, uv,
+                     nrm, fp, ft, fn, owner, line_status, max_index[c])
+
+    _run_parts(nthreads, len(parts), work)
+    if (line_status == 1).any():
+        return None
+    top = max_index.max(axis=0)
+    if top[0] >= nv or top[1] >= nt or top[2] >= nn:
+        return None  # an index out of range: the general parser says which
+    for li in np.flatnonzero(line_status == 2).tolist():
+        target, keep = {_V: (pos, 3), _VT: (uv, 2), _VN: (nrm, 3)}[int(kind[li])]
+        toks = data[int(start[li]):int(end[li])].decode("ascii").split()
+        for col, tok in enumerate(toks):
+            v = float(tok)
+            if not abs(v) <= MAX_COORDINATE:
+                return None
+            if col < keep:
+                target[int(row[li]), col] = v
+    other_rows = np.flatnonzero(kind == _OTHER)
+    other = np.stack([start[other_rows], end[other_rows], lineno[other_rows],
+                      np.cumsum(kept)[other_rows] if len(other_rows) else other_rows],
+                     axis=1).astype(np.int64).reshape(-1, 4)
+    short = lineno[is_f & ~kept]
+    return FastScan(pos, uv, nrm, fp, ft, fn, owner, other, short, data)
