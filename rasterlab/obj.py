@@ -113,8 +113,16 @@ def load_obj(path: str | os.PathLike[str], *, parser: str = "auto") -> Mesh:
     see the module docstring for what counts as an error and what only as a warning.
     ``parser``: one of :data:`PARSERS`.
     """
+    return load_obj_and_sources(path, parser=parser)[0]
+
+
+def load_obj_and_sources(path: str | os.PathLike[str], *,
+                         parser: str = "auto") -> tuple[Mesh, tuple[Path, ...]]:
+    """:func:`load_obj`, and the MTL files it read (for :mod:`rasterlab.cache`)."""
     source = Path(path)
-    return parse_obj_bytes(read_bytes(source), source, parser=parser)
+    mtl_paths: list[Path] = []
+    mesh = parse_obj_bytes(read_bytes(source), source, parser=parser, _mtl_paths=mtl_paths)
+    return mesh, tuple(mtl_paths)
 
 
 def parse_obj_text(text: str, source: str | os.PathLike[str], *, parser: str = "auto") -> Mesh:
@@ -127,18 +135,21 @@ def parse_obj_text(text: str, source: str | os.PathLike[str], *, parser: str = "
 
 
 def parse_obj_bytes(data: bytes, source: str | os.PathLike[str], *,
-                    parser: str = "auto") -> Mesh:
+                    parser: str = "auto", _mtl_paths: list[Path] | None = None) -> Mesh:
     """Parse the bytes of an OBJ file (decoded as :func:`read_text` does)."""
     src = Path(source)
     if parser not in PARSERS:
         raise ValueError(f"parser must be one of {PARSERS}, got {parser!r}")
+    reader = _ObjParser(src)
+    if _mtl_paths is not None:
+        reader.mtl_paths = _mtl_paths
     if _fast_path_wanted(len(data), parser):
         from rasterlab import obj_fast  # numba, imported only here (README "Layout")
 
         fast = obj_fast.scan_bytes(data)
         if fast is not None:
-            return _ObjParser(src).from_fast(fast)
-    return _ObjParser(src).parse(_decode(data, src))
+            return reader.from_fast(fast)
+    return reader.parse(_decode(data, src))
 
 
 def _fast_path_wanted(nbytes: int, parser: str) -> bool:
@@ -616,6 +627,7 @@ class _ObjParser:
     def __init__(self, source: Path) -> None:
         self.source = source
         self.warnings: list[str] = []
+        self.mtl_paths: list[Path] = []  # the MTL files read, in order
 
     def parse(self, text: str) -> Mesh:
         source = self.source
@@ -755,6 +767,7 @@ class _ObjParser:
                 if key in seen:
                     continue
                 seen.add(key)
+                self.mtl_paths.append(Path(key))
                 for mname, mat in _parse_mtl(read_text(path), path, self.warnings).items():
                     if mname in library:
                         self.warnings.append(

@@ -17,8 +17,8 @@ from typing import NamedTuple
 import numpy as np
 from PIL import Image as PILImage
 
+from rasterlab import cache
 from rasterlab import mesh as meshlib
-from rasterlab import obj as objlib
 from rasterlab.errors import RasterlabError
 from rasterlab.mesh import Mesh
 from rasterlab.scene import Scene, SceneObject
@@ -213,7 +213,7 @@ def prepare_scene(scene: Scene) -> Prepared:
     def texture_loader(path, what: str) -> np.ndarray:
         key = (Path(path), what)
         if key not in images:
-            images[key] = load_texture(path, what)
+            images[key] = cache.load_image(path, what, load_texture)
         return images[key]
 
     for k, obj in enumerate(scene.objects):
@@ -223,7 +223,7 @@ def prepare_scene(scene: Scene) -> Prepared:
         else:
             mesh = meshes.get(obj.mesh)
             if mesh is None:
-                mesh = meshes[obj.mesh] = objlib.load_obj(obj.mesh)
+                mesh = meshes[obj.mesh] = cache.load_mesh(obj.mesh)
                 loaded.append(mesh)
         label = Path(mesh.source).name if mesh.source is not None else "mesh"
         part = prepare_object(obj, mesh, first, f"{k}:{label}", texture_loader)

@@ -560,9 +560,9 @@ def default_camera(positions: Any, width: int = 800, height: int = 600) -> Camer
 
 
 def _load_bare_obj(path: Path) -> Scene:
-    from rasterlab.obj import load_obj  # late import: obj.py is only needed for bare OBJ input
+    from rasterlab.cache import load_mesh  # late: only bare OBJ input needs the reader
 
-    mesh = load_obj(path)
+    mesh = load_mesh(path)  # prepare_scene gets it from the cache
     if len(mesh.positions) == 0:
         raise RasterlabError("the OBJ file has no vertices (v lines)", file=path)
     image = Image()

@@ -1,0 +1,120 @@
+"""The per-process cache of parsed meshes and decoded textures.
+
+A second ``prepare_scene`` of a scene (a second render in one process, the bench, a
+notebook) reads no file again: :func:`load_mesh` and :func:`load_image` return what an
+earlier call returned for the same file, as long as the file is unchanged. A file is
+unchanged when its absolute path, size and modification time (``st_mtime_ns``) are the
+same; for a mesh, the MTL files it read must be unchanged too. A changed file is read
+again and replaces its entry. (An MTL file created after the OBJ was read, where there was
+none, is not noticed; nor is a ``map_Kd`` image that appears later.)
+
+``RASTERLAB_CACHE=0`` in the environment turns the cache off (every call reads the file).
+The cache keeps the last ``MAX_MESHES`` meshes and ``MAX_IMAGES`` images (least recently
+used go first); :func:`clear` empties it. Cached arrays are read-only, so that no caller
+can change what the next one gets.
+
+This module's two dictionaries are the project's one deliberate module-level state: a
+cache is state by nature; it is keyed so that it can never return what a fresh read would
+not.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+from collections import OrderedDict
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from rasterlab.mesh import Mesh
+
+MAX_MESHES = 8
+MAX_IMAGES = 32
+
+_Signature = tuple[str, int, int]  # absolute path, size, mtime_ns
+
+_lock = threading.Lock()
+_meshes: OrderedDict[tuple[str, str], tuple[tuple[_Signature, ...], Mesh]] = OrderedDict()
+_images: OrderedDict[tuple[str, str], tuple[_Signature, np.ndarray]] = OrderedDict()
+
+
+def enabled() -> bool:
+    """False when ``RASTERLAB_CACHE=0`` (read at every call, so tests can flip it)."""
+    return os.environ.get("RASTERLAB_CACHE", "1").strip() != "0"
+
+
+def clear() -> None:
+    """Forget every cached mesh and image."""
+    with _lock:
+        _meshes.clear()
+        _images.clear()
+
+
+def _signature(path: str | os.PathLike[str]) -> _Signature | None:
+    p = os.path.abspath(path)
+    try:
+        st = os.stat(p)
+    except (OSError, ValueError):
+        return None
+    return (p, st.st_size, st.st_mtime_ns)
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)
+    return a
+
+
+def load_mesh(path: str | os.PathLike[str], parser: str = "auto") -> Mesh:
+    """:func:`rasterlab.obj.load_obj` through the cache."""
+    from rasterlab import obj as objlib
+
+    if not enabled():
+        return objlib.load_obj(path, parser=parser)
+    sig = _signature(path)
+    if sig is None:  # missing or unreadable: the loader gives the error
+        return objlib.load_obj(path, parser=parser)
+    key = (sig[0], parser)
+    with _lock:
+        hit = _meshes.get(key)
+    if hit is not None and hit[0][0] == sig and all(_signature(s[0]) == s for s in hit[0][1:]):
+        with _lock:
+            if key in _meshes:
+                _meshes.move_to_end(key)
+        return hit[1]
+    mesh, mtl_paths = objlib.load_obj_and_sources(path, parser=parser)
+    for a in (mesh.positions, mesh.uvs, mesh.normals, mesh.face_pos, mesh.face_uv,
+              mesh.face_nrm, mesh.face_mat):
+        _frozen(a)
+    sigs = (sig, *(s for s in map(_signature, mtl_paths) if s is not None))
+    with _lock:
+        _meshes[key] = (sigs, mesh)
+        _meshes.move_to_end(key)
+        while len(_meshes) > MAX_MESHES:
+            _meshes.popitem(last=False)
+    return mesh
+
+
+def load_image(path: str | os.PathLike[str], what: str,
+               loader: Callable[[Path, str], np.ndarray]) -> np.ndarray:
+    """``loader(path, what)`` (an image reader such as ``prepare.load_texture``) through
+    the cache, keyed by the file and ``what``."""
+    if not enabled():
+        return loader(Path(path), what)
+    sig = _signature(path)
+    if sig is None:
+        return loader(Path(path), what)
+    key = (sig[0], what)
+    with _lock:
+        hit = _images.get(key)
+        if hit is not None and hit[0] == sig:
+            _images.move_to_end(key)
+            return hit[1]
+    image = _frozen(loader(Path(path), what))
+    with _lock:
+        _images[key] = (sig, image)
+        _images.move_to_end(key)
+        while len(_images) > MAX_IMAGES:
+            _images.popitem(last=False)
+    return image

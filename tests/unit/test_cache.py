@@ -1,0 +1,122 @@
+"""rasterlab.cache: parsed meshes and decoded textures kept per process, keyed by path, size
+and mtime; a changed file (or a changed MTL of a mesh) is read again; RASTERLAB_CACHE=0."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from rasterlab import cache
+from rasterlab.prepare import load_texture
+
+TRI = "mtllib m.mtl\nusemtl red\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"
+
+
+@pytest.fixture(autouse=True)
+def _fresh(monkeypatch):
+    monkeypatch.delenv("RASTERLAB_CACHE", raising=False)
+    cache.clear()
+    yield
+    cache.clear()
+
+
+def _touch_later(path, seconds: int = 5) -> None:
+    st = os.stat(path)
+    os.utime(path, ns=(st.st_atime_ns, st.st_mtime_ns + seconds * 10**9))
+
+
+def test_same_file_gives_the_same_mesh(tmp_path):
+    p = tmp_path / "t.obj"
+    p.write_text(TRI)
+    a = cache.load_mesh(p)
+    assert cache.load_mesh(p) is a
+    assert cache.load_mesh(str(p)) is a
+
+
+def test_changed_file_is_read_again(tmp_path):
+    p = tmp_path / "t.obj"
+    p.write_text(TRI)
+    a = cache.load_mesh(p)
+    p.write_text(TRI.replace("v 1 0 0", "v 2 0 0"))  # same size, new mtime
+    _touch_later(p)
+    b = cache.load_mesh(p)
+    assert b is not a and b.positions[1, 0] == 2.0
+    p.write_text(TRI + "v 5 5 5\n")  # another size
+    c = cache.load_mesh(p)
+    assert c is not b and len(c.positions) == 4
+    assert cache.load_mesh(p) is c
+
+
+def test_changed_mtl_is_read_again(tmp_path):
+    p = tmp_path / "t.obj"
+    p.write_text(TRI)
+    mtl = tmp_path / "m.mtl"
+    mtl.write_text("newmtl red\nKd 1 0 0\n")
+    a = cache.load_mesh(p)
+    assert a.materials[0].kd == (1.0, 0.0, 0.0)
+    mtl.write_text("newmtl red\nKd 0 1 0\n")
+    _touch_later(mtl)
+    b = cache.load_mesh(p)
+    assert b is not a and b.materials[0].kd == (0.0, 1.0, 0.0)
+
+
+def test_cache_off(tmp_path, monkeypatch):
+    p = tmp_path / "t.obj"
+    p.write_text(TRI)
+    monkeypatch.setenv("RASTERLAB_CACHE", "0")
+    a = cache.load_mesh(p)
+    b = cache.load_mesh(p)
+    assert a is not b
+    np.testing.assert_array_equal(a.positions, b.positions)
+    assert a.positions.flags.writeable  # not frozen: nobody else holds it
+
+
+def test_cached_arrays_are_read_only(tmp_path):
+    p = tmp_path / "t.obj"
+    p.write_text(TRI)
+    mesh = cache.load_mesh(p)
+    with pytest.raises(ValueError):
+        mesh.positions[0, 0] = 9.0
+
+
+def test_images_cached_and_invalidated(tmp_path):
+    p = tmp_path / "t.png"
+    Image.fromarray(np.zeros((2, 3, 3), np.uint8)).save(p)
+    a = cache.load_image(p, "texture", load_texture)
+    assert cache.load_image(p, "texture", load_texture) is a
+    assert not a.flags.writeable
+    Image.fromarray(np.full((2, 3, 3), 200, np.uint8)).save(p)
+    _touch_later(p)
+    b = cache.load_image(p, "texture", load_texture)
+    assert b is not a and int(b[0, 0, 0]) == 200
+
+
+def test_errors_are_not_cached(tmp_path):
+    from rasterlab.errors import RasterlabError
+
+    p = tmp_path / "t.obj"
+    p.write_text("v 0 0 0\nf 1 2 3\n")
+    with pytest.raises(RasterlabError):
+        cache.load_mesh(p)
+    p.write_text(TRI.replace("mtllib m.mtl\nusemtl red\n", "") + "# fixed\n")
+    assert len(cache.load_mesh(p).face_pos) == 1
+
+
+def test_prepare_scene_twice_reads_the_mesh_once(tmp_path, monkeypatch):
+    from rasterlab import obj as objlib
+    from rasterlab.prepare import prepare_scene
+    from rasterlab.scene import load_scene
+
+    p = tmp_path / "t.obj"
+    p.write_text(TRI.replace("mtllib m.mtl\nusemtl red\n", ""))
+    calls = []
+    real = objlib.load_obj_and_sources
+    monkeypatch.setattr(objlib, "load_obj_and_sources",
+                        lambda *a, **k: calls.append(a) or real(*a, **k))
+    first = prepare_scene(load_scene(p))
+    second = prepare_scene(load_scene(p))
+    assert len(calls) == 1
+    assert first.world.tobytes() == second.world.tobytes()
