@@ -84,10 +84,16 @@ def averaged_normals(positions: np.ndarray, face_pos: np.ndarray) -> np.ndarray:
     """Per-position normals: the unit sum of the unit normals of every triangle that uses
     the position (docs/contract.md §4). positions (P, 3), face_pos (F, 3) int -> (P, 3) float64."""
     fn = face_normals(positions[face_pos])
-    acc = np.zeros((len(positions), 3))
-    for k in range(3):
-        np.add.at(acc, face_pos[:, k], fn)
-    return unit_rows(acc)
+    return unit_rows(_scatter_add(face_pos.T.reshape(-1), np.tile(fn, (3, 1)), len(positions)))
+
+
+def _scatter_add(index: np.ndarray, values: np.ndarray, n: int) -> np.ndarray:
+    """out[index[i]] += values[i] in the order of i, as ``np.add.at`` adds (so the same
+    float64 sums), by ``np.bincount`` per column. index (M,) int, values (M, C) -> (n, C)."""
+    out = np.empty((n, values.shape[1]))
+    for c in range(values.shape[1]):
+        out[:, c] = np.bincount(index, weights=values[:, c], minlength=n)
+    return out
 
 
 def corner_tangents(
@@ -112,10 +118,9 @@ def corner_tangents(
     fn = face_normals(p)
     hand = np.where(np.einsum("ij,ij->i", np.cross(fn, tan), bit) < 0.0, -1.0, 1.0)
     uniq, inverse = np.unique(keys.reshape(-1), return_inverse=True)
-    acc_t = np.zeros((len(uniq), 3))
-    acc_h = np.zeros(len(uniq))
-    np.add.at(acc_t, inverse, np.repeat(tan, 3, axis=0))
-    np.add.at(acc_h, inverse, np.repeat(hand, 3))
+    inverse = inverse.reshape(-1)
+    acc_t = _scatter_add(inverse, np.repeat(tan, 3, axis=0), len(uniq))
+    acc_h = np.bincount(inverse, weights=np.repeat(hand, 3), minlength=len(uniq))
     out = np.empty(keys.shape + (4,))
     out[..., :3] = unit_rows(acc_t)[inverse].reshape(keys.shape + (3,))
     out[..., 3] = np.where(acc_h[inverse] < 0.0, -1.0, 1.0).reshape(keys.shape)
@@ -134,11 +139,19 @@ def corner_normals_model(mesh: Mesh, mode: str) -> np.ndarray:
     mode "file": the ``vn`` of each corner (normalised); "average": averaged normals;
     "auto": "file" when every face has normal indices, else "average".
     """
+    normals, index = vertex_normals_model(mesh, mode)
+    return normals[index]
+
+
+def vertex_normals_model(mesh: Mesh, mode: str) -> tuple[np.ndarray, np.ndarray]:
+    """The normals of :func:`corner_normals_model` before they are spread to the corners:
+    (K, 3) float64 unit normals and the (F, 3) int index of each corner's normal (the
+    ``vn`` and ``face_nrm``, or the averaged normals and ``face_pos``)."""
     if mode == "auto":
         mode = "file" if mesh.has_normals else "average"
     if mode == "file":
-        return unit_rows(mesh.normals[mesh.face_nrm])
-    return averaged_normals(mesh.positions, mesh.face_pos)[mesh.face_pos]
+        return unit_rows(mesh.normals), mesh.face_nrm
+    return averaged_normals(mesh.positions, mesh.face_pos), mesh.face_pos
 
 
 def corner_uvs(mesh: Mesh) -> np.ndarray:

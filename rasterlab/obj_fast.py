@@ -401,6 +401,70 @@ def _parse_lines(b, lo, hi, start, end, kind, row, before, tri_first, pow10,
     max_index[2] = mn
 
 
+@njit(cache=True, nogil=True)
+def _layout(kind, ntok, start, end):
+    """Where each line's output goes: its row in its stream (faces: the polygon; -1 for
+    short faces and other lines), the v / vt / vn lines above it (L, 3), its first
+    triangle; the totals; the other lines (start, end, line number, polygons above) and
+    the line numbers of short faces."""
+    nl = kind.shape[0]
+    row = np.empty(nl, np.int64)
+    before = np.empty((nl, 3), np.int64)
+    tri_first = np.empty(nl, np.int64)
+    nv = 0
+    nt = 0
+    nn = 0
+    ntri = 0
+    npoly = 0
+    nother = 0
+    nshort = 0
+    for li in range(nl):
+        k = kind[li]
+        before[li, 0] = nv
+        before[li, 1] = nt
+        before[li, 2] = nn
+        tri_first[li] = ntri
+        row[li] = -1
+        if k == _V:
+            row[li] = nv
+            nv += 1
+        elif k == _VT:
+            row[li] = nt
+            nt += 1
+        elif k == _VN:
+            row[li] = nn
+            nn += 1
+        elif k == _F:
+            if ntok[li] >= 3:
+                row[li] = npoly
+                npoly += 1
+                ntri += ntok[li] - 2
+            else:
+                nshort += 1
+        elif k == _OTHER:
+            nother += 1
+    other = np.empty((nother, 4), np.int64)
+    short = np.empty(nshort, np.int64)
+    m = 0
+    q = 0
+    polys = 0
+    for li in range(nl):
+        k = kind[li]
+        if k == _OTHER:
+            other[m, 0] = start[li]
+            other[m, 1] = end[li]
+            other[m, 2] = li + 1
+            other[m, 3] = polys
+            m += 1
+        elif k == _F:
+            if ntok[li] >= 3:
+                polys += 1
+            else:
+                short[q] = li + 1
+                q += 1
+    return row, before, tri_first, nv, nt, nn, ntri, npoly, other, short
+
+
 def _chunks(nlines: int, parts: int) -> list[tuple[int, int]]:
     bounds = np.linspace(0, nlines, parts + 1).astype(np.int64)
     return [(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:], strict=True) if b > a]
@@ -459,24 +523,11 @@ def scan_bytes(data: bytes, threads: int | None = None) -> FastScan | None:
     nthreads = threads or _threads()
     _run(nthreads, nlines_all, lambda lo, hi: _classify(
         b, lo, hi, line_start, line_end, start_all, end_all, kind_all, ntok_all))
-    keep_line = (kind_all != _SILENT) & (kind_all != _EMPTY)
-    rows_kept = np.flatnonzero(keep_line)
-    start, end, kind, ntok = (a[rows_kept] for a in (start_all, end_all, kind_all, ntok_all))
-    lineno = rows_kept + 1
-    is_v, is_t, is_n = kind == _V, kind == _VT, kind == _VN
-    is_f = kind == _F
-    counts = np.stack([np.cumsum(is_v), np.cumsum(is_t), np.cumsum(is_n)], axis=1)
-    before = counts - np.stack([is_v, is_t, is_n], axis=1)
-    nv, nt, nn = (int(c) for c in counts[-1]) if len(kind) else (0, 0, 0)
-    kept = is_f & (ntok >= 3)
-    if not kept.any():
+    start, end, kind, ntok = start_all, end_all, kind_all, ntok_all
+    row, before, tri_first, nv, nt, nn, ntri, npoly, other, short = _layout(kind, ntok, start,
+                                                                              end)
+    if npoly == 0:
         return None  # no faces: the general parser says so
-    poly_of = np.cumsum(kept) - 1
-    ntri_line = np.where(kept, ntok - 2, 0)
-    tri_first = np.cumsum(ntri_line) - ntri_line
-    row = np.where(is_v, before[:, 0], np.where(is_t, before[:, 1],
-                   np.where(is_n, before[:, 2], np.where(kept, poly_of, -1))))
-    ntri = int(ntri_line.sum())
     pos = np.empty((nv, 3))
     uv = np.empty((nt, 2))
     nrm = np.empty((nn, 3))
@@ -508,9 +559,4 @@ def scan_bytes(data: bytes, threads: int | None = None) -> FastScan | None:
                 return None
             if col < keep:
                 target[int(row[li]), col] = v
-    other_rows = np.flatnonzero(kind == _OTHER)
-    other = np.stack([start[other_rows], end[other_rows], lineno[other_rows],
-                      np.cumsum(kept)[other_rows] if len(other_rows) else other_rows],
-                     axis=1).astype(np.int64).reshape(-1, 4)
-    short = lineno[is_f & ~kept]
     return FastScan(pos, uv, nrm, fp, ft, fn, owner, other, short, data)

@@ -146,8 +146,10 @@ def _corner_normals(obj: SceneObject, mesh: Mesh, model: np.ndarray) -> np.ndarr
         raise RasterlabError(
             "normals = \"file\" but the mesh has no vn indices on every face", obj.mesh
         )
-    n = meshlib.corner_normals_model(mesh, obj.normals)
-    return meshlib.unit_rows(n @ normal_matrix(model).T)
+    # each distinct normal transformed once, then spread to the corners (the same numbers
+    # as transforming every corner: the same operations on the same values)
+    n, index = meshlib.vertex_normals_model(mesh, obj.normals)
+    return meshlib.unit_rows(n @ normal_matrix(model).T)[index]
 
 
 def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str,
@@ -231,7 +233,7 @@ def prepare_scene(scene: Scene) -> Prepared:
         parts.append(part)
 
     def cat(field: str) -> np.ndarray:
-        return np.concatenate([getattr(p, field) for p in parts]).astype(np.float32)
+        return np.concatenate([getattr(p, field) for p in parts], dtype=np.float32)
 
     tri_object = np.repeat(np.arange(len(parts), dtype=np.int32), [p.info.count for p in parts])
     vertex_first = np.cumsum([0] + [len(p.positions) for p in parts])

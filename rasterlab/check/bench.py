@@ -9,6 +9,14 @@ one render first (it pays compilation and the GPU's upload), then the median of
 depth, coverage read back into numpy). With cold runs on (the default) each scene is also
 rendered once in a fresh process per backend, which gives the cold first render (with
 numba's cache already on disk) and that process's peak memory.
+
+The whole render, as a user meets it (``render(load_scene(file))``): each scene read from
+an OBJ file (the spheres are written to a temporary folder first with
+``rasterlab.shapes.write_obj``) and prepared with the cache off, then drawn, once per
+backend (``e2e``); the same with the cache warm (``again``: what a second render of the
+scene in a process costs); the OBJ reader alone in MB/s; and ``trimesh.load`` of the same
+file in MB/s when trimesh is installed (``pip install -e ".[bench]"``), as the yardstick
+of a Python mesh reader.
 """
 
 from __future__ import annotations
@@ -46,6 +54,20 @@ class BenchScene:
     triangles: str  # nominal, for the table
     size: int
     build: Callable[[], Scene]
+    from_file: Callable[[Path], Scene] | None = None  # the scene read from an OBJ file
+
+
+def _sphere_file_scene(n_triangles: int, size: int, shading: str = "phong"):
+    def build(folder: Path) -> Scene:
+        from rasterlab.shapes import sphere_with_triangles, write_obj
+
+        path = folder / f"sphere-{n_triangles}.obj"
+        if not path.is_file():
+            write_obj(path, sphere_with_triangles(n_triangles))
+        scene = _sphere_scene(n_triangles, size, shading)()
+        return replace(scene, objects=tuple(replace(o, mesh=path) for o in scene.objects))
+
+    return build
 
 
 def _sphere_scene(n_triangles: int, size: int, shading: str = "phong") -> Callable[[], Scene]:
@@ -78,16 +100,19 @@ def _model_scene(path: Path, size: int, **overrides) -> Callable[[], Scene]:
 
 def standard_scenes() -> list[BenchScene]:
     """The benchmark's scenes, in table order."""
+    def sphere(name, label, n, size, shading="phong"):
+        return BenchScene(name, label, size, _sphere_scene(n, size, shading),
+                          _sphere_file_scene(n, size, shading))
+
     out = [
-        BenchScene("sphere-10k-1024", "10k", 1024, _sphere_scene(10_000, 1024)),
-        BenchScene("sphere-100k-1024", "100k", 1024, _sphere_scene(100_000, 1024)),
-        BenchScene("sphere-1M-1024", "1M", 1024, _sphere_scene(1_000_000, 1024)),
-        BenchScene("sphere-100k-2048", "100k", 2048, _sphere_scene(100_000, 2048)),
-        BenchScene("sphere-100k-4096", "100k", 4096, _sphere_scene(100_000, 4096)),
-        BenchScene("sphere-1M-4096", "1M", 4096, _sphere_scene(1_000_000, 4096)),
-        BenchScene("sphere-100k-1024-flat", "100k", 1024, _sphere_scene(100_000, 1024, "flat")),
-        BenchScene("sphere-100k-1024-gouraud", "100k", 1024,
-                   _sphere_scene(100_000, 1024, "gouraud")),
+        sphere("sphere-10k-1024", "10k", 10_000, 1024),
+        sphere("sphere-100k-1024", "100k", 100_000, 1024),
+        sphere("sphere-1M-1024", "1M", 1_000_000, 1024),
+        sphere("sphere-100k-2048", "100k", 100_000, 2048),
+        sphere("sphere-100k-4096", "100k", 100_000, 4096),
+        sphere("sphere-1M-4096", "1M", 1_000_000, 4096),
+        sphere("sphere-100k-1024-flat", "100k", 100_000, 1024, "flat"),
+        sphere("sphere-100k-1024-gouraud", "100k", 100_000, 1024, "gouraud"),
     ]
     root = models_dir()
     if root is not None:
@@ -97,8 +122,9 @@ def standard_scenes() -> list[BenchScene]:
                 kw = {}
                 if name == "blub":
                     kw["texture"] = root / "blub" / "blub_texture.png"
-                out.append(BenchScene(f"{name}-1024", "model", 1024,
-                                      _model_scene(path, 1024, **kw)))
+                build = _model_scene(path, 1024, **kw)
+                out.append(BenchScene(f"{name}-1024", "model", 1024, build,
+                                      lambda _folder, b=build: b()))
     return out
 
 
@@ -158,6 +184,54 @@ def _cold(name: str, backend: str) -> dict | None:
     return json.loads(res.stdout.strip().splitlines()[-1])
 
 
+def _obj_file(scene: Scene) -> Path | None:
+    paths = [o.mesh for o in scene.objects if isinstance(o.mesh, Path)]
+    return paths[0] if len(paths) == 1 else None
+
+
+def whole_render(scene: Scene, cpu_draw, gpu_draw) -> dict:
+    """Times in ms of prepare + draw from the file on each backend, the cache off
+    (``cpu_e2e_ms``, ``gpu_e2e_ms``) and warm (``cpu_again_ms``, ``gpu_again_ms``); the OBJ
+    reader's speed (``parse_mb_s``) and ``trimesh.load``'s (``trimesh_mb_s``, None when
+    trimesh is not installed)."""
+    from rasterlab import cache
+    from rasterlab.obj import load_obj
+    from rasterlab.prepare import prepare_scene
+
+    def timed(fn) -> float:
+        t = time.perf_counter()
+        fn()
+        return (time.perf_counter() - t) * 1000.0
+
+    row: dict = {}
+    saved = os.environ.get("RASTERLAB_CACHE")
+    os.environ["RASTERLAB_CACHE"] = "0"
+    try:
+        row["cpu_e2e_ms"] = timed(lambda: cpu_draw(prepare_scene(scene)))
+        row["gpu_e2e_ms"] = timed(lambda: gpu_draw(prepare_scene(scene)))
+        path = _obj_file(scene)
+        if path is not None:
+            mb = path.stat().st_size / 1e6
+            row["parse_mb_s"] = mb / (timed(lambda: load_obj(path)) / 1000.0)
+            try:
+                import trimesh
+            except ImportError:
+                row["trimesh_mb_s"] = None
+            else:
+                row["trimesh_mb_s"] = mb / (timed(lambda: trimesh.load(path)) / 1000.0)
+    finally:
+        if saved is None:
+            del os.environ["RASTERLAB_CACHE"]
+        else:
+            os.environ["RASTERLAB_CACHE"] = saved
+    cache.clear()
+    prepare_scene(scene)  # fills the cache
+    row["cpu_again_ms"] = timed(lambda: cpu_draw(prepare_scene(scene)))
+    row["gpu_again_ms"] = timed(lambda: gpu_draw(prepare_scene(scene)))
+    cache.clear()
+    return row
+
+
 def machine() -> dict:
     """What the numbers came from."""
     cpu = platform.processor() or platform.machine()
@@ -177,7 +251,10 @@ def machine() -> dict:
             "platform": platform.platform()}
 
 
-def run(pattern: str | None, repeat: int, cold: bool, progress=None) -> dict:
+def run(pattern: str | None, repeat: int, cold: bool, progress=None,
+        whole: bool = True) -> dict:
+    import tempfile
+
     from cpu_raster.render import draw
     from gpu_ref import GpuRenderer
     from rasterlab.prepare import prepare_scene
@@ -185,7 +262,7 @@ def run(pattern: str | None, repeat: int, cold: bool, progress=None) -> dict:
     rows = []
     scenes = [s for s in standard_scenes()
               if not pattern or pattern in s.name or fnmatch.fnmatch(s.name, pattern)]
-    with GpuRenderer() as gpu:
+    with GpuRenderer() as gpu, tempfile.TemporaryDirectory(prefix="rasterlab-bench-") as tmp:
         env = machine()
         env["gl_renderer"] = gpu.renderer
         for s in scenes:
@@ -198,6 +275,8 @@ def run(pattern: str | None, repeat: int, cold: bool, progress=None) -> dict:
                 [lambda p=prep: draw(p), lambda p=prep: gpu.draw(p)], reps)
             row = {"scene": s.name, "triangles": n, "pixels": s.size * s.size,
                    "cpu_ms": cpu_ms, "gpu_ms": gpu_ms, "ratio": cpu_ms / gpu_ms}
+            if whole and s.from_file is not None:
+                row.update(whole_render(s.from_file(Path(tmp)), draw, gpu.draw))
             if cold:
                 for backend in ("cpu", "gpu"):
                     c = _cold(s.name, backend)
@@ -232,6 +311,7 @@ def format_table(result: dict) -> str:
              "| scene | triangles | pixels | CPU ms | llvmpipe ms | CPU/GPU | CPU cold s "
              "| GPU cold s | CPU peak MiB | GPU peak MiB |",
              "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    whole_rows = [r for r in result["rows"] if "cpu_e2e_ms" in r]
 
     def f(x, fmt):
         return "-" if x is None else format(x, fmt)
@@ -243,6 +323,15 @@ def format_table(result: dict) -> str:
             f"{r['gpu_ms']:.1f} | {r['ratio']:.2f} | {f(r.get('cpu_cold_s'), '.2f')} | "
             f"{f(r.get('gpu_cold_s'), '.2f')} | {f(r.get('cpu_peak_mib'), '.0f')} | "
             f"{f(r.get('gpu_peak_mib'), '.0f')} |")
+    if whole_rows:
+        lines += ["", "whole render from the OBJ file (prepare + draw; cache off, then warm):",
+                  "", "| scene | CPU e2e ms | GPU e2e ms | CPU again ms | GPU again ms "
+                  "| parse MB/s | trimesh MB/s |", "|---|---:|---:|---:|---:|---:|---:|"]
+        for r in whole_rows:
+            lines.append(
+                f"| {r['scene']} | {r['cpu_e2e_ms']:.0f} | {r['gpu_e2e_ms']:.0f} | "
+                f"{r['cpu_again_ms']:.0f} | {r['gpu_again_ms']:.0f} | "
+                f"{f(r.get('parse_mb_s'), '.0f')} | {f(r.get('trimesh_mb_s'), '.0f')} |")
     if result["scaling"]:
         lines += ["", "| growth | CPU | llvmpipe |", "|---|---:|---:|"]
         for label, v in result["scaling"].items():
@@ -258,6 +347,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeat", type=int, default=5, help="warm renders per scene (5)")
     parser.add_argument("--no-cold", action="store_true",
                         help="skip the fresh-process cold renders and peak memory")
+    parser.add_argument("--no-whole", action="store_true",
+                        help="skip the whole renders from OBJ files (parse + prepare + draw)")
     parser.add_argument("--cold-run", nargs=2, metavar=("SCENE", "BACKEND"),
                         help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
@@ -269,7 +360,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{row['scene']}: cpu {row['cpu_ms']:.1f} ms, gpu {row['gpu_ms']:.1f} ms",
               file=sys.stderr, flush=True)
 
-    result = run(args.pattern, args.repeat, not args.no_cold, progress)
+    result = run(args.pattern, args.repeat, not args.no_cold, progress, not args.no_whole)
     print(json.dumps(result, indent=2) if args.json else format_table(result))
     return 0
 
