@@ -6,6 +6,13 @@ fans, relative (negative) indices resolved, materials from ``mtllib`` / ``usemtl
 ``parse_obj_text(text, source) -> Mesh`` does the same for text already in memory (``source``
 names the file in messages, and MTL files are looked up beside it).
 
+Two parsers give the same :class:`Mesh` or the same error for every file: the general one
+here (one Python step per line; every message below) and the compiled fast path of
+:mod:`rasterlab.obj_fast` (numba, over the file's bytes), which reads the common case and
+hands everything else, every error included, to the general one. ``parser=`` chooses
+(:data:`PARSERS`); the default uses the fast path for files of at least ``FAST_MIN_BYTES``
+or when numba is already loaded. :mod:`rasterlab.cache` keeps what was read per process.
+
 What is read
 ------------
 - ``v x y z [w]`` and ``v x y z r g b [a]``: the position; a w component is dropped (not
