@@ -330,9 +330,9 @@ def _delegate(module: str, argv: list[str]) -> int:
     import importlib
 
     try:
-        mod = importlib.import_module(f"cpu_raster.{module}")
+        mod = importlib.import_module(f"rasterlab.check.{module}")
     except ModuleNotFoundError as e:
-        if e.name != f"cpu_raster.{module}":
+        if e.name != f"rasterlab.check.{module}":
             raise
         raise RasterlabError(f"'{module}' is not available in this installation") from None
     return int(mod.main(argv))
