@@ -3,9 +3,27 @@
 Only winning fragments are shaded (one pass after all depth tests), so the cost per pixel
 does not grow with depth complexity. Bands of rows are shaded in parallel; every pixel
 depends only on its own inputs, so the bytes do not depend on the number of threads.
+
+The kernels take five bundles (numba-compatible NamedTuples), made by
+:mod:`cpu_raster.render`:
+
+- :class:`Raster`: what the raster stage left (visibility buffer, window depth, Setup rows);
+- :class:`Geometry`: the per-triangle attributes of the Prepared arrays;
+- :class:`Materials`: per-object state (shading, color, textures as flat texel buffers);
+- :class:`Lighting`: the constants of the light and the sampler;
+- :class:`Target`: the outputs.
+
+A row is shaded in runs of pixels won by one triangle: when the triangle changes,
+:func:`run_weights` and the ``_planes*`` helpers set up the run's attribute planes (the
+varyings of mesh.vert), and per pixel :func:`fragment` (the twin of mesh.frag's
+``main()``) shades from them. Helpers that take an array have no branch: an array handed
+to a helper with branches gets its reference count updated (an atomic operation) on every
+call, which tripled the time of this stage when tried (the lesson of cpu_raster.raster).
 """
 
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -21,8 +39,105 @@ from cpu_raster.shading import (
     shade,
 )
 from cpu_raster.threads import Workers, parts_for, run_parts, thread_count
+from rasterlab.enums import Shading
 
-FLAT, GOURAUD, PHONG = 0, 1, 2
+
+class Raster(NamedTuple):
+    """The raster stage's output and the Setup rows it refers to (H x W pixels).
+
+    ids:         (H, W) int32 winning setup row per pixel, -1 where nothing was drawn
+    zbuf:        (H, W) float32 window depth in [0, 1] (written over: becomes the depth)
+    x, y:        (T, 3) int32 snapped window corners in 1/SUBPIXEL pixel units
+    invw:        (T, 3) float32 1 / w_clip per corner
+    area:        (T,) float64 twice the signed area in sub-pixel units squared (> 0)
+    flip:        (T,) bool: setup swapped corners 1 and 2 to make the winding positive
+    n_main:      int, rows < n_main are submitted triangles, the rest sub-triangles
+    tri:         (T,) int32 the submitted triangle of each row
+    bary:        (T - n_main, 3, 3) float64 corners of sub-triangles as barycentrics of
+                 their submitted triangle (perspective or screen-space, as interpolated)
+    perspective: bool, perspective-correct interpolation (else affine)
+    proj_zz, proj_zw: float, the projection's entries [2, 2] and [2, 3] (window depth ->
+                 view distance, see :func:`window_to_distance`)
+    """
+
+    ids: np.ndarray
+    zbuf: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    invw: np.ndarray
+    area: np.ndarray
+    flip: np.ndarray
+    n_main: int
+    tri: np.ndarray
+    bary: np.ndarray
+    perspective: bool
+    proj_zz: float
+    proj_zw: float
+
+
+class Geometry(NamedTuple):
+    """Per-triangle attributes, F triangles (the :class:`~rasterlab.prepare.Prepared` ones).
+
+    tri_object:   (F,) int32 the object of each triangle
+    normals:      (F, 3, 3) float32 unit world corner normals
+    face_normals: (F, 3) float32 unit world triangle normals
+    uvs:          (F, 3, 2) float32 texture coordinates
+    tangents:     (F, 3, 4) float32 world tangent xyz and handedness w
+    corner_light: (F, 3) float32 Gouraud's signed diffuse term at each corner
+                  (:func:`corner_intensities`); (0, 3) when no object is Gouraud-shaded
+    """
+
+    tri_object: np.ndarray
+    normals: np.ndarray
+    face_normals: np.ndarray
+    uvs: np.ndarray
+    tangents: np.ndarray
+    corner_light: np.ndarray
+
+
+class Materials(NamedTuple):
+    """Per-object state, K objects. Textures are flat (N, 3) uint8 texel buffers shared by
+    all objects, row 0 of each image at the bottom; an object's rows are (offset, w, h)
+    int64, w = 0 meaning none.
+
+    shading:    (K,) int64 :class:`~rasterlab.enums.Shading` values
+    color:      (K, 3) float32 in 0..1, multiplies the texture
+    tex_rows:   (K, 3) int64 into ``texels``;  texels: (N, 3) uint8
+    nm_rows:    (K, 3) int64 into ``nm_texels``;  nm_texels: (M, 3) uint8 normal maps
+    """
+
+    shading: np.ndarray
+    color: np.ndarray
+    tex_rows: np.ndarray
+    texels: np.ndarray
+    nm_rows: np.ndarray
+    nm_texels: np.ndarray
+
+
+class Lighting(NamedTuple):
+    """The light and the sampler, constant over the picture.
+
+    light:      (3,) float64 unit direction light travels (world)
+    ambient:    float, added to the diffuse term
+    wrap:       int, a :class:`~rasterlab.enums.Wrap` value
+    bilinear:   bool, GL_LINEAR (else GL_NEAREST)
+    background: (3,) uint8 where nothing was drawn
+    """
+
+    light: np.ndarray
+    ambient: float
+    wrap: int
+    bilinear: bool
+    background: np.ndarray
+
+
+class Target(NamedTuple):
+    """The outputs: color (H, W, 3) uint8; depth (H, W) float32 view distance, 0 where
+    nothing was drawn (may be ``Raster.zbuf`` itself); cover (H, W) bool."""
+
+    color: np.ndarray
+    depth: np.ndarray
+    cover: np.ndarray
 
 
 @njit(cache=True, error_model="numpy")
@@ -44,18 +159,32 @@ def corner_intensities(normals, light):
     out = np.empty((f, 3), np.float32)
     lt = (light[0], light[1], light[2])
     for t in range(f):
-        for k in range(3):
-            n = normalize3((np.float64(normals[t, k, 0]), np.float64(normals[t, k, 1]),
-                            np.float64(normals[t, k, 2])))
-            out[t, k] = lambert(n, lt)
+        for c in range(3):
+            n = normalize3((np.float64(normals[t, c, 0]), np.float64(normals[t, c, 1]),
+                            np.float64(normals[t, c, 2])))
+            out[t, c] = lambert(n, lt)
     return out
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _plane(p, q, x0, x1, x2):
-    """(A, B): an attribute's weighted sum along a row, sum_k (p_k di + q_k) x_k, as
+    """(A, B): an attribute's weighted sum along a row, sum_c (p_c di + q_c) x_c, as
     A di + B; p, q 3-tuples of weights of the submitted triangle's corners."""
     return (p[0] * x0 + p[1] * x1 + p[2] * x2, q[0] * x0 + q[1] * x1 + q[2] * x2)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _corner_plane(p, q, a, o, ch):
+    """The plane of channel ``ch`` of a (F, 3, C) float32 corner attribute ``a`` of
+    triangle o (see :func:`_plane`)."""
+    return _plane(p, q, np.float64(a[o, 0, ch]), np.float64(a[o, 1, ch]),
+                  np.float64(a[o, 2, ch]))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _at(plane, di):
+    """An attribute plane (A, B) at di pixels from the run's first pixel."""
+    return plane[0] * di + plane[1]
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -69,159 +198,224 @@ def _to_corners(w0, w1, w2, r, bary):
             w0 * bary[r, 0, 2] + w1 * bary[r, 1, 2] + w2 * bary[r, 2, 2])
 
 
-@njit(cache=True, error_model="numpy", fastmath=True)
-def _shade_row(j, ids, sx, sy, invw, area, flip, nmain, tri, bary, perspective,
-               tri_object, normals, face_normals, uvs, tangents, intensities,
-               obj_shading, obj_color, obj_tex, obj_nm, tex, nm_tex, light, ambient,
-               wrap, bilinear, background, zbuf, za, zb, color, depth, cover):
-    """Shade row j (see :func:`shade_pixels`).
+@njit(cache=True, error_model="numpy", inline="always")
+def run_weights(x, y, invw, area, flip, bary, n_main, perspective, t, i, j):
+    """The corner weights of setup row t (arrays of :class:`Raster`) along row j from
+    pixel i on: (p, q, w) where the
+    weight of corner c of the submitted triangle at pixel i + di is p[c] di + q[c], and
+    w = (A, B) is the plane of their sum (perspective: 1 / w_clip interpolated).
 
     The screen-space barycentrics of a triangle are affine in the pixel index along a row:
-    lambda_k(i) = lambda_k(i0) + (i - i0) d_k, from the same snapped fixed-point vertices
+    lambda_c(i) = lambda_c(i0) + (i - i0) d_c, from the same snapped fixed-point vertices
     the rasterizer used. With perspective interpolation an attribute is
-    sum_k (lambda_k / w_k) x_k / sum_k (lambda_k / w_k): numerator and denominator are
-    affine in i too. So when the triangle changes along the row (at pixel i0), each
-    attribute gets its two coefficients, A and B, and every pixel of the run evaluates
-    A (i - i0) + B: one multiply-add per attribute, and one division for the run's
-    perspective. Normals and tangents are left unscaled by the denominator (lighting takes
-    only their directions, see :func:`~cpu_raster.shading.lambert_normalized` and
-    :func:`~cpu_raster.shading.perturb_normal`).
+    sum_c (lambda_c / w_c) x_c / sum_c (lambda_c / w_c): numerator and denominator are
+    affine in i too, so each attribute gets two coefficients per run.
     """
-    width = ids.shape[1]
+    ax, bx, cx = np.int64(x[t, 0]), np.int64(x[t, 1]), np.int64(x[t, 2])
+    ay, by, cy = np.int64(y[t, 0]), np.int64(y[t, 1]), np.int64(y[t, 2])
+    inv_area = 1.0 / area[t]
     half = SUBPIXEL // 2
+    py = np.int64(j) * SUBPIXEL + half
+    px = np.int64(i) * SUBPIXEL + half
+    # the barycentrics at pixel i and their steps per pixel
+    l0 = ((cx - bx) * (py - by) - (cy - by) * (px - bx)) * inv_area
+    l1 = ((ax - cx) * (py - cy) - (ay - cy) * (px - cx)) * inv_area
+    l2 = 1.0 - l0 - l1
+    d0 = -(cy - by) * SUBPIXEL * inv_area
+    d1 = -(ay - cy) * SUBPIXEL * inv_area
+    d2 = -(d0 + d1)
+    wsum = (0.0, 0.0)
+    if perspective:
+        w0, w1, w2 = (np.float64(invw[t, 0]), np.float64(invw[t, 1]),
+                      np.float64(invw[t, 2]))
+        p0, p1, p2 = d0 * w0, d1 * w1, d2 * w2
+        q0, q1, q2 = l0 * w0, l1 * w1, l2 * w2
+        wsum = (p0 + p1 + p2, q0 + q1 + q2)
+    else:
+        p0, p1, p2 = d0, d1, d2
+        q0, q1, q2 = l0, l1, l2
+    if flip[t]:  # setup swapped corners 1 and 2 to make the winding positive
+        p1, p2 = p2, p1
+        q1, q2 = q2, q1
+    r = t - n_main
+    return _to_corners(p0, p1, p2, r, bary), _to_corners(q0, q1, q2, r, bary), wsum
+
+
+class ObjectState(NamedTuple):
+    """What a run needs of its object (scalars only): index, shading, color, and the
+    texture rows (offset, w, h) of its texture and normal map (w = 0: none)."""
+
+    index: int
+    shading: int
+    color: tuple
+    tex: tuple
+    nm: tuple
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def object_state(shading, color, tex_rows, nm_rows, k):
+    """The :class:`ObjectState` of object k (arrays of :class:`Materials`; k < 0: none
+    yet, a placeholder)."""
+    if k < 0:
+        return ObjectState(np.int64(-1), np.int64(0), (1.0, 1.0, 1.0),
+                           (np.int64(0), np.int64(0), np.int64(0)),
+                           (np.int64(0), np.int64(0), np.int64(0)))
+    return ObjectState(
+        np.int64(k), np.int64(shading[k]),
+        (np.float64(color[k, 0]), np.float64(color[k, 1]), np.float64(color[k, 2])),
+        (tex_rows[k, 0], tex_rows[k, 1], tex_rows[k, 2]),
+        (nm_rows[k, 0], nm_rows[k, 1], nm_rows[k, 2]))
+
+
+class Planes(NamedTuple):
+    """The attribute planes (A, B) of one run (set up in :func:`_shade_row`); attributes the
+    object does not use are (0, 0). Normals and tangents are left unscaled by the
+    perspective denominator (lighting takes only their directions, see
+    :func:`~cpu_raster.shading.lambert_normalized` and
+    :func:`~cpu_raster.shading.perturb_normal`)."""
+
+    w: tuple  # sum of the weights (perspective: 1 / w_clip)
+    uv: tuple  # two planes, u and v
+    normal: tuple  # three planes, x y z
+    tangent: tuple  # four planes, x y z and handedness
+    intensity: tuple  # Gouraud's corner intensity
+    flat: float  # flat: the face's diffuse term (a constant)
+
+
+_ZERO = (0.0, 0.0)
+_ZERO3 = (_ZERO, _ZERO, _ZERO)
+_ZERO4 = (_ZERO, _ZERO, _ZERO, _ZERO)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def no_planes():
+    """A placeholder :class:`Planes` (of the same numba type as a run's)."""
+    return Planes(_ZERO, (_ZERO, _ZERO), _ZERO3, _ZERO4, _ZERO, 0.0)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _planes2(a, o, p, q):
+    """The planes of the first two channels of a (F, 3, C) corner attribute (uv)."""
+    return (_corner_plane(p, q, a, o, 0), _corner_plane(p, q, a, o, 1))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _planes3(a, o, p, q):
+    """The planes of the first three channels of a (F, 3, C) corner attribute (normal)."""
+    return (_corner_plane(p, q, a, o, 0), _corner_plane(p, q, a, o, 1),
+            _corner_plane(p, q, a, o, 2))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _planes4(a, o, p, q):
+    """The planes of the four channels of a (F, 3, 4) corner attribute (tangent)."""
+    return (_corner_plane(p, q, a, o, 0), _corner_plane(p, q, a, o, 1),
+            _corner_plane(p, q, a, o, 2), _corner_plane(p, q, a, o, 3))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _planes1(a, o, p, q):
+    """The plane of a (F, 3) corner value (Gouraud's intensity)."""
+    return _plane(p, q, np.float64(a[o, 0]), np.float64(a[o, 1]), np.float64(a[o, 2]))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _face_term(face_normals, o, lt):
+    """Flat shading's diffuse term of triangle o."""
+    return lambert((np.float64(face_normals[o, 0]), np.float64(face_normals[o, 1]),
+                    np.float64(face_normals[o, 2])), lt)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def fragment(lt, ambient, obj, pl, di, s, texel, nm_texel):
+    """One pixel's color in 0..1, di pixels into its run: the twin of mesh.frag's main().
+
+    s is the perspective factor (1 / the interpolated 1 / w_clip, or 1 for affine); lt the
+    light direction (a 3-tuple); texel and nm_texel the samples of the object's texture
+    and normal map at the pixel's uv (0..1 rgb; unused where the object has none)."""
+    base = obj.color
+    if obj.tex[1] > 0:
+        base = (base[0] * texel[0], base[1] * texel[1], base[2] * texel[2])
+    if obj.shading == Shading.FLAT:
+        intensity = pl.flat
+    elif obj.shading == Shading.GOURAUD:
+        intensity = _at(pl.intensity, di) * s
+    else:
+        n = (_at(pl.normal[0], di), _at(pl.normal[1], di), _at(pl.normal[2], di))
+        if obj.nm[1] > 0:
+            m = decode_normal(nm_texel)
+            t = (_at(pl.tangent[0], di), _at(pl.tangent[1], di), _at(pl.tangent[2], di))
+            handedness = -1.0 if _at(pl.tangent[3], di) < 0.0 else 1.0
+            intensity = lambert(perturb_normal(n, t, handedness, m), lt)
+        else:
+            intensity = lambert_normalized(n, lt)
+    return shade(base, intensity, ambient)
+
+
+@njit(cache=True, error_model="numpy", fastmath=True)
+def _shade_row(j, ras, geo, mat, lig, out):
+    """Shade row j (see :func:`shade_pixels`): runs of pixels of one triangle share their
+    planes; every pixel evaluates A (i - i0) + B per attribute, one
+    multiply-add each, and one division for the perspective, then :func:`fragment`."""
+    # the bundles' arrays as locals: taking an array out of a tuple in the loop would
+    # update its reference count (an atomic operation) per pixel
+    ids, zbuf, x, y, invw, area, flip, n_main, tri, bary, perspective, proj_zz, proj_zw = ras
+    tri_object, normals, face_normals, uvs, tangents, corner_light = geo
+    shading, obj_color, tex_rows, texels, nm_rows, nm_texels = mat
+    light, ambient, wrap, bilinear, bg = lig
+    color, depth, cover = out
     lt = (light[0], light[1], light[2])
+    width = ids.shape[1]
     last = -1
-    # per-run state, set when t changes: the coefficients of the run's planes
-    i0 = 0
-    ad = bd = 0.0  # sum of the weights (perspective: 1 / w)
-    au = bu = av = bv = 0.0
-    anx = bnx = any_ = bny = anz = bnz = 0.0
-    atx = btx = aty = bty = atz = btz = ahw = bhw = 0.0
-    ai = bi = 0.0  # Gouraud intensity
-    k = -1  # no object yet
-    mode = 0
-    has_tex = False
-    has_nm = False
-    has_uv = False
-    flat_i = 0.0
-    base0 = (1.0, 1.0, 1.0)
-    tw = th = toff = 0
+    i0 = 0  # the run's first pixel
+    obj = object_state(shading, obj_color, tex_rows, nm_rows, -1)
+    pl = no_planes()
     for i in range(width):
         t = ids[j, i]
         if t < 0:
-            color[j, i, 0] = background[0]
-            color[j, i, 1] = background[1]
-            color[j, i, 2] = background[2]
+            color[j, i, 0] = bg[0]
+            color[j, i, 1] = bg[1]
+            color[j, i, 2] = bg[2]
             depth[j, i] = 0.0
             cover[j, i] = False
             continue
         cover[j, i] = True
-        if t != last:
+        if t != last:  # a new run
             last = t
             i0 = i
-            ax, bx, cx = np.int64(sx[t, 0]), np.int64(sx[t, 1]), np.int64(sx[t, 2])
-            ay, by, cy = np.int64(sy[t, 0]), np.int64(sy[t, 1]), np.int64(sy[t, 2])
-            inv_area = 1.0 / area[t]
-            py = np.int64(j) * SUBPIXEL + half
-            px = np.int64(i) * SUBPIXEL + half
-            # the barycentrics at pixel i0 and their steps per pixel
-            l0 = ((cx - bx) * (py - by) - (cy - by) * (px - bx)) * inv_area
-            l1 = ((ax - cx) * (py - cy) - (ay - cy) * (px - cx)) * inv_area
-            l2 = 1.0 - l0 - l1
-            d0 = -(cy - by) * SUBPIXEL * inv_area
-            d1 = -(ay - cy) * SUBPIXEL * inv_area
-            d2 = -(d0 + d1)
-            if perspective:
-                w0, w1, w2 = (np.float64(invw[t, 0]), np.float64(invw[t, 1]),
-                              np.float64(invw[t, 2]))
-                p0, p1, p2 = d0 * w0, d1 * w1, d2 * w2
-                q0, q1, q2 = l0 * w0, l1 * w1, l2 * w2
-                ad = p0 + p1 + p2
-                bd = q0 + q1 + q2
-            else:
-                p0, p1, p2 = d0, d1, d2
-                q0, q1, q2 = l0, l1, l2
-            if flip[t]:  # setup swapped corners 1 and 2 to make the winding positive
-                p1, p2 = p2, p1
-                q1, q2 = q2, q1
-            r = t - nmain
-            pw = _to_corners(p0, p1, p2, r, bary)
-            qw = _to_corners(q0, q1, q2, r, bary)
+            p, q, wsum = run_weights(x, y, invw, area, flip, bary, n_main, perspective, t, i, j)
             o = tri[t]
-            if tri_object[o] != k:  # the object's state, reloaded only when it changes
-                k = tri_object[o]
-                mode = obj_shading[k]
-                toff, tw, th = obj_tex[k, 0], obj_tex[k, 1], obj_tex[k, 2]
-                has_tex = tw > 0
-                has_nm = obj_nm[k, 1] > 0
-                has_uv = has_tex or has_nm
-                base0 = (np.float64(obj_color[k, 0]), np.float64(obj_color[k, 1]),
-                         np.float64(obj_color[k, 2]))
-            if has_uv:
-                au, bu = _plane(pw, qw, np.float64(uvs[o, 0, 0]),
-                                np.float64(uvs[o, 1, 0]), np.float64(uvs[o, 2, 0]))
-                av, bv = _plane(pw, qw, np.float64(uvs[o, 0, 1]),
-                                np.float64(uvs[o, 1, 1]), np.float64(uvs[o, 2, 1]))
-            if mode == PHONG:
-                anx, bnx = _plane(pw, qw, np.float64(normals[o, 0, 0]),
-                                  np.float64(normals[o, 1, 0]), np.float64(normals[o, 2, 0]))
-                any_, bny = _plane(pw, qw, np.float64(normals[o, 0, 1]),
-                                   np.float64(normals[o, 1, 1]),
-                                   np.float64(normals[o, 2, 1]))
-                anz, bnz = _plane(pw, qw, np.float64(normals[o, 0, 2]),
-                                  np.float64(normals[o, 1, 2]), np.float64(normals[o, 2, 2]))
-                if has_nm:
-                    atx, btx = _plane(pw, qw, np.float64(tangents[o, 0, 0]),
-                                      np.float64(tangents[o, 1, 0]),
-                                      np.float64(tangents[o, 2, 0]))
-                    aty, bty = _plane(pw, qw, np.float64(tangents[o, 0, 1]),
-                                      np.float64(tangents[o, 1, 1]),
-                                      np.float64(tangents[o, 2, 1]))
-                    atz, btz = _plane(pw, qw, np.float64(tangents[o, 0, 2]),
-                                      np.float64(tangents[o, 1, 2]),
-                                      np.float64(tangents[o, 2, 2]))
-                    ahw, bhw = _plane(pw, qw, np.float64(tangents[o, 0, 3]),
-                                      np.float64(tangents[o, 1, 3]),
-                                      np.float64(tangents[o, 2, 3]))
-            elif mode == GOURAUD:
-                ai, bi = _plane(pw, qw, np.float64(intensities[o, 0]),
-                                np.float64(intensities[o, 1]), np.float64(intensities[o, 2]))
-            else:
-                flat_i = lambert((np.float64(face_normals[o, 0]),
-                                  np.float64(face_normals[o, 1]),
-                                  np.float64(face_normals[o, 2])), lt)
+            k = np.int64(tri_object[o])
+            if k != obj.index:  # the object's state, reloaded only when it changes
+                obj = object_state(shading, obj_color, tex_rows, nm_rows, k)
+            # the run's varyings (mesh.vert's outputs) as planes; each helper takes one
+            # array and has no branch, so no reference count is updated per run
+            mode = obj.shading
+            has_nm = obj.nm[1] > 0
+            pl = Planes(
+                wsum,
+                _planes2(uvs, o, p, q) if obj.tex[1] > 0 or has_nm else (_ZERO, _ZERO),
+                _planes3(normals, o, p, q) if mode == Shading.PHONG else _ZERO3,
+                _planes4(tangents, o, p, q) if mode == Shading.PHONG and has_nm else _ZERO4,
+                _planes1(corner_light, o, p, q) if mode == Shading.GOURAUD else _ZERO,
+                _face_term(face_normals, o, lt) if mode == Shading.FLAT else 0.0)
         di = np.float64(i - i0)
         if perspective:
             # s = 1 / (interpolated 1 / w) = w = -z_eye: the distance along the view axis
-            s = 1.0 / (ad * di + bd)
+            s = 1.0 / _at(pl.w, di)
             depth[j, i] = s
         else:
             s = 1.0
-            depth[j, i] = window_to_distance(zbuf[j, i], za, zb)
-        base = base0
-        u = 0.0
-        v = 0.0
-        if has_uv:
-            u = (au * di + bu) * s
-            v = (av * di + bv) * s
-        if has_tex:
-            c = sample(tex, toff, tw, th, u, v, wrap, bilinear)
-            base = (base[0] * c[0], base[1] * c[1], base[2] * c[2])
-        if mode == FLAT:
-            intensity = flat_i
-        elif mode == GOURAUD:
-            intensity = (ai * di + bi) * s
-        else:
-            n = (anx * di + bnx, any_ * di + bny, anz * di + bnz)
-            if has_nm:
-                m = decode_normal(sample(nm_tex, obj_nm[k, 0], obj_nm[k, 1], obj_nm[k, 2],
-                                         u, v, wrap, bilinear))
-                intensity = lambert(perturb_normal(
-                    n, (atx * di + btx, aty * di + bty, atz * di + btz),
-                    -1.0 if ahw * di + bhw < 0.0 else 1.0, m), lt)
-            else:
-                intensity = lambert_normalized(n, lt)
-        c = shade(base, intensity, ambient)
+            depth[j, i] = window_to_distance(zbuf[j, i], proj_zz, proj_zw)
+        # the samplers (GLSL's texture()), then the fragment shader
+        u = _at(pl.uv[0], di) * s
+        v = _at(pl.uv[1], di) * s
+        texel = nm_texel = (1.0, 1.0, 1.0)
+        if obj.tex[1] > 0:
+            texel = sample(texels, obj.tex[0], obj.tex[1], obj.tex[2], u, v, wrap, bilinear)
+        if obj.nm[1] > 0:
+            nm_texel = sample(nm_texels, obj.nm[0], obj.nm[1], obj.nm[2], u, v, wrap, bilinear)
+        c = fragment(lt, ambient, obj, pl, di, s, texel, nm_texel)
         # float -> unorm8 as GL converts: round(c * 255); c is in [0, 1]
         color[j, i, 0] = np.uint8(np.int32(c[0] * 255.0 + 0.5))
         color[j, i, 1] = np.uint8(np.int32(c[1] * 255.0 + 0.5))
@@ -233,48 +427,30 @@ SHADE_BAND_ROWS = 16  # rows of a band of :func:`shade_part`; bands are dealt ou
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def shade_part(part, parts, ids, sx, sy, invw, area, flip, nmain, tri, bary,
-               perspective, tri_object, normals, face_normals, uvs, tangents, intensities,
-               obj_shading, obj_color, obj_tex, obj_nm, tex, nm_tex, light, ambient, wrap,
-               bilinear, background, zbuf, za, zb, color, depth, cover):
+def shade_part(part, parts, ras, geo, mat, lig, out):
     """Shade one part of the picture: the bands of ``SHADE_BAND_ROWS`` rows numbered
     part, part + parts, part + 2 parts, ... (see :func:`shade_pixels`)."""
-    height = ids.shape[0]
+    height = ras.ids.shape[0]
     band = part
     while band * SHADE_BAND_ROWS < height:
         for j in range(band * SHADE_BAND_ROWS, min(band * SHADE_BAND_ROWS + SHADE_BAND_ROWS,
                                                    height)):
-            _shade_row(j, ids, sx, sy, invw, area, flip, nmain, tri, bary,
-                       perspective, tri_object, normals, face_normals, uvs, tangents,
-                       intensities, obj_shading, obj_color, obj_tex, obj_nm, tex, nm_tex,
-                       light, ambient, wrap, bilinear, background, zbuf, za, zb, color,
-                       depth, cover)
+            _shade_row(j, ras, geo, mat, lig, out)
         band += parts
 
 
-def shade_pixels(*args: object, parts: int | None = None,
-                 workers: Workers | None = None) -> None:
-    """Shade every pixel whose ``ids`` >= 0 into ``color`` (H, W, 3) uint8, and set the
-    others to ``background`` (3,) uint8; bands of rows on :func:`~cpu_raster.threads.
-    thread_count` threads (cut into ``parts`` parts, by default ``SHADE_PARTS_PER_THREAD``
-    per thread, handed out as threads come free; any value gives the same bytes, as every
-    pixel depends only on its own inputs; ``workers``: see
-    :func:`~cpu_raster.threads.run_parts`). Also writes ``depth`` (H, W) float32, the
-    distance along the view axis (0 where nothing was drawn), and ``cover`` (H, W) bool,
-    True where something was drawn. With perspective interpolation the distance is w, the
-    reciprocal of the interpolated 1 / w; with affine interpolation it comes from the
-    window depth ``zbuf`` (projection entries za, zb; see
-    :func:`window_to_distance`).
-
-    ``args``, in order: ids (H, W) int32 winning setup rows; sx, sy, invw, area, flip,
-    nmain (F), tri, bary: the :class:`~cpu_raster.raster.Setup` arrays (rows >= F
-    are sub-triangles); perspective; tri_object, normals, face_normals, uvs, tangents: the
-    :class:`~rasterlab.prepare.Prepared` arrays; intensities (F, 3) the Gouraud corner
-    values; obj_shading, obj_color; obj_tex / obj_nm (K, 3) int64 rows (offset, w, h) into
-    the flat texel buffers tex / nm_tex ((N, 3) uint8, row 0 at the bottom), w = 0 meaning
-    none; light, ambient, wrap, bilinear, background, zbuf, za, zb; then the outputs
-    color, depth, cover.
+def shade_pixels(ras: Raster, geo: Geometry, mat: Materials, lig: Lighting, out: Target, *,
+                 parts: int | None = None, workers: Workers | None = None) -> None:
+    """Shade every pixel whose ``ras.ids`` >= 0 into ``out.color``, and set the others to
+    ``lig.background``; bands of rows on :func:`~cpu_raster.threads.thread_count` threads
+    (cut into ``parts`` parts, by default ``SHADE_PARTS_PER_THREAD`` per thread, handed out
+    as threads come free; any value gives the same bytes, as every pixel depends only on
+    its own inputs; ``workers``: see :func:`~cpu_raster.threads.run_parts`). Also writes
+    ``out.depth``, the distance along the view axis (0 where nothing was drawn), and
+    ``out.cover``, True where something was drawn. With perspective interpolation the
+    distance is w, the reciprocal of the interpolated 1 / w; with affine interpolation it
+    comes from the window depth ``ras.zbuf`` (see :func:`window_to_distance`).
     """
     if parts is None:
         parts = parts_for(thread_count(), SHADE_PARTS_PER_THREAD)
-    run_parts(shade_part, parts, *args, workers=workers)
+    run_parts(shade_part, parts, ras, geo, mat, lig, out, workers=workers)

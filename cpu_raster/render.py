@@ -9,10 +9,18 @@ from __future__ import annotations
 
 import numpy as np
 
-from cpu_raster.fragment import GOURAUD, corner_intensities, shade_pixels
+from cpu_raster.fragment import (
+    Geometry,
+    Lighting,
+    Materials,
+    Raster,
+    Target,
+    corner_intensities,
+    shade_pixels,
+)
 from cpu_raster.raster import Setup, rasterize, setup_triangles
-from cpu_raster.shading import WRAP_CLAMP, WRAP_REPEAT
 from cpu_raster.threads import Workers
+from rasterlab.enums import Cull, Filter, Interpolation, Shading
 from rasterlab.frame import Frame
 from rasterlab.prepare import Prepared, prepare_scene
 from rasterlab.scene import Scene
@@ -46,27 +54,28 @@ def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
     window depth ``zbuf`` (H, W) float32 C-contiguous, which is overwritten: it becomes the
     Frame's depth (each pixel's distance is made from its own window depth, so no other
     buffer is needed). ``nbands``, ``workers``: as in :func:`draw`."""
-    perspective = prep.interpolation == "perspective"
-    tex, obj_tex = _flat_textures([o.texture for o in prep.objects])
-    nm, obj_nm = _flat_textures([o.normal_map for o in prep.objects])
-    shading = np.array([o.shading for o in prep.objects], np.int64)
-    if np.any(shading == GOURAUD):
-        intens = corner_intensities(prep.normals, prep.light)
+    perspective = prep.interpolation == Interpolation.PERSPECTIVE
+    tex, tex_rows = _flat_textures([o.texture for o in prep.objects])
+    nm, nm_rows = _flat_textures([o.normal_map for o in prep.objects])
+    shading = np.array([int(o.shading) for o in prep.objects], np.int64)
+    if np.any(shading == Shading.GOURAUD):
+        corner_light = corner_intensities(prep.normals, prep.light)
     else:
-        intens = np.zeros((0, 3), np.float32)
+        corner_light = np.zeros((0, 3), np.float32)
+    ras = Raster(ids, zbuf, setup.x, setup.y, setup.invw, setup.area, setup.flip,
+                 setup.n_main, setup.tri, setup.bary if perspective else setup.bary_np,
+                 perspective, float(prep.proj[2, 2]), float(prep.proj[2, 3]))
+    geo = Geometry(prep.tri_object, prep.normals, prep.face_normals, prep.uvs, prep.tangents,
+                   corner_light)
+    mat = Materials(shading, np.array([o.color for o in prep.objects], np.float32),
+                    tex_rows, tex, nm_rows, nm)
+    lig = Lighting(np.asarray(prep.light, np.float64), float(prep.ambient), int(prep.wrap),
+                   prep.filter == Filter.BILINEAR, np.asarray(prep.background, np.uint8))
     color = np.empty(ids.shape + (3,), np.uint8)  # every pixel is written by shade_pixels
     depth = zbuf  # written in place, pixel by pixel
     cover = np.empty(ids.shape, np.bool_)
-    shade_pixels(
-        ids, setup.x, setup.y, setup.invw, setup.area, setup.flip, setup.n_main,
-        setup.tri, setup.bary if perspective else setup.bary_np, perspective,
-        prep.tri_object, prep.normals, prep.face_normals, prep.uvs, prep.tangents, intens,
-        shading, np.array([o.color for o in prep.objects], np.float32), obj_tex, obj_nm, tex,
-        nm, prep.light, float(prep.ambient), WRAP_REPEAT if prep.wrap == "repeat" else WRAP_CLAMP,
-        prep.filter == "bilinear", np.asarray(prep.background, np.uint8), zbuf,
-        float(prep.proj[2, 2]), float(prep.proj[2, 3]), color, depth, cover, parts=nbands,
-        workers=workers,
-    )
+    shade_pixels(ras, geo, mat, lig, Target(color, depth, cover), parts=nbands,
+                 workers=workers)
     return Frame(color=color, depth=depth, coverage=cover)
 
 
@@ -93,7 +102,7 @@ def draw(prep: Prepared, *, nbands: int | None = None) -> Frame:
     w, h = prep.width, prep.height
     corners = prep.corner_index if _vertices_match(prep) else None
     with Workers() as workers:
-        setup = setup_triangles(prep.world, prep.view_proj, w, h, prep.cull == "back",
+        setup = setup_triangles(prep.world, prep.view_proj, w, h, prep.cull == Cull.BACK,
                                 positions=prep.positions, corners=corners, workers=workers)
         ids, zbuf = rasterize(setup, w, h, nbands, workers=workers)
         return shade(prep, setup, ids, zbuf, nbands=nbands, workers=workers)

@@ -18,8 +18,7 @@ import math
 import numpy as np
 from numba import njit
 
-WRAP_REPEAT = 0
-WRAP_CLAMP = 1
+from rasterlab.enums import Wrap
 
 
 @njit(cache=True, error_model="numpy")
@@ -110,7 +109,7 @@ def wrap_index(i, size, wrap):
     GL_CLAMP_TO_EDGE (clamped to 0..size-1)."""
     if 0 <= i < size:  # the common case, without an integer division
         return i
-    if wrap == WRAP_REPEAT:
+    if wrap == Wrap.REPEAT:
         r = i % size
         return r + size if r < 0 else r
     return min(max(i, 0), size - 1)

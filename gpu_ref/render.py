@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from rasterlab.enums import Cull, Filter, Interpolation, Wrap
 from rasterlab.frame import Frame, frame_from_buffers
 from rasterlab.prepare import Prepared, prepare_scene
 from rasterlab.scene import Scene
@@ -74,15 +75,15 @@ class GpuRenderer:
         self._targets.clear()
         self._programs.clear()
 
-    def program(self, interpolation: str):
+    def program(self, interpolation: Interpolation):
         if interpolation not in self._programs:
-            interp = "smooth" if interpolation == "perspective" else "noperspective"
+            interp = "smooth" if interpolation == Interpolation.PERSPECTIVE else "noperspective"
             self._programs[interpolation] = compile_program(
                 self.ctx, {"INTERP": interp}, self.shader_dir
             )
         return self._programs[interpolation]
 
-    def _texture(self, image: np.ndarray | None, filt: str, wrap: str, what: str):
+    def _texture(self, image: np.ndarray | None, filt: Filter, wrap: Wrap, what: str):
         import moderngl
 
         if image is None:
@@ -102,9 +103,9 @@ class GpuRenderer:
             h, w = image.shape[:2]
         # rows are already bottom-up (row 0 = v 0), which is GL's texture row order
         tex = self.ctx.texture((w, h), 3, np.ascontiguousarray(image).tobytes(), alignment=1)
-        f = moderngl.LINEAR if filt == "bilinear" else moderngl.NEAREST
+        f = moderngl.LINEAR if filt == Filter.BILINEAR else moderngl.NEAREST
         tex.filter = (f, f)
-        tex.repeat_x = tex.repeat_y = wrap == "repeat"
+        tex.repeat_x = tex.repeat_y = wrap == Wrap.REPEAT
         return tex
 
     def _upload(self, prep: Prepared) -> dict:
@@ -157,7 +158,7 @@ class GpuRenderer:
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.depth_func = "<"
         ctx.front_face = "ccw"
-        if prep.cull == "back":
+        if prep.cull == Cull.BACK:
             ctx.enable(moderngl.CULL_FACE)
             ctx.cull_face = "back"  # moderngl starts with "front_and_back"
         else:

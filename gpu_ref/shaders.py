@@ -1,8 +1,10 @@
 """Loading the GLSL sources in ``shaders/`` and compiling them with clear errors.
 
-A stage is assembled as: ``#version 330 core``, the ``#define``s of its variant,
-``lighting.glsl``, then the stage file; each part starts with a ``#line 1 N`` directive so
-the compiler's "N:LINE" in an error message names the file and line it came from.
+A stage is assembled as: ``#version 330 core``, the ``#define``s of every enum member
+(:func:`rasterlab.enums.glsl_defines`: ``SHADING_PHONG``, ``WRAP_CLAMP``, ...), those of
+its variant, ``lighting.glsl``, then the stage file; each part starts with a
+``#line 1 N`` directive so the compiler's "N:LINE" in an error message names the file and
+line it came from.
 """
 
 from __future__ import annotations
@@ -10,6 +12,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+from rasterlab.enums import glsl_defines
 from rasterlab.errors import RasterlabError
 from rasterlab.paths import shaders_dir
 
@@ -34,7 +37,7 @@ def assemble(stage_file: str, defines: dict[str, str], folder: Path | None = Non
     folder = folder or shaders_dir()
     files = [folder / LIBRARY, folder / stage_file]
     parts = ["#version 330 core"]
-    parts += [f"#define {k} {v}" for k, v in defines.items()]
+    parts += [f"#define {k} {v}" for k, v in {**glsl_defines(), **defines}.items()]
     for number, path in enumerate(files, start=1):
         parts.append(f"#line 1 {number}")
         parts.append(read_shader(path.name, folder))

@@ -18,12 +18,11 @@ from PIL import Image as PILImage
 
 from rasterlab import mesh as meshlib
 from rasterlab import obj as objlib
+from rasterlab.enums import Cull, Filter, Interpolation, Shading, Wrap, member
 from rasterlab.errors import RasterlabError
 from rasterlab.obj import Mesh
 from rasterlab.scene import Scene, SceneObject
 from rasterlab.transform import look_at, model_matrix, normal_matrix, projection, view_direction
-
-SHADING_CODES = {"flat": 0, "gouraud": 1, "phong": 2}
 
 
 @dataclass(frozen=True, eq=False)
@@ -31,7 +30,7 @@ class PreparedObject:
     """One object's slice of the prepared arrays and its material.
 
     first, count:  its triangles are rows first .. first + count - 1
-    shading:       0 flat, 1 Gouraud, 2 Phong (a normal map implies per-pixel lighting)
+    shading:       a :class:`~rasterlab.enums.Shading` (a normal map implies Phong)
     color:         (3,) float32 in 0..1, multiplies the texture
     texture:       (h, w, 3) uint8 with row 0 at the BOTTOM (v = 0), or None
     normal_map:    (h, w, 3) uint8, row 0 at the bottom, or None
@@ -40,7 +39,7 @@ class PreparedObject:
     name: str
     first: int
     count: int
-    shading: int
+    shading: Shading
     color: np.ndarray
     texture: np.ndarray | None
     normal_map: np.ndarray | None
@@ -73,10 +72,10 @@ class Prepared:
     view_proj: np.ndarray
     light: np.ndarray
     ambient: float
-    interpolation: str
-    filter: str
-    wrap: str
-    cull: str
+    interpolation: Interpolation
+    filter: Filter
+    wrap: Wrap
+    cull: Cull
     world: np.ndarray
     normals: np.ndarray
     face_normals: np.ndarray
@@ -158,9 +157,9 @@ def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str,
     used = mesh.face_mat[mesh.face_mat >= 0] if mesh.materials else mesh.face_mat[:0]
     if texture is None and used.size:  # untextured: the MTL's Kd (of most of its faces)
         color = color * np.asarray(mesh.materials[int(np.bincount(used).argmax())].kd)
-    shading = SHADING_CODES[obj.shading]
+    shading = member(Shading, obj.shading)
     if normal_map is not None:
-        shading = SHADING_CODES["phong"]
+        shading = Shading.PHONG
     info = PreparedObject(name, first, len(corners), shading, color.astype(np.float32),
                           texture, normal_map)
     return corners, normals, face_n, uvs, tangents, info, world_pos, mesh.face_pos
@@ -211,8 +210,10 @@ def prepare_scene(scene: Scene) -> Prepared:
     return Prepared(
         width=w, height=h, background=tuple(scene.image.background), view=view, proj=proj,
         view_proj=(proj @ view).astype(np.float32), light=light,
-        ambient=float(scene.light.ambient), interpolation=scene.render.interpolation,
-        filter=scene.render.filter, wrap=scene.render.wrap, cull=scene.render.cull,
+        ambient=float(scene.light.ambient),
+        interpolation=member(Interpolation, scene.render.interpolation),
+        filter=member(Filter, scene.render.filter), wrap=member(Wrap, scene.render.wrap),
+        cull=member(Cull, scene.render.cull),
         world=cat[0], normals=cat[1], face_normals=cat[2], uvs=cat[3], tangents=cat[4],
         tri_object=tri_object, objects=tuple(p[5] for p in parts),
         warnings=tuple(dict.fromkeys(w for m in loaded for w in m.warnings)),

@@ -73,18 +73,20 @@ try:  # Python >= 3.11
 except ModuleNotFoundError:  # pragma: no cover - Python 3.10
     import tomli as tomllib  # type: ignore[no-redef]
 
+from rasterlab import enums
 from rasterlab.errors import RasterlabError
 from rasterlab.obj import Mesh
 
 Vec3 = tuple[float, float, float]
 Color = tuple[int, int, int]
 
-SHADINGS = ("flat", "gouraud", "phong")
+# the choices of the scene file, declared once in rasterlab.enums: ("flat", "gouraud", ...)
+SHADINGS = enums.choices(enums.Shading)
 NORMALS = ("auto", "file", "average")
-INTERPOLATIONS = ("perspective", "affine")
-FILTERS = ("nearest", "bilinear")
-WRAPS = ("repeat", "clamp")
-CULLS = ("back", "none")
+INTERPOLATIONS = enums.choices(enums.Interpolation)
+FILTERS = enums.choices(enums.Filter)
+WRAPS = enums.choices(enums.Wrap)
+CULLS = enums.choices(enums.Cull)
 
 MAX_SIDE = 16384  # pixels, per side
 MAX_PIXELS = 64 * 1024 * 1024  # width * height

@@ -1,11 +1,12 @@
 // mesh.frag: flat / Gouraud / Phong, texture and tangent-space normal map (docs/contract.md §4).
+// The SHADING_* values are #defines from rasterlab.enums (gpu_ref.shaders.assemble).
 // Sampling (nearest or bilinear, repeat or clamp) is sampler state set by gpu_ref; the
 // CPU twins are cpu_raster.shading.sample_nearest / sample_bilinear.
 
 uniform vec3 u_light;
 uniform float u_ambient;
 uniform vec3 u_color;
-uniform int u_shading;          // 0 flat, 1 Gouraud, 2 Phong
+uniform int u_shading;          // SHADING_FLAT, SHADING_GOURAUD or SHADING_PHONG
 uniform bool u_has_texture;
 uniform bool u_has_normal_map;
 uniform sampler2D u_texture;
@@ -25,9 +26,9 @@ void main() {
         base = base * texture(u_texture, v_uv).rgb;
     }
     float intensity;
-    if (u_shading == 0) {
+    if (u_shading == SHADING_FLAT) {
         intensity = lambert(v_face_normal, u_light);
-    } else if (u_shading == 1) {
+    } else if (u_shading == SHADING_GOURAUD) {
         intensity = v_intensity;
     } else if (u_has_normal_map) {
         vec3 m = decode_normal(texture(u_normal_map, v_uv).rgb);

@@ -19,6 +19,7 @@ from PIL import Image as PILImage
 from cpu_raster.raster import rasterize, setup_triangles
 from cpu_raster.render import draw
 from rasterlab.check.compare import assert_images_close
+from rasterlab.enums import Cull
 from rasterlab.obj import Mesh
 from rasterlab.prepare import Prepared, prepare_scene
 from rasterlab.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
@@ -113,7 +114,7 @@ def texture_file(tmp_path: Path, array: np.ndarray, name: str = "tex.png") -> Pa
 
 def _setup(prep: Prepared, world: np.ndarray):
     """raster.setup_triangles for some world corners of ``prep``."""
-    return setup_triangles(world, prep.view_proj, prep.width, prep.height, prep.cull == "back")
+    return setup_triangles(world, prep.view_proj, prep.width, prep.height, prep.cull == Cull.BACK)
 
 
 def visibility(prep: Prepared, nbands: int | None = None):

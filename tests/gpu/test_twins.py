@@ -24,6 +24,7 @@ import pytest
 
 from cpu_raster import shading
 from gpu_ref.shaders import read_shader
+from rasterlab.enums import Wrap, member
 
 SIDE = 64  # a SIDE x SIDE grid of cases per function
 EPS32 = float(np.finfo(np.float32).eps)
@@ -374,7 +375,7 @@ def sample_on_gpu(ctx, image, filt, wrap, uv: np.ndarray) -> np.ndarray:
 def sample_on_cpu(image, filt, wrap, uv: np.ndarray) -> np.ndarray:
     flat = np.ascontiguousarray(image.reshape(-1, 3))
     fn = shading.sample_bilinear if filt == "bilinear" else shading.sample_nearest
-    code = shading.WRAP_REPEAT if wrap == "repeat" else shading.WRAP_CLAMP
+    code = int(member(Wrap, wrap))
     h, w = image.shape[:2]
     return np.array([fn(flat, 0, w, h, float(u), float(v), code) for u, v in uv], np.float64)
 
