@@ -430,9 +430,9 @@ def _raster_band(band, nbands, x, y, z, area, bbox, tri, run_start, run_count, s
                 b0 = edge_bias(bx, by, cx, cy)
                 b1 = edge_bias(cx, cy, ax, ay)
                 b2 = edge_bias(ax, ay, bx, by)
-                za = np.float64(z[t, 0])
-                dz1 = z[t, 1] - za
-                dz2 = z[t, 2] - za
+                z0 = np.float64(z[t, 0])  # window depth of corner 0
+                dz1 = z[t, 1] - z0
+                dz2 = z[t, 2] - z0
                 inv_area = 1.0 / area[t]
                 i0 = bbox[t, 0]
                 i1 = bbox[t, 1]
@@ -451,7 +451,7 @@ def _raster_band(band, nbands, x, y, z, area, bbox, tri, run_start, run_count, s
                         e1 = (ax - cx) * (py - cy) - (ay - cy) * (px0 - cx) + b1
                         e2 = (bx - ax) * (py - ay) - (by - ay) * (px0 - ax) + b2
                         # window depth is affine in i along the row: z = zrow + (i - i0) dzdx
-                        zrow = za + ((e1 - b1) * dz1 + (e2 - b2) * dz2) * inv_area
+                        zrow = z0 + ((e1 - b1) * dz1 + (e2 - b2) * dz2) * inv_area
                         for i in range(i0, i1 + 1):
                             if (e0 | e1 | e2) >= 0:
                                 zz = np.float32(zrow + (i - i0) * dzdx)
