@@ -438,6 +438,16 @@ def test_conformance_and_bench_get_the_rest_of_argv(command, capsys, monkeypatch
     assert seen[-1] == ["x"]
 
 
+@pytest.mark.parametrize("command", ["conformance", "bench"])
+def test_conformance_and_bench_reach_their_real_modules(command, capsys):
+    # no stand-in module here: the real rasterlab.check.<command> parses --help
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main([command, "--help"])
+    assert exit_info.value.code == 0
+    out = capsys.readouterr().out
+    assert out.startswith("usage: ") and command in out.splitlines()[0]
+
+
 # --------------------------------------------------------------------------- for real
 
 
