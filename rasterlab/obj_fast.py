@@ -202,15 +202,13 @@ def _kind(b, j, k):
 
 
 @njit(cache=True, nogil=True)
-def _classify(b, lo, hi, line_start, line_end, start, end, kind, ntok):
+def _classify(b, lo, hi, line_start, line_end, start, kind):
     """Pass 1 over physical lines lo..hi-1 (``line_start``/``line_end``: their bytes, the
-    line end excluded): each line's kind, where its content starts (after the keyword; the
-    line's first byte for other lines) and ends (at ``#`` or the line end), and for face
-    lines the count of vertex tokens."""
+    line end excluded): each line's kind and where its content starts (after the keyword).
+    Only the first bytes of each line are read."""
     for li in range(lo, hi):
         i = line_start[li]
         n = line_end[li]
-        first = i
         while i < n:
             c = b[i]
             if not (c == 32 or c == 9 or c == 11 or c == 12 or (28 <= c <= 31)):
@@ -222,208 +220,25 @@ def _classify(b, lo, hi, line_start, line_end, start, end, kind, ntok):
             if c == 32 or c == 9 or c == 11 or c == 12 or (28 <= c <= 31) or c == 35:
                 break
             i += 1
-        k = _kind(b, j, i)
-        kind[li] = k
-        if k == _OTHER:
-            start[li] = first
-            end[li] = n
-        elif k != _SILENT and k != _EMPTY:
-            start[li] = i
-            t = 0
-            prev_space = True
-            while i < n:
-                c = b[i]
-                if c == 35:
-                    break
-                sp = c == 32 or c == 9 or c == 11 or c == 12 or (28 <= c <= 31)
-                if prev_space and not sp:
-                    t += 1
-                prev_space = sp
-                i += 1
-            end[li] = i
-            ntok[li] = t
+        kind[li] = _kind(b, j, i)
+        start[li] = i
 
 
 @njit(cache=True, nogil=True)
-def _parse_lines(b, lo, hi, start, end, kind, row, before, tri_first, pow10,
-                 pos, uv, nrm, fp, ft, fn, owner, line_status, max_index):
-    """Pass 2 over lines lo..hi-1 of pass 1 (a chunk; chunks run on threads): the numbers
-    of v / vt / vn lines into their rows, the face lines fanned into their triangles.
-    ``row``: the line's row in its stream (faces: the polygon); ``before`` (L, 3) the v, vt,
-    vn lines above it; ``tri_first`` its first triangle. ``line_status`` gets 1 where the
-    line must go to the general parser, 2 where it has a number for Python's ``float``;
-    ``max_index`` (3,) the largest 0-based index of each stream met in the chunk."""
-    mp = np.int64(-1)
-    mt = np.int64(-1)
-    mn = np.int64(-1)
-    for li in range(lo, hi):
-        k = kind[li]
-        i = start[li]
-        n = end[li]
-        st = 0
-        if k == _V or k == _VT or k == _VN:
-            r = row[li]
-            nmax = 7 if k == _V else 3
-            nmin = 1 if k == _VT else 3
-            keep = 2 if k == _VT else 3
-            cnt = 0
-            while True:
-                while i < n and _is_space(b[i]):
-                    i += 1
-                if i >= n:
-                    break
-                if cnt >= nmax:
-                    st = 1
-                    break
-                v, i, fs = _float_at(b, i, n, pow10)
-                if fs == 2:
-                    st = 1
-                    break
-                if fs == 1:
-                    st = 2
-                    v = 0.0
-                elif not abs(v) <= MAX_COORDINATE:
-                    st = 1
-                    break
-                if cnt < keep:
-                    if k == _V:
-                        pos[r, cnt] = v
-                    elif k == _VT:
-                        uv[r, cnt] = v
-                    else:
-                        nrm[r, cnt] = v
-                cnt += 1
-            if st != 1 and cnt < nmin:
-                st = 1
-            if st != 1 and k == _VT and cnt == 1:
-                uv[r, 1] = 0.0
-        elif k == _F:
-            t0 = tri_first[li]
-            nv_before = before[li, 0]
-            nt_before = before[li, 1]
-            nn_before = before[li, 2]
-            poly = row[li]
-            m = 0
-            form = -1
-            p0 = t0_ = n0 = np.int64(-1)
-            p1 = t1 = n1 = np.int64(-1)
-            while True:
-                while i < n and _is_space(b[i]):
-                    i += 1
-                if i >= n:
-                    break
-                p, i, ok = _index_at(b, i, n)
-                if not ok:
-                    st = 1
-                    break
-                t = np.int64(0)
-                q = np.int64(0)
-                f = 0
-                if i < n and b[i] == 47:  # /
-                    i += 1
-                    if i < n and b[i] == 47:
-                        i += 1
-                        if i >= n or _is_space(b[i]):
-                            st = 1  # "1//": an empty trailing field
-                            break
-                        q, i, ok = _index_at(b, i, n)
-                        f = 2
-                    else:
-                        if i >= n or _is_space(b[i]):
-                            st = 1  # "1/"
-                            break
-                        t, i, ok = _index_at(b, i, n)
-                        f = 1
-                        if ok and i < n and b[i] == 47:
-                            i += 1
-                            if i >= n or _is_space(b[i]):
-                                st = 1  # "1/2/"
-                                break
-                            q, i, ok = _index_at(b, i, n)
-                            f = 3
-                    if not ok:
-                        st = 1
-                        break
-                if i < n and not _is_space(b[i]):
-                    st = 1
-                    break
-                if form == -1:
-                    form = f
-                elif f != form:
-                    st = 1
-                    break
-                has_t = f == 1 or f == 3
-                has_n = f == 2 or f == 3
-                if p == 0 or (has_t and t == 0) or (has_n and q == 0):
-                    st = 1
-                    break
-                # negative indices count back from the elements read so far
-                p = p + nv_before if p < 0 else p - 1
-                if p < 0:
-                    st = 1
-                    break
-                mp = max(mp, p)
-                if has_t:
-                    t = t + nt_before if t < 0 else t - 1
-                    if t < 0:
-                        st = 1
-                        break
-                    mt = max(mt, t)
-                else:
-                    t = -1
-                if has_n:
-                    q = q + nn_before if q < 0 else q - 1
-                    if q < 0:
-                        st = 1
-                        break
-                    mn = max(mn, q)
-                else:
-                    q = -1
-                if m == 0:
-                    p0, t0_, n0 = p, t, q
-                elif m >= 2 and poly >= 0:
-                    tri = t0 + m - 2
-                    fp[tri, 0] = p0
-                    fp[tri, 1] = p1
-                    fp[tri, 2] = p
-                    ft[tri, 0] = t0_
-                    ft[tri, 1] = t1
-                    ft[tri, 2] = t
-                    fn[tri, 0] = n0
-                    fn[tri, 1] = n1
-                    fn[tri, 2] = q
-                    owner[tri] = poly
-                p1, t1, n1 = p, t, q
-                m += 1
-        line_status[li] = st
-    max_index[0] = mp
-    max_index[1] = mt
-    max_index[2] = mn
-
-
-@njit(cache=True, nogil=True)
-def _layout(kind, ntok, start, end):
-    """Where each line's output goes: its row in its stream (faces: the polygon; -1 for
-    short faces and other lines), the v / vt / vn lines above it (L, 3), its first
-    triangle; the totals; the other lines (start, end, line number, polygons above) and
-    the line numbers of short faces."""
+def _layout(kind):
+    """Each v / vt / vn line's row in its stream, and the v, vt, vn lines above every line
+    (L, 3); the three totals."""
     nl = kind.shape[0]
     row = np.empty(nl, np.int64)
     before = np.empty((nl, 3), np.int64)
-    tri_first = np.empty(nl, np.int64)
     nv = 0
     nt = 0
     nn = 0
-    ntri = 0
-    npoly = 0
-    nother = 0
-    nshort = 0
     for li in range(nl):
         k = kind[li]
         before[li, 0] = nv
         before[li, 1] = nt
         before[li, 2] = nn
-        tri_first[li] = ntri
         row[li] = -1
         if k == _V:
             row[li] = nv
@@ -434,35 +249,197 @@ def _layout(kind, ntok, start, end):
         elif k == _VN:
             row[li] = nn
             nn += 1
-        elif k == _F:
-            if ntok[li] >= 3:
-                row[li] = npoly
-                npoly += 1
-                ntri += ntok[li] - 2
-            else:
-                nshort += 1
-        elif k == _OTHER:
-            nother += 1
-    other = np.empty((nother, 4), np.int64)
-    short = np.empty(nshort, np.int64)
-    m = 0
-    q = 0
-    polys = 0
-    for li in range(nl):
+    return row, before, nv, nt, nn
+
+
+# line_status codes of pass 2
+_ST_OK, _ST_DECLINE, _ST_HARD, _ST_SHORT, _ST_FACE = 0, 1, 2, 3, 4
+
+
+@njit(cache=True, nogil=True)
+def _parse_lines(b, lo, hi, start, line_end, kind, row, before, pow10, pos, uv, nrm,
+                 line_status, max_index):
+    """Pass 2 over lines lo..hi-1 (a chunk; chunks run on threads): the numbers of v / vt /
+    vn lines into their rows; the face lines fanned into triangles, returned for the chunk
+    as (face_pos, face_uv, face_nrm (T, 3) int32, polygon (T,) int64 counted within the
+    chunk). ``line_status`` gets a code per line (_ST_*); ``max_index`` (3,) the largest
+    0-based index of each stream met."""
+    cap = 1024
+    fp = np.empty((cap, 3), np.int32)
+    ft = np.empty((cap, 3), np.int32)
+    fn = np.empty((cap, 3), np.int32)
+    owner = np.empty(cap, np.int64)
+    ntri = 0
+    npoly = 0
+    mp = np.int64(-1)
+    mt = np.int64(-1)
+    mn = np.int64(-1)
+    for li in range(lo, hi):
         k = kind[li]
-        if k == _OTHER:
-            other[m, 0] = start[li]
-            other[m, 1] = end[li]
-            other[m, 2] = li + 1
-            other[m, 3] = polys
-            m += 1
-        elif k == _F:
-            if ntok[li] >= 3:
-                polys += 1
-            else:
-                short[q] = li + 1
-                q += 1
-    return row, before, tri_first, nv, nt, nn, ntri, npoly, other, short
+        if k != _V and k != _VT and k != _VN and k != _F:
+            continue
+        i = start[li]
+        n = line_end[li]
+        st = _ST_OK
+        if k != _F:
+            r = row[li]
+            nmax = 7 if k == _V else 3
+            nmin = 1 if k == _VT else 3
+            keep = 2 if k == _VT else 3
+            cnt = 0
+            while True:
+                while i < n and _is_space(b[i]):
+                    i += 1
+                if i >= n or b[i] == 35:
+                    break
+                if cnt >= nmax:
+                    st = _ST_DECLINE
+                    break
+                v, i, fs = _float_at(b, i, n, pow10)
+                if fs == 2:
+                    st = _ST_DECLINE
+                    break
+                if fs == 1:
+                    st = _ST_HARD
+                    v = 0.0
+                elif not abs(v) <= MAX_COORDINATE:
+                    st = _ST_DECLINE
+                    break
+                if cnt < keep:
+                    if k == _V:
+                        pos[r, cnt] = v
+                    elif k == _VT:
+                        uv[r, cnt] = v
+                    else:
+                        nrm[r, cnt] = v
+                cnt += 1
+            if st != _ST_DECLINE and cnt < nmin:
+                st = _ST_DECLINE
+            if st != _ST_DECLINE and k == _VT and cnt == 1:
+                uv[r, 1] = 0.0
+        else:
+            nv_before = before[li, 0]
+            nt_before = before[li, 1]
+            nn_before = before[li, 2]
+            m = 0
+            form = -1
+            p0 = t0 = n0 = np.int64(-1)
+            p1 = t1 = n1 = np.int64(-1)
+            while True:
+                while i < n and _is_space(b[i]):
+                    i += 1
+                if i >= n or b[i] == 35:
+                    break
+                p, i, ok = _index_at(b, i, n)
+                if not ok:
+                    st = _ST_DECLINE
+                    break
+                t = np.int64(0)
+                q = np.int64(0)
+                f = 0
+                if i < n and b[i] == 47:  # /
+                    i += 1
+                    if i < n and b[i] == 47:
+                        i += 1
+                        if i >= n or not (48 <= b[i] <= 57 or b[i] == 45 or b[i] == 43):
+                            st = _ST_DECLINE  # "1//" with nothing after
+                            break
+                        q, i, ok = _index_at(b, i, n)
+                        f = 2
+                    else:
+                        if i >= n or not (48 <= b[i] <= 57 or b[i] == 45 or b[i] == 43):
+                            st = _ST_DECLINE  # "1/" with nothing after
+                            break
+                        t, i, ok = _index_at(b, i, n)
+                        f = 1
+                        if ok and i < n and b[i] == 47:
+                            i += 1
+                            if i >= n or not (48 <= b[i] <= 57 or b[i] == 45 or b[i] == 43):
+                                st = _ST_DECLINE  # "1/2/"
+                                break
+                            q, i, ok = _index_at(b, i, n)
+                            f = 3
+                    if not ok:
+                        st = _ST_DECLINE
+                        break
+                if i < n and not (_is_space(b[i]) or b[i] == 35):
+                    st = _ST_DECLINE
+                    break
+                if form == -1:
+                    form = f
+                elif f != form:
+                    st = _ST_DECLINE
+                    break
+                has_t = f == 1 or f == 3
+                has_n = f == 2 or f == 3
+                if p == 0 or (has_t and t == 0) or (has_n and q == 0):
+                    st = _ST_DECLINE
+                    break
+                # negative indices count back from the elements read so far
+                p = p + nv_before if p < 0 else p - 1
+                if p < 0:
+                    st = _ST_DECLINE
+                    break
+                mp = max(mp, p)
+                if has_t:
+                    t = t + nt_before if t < 0 else t - 1
+                    if t < 0:
+                        st = _ST_DECLINE
+                        break
+                    mt = max(mt, t)
+                else:
+                    t = -1
+                if has_n:
+                    q = q + nn_before if q < 0 else q - 1
+                    if q < 0:
+                        st = _ST_DECLINE
+                        break
+                    mn = max(mn, q)
+                else:
+                    q = -1
+                if m == 0:
+                    p0, t0, n0 = p, t, q
+                elif m >= 2:
+                    if ntri >= fp.shape[0]:
+                        cap = 2 * fp.shape[0]
+                        fp2 = np.empty((cap, 3), np.int32)
+                        fp2[:ntri] = fp[:ntri]
+                        fp = fp2
+                        ft2 = np.empty((cap, 3), np.int32)
+                        ft2[:ntri] = ft[:ntri]
+                        ft = ft2
+                        fn2 = np.empty((cap, 3), np.int32)
+                        fn2[:ntri] = fn[:ntri]
+                        fn = fn2
+                        ow2 = np.empty(cap, np.int64)
+                        ow2[:ntri] = owner[:ntri]
+                        owner = ow2
+                    fp[ntri, 0] = p0
+                    fp[ntri, 1] = p1
+                    fp[ntri, 2] = p
+                    ft[ntri, 0] = t0
+                    ft[ntri, 1] = t1
+                    ft[ntri, 2] = t
+                    fn[ntri, 0] = n0
+                    fn[ntri, 1] = n1
+                    fn[ntri, 2] = q
+                    owner[ntri] = npoly
+                    ntri += 1
+                p1, t1, n1 = p, t, q
+                m += 1
+            if st == _ST_OK:
+                if m >= 3:
+                    st = _ST_FACE
+                    npoly += 1
+                else:
+                    st = _ST_SHORT
+                    # a short face's triangles were not made (m < 3); its indices are
+                    # not checked by the general parser either
+        line_status[li] = st
+    max_index[0] = mp
+    max_index[1] = mt
+    max_index[2] = mn
+    return fp[:ntri], ft[:ntri], fn[:ntri], owner[:ntri]
 
 
 def _chunks(nlines: int, parts: int) -> list[tuple[int, int]]:
@@ -477,12 +454,6 @@ def _run_parts(nthreads: int, nparts: int, work) -> None:
     else:
         for c in range(nparts):
             work(c)
-
-
-def _run(nthreads: int, nlines: int, fn) -> None:
-    """fn(lo, hi) over chunks of lines on ``nthreads`` threads (the kernels release the GIL)."""
-    parts = _chunks(nlines, 4 * nthreads)
-    _run_parts(nthreads, len(parts), lambda c: fn(*parts[c]))
 
 
 def _threads() -> int:
@@ -509,54 +480,61 @@ def scan_bytes(data: bytes, threads: int | None = None) -> FastScan | None:
             return None  # CR line ends: the general parser reads them
         data = data.replace(b"\r\n", b"\n")  # the same lines, the same numbers
     b = np.frombuffer(data, dtype=np.uint8)
-    nlines_all = data.count(b"\n") + 1
-    line_end = np.empty(nlines_all, np.int64)
+    nlines = data.count(b"\n") + 1
+    line_end = np.empty(nlines, np.int64)
     line_end[:-1] = np.flatnonzero(b == 10)
     line_end[-1] = b.size
-    line_start = np.empty(nlines_all, np.int64)
+    line_start = np.empty(nlines, np.int64)
     line_start[0] = 0
     line_start[1:] = line_end[:-1] + 1
-    start_all = np.zeros(nlines_all, np.int64)
-    end_all = np.zeros(nlines_all, np.int64)
-    kind_all = np.empty(nlines_all, np.uint8)
-    ntok_all = np.zeros(nlines_all, np.int64)
+    start = np.empty(nlines, np.int64)
+    kind = np.empty(nlines, np.uint8)
     nthreads = threads or _threads()
-    _run(nthreads, nlines_all, lambda lo, hi: _classify(
-        b, lo, hi, line_start, line_end, start_all, end_all, kind_all, ntok_all))
-    start, end, kind, ntok = start_all, end_all, kind_all, ntok_all
-    row, before, tri_first, nv, nt, nn, ntri, npoly, other, short = _layout(kind, ntok, start,
-                                                                              end)
-    if npoly == 0:
-        return None  # no faces: the general parser says so
+    parts = _chunks(nlines, 4 * nthreads)
+    _run_parts(nthreads, len(parts), lambda c: _classify(
+        b, parts[c][0], parts[c][1], line_start, line_end, start, kind))
+    row, before, nv, nt, nn = _layout(kind)
     pos = np.empty((nv, 3))
     uv = np.empty((nt, 2))
     nrm = np.empty((nn, 3))
-    fp = np.empty((ntri, 3), np.int32)
-    ft = np.empty((ntri, 3), np.int32)
-    fn = np.empty((ntri, 3), np.int32)
-    owner = np.empty(ntri, np.int64)
-    line_status = np.zeros(len(kind), np.uint8)
-    parts = _chunks(len(kind), 4 * nthreads)
+    line_status = np.zeros(nlines, np.uint8)
     max_index = np.full((len(parts), 3), -1, np.int64)
+    faces: list = [None] * len(parts)
 
     def work(c: int) -> None:
-        lo, hi = parts[c]
-        _parse_lines(b, lo, hi, start, end, kind, row, before, tri_first, _POW10, pos, uv,
-                     nrm, fp, ft, fn, owner, line_status, max_index[c])
+        faces[c] = _parse_lines(b, parts[c][0], parts[c][1], start, line_end, kind, row,
+                                before, _POW10, pos, uv, nrm, line_status, max_index[c])
 
     _run_parts(nthreads, len(parts), work)
-    if (line_status == 1).any():
+    if (line_status == _ST_DECLINE).any():
         return None
     top = max_index.max(axis=0)
     if top[0] >= nv or top[1] >= nt or top[2] >= nn:
         return None  # an index out of range: the general parser says which
-    for li in np.flatnonzero(line_status == 2).tolist():
+    npoly = [int(np.count_nonzero(line_status[lo:hi] == _ST_FACE)) for lo, hi in parts]
+    if sum(npoly) == 0:
+        return None  # no faces: the general parser says so
+    poly_first = np.cumsum([0] + npoly[:-1])
+    fp = np.concatenate([f[0] for f in faces])
+    ft = np.concatenate([f[1] for f in faces])
+    fn = np.concatenate([f[2] for f in faces])
+    owner = np.concatenate([f[3] + poly_first[c] for c, f in enumerate(faces)])
+    for li in np.flatnonzero(line_status == _ST_HARD).tolist():
         target, keep = {_V: (pos, 3), _VT: (uv, 2), _VN: (nrm, 3)}[int(kind[li])]
-        toks = data[int(start[li]):int(end[li])].decode("ascii").split()
-        for col, tok in enumerate(toks):
+        body = data[int(start[li]):int(line_end[li])].split(b"#", 1)[0]
+        for col, tok in enumerate(body.decode("ascii").split()):
             v = float(tok)
             if not abs(v) <= MAX_COORDINATE:
                 return None
             if col < keep:
                 target[int(row[li]), col] = v
+    other_li = np.flatnonzero(kind == _OTHER)
+    other = np.empty((len(other_li), 4), np.int64)
+    if len(other_li):
+        polys_before = np.cumsum(line_status == _ST_FACE) - (line_status == _ST_FACE)
+        other[:, 0] = line_start[other_li]
+        other[:, 1] = line_end[other_li]
+        other[:, 2] = other_li + 1
+        other[:, 3] = polys_before[other_li]
+    short = np.flatnonzero(line_status == _ST_SHORT) + 1
     return FastScan(pos, uv, nrm, fp, ft, fn, owner, other, short, data)
