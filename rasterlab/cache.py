@@ -8,6 +8,12 @@ same; for a mesh, the MTL files it read must be unchanged too. A changed file is
 again and replaces its entry. (An MTL file created after the OBJ was read, where there was
 none, is not noticed; nor is a ``map_Kd`` image that appears later.)
 
+``prepare_scene`` also keeps the arrays of the last ``MAX_PREPARED`` scenes whose meshes
+are all files (:func:`get_prepared` / :func:`put_prepared`), so that a second render of an
+unchanged scene costs only the draw: an entry holds only while every mesh and image it was
+made from is still what :func:`load_mesh` / :func:`load_image` return (the same objects,
+so the same unchanged files).
+
 ``RASTERLAB_CACHE=0`` in the environment turns the cache off (every call reads the file).
 The cache keeps the last ``MAX_MESHES`` meshes and ``MAX_IMAGES`` images (least recently
 used go first); :func:`clear` empties it. Cached arrays are read-only, so that no caller
@@ -32,12 +38,14 @@ from rasterlab.mesh import Mesh
 
 MAX_MESHES = 8
 MAX_IMAGES = 32
+MAX_PREPARED = 2
 
 _Signature = tuple[str, int, int]  # absolute path, size, mtime_ns
 
 _lock = threading.Lock()
 _meshes: OrderedDict[tuple[str, str], tuple[tuple[_Signature, ...], Mesh]] = OrderedDict()
 _images: OrderedDict[tuple[str, str], tuple[_Signature, np.ndarray]] = OrderedDict()
+_prepared: OrderedDict[object, tuple[tuple, object]] = OrderedDict()
 
 
 def enabled() -> bool:
@@ -50,6 +58,7 @@ def clear() -> None:
     with _lock:
         _meshes.clear()
         _images.clear()
+        _prepared.clear()
 
 
 def _signature(path: str | os.PathLike[str]) -> _Signature | None:
@@ -118,3 +127,47 @@ def load_image(path: str | os.PathLike[str], what: str,
         while len(_images) > MAX_IMAGES:
             _images.popitem(last=False)
     return image
+
+
+def get_prepared(key: object):
+    """What :func:`put_prepared` stored for ``key`` (a hashable scene), or None when there is
+    none or one of the files it was made from has changed."""
+    if not enabled():
+        return None
+    try:
+        hash(key)
+    except TypeError:
+        return None
+    with _lock:
+        hit = _prepared.get(key)
+    if hit is None:
+        return None
+    deps, value = hit
+    try:
+        valid = all(current() is made_from for current, made_from in deps)
+    except Exception:  # a file gone or broken: prepare again, which reports it
+        valid = False
+    if not valid:
+        with _lock:
+            _prepared.pop(key, None)
+        return None
+    with _lock:
+        if key in _prepared:
+            _prepared.move_to_end(key)
+    return value
+
+
+def put_prepared(key: object, deps: tuple, value: object) -> None:
+    """Keep ``value`` for ``key``; ``deps``: (current, made_from) pairs, ``current()``
+    returning (through this cache) what ``made_from`` was read as."""
+    if not enabled():
+        return
+    try:
+        hash(key)
+    except TypeError:
+        return
+    with _lock:
+        _prepared[key] = (deps, value)
+        _prepared.move_to_end(key)
+        while len(_prepared) > MAX_PREPARED:
+            _prepared.popitem(last=False)

@@ -195,7 +195,36 @@ def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str,
 
 
 def prepare_scene(scene: Scene) -> Prepared:
-    """Load every object of ``scene`` and compute the arrays both backends draw."""
+    """Load every object of ``scene`` and compute the arrays both backends draw.
+
+    A scene whose meshes are all files is kept in :mod:`rasterlab.cache` with what it was
+    made from: preparing it again while those files are unchanged returns the same
+    (read-only) arrays."""
+    from_files = all(not isinstance(o.mesh, Mesh) for o in scene.objects)
+    if from_files:
+        hit = cache.get_prepared(scene)
+        if hit is not None:
+            return hit
+    deps: list = []
+    prepared = _prepare_scene(scene, deps)
+    if from_files and cache.enabled():
+        _freeze(prepared)
+        cache.put_prepared(scene, tuple(deps), prepared)
+    return prepared
+
+
+def _freeze(p: Prepared) -> None:
+    for a in (p.view, p.proj, p.view_proj, p.light, p.world, p.normals, p.face_normals,
+              p.uvs, p.tangents, p.tri_object, p.positions, p.corner_index):
+        if isinstance(a, np.ndarray):
+            a.setflags(write=False)
+    for o in p.objects:
+        o.color.setflags(write=False)
+
+
+def _prepare_scene(scene: Scene, deps: list) -> Prepared:
+    """:func:`prepare_scene` without the cache of prepared scenes; appends to ``deps``
+    (current, made_from) for each mesh and image read."""
     w, h = scene.image.width, scene.image.height
     view = look_at(scene.camera.eye, scene.camera.target, scene.camera.up)
     proj = projection(scene.camera, w, h)
@@ -215,6 +244,8 @@ def prepare_scene(scene: Scene) -> Prepared:
         key = (Path(path), what)
         if key not in images:
             images[key] = cache.load_image(path, what, load_texture)
+            deps.append((lambda p=path, w=what: cache.load_image(p, w, load_texture),
+                         images[key]))
         return images[key]
 
     for k, obj in enumerate(scene.objects):
@@ -225,6 +256,7 @@ def prepare_scene(scene: Scene) -> Prepared:
             mesh = meshes.get(obj.mesh)
             if mesh is None:
                 mesh = meshes[obj.mesh] = cache.load_mesh(obj.mesh)
+                deps.append((lambda p=obj.mesh: cache.load_mesh(p), mesh))
                 loaded.append(mesh)
         label = Path(mesh.source).name if mesh.source is not None else "mesh"
         part = prepare_object(obj, mesh, first, f"{k}:{label}", texture_loader)

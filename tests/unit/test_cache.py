@@ -120,3 +120,45 @@ def test_prepare_scene_twice_reads_the_mesh_once(tmp_path, monkeypatch):
     second = prepare_scene(load_scene(p))
     assert len(calls) == 1
     assert first.world.tobytes() == second.world.tobytes()
+
+
+def _textured_scene(tmp_path):
+    from rasterlab.scene import load_scene
+
+    obj = tmp_path / "t.obj"
+    obj.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n")
+    tex = tmp_path / "t.png"
+    Image.fromarray(np.full((2, 2, 3), 10, np.uint8)).save(tex)
+    scene_file = tmp_path / "s.toml"
+    scene_file.write_text('[[object]]\nmesh = "t.obj"\ntexture = "t.png"\n')
+    return load_scene(scene_file), tex
+
+
+def test_prepared_scene_kept_until_a_file_changes(tmp_path):
+    from rasterlab.prepare import prepare_scene
+
+    scene, tex = _textured_scene(tmp_path)
+    first = prepare_scene(scene)
+    assert prepare_scene(scene) is first  # a second render costs only the draw
+    assert not first.world.flags.writeable
+    Image.fromarray(np.full((2, 2, 3), 99, np.uint8)).save(tex)
+    _touch_later(tex)
+    second = prepare_scene(scene)
+    assert second is not first
+    assert int(second.objects[0].texture[0, 0, 0]) == 99
+    assert second.world.tobytes() == first.world.tobytes()
+
+
+def test_prepared_scene_not_kept_for_in_memory_meshes_or_when_off(tmp_path, monkeypatch):
+    import dataclasses
+
+    from rasterlab.prepare import prepare_scene
+    from rasterlab.shapes import grid_plane
+
+    scene, _ = _textured_scene(tmp_path)
+    in_memory = dataclasses.replace(scene, objects=(
+        dataclasses.replace(scene.objects[0], mesh=grid_plane(1, 1)),))
+    assert prepare_scene(in_memory) is not prepare_scene(in_memory)  # its arrays may change
+    monkeypatch.setenv("RASTERLAB_CACHE", "0")
+    a = prepare_scene(scene)
+    assert prepare_scene(scene) is not a and a.world.flags.writeable
