@@ -297,12 +297,18 @@ def _draw(prep, backend: str):
         with gpu_ref.GpuRenderer() as r:
             return r.draw(prep)
     from cpu_raster.render import draw
+
+    return draw(prep)  # the kernels were compiled before reading (cmd_render)
+
+
+def _compile_cpu_kernels() -> None:
+    """The first CPU render on a machine compiles the kernels (the OBJ fast path's among
+    them), saying so once; later ones find them in numba's cache."""
     from cpu_raster.warmup import compile_kernels, kernels_cached
 
     if not kernels_cached():
         _say(sys.stderr, COMPILING_NOTE)
         compile_kernels()
-    return draw(prep)
 
 
 def cmd_render(args: argparse.Namespace) -> int:
@@ -318,6 +324,8 @@ def cmd_render(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
+        if args.backend != "gpu":
+            _compile_cpu_kernels()  # first: the OBJ reader compiles with the kernels
         scene = load_scene(args.input)
         scene = apply_overrides(
             scene, shading=args.shading, texture=args.texture, normal_map=args.normal_map,
