@@ -136,13 +136,19 @@ def parse_obj_text(text: str, source: str | os.PathLike[str], *, parser: str = "
     """Parse OBJ text already in memory. ``source`` names it in messages; MTL files named by
     ``mtllib`` are looked up in ``source``'s folder."""
     src = Path(source)
-    if parser != "general" and text.isascii():
-        return parse_obj_bytes(text.encode("ascii"), src, parser=parser)
+    if parser != "general":
+        try:
+            data = text.encode("utf-8")
+        except UnicodeEncodeError:  # lone surrogates
+            pass
+        else:
+            return parse_obj_bytes(data, src, parser=parser, _text=text)
     return _ObjParser(src).parse(text)
 
 
 def parse_obj_bytes(data: bytes, source: str | os.PathLike[str], *,
-                    parser: str = "auto", _mtl_paths: list[Path] | None = None) -> Mesh:
+                    parser: str = "auto", _mtl_paths: list[Path] | None = None,
+                    _text: str | None = None) -> Mesh:
     """Parse the bytes of an OBJ file (decoded as :func:`read_text` does)."""
     src = Path(source)
     if parser not in PARSERS:
@@ -154,9 +160,13 @@ def parse_obj_bytes(data: bytes, source: str | os.PathLike[str], *,
         from rasterlab import obj_fast  # numba, imported only here (README "Layout")
 
         fast = obj_fast.scan_bytes(data)
-        if fast is not None:
-            return reader.from_fast(fast)
-    return reader.parse(_decode(data, src))
+        mesh = reader.from_fast(fast) if fast is not None else None
+        if mesh is not None:
+            return mesh
+        reader = _ObjParser(src)  # afresh: from_fast may have begun warnings
+        if _mtl_paths is not None:
+            reader.mtl_paths = _mtl_paths
+    return reader.parse(_text if _text is not None else _decode(data, src))
 
 
 def _fast_path_wanted(nbytes: int, parser: str) -> bool:
@@ -667,13 +677,15 @@ class _ObjParser:
         return self._mesh(positions, uvs, normals, face_pos, face_uv, face_nrm, tri_owner,
                           len(f_lines), sc.mtllibs, mat_events)
 
-    def from_fast(self, fast) -> Mesh:
-        """The mesh from :func:`rasterlab.obj_fast.scan_bytes`'s arrays:
-        its other lines go through the general line handler, then warnings and materials."""
+    def from_fast(self, fast) -> Mesh | None:
+        """The mesh from :func:`rasterlab.obj_fast.scan_bytes`'s arrays: its other lines go
+        through the general line handler, then warnings and materials. None when one of
+        those lines is a v / vt / vn / f line after all (behind a Unicode space)."""
         sc = _Scan(([], [], []), ([], [], []), ([], [], []), ([], [], []))
         polygons_before: dict[int, int] = {}
         for s0, s1, lineno, npoly in fast.other.tolist():
-            sc.other_line(lineno, fast.data[s0:s1].decode("ascii"))
+            if not sc.other_line(lineno, fast.data[s0:s1].decode("utf-8")):
+                return None
             polygons_before[lineno] = npoly
         mat_events = [(polygons_before[lineno], name, lineno) for name, lineno in sc.usemtl]
         self._warn_ignored(sc.ignored, fast.short_faces.tolist())

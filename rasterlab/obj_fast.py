@@ -5,9 +5,10 @@ hundreds of MB/s, and gives exactly the arrays of the general parser (:mod:`rast
 or declines. It declines (returns None) for everything it does not fully understand, and
 the general parser then reads the file and gives the messages of docs/bad-input.md:
 
-- bytes other than printable ASCII, tab, CR, LF and the other ASCII white space (so UTF-16,
-  non-ASCII names, NUL; a UTF-8 BOM at the very start is skipped), or a backslash anywhere
-  (continuation lines);
+- bytes that are not UTF-8 (so UTF-16 and UTF-32), a NUL, a BOM character other than one
+  at the very start (skipped), lone CR line ends, or a backslash anywhere (continuation
+  lines); non-ASCII characters are read only in the lines left to the general line handler
+  and in comments (anywhere else, a non-ASCII character, even a Unicode space, declines);
 - any error: a malformed number or index, ``nan`` / ``inf``, a magnitude above 1e30, a wrong
   count of numbers, index 0, an index out of range, a face that mixes forms;
 - face vertices with empty trailing fields (``1/``, ``1//``, ``1/2/``).
@@ -473,8 +474,15 @@ def scan_bytes(data: bytes, threads: int | None = None) -> FastScan | None:
     the same arrays."""
     if data.startswith(b"\xef\xbb\xbf"):
         data = data[3:]  # a UTF-8 BOM
-    if not data or not data.isascii() or b"\\" in data or b"\x00" in data:
+    if not data or b"\\" in data or b"\x00" in data:
         return None
+    if not data.isascii():  # UTF-8 names and comments: read, if the file is valid UTF-8
+        if b"\xef\xbb\xbf" in data:
+            return None  # BOM characters inside: the general parser drops them
+        try:
+            data.decode("utf-8")
+        except UnicodeDecodeError:
+            return None
     if b"\r" in data:
         if data.count(b"\r") != data.count(b"\r\n"):
             return None  # CR line ends: the general parser reads them
@@ -522,7 +530,7 @@ def scan_bytes(data: bytes, threads: int | None = None) -> FastScan | None:
     for li in np.flatnonzero(line_status == _ST_HARD).tolist():
         target, keep = {_V: (pos, 3), _VT: (uv, 2), _VN: (nrm, 3)}[int(kind[li])]
         body = data[int(start[li]):int(line_end[li])].split(b"#", 1)[0]
-        for col, tok in enumerate(body.decode("ascii").split()):
+        for col, tok in enumerate(body.decode("utf-8").split()):
             v = float(tok)
             if not abs(v) <= MAX_COORDINATE:
                 return None

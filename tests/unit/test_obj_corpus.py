@@ -94,10 +94,9 @@ DECLINED = {
     "continuation.obj": "a backslash (continuation lines)",
     "cr_only.obj": "CR line ends",
     "empty_fields.obj": "empty trailing index fields (1/ 1// 1/2/)",
-    "utf16_be_bom.obj": "not ASCII",
-    "utf16_le_bom.obj": "not ASCII",
-    "utf16_le_nobom.obj": "not ASCII",
-    "utf8_names.obj": "not ASCII",
+    "utf16_be_bom.obj": "not UTF-8",
+    "utf16_le_bom.obj": "not UTF-8",
+    "utf16_le_nobom.obj": "not UTF-8",
 }
 
 
@@ -505,3 +504,19 @@ def test_generated_file_every_index_form(tmp_path, form: str, sign: int, newline
         assert scanned.face_uv.tobytes() == general.face_uv.tobytes()
         assert scanned.face_nrm.tobytes() == general.face_nrm.tobytes()
     assert _outcome(lambda: load_obj(path, parser="fast")) == _outcome(lambda: general)
+
+
+@pytest.mark.parametrize("line", [
+    "\u00a0v 0 0 1",            # a Unicode space before a keyword: a vertex to str.split
+    "\u3000f 1 2 3",
+    "\ufeffv 0 0 1",            # a BOM character mid-file: dropped by the general parser
+    "usemtl Mat\u00e9riau",     # non-ASCII names: the fast path reads them
+    "v 0 0 1 # \u00e9t\u00e9",
+    "v 0 0\u00a01",             # a Unicode space between numbers
+    "o \u00e9 \u2028 x",
+])
+def test_non_ascii_lines_parsers_agree(line: str):
+    text = PREFIX + line + "\nf 1 2 3\n"
+    fast = _outcome(lambda: parse_obj_text(text, CORPUS / "u.obj", parser="fast"))
+    general = _outcome(lambda: parse_obj_text(text, CORPUS / "u.obj", parser="general"))
+    assert fast == general
