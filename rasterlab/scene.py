@@ -38,6 +38,8 @@ file, or a folder where a file is expected, is an error. ::
     filter = "nearest"             # "nearest" | "bilinear"
     wrap = "repeat"                # "repeat" | "clamp"
     cull = "back"                  # "back" | "none"
+    mode = "fill"                  # "fill" | "wireframe" | "points" (these two: course only)
+    conventions = "opengl"         # "opengl" | "course" (below)
 
     [[object]]                     # one or more; they share one z-buffer
     mesh = "models/thing.obj"      # required
@@ -50,6 +52,17 @@ file, or a folder where a file is expected, is an error. ::
     rotate = [0.0, 0.0, 0.0]       # degrees about x, then y, then z
     # or quaternion = [w, x, y, z] # non-zero, stored normalised; not together with rotate
     scale = 1.0                    # non-zero number, or [sx, sy, sz] each non-zero
+
+Under ``[render] conventions = "course"`` (docs/contract.md §7, the labs' own pictures;
+docs/course.md) the camera is the labs' pinhole at the origin looking along +z:
+``[camera]`` takes ``fx, fy, cx, cy`` (required; fx, fy non-zero), ``near`` (>= 0:
+triangles with a corner at z <= near are skipped), ``far`` (> near; only the GPU
+reference's depth range) and ``projection = "perspective" | "scale"`` (lab 1:
+u = fx x + cx, no division); ``eye``, ``target``, ``up``, ``fov``, ``[light] ambient``,
+``[render] interpolation / filter / wrap`` and ``[[object]] quaternion / normal_map`` are
+errors naming the key. ``[light] direction`` is the labs' l in camera space (default
+[0, 0, 1]); ``rotate = [a, b, c]`` is R = Rx(a) Ry(b) Rz(c) of the labs' matrices.
+``projection`` under "opengl", and ``mode`` other than "fill" under "opengl", are errors.
 
 A bare ``.obj`` gets the default scene described in :func:`default_camera` and
 :func:`load_scene`. Command-line flags are applied with :func:`apply_overrides`.
@@ -85,6 +98,9 @@ INTERPOLATIONS = ("perspective", "affine")
 FILTERS = ("nearest", "bilinear")
 WRAPS = ("repeat", "clamp")
 CULLS = ("back", "none")
+CONVENTIONS = ("opengl", "course")
+MODES = ("fill", "wireframe", "points")
+PROJECTIONS = ("perspective", "scale")
 
 MAX_SIDE = 16384  # pixels, per side
 MAX_PIXELS = 64 * 1024 * 1024  # width * height
@@ -120,6 +136,7 @@ class Camera:
     cy: float | None = None
     near: float = 0.1
     far: float = 100.0
+    projection: str = "perspective"  # course only: "perspective" (u = fx x/z + cx) | "scale"
 
 
 @dataclass(frozen=True)
@@ -137,6 +154,8 @@ class RenderSettings:
     filter: str = "nearest"
     wrap: str = "repeat"
     cull: str = "back"
+    mode: str = "fill"  # "fill" | "wireframe" | "points" (the last two: course only)
+    conventions: str = "opengl"  # "opengl" (docs/contract.md §3-4) | "course" (§7)
 
 
 @dataclass(frozen=True)
@@ -307,9 +326,10 @@ class _Table:
 
 _TOP = ("image", "camera", "light", "render", "object")
 _IMAGE_KEYS = ("width", "height", "background")
-_CAMERA_KEYS = ("eye", "target", "up", "fov", "fx", "fy", "cx", "cy", "near", "far")
+_CAMERA_KEYS = ("eye", "target", "up", "fov", "fx", "fy", "cx", "cy", "near", "far",
+                "projection")
 _LIGHT_KEYS = ("direction", "ambient")
-_RENDER_KEYS = ("interpolation", "filter", "wrap", "cull")
+_RENDER_KEYS = ("interpolation", "filter", "wrap", "cull", "mode", "conventions")
 _OBJECT_KEYS = (
     "mesh",
     "shading",
@@ -356,8 +376,12 @@ def _check_camera(cam: Camera, where: str) -> None:
         raise _Invalid(f"{where} far ({cam.far:g}) must be greater than near ({cam.near:g})")
 
 
-def _read_camera(data: Any) -> Camera:
+def _read_camera(data: Any, course: bool = False) -> Camera:
     t = _Table(data, "[camera]", _CAMERA_KEYS)
+    if course:
+        return _read_course_camera(t)
+    if t.has("projection"):
+        raise _Invalid(f"{t.name('projection')} is a key of {_COURSE_ONLY}")
     d = Camera()
     vals: dict[str, Any] = {}
     for key in ("eye", "target", "up"):
@@ -394,8 +418,48 @@ def _read_camera(data: Any) -> Camera:
     return cam
 
 
-def _read_light(data: Any) -> Light:
+_COURSE = '[render] conventions = "course"'
+_COURSE_ONLY = f'{_COURSE} (docs/contract.md section 7)'
+
+
+def _not_in_course(t: _Table, keys: tuple[str, ...], why: str) -> None:
+    for key in keys:
+        if t.has(key):
+            raise _Invalid(f"{t.name(key)} has no meaning under {_COURSE}: {why}")
+
+
+def _read_course_camera(t: _Table) -> Camera:
+    """The labs' camera (docs/contract.md §7): a pinhole at the origin looking along +z,
+    fx, fy, cx, cy required (the labs' ax, ay, u0, v0; v counted from the bottom)."""
+    _not_in_course(t, ("eye", "target", "up", "fov"),
+                   "the labs' camera sits at the origin and looks along +z; "
+                   "place the model with [[object]] translate and rotate, "
+                   "and give fx, fy, cx, cy (the labs' ax, ay, u0, v0)")
+    missing = [k for k in ("fx", "fy", "cx", "cy") if not t.has(k)]
+    if missing:
+        raise _Invalid(f"[camera] under {_COURSE} needs fx, fy, cx, cy (the labs' ax, ay, "
+                       f"u0, v0; missing {', '.join(missing)})")
+    vals: dict[str, Any] = {k: _num(t.get(k), t.name(k)) for k in ("fx", "fy", "cx", "cy")}
+    for key in ("fx", "fy"):
+        if vals[key] == 0.0:
+            raise _Invalid(f"{t.name(key)} must not be 0")
+    d = Camera()
+    for key in ("near", "far"):
+        vals[key] = _num(t.get(key), t.name(key)) if t.has(key) else getattr(d, key)
+    if not vals["near"] >= 0.0:
+        raise _Invalid(f"{t.name('near')} must be at least 0, got {vals['near']:g}")
+    if not vals["far"] > vals["near"]:
+        raise _Invalid(f"{t.name('far')} ({vals['far']:g}) must be greater than near "
+                       f"({vals['near']:g})")
+    if t.has("projection"):
+        vals["projection"] = _enum(t.get("projection"), t.name("projection"), PROJECTIONS)
+    return Camera(fov=None, **vals)
+
+
+def _read_light(data: Any, course: bool = False) -> Light:
     t = _Table(data, "[light]", _LIGHT_KEYS)
+    if course:
+        _not_in_course(t, ("ambient",), "the labs' light has no ambient term")
     direction = None
     if t.has("direction"):
         direction = _vec(t.get("direction"), t.name("direction"))
@@ -411,12 +475,24 @@ def _read_light(data: Any) -> Light:
 def _read_render(data: Any) -> RenderSettings:
     t = _Table(data, "[render]", _RENDER_KEYS)
     choices = {"interpolation": INTERPOLATIONS, "filter": FILTERS, "wrap": WRAPS, "cull": CULLS}
+    choices.update(mode=MODES, conventions=CONVENTIONS)
     vals = {k: _enum(t.get(k), t.name(k), c) for k, c in choices.items() if t.has(k)}
+    if vals.get("conventions") == "course":
+        _not_in_course(t, ("interpolation", "filter", "wrap"),
+                       "the labs interpolate in screen space and read the nearest texel "
+                       "tex[int(h v), int(w u)], clamped to the image")
+    elif vals.get("mode", "fill") != "fill":
+        raise _Invalid(f"{t.name('mode')} = {_show(vals['mode'])} is a mode of {_COURSE_ONLY}")
     return RenderSettings(**vals)
 
 
-def _read_object(data: Any, index: int, base: Path) -> SceneObject:
+def _read_object(data: Any, index: int, base: Path, course: bool = False) -> SceneObject:
     t = _Table(data, f"[[object]] #{index}", _OBJECT_KEYS)
+    if course:
+        _not_in_course(t, ("quaternion",), "the labs rotate by rotate = [a, b, c] degrees, "
+                       "R = Rx(a) Ry(b) Rz(c)")
+        if t.get("normal_map") not in (_MISSING, "none"):
+            _not_in_course(t, ("normal_map",), "the labs' normals come from vn or are averaged")
     if not t.has("mesh"):
         raise _Invalid(f"{t.where} is missing the required key 'mesh'")
     vals: dict[str, Any] = {"mesh": _file(t.get("mesh"), t.name("mesh"), base)}
@@ -497,9 +573,10 @@ def _load_toml(path: Path) -> Scene:
                 also = f"; did you mean '{hint[0]}'?" if hint else ""
                 raise _Invalid(f"unknown table or key '{key}' (known: {', '.join(_TOP)}){also}")
         image = _read_image(data.get("image", {}))
-        camera = _read_camera(data.get("camera", {}))
-        light = _read_light(data.get("light", {}))
         render = _read_render(data.get("render", {}))
+        course = render.conventions == "course"
+        camera = _read_camera(data.get("camera", {}), course)
+        light = _read_light(data.get("light", {}), course)
         objs = data.get("object", [])
         if isinstance(objs, dict):
             raise _Invalid("objects are written [[object]] (an array of tables), not [object]")
@@ -507,7 +584,7 @@ def _load_toml(path: Path) -> Scene:
             raise _Invalid(f"object must be [[object]] tables, got {_show(objs)}")
         if not objs:
             raise _Invalid("the scene needs at least one [[object]] (with a mesh)")
-        objects = tuple(_read_object(o, i, base) for i, o in enumerate(objs, start=1))
+        objects = tuple(_read_object(o, i, base, course) for i, o in enumerate(objs, start=1))
     except _Invalid as e:
         raise RasterlabError(str(e), file=path) from None
     return Scene(image, camera, light, render, objects, source=path)
@@ -642,6 +719,14 @@ def apply_overrides(
     new aspect ratio, so the model still fits.
     """
     try:
+        if scene.render.conventions == "course":
+            for flag, value in (("--interpolation", interpolation), ("--filter", filter),
+                                ("--wrap", wrap)):
+                if value is not None:
+                    raise _Invalid(f"{flag} has no meaning under {_COURSE} (the labs "
+                                   "interpolate in screen space and read the nearest texel)")
+            if normal_map not in (None, "none"):
+                raise _Invalid(f"--normal-map has no meaning under {_COURSE}")
         obj_vals: dict[str, Any] = {}
         if shading is not None:
             obj_vals["shading"] = _enum(shading, "--shading", SHADINGS)
