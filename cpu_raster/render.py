@@ -100,5 +100,12 @@ def draw(prep: Prepared, *, nbands: int | None = None) -> Frame:
 
 
 def render(scene: Scene) -> Frame:
-    """Render a scene on the CPU (docs/contract.md §5)."""
+    """Render a scene on the CPU (docs/contract.md §5); a scene with
+    ``[render] conventions = "course"`` is drawn by the course mode (§7,
+    :mod:`cpu_raster.course`)."""
+    if scene.render.conventions == "course":
+        from cpu_raster.course import draw_course
+        from rasterlab.course import prepare_course
+
+        return draw_course(prepare_course(scene))
     return draw(prepare_scene(scene))

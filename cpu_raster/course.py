@@ -1,0 +1,387 @@
+"""The course mode on the CPU (docs/contract.md §7): the labs' pictures, pixel for pixel.
+
+Stages, each a switch of the mistakes it can make (a bit set of
+:data:`rasterlab.course.MISTAKES`, so that ``rasterlab explain`` turns them on one at a
+time and in pairs and re-uses the stages a mistake does not change):
+
+1. :func:`rasterize` (fill): every integer pixel (x, y) of each triangle's bounding box,
+   the labs' barycentric formulas in float64, edges inclusive (>= 0), a z-buffer on the
+   interpolated camera z (initial +inf, drawn where z < zbuf), triangles in file order.
+   The result is a visibility buffer: the winning triangle and its (l0, l1) per pixel.
+   Mistakes: ``pixel-centers``, ``no-zbuffer``, ``zbuffer-reversed`` (here) and the
+   culling ones (in :func:`rasterlab.course.drawn_faces`).
+2. :func:`shade`: flat / Gouraud / Phong by the lecture's formulas, texel
+   tex[int(h v), int(w u)] of the flipped texture, clamped, ``np.clip(..).astype(uint8)``.
+   Mistakes: ``light-sign``, ``no-clamp``, ``unnormalized-normals``,
+   ``flat-instead-of-gouraud``, ``texture-not-flipped``, ``uv-swapped``,
+   ``perspective-correct``.
+3. :func:`finish`: the final flip (``no-final-flip``) and ``transposed``.
+
+Wireframe (the labs' integer Bresenham) and points are :func:`draw_lines` and
+:func:`draw_points`. The GLSL of the GPU reference (shaders/course.*) has a twin here of
+each of its functions, of the same name: :func:`course_cos`, :func:`course_texel`,
+:func:`course_quantize`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from rasterlab.course import (
+    BIT,
+    CoursePrepared,
+    drawn_faces,
+    face_normals,
+    mistake_bits,
+    project,
+)
+from rasterlab.frame import Frame
+
+# the kernels' switches (the bits of rasterlab.course.BIT, as plain ints for numba)
+TEXTURE_NOT_FLIPPED = BIT["texture-not-flipped"]
+UV_SWAPPED = BIT["uv-swapped"]
+LIGHT_SIGN = BIT["light-sign"]
+NO_CLAMP = BIT["no-clamp"]
+UNNORMALIZED = BIT["unnormalized-normals"]
+FLAT_INSTEAD = BIT["flat-instead-of-gouraud"]
+PERSPECTIVE_CORRECT = BIT["perspective-correct"]
+Z_LESS, Z_NONE, Z_GREATER = 0, 1, 2
+FAR_LIMIT = 1e5  # px: a line end point farther than this from the image is not drawn
+
+
+@dataclass(frozen=True, eq=False)
+class Visibility:
+    """The fill stage's result (rows with v counted from the bottom, as the labs' img[v, u]).
+
+    ids:   (H, W) int64 the winning triangle, -1 where none
+    l0,l1: (H, W) float64 its barycentric coordinates at the pixel (l2 = 1 - l0 - l1)
+    z:     (H, W) float64 its interpolated camera z (+-inf where none)
+    """
+
+    ids: np.ndarray
+    l0: np.ndarray
+    l1: np.ndarray
+    z: np.ndarray
+
+
+# ----------------------------------------------------------------------------- fill
+
+
+@njit(cache=True)
+def _fill(u, v, zc, faces, keep, offset, zmode, ids, b0, b1, zbuf):
+    """Fill every kept triangle (file order) into ids, b0, b1, zbuf (H, W), in place.
+    u, v, zc (P,) float64 screen positions and camera z of the vertices; faces (F, 3)."""
+    h, w = ids.shape
+    for f in range(faces.shape[0]):
+        if not keep[f]:
+            continue
+        i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
+        x0, y0, z0 = u[i0], v[i0], zc[i0]
+        x1, y1, z1 = u[i1], v[i1], zc[i1]
+        x2, y2, z2 = u[i2], v[i2], zc[i2]
+        if not (math.isfinite(x0) and math.isfinite(x1) and math.isfinite(x2)
+                and math.isfinite(y0) and math.isfinite(y1) and math.isfinite(y2)):
+            continue
+        den = (x0 - x2) * (y1 - y2) - (x1 - x2) * (y0 - y2)
+        if den == 0.0:
+            continue  # zero area: the labs' division has no result
+        xmin = max(math.floor(min(x0, x1, x2)), 0.0)
+        xmax = min(math.ceil(max(x0, x1, x2)), w - 1.0)
+        ymin = max(math.floor(min(y0, y1, y2)), 0.0)
+        ymax = min(math.ceil(max(y0, y1, y2)), h - 1.0)
+        if xmin > xmax or ymin > ymax:
+            continue
+        for yi in range(int(ymin), int(ymax) + 1):
+            y = yi + offset
+            for xi in range(int(xmin), int(xmax) + 1):
+                x = xi + offset
+                l0 = ((x - x2) * (y1 - y2) - (x1 - x2) * (y - y2)) / den
+                l1 = ((x0 - x2) * (y - y2) - (x - x2) * (y0 - y2)) / den
+                l2 = 1.0 - l0 - l1
+                if l0 >= 0.0 and l1 >= 0.0 and l2 >= 0.0:
+                    z = l0 * z0 + l1 * z1 + l2 * z2
+                    if zmode == Z_NONE or (zmode == Z_LESS and z < zbuf[yi, xi]) or (
+                            zmode == Z_GREATER and z > zbuf[yi, xi]):
+                        zbuf[yi, xi] = z
+                        ids[yi, xi] = f
+                        b0[yi, xi] = l0
+                        b1[yi, xi] = l1
+
+
+def rasterize(prep: CoursePrepared, mistakes: int = 0) -> Visibility:
+    """The fill stage (see the module docstring), with the raster and culling mistakes of
+    the bit set ``mistakes``."""
+    u, v = project(prep)
+    h, w = prep.height, prep.width
+    zmode = Z_LESS
+    if mistakes & BIT["no-zbuffer"]:
+        zmode = Z_NONE
+    elif mistakes & BIT["zbuffer-reversed"]:
+        zmode = Z_GREATER
+    ids = np.full((h, w), -1, np.int64)
+    b0 = np.zeros((h, w))
+    b1 = np.zeros((h, w))
+    zbuf = np.full((h, w), -np.inf if zmode == Z_GREATER else np.inf)
+    offset = 0.5 if mistakes & BIT["pixel-centers"] else 0.0
+    _fill(u, v, np.ascontiguousarray(prep.vertices[:, 2]), prep.faces,
+          drawn_faces(prep, mistakes), offset, zmode, ids, b0, b1, zbuf)
+    return Visibility(ids, b0, b1, zbuf)
+
+
+# ----------------------------------------------------------------------------- shading
+
+
+@njit(cache=True)
+def course_cos(nx, ny, nz, lx, ly, lz, normalized):
+    """cos(n, l) = (n . l) / (|n| |l|), the lectures' l . n / (||l|| ||n||); without
+    ``normalized`` (the mistake ``unnormalized-normals``) just n . l."""
+    d = nx * lx + ny * ly + nz * lz
+    if not normalized:
+        return d
+    return d / (math.sqrt(nx * nx + ny * ny + nz * nz) * math.sqrt(lx * lx + ly * ly + lz * lz))
+
+
+@njit(cache=True)
+def course_texel(s, n):
+    """The texel index of a coordinate s along an axis of n texels (s = h v for the row,
+    w u for the column): Python's int() (truncation toward 0), clamped to 0 .. n - 1."""
+    if s != s:
+        return 0
+    s = min(max(s, -1.0), float(n))  # int() of it is then clamped the same way
+    return min(max(int(s), 0), n - 1)
+
+
+@njit(cache=True)
+def course_quantize(value, clamp):
+    """A color channel to 8 bits: np.clip(value, 0, 255).astype(np.uint8) (truncation);
+    without ``clamp`` (the mistake ``no-clamp``) the uint8 wrap-around of the truncated
+    value (int(value) mod 256). NaN gives 0."""
+    if value != value:
+        return 0
+    if clamp:
+        return int(min(max(value, 0.0), 255.0))
+    value = min(max(value, -9.0e18), 9.0e18)
+    return int(value) & 255
+
+
+@njit(cache=True)
+def _shade(ids, b0, b1, faces, vz, normals, fnorm, uvs, tri_object, shading, color, texels,
+           tex_rows, light, flags, out):
+    """Shade every won pixel of the visibility buffer into out (H, W, 3) uint8 (rows from
+    the bottom). Background pixels are left as they are."""
+    h, w = ids.shape
+    lx, ly, lz = light[0], light[1], light[2]
+    normalized = (flags & UNNORMALIZED) == 0
+    sign = 1.0 if (flags & LIGHT_SIGN) else -1.0
+    clamp = (flags & NO_CLAMP) == 0
+    for y in range(h):
+        for x in range(w):
+            f = ids[y, x]
+            if f < 0:
+                continue
+            l0 = b0[y, x]
+            l1 = b1[y, x]
+            l2 = 1.0 - l0 - l1
+            if flags & PERSPECTIVE_CORRECT:
+                q0 = l0 / vz[faces[f, 0]]
+                q1 = l1 / vz[faces[f, 1]]
+                q2 = l2 / vz[faces[f, 2]]
+                qs = q0 + q1 + q2
+                l0, l1, l2 = q0 / qs, q1 / qs, q2 / qs
+            o = tri_object[f]
+            mode = shading[o]
+            if mode != 0 and (flags & FLAT_INSTEAD):
+                mode = 0
+            if mode == 0:
+                c = course_cos(fnorm[f, 0], fnorm[f, 1], fnorm[f, 2], lx, ly, lz, normalized)
+                inten = sign * c
+            elif mode == 1:
+                c0 = course_cos(normals[f, 0, 0], normals[f, 0, 1], normals[f, 0, 2],
+                                lx, ly, lz, normalized)
+                c1 = course_cos(normals[f, 1, 0], normals[f, 1, 1], normals[f, 1, 2],
+                                lx, ly, lz, normalized)
+                c2 = course_cos(normals[f, 2, 0], normals[f, 2, 1], normals[f, 2, 2],
+                                lx, ly, lz, normalized)
+                inten = sign * (l0 * c0 + l1 * c1 + l2 * c2)
+            else:
+                nx = l0 * normals[f, 0, 0] + l1 * normals[f, 1, 0] + l2 * normals[f, 2, 0]
+                ny = l0 * normals[f, 0, 1] + l1 * normals[f, 1, 1] + l2 * normals[f, 2, 1]
+                nz = l0 * normals[f, 0, 2] + l1 * normals[f, 1, 2] + l2 * normals[f, 2, 2]
+                inten = sign * course_cos(nx, ny, nz, lx, ly, lz, normalized)
+            tw = tex_rows[o, 1]
+            if tw == 0:
+                for k in range(3):
+                    out[y, x, k] = course_quantize(inten * color[o, k], clamp)
+            else:
+                th = tex_rows[o, 2]
+                tu = l0 * uvs[f, 0, 0] + l1 * uvs[f, 1, 0] + l2 * uvs[f, 2, 0]
+                tv = l0 * uvs[f, 0, 1] + l1 * uvs[f, 1, 1] + l2 * uvs[f, 2, 1]
+                if flags & UV_SWAPPED:  # tex[int(w u), int(h v)]
+                    row = course_texel(tw * tu, th)
+                    col = course_texel(th * tv, tw)
+                else:  # tex[int(h v), int(w u)]
+                    row = course_texel(th * tv, th)
+                    col = course_texel(tw * tu, tw)
+                if flags & TEXTURE_NOT_FLIPPED:
+                    row = th - 1 - row
+                t = tex_rows[o, 0] + row * tw + col
+                for k in range(3):
+                    value = texels[t, k] * inten * (color[o, k] / 255.0)
+                    out[y, x, k] = course_quantize(value, clamp)
+
+
+def shade(prep: CoursePrepared, vis: Visibility, mistakes: int = 0,
+          fnorm: np.ndarray | None = None) -> np.ndarray:
+    """The shading stage: (H, W, 3) uint8, rows from the bottom (v), the background where
+    no triangle won. ``fnorm``: the face normals if already made (F, 3) float64."""
+    out = np.empty((prep.height, prep.width, 3), np.uint8)
+    out[:] = prep.background
+    if fnorm is None:
+        fnorm = face_normals(prep)
+    _shade(vis.ids, vis.l0, vis.l1, prep.faces, np.ascontiguousarray(prep.vertices[:, 2]),
+           prep.normals, np.ascontiguousarray(fnorm), prep.uvs, prep.tri_object,
+           prep.shading, prep.color, prep.texels, prep.tex_rows, prep.light, int(mistakes),
+           out)
+    return out
+
+
+# ----------------------------------------------------------------------------- lines, points
+
+
+@njit(cache=True)
+def _plot(out, x, y, c0, c1, c2):
+    h, w = out.shape[0], out.shape[1]
+    if 0 <= x < w and 0 <= y < h:
+        out[y, x, 0] = c0
+        out[y, x, 1] = c1
+        out[y, x, 2] = c2
+
+
+@njit(cache=True)
+def bresenham(out, x0, y0, x1, y1, c0, c1, c2):
+    """The labs' integer Bresenham from (x0, y0) to (x1, y1), both end points drawn, into
+    out[y, x] (pixels outside the image are not drawn): swap x and y when |dy| > |dx|,
+    walk x from the left end, derror += 2|dy|, step y when derror > dx, derror -= 2 dx."""
+    steep = False
+    if abs(x0 - x1) < abs(y0 - y1):
+        x0, y0 = y0, x0
+        x1, y1 = y1, x1
+        steep = True
+    if x0 > x1:
+        x0, x1 = x1, x0
+        y0, y1 = y1, y0
+    y = y0
+    dy = 2 * abs(y1 - y0)
+    derror = 0
+    step = 1 if y1 > y0 else -1
+    for x in range(x0, x1 + 1):
+        if steep:
+            _plot(out, y, x, c0, c1, c2)
+        else:
+            _plot(out, x, y, c0, c1, c2)
+        derror += dy
+        if derror > (x1 - x0):
+            derror -= 2 * (x1 - x0)
+            y += step
+
+
+@njit(cache=True)
+def _lines(u, v, faces, keep, tri_object, color, out):
+    h, w = out.shape[0], out.shape[1]
+    lim = FAR_LIMIT + max(h, w)
+    for f in range(faces.shape[0]):
+        if not keep[f]:
+            continue
+        o = tri_object[f]
+        c0, c1, c2 = np.uint8(color[o, 0]), np.uint8(color[o, 1]), np.uint8(color[o, 2])
+        for e in range(3):
+            a = faces[f, e]
+            b = faces[f, (e + 1) % 3]
+            ok = True
+            for s in (u[a], v[a], u[b], v[b]):
+                if not (abs(s) <= lim):  # also false for nan
+                    ok = False
+            if ok:
+                bresenham(out, int(u[a]), int(v[a]), int(u[b]), int(v[b]), c0, c1, c2)
+
+
+@njit(cache=True)
+def _points(u, v, keep, vertex_object, color, out):
+    h, w = out.shape[0], out.shape[1]
+    for i in range(u.shape[0]):
+        if not keep[i] or not (abs(u[i]) <= 2.0 * (w + h)) or not (abs(v[i]) <= 2.0 * (w + h)):
+            continue
+        o = vertex_object[i]
+        _plot(out, int(u[i]), int(v[i]), np.uint8(color[o, 0]), np.uint8(color[o, 1]),
+              np.uint8(color[o, 2]))
+
+
+def draw_lines(prep: CoursePrepared) -> np.ndarray:
+    """``mode = "wireframe"``: every face's edges (0, 1), (1, 2), (2, 0) from
+    (int(u), int(v)) with :func:`bresenham` in the object's color, no culling, no z-buffer,
+    file order; under perspective a face with a corner at z <= near is skipped.
+    -> (H, W, 3) uint8, rows from the bottom."""
+    out = np.empty((prep.height, prep.width, 3), np.uint8)
+    out[:] = prep.background
+    u, v = project(prep)
+    keep = np.ones(len(prep.faces), bool)
+    if prep.perspective:
+        keep = np.all(prep.vertices[prep.faces, 2] > prep.near, axis=1)
+    _lines(u, v, prep.faces, keep, prep.tri_object, prep.color, out)
+    return out
+
+
+def draw_points(prep: CoursePrepared) -> np.ndarray:
+    """``mode = "points"``: the pixel (int(u), int(v)) of every vertex (every ``v`` line)
+    in its object's color; under perspective vertices at z <= near are skipped.
+    -> (H, W, 3) uint8, rows from the bottom."""
+    out = np.empty((prep.height, prep.width, 3), np.uint8)
+    out[:] = prep.background
+    u, v = project(prep)
+    keep = prep.vertices[:, 2] > prep.near if prep.perspective else np.ones(len(u), bool)
+    _points(u, v, keep, prep.vertex_object, prep.color, out)
+    return out
+
+
+# ----------------------------------------------------------------------------- output
+
+
+def draw_course(prep: CoursePrepared, mistakes: int | tuple[str, ...] = 0) -> Frame:
+    """The course picture of prepared arrays (any mode) with the mistakes of ``mistakes``
+    (a bit set, or catalogue names) in the raster, shading and output stages (the prepare
+    stage's are applied by :func:`rasterlab.course.prepare_course`). -> Frame, row 0 at the
+    top; depth: the camera z of the pixel's triangle (0 where none, and in the line and
+    point modes)."""
+    bits = mistakes if isinstance(mistakes, int) else mistake_bits(mistakes)
+    if prep.mode == 0:
+        vis = rasterize(prep, bits)
+        buf = shade(prep, vis, bits)
+        drawn = vis.ids >= 0
+        depth = np.where(drawn, vis.z, 0.0).astype(np.float32)
+    else:
+        buf = draw_lines(prep) if prep.mode == 1 else draw_points(prep)
+        drawn = np.any(buf != prep.background, axis=2)
+        depth = np.zeros(drawn.shape, np.float32)
+    return Frame(color=finish(buf, bits, prep.background),
+                 depth=finish(depth, bits, 0.0), coverage=finish(drawn, bits, False))
+
+
+def finish(buf: np.ndarray, mistakes: int, fill) -> np.ndarray:
+    """The labs' last step: the image flipped vertically (row 0 = the highest v), unless
+    ``no-final-flip``. ``transposed`` (img[x, y] written instead of img[y, x]) first puts
+    the buffer's (y, x) at (x, y), for x and y below min(H, W); the rest is ``fill`` (the
+    background). buf (H, W, ...) -> a new array of the same shape."""
+    out = buf
+    if mistakes & BIT["transposed"]:
+        h, w = buf.shape[:2]
+        m = min(h, w)
+        out = np.empty_like(buf)
+        out[:] = fill
+        out[:m, :m] = np.swapaxes(buf[:m, :m], 0, 1)
+    if not mistakes & BIT["no-final-flip"]:
+        out = out[::-1]
+    return np.ascontiguousarray(out)

@@ -1,0 +1,390 @@
+"""The course mode (docs/contract.md §7) held to a reference written from the lab formulas
+alone: one plain function per lab, a loop per triangle, as a student writes it. The CPU
+must agree pixel for pixel (0 differing pixels) in fill, wireframe and points mode, on
+meshes that force ties (edges through the integer pixels the labs sample) and on a real
+model from ../shared/models.
+
+Nothing here imports rasterlab's course code: the reference reads the OBJ text itself.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from cpu_raster import render
+from rasterlab import load_scene
+from rasterlab.check import assert_images_close
+from rasterlab.check.course_standins import write_standin
+from rasterlab.paths import models_dir
+
+REQUIRE_MODELS = os.environ.get("RASTERLAB_REQUIRE_MODELS") == "1"
+
+
+# ------------------------------------------------------------------ the student's code
+
+
+def read_obj(path):
+    """v, vt, vn lists and faces [[(v, vt, vn) x 3], ...] with 0-based indices (-1: none)."""
+    v, vt, vn, faces = [], [], [], []
+    for line in open(path, encoding="utf-8"):
+        parts = line.split()
+        if not parts:
+            continue
+        if parts[0] == "v":
+            v.append([float(p) for p in parts[1:4]])
+        elif parts[0] == "vt":
+            vt.append([float(p) for p in parts[1:3]])
+        elif parts[0] == "vn":
+            vn.append([float(p) for p in parts[1:4]])
+        elif parts[0] == "f":
+            corners = []
+            for p in parts[1:]:
+                idx = (p.split("/") + ["", ""])[:3]
+                corners.append([int(i) - 1 if i else -1 for i in idx])
+            for k in range(1, len(corners) - 1):
+                faces.append([corners[0], corners[k], corners[k + 1]])
+    return v, vt, vn, faces
+
+
+def rotation(a, b, c):
+    """The labs' R = Rx Ry Rz (degrees)."""
+    a, b, c = math.radians(a), math.radians(b), math.radians(c)
+    rx = np.array([[1, 0, 0], [0, math.cos(a), math.sin(a)], [0, -math.sin(a), math.cos(a)]])
+    ry = np.array([[math.cos(b), 0, -math.sin(b)], [0, 1, 0], [math.sin(b), 0, math.cos(b)]])
+    rz = np.array([[math.cos(c), math.sin(c), 0], [-math.sin(c), math.cos(c), 0], [0, 0, 1]])
+    return rx @ ry @ rz
+
+
+def transform(p, r, t, s):
+    """v' = R (s v) + t, one vertex."""
+    x, y, z = p[0] * s, p[1] * s, p[2] * s
+    return [r[i][0] * x + r[i][1] * y + r[i][2] * z + t[i] for i in range(3)]
+
+
+def rotate_only(n, r):
+    return [r[i][0] * n[0] + r[i][1] * n[1] + r[i][2] * n[2] for i in range(3)]
+
+
+def project(p, cam):
+    if cam["projection"] == "scale":
+        return cam["fx"] * p[0] + cam["cx"], cam["fy"] * p[1] + cam["cy"]
+    return cam["fx"] * p[0] / p[2] + cam["cx"], cam["fy"] * p[1] / p[2] + cam["cy"]
+
+
+def cosine(n, lt):
+    """cos(n, l) = (n . l) / (|n| |l|)."""
+    d = n[0] * lt[0] + n[1] * lt[1] + n[2] * lt[2]
+    return d / (np.sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2])
+                * np.sqrt(lt[0] * lt[0] + lt[1] * lt[1] + lt[2] * lt[2]))
+
+
+def face_normal(v0, v1, v2):
+    a = [v1[i] - v2[i] for i in range(3)]
+    b = [v1[i] - v0[i] for i in range(3)]
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def bresenham(img, x0, y0, x1, y1, color):
+    steep = False
+    if abs(x0 - x1) < abs(y0 - y1):
+        x0, y0, x1, y1 = y0, x0, y1, x1
+        steep = True
+    if x0 > x1:
+        x0, x1, y0, y1 = x1, x0, y1, y0
+    y = y0
+    dy = 2 * abs(y1 - y0)
+    derror = 0
+    step = 1 if y1 > y0 else -1
+    h, w = img.shape[:2]
+    for x in range(x0, x1 + 1):
+        px, py = (y, x) if steep else (x, y)
+        if 0 <= px < w and 0 <= py < h:
+            img[py, px] = color
+        derror += dy
+        if derror > x1 - x0:
+            derror -= 2 * (x1 - x0)
+            y += step
+
+
+def lab1_points(model, scene):
+    """Lab 1: every vertex's pixel (int(u), int(v)); the image flipped at the end."""
+    v, _, _, _ = read_obj(model)
+    img = np.zeros((scene["h"], scene["w"], 3), np.uint8)
+    r = rotation(*scene["rotate"])
+    for p in v:
+        q = transform(p, r, scene["translate"], scene["scale"])
+        if scene["projection"] != "scale" and q[2] <= scene["near"]:
+            continue
+        x, y = project(q, scene)
+        x, y = int(x), int(y)
+        if 0 <= x < scene["w"] and 0 <= y < scene["h"]:
+            img[y, x] = scene["color"]
+    return np.flipud(img)
+
+
+def lab1_wireframe(model, scene):
+    """Lab 1: the edges of every face with the integer Bresenham."""
+    v, _, _, faces = read_obj(model)
+    img = np.zeros((scene["h"], scene["w"], 3), np.uint8)
+    r = rotation(*scene["rotate"])
+    q = [transform(p, r, scene["translate"], scene["scale"]) for p in v]
+    for face in faces:
+        corners = [q[c[0]] for c in face]
+        if scene["projection"] != "scale" and min(c[2] for c in corners) <= scene["near"]:
+            continue
+        pts = [project(c, scene) for c in corners]
+        for a, b in ((0, 1), (1, 2), (2, 0)):
+            bresenham(img, int(pts[a][0]), int(pts[a][1]), int(pts[b][0]), int(pts[b][1]),
+                      scene["color"])
+    return np.flipud(img)
+
+
+def barycentric(x, y, x0, y0, x1, y1, x2, y2):
+    l0 = ((x - x2) * (y1 - y2) - (x1 - x2) * (y - y2)) / (
+        (x0 - x2) * (y1 - y2) - (x1 - x2) * (y0 - y2))
+    l1 = ((x0 - x2) * (y - y2) - (x - x2) * (y0 - y2)) / (
+        (x0 - x2) * (y1 - y2) - (x1 - x2) * (y0 - y2))
+    l2 = 1.0 - l0 - l1
+    return l0, l1, l2
+
+
+def labs_2_to_4(model, scene, texture=None):
+    """Lab 2 (filling, flat shading, culling, z-buffer), lab 3 (projection, rotation) and
+    lab 4 (Gouraud, Phong, texture): one loop over the triangles, the bounding box of each
+    in numpy."""
+    v, vt, vn, faces = read_obj(model)
+    h, w = scene["h"], scene["w"]
+    img = np.zeros((h, w, 3), np.uint8)
+    img[:] = scene["background"]
+    zbuf = np.full((h, w), np.inf)
+    r = rotation(*scene["rotate"])
+    q = [transform(p, r, scene["translate"], scene["scale"]) for p in v]
+    n_rot = [rotate_only(n, r) for n in vn]
+    light = scene["light"]
+    color = np.array(scene["color"], np.float64)
+    tex = None
+    if texture is not None:
+        tex = np.flipud(np.array(Image.open(texture).convert("RGB")))
+    shading = scene["shading"]
+    for face in faces:
+        v0, v1, v2 = (q[c[0]] for c in face)
+        if scene["projection"] != "scale" and min(v0[2], v1[2], v2[2]) <= scene["near"]:
+            continue
+        n = face_normal(v0, v1, v2)
+        if scene["cull"] and not cosine(n, [0.0, 0.0, 1.0]) < 0:
+            continue
+        (x0, y0), (x1, y1), (x2, y2) = (project(p, scene) for p in (v0, v1, v2))
+        if (x0 - x2) * (y1 - y2) - (x1 - x2) * (y0 - y2) == 0:
+            continue
+        xmin = max(math.floor(min(x0, x1, x2)), 0)
+        xmax = min(math.ceil(max(x0, x1, x2)), w - 1)
+        ymin = max(math.floor(min(y0, y1, y2)), 0)
+        ymax = min(math.ceil(max(y0, y1, y2)), h - 1)
+        if xmin > xmax or ymin > ymax:
+            continue
+        ys, xs = np.mgrid[ymin:ymax + 1, xmin:xmax + 1].astype(np.float64)
+        l0, l1, l2 = barycentric(xs, ys, x0, y0, x1, y1, x2, y2)
+        inside = (l0 >= 0) & (l1 >= 0) & (l2 >= 0)
+        z = l0 * v0[2] + l1 * v1[2] + l2 * v2[2]
+        win = inside & (z < zbuf[ymin:ymax + 1, xmin:xmax + 1])
+        if not win.any():
+            continue
+        l0, l1, l2, z = l0[win], l1[win], l2[win], z[win]
+        if shading == "flat":
+            inten = -cosine(n, light) * np.ones_like(l0)
+        else:
+            ns = [n_rot[c[2]] for c in face]
+            if shading == "gouraud":
+                i0, i1, i2 = (cosine(m, light) for m in ns)
+                inten = -(l0 * i0 + l1 * i1 + l2 * i2)
+            else:
+                nx = l0 * ns[0][0] + l1 * ns[1][0] + l2 * ns[2][0]
+                ny = l0 * ns[0][1] + l1 * ns[1][1] + l2 * ns[2][1]
+                nz = l0 * ns[0][2] + l1 * ns[1][2] + l2 * ns[2][2]
+                inten = -cosine([nx, ny, nz], light)
+        if tex is None:
+            value = inten[:, None] * color[None, :]
+        else:
+            th, tw = tex.shape[:2]
+            uvs = [vt[c[1]] for c in face]
+            u = l0 * uvs[0][0] + l1 * uvs[1][0] + l2 * uvs[2][0]
+            vv = l0 * uvs[0][1] + l1 * uvs[1][1] + l2 * uvs[2][1]
+            rows = np.array([min(max(int(s), 0), th - 1) for s in th * vv])
+            cols = np.array([min(max(int(s), 0), tw - 1) for s in tw * u])
+            value = tex[rows, cols] * inten[:, None] * (color[None, :] / 255.0)
+        yy, xx = ys[win].astype(int), xs[win].astype(int)
+        zbuf[yy, xx] = z
+        img[yy, xx] = np.clip(value, 0, 255).astype(np.uint8)
+    return np.flipud(img)
+
+
+# ------------------------------------------------------------------ scenes on both sides
+
+
+def scene_dict(**kw):
+    d = dict(w=160, h=120, fx=1.0, fy=1.0, cx=0.0, cy=0.0, projection="perspective",
+             near=0.01, rotate=(0.0, 0.0, 0.0), translate=(0.0, 0.0, 0.0), scale=1.0,
+             light=(0.0, 0.0, 1.0), color=(255, 255, 255), background=(0, 0, 0),
+             shading="flat", cull=True, mode="fill", texture=None)
+    d.update(kw)
+    return d
+
+
+def write_scene(folder: Path, model: Path, s: dict) -> Path:
+    tex = f'texture = "{Path(s["texture"]).as_posix()}"\n' if s["texture"] else ""
+    text = f"""
+[image]
+width = {s["w"]}
+height = {s["h"]}
+background = {list(s["background"])}
+[camera]
+fx = {s["fx"]!r}
+fy = {s["fy"]!r}
+cx = {s["cx"]!r}
+cy = {s["cy"]!r}
+near = {s["near"]!r}
+projection = "{s["projection"]}"
+[light]
+direction = {[float(x) for x in s["light"]]}
+[render]
+conventions = "course"
+mode = "{s["mode"]}"
+cull = "{"back" if s["cull"] else "none"}"
+[[object]]
+mesh = "{model.as_posix()}"
+shading = "{s["shading"]}"
+color = {list(s["color"])}
+rotate = {[float(x) for x in s["rotate"]]}
+translate = {[float(x) for x in s["translate"]]}
+scale = {float(s["scale"])!r}
+{tex}"""
+    path = folder / "scene.toml"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def reference(model: Path, s: dict) -> np.ndarray:
+    if s["mode"] == "points":
+        return lab1_points(model, s)
+    if s["mode"] == "wireframe":
+        return lab1_wireframe(model, s)
+    return labs_2_to_4(model, s, s["texture"])
+
+
+def check_same(tmp_path: Path, model: Path, s: dict) -> np.ndarray:
+    expected = reference(model, s)
+    got = render(load_scene(write_scene(tmp_path, model, s))).color
+    assert got.shape == expected.shape
+    differing = int(np.count_nonzero(np.any(got != expected, axis=2)))
+    if differing:  # saves the images and heat map
+        assert_images_close(got, expected, max_diff=0, max_bad_fraction=0.0)
+    assert differing == 0
+    return got
+
+
+def tie_grid_obj(path: Path, nx: int = 12, ny: int = 9, cell: int = 10, z: float = 1.0,
+                 flipped_every: int = 5) -> Path:
+    """A grid of squares cell px wide split along alternating diagonals, vertices at integer
+    pixels (fx = fy = 1, cx = cy = 0 and z = 1: u = x): every shared edge passes through
+    pixel positions the labs sample, so ties (l = 0) are everywhere. Every
+    ``flipped_every``-th triangle is wound the other way (back-facing), and z varies so
+    the z-buffer decides."""
+    lines = []
+    for j in range(ny + 1):
+        for i in range(nx + 1):
+            zz = z + 0.01 * ((i * 7 + j * 3) % 5)
+            lines.append(f"v {i * cell * zz!r} {j * cell * zz!r} {zz!r}")
+    k = 0
+    for j in range(ny):
+        for i in range(nx):
+            a = j * (nx + 1) + i + 1
+            b, c, d = a + 1, a + nx + 1, a + nx + 2
+            tris = [(a, d, b), (a, c, d)] if (i + j) % 2 else [(a, c, b), (b, c, d)]
+            for t in tris:
+                k += 1
+                if k % flipped_every == 0:
+                    t = (t[0], t[2], t[1])
+                lines.append("f " + " ".join(str(x) for x in t))
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
+
+
+# ------------------------------------------------------------------ tests
+
+
+@pytest.mark.parametrize("cull", [True, False])
+def test_fill_ties_on_integer_grid(tmp_path, cull):
+    model = tie_grid_obj(tmp_path / "grid.obj")
+    s = scene_dict(cull=cull, color=(200, 150, 100), light=(0.3, -0.2, 1.0))
+    got = check_same(tmp_path, model, s)
+    assert np.count_nonzero(np.any(got != 0, axis=2)) > 5000
+
+
+def test_fill_ties_scale_projection_with_translate(tmp_path):
+    """lab 2's u = fx x + cx with a half-integer cx: ties at every shared edge too."""
+    model = tie_grid_obj(tmp_path / "grid.obj", z=0.5)
+    s = scene_dict(projection="scale", fx=2.0, fy=2.0, cx=3.5, cy=-2.0, cull=False,
+                   color=(90, 255, 30))
+    check_same(tmp_path, model, s)
+
+
+@pytest.mark.parametrize("mode", ["wireframe", "points"])
+@pytest.mark.parametrize("projection", ["perspective", "scale"])
+def test_lines_and_points_on_standin(tmp_path, mode, projection):
+    model, _ = write_standin(tmp_path)
+    if projection == "scale":
+        s = scene_dict(mode=mode, projection="scale", w=300, h=260, fx=1500.0, fy=1500.0,
+                       cx=170.0, cy=-40.0, color=(255, 80, 0))
+    else:
+        s = scene_dict(mode=mode, w=300, h=260, fx=500.0, fy=500.0, cx=150.0, cy=20.0,
+                       translate=(0.005, -0.045, 0.3), rotate=(10.0, 35.0, -5.0))
+    got = check_same(tmp_path, model, s)
+    assert np.count_nonzero(np.any(got != 0, axis=2)) > (3000 if mode == "wireframe" else 500)
+
+
+@pytest.mark.parametrize("shading", ["flat", "gouraud", "phong"])
+@pytest.mark.parametrize("textured", [False, True])
+def test_labs_2_to_4_on_standin(tmp_path, shading, textured):
+    model, tex = write_standin(tmp_path)
+    s = scene_dict(w=320, h=280, fx=600.0, fy=600.0, cx=160.0, cy=40.0, shading=shading,
+                   translate=(0.005, -0.045, 0.3), rotate=(15.0, 40.0, 5.0),
+                   light=(0.2, -0.3, 1.0), color=(255, 220, 180),
+                   texture=tex if textured else None, background=(10, 20, 30))
+    got = check_same(tmp_path, model, s)
+    assert np.count_nonzero(np.any(got != (10, 20, 30), axis=2)) > 10000
+
+
+def test_lab2_flat_scale_projection_on_standin(tmp_path):
+    model, _ = write_standin(tmp_path)
+    s = scene_dict(projection="scale", w=300, h=300, fx=1800.0, fy=1800.0, cx=180.0,
+                   cy=-50.0, shading="flat", rotate=(0.0, 0.0, 0.0))
+    check_same(tmp_path, model, s)
+
+
+def _african_head() -> Path | None:
+    root = models_dir()
+    path = None if root is None else root / "african_head" / "african_head.obj"
+    if path is None or not path.is_file():
+        if REQUIRE_MODELS:
+            pytest.fail("RASTERLAB_REQUIRE_MODELS=1 but african_head.obj is missing")
+        pytest.skip("../shared/models/african_head is not here")
+    return path
+
+
+@pytest.mark.parametrize("mode,shading", [("fill", "gouraud"), ("fill", "phong"),
+                                          ("fill", "flat"), ("wireframe", "flat"),
+                                          ("points", "flat")])
+def test_real_model(tmp_path, mode, shading):
+    model = _african_head()
+    tex = model.parent / "african_head_diffuse.tga"
+    s = scene_dict(w=360, h=400, fx=700.0, fy=700.0, cx=180.0, cy=200.0, mode=mode,
+                   shading=shading, translate=(0.0, 0.0, 2.5), rotate=(5.0, 200.0, 0.0),
+                   texture=tex if mode == "fill" and shading != "flat" else None)
+    got = check_same(tmp_path, model, s)
+    assert np.count_nonzero(np.any(got != 0, axis=2)) > (1000 if mode == "points" else 8000)
