@@ -385,3 +385,37 @@ def finish(buf: np.ndarray, mistakes: int, fill) -> np.ndarray:
     if not mistakes & BIT["no-final-flip"]:
         out = out[::-1]
     return np.ascontiguousarray(out)
+
+
+# ----------------------------------------------------------------------------- explain
+
+
+@njit(cache=True)
+def image_distance(a, b, background, max_diff):
+    """The metrics explain ranks by, in one pass over two (H, W, 3) uint8 images: the
+    number of pixels whose largest channel difference exceeds ``max_diff``, the sum of
+    all absolute channel differences, and the pixels that are ``background`` (3,) uint8
+    in one image and not in the other (rasterlab.check.compare's definitions).
+    -> (bad_pixels, abs_sum, coverage_mismatch) int64."""
+    h, w = a.shape[0], a.shape[1]
+    bad = 0
+    total = 0
+    cov = 0
+    for y in range(h):
+        for x in range(w):
+            dmax = 0
+            ina = False
+            inb = False
+            for k in range(3):
+                va = np.int64(a[y, x, k])
+                vb = np.int64(b[y, x, k])
+                d = abs(va - vb)
+                total += d
+                dmax = max(dmax, d)
+                ina = ina or va != background[k]
+                inb = inb or vb != background[k]
+            if dmax > max_diff:
+                bad += 1
+            if ina != inb:
+                cov += 1
+    return bad, total, cov

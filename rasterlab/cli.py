@@ -7,6 +7,8 @@
                                          [--max-bad-fraction F] [--json]
     rasterlab [--debug] conformance [...]     (rasterlab.check.conformance.main)
     rasterlab [--debug] bench [...]           (rasterlab.check.bench.main)
+    rasterlab [--debug] explain STUDENT.png SCENE.toml [--json] [--out DIR] [--top N]
+                                              (rasterlab.check.explain.run)
 
 Exit codes: 0 success; 1 a comparison outside its tolerance; 2 bad input or usage (one
 line ``rasterlab: error: ...`` on stderr, never a traceback); 3 the GPU backend cannot run
@@ -180,6 +182,13 @@ def build_parser() -> argparse.ArgumentParser:
                    help="background color: also report the coverage mismatch")
     d.add_argument("--json", action="store_true", help="print one JSON object")
 
+    x = sub.add_parser("explain", help="tell which catalogued mistake made a student's "
+                       "picture of a course scene (docs/explain.md)")
+    _add_debug(x, top=False)
+    from rasterlab.check.explain import add_arguments as _explain_arguments
+
+    _explain_arguments(x)
+
     # These two own their flags: everything after the subcommand is passed through.
     for name, what in (("conformance", "run the CPU-vs-GPU conformance suite"),
                        ("bench", "time the CPU renderer")):
@@ -261,6 +270,25 @@ def _draw(prep, backend: str):
     return draw(prep)
 
 
+def _draw_course(scene, backend: str):
+    """Draw a scene under the course conventions on the chosen backend."""
+    from rasterlab.course import load_course_inputs
+
+    inputs = load_course_inputs(scene)
+    for warning in dict.fromkeys(w for m in inputs.meshes for w in m.warnings):
+        _say(sys.stderr, f"{PROG}: warning: {warning}")
+    if backend == "gpu":
+        try:
+            import gpu_ref
+        except ImportError as e:
+            raise GpuUnavailableError(f"the GPU backend is not installed ({e})") from e
+        return gpu_ref.render(scene)
+    from cpu_raster.course import draw_course
+    from rasterlab.course import prepare_course
+
+    return draw_course(prepare_course(inputs))
+
+
 def cmd_render(args: argparse.Namespace) -> int:
     from rasterlab.check.compare import save_png
     from rasterlab.prepare import prepare_scene
@@ -280,10 +308,13 @@ def cmd_render(args: argparse.Namespace) -> int:
             size=size, interpolation=args.interpolation, filter=args.filter, light=light,
             wrap=args.wrap, cull=args.cull,
         )
-        prep = prepare_scene(scene)
-        for warning in prep.warnings:
-            _say(sys.stderr, f"{PROG}: warning: {warning}")
-        frame = _draw(prep, args.backend)
+        if scene.render.conventions == "course":  # docs/contract.md §7
+            frame = _draw_course(scene, args.backend)
+        else:
+            prep = prepare_scene(scene)
+            for warning in prep.warnings:
+                _say(sys.stderr, f"{PROG}: warning: {warning}")
+            frame = _draw(prep, args.backend)
     for w in caught:
         if issubclass(w.category, UserWarning):  # ours: a texture downscaled for the GPU,
             _say(sys.stderr, f"{PROG}: warning: {w.message}")  # a large texture
@@ -356,6 +387,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _delegate(args.command, rest)
         if rest:
             raise UsageError(f"unrecognized arguments: {' '.join(rest)}")
+        if args.command == "explain":
+            from rasterlab.check.explain import run as cmd_explain
+
+            return cmd_explain(args)
         return cmd_render(args) if args.command == "render" else cmd_diff(args)
     except KeyboardInterrupt:
         return 130

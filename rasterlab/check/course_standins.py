@@ -40,14 +40,20 @@ def standin_arrays(rings: int = 24, segments: int = 48):
 
 
 def standin_obj_text(rings: int = 24, segments: int = 48) -> str:
-    """The stand-in as OBJ text (``f v/vt/vn``, 1-based)."""
+    """The stand-in as OBJ text (``f v/vt/vn``, 1-based). The v lines run ring by ring;
+    the vt lines run the other way and the vn lines start a third of the way round, so a
+    corner's three indices differ, as in a real export."""
     pos, uv, nrm, tri = standin_arrays(rings, segments)
+    n = len(pos)
+    orders = [np.arange(n), np.arange(n)[::-1], np.roll(np.arange(n), n // 3)]
+    where = [np.argsort(o) for o in orders]  # old index -> line in the file
     lines = ["# rasterlab: a generated stand-in for the course's model_1.obj"]
-    lines += [f"v {x:.9g} {y:.9g} {z:.9g}" for x, y, z in pos]
-    lines += [f"vt {u:.9g} {v:.9g}" for u, v in uv]
-    lines += [f"vn {x:.9g} {y:.9g} {z:.9g}" for x, y, z in nrm]
-    t1 = tri + 1
-    lines += [f"f {a}/{a}/{a} {b}/{b}/{b} {c}/{c}/{c}" for a, b, c in t1]
+    lines += [f"v {x:.9g} {y:.9g} {z:.9g}" for x, y, z in pos[orders[0]]]
+    lines += [f"vt {u:.9g} {v:.9g}" for u, v in uv[orders[1]]]
+    lines += [f"vn {x:.9g} {y:.9g} {z:.9g}" for x, y, z in nrm[orders[2]]]
+    fv, ft, fn = (w[tri] + 1 for w in where)
+    for k in range(len(tri)):
+        lines.append("f " + " ".join(f"{fv[k, i]}/{ft[k, i]}/{fn[k, i]}" for i in range(3)))
     return "\n".join(lines) + "\n"
 
 
