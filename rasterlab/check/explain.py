@@ -226,16 +226,23 @@ def rank(entries: list[Entry]) -> list[Entry]:
     return ranked
 
 
+def check_size(student: np.ndarray, scene, file=None) -> None:
+    """A RasterlabError (naming ``file``) unless ``student`` has the scene's size."""
+    w, h = scene.image.width, scene.image.height
+    if student.shape[:2] != (h, w):
+        raise RasterlabError(
+            f"the student's image is {student.shape[1]}x{student.shape[0]} but the scene "
+            f"renders {w}x{h} ([image] width, height): give the image of this scene",
+            file=file)
+
+
 def explain(student: np.ndarray, scene, *, progress: Callable[[str], None] | None = None,
             renderer: CourseVariants | None = None) -> Explanation:
     """Rank every variant of ``scene`` by its distance to ``student`` (H, W, 3) uint8
     (row 0 at the top, the scene's size; else a RasterlabError)."""
     start = time.perf_counter()
     w, h = scene.image.width, scene.image.height
-    if student.shape[:2] != (h, w):
-        raise RasterlabError(
-            f"the student's image is {student.shape[1]}x{student.shape[0]} but the scene "
-            f"renders {w}x{h} ([image] width, height): give the image of this scene")
+    check_size(student, scene)
     bg = scene.image.background
     student = np.ascontiguousarray(student, np.uint8)
     entries: list[Entry] = []
@@ -406,6 +413,7 @@ def run(args: argparse.Namespace) -> int:
         raise RasterlabError("explain needs a scene file (.toml)", file=args.scene)
     student = load_rgb(args.student)
     scene = load_scene(args.scene)
+    check_size(student, scene, args.student)
     out = Path(args.out) if args.out else None
     if out is not None and out.exists() and not out.is_dir():
         raise RasterlabError("--out: is not a directory", file=out)
