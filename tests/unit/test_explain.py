@@ -254,7 +254,8 @@ def test_cli_other_size_is_one_line_error(tmp_path, capsys):
     assert code == 2 and out == ""
     lines = err.strip().splitlines()
     assert len(lines) == 1
-    assert "12x10" in lines[0] and "150x110" in lines[0] and lines[0].startswith("rasterlab: error:")
+    assert lines[0].startswith("rasterlab: error:")
+    assert "12x10" in lines[0] and "150x110" in lines[0] and "small.png" in lines[0]
 
 
 def test_cli_bad_inputs(tmp_path, capsys):
