@@ -203,7 +203,12 @@ def _set(prog, name: str, value) -> None:
 
 
 def render(scene: Scene) -> Frame:
-    """Render a scene with OpenGL (docs/contract.md §5); raises GpuUnavailableError."""
+    """Render a scene with OpenGL (docs/contract.md §5); raises GpuUnavailableError. A
+    scene with ``[render] conventions = "course"`` is drawn by :mod:`gpu_ref.course` (§7)."""
+    if scene.render.conventions == "course":
+        from .course import render_course
+
+        return render_course(scene)
     prep = prepare_scene(scene)
     with GpuRenderer() as r:
         return r.draw(prep)
