@@ -338,6 +338,124 @@ def _model_cases() -> list[Case]:
     return out
 
 
+COURSE_FILL = Tolerance(
+    "Course mode (docs/contract.md section 7), the same camera-space arrays on both: GL "
+    "decides a pixel center exactly on an edge by the top-left rule, after snapping the "
+    "corners to 1/256 px, where the labs draw every pixel with all l >= 0 at the exact "
+    "positions (inclusive edges, no snapping); the GPU's intensities and z are float32 "
+    "where the labs' are float64, so a truncated channel can land 1 lower.")
+COURSE_TIES = Tolerance(
+    COURSE_FILL.reason + " Here every shared edge passes through sampled pixels: the labs "
+    "give each such pixel to the first triangle in file order (both draw it, the second "
+    "fails z < zbuf), GL to one of the two by the top-left rule, and the silhouette's "
+    "ties are drawn by the labs and only on two of four sides by GL.",
+    max_bad_fraction=0.06, max_coverage_fraction=0.015)
+COURSE_LINES = Tolerance(
+    "Lab 1's integer Bresenham against GL lines between the same integer end points: GL's "
+    "diamond-exit rule steps the minor axis at the half-way point too, but it does not "
+    "draw the last end point and it breaks ties at exactly half a pixel the other way, "
+    "so a few percent of the line pixels differ (all of them coverage).",
+    max_bad_fraction=0.02, max_coverage_fraction=0.02)
+COURSE_POINTS = Tolerance(
+    "Lab 1's points: the very integer pixels (int(u), int(v)) made in numpy, drawn by GL "
+    "as 1-pixel points at their centers: exact.", max_diff=0, max_bad_fraction=0.0,
+    max_coverage_fraction=0.0)
+
+
+def _course_scene(workdir: Path, name: str, text: str):
+    path = workdir / f"{name}.toml"
+    path.write_text(text, encoding="utf-8")
+    return load_scene(path)
+
+
+def _course_cases(workdir: Path) -> list[Case]:
+    """The course conventions (docs/contract.md section 7) on both backends: the labs'
+    pictures of a generated stand-in of the course's model, a tie grid, african_head."""
+    from rasterlab.check.course_standins import write_standin
+
+    folder = workdir / "course"
+    folder.mkdir(parents=True, exist_ok=True)
+    model, tex = write_standin(folder)
+    grid = folder / "ties.obj"
+    lines = [f"v {i * 8} {j * 8} {1 + 0.05 * ((i * 7 + j * 3) % 5)}" for j in range(16)
+             for i in range(21)]
+    for j in range(15):
+        for i in range(20):
+            a = j * 21 + i + 1
+            b, c, d = a + 1, a + 21, a + 22
+            tris = ((a, b, d), (a, d, c)) if (i + j) % 2 else ((a, b, c), (b, d, c))
+            # wound so that the labs' n = (v1 - v2) x (v1 - v0) faces the camera (n_z < 0)
+            lines += [f"f {t[0]} {t[2]} {t[1]}" for t in tris]
+    grid.write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+    def scene(name: str, obj: str, render: str = "", mesh: Path = model, w: int = 320,
+              h: int = 260, cam: str = "fx = 560.0\nfy = 560.0\ncx = 160.0\ncy = 40.0",
+              place: str = "translate = [0.005, -0.045, 0.3]\nrotate = [15.0, 40.0, 5.0]"
+              ) -> Scene:
+        return _course_scene(folder, name, f"""
+[image]
+width = {w}
+height = {h}
+background = [20, 24, 32]
+[camera]
+{cam}
+near = 0.01
+[light]
+direction = [0.2, -0.3, 1.0]
+[render]
+conventions = "course"
+{render}
+[[object]]
+mesh = "{mesh.as_posix()}"
+{place}
+{obj}
+""")
+
+    tex_line = f'texture = "{tex.as_posix()}"'
+    scale_cam = 'projection = "scale"\nfx = 1800.0\nfy = 1800.0\ncx = 190.0\ncy = -70.0'
+    pixel_cam = 'projection = "scale"\nfx = 1.0\nfy = 1.0\ncx = 0.0\ncy = 0.0'
+    cases = [
+        Case("course-lab4-gouraud-texture", "course mode: the stand-in bunny, Gouraud, "
+             "textured (lab 4)", scene("lab4", f'shading = "gouraud"\n{tex_line}'),
+             COURSE_FILL),
+        Case("course-lab4-phong-texture", "course mode: the stand-in bunny, Phong, textured",
+             scene("phong", f'shading = "phong"\n{tex_line}'), COURSE_FILL),
+        Case("course-lab3-flat-rotated", "course mode: flat shading of the rotated, shifted "
+             "stand-in, u = fx x/z + cx (lab 3)", scene("lab3", 'shading = "flat"'),
+             COURSE_FILL),
+        Case("course-lab2-flat-scale", "course mode: lab 2's u = fx x + cx, flat, culling "
+             "and z-buffer", scene("lab2", 'shading = "flat"', cam=scale_cam,
+                                   place=""), COURSE_FILL),
+        Case("course-cull-none", "course mode: no culling, Gouraud, textured (the z-buffer "
+             "alone hides the back)", scene("cullnone", f'shading = "gouraud"\n{tex_line}',
+                                            render='cull = "none"'), COURSE_FILL),
+        Case("course-ties", "course mode: a grid of 600 triangles with corners on integer "
+             "pixels (u = x + 2, every shared edge through sampled pixels), flat, the "
+             "faces tilted so that neighbours differ in color", scene(
+                 "ties", 'shading = "flat"\ncolor = [255, 200, 120]', mesh=grid, w=176,
+                 h=136, cam=pixel_cam, place="translate = [2.0, 3.0, 0.0]"), COURSE_TIES),
+        Case("course-lab1-wireframe", "course mode: lab 1's Bresenham wireframe of the "
+             "stand-in, u = fx x + cx", scene("wire", "", render='mode = "wireframe"',
+                                              cam=scale_cam, place=""), COURSE_LINES),
+        Case("course-lab1-wireframe-perspective", "course mode: the wireframe of the "
+             "rotated stand-in under u = fx x/z + cx", scene(
+                 "wirep", "", render='mode = "wireframe"'), COURSE_LINES),
+        Case("course-lab1-points", "course mode: lab 1's vertices", scene(
+            "points", "", render='mode = "points"', cam=scale_cam, place=""), COURSE_POINTS),
+    ]
+    root = models_dir()
+    head = None if root is None else root / "african_head" / "african_head.obj"
+    if head is not None and head.is_file():
+        cases.append(Case(
+            "course-model-african-head", "course mode: african_head, Gouraud, its diffuse "
+            "TGA", scene("head", f'shading = "gouraud"\ntexture = '
+                                 f'"{(head.parent / "african_head_diffuse.tga").as_posix()}"',
+                         mesh=head, w=300, h=340, cam="fx = 620.0\nfy = 620.0\ncx = 150.0"
+                         "\ncy = 170.0", place="translate = [0.0, 0.0, 2.6]\nrotate = "
+                         "[5.0, 200.0, 0.0]"), COURSE_FILL))
+    return cases
+
+
 def all_cases(workdir: Path) -> list[Case]:
     """Every conformance case. ``workdir`` receives generated inputs (textures)."""
     demo = assets_dir() / "demo"
@@ -346,6 +464,7 @@ def all_cases(workdir: Path) -> list[Case]:
     cases = _mode_cases(tex, nmap) + _structure_cases(tex) + _analytic_cases(workdir)
     cases += _model_cases()
     cases.append(Case("demo-scene", "the built-in demo scene", load_scene(None)))
+    cases += _course_cases(workdir)
     return cases
 
 

@@ -60,12 +60,25 @@ def run_case(case: Case, gpu, out_dir: Path) -> CaseResult:
     from cpu_raster.render import draw
 
     tol = case.tolerance
-    prep = prepare_scene(case.scene)
-    t0 = time.perf_counter()
-    cpu = draw(prep)
-    t1 = time.perf_counter()
-    ref_gpu = gpu.draw(prep)
-    t2 = time.perf_counter()
+    if case.scene.render.conventions == "course":  # docs/contract.md section 7
+        from cpu_raster.course import draw_course
+        from gpu_ref.course import draw_course as gpu_draw_course
+        from rasterlab.course import prepare_course
+
+        course = prepare_course(case.scene)
+        t0 = time.perf_counter()
+        cpu = draw_course(course)
+        t1 = time.perf_counter()
+        with gpu.ctx:
+            ref_gpu = gpu_draw_course(gpu.ctx, course)
+        t2 = time.perf_counter()
+    else:
+        prep = prepare_scene(case.scene)
+        t0 = time.perf_counter()
+        cpu = draw(prep)
+        t1 = time.perf_counter()
+        ref_gpu = gpu.draw(prep)
+        t2 = time.perf_counter()
     metrics = compare_images(cpu.color, ref_gpu.color, max_diff=tol.max_diff,
                              coverage_a=cpu.coverage, coverage_b=ref_gpu.coverage)
     passed = metrics.within(max_bad_fraction=tol.max_bad_fraction,
