@@ -56,8 +56,8 @@ file, or a folder where a file is expected, is an error. ::
 Under ``[render] conventions = "course"`` (docs/contract.md §7, the labs' own pictures;
 docs/course.md) the camera is the labs' pinhole at the origin looking along +z:
 ``[camera]`` takes ``fx, fy, cx, cy`` (required; fx, fy non-zero), ``near`` (>= 0:
-triangles with a corner at z <= near are skipped), ``far`` (> near; only the GPU
-reference's depth range) and ``projection = "perspective" | "scale"`` (lab 1:
+triangles with a corner at z <= near are skipped), ``far`` (> near; unused: the labs
+have no far plane) and ``projection = "perspective" | "scale"`` (lab 1:
 u = fx x + cx, no division); ``eye``, ``target``, ``up``, ``fov``, ``[light] ambient``,
 ``[render] interpolation / filter / wrap`` and ``[[object]] quaternion / normal_map`` are
 errors naming the key. ``[light] direction`` is the labs' l in camera space (default
