@@ -169,8 +169,21 @@ def course_quantize(value, clamp):
 
 
 @njit(cache=True)
-def _shade(ids, b0, b1, faces, vz, normals, fnorm, uvs, tri_object, shading, color, texels,
-           tex_rows, light, flags, out):
+def _cosines(normals, fnorm, light, normalized, corner_cos, face_cos):
+    """The per-triangle part of the lighting, once: corner_cos (F, 3) = cos(n_i, l) (the
+    Gouraud vertex stage), face_cos (F,) = cos(n_face, l) (flat)."""
+    lx, ly, lz = light[0], light[1], light[2]
+    for f in range(normals.shape[0]):
+        for i in range(3):
+            corner_cos[f, i] = course_cos(normals[f, i, 0], normals[f, i, 1],
+                                          normals[f, i, 2], lx, ly, lz, normalized)
+        face_cos[f] = course_cos(fnorm[f, 0], fnorm[f, 1], fnorm[f, 2], lx, ly, lz,
+                                 normalized)
+
+
+@njit(cache=True)
+def _shade(ids, b0, b1, faces, vz, normals, corner_cos, face_cos, uvs, tri_object, shading,
+           color, texels, tex_rows, light, flags, out):
     """Shade every won pixel of the visibility buffer into out (H, W, 3) uint8 (rows from
     the bottom). Background pixels are left as they are."""
     h, w = ids.shape
@@ -197,16 +210,10 @@ def _shade(ids, b0, b1, faces, vz, normals, fnorm, uvs, tri_object, shading, col
             if mode != 0 and (flags & FLAT_INSTEAD):
                 mode = 0
             if mode == 0:
-                c = course_cos(fnorm[f, 0], fnorm[f, 1], fnorm[f, 2], lx, ly, lz, normalized)
-                inten = sign * c
+                inten = sign * face_cos[f]
             elif mode == 1:
-                c0 = course_cos(normals[f, 0, 0], normals[f, 0, 1], normals[f, 0, 2],
-                                lx, ly, lz, normalized)
-                c1 = course_cos(normals[f, 1, 0], normals[f, 1, 1], normals[f, 1, 2],
-                                lx, ly, lz, normalized)
-                c2 = course_cos(normals[f, 2, 0], normals[f, 2, 1], normals[f, 2, 2],
-                                lx, ly, lz, normalized)
-                inten = sign * (l0 * c0 + l1 * c1 + l2 * c2)
+                inten = sign * (l0 * corner_cos[f, 0] + l1 * corner_cos[f, 1]
+                                + l2 * corner_cos[f, 2])
             else:
                 nx = l0 * normals[f, 0, 0] + l1 * normals[f, 1, 0] + l2 * normals[f, 2, 0]
                 ny = l0 * normals[f, 0, 1] + l1 * normals[f, 1, 1] + l2 * normals[f, 2, 1]
@@ -242,10 +249,13 @@ def shade(prep: CoursePrepared, vis: Visibility, mistakes: int = 0,
     out[:] = prep.background
     if fnorm is None:
         fnorm = face_normals(prep)
+    f = len(prep.faces)
+    corner_cos, face_cos = np.empty((f, 3)), np.empty(f)
+    _cosines(prep.normals, np.ascontiguousarray(fnorm), prep.light,
+             not mistakes & UNNORMALIZED, corner_cos, face_cos)
     _shade(vis.ids, vis.l0, vis.l1, prep.faces, np.ascontiguousarray(prep.vertices[:, 2]),
-           prep.normals, np.ascontiguousarray(fnorm), prep.uvs, prep.tri_object,
-           prep.shading, prep.color, prep.texels, prep.tex_rows, prep.light, int(mistakes),
-           out)
+           prep.normals, corner_cos, face_cos, prep.uvs, prep.tri_object, prep.shading,
+           prep.color, prep.texels, prep.tex_rows, prep.light, int(mistakes), out)
     return out
 
 
