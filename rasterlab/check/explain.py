@@ -335,6 +335,7 @@ def write_html(out_dir: Path, ex: Explanation, student: np.ndarray, correct: np.
                 f"</a><figcaption>{e(caption)}</figcaption></figure>")
 
     verdict = format_text(ex, top).splitlines()[0].removeprefix("verdict: ")
+    verdict = verdict.removeprefix(f"{ex.verdict}: ")
     cls = "pass" if ex.verdict == "correct" else "fail"
     rows = []
     for k, group in enumerate(pictures(ex)[:top], start=1):
