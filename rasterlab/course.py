@@ -26,7 +26,7 @@ import numpy as np
 
 from rasterlab import obj as objlib
 from rasterlab.errors import RasterlabError
-from rasterlab.obj import Mesh
+from rasterlab.mesh import Mesh
 from rasterlab.scene import Scene
 
 #: The catalogue of ``rasterlab explain`` (docs/explain.md), in this order.
