@@ -32,6 +32,10 @@ class Cached:
     def __init__(self, scene) -> None:
         self.images = dict(CourseVariants(scene).each(variant_list()))
 
+    def each(self, bit_sets):
+        for b in bit_sets:
+            yield b, self.images[b]
+
 
 _RENDERED: dict[str, tuple] = {}
 
@@ -42,10 +46,6 @@ def rendered(make, folder: Path):
         scene = load_scene(make(folder))
         _RENDERED[make.__name__] = (scene, Cached(scene))
     return _RENDERED[make.__name__]
-
-    def each(self, bit_sets):
-        for b in bit_sets:
-            yield b, self.images[b]
 
 
 def scene_text(model: str, texture: str | None, *, w: int, h: int, shading: str,
