@@ -193,7 +193,12 @@ def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str,
 
 
 def prepare_scene(scene: Scene) -> Prepared:
-    """Load every object of ``scene`` and compute the arrays both backends draw."""
+    """Load every object of ``scene`` and compute the arrays both backends draw. (A scene
+    with ``[render] conventions = "course"`` is prepared by
+    :func:`rasterlab.course.prepare_course` instead.)"""
+    if scene.render.conventions == "course":
+        raise ValueError("prepare_scene: a course scene is prepared by "
+                         "rasterlab.course.prepare_course (docs/course.md)")
     w, h = scene.image.width, scene.image.height
     view = look_at(scene.camera.eye, scene.camera.target, scene.camera.up)
     proj = projection(scene.camera, w, h)

@@ -266,3 +266,36 @@ def test_cli_bad_inputs(tmp_path, capsys):
     assert code == 2 and ".toml" in err
     code, _, err = _run(capsys, "explain", "a.png", str(scene_path), "--top", "0")
     assert code == 2 and "--top" in err
+
+
+def test_wireframe_scene_and_opengl_scene(tmp_path, capsys):
+    """A lab-1 wireframe: only the prepare and output mistakes can show, the rest are
+    named as the same picture. An OpenGL scene has no catalogue: correct or unknown."""
+    from rasterlab.check.compare import save_png
+
+    write_standin(tmp_path)
+    wire = tmp_path / "wire.toml"
+    wire.write_text(scene_text("model_1.obj", None, w=150, h=110, shading="flat",
+                               translate=[0.005, -0.045, 0.3], rotate=[20.0, 35.0, 10.0],
+                               fx=330.0, cx=75.0, cy=20.0).replace(
+        'conventions = "course"', 'conventions = "course"\nmode = "wireframe"'),
+        encoding="utf-8")
+    scene = load_scene(wire)
+    image = CourseVariants(scene).image(BIT["no-final-flip"])
+    ex = explain(image, scene)
+    named = {ex.best.bits} | {e.bits for e in ex.same_picture}
+    assert ex.verdict == "mistake" and ex.best.bits == BIT["no-final-flip"]
+    assert BIT["no-final-flip"] | BIT["light-sign"] in named  # shading cannot show here
+
+    opengl = tmp_path / "gl.toml"
+    opengl.write_text('[image]\nwidth = 64\nheight = 48\n[[object]]\nmesh = "model_1.obj"\n',
+                      encoding="utf-8")
+    from cpu_raster import render
+
+    good = save_png(tmp_path / "gl.png", render(load_scene(opengl)).color)
+    assert main(["explain", str(good), str(opengl), "--json"]) == 0
+    record = json.loads(capsys.readouterr().out)
+    assert record["verdict"] == "correct" and len(record["ranking"]) == 1
+    white = save_png(tmp_path / "white.png", np.full((48, 64, 3), 255, np.uint8))
+    assert main(["explain", str(white), str(opengl)]) == 1
+    assert capsys.readouterr().out.startswith("verdict: unknown")
