@@ -51,6 +51,15 @@ FLAT_INSTEAD = BIT["flat-instead-of-gouraud"]
 PERSPECTIVE_CORRECT = BIT["perspective-correct"]
 Z_LESS, Z_NONE, Z_GREATER = 0, 1, 2
 FAR_LIMIT = 1e5  # px: a line end point farther than this from the image is not drawn
+# Filling a wide triangle tests, per row, only the pixels between where its three edges
+# cross the row, SPAN_MARGIN px wider on each side; every pixel tested still gets the
+# labs' exact test, so the bytes are the same. The crossing of an edge with a slope
+# |dy| < SPAN_MIN_SLOPE px per row is not used (the whole row is tested): there float64
+# rounding of the labs' l_i could move the crossing by more than the margin; above it,
+# by less than 1e-3 px for coordinates up to 1e5 px.
+SPAN_MIN_WIDTH = 8.0
+SPAN_MIN_SLOPE = 1e-3
+SPAN_MARGIN = 2.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -95,9 +104,34 @@ def _fill(u, v, zc, faces, keep, offset, zmode, ids, b0, b1, zbuf):
         ymax = min(math.ceil(max(y0, y1, y2)), h - 1.0)
         if xmin > xmax or ymin > ymax:
             continue
+        spans = xmax - xmin > SPAN_MIN_WIDTH
+        a0, a1, a2 = y1 - y2, y2 - y0, y0 - y1  # d(numerator of l_i) / dx
+        up = den > 0.0
         for yi in range(int(ymin), int(ymax) + 1):
             y = yi + offset
-            for xi in range(int(xmin), int(xmax) + 1):
+            lo, hi = xmin, xmax
+            if spans:  # the row's pixels that can be inside, with SPAN_MARGIN to spare
+                if abs(a0) >= SPAN_MIN_SLOPE:
+                    xs = x2 + (x1 - x2) * (y - y2) / (y1 - y2) - offset
+                    if (a0 > 0.0) == up:
+                        lo = max(lo, math.floor(xs) - SPAN_MARGIN)
+                    else:
+                        hi = min(hi, math.ceil(xs) + SPAN_MARGIN)
+                if abs(a1) >= SPAN_MIN_SLOPE:
+                    xs = x2 + (x0 - x2) * (y - y2) / (y0 - y2) - offset
+                    if (a1 > 0.0) == up:
+                        lo = max(lo, math.floor(xs) - SPAN_MARGIN)
+                    else:
+                        hi = min(hi, math.ceil(xs) + SPAN_MARGIN)
+                if abs(a2) >= SPAN_MIN_SLOPE:
+                    xs = x0 + (x1 - x0) * (y - y0) / (y1 - y0) - offset
+                    if (a2 > 0.0) == up:
+                        lo = max(lo, math.floor(xs) - SPAN_MARGIN)
+                    else:
+                        hi = min(hi, math.ceil(xs) + SPAN_MARGIN)
+                if lo > hi:
+                    continue
+            for xi in range(int(lo), int(hi) + 1):
                 x = xi + offset
                 l0 = ((x - x2) * (y1 - y2) - (x1 - x2) * (y - y2)) / den
                 l1 = ((x0 - x2) * (y - y2) - (x - x2) * (y0 - y2)) / den

@@ -326,6 +326,31 @@ def test_fill_ties_on_integer_grid(tmp_path, cull):
     assert np.count_nonzero(np.any(got != 0, axis=2)) > 5000
 
 
+def test_fill_ties_on_a_coarse_grid_and_large_triangles(tmp_path):
+    """Cells 40 px wide (the kernel's per-row spans), and 40 random triangles up to twice
+    the image with corners on integer and half-integer pixels, in both windings."""
+    model = tie_grid_obj(tmp_path / "grid.obj", nx=4, ny=3, cell=40, flipped_every=3)
+    check_same(tmp_path, model, scene_dict(cull=False, color=(200, 150, 100),
+                                           light=(0.3, -0.2, 1.0)))
+    g = np.random.default_rng(5)
+    pts = np.round(g.uniform(-160.0, 320.0, (40, 3, 2)) * 2.0) / 2.0
+    zs = g.uniform(1.0, 3.0, (40, 3))
+    lines = [f"v {x!r} {y!r} 1.0" for x, y in pts.reshape(-1, 2).tolist()]
+    lines += ["vn 0 0 -1"]
+    lines += [f"f {3 * k + 1}//1 {3 * k + 2}//1 {3 * k + 3}//1" for k in range(40)]
+    (tmp_path / "big.obj").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    for scale in (False, True):  # scale: z varies (the z-buffer decides)
+        if scale:
+            lines = [f"v {x!r} {y!r} {z!r}" for (x, y), z in zip(
+                pts.reshape(-1, 2).tolist(), zs.reshape(-1).tolist(), strict=True)]
+            lines += ["vn 0 0 -1"]
+            lines += [f"f {3 * k + 1}//1 {3 * k + 2}//1 {3 * k + 3}//1" for k in range(40)]
+            (tmp_path / "big.obj").write_text("\n".join(lines) + "\n", encoding="utf-8")
+        s = scene_dict(cull=False, shading="gouraud", projection="scale" if scale
+                       else "perspective", light=(0.3, -0.2, 1.0))
+        check_same(tmp_path, tmp_path / "big.obj", s)
+
+
 def test_fill_ties_scale_projection_with_translate(tmp_path):
     """lab 2's u = fx x + cx with a half-integer cx: ties at every shared edge too."""
     model = tie_grid_obj(tmp_path / "grid.obj", z=0.5)
