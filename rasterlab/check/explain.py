@@ -315,7 +315,8 @@ def format_text(ex: Explanation, top: int = DEFAULT_TOP) -> str:
 
 
 def write_html(out_dir: Path, ex: Explanation, student: np.ndarray, correct: np.ndarray,
-               best: np.ndarray, top: int, student_name: str, scene_name: str) -> Path:
+               best: np.ndarray, top: int, student_name: str, scene_name: str,
+               background=None) -> Path:
     """``out_dir/explain.html`` with the student's image, the correct render, the best
     variant and the heat maps of the student's image against both (PNGs beside it)."""
     from rasterlab.atomic import write_atomic
@@ -324,8 +325,9 @@ def write_html(out_dir: Path, ex: Explanation, student: np.ndarray, correct: np.
 
     out_dir.mkdir(parents=True, exist_ok=True)
     files = {"student.png": student, "correct.png": correct, "best.png": best,
-             "heat-correct.png": heatmap(student, correct, max_diff=MAX_DIFF),
-             "heat-best.png": heatmap(student, best, max_diff=MAX_DIFF)}
+             "heat-correct.png": heatmap(student, correct, max_diff=MAX_DIFF,
+                                         background=background),
+             "heat-best.png": heatmap(student, best, max_diff=MAX_DIFF, background=background)}
     for name, image in files.items():
         save_png(out_dir / name, image)
     e = html.escape
@@ -363,7 +365,8 @@ def write_html(out_dir: Path, ex: Explanation, student: np.ndarray, correct: np.
 <p class="thumbs">{fig("heat-correct.png", "student vs correct")}
 {fig("heat-best.png", "student vs " + _names(ex.best.mistakes))}</p>
 <p class="desc">Heat maps: black where equal, gray-blue within {MAX_DIFF}, yellow to red
-above it. The mistakes are described in docs/explain.md.</p>
+above it, magenta where only one of the two drew (background {tuple(background or ())}).
+The mistakes are described in docs/explain.md.</p>
 <table>
 <thead><tr><th>#</th><th>variant</th><th>what it does</th><th>bad pixels (&gt; {MAX_DIFF})</th>
 <th>mean abs</th><th>coverage mismatch (px)</th></tr></thead>
@@ -435,6 +438,6 @@ def run(args: argparse.Namespace) -> int:
 
             correct = best = render(scene).color
         page = write_html(out, ex, student, correct, best, args.top, str(args.student),
-                          str(args.scene))
+                          str(args.scene), scene.image.background)
         say(f"explain: wrote {page}")
     return 0 if ex.verdict == "correct" else 1
