@@ -195,11 +195,16 @@ def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str,
 
 
 def prepare_scene(scene: Scene) -> Prepared:
-    """Load every object of ``scene`` and compute the arrays both backends draw.
+    """Load every object of ``scene`` and compute the arrays both backends draw. (A scene
+    with ``[render] conventions = "course"`` is prepared by
+    :func:`rasterlab.course.prepare_course` instead.)
 
     A scene whose meshes are all files is kept in :mod:`rasterlab.cache` with what it was
     made from: preparing it again while those files are unchanged returns the same
     (read-only) arrays."""
+    if scene.render.conventions == "course":
+        raise ValueError("prepare_scene: a course scene is prepared by "
+                         "rasterlab.course.prepare_course (docs/course.md)")
     from_files = all(not isinstance(o.mesh, Mesh) for o in scene.objects)
     if from_files:
         hit = cache.get_prepared(scene)
