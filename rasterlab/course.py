@@ -86,18 +86,20 @@ def stage_bits(bits: int, stage: tuple[str, ...]) -> int:
 def lab_rotation(angles_deg: Iterable[float], usual: bool = False) -> np.ndarray:
     """R = Rx(a) · Ry(b) · Rz(c) (3, 3) float64 for ``angles_deg = (a, b, c)`` degrees.
 
-    The labs' factors (docs/contract.md §7) are the transposes of the usual
-    counter-clockwise ones: Rx = [[1, 0, 0], [0, cos a, sin a], [0, -sin a, cos a]],
-    Ry = [[cos b, 0, -sin b], [0, 1, 0], [sin b, 0, cos b]],
-    Rz = [[cos c, sin c, 0], [-sin c, cos c, 0], [0, 0, 1]].
-    ``usual=True`` gives the usual ones instead (the mistake ``rotation-transposed``).
+    The labs' factors (docs/contract.md §7, docs/course.md), as the lab prints them, each
+    with +sin above the diagonal: Rx = [[1, 0, 0], [0, cos a, sin a], [0, -sin a, cos a]],
+    Ry = [[cos b, 0, sin b], [0, 1, 0], [-sin b, 0, cos b]],
+    Rz = [[cos c, sin c, 0], [-sin c, cos c, 0], [0, 0, 1]]. Rx and Rz are the transposes
+    of the usual counter-clockwise rotations; Ry is the usual one.
+    ``usual=True`` gives the usual three instead (the mistake ``rotation-transposed``:
+    Rx and Rz turn the other way, Ry is the same).
     """
     a, b, c = (math.radians(float(x)) for x in angles_deg)
     sign = -1.0 if usual else 1.0
     ca, sa, cb, sb, cc, sc = (math.cos(a), sign * math.sin(a), math.cos(b),
-                              sign * math.sin(b), math.cos(c), sign * math.sin(c))
+                              math.sin(b), math.cos(c), sign * math.sin(c))
     rx = np.array([[1.0, 0.0, 0.0], [0.0, ca, sa], [0.0, -sa, ca]])
-    ry = np.array([[cb, 0.0, -sb], [0.0, 1.0, 0.0], [sb, 0.0, cb]])
+    ry = np.array([[cb, 0.0, sb], [0.0, 1.0, 0.0], [-sb, 0.0, cb]])
     rz = np.array([[cc, sc, 0.0], [-sc, cc, 0.0], [0.0, 0.0, 1.0]])
     return rx @ ry @ rz
 

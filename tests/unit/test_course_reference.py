@@ -56,7 +56,7 @@ def rotation(a, b, c):
     """The labs' R = Rx Ry Rz (degrees)."""
     a, b, c = math.radians(a), math.radians(b), math.radians(c)
     rx = np.array([[1, 0, 0], [0, math.cos(a), math.sin(a)], [0, -math.sin(a), math.cos(a)]])
-    ry = np.array([[math.cos(b), 0, -math.sin(b)], [0, 1, 0], [math.sin(b), 0, math.cos(b)]])
+    ry = np.array([[math.cos(b), 0, math.sin(b)], [0, 1, 0], [-math.sin(b), 0, math.cos(b)]])
     rz = np.array([[math.cos(c), math.sin(c), 0], [-math.sin(c), math.cos(c), 0], [0, 0, 1]])
     return rx @ ry @ rz
 

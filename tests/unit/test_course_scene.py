@@ -97,15 +97,16 @@ def test_cli_one_line_error(tmp_path, capsys):
 
 
 def test_lab_rotation_matrices():
-    """R = Rx(a) Ry(b) Rz(c), each the transpose of the usual counter-clockwise one."""
+    """R = Rx(a) Ry(b) Rz(c) as the lab prints them, +sin above the diagonal in each (Rx
+    and Rz the transposes of the usual counter-clockwise ones, Ry the usual one)."""
     a = 30.0
     c, s = np.cos(np.radians(a)), np.sin(np.radians(a))
     np.testing.assert_allclose(lab_rotation([a, 0, 0]), [[1, 0, 0], [0, c, s], [0, -s, c]])
-    np.testing.assert_allclose(lab_rotation([0, a, 0]), [[c, 0, -s], [0, 1, 0], [s, 0, c]])
+    np.testing.assert_allclose(lab_rotation([0, a, 0]), [[c, 0, s], [0, 1, 0], [-s, 0, c]])
     np.testing.assert_allclose(lab_rotation([0, 0, a]), [[c, s, 0], [-s, c, 0], [0, 0, 1]])
     r = lab_rotation([10.0, 20.0, 30.0])
     np.testing.assert_allclose(r, lab_rotation([10, 0, 0]) @ lab_rotation([0, 20, 0])
                                @ lab_rotation([0, 0, 30]))
     np.testing.assert_allclose(lab_rotation([10.0, 20.0, 30.0], usual=True),
-                               lab_rotation([-10, 0, 0]) @ lab_rotation([0, -20, 0])
+                               lab_rotation([-10, 0, 0]) @ lab_rotation([0, 20, 0])
                                @ lab_rotation([0, 0, -30]))
