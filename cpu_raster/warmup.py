@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 KERNEL_INDEX_GLOB = "fragment.shade_part-*.nbi"
+COURSE_INDEX_GLOB = "course._shade-*.nbi"
 
 
 def _numba_cache_dirs(source: Path) -> list[Path]:
@@ -38,22 +39,50 @@ def _numba_cache_dirs(source: Path) -> list[Path]:
     return dirs
 
 
-def kernels_cached() -> bool:
+def kernels_cached(course: bool = False) -> bool:
     """Whether numba has the shading kernel on disk, newer than its source (then the render
-    kernels need not be compiled). A heuristic: it looks for ``shade_part``'s index file."""
-    from cpu_raster import fragment
+    kernels need not be compiled). A heuristic: it looks for ``shade_part``'s index file
+    (``course=True``: the course kernels', ``cpu_raster.course._shade``)."""
+    if course:
+        from cpu_raster import course as module
+    else:
+        from cpu_raster import fragment as module
+    pattern = COURSE_INDEX_GLOB if course else KERNEL_INDEX_GLOB
 
-    source = Path(os.path.abspath(fragment.__file__))
+    source = Path(os.path.abspath(module.__file__))
     try:
         source_mtime = source.stat().st_mtime
     except OSError:
         return False
     for directory in _numba_cache_dirs(source):
         with contextlib.suppress(OSError):
-            for index in directory.glob(KERNEL_INDEX_GLOB):
+            for index in directory.glob(pattern):
                 if index.stat().st_mtime >= source_mtime:
                     return True
     return False
+
+
+def compile_course() -> None:
+    """Compile (or load) the course-mode kernels (docs/contract.md §7: fill and shading,
+    Bresenham lines, points, and explain's image distance) on a 16x16 textured quad."""
+    from dataclasses import replace
+
+    from cpu_raster.course import draw_course, image_distance
+    from rasterlab import shapes
+    from rasterlab.course import load_course_inputs, prepare_course
+    from rasterlab.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
+
+    mesh = shapes.grid_plane(1, 1, (1.0, 1.0))
+    texture = np.zeros((2, 2, 3), np.uint8)
+    scene = Scene(Image(16, 16, (0, 0, 0)), Camera(fx=8.0, fy=8.0, cx=8.0, cy=8.0),
+                  Light(), RenderSettings(conventions="course", cull="none"),
+                  (SceneObject(mesh, shading="gouraud", translate=(0.0, 0.0, 2.0)),))
+    inputs = load_course_inputs(scene)
+    inputs = replace(inputs, textures=(texture,))
+    for mode in ("fill", "wireframe", "points"):
+        frame = draw_course(prepare_course(replace(
+            inputs, scene=replace(scene, render=replace(scene.render, mode=mode)))))
+    image_distance(frame.color, frame.color, np.zeros(3, np.uint8), 2)
 
 
 def _tiny_prepared():

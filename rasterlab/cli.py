@@ -334,8 +334,12 @@ def _draw_course(scene, backend: str):
             raise GpuUnavailableError(f"the GPU backend is not installed ({e})") from e
         return gpu_ref.render(scene)
     from cpu_raster.course import draw_course
+    from cpu_raster.warmup import compile_course, kernels_cached
     from rasterlab.course import prepare_course
 
+    if not kernels_cached(course=True):
+        _say(sys.stderr, COMPILING_NOTE)
+        compile_course()
     return draw_course(prepare_course(inputs))
 
 

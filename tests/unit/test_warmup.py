@@ -1,0 +1,45 @@
+"""The first-run compilation of the course kernels: the CLI says so once, and the check for
+a warm cache looks where numba keeps it."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from rasterlab import cli
+from rasterlab.check.course_standins import write_standin
+
+
+def test_course_kernels_cached_looks_in_numba_cache_dir(tmp_path, monkeypatch):
+    from cpu_raster import course, warmup
+
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    assert warmup.kernels_cached(course=True) is False
+    (cache,) = warmup._numba_cache_dirs(Path(os.path.abspath(course.__file__)))
+    cache.mkdir(parents=True)
+    (cache / "fragment.shade_part-1.py311.nbi").write_bytes(b"")  # the other kernels'
+    assert warmup.kernels_cached(course=True) is False
+    (cache / "course._shade-218.py311.nbi").write_bytes(b"")
+    assert warmup.kernels_cached(course=True) is True
+
+
+def test_course_render_says_it_compiles_only_when_not_cached(tmp_path, capsys, monkeypatch):
+    from cpu_raster import warmup
+
+    write_standin(tmp_path)
+    scene = tmp_path / "lab.toml"
+    scene.write_text(
+        '[image]\nwidth = 24\nheight = 24\n'
+        '[camera]\nfx = 20.0\nfy = 20.0\ncx = 12.0\ncy = 12.0\n'
+        '[render]\nconventions = "course"\n'
+        '[[object]]\nmesh = "model_1.obj"\nshading = "flat"\ntexture = "none"\n'
+        'translate = [0.0, 0.0, 3.0]\n')
+    compiled = []
+    monkeypatch.setattr(warmup, "kernels_cached", lambda course=False: not course)
+    monkeypatch.setattr(warmup, "compile_course", lambda: compiled.append(True))
+    assert cli.main(["render", str(scene), "-o", str(tmp_path / "a.png")]) == 0
+    assert capsys.readouterr().err.splitlines() == [cli.COMPILING_NOTE]
+    assert compiled == [True]
+    monkeypatch.setattr(warmup, "kernels_cached", lambda course=False: True)
+    assert cli.main(["render", str(scene), "-o", str(tmp_path / "b.png")]) == 0
+    assert capsys.readouterr().err == ""
