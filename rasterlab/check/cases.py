@@ -23,17 +23,29 @@ from rasterlab.scene import Camera, Image, Light, RenderSettings, Scene, SceneOb
 @dataclass(frozen=True)
 class Tolerance:
     """A case passes when, between the CPU and the GPU images, the fraction of pixels whose
-    largest channel difference exceeds ``max_diff`` is at most ``max_bad_fraction`` and the
-    coverage mismatch is at most ``max_coverage_fraction`` of the pixels."""
+    largest channel difference exceeds ``max_diff`` is at most ``max_bad_fraction``, the
+    coverage mismatch is at most ``max_coverage_fraction`` of the pixels, and on every pixel
+    both drew the two ``Frame.depth`` differ by at most ``max_depth_diff`` view-space units
+    (``depth_reason`` says why)."""
 
     reason: str
     max_diff: int = 2
     max_bad_fraction: float = 0.001
     max_coverage_fraction: float = 0.0001
+    max_depth_diff: float = 0.005
+    depth_reason: str = (
+        "Frame.depth, the distance along the view axis, on the pixels both backends drew, "
+        "in view-space units: the CPU takes it from its float64 1/w or window depth, the "
+        "GPU from a float32 depth buffer written by llvmpipe's own setup and float32 "
+        "interpolation, so a pixel on a steep triangle or next to a depth edge can differ "
+        "by its depth gradient times a sub-pixel: at most 0.0024 measured (model-bob, at "
+        "distance 2.5), 0.005 allowed; a wrong depth formula is off by far more."
+    )
 
     def as_dict(self) -> dict:
         return {"max_diff": self.max_diff, "max_bad_fraction": self.max_bad_fraction,
-                "max_coverage_fraction": self.max_coverage_fraction, "reason": self.reason}
+                "max_coverage_fraction": self.max_coverage_fraction, "reason": self.reason,
+                "max_depth_diff": self.max_depth_diff, "depth_reason": self.depth_reason}
 
 
 DEFAULT = Tolerance(

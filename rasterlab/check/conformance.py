@@ -1,9 +1,10 @@
 """``rasterlab conformance``: every case of :mod:`rasterlab.check.cases` on both backends.
 
 For each case: prepare the scene once, draw it with the CPU rasterizer and with gpu_ref
-(OpenGL), compare (docs/contract.md §6) against the case's tolerance, run the case's extra
-checks (an exact reference image, coverage counted over passes), save cpu / gpu / heat map
-PNGs, and finally write report.html and report.json. Exit 1 if any case fails.
+(OpenGL), compare (docs/contract.md §6) the images and the depths against the case's
+tolerance, run the case's extra checks (an exact reference image, coverage counted over
+passes), save cpu / gpu / heat map PNGs, and finally write report.html and report.json.
+Exit 1 if any case fails.
 """
 
 from __future__ import annotations
@@ -55,6 +56,19 @@ def count_check(name: str, counts: np.ndarray) -> str:
             f"exactly once ({zero} never, {many} more than once)")
 
 
+def depth_check(cpu, gpu, max_depth_diff: float) -> str:
+    """PASS/FAIL line: the largest difference of the two Frames' depth (view-space units)
+    on the pixels both drew, against ``max_depth_diff``."""
+    both = cpu.coverage & gpu.coverage
+    n = int(both.sum())
+    diff = np.abs(cpu.depth[both].astype(np.float64) - gpu.depth[both].astype(np.float64))
+    worst = float(diff.max()) if n else 0.0
+    finite = bool(np.isfinite(diff).all())
+    verdict = "PASS" if finite and worst <= max_depth_diff else "FAIL"
+    return (f"{verdict} depth: max |cpu - gpu| {worst:.3g} view-space units on the {n} "
+            f"pixels both drew (allowed {max_depth_diff:g})")
+
+
 def run_case(case: Case, gpu, out_dir: Path) -> CaseResult:
     """Render one case on both backends and judge it."""
     from cpu_raster.render import draw
@@ -70,7 +84,7 @@ def run_case(case: Case, gpu, out_dir: Path) -> CaseResult:
                              coverage_a=cpu.coverage, coverage_b=ref_gpu.coverage)
     passed = metrics.within(max_bad_fraction=tol.max_bad_fraction,
                             max_coverage_fraction=tol.max_coverage_fraction)
-    checks: dict[str, str] = {}
+    checks: dict[str, str] = {"cpu vs gpu depth": depth_check(cpu, ref_gpu, tol.max_depth_diff)}
     images = {"cpu": f"{case.name}-cpu.png", "gpu": f"{case.name}-gpu.png",
               "heatmap": f"{case.name}-heat.png"}
     save_png(out_dir / images["cpu"], cpu.color)

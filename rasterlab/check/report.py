@@ -334,11 +334,12 @@ def _metrics_table(c: CaseResult) -> str:
 
 def _tolerance_cell(c: CaseResult) -> str:
     tol = c.tolerance
-    items = [f"{_e(k)} = {_e(v)}" for k, v in tol.items() if k != "reason"]
+    items = [f"{_e(k)} = {_e(v)}" for k, v in tol.items() if not str(k).endswith("reason")]
     text = "<br>".join(items)
-    reason = tol.get("reason")
-    if reason:
-        text += f'<div class="reason">{_e(reason)}</div>'
+    for key in ("reason", "depth_reason"):  # why the image / the depth tolerance
+        reason = tol.get(key)
+        if reason:
+            text += f'<div class="reason">{_e(reason)}</div>'
     for label, line in c.checks.items():
         cls = "fail" if not str(line).startswith("PASS") else "pass"
         text += f'<div class="check {cls}"><b>{_e(label)}</b>: {_e(line)}</div>'

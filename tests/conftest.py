@@ -1,0 +1,67 @@
+"""The test session's numba cache: one folder per version of the compiled sources.
+
+numba's ``cache=True`` checks only the timestamp of the file that defines a kernel, not of
+the functions it calls from other modules, so after an edit of, say, ``shading.py`` a warm
+cache can hand a test the kernel of ``fragment.py`` built with the OLD callee. Here
+``NUMBA_CACHE_DIR`` is pointed, before anything imports numba, at
+``<base>/src-<hash>``, the hash taken over the contents of every ``.py`` file of the
+packages numba compiles (``cpu_raster``) and those they import (``rasterlab``): any edit
+gives a fresh folder, so every kernel recompiles, and an unchanged tree reuses its cache.
+``<base>`` is ``$NUMBA_CACHE_DIR`` if set (``tools/mutants.py`` sets a fresh one), else
+``.numba-cache/`` in the checkout (ignored by git; only the newest few folders are kept).
+Subprocesses that the tests start inherit the variable, and so does
+``cpu_raster.warmup.kernels_cached``, which looks in the same folder.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+HASHED_PACKAGES = ("cpu_raster", "rasterlab")
+KEEP_CACHES = 3  # folders of older source versions kept under .numba-cache/
+
+
+def source_hash(root: Path = ROOT) -> str:
+    """sha256 (first 16 hex digits) over the relative paths and bytes of every .py file of
+    ``HASHED_PACKAGES`` under ``root``, in sorted order."""
+    h = hashlib.sha256()
+    for package in HASHED_PACKAGES:
+        for path in sorted((root / package).rglob("*.py")):
+            h.update(path.relative_to(root).as_posix().encode())
+            h.update(b"\0")
+            h.update(path.read_bytes())
+            h.update(b"\0")
+    return h.hexdigest()[:16]
+
+
+def _prune(base: Path, keep: Path) -> None:
+    """Remove all but the KEEP_CACHES newest ``src-*`` folders of ``base`` (never ``keep``)."""
+    old = sorted((p for p in base.glob("src-*") if p.is_dir() and p != keep),
+                 key=lambda p: p.stat().st_mtime, reverse=True)
+    for path in old[KEEP_CACHES - 1:]:
+        shutil.rmtree(path, ignore_errors=True)
+
+
+def _point_numba_cache() -> None:
+    user_base = os.environ.get("NUMBA_CACHE_DIR")
+    base = Path(user_base) if user_base else ROOT / ".numba-cache"
+    if base.name.startswith("src-"):  # already keyed (a pytest run inside a test)
+        return
+    folder = base / f"src-{source_hash()}"
+    folder.mkdir(parents=True, exist_ok=True)
+    os.utime(folder)
+    if not user_base:
+        _prune(base, folder)
+    os.environ["NUMBA_CACHE_DIR"] = str(folder)
+    if "numba" in sys.modules:  # imported by a plugin before us: make it read the variable
+        from numba.core import config
+
+        config.reload_config()
+
+
+_point_numba_cache()
