@@ -5,7 +5,6 @@ main() runs in-process with argv lists; one test runs ``python3 -m cpu_raster`` 
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import os
 import subprocess
@@ -292,23 +291,95 @@ def test_keyboard_interrupt_exits_130_quietly(tmp_path, capsys, monkeypatch):
 # --------------------------------------------------------------------------- gpu
 
 
-def test_gpu_backend_exit_0_or_3(tmp_path, capsys):
+def gpu_unavailable_reason() -> str | None:
+    """None when gpu_ref can make its GL context here, else why not: probed directly, not
+    through the CLI, so the test below knows which exit code is right."""
+    try:
+        from gpu_ref.context import create_context
+    except ImportError as e:
+        return f"gpu_ref cannot be imported ({e})"
+    from rasterlab.errors import GpuUnavailableError
+
+    try:
+        ctx = create_context()
+    except GpuUnavailableError as e:
+        return str(e)
+    ctx.release()
+    return None
+
+
+def test_gpu_backend_exit_0_with_a_gpu_else_3(tmp_path, capsys):
+    """--backend gpu exits 0 and writes the picture where a GL context can be made, else 3
+    with one line saying why; with RASTERLAB_REQUIRE_GPU=1 (CI) the GPU must be there."""
+    reason = gpu_unavailable_reason()
+    if os.environ.get("RASTERLAB_REQUIRE_GPU") == "1":
+        assert reason is None, f"RASTERLAB_REQUIRE_GPU=1 but no GPU backend: {reason}"
     out_png = tmp_path / "g.png"
     rc, out, err = run(capsys, "render", "--backend", "gpu", "-o", out_png, *SMALL)
-    gpu_importable = importlib.util.find_spec("gpu_ref") is not None
-    if gpu_importable and os.environ.get("RASTERLAB_REQUIRE_GPU") == "1":
-        assert rc == 0, err
-    assert rc in (0, 3), err
     assert "Traceback" not in err
-    if rc == 0:
+    if reason is None:
+        assert rc == 0, err
         mode, pixels = read_png(out_png)
         assert (mode, pixels.shape) == ("RGB", (48, 64, 3))
         assert ", gpu, " in out
         assert "compiling" not in err
     else:
+        assert rc == 3, err
         line = one_error_line(err, "GPU backend unavailable: ")
         assert len(line) > len("rasterlab: error: GPU backend unavailable: ")
         assert not out_png.exists()
+
+
+# A flat-lit quad under an exact camera: its pixels are known without running any code of
+# the project. Intrinsics fx = fy = 1, cx = 0, cy = 8 at eye (0, 0, 1): world (x, y, 0) is
+# pixel column x, row 8 - y. The quad covers x 2..6, y 3..7: pixel centers of columns 2-5,
+# rows 1-4. n = +z, light (0.6, 0, -0.8): I = 0.8; ambient 0.1; color (200, 100, 50) ->
+# round(c · 0.9) = (180, 90, 45); background (10, 20, 30).
+QUAD_OBJ = "v 2 3 0\nv 6 3 0\nv 6 7 0\nv 2 7 0\nf 1 2 3 4\n"
+QUAD_SCENE = """\
+[image]
+width = 8
+height = 8
+background = [10, 20, 30]
+
+[camera]
+eye = [0.0, 0.0, 1.0]
+target = [0.0, 0.0, 0.0]
+fx = 1.0
+fy = 1.0
+cx = 0.0
+cy = 8.0
+
+[light]
+direction = [0.6, 0.0, -0.8]
+ambient = 0.1
+
+[[object]]
+mesh = "quad.obj"
+shading = "flat"
+color = [200, 100, 50]
+"""
+
+
+@pytest.mark.parametrize("backend", ["cpu", "gpu"])
+def test_cli_png_of_a_flat_quad_is_the_hand_computed_image(tmp_path, capsys, backend):
+    """What the CLI-vs-render() tests cannot show: the PNG the command writes is the right
+    picture, pixel for pixel, computed by hand (for both backends)."""
+    if backend == "gpu" and gpu_unavailable_reason() is not None:
+        if os.environ.get("RASTERLAB_REQUIRE_GPU") == "1":
+            pytest.fail("RASTERLAB_REQUIRE_GPU=1 but the GPU backend is unavailable")
+        pytest.skip("no GPU backend here")
+    write(tmp_path / "quad.obj", QUAD_OBJ)
+    scene = write(tmp_path / "quad.toml", QUAD_SCENE)
+    out_png = tmp_path / "q.png"
+    rc, _, err = run(capsys, "render", scene, "-o", out_png, "--backend", backend)
+    assert rc == 0, err
+    expected = np.zeros((8, 8, 3), np.uint8)
+    expected[:, :] = (10, 20, 30)
+    expected[1:5, 2:6] = (180, 90, 45)
+    mode, pixels = read_png(out_png)
+    assert mode == "RGB"
+    np.testing.assert_array_equal(pixels, expected)
 
 
 def test_gpu_backend_unavailable_is_exit_3(tmp_path, capsys, monkeypatch):

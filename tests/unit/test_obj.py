@@ -11,9 +11,7 @@ import pytest
 
 from rasterlab.errors import RasterlabError
 from rasterlab.obj import Material, Mesh, load_obj, parse_obj_text
-
-MODELS = Path(__file__).resolve().parents[3] / "shared" / "models"
-REQUIRE_MODELS = os.environ.get("RASTERLAB_REQUIRE_MODELS") == "1"
+from rasterlab.paths import models_dir
 
 TRI = "v 0 0 0\nv 1 0 0\nv 0 1 0\n"
 
@@ -304,20 +302,39 @@ MODEL_FILES = [
 ]
 
 
+def models_root() -> Path:
+    """The real models' folder (``rasterlab.paths.models_dir``: RASTERLAB_MODELS, else
+    ../shared/models beside the checkout); skips, or fails under RASTERLAB_REQUIRE_MODELS=1,
+    when there is none."""
+    root = models_dir()
+    if root is None:
+        if os.environ.get("RASTERLAB_REQUIRE_MODELS") == "1":
+            pytest.fail("the real models are missing and RASTERLAB_REQUIRE_MODELS=1")
+        pytest.skip("no real models (../shared/models or RASTERLAB_MODELS)")
+    return root
+
+
 def model(rel: str) -> Path:
-    path = MODELS / rel
+    path = models_root() / rel
     if not path.is_file():
-        if REQUIRE_MODELS:
+        if os.environ.get("RASTERLAB_REQUIRE_MODELS") == "1":
             pytest.fail(f"{path} is missing and RASTERLAB_REQUIRE_MODELS=1")
         pytest.skip(f"{path} not present")
     return path
 
 
 def test_model_list_is_complete():
-    if not MODELS.is_dir():
-        model("spot/spot.obj")  # skips or fails
-    on_disk = sorted(str(p.relative_to(MODELS)) for p in MODELS.glob("*/*.obj"))
+    root = models_root()
+    on_disk = sorted(str(p.relative_to(root)) for p in root.glob("*/*.obj"))
     assert on_disk == MODEL_FILES
+
+
+def test_models_come_from_rasterlab_models(tmp_path, monkeypatch):
+    """RASTERLAB_MODELS names the folder the real-model tests read."""
+    (tmp_path / "spot").mkdir()
+    (tmp_path / "spot" / "spot.obj").write_text(TRI + "f 1 2 3\n")
+    monkeypatch.setenv("RASTERLAB_MODELS", str(tmp_path))
+    assert model("spot/spot.obj") == tmp_path.resolve() / "spot" / "spot.obj"
 
 
 def count_lines(path: Path) -> dict[str, int]:
@@ -353,7 +370,7 @@ def test_spot_texture_from_mtl():
     mesh = load_obj(model("spot/spot.obj"))
     assert mesh.texture_path is not None
     assert mesh.texture_path.name == "spot_texture.png"
-    assert mesh.texture_path.samefile(MODELS / "spot" / "spot_texture.png")
+    assert mesh.texture_path.samefile(models_root() / "spot" / "spot_texture.png")
     assert [m.name for m in mesh.materials] == ["initialShadingGroup"]
     assert (mesh.face_mat == 0).all()
 
@@ -361,7 +378,7 @@ def test_spot_texture_from_mtl():
 def test_bob_midfile_mtllib_resolves_texture():
     mesh = load_obj(model("bob/bob_tri.obj"))
     assert mesh.texture_path is not None
-    assert mesh.texture_path.samefile(MODELS / "bob" / "bob_diffuse.png")
+    assert mesh.texture_path.samefile(models_root() / "bob" / "bob_diffuse.png")
     assert (mesh.face_mat == 0).all()
     assert len(mesh.face_pos) == 10688
 

@@ -96,15 +96,23 @@ def test_bands_give_identical_bytes(busy_prepared, nbands):
     np.testing.assert_array_equal(zn.view(np.uint32), z1.view(np.uint32))
 
 
-@pytest.mark.parametrize("threads", ["1", "2", "4"])
+@pytest.mark.parametrize("threads", ["2", "3", "4"])
 def test_thread_count_does_not_change_the_bytes(busy_prepared, monkeypatch, threads):
-    default = draw(busy_prepared)
+    """One thread against 2, 3 and 4, set explicitly (the default is the number of CPUs,
+    which may be any of them, so it is not the reference)."""
+    from cpu_raster.threads import Workers
+
+    monkeypatch.setenv(THREADS_ENV, "1")
+    assert thread_count() == 1
+    single = draw(busy_prepared)
     monkeypatch.setenv(THREADS_ENV, threads)
     assert thread_count() == int(threads)
+    with Workers() as workers:
+        assert workers.threads == int(threads)
     other = draw(busy_prepared)
-    np.testing.assert_array_equal(other.color, default.color)
-    np.testing.assert_array_equal(other.depth.view(np.uint32), default.depth.view(np.uint32))
-    np.testing.assert_array_equal(other.coverage, default.coverage)
+    np.testing.assert_array_equal(other.color, single.color)
+    np.testing.assert_array_equal(other.depth.view(np.uint32), single.depth.view(np.uint32))
+    np.testing.assert_array_equal(other.coverage, single.coverage)
 
 
 def test_parts_run_on_several_threads(monkeypatch):

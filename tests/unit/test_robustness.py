@@ -28,7 +28,7 @@ from PIL import Image
 
 from cpu_raster.render import draw
 from rasterlab import cli
-from rasterlab.errors import GpuUnavailableError
+from rasterlab.errors import GpuUnavailableError, RasterlabError
 from rasterlab.prepare import prepare_scene
 from rasterlab.scene import apply_overrides, load_scene
 from tests.helpers import one_error_line
@@ -285,9 +285,26 @@ def test_bad_flag_is_one_line_exit_2(folder, capsys, monkeypatch, flags, needles
     assert not (folder / "render.png").exists()
 
 
-@pytest.mark.skipif(os.geteuid() == 0 if hasattr(os, "geteuid") else True,
-                    reason="root can write into a read-only directory")
-def test_read_only_output_directory(folder, capsys):
+def _is_root() -> bool:
+    return hasattr(os, "geteuid") and os.geteuid() == 0
+
+
+@pytest.mark.parametrize("how", ["parent-is-a-file", "chmod-555"])
+def test_read_only_output_directory(folder, capsys, how):
+    """An output nobody can write: under a regular file (which root cannot write through
+    either, so this runs on CI, where tests run as root), or in a 0555 directory (which
+    root writes into, so that variant runs only for other users)."""
+    if how == "parent-is-a-file":
+        blocker = folder / "a-file"
+        blocker.write_bytes(b"not a directory")
+        target = blocker / "o.png"
+        rc, _, err = run(capsys, "render", folder / "quad.obj", "-o", target, "--size", "8")
+        assert rc == 2
+        one_error_line(err, "o.png", "no such directory")
+        assert blocker.read_bytes() == b"not a directory"
+        return
+    if _is_root():
+        pytest.skip("root writes into a 0555 directory; the parent-is-a-file case runs")
     ro = folder / "ro"
     ro.mkdir()
     ro.chmod(0o555)
@@ -297,6 +314,20 @@ def test_read_only_output_directory(folder, capsys):
         ro.chmod(0o755)
     assert rc == 2
     one_error_line(err, "o.png", "not writable")
+    assert not any(ro.iterdir())
+
+
+def test_atomic_write_under_a_file_names_the_path(tmp_path):
+    """write_atomic itself (not only the CLI's check beforehand) refuses a path it cannot
+    create, as root too, and leaves nothing behind."""
+    from rasterlab.atomic import write_atomic
+
+    blocker = tmp_path / "a-file"
+    blocker.write_bytes(b"x")
+    with pytest.raises(RasterlabError) as info:
+        write_atomic(blocker / "o.png", lambda f: f.write(b"data"), "PNG")
+    assert str(blocker / "o.png") in str(info.value) and "cannot write PNG" in str(info.value)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file"]
 
 
 # --------------------------------------------------------------------------- textures
