@@ -317,14 +317,52 @@ def test_gpu_deterministic(gpu, params):
 SLIVER = [(0.0, 79.7421875), (0.97265625, -0.484375), (124 / 256, 39.62890625)]
 
 
-def test_sliver_center_decided_by_exact_edge_functions_cpu():
-    """A long sliver on the 1/256 grid (found by test_grid_soup_coverage_matches_gpu_exactly):
-    pixel (38, 0)'s center (128, 9856) in 1/256 px gives the edge functions -78, -4951,
-    -5240 against a signed area of -10269: strictly inside, so it is covered. The CPU
-    agrees with this exact arithmetic."""
-    prep = prepare_scene(pixel_scene(np.array(SLIVER), np.array([[0, 1, 2]], np.int32),
+def exact_coverage(corners, w: int = W, h: int = H) -> list[list[int]]:
+    """[row, col] of the pixels whose centers lie strictly inside the triangle ``corners``
+    (pixel coordinates, on the 1/256 grid), in Python integers: the exact answer, with no
+    code of the rasterizers. Asserts that no center lies exactly on an edge (so the tie
+    rule does not enter)."""
+    q = [(round(x * 256), round(y * 256)) for x, y in corners]
+    assert all(x * 256 == qx and y * 256 == qy
+               for (x, y), (qx, qy) in zip(corners, q, strict=True)), "not on the grid"
+    area = (q[1][0] - q[0][0]) * (q[2][1] - q[0][1]) - (q[2][0] - q[0][0]) * (q[1][1] - q[0][1])
+    inside = []
+    for row in range(h):
+        for col in range(w):
+            cx, cy = col * 256 + 128, row * 256 + 128
+            e = [(q[(k + 1) % 3][0] - q[k][0]) * (cy - q[k][1])
+                 - (q[(k + 1) % 3][1] - q[k][1]) * (cx - q[k][0]) for k in range(3)]
+            assert 0 not in e, f"center of pixel ({row}, {col}) lies on an edge"
+            if all((x > 0) == (area > 0) for x in e):
+                inside.append([row, col])
+    return inside
+
+
+def _sliver_prep(corners):
+    return prepare_scene(pixel_scene(np.array(corners), np.array([[0, 1, 2]], np.int32),
                                      "none"))
-    assert np.argwhere(draw(prep).coverage).tolist() == [[38, 0]]
+
+
+# the third corner moved one sub-pixel right, and the whole sliver moved 16 rows up
+SLIVER_RIGHT = [SLIVER[0], SLIVER[1], (SLIVER[2][0] + 1 / 256, SLIVER[2][1])]
+SLIVER_UP = [(x, y - 16.0) for x, y in SLIVER]
+
+
+def test_sliver_exact_answers():
+    """The exact answers the tests below hold the backends to: the sliver covers pixel
+    (38, 0) alone (strictly inside, 0.004 sub-pixel units from the long edge); moved one
+    sub-pixel right it covers nothing; moved 16 rows up it covers (22, 0)."""
+    assert exact_coverage(SLIVER) == [[38, 0]]
+    assert exact_coverage(SLIVER_RIGHT) == []
+    assert exact_coverage(SLIVER_UP) == [[22, 0]]
+
+
+@pytest.mark.parametrize("corners", [SLIVER, SLIVER_RIGHT, SLIVER_UP],
+                         ids=["sliver", "right", "up"])
+def test_sliver_center_decided_by_exact_edge_functions_cpu(corners):
+    """A long sliver on the 1/256 grid (found by test_grid_soup_coverage_matches_gpu_exactly):
+    the CPU's integer edge functions give the exact answer."""
+    assert np.argwhere(draw(_sliver_prep(corners)).coverage).tolist() == exact_coverage(corners)
 
 
 def test_zero_area_triangle_draws_nothing_cpu():
@@ -336,15 +374,19 @@ def test_zero_area_triangle_draws_nothing_cpu():
 
 
 def test_llvmpipe_misjudges_a_center_very_close_to_a_long_edge(gpu):
-    """The same sliver on the GPU backend. llvmpipe (Mesa 22.3, seen here) leaves pixel
-    (38, 0) empty, and covers it when the third corner moves one sub-pixel right (where
-    the exact answer is: not covered). The center is 0.004 sub-pixel units from the long
-    edge. Moving the triangle up by 16 rows makes llvmpipe agree again, so this is
-    llvmpipe's precision, not a rule: recorded here so that a change shows."""
-    prep = prepare_scene(pixel_scene(np.array(SLIVER), np.array([[0, 1, 2]], np.int32),
-                                     "none"))
-    got = np.argwhere(gpu_draw(gpu, prep).coverage).tolist()
+    """The same slivers on the GPU backend, against the exact answer. A GPU with exact edge
+    functions must give it. llvmpipe (Mesa 22.3, seen here) gets exactly the center 0.004
+    sub-pixel units from the long edge wrong, both ways: it leaves (38, 0) empty, and
+    covers it when the third corner moves one sub-pixel right; 16 rows up it is right
+    again, so this is llvmpipe's precision, not a rule. Recorded so that a change shows."""
+    got = {name: np.argwhere(gpu_draw(gpu, _sliver_prep(c)).coverage).tolist()
+           for name, c in (("sliver", SLIVER), ("right", SLIVER_RIGHT), ("up", SLIVER_UP))}
+    exact = {"sliver": exact_coverage(SLIVER), "right": exact_coverage(SLIVER_RIGHT),
+             "up": exact_coverage(SLIVER_UP)}
     if "llvmpipe" not in gpu.renderer:
-        assert got == [[38, 0]]  # a GPU with exact edge functions
-    else:
-        assert got in ([], [[38, 0]])
+        assert got == exact
+        return
+    assert got["up"] == exact["up"]
+    # wrong on the one pixel, and only there: the exact answer with (38, 0) toggled
+    assert got["sliver"] == [p for p in exact["sliver"] if p != [38, 0]]
+    assert got["right"] == sorted(exact["right"] + [[38, 0]])
