@@ -85,7 +85,7 @@ MUTANTS: list[Mutant] = [
     Mutant("raster-snap-floor", "cpu_raster/raster.py",
            "x = np.int64(np.rint((c[0] * iw * hw + hw) * SUBPIXEL))",
            "x = np.int64(np.floor((c[0] * iw * hw + hw) * SUBPIXEL))",
-           (COVERAGE,), "x snapped down instead of to the nearest 1/256 px"),
+           (EXACT, COVERAGE), "x snapped down instead of to the nearest 1/256 px"),
     Mutant("raster-cull-front", "cpu_raster/raster.py",
            "if cull_back and not front:", "if cull_back and front:",
            (SHADING,), "culls front faces instead of back faces"),

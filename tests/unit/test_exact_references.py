@@ -430,3 +430,28 @@ def test_normal_map_handedness_on_mirrored_uvs(tmp_path, layouts):
     mirrored = {"plain": 1.0, "mirror-u": -1.0, "mirror-v": -1.0, "rotated": 1.0}
     expected_w = np.repeat([mirrored[name] for name in layouts], 2)
     np.testing.assert_array_equal(prep.tangents[:, :, 3], np.repeat(expected_w[:, None], 3, 1))
+
+
+# ------------------------------------------------------------- snapping to the 1/256 grid
+
+def test_vertices_snap_to_the_nearest_sub_pixel():
+    """Window positions are ROUNDED to 1/256 px (docs/contract.md §4), not truncated. Two
+    rectangles under the exact camera (world x = pixel x): A's right edge at 2.5 + 0.7/256
+    snaps to 641/256 (past the center of column 2, 640/256: covered; truncated it would be
+    640, on the center of a right edge: not covered); B's left edge at 5.5 + 0.7/256 snaps
+    to 1409/256 (past the center of column 5: not covered; truncated: on a left edge,
+    covered). The expected columns come from the rounded edges and the tie rule alone."""
+    size = 8
+    off = 0.7 / 256.0
+    rects = [(0.25, 2.5 + off), (5.5 + off, 7.75)]
+    quads = [quad_mesh((x0, 1.0, 0.0), (x1, 1.0, 0.0), (x1, 7.0, 0.0), (x0, 7.0, 0.0))
+             for x0, x1 in rects]
+    frame = draw(prepare_scene(make_scene(quads, size, size, light=unlit())))
+    expected = np.zeros((size, size), bool)
+    for x0, x1 in rects:
+        left, right = round(x0 * 256), round(x1 * 256)
+        centers = np.arange(size) * 256 + 128
+        # a center on a left edge is covered, on a right edge not (rows 1..7: y 7..1)
+        expected[1:7, (centers >= left) & (centers < right)] = True
+    assert expected[1:7, 2].all() and not expected[1:7, 5].any()
+    np.testing.assert_array_equal(frame.coverage, expected)
