@@ -30,16 +30,20 @@ from numba import njit
 
 from cpu_raster.raster import SUBPIXEL
 from cpu_raster.shading import (
+    attenuation,
     decode_normal,
     lambert,
     lambert_normalized,
+    light_direction,
+    light_distance,
     normalize3,
     perturb_normal,
     sample,
-    shade,
+    shade_lit,
+    specular_term,
 )
 from cpu_raster.threads import Workers, parts_for, run_parts, thread_count
-from rasterlab.enums import Shading
+from rasterlab.enums import LightType, Shading
 
 
 class Raster(NamedTuple):
@@ -83,8 +87,12 @@ class Geometry(NamedTuple):
     face_normals: (F, 3) float32 unit world triangle normals
     uvs:          (F, 3, 2) float32 texture coordinates
     tangents:     (F, 3, 4) float32 world tangent xyz and handedness w
-    corner_light: (F, 3) float32 Gouraud's signed diffuse term at each corner
-                  (:func:`corner_intensities`); (0, 3) when no object is Gouraud-shaded
+    world:        (F, 3, 3) float32 world corner positions
+    face_centers: (F, 3) float32 the mean of each triangle's world corners (flat lighting)
+    corner_light: (F, 3, C) float32 Gouraud's corner terms (:func:`corner_terms`):
+                  per light the signed attenuated diffuse term, then (when any object
+                  has a highlight) the rgb sum of the highlights; (0, 3, 1) when no
+                  object is Gouraud-shaded
     """
 
     tri_object: np.ndarray
@@ -92,6 +100,8 @@ class Geometry(NamedTuple):
     face_normals: np.ndarray
     uvs: np.ndarray
     tangents: np.ndarray
+    world: np.ndarray
+    face_centers: np.ndarray
     corner_light: np.ndarray
 
 
@@ -104,6 +114,10 @@ class Materials(NamedTuple):
     color:      (K, 3) float32 in 0..1, multiplies the texture
     tex_rows:   (K, 3) int64 into ``texels``;  texels: (N, 3) uint8
     nm_rows:    (K, 3) int64 into ``nm_texels``;  nm_texels: (M, 3) uint8 normal maps
+    specular:   (K, 3) float32 ks per channel, 0..1
+    shininess:  (K,) float64 the exponent Ns
+    ambient:    (K, 3) float64 the ambient term's color (Ka) times the scene's ambient
+    spec_rows:  (K, 3) int64 into ``spec_texels``;  spec_texels: (S, 3) uint8 ks maps
     """
 
     shading: np.ndarray
@@ -112,20 +126,35 @@ class Materials(NamedTuple):
     texels: np.ndarray
     nm_rows: np.ndarray
     nm_texels: np.ndarray
+    specular: np.ndarray
+    shininess: np.ndarray
+    ambient: np.ndarray
+    spec_rows: np.ndarray
+    spec_texels: np.ndarray
+
+
+MAX_LIGHTS = 8
+_BLACK = (0.0, 0.0, 0.0)
 
 
 class Lighting(NamedTuple):
-    """The light and the sampler, constant over the picture.
+    """The lights, the camera and the sampler, constant over the picture.
 
-    light:      (3,) float64 unit direction light travels (world)
-    ambient:    float, added to the diffuse term
+    lights:     MAX_LIGHTS tuples of LIGHT_FIELDS floats, the rows of
+                :attr:`rasterlab.prepare.Prepared.lights` (unused ones zero); a tuple of
+                scalars, not an array, so that the per-pixel light loop reads no array
+    n_lights:   int, how many of them are lights
+    model:      int, a :class:`~rasterlab.enums.Specular` value
+    eye:        (3,) tuple of float, the camera position (world)
     wrap:       int, a :class:`~rasterlab.enums.Wrap` value
     bilinear:   bool, GL_LINEAR (else GL_NEAREST)
     background: (3,) uint8 where nothing was drawn
     """
 
-    light: np.ndarray
-    ambient: float
+    lights: tuple
+    n_lights: int
+    model: int
+    eye: tuple
     wrap: int
     bilinear: bool
     background: np.ndarray
@@ -149,20 +178,107 @@ def window_to_distance(z, a, b):
     return b / (2.0 * np.float64(z) - 1.0 + a)
 
 
-@njit(cache=True, error_model="numpy")
-def corner_intensities(normals, light):
-    """The Gouraud vertex stage: I_i = lambert(normalize(n_i), l) at every corner.
+@njit(cache=True, error_model="numpy", inline="always")
+def light_terms(lk, p):
+    """(l, a): light row lk's unit direction of travel at world point p and its attenuation
+    (1 for a directional light)."""
+    kind = np.int64(lk[0])
+    pos = (lk[4], lk[5], lk[6])
+    l_dir = light_direction(kind, (lk[1], lk[2], lk[3]), pos, p)
+    a = 1.0
+    if kind == LightType.POINT:
+        a = attenuation((lk[10], lk[11], lk[12]), light_distance(kind, pos, p))
+    return l_dir, a
 
-    normals: (F, 3, 3) float32; light: (3,) float64 unit -> (F, 3) float32 signed.
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _one_light(acc, lk, n, unit, nn, p, e, model, ns, highlights):
+    """acc + light row lk's (diffuse, specular) terms (see :func:`light_sum`)."""
+    l_dir, a = light_terms(lk, p)
+    i = lambert(n, l_dir) if unit else lambert_normalized(n, l_dir)
+    i = min(max(i, 0.0), 1.0) * a
+    d, sp = acc
+    d = (d[0] + lk[7] * i, d[1] + lk[8] * i, d[2] + lk[9] * i)
+    if highlights:
+        h = specular_term(model, nn, l_dir, e, ns) * a
+        sp = (sp[0] + lk[7] * h, sp[1] + lk[8] * h, sp[2] + lk[9] * h)
+    return d, sp
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def light_sum(lights, n_lights, model, n, unit, p, eye, ns, highlights):
+    """(diffuse, specular) rgb: sum_k L_k max(0, -n·l_k) and sum_k L_k spec_k over the
+    lights (docs/contract.md §8; no shadows yet), at world point p with normal n.
+
+    ``unit``: n is unit (flat, normal-mapped), else only its direction counts (the
+    interpolated normal; :func:`~cpu_raster.shading.lambert_normalized`). ``highlights``:
+    whether to compute the specular sum (ks > 0), with exponent ns and the eye at ``eye``.
+    The loop over the lights is written out (constant indices into the tuple of lights): a
+    tuple indexed by a variable is copied to memory at every access.
+    """
+    nn = n
+    e = (0.0, 0.0, 0.0)
+    if highlights:
+        if not unit:
+            nn = normalize3(n)
+        e = normalize3((eye[0] - p[0], eye[1] - p[1], eye[2] - p[2]))
+    acc = (_BLACK, _BLACK)
+    acc = _one_light(acc, lights[0], n, unit, nn, p, e, model, ns, highlights)
+    if n_lights > 1:
+        acc = _one_light(acc, lights[1], n, unit, nn, p, e, model, ns, highlights)
+        if n_lights > 2:
+            acc = _one_light(acc, lights[2], n, unit, nn, p, e, model, ns, highlights)
+        if n_lights > 3:
+            acc = _one_light(acc, lights[3], n, unit, nn, p, e, model, ns, highlights)
+        if n_lights > 4:
+            acc = _one_light(acc, lights[4], n, unit, nn, p, e, model, ns, highlights)
+        if n_lights > 5:
+            acc = _one_light(acc, lights[5], n, unit, nn, p, e, model, ns, highlights)
+        if n_lights > 6:
+            acc = _one_light(acc, lights[6], n, unit, nn, p, e, model, ns, highlights)
+        if n_lights > 7:
+            acc = _one_light(acc, lights[7], n, unit, nn, p, e, model, ns, highlights)
+    return acc
+
+
+@njit(cache=True, error_model="numpy")
+def corner_terms(normals, world, tri_object, shading, ns, highlights, lights, n_lights, model,
+                 eye):
+    """The Gouraud vertex stage: at every corner of a Gouraud-shaded object's triangles,
+    per light the signed diffuse term a_k lambert(normalize(n_i), l_k) (a_k the point
+    attenuation, 1 for directional lights), then, where ``highlights``, the rgb sum
+    sum_k L_k a_k spec_k of the object's exponent.
+
+    normals, world: (F, 3, 3) float32; tri_object (F,); shading, ns (K,) per object;
+    lights: as :class:`Lighting` -> (F, 3, n_lights + 3 · highlights) float32.
     """
     f = normals.shape[0]
-    out = np.empty((f, 3), np.float32)
-    lt = (light[0], light[1], light[2])
+    c = n_lights + (3 if highlights else 0)
+    out = np.zeros((f, 3, c), np.float32)
     for t in range(f):
-        for c in range(3):
-            n = normalize3((np.float64(normals[t, c, 0]), np.float64(normals[t, c, 1]),
-                            np.float64(normals[t, c, 2])))
-            out[t, c] = lambert(n, lt)
+        k = tri_object[t]
+        if shading[k] != Shading.GOURAUD:
+            continue
+        for v in range(3):
+            n = normalize3((np.float64(normals[t, v, 0]), np.float64(normals[t, v, 1]),
+                            np.float64(normals[t, v, 2])))
+            p = (np.float64(world[t, v, 0]), np.float64(world[t, v, 1]),
+                 np.float64(world[t, v, 2]))
+            e = normalize3((eye[0] - p[0], eye[1] - p[1], eye[2] - p[2]))
+            sr = sg = sb = 0.0
+            for j in range(n_lights):
+                lk = lights[j]
+                l_dir, a = light_terms(lk, p)
+                out[t, v, j] = lambert(n, l_dir) * a
+                if highlights:
+                    h = specular_term(model, n, l_dir, e, ns[k]) * a
+                    sr += lk[7] * h
+                    sg += lk[8] * h
+                    sb += lk[9] * h
+            if highlights:
+                out[t, v, n_lights] = sr
+                out[t, v, n_lights + 1] = sg
+                out[t, v, n_lights + 2] = sb
     return out
 
 
@@ -242,29 +358,39 @@ def run_weights(x, y, invw, area, flip, bary, n_main, perspective, t, i, j):
 
 
 class ObjectState(NamedTuple):
-    """What a run needs of its object (scalars only): index, shading, color, and the
-    texture rows (offset, w, h) of its texture and normal map (w = 0: none)."""
+    """What a run needs of its object (scalars only): index, shading, color, the texture
+    rows (offset, w, h) of its texture, normal map and specular map (w = 0: none), ks,
+    Ns, the ambient term's rgb, and whether it has highlights (ks > 0)."""
 
     index: int
     shading: int
     color: tuple
     tex: tuple
     nm: tuple
+    spec: tuple
+    ks: tuple
+    ns: float
+    ambient: tuple
+    highlights: bool
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def object_state(shading, color, tex_rows, nm_rows, k):
-    """The :class:`ObjectState` of object k (arrays of :class:`Materials`; k < 0: none
-    yet, a placeholder)."""
-    if k < 0:
-        return ObjectState(np.int64(-1), np.int64(0), (1.0, 1.0, 1.0),
-                           (np.int64(0), np.int64(0), np.int64(0)),
-                           (np.int64(0), np.int64(0), np.int64(0)))
+def object_state(mat, k):
+    """The :class:`ObjectState` of object k of :class:`Materials` ``mat`` (called when
+    the object changes, not per pixel)."""
+    ks = (np.float64(mat.specular[k, 0]), np.float64(mat.specular[k, 1]),
+          np.float64(mat.specular[k, 2]))
     return ObjectState(
-        np.int64(k), np.int64(shading[k]),
-        (np.float64(color[k, 0]), np.float64(color[k, 1]), np.float64(color[k, 2])),
-        (tex_rows[k, 0], tex_rows[k, 1], tex_rows[k, 2]),
-        (nm_rows[k, 0], nm_rows[k, 1], nm_rows[k, 2]))
+        np.int64(k), np.int64(mat.shading[k]),
+        (np.float64(mat.color[k, 0]), np.float64(mat.color[k, 1]),
+         np.float64(mat.color[k, 2])),
+        (mat.tex_rows[k, 0], mat.tex_rows[k, 1], mat.tex_rows[k, 2]),
+        (mat.nm_rows[k, 0], mat.nm_rows[k, 1], mat.nm_rows[k, 2]),
+        (mat.spec_rows[k, 0], mat.spec_rows[k, 1], mat.spec_rows[k, 2]),
+        ks, np.float64(mat.shininess[k]),
+        (np.float64(mat.ambient[k, 0]), np.float64(mat.ambient[k, 1]),
+         np.float64(mat.ambient[k, 2])),
+        ks[0] > 0.0 or ks[1] > 0.0 or ks[2] > 0.0)
 
 
 class Planes(NamedTuple):
@@ -278,8 +404,8 @@ class Planes(NamedTuple):
     uv: tuple  # two planes, u and v
     normal: tuple  # three planes, x y z
     tangent: tuple  # four planes, x y z and handedness
-    intensity: tuple  # Gouraud's corner intensity
-    flat: float  # flat: the face's diffuse term (a constant)
+    position: tuple  # three planes, world x y z (point lights, highlights)
+    flat: tuple  # flat: the face's (diffuse, specular) light sums, constants
 
 
 _ZERO = (0.0, 0.0)
@@ -290,7 +416,7 @@ _ZERO4 = (_ZERO, _ZERO, _ZERO, _ZERO)
 @njit(cache=True, error_model="numpy", inline="always")
 def no_planes():
     """A placeholder :class:`Planes` (of the same numba type as a run's)."""
-    return Planes(_ZERO, (_ZERO, _ZERO), _ZERO3, _ZERO4, _ZERO, 0.0)
+    return Planes(_ZERO, (_ZERO, _ZERO), _ZERO3, _ZERO4, _ZERO3, (_BLACK, _BLACK))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -314,61 +440,84 @@ def _planes4(a, o, p, q):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _planes1(a, o, p, q):
-    """The plane of a (F, 3) corner value (Gouraud's intensity)."""
-    return _plane(p, q, np.float64(a[o, 0]), np.float64(a[o, 1]), np.float64(a[o, 2]))
+def _row3(a, o):
+    """Row o of a (F, 3) float32 array as a 3-tuple of float64."""
+    return (np.float64(a[o, 0]), np.float64(a[o, 1]), np.float64(a[o, 2]))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _face_term(face_normals, o, lt):
-    """Flat shading's diffuse term of triangle o."""
-    return lambert((np.float64(face_normals[o, 0]), np.float64(face_normals[o, 1]),
-                    np.float64(face_normals[o, 2])), lt)
+def _at(plane, di):
+    """An attribute plane (A, B) at di pixels from the run's first pixel."""
+    return plane[0] * di + plane[1]
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def fragment(lt, ambient, obj, pl, di, s, texel, nm_texel):
+def _at3(planes, di, s):
+    """Three planes at di, times s."""
+    return (_at(planes[0], di) * s, _at(planes[1], di) * s, _at(planes[2], di) * s)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def fragment(lights, n_lights, model, eye, obj, pl, di, s, texel, nm_texel, spec_texel,
+             gouraud):
     """One pixel's color in 0..1, di pixels into its run: the twin of mesh.frag's main().
 
-    s is the perspective factor (1 / the interpolated 1 / w_clip, or 1 for affine); lt the
-    light direction (a 3-tuple); texel and nm_texel the samples of the object's texture
-    and normal map at the pixel's uv (0..1 rgb; unused where the object has none)."""
+    s is the perspective factor (1 / the interpolated 1 / w_clip, or 1 for affine);
+    texel, nm_texel, spec_texel the samples of the object's texture, normal map and
+    specular map at the pixel's uv (0..1 rgb; unused where the object has none);
+    gouraud: Gouraud's interpolated (diffuse, specular) sums (see :func:`_shade_row`);
+    lights, n_lights, model, eye: of :class:`Lighting`."""
     base = obj.color
     if obj.tex[1] > 0:
         base = (base[0] * texel[0], base[1] * texel[1], base[2] * texel[2])
+    ks = obj.ks
+    if obj.spec[1] > 0:  # the specular map: ks per texel (grey maps: the same per channel)
+        ks = (ks[0] * spec_texel[0], ks[1] * spec_texel[1], ks[2] * spec_texel[2])
     if obj.shading == Shading.FLAT:
-        intensity = pl.flat
+        diffuse, specular = pl.flat
     elif obj.shading == Shading.GOURAUD:
-        intensity = _at(pl.intensity, di) * s
+        diffuse, specular = gouraud
     else:
         n = (_at(pl.normal[0], di), _at(pl.normal[1], di), _at(pl.normal[2], di))
+        p = _at3(pl.position, di, s)
+        unit = False
         if obj.nm[1] > 0:
             m = decode_normal(nm_texel)
             t = (_at(pl.tangent[0], di), _at(pl.tangent[1], di), _at(pl.tangent[2], di))
             handedness = -1.0 if _at(pl.tangent[3], di) < 0.0 else 1.0
-            intensity = lambert(perturb_normal(n, t, handedness, m), lt)
-        else:
-            intensity = lambert_normalized(n, lt)
-    return shade(base, intensity, ambient)
+            n = perturb_normal(n, t, handedness, m)
+            unit = True
+        diffuse, specular = light_sum(lights, n_lights, model, n, unit, p, eye, obj.ns,
+                                      obj.highlights)
+    specular = (ks[0] * specular[0], ks[1] * specular[1], ks[2] * specular[2])
+    return shade_lit(base, diffuse, specular, obj.ambient)
 
 
 @njit(cache=True, error_model="numpy", fastmath=True)
-def _shade_row(j, ras, geo, mat, lig, out):
+def _shade_row(j, ras, geo, mat, lig, out, gp):
     """Shade row j (see :func:`shade_pixels`): runs of pixels of one triangle share their
-    planes; every pixel evaluates A (i - i0) + B per attribute, one
-    multiply-add each, and one division for the perspective, then :func:`fragment`."""
+    planes; every pixel evaluates A (i - i0) + B per attribute, one multiply-add each,
+    and one division for the perspective, then :func:`fragment`. ``gp`` (C, 2) float64
+    holds a run's Gouraud planes (one per column of ``geo.corner_light``)."""
     # the bundles' arrays as locals: taking an array out of a tuple in the loop would
     # update its reference count (an atomic operation) per pixel
     ids, zbuf, x, y, invw, area, flip, n_main, tri, bary, perspective, proj_zz, proj_zw = ras
-    tri_object, normals, face_normals, uvs, tangents, corner_light = geo
-    shading, obj_color, tex_rows, texels, nm_rows, nm_texels = mat
-    light, ambient, wrap, bilinear, bg = lig
+    (tri_object, normals, face_normals, uvs, tangents, world, face_centers,
+     corner_light) = geo
+    texels, nm_texels, spec_texels = mat.texels, mat.nm_texels, mat.spec_texels
     color, depth, cover = out
-    lt = (light[0], light[1], light[2])
+    bg = lig.background
+    lights, n_lights, model, eye = lig.lights, lig.n_lights, lig.model, lig.eye
+    wrap, bilinear = lig.wrap, lig.bilinear
+    radiance = np.empty((MAX_LIGHTS, 4))  # per light: rgb and whether it is a point light
+    for c, lk in enumerate(lights):
+        radiance[c, 0], radiance[c, 1], radiance[c, 2] = lk[7], lk[8], lk[9]
+        radiance[c, 3] = 1.0 if np.int64(lk[0]) == LightType.POINT and c < n_lights else 0.0
+    any_point = radiance[:, 3].max() > 0.0  # Phong then needs the world position per pixel
     width = ids.shape[1]
     last = -1
     i0 = 0  # the run's first pixel
-    obj = object_state(shading, obj_color, tex_rows, nm_rows, -1)
+    obj = object_state(mat, 0)
     pl = no_planes()
     for i in range(width):
         t = ids[j, i]
@@ -387,18 +536,27 @@ def _shade_row(j, ras, geo, mat, lig, out):
             o = tri[t]
             k = np.int64(tri_object[o])
             if k != obj.index:  # the object's state, reloaded only when it changes
-                obj = object_state(shading, obj_color, tex_rows, nm_rows, k)
+                obj = object_state(mat, k)
             # the run's varyings (mesh.vert's outputs) as planes; each helper takes one
             # array and has no branch, so no reference count is updated per run
             mode = obj.shading
             has_nm = obj.nm[1] > 0
+            needs_p = obj.highlights or any_point
+            flat = (_BLACK, _BLACK)
+            if mode == Shading.FLAT:
+                flat = light_sum(lights, n_lights, model, _row3(face_normals, o), True,
+                                 _row3(face_centers, o), eye, obj.ns, obj.highlights)
+            elif mode == Shading.GOURAUD:
+                for c in range(corner_light.shape[2]):
+                    gp[c, 0], gp[c, 1] = _corner_plane(p, q, corner_light, o, c)
             pl = Planes(
                 wsum,
-                _planes2(uvs, o, p, q) if obj.tex[1] > 0 or has_nm else (_ZERO, _ZERO),
+                _planes2(uvs, o, p, q) if obj.tex[1] > 0 or has_nm or obj.spec[1] > 0
+                else (_ZERO, _ZERO),
                 _planes3(normals, o, p, q) if mode == Shading.PHONG else _ZERO3,
                 _planes4(tangents, o, p, q) if mode == Shading.PHONG and has_nm else _ZERO4,
-                _planes1(corner_light, o, p, q) if mode == Shading.GOURAUD else _ZERO,
-                _face_term(face_normals, o, lt) if mode == Shading.FLAT else 0.0)
+                _planes3(world, o, p, q) if mode == Shading.PHONG and needs_p else _ZERO3,
+                flat)
         di = np.float64(i - i0)
         if perspective:
             # s = 1 / (interpolated 1 / w) = w = -z_eye: the distance along the view axis
@@ -410,12 +568,30 @@ def _shade_row(j, ras, geo, mat, lig, out):
         # the samplers (GLSL's texture()), then the fragment shader
         u = _at(pl.uv[0], di) * s
         v = _at(pl.uv[1], di) * s
-        texel = nm_texel = (1.0, 1.0, 1.0)
+        texel = nm_texel = spec_texel = (1.0, 1.0, 1.0)
         if obj.tex[1] > 0:
             texel = sample(texels, obj.tex[0], obj.tex[1], obj.tex[2], u, v, wrap, bilinear)
         if obj.nm[1] > 0:
             nm_texel = sample(nm_texels, obj.nm[0], obj.nm[1], obj.nm[2], u, v, wrap, bilinear)
-        c = fragment(lt, ambient, obj, pl, di, s, texel, nm_texel)
+        if obj.spec[1] > 0:
+            spec_texel = sample(spec_texels, obj.spec[0], obj.spec[1], obj.spec[2], u, v,
+                                wrap, bilinear)
+        gouraud = (_BLACK, _BLACK)
+        if obj.shading == Shading.GOURAUD:  # per light: clamp the interpolated diffuse term
+            dr = dg = db = 0.0
+            for c in range(n_lights):
+                g = min(max((gp[c, 0] * di + gp[c, 1]) * s, 0.0), 1.0)
+                dr += radiance[c, 0] * g
+                dg += radiance[c, 1] * g
+                db += radiance[c, 2] * g
+            spec = _BLACK
+            if corner_light.shape[2] > n_lights:
+                spec = ((gp[n_lights, 0] * di + gp[n_lights, 1]) * s,
+                        (gp[n_lights + 1, 0] * di + gp[n_lights + 1, 1]) * s,
+                        (gp[n_lights + 2, 0] * di + gp[n_lights + 2, 1]) * s)
+            gouraud = ((dr, dg, db), spec)
+        c = fragment(lights, n_lights, model, eye, obj, pl, di, s, texel, nm_texel, spec_texel,
+                     gouraud)
         # float -> unorm8 as GL converts: round(c * 255); c is in [0, 1]
         color[j, i, 0] = np.uint8(np.int32(c[0] * 255.0 + 0.5))
         color[j, i, 1] = np.uint8(np.int32(c[1] * 255.0 + 0.5))
@@ -431,11 +607,12 @@ def shade_part(part, parts, ras, geo, mat, lig, out):
     """Shade one part of the picture: the bands of ``SHADE_BAND_ROWS`` rows numbered
     part, part + parts, part + 2 parts, ... (see :func:`shade_pixels`)."""
     height = ras.ids.shape[0]
+    gp = np.zeros((geo.corner_light.shape[2], 2), np.float64)
     band = part
     while band * SHADE_BAND_ROWS < height:
         for j in range(band * SHADE_BAND_ROWS, min(band * SHADE_BAND_ROWS + SHADE_BAND_ROWS,
                                                    height)):
-            _shade_row(j, ras, geo, mat, lig, out)
+            _shade_row(j, ras, geo, mat, lig, out, gp)
         band += parts
 
 

@@ -10,19 +10,20 @@ from __future__ import annotations
 import numpy as np
 
 from cpu_raster.fragment import (
+    MAX_LIGHTS,
     Geometry,
     Lighting,
     Materials,
     Raster,
     Target,
-    corner_intensities,
+    corner_terms,
     shade_pixels,
 )
 from cpu_raster.raster import Setup, rasterize, setup_triangles
 from cpu_raster.threads import Workers
 from rasterlab.enums import Cull, Filter, Interpolation, Shading
 from rasterlab.frame import Frame
-from rasterlab.prepare import Prepared, prepare_scene
+from rasterlab.prepare import Prepared, face_centers, prepare_scene
 from rasterlab.scene import Scene
 
 
@@ -48,6 +49,18 @@ def _flat_textures(images: list[np.ndarray | None]) -> tuple[np.ndarray, np.ndar
     return np.ascontiguousarray(buf), rows
 
 
+def lighting(prep: Prepared) -> Lighting:
+    """The :class:`~cpu_raster.fragment.Lighting` bundle of a Prepared: its light rows as
+    a tuple of MAX_LIGHTS tuples (zero rows after the lights), the camera and sampler."""
+    rows = prep.light_rows()
+    padded = np.zeros((MAX_LIGHTS, rows.shape[1]), np.float64)
+    padded[: len(rows)] = rows
+    lights = tuple(tuple(float(x) for x in r) for r in padded)
+    eye = tuple(float(x) for x in prep.eye_position())
+    return Lighting(lights, len(rows), int(prep.specular_model), eye, int(prep.wrap),
+                    prep.filter == Filter.BILINEAR, np.asarray(prep.background, np.uint8))
+
+
 def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
           nbands: int | None = None, workers: Workers | None = None) -> Frame:
     """The fragment stage: the Frame of the visibility buffer ``ids`` (H, W) int32 and the
@@ -55,22 +68,30 @@ def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
     Frame's depth (each pixel's distance is made from its own window depth, so no other
     buffer is needed). ``nbands``, ``workers``: as in :func:`draw`."""
     perspective = prep.interpolation == Interpolation.PERSPECTIVE
-    tex, tex_rows = _flat_textures([o.texture for o in prep.objects])
-    nm, nm_rows = _flat_textures([o.normal_map for o in prep.objects])
-    shading = np.array([int(o.shading) for o in prep.objects], np.int64)
-    if np.any(shading == Shading.GOURAUD):
-        corner_light = corner_intensities(prep.normals, prep.light)
+    objs = prep.objects
+    tex, tex_rows = _flat_textures([o.texture for o in objs])
+    nm, nm_rows = _flat_textures([o.normal_map for o in objs])
+    spec, spec_rows = _flat_textures([o.specular_map for o in objs])
+    mat = Materials(
+        np.array([int(o.shading) for o in objs], np.int64),
+        np.array([o.color for o in objs], np.float32), tex_rows, tex, nm_rows, nm,
+        np.array([o.specular for o in objs], np.float32),
+        np.array([o.shininess for o in objs], np.float64),
+        np.array([o.ambient_color for o in objs], np.float64) * float(prep.ambient),
+        spec_rows, spec)
+    lig = lighting(prep)
+    if np.any(mat.shading == Shading.GOURAUD):
+        highlights = bool(np.any(mat.specular[mat.shading == Shading.GOURAUD] > 0.0))
+        corner_light = corner_terms(prep.normals, prep.world, prep.tri_object, mat.shading,
+                                    mat.shininess, highlights, lig.lights, lig.n_lights,
+                                    lig.model, lig.eye)
     else:
-        corner_light = np.zeros((0, 3), np.float32)
+        corner_light = np.zeros((0, 3, 1), np.float32)
     ras = Raster(ids, zbuf, setup.x, setup.y, setup.invw, setup.area, setup.flip,
                  setup.n_main, setup.tri, setup.bary if perspective else setup.bary_np,
                  perspective, float(prep.proj[2, 2]), float(prep.proj[2, 3]))
     geo = Geometry(prep.tri_object, prep.normals, prep.face_normals, prep.uvs, prep.tangents,
-                   corner_light)
-    mat = Materials(shading, np.array([o.color for o in prep.objects], np.float32),
-                    tex_rows, tex, nm_rows, nm)
-    lig = Lighting(np.asarray(prep.light, np.float64), float(prep.ambient), int(prep.wrap),
-                   prep.filter == Filter.BILINEAR, np.asarray(prep.background, np.uint8))
+                   prep.world, face_centers(prep.world), corner_light)
     color = np.empty(ids.shape + (3,), np.uint8)  # every pixel is written by shade_pixels
     depth = zbuf  # written in place, pixel by pixel
     cover = np.empty(ids.shape, np.bool_)

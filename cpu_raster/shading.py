@@ -18,7 +18,7 @@ import math
 import numpy as np
 from numba import njit
 
-from rasterlab.enums import Wrap
+from rasterlab.enums import LightType, Specular, Wrap
 
 
 @njit(cache=True, error_model="numpy")
@@ -189,3 +189,97 @@ def sample(tex, off, w, h, u, v, wrap, bilinear):
     if bilinear:
         return sample_bilinear(tex, off, w, h, u, v, wrap)
     return sample_nearest(tex, off, w, h, u, v, wrap)
+
+
+# --------------------------------------------------------------------------------------------
+# Lights and materials (docs/contract.md §8)
+# --------------------------------------------------------------------------------------------
+
+
+@njit(cache=True, error_model="numpy")
+def attenuation(att, d):
+    """A point light's factor 1 / (c + l d + q d^2) at distance d, att = (c, l, q).
+
+    GLSL twin: ``float attenuation(vec3 att, float d)``.
+    """
+    return 1.0 / (att[0] + att[1] * d + att[2] * d * d)
+
+
+@njit(cache=True, error_model="numpy")
+def light_direction(kind, direction, position, p):
+    """The unit direction light k travels at world point p: ``direction`` for a
+    directional light (kind 0), normalize(p - position) for a point light (kind 1).
+
+    GLSL twin: ``vec3 light_direction(int kind, vec3 direction, vec3 position, vec3 p)``.
+    """
+    if kind == LightType.POINT:
+        return normalize3((p[0] - position[0], p[1] - position[1], p[2] - position[2]))
+    return direction
+
+
+@njit(cache=True, error_model="numpy")
+def light_distance(kind, position, p):
+    """|p - position| for a point light, 0 for a directional one.
+
+    GLSL twin: ``float light_distance(int kind, vec3 position, vec3 p)``.
+    """
+    if kind == LightType.POINT:
+        dx, dy, dz = p[0] - position[0], p[1] - position[1], p[2] - position[2]
+        return math.sqrt(dx * dx + dy * dy + dz * dz)
+    return 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def blinn(n, l, e, ns):  # noqa: E741 - the lectures' name for the light direction
+    """Blinn's highlight max(0, n·h)^ns, h = normalize(e - l), for unit n, unit direction of
+    travel l and unit vector to the eye e; 0 where the light is behind (-n·l <= 0).
+
+    GLSL twin: ``float blinn(vec3 n, vec3 l, vec3 e, float ns)``.
+    """
+    if lambert(n, l) <= 0.0:
+        return 0.0
+    h = normalize3((e[0] - l[0], e[1] - l[1], e[2] - l[2]))
+    c = n[0] * h[0] + n[1] * h[1] + n[2] * h[2]
+    return math.pow(c, ns) if c > 0.0 else 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def phong_specular(n, l, e, ns):  # noqa: E741 - the lectures' name for the light direction
+    """Phong's highlight max(0, r·e)^ns, r = reflect(l, n) = l - 2 (n·l) n, for unit n, l, e;
+    0 where the light is behind (-n·l <= 0).
+
+    GLSL twin: ``float phong_specular(vec3 n, vec3 l, vec3 e, float ns)``.
+    """
+    nl = n[0] * l[0] + n[1] * l[1] + n[2] * l[2]
+    if -nl <= 0.0:
+        return 0.0
+    r = (l[0] - 2.0 * nl * n[0], l[1] - 2.0 * nl * n[1], l[2] - 2.0 * nl * n[2])
+    c = r[0] * e[0] + r[1] * e[1] + r[2] * e[2]
+    return math.pow(c, ns) if c > 0.0 else 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def specular_term(model, n, l, e, ns):  # noqa: E741 - the lectures' name for the light direction
+    """:func:`blinn` (model 0, Specular.BLINN) or :func:`phong_specular` (Specular.PHONG).
+
+    GLSL twin: ``float specular_term(int model, vec3 n, vec3 l, vec3 e, float ns)``.
+    """
+    if model == Specular.PHONG:
+        return phong_specular(n, l, e, ns)
+    return blinn(n, l, e, ns)
+
+
+@njit(cache=True, error_model="numpy")
+def shade_lit(base, diffuse, specular, ambient):
+    """color = clamp(base · (diffuse + ambient) + specular, 0, 1) per channel: the sum of
+    docs/contract.md §8 with diffuse = sum_k s_k L_k max(0, -n·l_k), specular =
+    ks · sum_k s_k L_k spec_k and ambient = ambient · Ka (all rgb). With one white light,
+    ks = 0 and Ka = 1 it is :func:`shade`'s number, bit for bit.
+
+    GLSL twin: ``vec3 shade_lit(vec3 base, vec3 diffuse, vec3 specular, vec3 ambient)``.
+    """
+    return (
+        min(max(base[0] * (diffuse[0] + ambient[0]) + specular[0], 0.0), 1.0),
+        min(max(base[1] * (diffuse[1] + ambient[1]) + specular[1], 0.0), 1.0),
+        min(max(base[2] * (diffuse[2] + ambient[2]) + specular[2], 0.0), 1.0),
+    )

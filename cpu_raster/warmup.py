@@ -88,12 +88,14 @@ def compile_geometry() -> None:
 def compile_shading() -> None:
     """Compile (or load) the shading kernels (Gouraud's vertex stage, the fragment stage),
     without drawing anything."""
-    from cpu_raster.fragment import corner_intensities
+    from cpu_raster.fragment import corner_terms
     from cpu_raster.raster import empty_setup
-    from cpu_raster.render import shade
+    from cpu_raster.render import lighting, shade
 
     prep = _tiny_prepared()
-    corner_intensities(prep.normals, prep.light)
+    lig = lighting(prep)
+    corner_terms(prep.normals, prep.world, prep.tri_object, np.zeros(1, np.int64), np.ones(1),
+                 False, lig.lights, lig.n_lights, lig.model, lig.eye)
     shape = (prep.height, prep.width)
     shade(prep, empty_setup(), np.full(shape, -1, np.int32), np.ones(shape, np.float32))
 

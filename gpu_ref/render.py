@@ -14,7 +14,7 @@ import numpy as np
 
 from rasterlab.enums import Cull, Filter, Interpolation, Wrap
 from rasterlab.frame import Frame, frame_from_buffers
-from rasterlab.prepare import Prepared, prepare_scene
+from rasterlab.prepare import Prepared, face_centers, prepare_scene
 from rasterlab.scene import Scene
 
 from .context import create_context, create_target, renderer_name
@@ -22,14 +22,16 @@ from .shaders import compile_program
 
 
 def vertex_data(prep: Prepared) -> np.ndarray:
-    """Interleaved corners (F * 3, 15) float32: world xyz, normal xyz, uv, tangent xyzw,
-    face normal xyz (the same for a triangle's three corners)."""
+    """Interleaved corners (F * 3, 18) float32: world xyz, normal xyz, uv, tangent xyzw,
+    face normal xyz and face center xyz (the same for a triangle's three corners)."""
     f = len(prep.world)
     face = np.broadcast_to(prep.face_normals[:, None, :], (f, 3, 3))
+    center = np.broadcast_to(face_centers(prep.world)[:, None, :], (f, 3, 3))
     return np.ascontiguousarray(
-        np.concatenate([prep.world, prep.normals, prep.uvs, prep.tangents, face], axis=2),
+        np.concatenate([prep.world, prep.normals, prep.uvs, prep.tangents, face, center],
+                       axis=2),
         dtype=np.float32,
-    ).reshape(-1, 15)
+    ).reshape(-1, 18)
 
 
 class GpuRenderer:
@@ -116,8 +118,8 @@ class GpuRenderer:
         vbo = self.ctx.buffer(vertex_data(prep).tobytes())
         vao = self.ctx.vertex_array(
             prog,
-            [(vbo, "3f 3f 2f 4f 3f", "a_world", "a_normal", "a_uv", "a_tangent",
-              "a_face_normal")],
+            [(vbo, "3f 3f 2f 4f 3f 3f", "a_world", "a_normal", "a_uv", "a_tangent",
+              "a_face_normal", "a_face_center")],
             skip_errors=True,
         )
         uploaded: dict[int, object] = {}  # one GL texture per image array (None: white)
@@ -127,8 +129,8 @@ class GpuRenderer:
                 uploaded[id(image)] = self._texture(image, prep.filter, prep.wrap, what)
             return uploaded[id(image)]
 
-        textures = [(texture(o.texture, "texture"), texture(o.normal_map, "normal map"))
-                    for o in prep.objects]
+        textures = [(texture(o.texture, "texture"), texture(o.normal_map, "normal map"),
+                     texture(o.specular_map, "specular map")) for o in prep.objects]
         res = {"prog": prog, "vao": vao, "textures": textures,
                "release": [vao, vbo, *uploaded.values()]}
         self._uploaded[key] = (prep, res)
@@ -157,7 +159,7 @@ class GpuRenderer:
         ctx.disable(moderngl.BLEND)
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.depth_func = "<"
-        ctx.front_face = "ccw"
+        ctx.front_face = "ccw"  # a mirrored object's corners come reordered (prepare)
         if prep.cull == Cull.BACK:
             ctx.enable(moderngl.CULL_FACE)
             ctx.cull_face = "back"  # moderngl starts with "front_and_back"
@@ -166,19 +168,26 @@ class GpuRenderer:
         bg = np.asarray(prep.background, np.float64) / 255.0
         fbo.clear(red=bg[0], green=bg[1], blue=bg[2], alpha=0.0, depth=1.0)
         _set(prog, "u_view_proj", np.ascontiguousarray(prep.view_proj.T, np.float32).tobytes())
-        _set(prog, "u_light", tuple(float(x) for x in prep.light))
-        _set(prog, "u_ambient", float(prep.ambient))
+        _set_lights(prog, prep)
         _set(prog, "u_texture", 0)
         _set(prog, "u_normal_map", 1)
-        for obj, (tex, nmap) in zip(prep.objects, res["textures"], strict=True):
+        _set(prog, "u_specular_map", 2)
+        for obj, (tex, nmap, smap) in zip(prep.objects, res["textures"], strict=True):
             if obj.count == 0:
                 continue
             _set(prog, "u_color", tuple(float(x) for x in obj.color))
             _set(prog, "u_shading", int(obj.shading))
             _set(prog, "u_has_texture", obj.texture is not None)
             _set(prog, "u_has_normal_map", obj.normal_map is not None)
+            _set(prog, "u_has_specular_map", obj.specular_map is not None)
+            _set(prog, "u_ks", tuple(float(x) for x in obj.specular))
+            _set(prog, "u_ns", float(obj.shininess))
+            _set(prog, "u_highlights", bool(np.any(obj.specular > 0.0)))
+            _set(prog, "u_ambient", tuple(float(np.float64(x) * prep.ambient)
+                                          for x in obj.ambient_color))
             tex.use(0)
             nmap.use(1)
+            smap.use(2)
             vao.render(moderngl.TRIANGLES, vertices=3 * obj.count, first=3 * obj.first)
         rgba = np.frombuffer(fbo.read(components=4, alignment=1), np.uint8)
         rgba = rgba.reshape(prep.height, prep.width, 4)[::-1]
@@ -191,6 +200,40 @@ class GpuRenderer:
         drawn = np.ascontiguousarray(rgba[..., 3] > 0)
         return frame_from_buffers(np.ascontiguousarray(rgba[..., :3]),
                                   np.ascontiguousarray(zbuf), drawn, prep.proj)
+
+
+def _set_lights(prog, prep: Prepared) -> None:
+    """The light rows of a Prepared as the uniform arrays of mesh.vert / mesh.frag."""
+    from rasterlab.prepare import (
+        LIGHT_ATTENUATION,
+        LIGHT_DIRECTION,
+        LIGHT_POSITION,
+        LIGHT_RADIANCE,
+        LIGHT_TYPE,
+    )
+
+    rows = prep.light_rows()
+    _set(prog, "u_light_count", len(rows))
+    _set_array(prog, "u_light_type", rows[:, LIGHT_TYPE].astype(np.int32))
+    for name, cols in (("u_light_direction", LIGHT_DIRECTION),
+                       ("u_light_position", LIGHT_POSITION),
+                       ("u_light_radiance", LIGHT_RADIANCE),
+                       ("u_light_attenuation", LIGHT_ATTENUATION)):
+        _set_array(prog, name, rows[:, cols].astype(np.float32))
+    _set(prog, "u_eye", tuple(float(x) for x in prep.eye_position()))
+    _set(prog, "u_specular_model", int(prep.specular_model))
+
+
+def _set_array(prog, name: str, values: np.ndarray) -> None:
+    """Set a uniform array (padded with zeros to its declared length) if the compiler kept
+    it; values (n, ...) int32 or float32."""
+    if name not in prog:
+        return
+    u = prog[name]
+    n = max(1, int(u.array_length))
+    out = np.zeros((n,) + values.shape[1:], values.dtype)
+    out[: min(n, len(values))] = values[:n]
+    u.write(np.ascontiguousarray(out).tobytes())
 
 
 def _set(prog, name: str, value) -> None:

@@ -15,6 +15,7 @@ from pathlib import Path
 from rasterlab.enums import glsl_defines
 from rasterlab.errors import RasterlabError
 from rasterlab.paths import shaders_dir
+from rasterlab.scene import MAX_LIGHTS
 
 LIBRARY = "lighting.glsl"
 
@@ -37,7 +38,8 @@ def assemble(stage_file: str, defines: dict[str, str], folder: Path | None = Non
     folder = folder or shaders_dir()
     files = [folder / LIBRARY, folder / stage_file]
     parts = ["#version 330 core"]
-    parts += [f"#define {k} {v}" for k, v in {**glsl_defines(), **defines}.items()]
+    every = {**glsl_defines(), "MAX_LIGHTS": str(MAX_LIGHTS), **defines}
+    parts += [f"#define {k} {v}" for k, v in every.items()]
     for number, path in enumerate(files, start=1):
         parts.append(f"#line 1 {number}")
         parts.append(read_shader(path.name, folder))

@@ -79,11 +79,16 @@ from rasterlab.errors import RasterlabError
 
 @dataclass(frozen=True)
 class Material:
-    """One ``newmtl`` block: diffuse color ``Kd`` (0..1 floats) and ``map_Kd`` (absolute path or None)."""  # noqa: E501
+    """One ``newmtl`` block: diffuse color ``Kd`` (0..1 floats) and ``map_Kd`` (absolute path or None);
+    specular ``Ks``, ``Ns``, ``map_Ks`` and ambient ``Ka``, None where the block has none."""  # noqa: E501
 
     name: str
     kd: tuple[float, float, float] = (1.0, 1.0, 1.0)
     map_kd: Path | None = None
+    ks: tuple[float, float, float] | None = None
+    ns: float | None = None
+    map_ks: Path | None = None
+    ka: tuple[float, float, float] | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -539,12 +544,14 @@ def _resolve_map(rest: str, folder: Path) -> tuple[Path, bool]:
 
 
 def _parse_mtl(text: str, source: Path, warn: list[str]) -> dict[str, Material]:
-    """``newmtl`` / ``Kd`` / ``map_Kd`` of one MTL file; other statements are ignored."""
+    """``newmtl`` / ``Kd`` / ``map_Kd`` / ``Ks`` / ``Ns`` / ``map_Ks`` / ``Ka`` of one MTL
+    file; other statements are ignored."""
     folder = source.parent
     found: dict[str, Material] = {}
     name: str | None = None
     kd = (1.0, 1.0, 1.0)
     map_kd: Path | None = None
+    extra: dict[str, object] = {}  # ks, ns, map_ks, ka of the block
 
     def finish() -> None:
         if name is None:
@@ -552,7 +559,21 @@ def _parse_mtl(text: str, source: Path, warn: list[str]) -> dict[str, Material]:
         if name in found:
             warn.append(f"{source}: material {name!r} defined twice; the first one is used")
             return
-        found[name] = Material(name=name, kd=kd, map_kd=map_kd)
+        found[name] = Material(name=name, kd=kd, map_kd=map_kd, **extra)  # type: ignore[arg-type]
+
+    def color(kw: str, rest: str, lineno: int) -> tuple[float, float, float] | None:
+        """The 1 or 3 numbers of a Kd / Ks / Ka line, None (warned) for spectral / xyz."""
+        toks = rest.split()
+        if toks and toks[0].lower() in ("spectral", "xyz"):
+            warn.append(f"{source}:{lineno}: '{kw} {toks[0]}' not supported, ignored")
+            return None
+        if len(toks) not in (1, 3):
+            raise RasterlabError(f"'{kw}' needs 1 or 3 numbers, got {len(toks)}", source, lineno)
+        for tok in toks:
+            if not _FLOAT_RE.fullmatch(tok) or not abs(float(tok)) <= MAX_COORDINATE:
+                raise RasterlabError(_number_error(tok, f"'{kw}' color"), source, lineno)
+        v = [float(t) for t in toks]
+        return (v[0], v[0], v[0]) if len(v) == 1 else (v[0], v[1], v[2])
 
     for lineno, line in enumerate(_split_lines(text), 1):
         if "#" in line:
@@ -566,22 +587,42 @@ def _parse_mtl(text: str, source: Path, warn: list[str]) -> dict[str, Material]:
             finish()
             if not rest:
                 raise RasterlabError("'newmtl' without a material name", source, lineno)
-            name, kd, map_kd = rest, (1.0, 1.0, 1.0), None
-        elif kw == "kd":
+            name, kd, map_kd, extra = rest, (1.0, 1.0, 1.0), None, {}
+        elif kw in ("kd", "ks", "ka"):
+            label = "K" + kw[1]
             if name is None:
-                warn.append(f"{source}:{lineno}: 'Kd' before any 'newmtl' ignored")
+                warn.append(f"{source}:{lineno}: '{label}' before any 'newmtl' ignored")
+                continue
+            c = color(label, rest, lineno)
+            if c is not None and kw == "kd":
+                kd = c
+            elif c is not None:
+                extra[kw] = c
+        elif kw == "ns":
+            if name is None:
+                warn.append(f"{source}:{lineno}: 'Ns' before any 'newmtl' ignored")
                 continue
             toks = rest.split()
-            if toks and toks[0].lower() in ("spectral", "xyz"):
-                warn.append(f"{source}:{lineno}: 'Kd {toks[0]}' not supported, ignored")
+            if len(toks) != 1 or not _FLOAT_RE.fullmatch(toks[0]):
+                raise RasterlabError(f"'Ns' needs one number, got {rest!r}", source, lineno)
+            ns = float(toks[0])
+            if not 0.0 <= ns <= 10000.0:
+                warn.append(f"{source}:{lineno}: 'Ns {toks[0]}' outside 0..10000, clamped")
+            extra["ns"] = min(max(ns, 0.0), 10000.0)
+        elif kw == "map_ks":
+            if name is None:
+                warn.append(f"{source}:{lineno}: 'map_Ks' before any 'newmtl' ignored")
                 continue
-            if len(toks) not in (1, 3):
-                raise RasterlabError(f"'Kd' needs 1 or 3 numbers, got {len(toks)}", source, lineno)
-            for tok in toks:
-                if not _FLOAT_RE.fullmatch(tok) or not abs(float(tok)) <= MAX_COORDINATE:
-                    raise RasterlabError(_number_error(tok, "'Kd' color"), source, lineno)
-            v = [float(t) for t in toks]
-            kd = (v[0], v[0], v[0]) if len(v) == 1 else (v[0], v[1], v[2])
+            if not rest:
+                raise RasterlabError("'map_Ks' without a file name", source, lineno)
+            map_ks, exists = _resolve_map(rest, folder)
+            if exists:
+                extra["map_ks"] = map_ks
+            else:
+                warn.append(
+                    f"{source}:{lineno}: specular map {str(map_ks)!r} (map_Ks of material "
+                    f"{name!r}) not found"
+                )
         elif kw == "map_kd":
             if name is None:
                 warn.append(f"{source}:{lineno}: 'map_Kd' before any 'newmtl' ignored")

@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 import warnings
 from dataclasses import dataclass
+from dataclasses import field as dataclass_field
 from pathlib import Path
 
 import numpy as np
@@ -18,10 +19,10 @@ from PIL import Image as PILImage
 
 from rasterlab import mesh as meshlib
 from rasterlab import obj as objlib
-from rasterlab.enums import Cull, Filter, Interpolation, Shading, Wrap, member
+from rasterlab.enums import Cull, Filter, Interpolation, LightType, Shading, Specular, Wrap, member
 from rasterlab.errors import RasterlabError
 from rasterlab.obj import Mesh
-from rasterlab.scene import Scene, SceneObject
+from rasterlab.scene import LightSource, Scene, SceneObject, scene_lights
 from rasterlab.transform import look_at, model_matrix, normal_matrix, projection, view_direction
 
 
@@ -34,6 +35,13 @@ class PreparedObject:
     color:         (3,) float32 in 0..1, multiplies the texture
     texture:       (h, w, 3) uint8 with row 0 at the BOTTOM (v = 0), or None
     normal_map:    (h, w, 3) uint8, row 0 at the bottom, or None
+    specular:      (3,) float32 ks per channel, 0..1 (multiplies the specular map)
+    shininess:     float, the exponent Ns
+    specular_map:  (h, w, 3) uint8, row 0 at the bottom, or None
+    ambient_color: (3,) float32, multiplies base · ambient (the MTL's Ka, else 1)
+    mirrored:      its model matrix has a negative determinant; its corners are stored
+                   in the order (0, 2, 1), so that its front faces are counter-clockwise
+                   again (the front face swapped, docs/contract.md §4)
     """
 
     name: str
@@ -43,6 +51,12 @@ class PreparedObject:
     color: np.ndarray
     texture: np.ndarray | None
     normal_map: np.ndarray | None
+    specular: np.ndarray = dataclass_field(default_factory=lambda: np.zeros(3, np.float32))
+    shininess: float = 32.0
+    specular_map: np.ndarray | None = None
+    ambient_color: np.ndarray = dataclass_field(
+        default_factory=lambda: np.ones(3, np.float32))
+    mirrored: bool = False
 
 
 @dataclass(frozen=True, eq=False)
@@ -56,7 +70,12 @@ class Prepared:
     tangents:      (F, 3, 4) float32 unit world tangent xyz and handedness w
     tri_object:    (F,) int32 index into ``objects``
     view, proj:    (4, 4) float64; view_proj = proj @ view as float32 (what both use)
-    light:         (3,) float64 unit direction light travels, world space
+    light:         (3,) float64 unit direction the first light travels, world space (for a
+                   point light: the viewing direction)
+    lights:        (L, LIGHT_FIELDS) float64, one row per light, L = 1..8 (see LIGHT_*)
+    eye:           (3,) float64 the camera position, world space
+    specular_model: a :class:`~rasterlab.enums.Specular`
+    shadow_map_size: int, texels per side of a shadow map
     positions, corner_index: (V, 3) float32 world vertex positions and (F, 3) int32 the
                    vertex of each corner, world == positions[corner_index] (the CPU's
                    setup does each shared vertex's work once); None when not known.
@@ -86,6 +105,63 @@ class Prepared:
     warnings: tuple[str, ...] = ()  # from reading the meshes, each once, in load order
     positions: np.ndarray | None = None
     corner_index: np.ndarray | None = None
+    lights: np.ndarray | None = None  # None: one white directional light along ``light``
+    eye: np.ndarray | None = None
+    specular_model: Specular = Specular.BLINN
+    shadow_map_size: int = 2048
+
+    def light_rows(self) -> np.ndarray:
+        """``lights``, or the one white directional light of ``light`` when None."""
+        if self.lights is not None:
+            return self.lights
+        return light_rows((LightSource(direction=tuple(self.light)),), self.light)
+
+    def eye_position(self) -> np.ndarray:
+        """``eye``, or the camera position recovered from ``view`` when None."""
+        if self.eye is not None:
+            return self.eye
+        return np.linalg.inv(self.view)[:3, 3].astype(np.float64)
+
+
+# The columns of a light row (Prepared.lights): type (a LightType), unit direction of
+# travel (directional), position (point), radiance rgb = color / 255 · intensity,
+# attenuation (c, l, q) (point), shadow map index (-1: none).
+LIGHT_TYPE = 0
+LIGHT_DIRECTION = slice(1, 4)
+LIGHT_POSITION = slice(4, 7)
+LIGHT_RADIANCE = slice(7, 10)
+LIGHT_ATTENUATION = slice(10, 13)
+LIGHT_SHADOW = 13
+LIGHT_FIELDS = 16
+
+
+def face_centers(world: np.ndarray) -> np.ndarray:
+    """(F, 3) float32 the mean of each triangle's corners, world (F, 3, 3) float32: the
+    point where flat shading lights a face (both backends use these numbers)."""
+    return (world.astype(np.float64).sum(axis=1) / 3.0).astype(np.float32)
+
+
+def light_rows(lights: tuple[LightSource, ...], headlight: np.ndarray) -> np.ndarray:
+    """The (L, LIGHT_FIELDS) float64 rows of ``lights``; a directional light without a
+    direction travels along ``headlight`` (3,). Shadow indices count the shadowing
+    directional lights in order."""
+    rows = np.zeros((len(lights), LIGHT_FIELDS), np.float64)
+    shadow = 0
+    for k, src in enumerate(lights):
+        kind = member(LightType, src.type)
+        rows[k, LIGHT_TYPE] = float(kind)
+        if kind == LightType.DIRECTIONAL:
+            d = np.asarray(src.direction if src.direction is not None else headlight,
+                           np.float64)
+            rows[k, LIGHT_DIRECTION] = d / np.linalg.norm(d)
+        rows[k, LIGHT_POSITION] = src.position
+        rows[k, LIGHT_RADIANCE] = np.asarray(src.color, np.float64) / 255.0 * src.intensity
+        rows[k, LIGHT_ATTENUATION] = src.attenuation
+        rows[k, LIGHT_SHADOW] = -1.0
+        if src.shadows and kind == LightType.DIRECTIONAL:
+            rows[k, LIGHT_SHADOW] = float(shadow)
+            shadow += 1
+    return rows
 
 
 def load_texture(path: str | os.PathLike[str], what: str = "texture") -> np.ndarray:
@@ -155,14 +231,45 @@ def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str,
         tangents = t
     color = np.asarray(obj.color, dtype=np.float64) / 255.0
     used = mesh.face_mat[mesh.face_mat >= 0] if mesh.materials else mesh.face_mat[:0]
-    if texture is None and used.size:  # untextured: the MTL's Kd (of most of its faces)
-        color = color * np.asarray(mesh.materials[int(np.bincount(used).argmax())].kd)
+    main = mesh.materials[int(np.bincount(used).argmax())] if used.size else None
+    if texture is None and main is not None:  # untextured: the MTL's Kd (of most faces)
+        color = color * np.asarray(main.kd)
     shading = member(Shading, obj.shading)
     if normal_map is not None:
         shading = Shading.PHONG
+    specular_map = None
+    map_ks = obj.specular_map
+    if map_ks is None and obj.use_mtl_specular_map and main is not None:
+        map_ks = main.map_ks
+    if map_ks is not None:
+        specular_map = texture_loader(map_ks, "specular map")
+    ks = obj.specular
+    if ks is None and main is not None and main.ks is not None:
+        ks = main.ks
+    if ks is None:  # a specular map alone gives ks = 1 (the map is ks per texel)
+        ks = (1.0, 1.0, 1.0) if specular_map is not None else (0.0, 0.0, 0.0)
+    ns = obj.shininess
+    if ns is None:
+        ns = main.ns if main is not None and main.ns is not None else 32.0
+    ka = (1.0, 1.0, 1.0)
+    if main is not None and main.ka is not None and max(main.ka) > 0.0:
+        ka = main.ka  # "Ka 0 0 0", which many exporters write, counts as unset
+    mirrored = bool(np.linalg.det(model[:3, :3]) < 0.0)
+    face_pos = mesh.face_pos
+    if mirrored:  # corners (0, 2, 1): counter-clockwise front faces, outward face normals
+        order = [0, 2, 1]
+        corners, normals, uvs = corners[:, order], normals[:, order], uvs[:, order]
+        tangents = tangents[:, order].copy()
+        tangents[..., 3] *= -1.0  # a mirror flips the bitangent: B = -cross(N, T) w
+        face_pos = face_pos[:, order]
+        face_n = meshlib.face_normals(corners)
     info = PreparedObject(name, first, len(corners), shading, color.astype(np.float32),
-                          texture, normal_map)
-    return corners, normals, face_n, uvs, tangents, info, world_pos, mesh.face_pos
+                          texture, normal_map,
+                          specular=np.clip(np.asarray(ks, np.float64), 0.0, 1.0).astype(
+                              np.float32),
+                          shininess=float(ns), specular_map=specular_map,
+                          ambient_color=np.asarray(ka, np.float32), mirrored=mirrored)
+    return corners, normals, face_n, uvs, tangents, info, world_pos, face_pos
 
 
 def prepare_scene(scene: Scene) -> Prepared:
@@ -170,12 +277,11 @@ def prepare_scene(scene: Scene) -> Prepared:
     w, h = scene.image.width, scene.image.height
     view = look_at(scene.camera.eye, scene.camera.target, scene.camera.up)
     proj = projection(scene.camera, w, h)
-    light = (
-        np.asarray(scene.light.direction, dtype=np.float64)
-        if scene.light.direction is not None
-        else view_direction(scene.camera)
-    )
-    light = light / np.linalg.norm(light)
+    headlight = view_direction(scene.camera)
+    lights = light_rows(scene_lights(scene), headlight)
+    light = headlight
+    if lights[0, LIGHT_TYPE] == LightType.DIRECTIONAL:
+        light = lights[0, LIGHT_DIRECTION].copy()
     parts = []
     first = 0
     meshes: dict[Path, Mesh] = {}
@@ -217,5 +323,8 @@ def prepare_scene(scene: Scene) -> Prepared:
         world=cat[0], normals=cat[1], face_normals=cat[2], uvs=cat[3], tangents=cat[4],
         tri_object=tri_object, objects=tuple(p[5] for p in parts),
         warnings=tuple(dict.fromkeys(w for m in loaded for w in m.warnings)),
-        positions=positions, corner_index=corner_index,
+        positions=positions, corner_index=corner_index, lights=lights,
+        eye=np.asarray(scene.camera.eye, np.float64),
+        specular_model=member(Specular, scene.render.specular),
+        shadow_map_size=int(scene.render.shadow_map_size),
     )

@@ -87,6 +87,9 @@ INTERPOLATIONS = enums.choices(enums.Interpolation)
 FILTERS = enums.choices(enums.Filter)
 WRAPS = enums.choices(enums.Wrap)
 CULLS = enums.choices(enums.Cull)
+SPECULARS = enums.choices(enums.Specular)
+LIGHT_TYPES = enums.choices(enums.LightType)
+MAX_SHADOW_MAP = 8192  # texels per side
 
 MAX_SIDE = 16384  # pixels, per side
 MAX_PIXELS = 64 * 1024 * 1024  # width * height
@@ -134,11 +137,33 @@ class Light:
 
 
 @dataclass(frozen=True)
+class LightSource:
+    """One ``[[light]]`` (docs/contract.md §8). Directional: ``direction`` is where light
+    travels (world space), None = headlight; point: ``position`` (world space) and
+    ``attenuation`` (c, l, q): radiance / (c + l d + q d^2) at distance d. ``color``
+    RGB 0..255 times ``intensity`` is the radiance; ``shadows``: a directional light casts
+    shadows (a shadow map)."""
+
+    type: str = "directional"
+    direction: Vec3 | None = None
+    position: Vec3 = (0.0, 0.0, 0.0)
+    color: Color = (255, 255, 255)
+    intensity: float = 1.0
+    attenuation: Vec3 = (1.0, 0.0, 0.0)
+    shadows: bool = False
+
+
+MAX_LIGHTS = 8
+
+
+@dataclass(frozen=True)
 class RenderSettings:
     interpolation: str = "perspective"
     filter: str = "nearest"
     wrap: str = "repeat"
     cull: str = "back"
+    specular: str = "blinn"  # the highlight model: "blinn" | "phong"
+    shadow_map_size: int = 2048  # texels per side of each shadow map
 
 
 @dataclass(frozen=True)
@@ -156,16 +181,31 @@ class SceneObject:
     rotate: Vec3 = (0.0, 0.0, 0.0)
     quaternion: tuple[float, float, float, float] | None = None  # [w, x, y, z]; replaces rotate
     scale: Vec3 = (1.0, 1.0, 1.0)
+    specular: Vec3 | None = None  # ks per channel 0..1; None: the MTL's Ks, else 0
+    shininess: float | None = None  # Ns; None: the MTL's Ns, else 32
+    specular_map: Path | None = None  # None: the MTL's map_Ks if any
+    use_mtl_specular_map: bool = True  # False when the scene said specular_map = "none"
 
 
 @dataclass(frozen=True)
 class Scene:
+    """A scene. ``lights`` are the ``[[light]]`` tables; empty means one white directional
+    light of ``light.direction`` (today's ``[light]``); ``light.ambient`` is the ambient
+    term either way (see :func:`scene_lights`)."""
+
     image: Image
     camera: Camera
     light: Light
     render: RenderSettings
     objects: tuple[SceneObject, ...]
     source: Path | None = None  # the scene file (or OBJ) it was loaded from
+    lights: tuple[LightSource, ...] = ()
+
+
+def scene_lights(scene: Scene) -> tuple[LightSource, ...]:
+    """The lights a scene is drawn with: its ``lights``, or the one directional white
+    light of ``[light]`` (its direction, or the headlight) when it has none."""
+    return scene.lights or (LightSource(direction=scene.light.direction),)
 
 
 # --------------------------------------------------------------------------------------------
@@ -311,7 +351,9 @@ _TOP = ("image", "camera", "light", "render", "object")
 _IMAGE_KEYS = ("width", "height", "background")
 _CAMERA_KEYS = ("eye", "target", "up", "fov", "fx", "fy", "cx", "cy", "near", "far")
 _LIGHT_KEYS = ("direction", "ambient")
-_RENDER_KEYS = ("interpolation", "filter", "wrap", "cull")
+_LIGHT_SOURCE_KEYS = ("type", "direction", "position", "color", "intensity", "attenuation",
+                      "shadows", "ambient")
+_RENDER_KEYS = ("interpolation", "filter", "wrap", "cull", "specular", "shadow_map_size")
 _OBJECT_KEYS = (
     "mesh",
     "shading",
@@ -323,6 +365,9 @@ _OBJECT_KEYS = (
     "rotate",
     "quaternion",
     "scale",
+    "specular",
+    "shininess",
+    "specular_map",
 )
 
 
@@ -410,10 +455,117 @@ def _read_light(data: Any) -> Light:
     return Light(direction=direction, ambient=ambient)  # type: ignore[arg-type]
 
 
+def _is_light_source(t: _Table) -> bool:
+    """Whether a ``[light]`` table uses more than today's direction and ambient."""
+    return any(t.has(k) for k in _LIGHT_SOURCE_KEYS if k not in _LIGHT_KEYS)
+
+
+def _read_light_source(data: Any, where: str) -> tuple[LightSource, float]:
+    """One ``[[light]]`` table (or a ``[light]`` that uses its keys) and its ambient."""
+    t = _Table(data, where, _LIGHT_SOURCE_KEYS)
+    d = LightSource()
+    vals: dict[str, Any] = {}
+    kind = _enum(t.get("type"), t.name("type"), LIGHT_TYPES) if t.has("type") else d.type
+    vals["type"] = kind
+    if t.has("direction"):
+        if kind != "directional":
+            raise _Invalid(f"{t.name('direction')}: a point light has a position, not a direction")
+        vals["direction"] = _vec(t.get("direction"), t.name("direction"))
+        _nonzero_direction(vals["direction"], t.name("direction"))
+    for key in ("position", "attenuation"):
+        if t.has(key):
+            if kind != "point":
+                raise _Invalid(f"{t.name(key)}: only a point light has a {key}")
+            vals[key] = _vec(t.get(key), t.name(key))
+    if kind == "point" and not t.has("position"):
+        raise _Invalid(f"{t.where} a point light needs a position")
+    if "attenuation" in vals:
+        att = vals["attenuation"]
+        if min(att) < 0.0 or att[0] + att[1] + att[2] <= 0.0:
+            raise _Invalid(f"{t.name('attenuation')} must be >= 0 and not all 0, "
+                           f"got {_show(att)}")
+    if t.has("color"):
+        vals["color"] = _color(t.get("color"), t.name("color"))
+    if t.has("intensity"):
+        vals["intensity"] = _num(t.get("intensity"), t.name("intensity"))
+        if vals["intensity"] < 0.0:
+            raise _Invalid(f"{t.name('intensity')} must be >= 0, got {vals['intensity']:g}")
+    if t.has("shadows"):
+        v = t.get("shadows")
+        if not isinstance(v, bool):
+            raise _Invalid(f"{t.name('shadows')} must be true or false, got {_show(v)}")
+        if v and kind != "directional":
+            raise _Invalid(f"{t.name('shadows')}: only directional lights cast shadows here")
+        vals["shadows"] = v
+    ambient = 0.0
+    if t.has("ambient"):
+        ambient = _num(t.get("ambient"), t.name("ambient"))
+        if not 0.0 <= ambient <= 1.0:
+            raise _Invalid(f"{t.name('ambient')} must be 0..1, got {ambient:g}")
+    return LightSource(**vals), ambient
+
+
+def _read_lights(data: Any) -> tuple[Light, tuple[LightSource, ...]]:
+    """``[light]`` (one table: today's direction and ambient, or one light of the
+    ``[[light]]`` keys) or ``[[light]]`` tables (at most MAX_LIGHTS; the ambient terms
+    of the tables add up, to at most 1)."""
+    if isinstance(data, dict):
+        t = _Table(data, "[light]", _LIGHT_SOURCE_KEYS)
+        if not _is_light_source(t):
+            return _read_light(data), ()
+        source, ambient = _read_light_source(data, "[light]")
+        return Light(direction=source.direction, ambient=ambient), (source,)
+    if not isinstance(data, list) or not all(isinstance(x, dict) for x in data):
+        raise _Invalid(f"light must be a [light] table or [[light]] tables, got {_show(data)}")
+    if not 1 <= len(data) <= MAX_LIGHTS:
+        raise _Invalid(f"[[light]]: 1 to {MAX_LIGHTS} lights, got {len(data)}")
+    read = [_read_light_source(x, f"[[light]] #{i}") for i, x in enumerate(data, start=1)]
+    ambient = sum(a for _, a in read)
+    if ambient > 1.0:
+        raise _Invalid(f"[[light]] ambient terms add up to {ambient:g}, more than 1")
+    sources = tuple(src for src, _ in read)
+    first = sources[0].direction if sources[0].type == "directional" else None
+    return Light(direction=first, ambient=ambient), sources
+
+
+def _read_material(t: _Table, base: Path) -> dict[str, Any]:
+    """An object's material keys: specular (ks 0..1, or [r, g, b] 0..255), shininess (Ns
+    >= 0), specular_map (a file, or "none")."""
+    vals: dict[str, Any] = {}
+    if t.has("specular"):
+        v = t.get("specular")
+        if _is_number(v):
+            ks = _num(v, t.name("specular"))
+            if not 0.0 <= ks <= 1.0:
+                raise _Invalid(f"{t.name('specular')} must be 0..1, got {ks:g}")
+            vals["specular"] = (ks, ks, ks)
+        else:
+            c = _color(v, t.name("specular"))
+            vals["specular"] = (c[0] / 255.0, c[1] / 255.0, c[2] / 255.0)
+    if t.has("shininess"):
+        ns = _num(t.get("shininess"), t.name("shininess"))
+        if not 0.0 <= ns <= 10000.0:
+            raise _Invalid(f"{t.name('shininess')} must be 0..10000, got {ns:g}")
+        vals["shininess"] = ns
+    if t.has("specular_map"):
+        if t.get("specular_map") == "none":
+            vals["specular_map"], vals["use_mtl_specular_map"] = None, False
+        else:
+            vals["specular_map"] = _file(t.get("specular_map"), t.name("specular_map"), base)
+    return vals
+
+
 def _read_render(data: Any) -> RenderSettings:
     t = _Table(data, "[render]", _RENDER_KEYS)
-    choices = {"interpolation": INTERPOLATIONS, "filter": FILTERS, "wrap": WRAPS, "cull": CULLS}
-    vals = {k: _enum(t.get(k), t.name(k), c) for k, c in choices.items() if t.has(k)}
+    choices = {"interpolation": INTERPOLATIONS, "filter": FILTERS, "wrap": WRAPS, "cull": CULLS,
+               "specular": SPECULARS}
+    vals: dict[str, Any] = {k: _enum(t.get(k), t.name(k), c) for k, c in choices.items()
+                            if t.has(k)}
+    if t.has("shadow_map_size"):
+        size = _int(t.get("shadow_map_size"), t.name("shadow_map_size"))
+        if not 16 <= size <= MAX_SHADOW_MAP:
+            raise _Invalid(f"{t.name('shadow_map_size')} must be 16..{MAX_SHADOW_MAP}, got {size}")
+        vals["shadow_map_size"] = size
     return RenderSettings(**vals)
 
 
@@ -461,6 +613,7 @@ def _read_object(data: Any, index: int, base: Path) -> SceneObject:
         if any(x == 0.0 for x in scale):
             raise _Invalid(f"{t.name('scale')} must be non-zero, got {_show(s)}")
         vals["scale"] = scale
+    vals.update(_read_material(t, base))
     return SceneObject(**vals)
 
 
@@ -500,7 +653,7 @@ def _load_toml(path: Path) -> Scene:
                 raise _Invalid(f"unknown table or key '{key}' (known: {', '.join(_TOP)}){also}")
         image = _read_image(data.get("image", {}))
         camera = _read_camera(data.get("camera", {}))
-        light = _read_light(data.get("light", {}))
+        light, lights = _read_lights(data.get("light", {}))
         render = _read_render(data.get("render", {}))
         objs = data.get("object", [])
         if isinstance(objs, dict):
@@ -512,7 +665,7 @@ def _load_toml(path: Path) -> Scene:
         objects = tuple(_read_object(o, i, base) for i, o in enumerate(objs, start=1))
     except _Invalid as e:
         raise RasterlabError(str(e), file=path) from None
-    return Scene(image, camera, light, render, objects, source=path)
+    return Scene(image, camera, light, render, objects, source=path, lights=lights)
 
 
 # --------------------------------------------------------------------------------------------
@@ -634,12 +787,17 @@ def apply_overrides(
     light: tuple[float, float, float] | None = None,
     wrap: str | None = None,
     cull: str | None = None,
+    specular: tuple[float, float | None] | None = None,
+    shadows: bool | None = None,
 ) -> Scene:
     """The command-line flags, applied to every object (docs/contract.md §2). None = not given.
 
     texture / normal_map: a path (relative to the current directory, must be a file) or
     "none" (texture "none": no texture, not even the MTL's). size: (width, height), checked
-    like [image]. light: a light direction (non-zero), keeping the scene's ambient.
+    like [image]. light: a light direction (non-zero), keeping the scene's ambient; with
+    ``[[light]]`` tables it replaces the first light by a directional one of that direction
+    (its color, intensity and shadows kept). specular: (ks, ns or None) for every object.
+    shadows: True turns on the shadows of every directional light.
     For a scene loaded from a bare OBJ, a new size re-frames the default camera for the
     new aspect ratio, so the model still fits.
     """
@@ -686,14 +844,49 @@ def apply_overrides(
             direction = _vec(light, "--light")
             _nonzero_direction(direction, "--light")
             new_light = dataclasses.replace(new_light, direction=direction)
+        lights = _override_lights(scene, light, shadows)
+        obj_vals.update(_override_material(specular))
     except _Invalid as e:
         raise RasterlabError(str(e)) from None
 
     objects = tuple(dataclasses.replace(o, **obj_vals) for o in scene.objects)
     render = dataclasses.replace(scene.render, **render_vals)
     return dataclasses.replace(
-        scene, image=image, camera=camera, light=new_light, render=render, objects=objects
+        scene, image=image, camera=camera, light=new_light, render=render, objects=objects,
+        lights=lights,
     )
+
+
+def _override_lights(scene: Scene, light: tuple[float, float, float] | None,
+                     shadows: bool | None) -> tuple[LightSource, ...]:
+    """The scene's ``lights`` after ``--light`` and ``--shadows``."""
+    lights = scene.lights
+    if light is not None and lights:
+        lights = (dataclasses.replace(lights[0], type="directional", direction=tuple(light),
+                                      position=LightSource().position,
+                                      attenuation=LightSource().attenuation),) + lights[1:]
+    if shadows:
+        if not lights:
+            direction = tuple(light) if light is not None else scene.light.direction
+            lights = (LightSource(direction=direction),)  # type: ignore[arg-type]
+        lights = tuple(dataclasses.replace(x, shadows=x.type == "directional") for x in lights)
+    return lights
+
+
+def _override_material(specular: tuple[float, float | None] | None) -> dict[str, Any]:
+    """``--specular KS[,NS]`` as object values."""
+    if specular is None:
+        return {}
+    ks = _num(specular[0], "--specular")
+    if not 0.0 <= ks <= 1.0:
+        raise _Invalid(f"--specular: ks must be 0..1, got {ks:g}")
+    vals: dict[str, Any] = {"specular": (ks, ks, ks)}
+    if specular[1] is not None:
+        ns = _num(specular[1], "--specular")
+        if not 0.0 <= ns <= 10000.0:
+            raise _Invalid(f"--specular: the shininess must be 0..10000, got {ns:g}")
+        vals["shininess"] = ns
+    return vals
 
 
 _SIZE_RE = re.compile(r"\s*(\d+)\s*(?:[xX]\s*(\d+)\s*)?")

@@ -34,3 +34,50 @@ vec3 perturb_normal(vec3 n, vec3 t, float handedness, vec3 m) {
     vec3 b = cross(nn, tt) * handedness;
     return normalize(tt * m.x + b * m.y + nn * m.z);
 }
+
+// ---- lights and materials (docs/contract.md section 8) ----
+
+// A point light's factor 1 / (c + l d + q d^2), att = (c, l, q). Twin: shading.attenuation
+float attenuation(vec3 att, float d) {
+    return 1.0 / (att.x + att.y * d + att.z * d * d);
+}
+
+// The unit direction light travels at p: direction (directional), normalize(p - position)
+// (point). Twin: cpu_raster.shading.light_direction
+vec3 light_direction(int kind, vec3 direction, vec3 position, vec3 p) {
+    return kind == LIGHT_TYPE_POINT ? normalize(p - position) : direction;
+}
+
+// |p - position| for a point light, 0 for a directional one. Twin: shading.light_distance
+float light_distance(int kind, vec3 position, vec3 p) {
+    return kind == LIGHT_TYPE_POINT ? length(p - position) : 0.0;
+}
+
+// Blinn: max(0, n.h)^ns, h = normalize(e - l); 0 where -n.l <= 0. Twin: shading.blinn
+float blinn(vec3 n, vec3 l, vec3 e, float ns) {
+    if (lambert(n, l) <= 0.0) {
+        return 0.0;
+    }
+    float c = dot(n, normalize(e - l));
+    return c > 0.0 ? pow(c, ns) : 0.0;
+}
+
+// Phong: max(0, r.e)^ns, r = reflect(l, n); 0 where -n.l <= 0. Twin: shading.phong_specular
+float phong_specular(vec3 n, vec3 l, vec3 e, float ns) {
+    float nl = dot(n, l);
+    if (-nl <= 0.0) {
+        return 0.0;
+    }
+    float c = dot(l - 2.0 * nl * n, e);
+    return c > 0.0 ? pow(c, ns) : 0.0;
+}
+
+// blinn or phong_specular, as the model says. Twin: cpu_raster.shading.specular_term
+float specular_term(int model, vec3 n, vec3 l, vec3 e, float ns) {
+    return model == SPECULAR_PHONG ? phong_specular(n, l, e, ns) : blinn(n, l, e, ns);
+}
+
+// clamp(base * (diffuse + ambient) + specular, 0, 1). Twin: cpu_raster.shading.shade_lit
+vec3 shade_lit(vec3 base, vec3 diffuse, vec3 specular, vec3 ambient) {
+    return clamp(base * (diffuse + ambient) + specular, 0.0, 1.0);
+}

@@ -1,42 +1,95 @@
-// mesh.frag: flat / Gouraud / Phong, texture and tangent-space normal map (docs/contract.md §4).
-// The SHADING_* values are #defines from rasterlab.enums (gpu_ref.shaders.assemble).
-// Sampling (nearest or bilinear, repeat or clamp) is sampler state set by gpu_ref; the
-// CPU twins are cpu_raster.shading.sample_nearest / sample_bilinear.
+// mesh.frag: flat / Gouraud / Phong, texture, tangent-space normal map, specular map and
+// the lights of docs/contract.md §8 (twin: cpu_raster.fragment.fragment). The SHADING_*,
+// LIGHT_TYPE_* and SPECULAR_* values are #defines from rasterlab.enums
+// (gpu_ref.shaders.assemble). Sampling (nearest or bilinear, repeat or clamp) is sampler
+// state set by gpu_ref; the CPU twins are cpu_raster.shading.sample_nearest / _bilinear.
 
-uniform vec3 u_light;
-uniform float u_ambient;
+uniform int u_light_count;
+uniform int u_light_type[MAX_LIGHTS];
+uniform vec3 u_light_direction[MAX_LIGHTS];
+uniform vec3 u_light_position[MAX_LIGHTS];
+uniform vec3 u_light_radiance[MAX_LIGHTS];
+uniform vec3 u_light_attenuation[MAX_LIGHTS];
+uniform vec3 u_eye;
+uniform int u_specular_model;
+uniform vec3 u_ambient;         // the object's Ka times the scene's ambient
 uniform vec3 u_color;
+uniform vec3 u_ks;
+uniform float u_ns;
+uniform bool u_highlights;      // ks > 0
 uniform int u_shading;          // SHADING_FLAT, SHADING_GOURAUD or SHADING_PHONG
 uniform bool u_has_texture;
 uniform bool u_has_normal_map;
+uniform bool u_has_specular_map;
 uniform sampler2D u_texture;
 uniform sampler2D u_normal_map;
+uniform sampler2D u_specular_map;
 
 INTERP in vec3 v_normal;
 INTERP in vec2 v_uv;
 INTERP in vec4 v_tangent;
-INTERP in float v_intensity;
+INTERP in vec3 v_world;
+INTERP in float v_diffuse[MAX_LIGHTS];
+INTERP in vec3 v_specular;
 flat in vec3 v_face_normal;
+flat in vec3 v_face_center;
 
 out vec4 f_color;
+
+// The sums over the lights of L_k max(0, -n.l_k) (into diffuse) and L_k spec_k (into
+// specular) at p with normal n; unit: n is unit, else only its direction counts.
+// Twin: cpu_raster.fragment.light_sum
+void light_sum(vec3 n, bool unit, vec3 p, out vec3 diffuse, out vec3 specular) {
+    diffuse = vec3(0.0);
+    specular = vec3(0.0);
+    vec3 nn = n;
+    vec3 e = vec3(0.0);
+    if (u_highlights) {
+        if (!unit) {
+            nn = normalize(n);
+        }
+        e = normalize(u_eye - p);
+    }
+    for (int k = 0; k < u_light_count; ++k) {
+        vec3 l = light_direction(u_light_type[k], u_light_direction[k], u_light_position[k], p);
+        float a = u_light_type[k] == LIGHT_TYPE_POINT
+            ? attenuation(u_light_attenuation[k],
+                          light_distance(u_light_type[k], u_light_position[k], p))
+            : 1.0;
+        float i = clamp(unit ? lambert(n, l) : lambert_normalized(n, l), 0.0, 1.0) * a;
+        diffuse += u_light_radiance[k] * i;
+        if (u_highlights) {
+            specular += u_light_radiance[k] * (specular_term(u_specular_model, nn, l, e, u_ns) * a);
+        }
+    }
+}
 
 void main() {
     vec3 base = u_color;
     if (u_has_texture) {
         base = base * texture(u_texture, v_uv).rgb;
     }
-    float intensity;
+    vec3 ks = u_ks;
+    if (u_has_specular_map) {
+        ks = ks * texture(u_specular_map, v_uv).rgb;
+    }
+    vec3 diffuse;
+    vec3 specular;
     if (u_shading == SHADING_FLAT) {
-        intensity = lambert(v_face_normal, u_light);
+        light_sum(v_face_normal, true, v_face_center, diffuse, specular);
     } else if (u_shading == SHADING_GOURAUD) {
-        intensity = v_intensity;
+        diffuse = vec3(0.0);
+        for (int k = 0; k < u_light_count; ++k) {
+            diffuse += u_light_radiance[k] * clamp(v_diffuse[k], 0.0, 1.0);
+        }
+        specular = v_specular;
     } else if (u_has_normal_map) {
         vec3 m = decode_normal(texture(u_normal_map, v_uv).rgb);
         vec3 n = perturb_normal(v_normal, v_tangent.xyz, v_tangent.w < 0.0 ? -1.0 : 1.0, m);
-        intensity = lambert(n, u_light);
+        light_sum(n, true, v_world, diffuse, specular);
     } else {
-        intensity = lambert_normalized(v_normal, u_light);
+        light_sum(v_normal, false, v_world, diffuse, specular);
     }
     // alpha 1 marks coverage (the framebuffer is cleared with alpha 0)
-    f_color = vec4(shade(base, intensity, u_ambient), 1.0);
+    f_color = vec4(shade_lit(base, diffuse, ks * specular, u_ambient), 1.0);
 }

@@ -24,7 +24,8 @@ import pytest
 
 from cpu_raster import shading
 from gpu_ref.shaders import read_shader
-from rasterlab.enums import Wrap, member
+from rasterlab.enums import Wrap, glsl_defines, member
+from rasterlab.scene import MAX_LIGHTS
 
 SIDE = 64  # a SIDE x SIDE grid of cases per function
 EPS32 = float(np.finfo(np.float32).eps)
@@ -55,8 +56,11 @@ def fragment_source(n_inputs: int, body: str, extra: str = "") -> str:
         f"    vec4 in{k} = texelFetch(u_in{k}, ivec2(gl_FragCoord.xy), 0);\n"
         for k in range(n_inputs)
     )
+    defines = {**glsl_defines(), "MAX_LIGHTS": str(MAX_LIGHTS)}
     return (
-        "#version 330 core\n#line 1 1\n"
+        "#version 330 core\n"
+        + "".join(f"#define {k} {v}\n" for k, v in defines.items())
+        + "#line 1 1\n"
         + read_shader("lighting.glsl")
         + "\n#line 1 2\n"
         + decls
