@@ -346,7 +346,169 @@ def all_cases(workdir: Path) -> list[Case]:
     cases = _mode_cases(tex, nmap) + _structure_cases(tex) + _analytic_cases(workdir)
     cases += _model_cases()
     cases.append(Case("demo-scene", "the built-in demo scene", load_scene(None)))
+    cases += light_cases()
     return cases
 
 
 CaseFilter = Callable[[Case], bool]
+
+
+# --------------------------------------------------------------------------------------------
+# Lights and materials (docs/contract.md §8), appended after the cases above
+# --------------------------------------------------------------------------------------------
+
+
+def _sphere_hits(w: int, h: int, cam: Camera):
+    """Ray-traced unit sphere at the origin: (hit (H, W) bool, points (H, W, 3), unit
+    normals, unit vectors to the eye, interior mask two pixels inside the silhouette)."""
+    eye, d = pixel_rays(cam, w, h)
+    d /= np.linalg.norm(d, axis=-1, keepdims=True)
+    b = d @ eye
+    disc = b * b - (eye @ eye - 1.0)
+    hit = disc > 0
+    t = -b - np.sqrt(np.where(hit, disc, 0.0))
+    p = eye + t[..., None] * d
+    n = p / np.maximum(np.linalg.norm(p, axis=-1, keepdims=True), 1e-300)
+    e = -d
+    return hit, p, n, e, hit & (np.sqrt(np.maximum(disc, 0.0)) > 0.03)
+
+
+def lit_reference_image(hit, p, n, e, lights, ks: float, ns: float, model: str,
+                        ambient: float, base=(1.0, 1.0, 1.0)) -> np.ndarray:
+    """docs/contract.md §8's color, evaluated exactly (float64) per pixel: (H, W, 3) uint8.
+
+    lights: LightSource list; p, n, e: (H, W, 3) points, unit normals, unit vectors to the
+    eye; base: the base color in 0..1."""
+    b = np.asarray(base, np.float64)
+    c = np.broadcast_to(b * ambient, p.shape).copy()
+    for src in lights:
+        radiance = np.asarray(src.color, np.float64) / 255.0 * src.intensity
+        if src.type == "point":
+            v = p - np.asarray(src.position, np.float64)
+            dist = np.linalg.norm(v, axis=-1, keepdims=True)
+            l_dir = v / dist
+            att = 1.0 / (src.attenuation[0] + src.attenuation[1] * dist
+                         + src.attenuation[2] * dist * dist)
+        else:
+            l_dir = np.broadcast_to(np.asarray(src.direction, np.float64)
+                                    / np.linalg.norm(src.direction), p.shape)
+            att = np.ones(p.shape[:2] + (1,))
+        ndl = -np.sum(n * l_dir, axis=-1, keepdims=True)
+        diffuse = np.clip(ndl, 0.0, 1.0)
+        if model == "blinn":
+            hv = e - l_dir
+            hv /= np.maximum(np.linalg.norm(hv, axis=-1, keepdims=True), 1e-300)
+            cosine = np.sum(n * hv, axis=-1, keepdims=True)
+        else:
+            r = l_dir + 2.0 * ndl * n
+            cosine = np.sum(r * e, axis=-1, keepdims=True)
+        spec = np.where((ndl > 0) & (cosine > 0), np.maximum(cosine, 0.0) ** ns, 0.0)
+        c += att * radiance * (b * diffuse + ks * spec)
+    img = np.floor(np.clip(c, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
+    return np.where(hit[..., None], img, 0).astype(np.uint8)
+
+
+def _lit_sphere_case(name: str, description: str, lights, ks: float, ns: float,
+                     model: str, ambient: float) -> Case:
+    from rasterlab.scene import LightSource  # noqa: F401 - the type of ``lights``
+
+    w = h = 256
+    cam = Camera(eye=(0.0, 0.0, 3.0), fov=45.0, near=1.0, far=5.0)
+    sphere = shapes.uv_sphere(512, 1024)
+    scene = Scene(Image(w, h, (0, 0, 0)), cam, Light(None, ambient),
+                  RenderSettings(specular=model),
+                  (SceneObject(mesh=sphere, shading="phong", normals="file",
+                               specular=(ks, ks, ks), shininess=ns),),
+                  lights=tuple(lights))
+    hit, p, n, e, interior = _sphere_hits(w, h, cam)
+    img = lit_reference_image(hit, p, n, e, lights, ks, ns, model, ambient)
+    return Case(name, description, scene, reference=Reference(
+        img, interior, 2, 0.99,
+        "Phong shading of a 512x1024-segment sphere: interpolated normals and positions are "
+        "within ~1e-5 of the ray-traced ones; a highlight of exponent Ns multiplies that "
+        "error by Ns, so 2 LSB on 99% of the interior pixels (docs/contract.md §8)"))
+
+
+def _mirror_case() -> Case:
+    """A lumpy, textured, asymmetric mesh drawn with scale [-1, 1, 1] against the same
+    mesh mirrored in its data (x negated, every face's winding reversed)."""
+    import dataclasses
+
+    from cpu_raster.render import render
+
+    base = shapes.uv_sphere(24, 48)
+    pos = base.positions.copy()
+    pos[:, 0] = pos[:, 0] * 1.2 + 0.35 * pos[:, 1] ** 2 + 0.15 * pos[:, 2]
+    lumpy = dataclasses.replace(base, positions=pos)
+    flipped = pos * [-1.0, 1.0, 1.0]
+    order = [0, 2, 1]
+    mirrored_file = dataclasses.replace(
+        lumpy, positions=flipped, face_pos=np.ascontiguousarray(lumpy.face_pos[:, order]),
+        face_uv=np.ascontiguousarray(lumpy.face_uv[:, order]),
+        face_nrm=np.ascontiguousarray(lumpy.face_nrm[:, order]))
+    tex = assets_dir() / "demo" / "sphere_albedo.png"
+
+    def scene(mesh, scale):
+        obj = SceneObject(mesh=mesh, shading="phong", normals="average", texture=tex,
+                          scale=scale, rotate=(0.0, 25.0, 0.0), specular=(0.4, 0.4, 0.4))
+        return _scene([obj])
+
+    reference = render(scene(mirrored_file, (1.0, 1.0, 1.0))).color
+    return Case("mirror-scale-x", "a lumpy asymmetric textured mesh with scale [-1, 1, 1] "
+                "(negative determinant: front faces swapped) against the mesh mirrored in "
+                "its data, drawn by the CPU backend", scene(lumpy, (-1.0, 1.0, 1.0)),
+                reference=Reference(
+                    reference, np.ones(reference.shape[:2], bool), 2, 0.999,
+                    "the mirrored object and the mirrored mesh give the same corner arrays "
+                    "(prepare reorders a mirrored object's corners), so the CPU image is "
+                    "the same bytes and the GPU's is within DEFAULT's 2 LSB"))
+
+
+def light_cases() -> list[Case]:
+    """The cases of docs/contract.md §8: highlights and point lights against ray-traced
+    spheres, a mirrored model, and mode cases with highlights."""
+    from rasterlab.scene import LightSource
+
+    key = LightSource(direction=(-0.3, -0.4, -0.866))
+    out = [
+        _lit_sphere_case("analytic-blinn-sphere", "sphere under a directional light, "
+                         "Blinn highlight ks 0.5 Ns 32, against the exact ray-traced image",
+                         [key], 0.5, 32.0, "blinn", 0.05),
+        _lit_sphere_case("analytic-phong-highlight-sphere", "sphere under a directional "
+                         "light, Phong (reflection) highlight ks 0.5 Ns 16, against the exact "
+                         "ray-traced image", [key], 0.5, 16.0, "phong", 0.05),
+        _lit_sphere_case("analytic-point-and-second-light", "sphere under a warm point "
+                         "light with attenuation [1, 0.1, 0.05] plus a blue directional "
+                         "light, Blinn Ns 24, against the exact ray-traced image",
+                         [LightSource(type="point", position=(1.5, 1.2, 2.0),
+                                      color=(255, 220, 180), intensity=1.6,
+                                      attenuation=(1.0, 0.1, 0.05)),
+                          LightSource(direction=(0.6, 0.2, -0.5), color=(90, 120, 255),
+                                      intensity=0.7)], 0.4, 24.0, "blinn", 0.03),
+        _mirror_case(),
+    ]
+    demo = assets_dir() / "demo"
+    tex = demo / "sphere_albedo.png"
+    sphere = shapes.uv_sphere(48, 96)
+    floor = shapes.grid_plane(4, 4, (3.0, 4.0), uv_repeat=3.0)
+    lights = (LightSource(direction=(-0.4, -0.5, -0.75)),
+              LightSource(type="point", position=(1.2, 1.0, 1.5), color=(255, 200, 160),
+                          attenuation=(1.0, 0.2, 0.1)))
+    for shading, interp, model in itertools.product(("flat", "gouraud", "phong"),
+                                                    ("perspective", "affine"),
+                                                    ("blinn", "phong")):
+        objs = [
+            SceneObject(mesh=sphere, shading=shading, texture=tex, translate=(-0.5, 0.3, 0.0),
+                        specular=(0.6, 0.6, 0.6), shininess=24.0),
+            SceneObject(mesh=floor, shading=shading, texture=tex, rotate=(-80.0, 0.0, 0.0),
+                        translate=(0.0, -0.8, -0.5), color=(255, 230, 200),
+                        specular=(0.3, 0.3, 0.3), shininess=8.0),
+        ]
+        out.append(Case(
+            f"specular-{shading}-{interp}-{model}",
+            f"{shading} shading, {interp} interpolation, {model} highlights, a directional "
+            "and a point light: a textured sphere and floor",
+            replace(_scene(objs, render=RenderSettings(interpolation=interp, specular=model)),
+                    lights=lights),
+        ))
+    return out
