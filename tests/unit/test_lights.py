@@ -1,0 +1,231 @@
+"""Lights and materials (docs/contract.md §3, §8): scene keys, MTL values, mirrors, and the
+CPU image against the formula."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from cpu_raster.render import draw, render
+from rasterlab import shapes
+from rasterlab.errors import RasterlabError
+from rasterlab.obj import load_obj
+from rasterlab.prepare import LIGHT_RADIANCE, prepare_scene
+from rasterlab.scene import (
+    Camera,
+    Image,
+    Light,
+    LightSource,
+    RenderSettings,
+    Scene,
+    SceneObject,
+    apply_overrides,
+    load_scene,
+)
+
+
+def write(tmp_path, text: str, name: str = "scene.toml"):
+    (tmp_path / "m.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def test_light_tables(tmp_path):
+    s = load_scene(write(tmp_path, """
+[[light]]
+direction = [0, -1, 0]
+color = [255, 128, 0]
+intensity = 0.5
+ambient = 0.1
+[[light]]
+type = "point"
+position = [1, 2, 3]
+attenuation = [1, 0.5, 0.25]
+ambient = 0.05
+[[object]]
+mesh = "m.obj"
+specular = 0.25
+shininess = 8
+"""))
+    assert len(s.lights) == 2
+    assert s.lights[0] == LightSource(direction=(0.0, -1.0, 0.0), color=(255, 128, 0),
+                                      intensity=0.5)
+    assert s.lights[1].type == "point" and s.lights[1].position == (1.0, 2.0, 3.0)
+    assert s.light.ambient == pytest.approx(0.15)
+    o = s.objects[0]
+    assert o.specular == (0.25, 0.25, 0.25) and o.shininess == 8.0
+    prep = prepare_scene(s)
+    np.testing.assert_allclose(prep.lights[0, LIGHT_RADIANCE], [0.5, 128 / 255 * 0.5, 0.0])
+
+
+def test_single_light_table_stays_todays(tmp_path):
+    s = load_scene(write(tmp_path, "[light]\ndirection = [0, 0, -1]\nambient = 0.2\n"
+                                   "[[object]]\nmesh = \"m.obj\"\n"))
+    assert s.lights == () and s.light == Light((0.0, 0.0, -1.0), 0.2)
+    s = load_scene(write(tmp_path, "[light]\ntype = \"point\"\nposition = [0, 0, 2]\n"
+                                   "[[object]]\nmesh = \"m.obj\"\n"))
+    assert len(s.lights) == 1 and s.lights[0].type == "point"
+
+
+@pytest.mark.parametrize("text, words", [
+    ("[[light]]\ntype = \"spot\"\n", "type"),
+    ("[[light]]\ntype = \"point\"\n", "needs a position"),
+    ("[[light]]\ndirection = [0, 0, 0]\n", "zero"),
+    ("[[light]]\ntype = \"point\"\nposition = [0, 0, 1]\nshadows = true\n", "shadows"),
+    ("[[light]]\nposition = [0, 0, 1]\n", "point light"),
+    ("[[light]]\nintensity = -1\n", "intensity"),
+    ("[[light]]\ncolour = [1, 2, 3]\n", "did you mean 'color'"),
+    ("[[light]]\nambient = 0.6\n[[light]]\nambient = 0.6\n", "add up"),
+    ("".join("[[light]]\n" for _ in range(9)), "1 to 8"),
+])
+def test_light_errors_name_the_key(tmp_path, text, words):
+    with pytest.raises(RasterlabError, match=words) as e:
+        load_scene(write(tmp_path, text + "[[object]]\nmesh = \"m.obj\"\n"))
+    assert e.value.file is not None
+
+
+@pytest.mark.parametrize("key, value, words", [
+    ("specular", "1.5", "0..1"), ("specular", "[1, 2]", "3 integers"),
+    ("shininess", "-1", "0..10000"), ("specular_map", "\"nope.png\"", "no such file"),
+])
+def test_material_errors(tmp_path, key, value, words):
+    with pytest.raises(RasterlabError, match=words):
+        load_scene(write(tmp_path, f"[[object]]\nmesh = \"m.obj\"\n{key} = {value}\n"))
+
+
+def test_render_keys(tmp_path):
+    s = load_scene(write(tmp_path, "[render]\nspecular = \"phong\"\nshadow_map_size = 512\n"
+                                   "[[object]]\nmesh = \"m.obj\"\n"))
+    assert s.render.specular == "phong" and s.render.shadow_map_size == 512
+    with pytest.raises(RasterlabError, match="specular"):
+        load_scene(write(tmp_path, "[render]\nspecular = \"cook\"\n[[object]]\nmesh = \"m.obj\"\n"))
+
+
+def test_mtl_ks_ns_ka_map_ks(tmp_path):
+    from PIL import Image as PILImage
+
+    PILImage.new("RGB", (2, 2), (128, 128, 128)).save(tmp_path / "s.png")
+    (tmp_path / "m.mtl").write_text("newmtl a\nKd 1 0 0\nKs 0.5 0.25 0\nNs 64\nKa 0.2 0.2 0.2\n"
+                                    "map_Ks s.png\n")
+    (tmp_path / "m.obj").write_text("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\n"
+                                    "f 1 2 3\n")
+    m = load_obj(tmp_path / "m.obj").materials[0]
+    assert m.ks == (0.5, 0.25, 0.0) and m.ns == 64.0 and m.ka == (0.2, 0.2, 0.2)
+    assert m.map_ks == (tmp_path / "s.png").resolve()
+    scene = Scene(Image(8, 8), Camera(), Light(), RenderSettings(),
+                  (SceneObject(mesh=tmp_path / "m.obj"),))
+    o = prepare_scene(scene).objects[0]
+    np.testing.assert_allclose(o.specular, [0.5, 0.25, 0.0])
+    assert o.shininess == 64.0 and o.specular_map is not None
+    np.testing.assert_allclose(o.ambient_color, [0.2, 0.2, 0.2], rtol=1e-6)
+    # the scene's keys win
+    scene = dataclasses.replace(scene, objects=(SceneObject(
+        mesh=tmp_path / "m.obj", specular=(0.1, 0.1, 0.1), shininess=4.0,
+        use_mtl_specular_map=False),))
+    o = prepare_scene(scene).objects[0]
+    np.testing.assert_allclose(o.specular, [0.1] * 3)
+    assert o.shininess == 4.0 and o.specular_map is None
+
+
+def test_mtl_bad_ns_is_an_error_with_its_line(tmp_path):
+    (tmp_path / "m.mtl").write_text("newmtl a\nNs lots\n")
+    (tmp_path / "m.obj").write_text("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    with pytest.raises(RasterlabError, match="Ns") as e:
+        load_obj(tmp_path / "m.obj")
+    assert e.value.line == 2
+
+
+def _sphere_scene(**obj):
+    return Scene(Image(96, 96, (0, 0, 0)), Camera(eye=(0.0, 0.0, 3.0), near=1.0, far=5.0),
+                 Light((0.0, 0.0, -1.0), 0.0), RenderSettings(),
+                 (SceneObject(mesh=shapes.uv_sphere(64, 128), shading="phong", **obj),))
+
+
+def test_highlight_is_at_the_mirror_point_and_adds_light():
+    grey = (100, 100, 100)  # so that the matte image does not saturate
+    matte = render(_sphere_scene(color=grey)).color.astype(int)
+    shiny = render(_sphere_scene(color=grey, specular=(0.8, 0.8, 0.8),
+                                 shininess=64.0)).color.astype(int)
+    assert np.all(shiny >= matte)
+    d = (shiny - matte).sum(axis=2)
+    jj, ii = np.mgrid[0:96, 0:96]
+    j, i = (d * jj).sum() / d.sum(), (d * ii).sum() / d.sum()
+    assert abs(j - 47.5) <= 1.0 and abs(i - 47.5) <= 1.0  # head-on light: the center
+    assert d.max() > 300 and d[5, 5] == 0
+
+
+def test_blinn_and_phong_differ_only_in_the_highlight():
+    a = render(_sphere_scene(specular=(0.5, 0.5, 0.5), shininess=16.0))
+    s = _sphere_scene(specular=(0.5, 0.5, 0.5), shininess=16.0)
+    b = render(dataclasses.replace(s, render=RenderSettings(specular="phong")))
+    assert np.array_equal(a.coverage, b.coverage) and not np.array_equal(a.color, b.color)
+
+
+def test_point_light_falls_off_with_attenuation():
+    near = LightSource(type="point", position=(0.0, 0.0, 2.0), attenuation=(1.0, 0.0, 1.0))
+    far = dataclasses.replace(near, position=(0.0, 0.0, 4.0))
+    a = render(dataclasses.replace(_sphere_scene(), lights=(near,))).color
+    b = render(dataclasses.replace(_sphere_scene(), lights=(far,))).color
+    # center pixel: -n.l = 1; distances 1 and 3: 1 / (1 + 1) and 1 / (1 + 9)
+    assert abs(int(a[48, 48, 0]) - round(255 * 0.5)) <= 2
+    assert abs(int(b[48, 48, 0]) - round(255 * 0.1)) <= 2
+
+
+def test_two_lights_add_and_colors_multiply():
+    red = LightSource(direction=(0.0, 0.0, -1.0), color=(255, 0, 0), intensity=0.5)
+    blue = LightSource(direction=(0.0, 0.0, -1.0), color=(0, 0, 255), intensity=0.25)
+    c = render(dataclasses.replace(_sphere_scene(), lights=(red, blue))).color[48, 48]
+    assert abs(int(c[0]) - 128) <= 1 and c[1] == 0 and abs(int(c[2]) - 64) <= 1
+
+
+def test_one_white_light_is_todays_image_byte_for_byte():
+    s = _sphere_scene()
+    assert np.array_equal(
+        render(s).color,
+        render(dataclasses.replace(s, lights=(LightSource(direction=(0.0, 0.0, -1.0)),))).color)
+
+
+@pytest.mark.parametrize("scale", [(-1.0, 1.0, 1.0), (1.0, -1.0, 1.0), (-1.0, -1.0, -1.0)])
+def test_a_mirrored_object_is_the_mirrored_mesh(scale):
+    base = shapes.uv_sphere(16, 32)
+    pos = base.positions.copy()
+    pos[:, 0] += 0.4 * pos[:, 1] ** 2  # asymmetric
+    mesh = dataclasses.replace(base, positions=pos)
+    order = [0, 2, 1]
+    mirrored = dataclasses.replace(mesh, positions=pos * scale,
+                                   face_pos=mesh.face_pos[:, order],
+                                   face_uv=mesh.face_uv[:, order],
+                                   face_nrm=mesh.face_nrm[:, order])
+    s = _sphere_scene()
+    obj = SceneObject(mesh=mesh, shading="phong", normals="average", scale=scale,
+                      specular=(0.3, 0.3, 0.3))
+    a = render(dataclasses.replace(s, objects=(obj,)))
+    b = render(dataclasses.replace(s, objects=(dataclasses.replace(
+        obj, mesh=mirrored, scale=(1.0, 1.0, 1.0)),)))
+    assert a.coverage.sum() > 1000
+    assert np.array_equal(a.color, b.color)  # not inside out: the same picture
+    assert prepare_scene(dataclasses.replace(s, objects=(obj,))).objects[0].mirrored is (
+        math.prod(scale) < 0)
+
+
+def test_overrides_specular_and_shadows():
+    s = apply_overrides(_sphere_scene(), specular=(0.5, 12.0), shadows=True)
+    assert s.objects[0].specular == (0.5, 0.5, 0.5) and s.objects[0].shininess == 12.0
+    assert len(s.lights) == 1 and s.lights[0].shadows
+    with pytest.raises(RasterlabError, match="--specular"):
+        apply_overrides(_sphere_scene(), specular=(2.0, None))
+
+
+def test_gouraud_and_flat_with_highlights_draw():
+    for shading in ("flat", "gouraud"):
+        s = _sphere_scene(specular=(0.8, 0.8, 0.8), shininess=8.0, color=(100, 100, 100))
+        s = dataclasses.replace(s, objects=(dataclasses.replace(s.objects[0],
+                                                                shading=shading),))
+        f = draw(prepare_scene(s))
+        plain = draw(prepare_scene(dataclasses.replace(s, objects=(dataclasses.replace(
+            s.objects[0], specular=(0.0, 0.0, 0.0)),))))
+        assert (f.color.astype(int) - plain.color).max() > 50
