@@ -61,8 +61,9 @@ PLANE_TEX = 512
 
 SCENE_TOML = """\
 # rasterlab demo scene, written by assets/make_demo.py (do not edit by hand: rerun the script).
-# A tiled, normal-mapped sphere (Phong), a parquet floor (Phong, repeating texture) and a
-# faceted cube (Gouraud with per-face normals), sharing one z-buffer.
+# A tiled, normal-mapped, shiny sphere (Phong, Blinn highlight), a parquet floor (Phong,
+# repeating texture) and a faceted cube (Gouraud with per-face normals), sharing one
+# z-buffer, under a white key light and a warm point light.
 # Paths are relative to this file.
 
 [image]
@@ -78,15 +79,23 @@ fov = 40.0
 near = 0.1
 far = 100.0
 
-[light]
+[[light]]                          # the key light
 direction = [0.7, -0.55, -0.35]    # travels right, down, away: comes from the upper left front
 ambient = 0.15
+
+[[light]]                          # a warm fill, low on the right
+type = "point"
+position = [2.6, 1.6, 1.6]
+color = [255, 196, 140]
+intensity = 0.9
+attenuation = [1.0, 0.15, 0.08]
 
 [render]
 interpolation = "perspective"
 filter = "bilinear"
 wrap = "repeat"
 cull = "back"
+specular = "blinn"
 
 [[object]]                          # texture from sphere.mtl (map_Kd sphere_albedo.png)
 mesh = "sphere.obj"
@@ -97,6 +106,8 @@ color = [255, 255, 255]
 translate = [0.0, 1.0, 0.0]
 rotate = [0.0, 20.0, 15.0]         # spun 20 degrees, axis tilted 15 degrees toward -x
 scale = 1.0
+specular = 0.55                    # glazed tiles: a highlight (sphere.mtl's Ks is 0)
+shininess = 48.0
 
 [[object]]
 mesh = "plane.obj"
@@ -112,6 +123,8 @@ color = [232, 116, 92]             # coral, no texture
 translate = [1.25, 0.4, -1.5]      # on the floor, partly behind the sphere
 rotate = [0.0, -25.0, 0.0]
 scale = 0.8
+specular = 0.2
+shininess = 12.0
 """
 
 

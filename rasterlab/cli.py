@@ -163,6 +163,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--wrap", choices=WRAPS)
     r.add_argument("--cull", choices=CULLS)
     r.add_argument("--light", metavar="X,Y,Z", help="direction the light travels (world space)")
+    r.add_argument("--specular", metavar="KS[,NS]",
+                   help="highlights on every object: ks 0..1 and optionally the shininess Ns")
     r.add_argument("--depth", metavar="OUT.npy|OUT.png", help="also save the depth (see below)")
 
     d = sub.add_parser("diff", help="compare two images", epilog=DIFF_EPILOG,
@@ -270,6 +272,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     depth_path = _check_output(args.depth, "--depth", (".npy", ".png")) if args.depth else None
     size = parse_size(args.size) if args.size is not None else None
     light = parse_vec3(args.light, "--light") if args.light is not None else None
+    specular = parse_specular(args.specular) if args.specular is not None else None
 
     start = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught:
@@ -278,7 +281,7 @@ def cmd_render(args: argparse.Namespace) -> int:
         scene = apply_overrides(
             scene, shading=args.shading, texture=args.texture, normal_map=args.normal_map,
             size=size, interpolation=args.interpolation, filter=args.filter, light=light,
-            wrap=args.wrap, cull=args.cull,
+            wrap=args.wrap, cull=args.cull, specular=specular,
         )
         prep = prepare_scene(scene)
         for warning in prep.warnings:
@@ -324,6 +327,21 @@ def cmd_diff(args: argparse.Namespace) -> int:
         _say(sys.stdout, f"{verdict}: bad pixel fraction {metrics.bad_fraction:.6g} "
                          f"{'<=' if passed else '>'} {args.max_bad_fraction:g}")
     return 0 if passed else 1
+
+
+def parse_specular(text: str) -> tuple[float, float | None]:
+    """``--specular KS[,NS]``: ks 0..1 and an optional shininess >= 0 (checked by
+    :func:`rasterlab.scene.apply_overrides`)."""
+    parts = text.split(",")
+    try:
+        if not 1 <= len(parts) <= 2:
+            raise ValueError
+        ks = float(parts[0])
+        ns = float(parts[1]) if len(parts) == 2 else None
+    except ValueError:
+        raise RasterlabError(f"--specular: expected KS or KS,NS (e.g. 0.5,32), got {text!r}"
+                             ) from None
+    return ks, ns
 
 
 def _delegate(module: str, argv: list[str]) -> int:

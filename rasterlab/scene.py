@@ -496,6 +496,9 @@ def _read_light_source(data: Any, where: str) -> tuple[LightSource, float]:
             raise _Invalid(f"{t.name('shadows')} must be true or false, got {_show(v)}")
         if v and kind != "directional":
             raise _Invalid(f"{t.name('shadows')}: only directional lights cast shadows here")
+        if v:  # docs/contract.md §8's shadow maps are not drawn by either backend yet
+            raise _Invalid(f"{t.name('shadows')} = true: shadows are not implemented yet "
+                           "(no shadow maps on either backend); use false")
         vals["shadows"] = v
     ambient = 0.0
     if t.has("ambient"):
@@ -788,7 +791,6 @@ def apply_overrides(
     wrap: str | None = None,
     cull: str | None = None,
     specular: tuple[float, float | None] | None = None,
-    shadows: bool | None = None,
 ) -> Scene:
     """The command-line flags, applied to every object (docs/contract.md §2). None = not given.
 
@@ -796,8 +798,7 @@ def apply_overrides(
     "none" (texture "none": no texture, not even the MTL's). size: (width, height), checked
     like [image]. light: a light direction (non-zero), keeping the scene's ambient; with
     ``[[light]]`` tables it replaces the first light by a directional one of that direction
-    (its color, intensity and shadows kept). specular: (ks, ns or None) for every object.
-    shadows: True turns on the shadows of every directional light.
+    (its color and intensity kept). specular: (ks, ns or None) for every object.
     For a scene loaded from a bare OBJ, a new size re-frames the default camera for the
     new aspect ratio, so the model still fits.
     """
@@ -844,7 +845,7 @@ def apply_overrides(
             direction = _vec(light, "--light")
             _nonzero_direction(direction, "--light")
             new_light = dataclasses.replace(new_light, direction=direction)
-        lights = _override_lights(scene, light, shadows)
+        lights = _override_lights(scene, light)
         obj_vals.update(_override_material(specular))
     except _Invalid as e:
         raise RasterlabError(str(e)) from None
@@ -857,19 +858,14 @@ def apply_overrides(
     )
 
 
-def _override_lights(scene: Scene, light: tuple[float, float, float] | None,
-                     shadows: bool | None) -> tuple[LightSource, ...]:
-    """The scene's ``lights`` after ``--light`` and ``--shadows``."""
+def _override_lights(scene: Scene, light: tuple[float, float, float] | None
+                     ) -> tuple[LightSource, ...]:
+    """The scene's ``lights`` after ``--light``."""
     lights = scene.lights
     if light is not None and lights:
         lights = (dataclasses.replace(lights[0], type="directional", direction=tuple(light),
                                       position=LightSource().position,
                                       attenuation=LightSource().attenuation),) + lights[1:]
-    if shadows:
-        if not lights:
-            direction = tuple(light) if light is not None else scene.light.direction
-            lights = (LightSource(direction=direction),)  # type: ignore[arg-type]
-        lights = tuple(dataclasses.replace(x, shadows=x.type == "directional") for x in lights)
     return lights
 
 

@@ -76,6 +76,7 @@ def test_single_light_table_stays_todays(tmp_path):
     ("[[light]]\ntype = \"point\"\n", "needs a position"),
     ("[[light]]\ndirection = [0, 0, 0]\n", "zero"),
     ("[[light]]\ntype = \"point\"\nposition = [0, 0, 1]\nshadows = true\n", "shadows"),
+    ("[[light]]\nshadows = true\n", "not implemented"),
     ("[[light]]\nposition = [0, 0, 1]\n", "point light"),
     ("[[light]]\nintensity = -1\n", "intensity"),
     ("[[light]]\ncolour = [1, 2, 3]\n", "did you mean 'color'"),
@@ -212,10 +213,14 @@ def test_a_mirrored_object_is_the_mirrored_mesh(scale):
         math.prod(scale) < 0)
 
 
-def test_overrides_specular_and_shadows():
-    s = apply_overrides(_sphere_scene(), specular=(0.5, 12.0), shadows=True)
+def test_overrides_specular_and_light():
+    s = apply_overrides(_sphere_scene(), specular=(0.5, 12.0))
     assert s.objects[0].specular == (0.5, 0.5, 0.5) and s.objects[0].shininess == 12.0
-    assert len(s.lights) == 1 and s.lights[0].shadows
+    two = dataclasses.replace(s, lights=(
+        LightSource(type="point", position=(0.0, 0.0, 2.0)), LightSource(color=(9, 9, 9))))
+    moved = apply_overrides(two, light=(1.0, 0.0, 0.0))
+    assert moved.lights[0] == LightSource(direction=(1.0, 0.0, 0.0))
+    assert moved.lights[1] == two.lights[1]
     with pytest.raises(RasterlabError, match="--specular"):
         apply_overrides(_sphere_scene(), specular=(2.0, None))
 
