@@ -32,12 +32,25 @@ file, or a folder where a file is expected, is an error. ::
     direction = [0.0, 0.0, -1.0] # where light travels (world space), non-zero;
                                  # default: none given = headlight (the viewing direction)
     ambient = 0.0                # 0..1, added to the diffuse term
+    # or, with the keys of [[light]] below, one light of them
+
+    [[light]]                    # instead of [light]: 1 to 8 lights (docs/contract.md §8)
+    type = "directional"         # "directional" | "point"
+    direction = [0.0, 0.0, -1.0] # directional only, non-zero; default: the headlight
+    position = [0.0, 0.0, 0.0]   # point only, required there
+    color = [255, 255, 255]      # RGB integers 0..255
+    intensity = 1.0              # >= 0
+    attenuation = [1.0, 0.0, 0.0]  # point only: (c, l, q) >= 0, not all 0
+    shadows = false              # true is refused: shadow maps are not implemented yet
+    ambient = 0.0                # 0..1; the tables' ambient terms add up to at most 1
 
     [render]
     interpolation = "perspective"  # "perspective" | "affine"
     filter = "nearest"             # "nearest" | "bilinear"
     wrap = "repeat"                # "repeat" | "clamp"
     cull = "back"                  # "back" | "none"
+    specular = "blinn"             # "blinn" | "phong": the highlight model
+    shadow_map_size = 2048         # integer 16..8192 (read and checked; no shadows yet)
 
     [[object]]                     # one or more; they share one z-buffer
     mesh = "models/thing.obj"      # required
@@ -50,6 +63,9 @@ file, or a folder where a file is expected, is an error. ::
     rotate = [0.0, 0.0, 0.0]       # degrees about x, then y, then z
     # or quaternion = [w, x, y, z] # non-zero, stored normalised; not together with rotate
     scale = 1.0                    # non-zero number, or [sx, sy, sz] each non-zero
+    specular = 0.0                 # ks 0..1, or [r, g, b] 0..255; default: MTL Ks, else 0
+    shininess = 32.0               # Ns 0..10000; default: the MTL's Ns, else 32
+    specular_map = "spec.png"      # ks per texel; default: the MTL's map_Ks; "none": none
 
 A bare ``.obj`` gets the default scene described in :func:`default_camera` and
 :func:`load_scene`. Command-line flags are applied with :func:`apply_overrides`.
