@@ -99,6 +99,36 @@ def standard_scenes() -> list[BenchScene]:
                     kw["texture"] = root / "blub" / "blub_texture.png"
                 out.append(BenchScene(f"{name}-1024", "model", 1024,
                                       _model_scene(path, 1024, **kw)))
+    out += _light_scenes()
+    return out
+
+
+def _lit(build: Callable[[], Scene], lights: tuple = (), **obj) -> Callable[[], Scene]:
+    """``build``'s scene with ``lights`` (if any) and object values ``obj``."""
+    def lit() -> Scene:
+        s = build()
+        s = replace(s, objects=tuple(replace(o, **obj) for o in s.objects))
+        return replace(s, lights=lights) if lights else s
+
+    return lit
+
+
+def _light_scenes() -> list[BenchScene]:
+    """The cost of highlights and of more lights on the 100k sphere at 1024² (appended)."""
+    from rasterlab.scene import LightSource
+
+    key = LightSource(direction=(-0.4, -0.5, -0.75))
+    point = LightSource(type="point", position=(1.5, 1.5, 2.0), color=(255, 200, 150),
+                        attenuation=(1.0, 0.1, 0.05))
+    shiny = {"specular": (0.5, 0.5, 0.5), "shininess": 32.0}
+    out = []
+    for shading in ("phong", "gouraud", "flat"):
+        base = _sphere_scene(100_000, 1024, shading)
+        suffix = "" if shading == "phong" else f"-{shading}"
+        out.append(BenchScene(f"sphere-100k-1024{suffix}-specular", "100k", 1024,
+                              _lit(base, **shiny)))
+    out.append(BenchScene("sphere-100k-1024-specular-2lights", "100k", 1024,
+                          _lit(_sphere_scene(100_000, 1024), (key, point), **shiny)))
     return out
 
 
