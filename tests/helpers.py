@@ -20,7 +20,7 @@ from cpu_raster.raster import rasterize, setup_triangles
 from cpu_raster.render import draw
 from rasterlab.check.compare import assert_images_close
 from rasterlab.enums import Cull
-from rasterlab.obj import Mesh
+from rasterlab.mesh import Mesh
 from rasterlab.prepare import Prepared, prepare_scene
 from rasterlab.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
 from rasterlab.shapes import _mesh
