@@ -125,7 +125,7 @@ BAD_SCENES = [
     ("unknown-image-key", scene_text(image="width = 16\nheight = 12\nwidht = 3"),
      ["[image]", "'widht'"]),
     ("unknown-camera-key", scene_text(camera="fovy = 40.0"), ["[camera]", "'fovy'"]),
-    ("unknown-light-key", scene_text(light="color = [1, 1, 1]"), ["[light]", "'color'"]),
+    ("unknown-light-key", scene_text(light="colour = [1, 1, 1]"), ["[light]", "'colour'"]),
     ("unknown-render-key", scene_text(render="aa = 4"), ["[render]", "'aa'"]),
     ("unknown-object-key", scene_text(obj="material = \"x\""), ["[[object]]", "'material'"]),
     ("width-string", scene_text(image='width = "16"\nheight = 12'), ["[image] width"]),
