@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rasterlab.enums import Cull, Filter, Interpolation, LightType, Shading, Wrap
+from rasterlab.enums import Cull, Filter, Interpolation, Wrap
 from rasterlab.frame import Frame, frame_from_buffers
 from rasterlab.prepare import Prepared, face_centers, prepare_scene
 from rasterlab.scene import Scene
@@ -77,22 +77,13 @@ class GpuRenderer:
         self._targets.clear()
         self._programs.clear()
 
-    def program(self, interpolation: Interpolation, n_lights: int = 1,
-                shading: Shading = Shading.PHONG, position: bool = True):
-        """The program of an interpolation, a number of lights and a shading (compiled once
-        each): constants, so that llvmpipe drops the varyings and branches a variant does
-        not use (with them all as uniforms it drew the 100k sphere 3.5 times slower).
-        ``position``: whether the lighting needs the world position per pixel (a point
-        light or a highlight)."""
-        key = (interpolation, n_lights, shading, position)
-        if key not in self._programs:
+    def program(self, interpolation: Interpolation):
+        if interpolation not in self._programs:
             interp = "smooth" if interpolation == Interpolation.PERSPECTIVE else "noperspective"
-            self._programs[key] = compile_program(
-                self.ctx, {"INTERP": interp, "N_LIGHTS": str(n_lights),
-                           "SHADING_MODE": str(int(shading)),
-                           "LIT_POSITION": "1" if position else "0"}, self.shader_dir
+            self._programs[interpolation] = compile_program(
+                self.ctx, {"INTERP": interp}, self.shader_dir
             )
-        return self._programs[key]
+        return self._programs[interpolation]
 
     def _texture(self, image: np.ndarray | None, filt: Filter, wrap: Wrap, what: str):
         import moderngl
@@ -123,18 +114,14 @@ class GpuRenderer:
         key = id(prep)
         if key in self._uploaded and self._uploaded[key][0] is prep:
             return self._uploaded[key][1]
+        prog = self.program(prep.interpolation)
         vbo = self.ctx.buffer(vertex_data(prep).tobytes())
-        programs = {}  # (shading, position) -> (program, its vertex array)
-        rows = prep.light_rows()
-        point = bool(np.any(rows[:, 0] == LightType.POINT))
-        for variant in dict.fromkeys(_variant(o, point) for o in prep.objects):
-            prog = self.program(prep.interpolation, len(rows), *variant)
-            programs[variant] = (prog, self.ctx.vertex_array(
-                prog,
-                [(vbo, "3f 3f 2f 4f 3f 3f", "a_world", "a_normal", "a_uv", "a_tangent",
-                  "a_face_normal", "a_face_center")],
-                skip_errors=True,
-            ))
+        vao = self.ctx.vertex_array(
+            prog,
+            [(vbo, "3f 3f 2f 4f 3f 3f", "a_world", "a_normal", "a_uv", "a_tangent",
+              "a_face_normal", "a_face_center")],
+            skip_errors=True,
+        )
         uploaded: dict[int, object] = {}  # one GL texture per image array (None: white)
 
         def texture(image: np.ndarray | None, what: str):
@@ -144,8 +131,8 @@ class GpuRenderer:
 
         textures = [(texture(o.texture, "texture"), texture(o.normal_map, "normal map"),
                      texture(o.specular_map, "specular map")) for o in prep.objects]
-        res = {"programs": programs, "textures": textures, "point": point,
-               "release": [*(v for _, v in programs.values()), vbo, *uploaded.values()]}
+        res = {"prog": prog, "vao": vao, "textures": textures,
+               "release": [vao, vbo, *uploaded.values()]}
         self._uploaded[key] = (prep, res)
         return res
 
@@ -164,6 +151,7 @@ class GpuRenderer:
 
         ctx = self.ctx
         res = self._upload(prep)
+        prog, vao = res["prog"], res["vao"]
         target = self._target(prep.width, prep.height)
         fbo = target.fbo
         fbo.use()
@@ -179,18 +167,16 @@ class GpuRenderer:
             ctx.disable(moderngl.CULL_FACE)
         bg = np.asarray(prep.background, np.float64) / 255.0
         fbo.clear(red=bg[0], green=bg[1], blue=bg[2], alpha=0.0, depth=1.0)
-        for prog, _ in res["programs"].values():
-            _set(prog, "u_view_proj",
-                 np.ascontiguousarray(prep.view_proj.T, np.float32).tobytes())
-            _set_lights(prog, prep)
-            _set(prog, "u_texture", 0)
-            _set(prog, "u_normal_map", 1)
-            _set(prog, "u_specular_map", 2)
+        _set(prog, "u_view_proj", np.ascontiguousarray(prep.view_proj.T, np.float32).tobytes())
+        _set_lights(prog, prep)
+        _set(prog, "u_texture", 0)
+        _set(prog, "u_normal_map", 1)
+        _set(prog, "u_specular_map", 2)
         for obj, (tex, nmap, smap) in zip(prep.objects, res["textures"], strict=True):
             if obj.count == 0:
                 continue
-            prog, vao = res["programs"][_variant(obj, res["point"])]
             _set(prog, "u_color", tuple(float(x) for x in obj.color))
+            _set(prog, "u_shading", int(obj.shading))
             _set(prog, "u_has_texture", obj.texture is not None)
             _set(prog, "u_has_normal_map", obj.normal_map is not None)
             _set(prog, "u_has_specular_map", obj.specular_map is not None)
@@ -216,11 +202,6 @@ class GpuRenderer:
                                   np.ascontiguousarray(zbuf), drawn, prep.proj)
 
 
-def _variant(obj, point: bool) -> tuple[Shading, bool]:
-    """(shading, whether the world position is lit per pixel) of an object's program."""
-    return obj.shading, bool(point or np.any(obj.specular > 0.0))
-
-
 def _set_lights(prog, prep: Prepared) -> None:
     """The light rows of a Prepared as the uniform arrays of mesh.vert / mesh.frag."""
     from rasterlab.prepare import (
@@ -232,6 +213,7 @@ def _set_lights(prog, prep: Prepared) -> None:
     )
 
     rows = prep.light_rows()
+    _set(prog, "u_light_count", len(rows))
     _set_array(prog, "u_light_type", rows[:, LIGHT_TYPE].astype(np.int32))
     for name, cols in (("u_light_direction", LIGHT_DIRECTION),
                        ("u_light_position", LIGHT_POSITION),

@@ -38,8 +38,7 @@ def assemble(stage_file: str, defines: dict[str, str], folder: Path | None = Non
     folder = folder or shaders_dir()
     files = [folder / LIBRARY, folder / stage_file]
     parts = ["#version 330 core"]
-    every = {**glsl_defines(), "MAX_LIGHTS": str(MAX_LIGHTS), "N_LIGHTS": "1",
-             "SHADING_MODE": "2", "LIT_POSITION": "1", **defines}
+    every = {**glsl_defines(), "MAX_LIGHTS": str(MAX_LIGHTS), **defines}
     parts += [f"#define {k} {v}" for k, v in every.items()]
     for number, path in enumerate(files, start=1):
         parts.append(f"#line 1 {number}")

@@ -4,20 +4,20 @@
 // (gpu_ref.shaders.assemble). Sampling (nearest or bilinear, repeat or clamp) is sampler
 // state set by gpu_ref; the CPU twins are cpu_raster.shading.sample_nearest / _bilinear.
 
-uniform int u_light_type[N_LIGHTS];
-uniform vec3 u_light_direction[N_LIGHTS];
-uniform vec3 u_light_position[N_LIGHTS];
-uniform vec3 u_light_radiance[N_LIGHTS];
-uniform vec3 u_light_attenuation[N_LIGHTS];
+uniform int u_light_count;
+uniform int u_light_type[MAX_LIGHTS];
+uniform vec3 u_light_direction[MAX_LIGHTS];
+uniform vec3 u_light_position[MAX_LIGHTS];
+uniform vec3 u_light_radiance[MAX_LIGHTS];
+uniform vec3 u_light_attenuation[MAX_LIGHTS];
 uniform vec3 u_eye;
 uniform int u_specular_model;
 uniform vec3 u_ambient;         // the object's Ka times the scene's ambient
 uniform vec3 u_color;
-// SHADING_MODE (SHADING_FLAT, _GOURAUD or _PHONG) and LIT_POSITION (1: a point light or a
-// highlight needs the world position) are defines of the program's variant
 uniform vec3 u_ks;
 uniform float u_ns;
 uniform bool u_highlights;      // ks > 0
+uniform int u_shading;          // SHADING_FLAT, SHADING_GOURAUD or SHADING_PHONG
 uniform bool u_has_texture;
 uniform bool u_has_normal_map;
 uniform bool u_has_specular_map;
@@ -29,7 +29,7 @@ INTERP in vec3 v_normal;
 INTERP in vec2 v_uv;
 INTERP in vec4 v_tangent;
 INTERP in vec3 v_world;
-INTERP in float v_diffuse[N_LIGHTS];
+INTERP in float v_diffuse[MAX_LIGHTS];
 INTERP in vec3 v_specular;
 flat in vec3 v_face_normal;
 flat in vec3 v_face_center;
@@ -50,7 +50,7 @@ void light_sum(vec3 n, bool unit, vec3 p, out vec3 diffuse, out vec3 specular) {
         }
         e = normalize(u_eye - p);
     }
-    for (int k = 0; k < N_LIGHTS; ++k) {
+    for (int k = 0; k < u_light_count; ++k) {
         vec3 l = light_direction(u_light_type[k], u_light_direction[k], u_light_position[k], p);
         float a = u_light_type[k] == LIGHT_TYPE_POINT
             ? attenuation(u_light_attenuation[k],
@@ -75,20 +75,20 @@ void main() {
     }
     vec3 diffuse;
     vec3 specular;
-    if (SHADING_MODE == SHADING_FLAT) {
+    if (u_shading == SHADING_FLAT) {
         light_sum(v_face_normal, true, v_face_center, diffuse, specular);
-    } else if (SHADING_MODE == SHADING_GOURAUD) {
+    } else if (u_shading == SHADING_GOURAUD) {
         diffuse = vec3(0.0);
-        for (int k = 0; k < N_LIGHTS; ++k) {
+        for (int k = 0; k < u_light_count; ++k) {
             diffuse += u_light_radiance[k] * clamp(v_diffuse[k], 0.0, 1.0);
         }
         specular = v_specular;
     } else if (u_has_normal_map) {
         vec3 m = decode_normal(texture(u_normal_map, v_uv).rgb);
         vec3 n = perturb_normal(v_normal, v_tangent.xyz, v_tangent.w < 0.0 ? -1.0 : 1.0, m);
-        light_sum(n, true, LIT_POSITION == 1 ? v_world : vec3(0.0), diffuse, specular);
+        light_sum(n, true, v_world, diffuse, specular);
     } else {
-        light_sum(v_normal, false, LIT_POSITION == 1 ? v_world : vec3(0.0), diffuse, specular);
+        light_sum(v_normal, false, v_world, diffuse, specular);
     }
     // alpha 1 marks coverage (the framebuffer is cleared with alpha 0)
     f_color = vec4(shade_lit(base, diffuse, ks * specular, u_ambient), 1.0);

@@ -1,17 +1,16 @@
 // mesh.vert: world-space corners in, clip space out. The matrix is made in numpy
 // (rasterlab.prepare: view_proj = proj @ view); GLSL only multiplies.
 // INTERP is defined by gpu_ref as `smooth` (perspective-correct) or `noperspective` (affine);
-// LIGHT_TYPE_* and SPECULAR_* come from rasterlab (gpu_ref.shaders.assemble); N_LIGHTS,
-// the number of lights (1..MAX_LIGHTS), is a define of the program's variant, so that
-// the loops over the lights have a constant count (llvmpipe unrolls them: with a uniform
-// count and arrays of MAX_LIGHTS it drew the 100k sphere 3.5 times slower).
+// MAX_LIGHTS, LIGHT_TYPE_* and SPECULAR_* come from rasterlab (gpu_ref.shaders.assemble).
 
 uniform mat4 u_view_proj;
-uniform int u_light_type[N_LIGHTS];
-uniform vec3 u_light_direction[N_LIGHTS];
-uniform vec3 u_light_position[N_LIGHTS];
-uniform vec3 u_light_radiance[N_LIGHTS];
-uniform vec3 u_light_attenuation[N_LIGHTS];
+uniform int u_shading;
+uniform int u_light_count;
+uniform int u_light_type[MAX_LIGHTS];
+uniform vec3 u_light_direction[MAX_LIGHTS];
+uniform vec3 u_light_position[MAX_LIGHTS];
+uniform vec3 u_light_radiance[MAX_LIGHTS];
+uniform vec3 u_light_attenuation[MAX_LIGHTS];
 uniform vec3 u_eye;
 uniform int u_specular_model;
 uniform float u_ns;
@@ -28,7 +27,7 @@ INTERP out vec3 v_normal;
 INTERP out vec2 v_uv;
 INTERP out vec4 v_tangent;
 INTERP out vec3 v_world;
-INTERP out float v_diffuse[N_LIGHTS];
+INTERP out float v_diffuse[MAX_LIGHTS];
 INTERP out vec3 v_specular;
 flat out vec3 v_face_normal;
 flat out vec3 v_face_center;
@@ -44,13 +43,13 @@ void main() {
     // Gouraud: per light the signed attenuated diffuse term at the corner (interpolated,
     // clamped in the fragment shader), and the sum of the highlights
     v_specular = vec3(0.0);
-    for (int k = 0; k < N_LIGHTS; ++k) {
+    for (int k = 0; k < MAX_LIGHTS; ++k) {
         v_diffuse[k] = 0.0;
     }
-    if (SHADING_MODE == SHADING_GOURAUD) {
+    if (u_shading == SHADING_GOURAUD) {
         vec3 n = normalize(a_normal);
         vec3 e = normalize(u_eye - a_world);
-        for (int k = 0; k < N_LIGHTS; ++k) {
+        for (int k = 0; k < u_light_count; ++k) {
             vec3 l = light_direction(u_light_type[k], u_light_direction[k], u_light_position[k],
                                      a_world);
             float a = u_light_type[k] == LIGHT_TYPE_POINT
