@@ -18,8 +18,8 @@ from typing import NamedTuple
 import numpy as np
 from PIL import Image as PILImage
 
+from rasterlab import cache
 from rasterlab import mesh as meshlib
-from rasterlab import obj as objlib
 from rasterlab.enums import Cull, Filter, Interpolation, LightType, Shading, Specular, Wrap, member
 from rasterlab.errors import RasterlabError
 from rasterlab.mesh import Mesh
@@ -221,8 +221,10 @@ def _corner_normals(obj: SceneObject, mesh: Mesh, model: np.ndarray) -> np.ndarr
         raise RasterlabError(
             "normals = \"file\" but the mesh has no vn indices on every face", obj.mesh
         )
-    n = meshlib.corner_normals_model(mesh, obj.normals)
-    return meshlib.unit_rows(n @ normal_matrix(model).T)
+    # each distinct normal transformed once, then spread to the corners (the same numbers
+    # as transforming every corner: the same operations on the same values)
+    n, index = meshlib.vertex_normals_model(mesh, obj.normals)
+    return meshlib.unit_rows(n @ normal_matrix(model).T)[index]
 
 
 def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str,
@@ -300,7 +302,41 @@ def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str,
 
 
 def prepare_scene(scene: Scene) -> Prepared:
-    """Load every object of ``scene`` and compute the arrays both backends draw."""
+    """Load every object of ``scene`` and compute the arrays both backends draw. (A scene
+    with ``[render] conventions = "course"`` is prepared by
+    :func:`rasterlab.course.prepare_course` instead.)
+
+    A scene whose meshes are all files is kept in :mod:`rasterlab.cache` with what it was
+    made from: preparing it again while those files are unchanged returns the same
+    (read-only) arrays."""
+    if scene.render.conventions == "course":
+        raise ValueError("prepare_scene: a course scene is prepared by "
+                         "rasterlab.course.prepare_course (docs/course.md)")
+    from_files = all(not isinstance(o.mesh, Mesh) for o in scene.objects)
+    if from_files:
+        hit = cache.get_prepared(scene)
+        if hit is not None:
+            return hit
+    deps: list = []
+    prepared = _prepare_scene(scene, deps)
+    if from_files and cache.enabled():
+        _freeze(prepared)
+        cache.put_prepared(scene, tuple(deps), prepared)
+    return prepared
+
+
+def _freeze(p: Prepared) -> None:
+    for a in (p.view, p.proj, p.view_proj, p.light, p.world, p.normals, p.face_normals,
+              p.uvs, p.tangents, p.tri_object, p.positions, p.corner_index):
+        if isinstance(a, np.ndarray):
+            a.setflags(write=False)
+    for o in p.objects:
+        o.color.setflags(write=False)
+
+
+def _prepare_scene(scene: Scene, deps: list) -> Prepared:
+    """:func:`prepare_scene` without the cache of prepared scenes; appends to ``deps``
+    (current, made_from) for each mesh and image read."""
     w, h = scene.image.width, scene.image.height
     view = look_at(scene.camera.eye, scene.camera.target, scene.camera.up)
     proj = projection(scene.camera, w, h)
@@ -318,7 +354,9 @@ def prepare_scene(scene: Scene) -> Prepared:
     def texture_loader(path, what: str) -> np.ndarray:
         key = (Path(path), what)
         if key not in images:
-            images[key] = load_texture(path, what)
+            images[key] = cache.load_image(path, what, load_texture)
+            deps.append((lambda p=path, w=what: cache.load_image(p, w, load_texture),
+                         images[key]))
         return images[key]
 
     for k, obj in enumerate(scene.objects):
@@ -328,7 +366,8 @@ def prepare_scene(scene: Scene) -> Prepared:
         else:
             mesh = meshes.get(obj.mesh)
             if mesh is None:
-                mesh = meshes[obj.mesh] = objlib.load_obj(obj.mesh)
+                mesh = meshes[obj.mesh] = cache.load_mesh(obj.mesh)
+                deps.append((lambda p=obj.mesh: cache.load_mesh(p), mesh))
                 loaded.append(mesh)
         label = Path(mesh.source).name if mesh.source is not None else "mesh"
         part = prepare_object(obj, mesh, first, f"{k}:{label}", texture_loader)
@@ -336,7 +375,7 @@ def prepare_scene(scene: Scene) -> Prepared:
         parts.append(part)
 
     def cat(field: str) -> np.ndarray:
-        return np.concatenate([getattr(p, field) for p in parts]).astype(np.float32)
+        return np.concatenate([getattr(p, field) for p in parts], dtype=np.float32)
 
     tri_object = np.repeat(np.arange(len(parts), dtype=np.int32), [p.info.count for p in parts])
     vertex_first = np.cumsum([0] + [len(p.positions) for p in parts])
