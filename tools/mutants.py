@@ -47,6 +47,9 @@ TWINS = "tests/gpu/test_twins.py"
 GPU_EXACT = "tests/gpu/test_exact_gpu.py"
 GPU_RENDER = "tests/gpu/test_gpu_render.py"
 DEPTH_CHECK = "tests/unit/test_conformance_depth.py"
+COURSE_REF = "tests/unit/test_course_reference.py"
+COURSE_ROTATION = "tests/unit/test_course_scene.py::test_lab_rotation_matrices"
+COURSE_TWINS = "tests/gpu/test_course_twins.py"
 
 
 @dataclass(frozen=True)
@@ -164,6 +167,60 @@ MUTANTS: list[Mutant] = [
            "base = base * texture(u_texture, v_uv).rgb;",
            "base = base * texture(u_texture, v_uv).bgr;",
            (GPU_RENDER,), "the GPU reads texels as BGR"),
+    # ------------------------------------------------------------- cpu_raster/course.py
+    Mutant("course-fill-exclusive-edge", "cpu_raster/course.py",
+           "if l0 >= 0.0 and l1 >= 0.0 and l2 >= 0.0:",
+           "if l0 > 0.0 and l1 >= 0.0 and l2 >= 0.0:",
+           (COURSE_REF, "-k", "integer_grid"),
+           "pixels on a triangle's edge l0 = 0 not drawn (the labs' test is >= 0)"),
+    Mutant("course-fill-l1-typo", "cpu_raster/course.py",
+           "l1 = ((x0 - x2) * (y - y2) - (x - x2) * (y0 - y2)) / den",
+           "l1 = ((x0 - x2) * (y - y2) - (x - x2) * (y1 - y2)) / den",
+           (COURSE_REF, "-k", "integer_grid"), "the second barycentric formula mistyped"),
+    Mutant("course-zbuffer-lequal", "cpu_raster/course.py",
+           "(zmode == Z_LESS and z < zbuf[yi, xi])", "(zmode == Z_LESS and z <= zbuf[yi, xi])",
+           (COURSE_REF, "-k", "integer_grid or coarse_grid"),
+           "equal z: the later triangle wins (the labs draw where z < zbuf)"),
+    Mutant("course-cos-light-not-normalized", "cpu_raster/course.py",
+           "return d / (math.sqrt(nx * nx + ny * ny + nz * nz) * math.sqrt(lx * lx + ly * ly"
+           " + lz * lz))",
+           "return d / math.sqrt(nx * nx + ny * ny + nz * nz)",
+           (COURSE_TWINS, COURSE_REF, "-k", "course_cos or integer_grid"),
+           "cos(n, l) divides by |n| only: a light that is not unit scales the picture"),
+    Mutant("course-texel-rounded", "cpu_raster/course.py",
+           "return min(max(int(s), 0), n - 1)", "return min(max(int(s + 0.5), 0), n - 1)",
+           (COURSE_TWINS, COURSE_REF, "-k", "course_texel or (labs_2_to_4 and True)"),
+           "texel index rounded instead of int() (truncated)"),
+    Mutant("course-quantize-rounded", "cpu_raster/course.py",
+           "return int(min(max(value, 0.0), 255.0))",
+           "return int(min(max(value, 0.0), 255.0) + 0.5)",
+           (COURSE_TWINS, COURSE_REF, "-k", "course_quantize or integer_grid"),
+           "channels rounded instead of astype(uint8)'s truncation"),
+    Mutant("course-bresenham-tie", "cpu_raster/course.py",
+           "if derror > (x1 - x0):", "if derror >= (x1 - x0):",
+           (COURSE_REF, "-k", "lines_and_points and wireframe"),
+           "Bresenham steps y at derror == dx (the labs step only above it)"),
+    Mutant("course-points-rounded", "cpu_raster/course.py",
+           "_plot(out, int(u[i]), int(v[i]),", "_plot(out, int(u[i] + 0.5), int(v[i]),",
+           (COURSE_REF, "-k", "lines_and_points and points"),
+           "a vertex's pixel rounded instead of int(u)"),
+    Mutant("course-final-flip-horizontal", "cpu_raster/course.py",
+           "        out = out[::-1]\n", "        out = out[:, ::-1]\n",
+           (COURSE_REF, "-k", "integer_grid"), "the last flip mirrors left-right (fliplr)"),
+    # ------------------------------------------------------------- rasterlab/course.py
+    Mutant("course-ry-transposed", "rasterlab/course.py",
+           "ry = np.array([[cb, 0.0, sb], [0.0, 1.0, 0.0], [-sb, 0.0, cb]])",
+           "ry = np.array([[cb, 0.0, -sb], [0.0, 1.0, 0.0], [sb, 0.0, cb]])",
+           (COURSE_ROTATION, COURSE_REF, "-k", "lab_rotation or (labs_2_to_4 and flat)"),
+           "Ry transposed like Rx and Rz (the lab prints the usual Ry)"),
+    Mutant("course-project-v-from-top", "rasterlab/course.py",
+           "return prep.fx * x / z + prep.cx, prep.fy * y / z + prep.cy",
+           "return prep.fx * x / z + prep.cx, prep.cy - prep.fy * y / z",
+           (COURSE_REF, "-k", "labs_2_to_4 and flat"), "v counted from the top"),
+    Mutant("course-cull-sign", "rasterlab/course.py",
+           "else (nz < 0.0)", "else (nz > 0.0)",
+           (COURSE_REF, "-k", "integer_grid"),
+           "culling keeps the faces with n_z > 0 (the labs keep cos(n, [0, 0, 1]) < 0)"),
     # --------------------------------------------------------------- rasterlab/prepare.py
     Mutant("P1-normals-model-matrix", "rasterlab/prepare.py",
            "return meshlib.unit_rows(n @ normal_matrix(model).T)",
@@ -197,6 +254,16 @@ MUTANTS: list[Mutant] = [
            "corners = np.stack((a, a + k, a + k + 1), axis=1)",
            "corners = np.stack((a, a + k + 1, a + k), axis=1)",
            (OBJ, CORPUS), "polygons fan-triangulated with reversed winding"),
+    # -------------------------------------------------------------- rasterlab/obj_fast.py
+    Mutant("obj-fast-index-base", "rasterlab/obj_fast.py",
+           "p = p + nv_before if p < 0 else p - 1", "p = p + nv_before if p < 0 else p",
+           (OBJ, CORPUS), "the compiled path reads position indices as 0-based"),
+    Mutant("obj-fast-negative-index", "rasterlab/obj_fast.py",
+           "t = t + nt_before if t < 0 else t - 1", "t = t + nt_before - 1 if t < 0 else t - 1",
+           (OBJ, CORPUS), "the compiled path resolves vt index -1 to the second-to-last"),
+    Mutant("obj-fast-exponent-sign", "rasterlab/obj_fast.py",
+           "exp10 += -e if eneg else e", "exp10 += e",
+           (OBJ, CORPUS), "the compiled path reads 1e-3 as 1e3"),
     # --------------------------------------------------------- rasterlab/check/compare.py
     Mutant("compare-bad-threshold", "rasterlab/check/compare.py",
            "bad_pixels = int(np.count_nonzero(per_pixel > max_diff))",
