@@ -359,10 +359,8 @@ def cmd_render(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        if args.backend != "gpu":
-            _compile_cpu_kernels()  # first: the OBJ reader compiles with the kernels
-        scene = load_scene(args.input)
-        scene = apply_overrides(
+        scene = load_scene(args.input)  # a scene file's mistakes are reported before any
+        scene = apply_overrides(        # compilation (only a bare OBJ is parsed here)
             scene, shading=args.shading, texture=args.texture, normal_map=args.normal_map,
             size=size, interpolation=args.interpolation, filter=args.filter, light=light,
             wrap=args.wrap, cull=args.cull, specular=specular,
@@ -370,6 +368,8 @@ def cmd_render(args: argparse.Namespace) -> int:
         if scene.render.conventions == "course":  # docs/contract.md §7
             frame = _draw_course(scene, args.backend)
         else:
+            if args.backend != "gpu":
+                _compile_cpu_kernels()  # before prepare: the OBJ reader compiles with them
             prep = prepare_scene(scene)
             for warning in prep.warnings:
                 _say(sys.stderr, f"{PROG}: warning: {warning}")
