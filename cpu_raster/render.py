@@ -49,6 +49,16 @@ def _flat_textures(images: list[np.ndarray | None]) -> tuple[np.ndarray, np.ndar
     return np.ascontiguousarray(buf), rows
 
 
+def _read_only(a: np.ndarray) -> np.ndarray:
+    """A read-only view of ``a`` (no copy). The fragment kernel's inputs are all passed
+    read-only: numba compiles one version per writeable flag, and the arrays of a cached
+    mesh or texture are read-only while those of an in-memory mesh are not, so mixed
+    flags would compile the fragment kernel again for each combination."""
+    view = np.asarray(a).view()
+    view.flags.writeable = False
+    return view
+
+
 def lighting(prep: Prepared) -> Lighting:
     """The :class:`~cpu_raster.fragment.Lighting` bundle of a Prepared: its light rows as
     a tuple of MAX_LIGHTS tuples (zero rows after the lights), the camera and sampler."""
@@ -72,17 +82,20 @@ def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
     tex, tex_rows = _flat_textures([o.texture for o in objs])
     nm, nm_rows = _flat_textures([o.normal_map for o in objs])
     spec, spec_rows = _flat_textures([o.specular_map for o in objs])
-    mat = Materials(
+    mat = Materials(*(_read_only(a) for a in (
         np.array([int(o.shading) for o in objs], np.int64),
         np.array([o.color for o in objs], np.float32), tex_rows, tex, nm_rows, nm,
         np.array([o.specular for o in objs], np.float32),
         np.array([o.shininess for o in objs], np.float64),
         np.array([o.ambient_color for o in objs], np.float64) * float(prep.ambient),
-        spec_rows, spec)
+        spec_rows, spec)))
     lig = lighting(prep)
+    geo_in = Geometry(*(_read_only(a) for a in (
+        prep.tri_object, prep.normals, prep.face_normals, prep.uvs, prep.tangents,
+        prep.world, face_centers(prep.world))), corner_light=None)
     if np.any(mat.shading == Shading.GOURAUD):
         highlights = bool(np.any(mat.specular[mat.shading == Shading.GOURAUD] > 0.0))
-        corner_light = corner_terms(prep.normals, prep.world, prep.tri_object, mat.shading,
+        corner_light = corner_terms(geo_in.normals, geo_in.world, geo_in.tri_object, mat.shading,
                                     mat.shininess, highlights, lig.lights, lig.n_lights,
                                     lig.model, lig.eye)
     else:
@@ -90,8 +103,7 @@ def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
     ras = Raster(ids, zbuf, setup.x, setup.y, setup.invw, setup.area, setup.flip,
                  setup.n_main, setup.tri, setup.bary if perspective else setup.bary_np,
                  perspective, float(prep.proj[2, 2]), float(prep.proj[2, 3]))
-    geo = Geometry(prep.tri_object, prep.normals, prep.face_normals, prep.uvs, prep.tangents,
-                   prep.world, face_centers(prep.world), corner_light)
+    geo = geo_in._replace(corner_light=_read_only(corner_light))
     color = np.empty(ids.shape + (3,), np.uint8)  # every pixel is written by shade_pixels
     depth = zbuf  # written in place, pixel by pixel
     cover = np.empty(ids.shape, np.bool_)
@@ -123,8 +135,10 @@ def draw(prep: Prepared, *, nbands: int | None = None) -> Frame:
     w, h = prep.width, prep.height
     corners = prep.corner_index if _vertices_match(prep) else None
     with Workers() as workers:
-        setup = setup_triangles(prep.world, prep.view_proj, w, h, prep.cull == Cull.BACK,
-                                positions=prep.positions, corners=corners, workers=workers)
+        setup = setup_triangles(
+            _read_only(prep.world), _read_only(prep.view_proj), w, h, prep.cull == Cull.BACK,
+            positions=None if prep.positions is None else _read_only(prep.positions),
+            corners=None if corners is None else _read_only(corners), workers=workers)
         ids, zbuf = rasterize(setup, w, h, nbands, workers=workers)
         return shade(prep, setup, ids, zbuf, nbands=nbands, workers=workers)
 

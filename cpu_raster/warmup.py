@@ -111,9 +111,12 @@ def compile_geometry() -> None:
 
     scan_bytes(b"v 0 0 0\nf 1 1 1\n")
 
+    from cpu_raster.render import _read_only
+
     prep = _tiny_prepared()
-    setup = setup_triangles(prep.world, prep.view_proj, prep.width, prep.height, False,
-                            positions=prep.positions, corners=prep.corner_index)
+    setup = setup_triangles(_read_only(prep.world), _read_only(prep.view_proj), prep.width,
+                            prep.height, False, positions=_read_only(prep.positions),
+                            corners=_read_only(prep.corner_index))  # as draw() passes them
     rasterize(setup, prep.width, prep.height)
 
 
