@@ -198,18 +198,11 @@ def pixel_rays(cam: Camera, w: int, h: int) -> tuple[np.ndarray, np.ndarray]:
 
 def _lambert_reference(w: int, h: int, cam: Camera, light: np.ndarray) -> Reference:
     """The exact Lambert image of a unit sphere at the origin (ray-sphere normals)."""
-    eye, d = pixel_rays(cam, w, h)
-    d /= np.linalg.norm(d, axis=-1, keepdims=True)
-    b = d @ eye
-    disc = b * b - (eye @ eye - 1.0)
-    hit = disc > 0
-    t = -b - np.sqrt(np.where(hit, disc, 0.0))
-    n = eye + t[..., None] * d
+    # the hit point of a unit sphere is its normal; the interior is at least two pixels
+    # from the silhouette (the tessellated outline differs)
+    hit, n, _, _, mask = _sphere_hits(w, h, cam)
     inten = np.clip(-(n @ light), 0.0, 1.0)
     img = np.floor(inten * 255.0 + 0.5).astype(np.uint8)
-    # interior: at least two pixels from the silhouette (the tessellated outline differs)
-    r = np.sqrt(np.maximum(disc, 0.0))
-    mask = hit & (r > 0.03)
     return Reference(np.repeat(np.where(hit, img, 0)[..., None], 3, axis=2), mask, 1, 0.995,
                      "Phong on a 512x1024-segment sphere: interpolated normals are within "
                      "~1e-5 of the true normal, so the exact image is met to 1 LSB")
