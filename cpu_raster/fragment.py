@@ -40,10 +40,13 @@ from cpu_raster.shading import (
     perturb_normal,
     sample,
     shade_lit,
+    shadow_bias,
+    shadow_factor,
     specular_term,
 )
 from cpu_raster.threads import Workers, parts_for, run_parts, thread_count
 from rasterlab.enums import LightType, Shading
+from rasterlab.scene import MAX_SHADOWS
 
 
 class Raster(NamedTuple):
@@ -135,6 +138,7 @@ class Materials(NamedTuple):
 
 MAX_LIGHTS = 8
 _BLACK = (0.0, 0.0, 0.0)
+LIT = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0)  # MAX_LIGHTS shadow factors: no shadow
 
 
 class Lighting(NamedTuple):
@@ -149,6 +153,13 @@ class Lighting(NamedTuple):
     wrap:       int, a :class:`~rasterlab.enums.Wrap` value
     bilinear:   bool, GL_LINEAR (else GL_NEAREST)
     background: (3,) uint8 where nothing was drawn
+    shadow_maps: (N, S, S) float32 the shadow maps, rows from the bottom
+                (:func:`cpu_raster.shadow.shadow_maps`); (1, 1, 1) when N = 0
+    shadow_m:   (MAX_SHADOWS, 16) float64 each map's light clip matrix, row-major
+    shadow_light: (MAX_SHADOWS,) int64 the light (index into ``lights``) of each map
+    n_shadows:  int N, the number of shadow maps
+    shadow_size: float S, texels per side
+    texel_depth: float, the window depth of one texel (:func:`rasterlab.shadow.texel_depth`)
     """
 
     lights: tuple
@@ -158,6 +169,12 @@ class Lighting(NamedTuple):
     wrap: int
     bilinear: bool
     background: np.ndarray
+    shadow_maps: np.ndarray
+    shadow_m: np.ndarray
+    shadow_light: np.ndarray
+    n_shadows: int
+    shadow_size: float
+    texel_depth: float
 
 
 class Target(NamedTuple):
@@ -192,23 +209,25 @@ def light_terms(lk, p):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _one_light(acc, lk, n, unit, nn, p, e, model, ns, highlights):
-    """acc + light row lk's (diffuse, specular) terms (see :func:`light_sum`)."""
+def _one_light(acc, lk, n, unit, nn, p, e, model, ns, highlights, vis):
+    """acc + light row lk's (diffuse, specular) terms times its shadow factor ``vis``
+    (see :func:`light_sum`)."""
     l_dir, a = light_terms(lk, p)
     i = lambert(n, l_dir) if unit else lambert_normalized(n, l_dir)
-    i = min(max(i, 0.0), 1.0) * a
+    i = min(max(i, 0.0), 1.0) * a * vis
     d, sp = acc
     d = (d[0] + lk[7] * i, d[1] + lk[8] * i, d[2] + lk[9] * i)
     if highlights:
-        h = specular_term(model, nn, l_dir, e, ns) * a
+        h = specular_term(model, nn, l_dir, e, ns) * a * vis
         sp = (sp[0] + lk[7] * h, sp[1] + lk[8] * h, sp[2] + lk[9] * h)
     return d, sp
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def light_sum(lights, n_lights, model, n, unit, p, eye, ns, highlights):
-    """(diffuse, specular) rgb: sum_k L_k max(0, -n·l_k) and sum_k L_k spec_k over the
-    lights (docs/contract.md §8; no shadows yet), at world point p with normal n.
+def light_sum(lights, n_lights, model, n, unit, p, eye, ns, highlights, shadow):
+    """(diffuse, specular) rgb: sum_k s_k L_k max(0, -n·l_k) and sum_k s_k L_k spec_k over
+    the lights (docs/contract.md §8), at world point p with normal n; ``shadow`` the
+    MAX_LIGHTS shadow factors s_k (1.0 lit, 0.0 in shadow; :data:`LIT` for none).
 
     ``unit``: n is unit (flat, normal-mapped), else only its direction counts (the
     interpolated normal; :func:`~cpu_raster.shading.lambert_normalized`). ``highlights``:
@@ -223,37 +242,40 @@ def light_sum(lights, n_lights, model, n, unit, p, eye, ns, highlights):
             nn = normalize3(n)
         e = normalize3((eye[0] - p[0], eye[1] - p[1], eye[2] - p[2]))
     acc = (_BLACK, _BLACK)
-    acc = _one_light(acc, lights[0], n, unit, nn, p, e, model, ns, highlights)
+    acc = _one_light(acc, lights[0], n, unit, nn, p, e, model, ns, highlights, shadow[0])
     if n_lights > 1:
-        acc = _one_light(acc, lights[1], n, unit, nn, p, e, model, ns, highlights)
+        acc = _one_light(acc, lights[1], n, unit, nn, p, e, model, ns, highlights, shadow[1])
         if n_lights > 2:
-            acc = _one_light(acc, lights[2], n, unit, nn, p, e, model, ns, highlights)
+            acc = _one_light(acc, lights[2], n, unit, nn, p, e, model, ns, highlights, shadow[2])
         if n_lights > 3:
-            acc = _one_light(acc, lights[3], n, unit, nn, p, e, model, ns, highlights)
+            acc = _one_light(acc, lights[3], n, unit, nn, p, e, model, ns, highlights, shadow[3])
         if n_lights > 4:
-            acc = _one_light(acc, lights[4], n, unit, nn, p, e, model, ns, highlights)
+            acc = _one_light(acc, lights[4], n, unit, nn, p, e, model, ns, highlights, shadow[4])
         if n_lights > 5:
-            acc = _one_light(acc, lights[5], n, unit, nn, p, e, model, ns, highlights)
+            acc = _one_light(acc, lights[5], n, unit, nn, p, e, model, ns, highlights, shadow[5])
         if n_lights > 6:
-            acc = _one_light(acc, lights[6], n, unit, nn, p, e, model, ns, highlights)
+            acc = _one_light(acc, lights[6], n, unit, nn, p, e, model, ns, highlights, shadow[6])
         if n_lights > 7:
-            acc = _one_light(acc, lights[7], n, unit, nn, p, e, model, ns, highlights)
+            acc = _one_light(acc, lights[7], n, unit, nn, p, e, model, ns, highlights, shadow[7])
     return acc
 
 
 @njit(cache=True, error_model="numpy")
 def corner_terms(normals, world, tri_object, shading, ns, highlights, lights, n_lights, model,
-                 eye):
+                 eye, n_shadows):
     """The Gouraud vertex stage: at every corner of a Gouraud-shaded object's triangles,
     per light the signed diffuse term a_k lambert(normalize(n_i), l_k) (a_k the point
     attenuation, 1 for directional lights), then, where ``highlights``, the rgb sum
-    sum_k L_k a_k spec_k of the object's exponent.
+    sum_k L_k a_k spec_k over the lights without a shadow map, then a_k spec_k of each
+    shadowing light in shadow-map order (its radiance and shadow factor are applied per
+    pixel).
 
     normals, world: (F, 3, 3) float32; tri_object (F,); shading, ns (K,) per object;
-    lights: as :class:`Lighting` -> (F, 3, n_lights + 3 · highlights) float32.
+    lights: as :class:`Lighting`; n_shadows: the number of shadow maps ->
+    (F, 3, n_lights + (3 + n_shadows) · highlights) float32.
     """
     f = normals.shape[0]
-    c = n_lights + (3 if highlights else 0)
+    c = n_lights + (3 + n_shadows if highlights else 0)
     out = np.zeros((f, 3, c), np.float32)
     for t in range(f):
         k = tri_object[t]
@@ -272,9 +294,12 @@ def corner_terms(normals, world, tri_object, shading, ns, highlights, lights, n_
                 out[t, v, j] = lambert(n, l_dir) * a
                 if highlights:
                     h = specular_term(model, n, l_dir, e, ns[k]) * a
-                    sr += lk[7] * h
-                    sg += lk[8] * h
-                    sb += lk[9] * h
+                    if lk[13] >= 0.0:  # LIGHT_SHADOW: a shadow map's light
+                        out[t, v, n_lights + 3 + np.int64(lk[13])] = h
+                    else:
+                        sr += lk[7] * h
+                        sg += lk[8] * h
+                        sb += lk[9] * h
             if highlights:
                 out[t, v, n_lights] = sr
                 out[t, v, n_lights + 1] = sg
@@ -459,13 +484,15 @@ def _at3(planes, di, s):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def fragment(lights, n_lights, model, eye, obj, pl, di, s, texel, nm_texel, spec_texel,
-             gouraud):
+             given, shadow):
     """One pixel's color in 0..1, di pixels into its run: the twin of mesh.frag's main().
 
     s is the perspective factor (1 / the interpolated 1 / w_clip, or 1 for affine);
     texel, nm_texel, spec_texel the samples of the object's texture, normal map and
     specular map at the pixel's uv (0..1 rgb; unused where the object has none);
-    gouraud: Gouraud's interpolated (diffuse, specular) sums (see :func:`_shade_row`);
+    given: the (diffuse, specular) sums of a flat or Gouraud object, made by
+    :func:`_shade_row` (flat: the face's; Gouraud: the interpolated corner terms), shadows
+    applied; shadow: the lights' shadow factors at the pixel (Phong);
     lights, n_lights, model, eye: of :class:`Lighting`."""
     base = obj.color
     if obj.tex[1] > 0:
@@ -473,10 +500,8 @@ def fragment(lights, n_lights, model, eye, obj, pl, di, s, texel, nm_texel, spec
     ks = obj.ks
     if obj.spec[1] > 0:  # the specular map: ks per texel (grey maps: the same per channel)
         ks = (ks[0] * spec_texel[0], ks[1] * spec_texel[1], ks[2] * spec_texel[2])
-    if obj.shading == Shading.FLAT:
-        diffuse, specular = pl.flat
-    elif obj.shading == Shading.GOURAUD:
-        diffuse, specular = gouraud
+    if obj.shading != Shading.PHONG:
+        diffuse, specular = given
     else:
         n = (_at(pl.normal[0], di), _at(pl.normal[1], di), _at(pl.normal[2], di))
         p = _at3(pl.position, di, s)
@@ -488,7 +513,7 @@ def fragment(lights, n_lights, model, eye, obj, pl, di, s, texel, nm_texel, spec
             n = perturb_normal(n, t, handedness, m)
             unit = True
         diffuse, specular = light_sum(lights, n_lights, model, n, unit, p, eye, obj.ns,
-                                      obj.highlights)
+                                      obj.highlights, shadow)
     specular = (ks[0] * specular[0], ks[1] * specular[1], ks[2] * specular[2])
     return shade_lit(base, diffuse, specular, obj.ambient)
 
@@ -509,11 +534,18 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
     bg = lig.background
     lights, n_lights, model, eye = lig.lights, lig.n_lights, lig.model, lig.eye
     wrap, bilinear = lig.wrap, lig.bilinear
-    radiance = np.empty((MAX_LIGHTS, 4))  # per light: rgb and whether it is a point light
+    smaps, sm, slight = lig.shadow_maps, lig.shadow_m, lig.shadow_light
+    n_shadows, ssize, tdepth = lig.n_shadows, lig.shadow_size, lig.texel_depth
+    # per light: rgb, whether it is a point light, and its direction of travel
+    radiance = np.empty((MAX_LIGHTS, 7))
     for c, lk in enumerate(lights):
         radiance[c, 0], radiance[c, 1], radiance[c, 2] = lk[7], lk[8], lk[9]
         radiance[c, 3] = 1.0 if np.int64(lk[0]) == LightType.POINT and c < n_lights else 0.0
+        radiance[c, 4], radiance[c, 5], radiance[c, 6] = lk[1], lk[2], lk[3]
     any_point = radiance[:, 3].max() > 0.0  # Phong then needs the world position per pixel
+    sbias = np.zeros(MAX_SHADOWS)  # the run's bias per shadow map
+    vis = np.ones(MAX_LIGHTS)  # the pixel's shadow factor per light
+    face_n = face_c = _BLACK
     width = ids.shape[1]
     last = -1
     i0 = 0  # the run's first pixel
@@ -543,19 +575,26 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
             has_nm = obj.nm[1] > 0
             needs_p = obj.highlights or any_point
             flat = (_BLACK, _BLACK)
-            if mode == Shading.FLAT:
-                flat = light_sum(lights, n_lights, model, _row3(face_normals, o), True,
-                                 _row3(face_centers, o), eye, obj.ns, obj.highlights)
+            face_n = _row3(face_normals, o)
+            face_c = _row3(face_centers, o)
+            if mode == Shading.FLAT and n_shadows == 0:
+                flat = light_sum(lights, n_lights, model, face_n, True, face_c, eye, obj.ns,
+                                 obj.highlights, LIT)
             elif mode == Shading.GOURAUD:
                 for c in range(corner_light.shape[2]):
                     gp[c, 0], gp[c, 1] = _corner_plane(p, q, corner_light, o, c)
+            for sj in range(n_shadows):  # the receiver's bias, from its face normal
+                lj = slight[sj]
+                sbias[sj] = shadow_bias(face_n, (radiance[lj, 4], radiance[lj, 5],
+                                                 radiance[lj, 6]), tdepth)
             pl = Planes(
                 wsum,
                 _planes2(uvs, o, p, q) if obj.tex[1] > 0 or has_nm or obj.spec[1] > 0
                 else (_ZERO, _ZERO),
                 _planes3(normals, o, p, q) if mode == Shading.PHONG else _ZERO3,
                 _planes4(tangents, o, p, q) if mode == Shading.PHONG and has_nm else _ZERO4,
-                _planes3(world, o, p, q) if mode == Shading.PHONG and needs_p else _ZERO3,
+                _planes3(world, o, p, q) if (mode == Shading.PHONG and needs_p) or n_shadows > 0
+                else _ZERO3,
                 flat)
         di = np.float64(i - i0)
         if perspective:
@@ -576,11 +615,23 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
         if obj.spec[1] > 0:
             spec_texel = sample(spec_texels, obj.spec[0], obj.spec[1], obj.spec[2], u, v,
                                 wrap, bilinear)
-        gouraud = (_BLACK, _BLACK)
-        if obj.shading == Shading.GOURAUD:  # per light: clamp the interpolated diffuse term
+        shadow = LIT
+        if n_shadows > 0:  # the shadow maps at the pixel's world position
+            pw = _at3(pl.position, di, s)
+            for sj in range(n_shadows):
+                m = (sm[sj, 0], sm[sj, 1], sm[sj, 2], sm[sj, 3], sm[sj, 4], sm[sj, 5],
+                     sm[sj, 6], sm[sj, 7], sm[sj, 8], sm[sj, 9], sm[sj, 10], sm[sj, 11],
+                     sm[sj, 12], sm[sj, 13], sm[sj, 14], sm[sj, 15])
+                vis[slight[sj]] = shadow_factor(smaps, sj, m, pw, ssize, sbias[sj])
+            shadow = (vis[0], vis[1], vis[2], vis[3], vis[4], vis[5], vis[6], vis[7])
+        given = pl.flat
+        if obj.shading == Shading.FLAT and n_shadows > 0:  # the face's sums, shadowed here
+            given = light_sum(lights, n_lights, model, face_n, True, face_c, eye, obj.ns,
+                              obj.highlights, shadow)
+        elif obj.shading == Shading.GOURAUD:  # per light: clamp the interpolated diffuse term
             dr = dg = db = 0.0
             for c in range(n_lights):
-                g = min(max((gp[c, 0] * di + gp[c, 1]) * s, 0.0), 1.0)
+                g = min(max((gp[c, 0] * di + gp[c, 1]) * s, 0.0), 1.0) * vis[c]
                 dr += radiance[c, 0] * g
                 dg += radiance[c, 1] * g
                 db += radiance[c, 2] * g
@@ -589,9 +640,14 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
                 spec = ((gp[n_lights, 0] * di + gp[n_lights, 1]) * s,
                         (gp[n_lights + 1, 0] * di + gp[n_lights + 1, 1]) * s,
                         (gp[n_lights + 2, 0] * di + gp[n_lights + 2, 1]) * s)
-            gouraud = ((dr, dg, db), spec)
+                for sj in range(n_shadows):  # the shadowing lights' highlights
+                    lj = slight[sj]
+                    h = (gp[n_lights + 3 + sj, 0] * di + gp[n_lights + 3 + sj, 1]) * s * vis[lj]
+                    spec = (spec[0] + radiance[lj, 0] * h, spec[1] + radiance[lj, 1] * h,
+                            spec[2] + radiance[lj, 2] * h)
+            given = ((dr, dg, db), spec)
         c = fragment(lights, n_lights, model, eye, obj, pl, di, s, texel, nm_texel, spec_texel,
-                     gouraud)
+                     given, shadow)
         # float -> unorm8 as GL converts: round(c * 255); c is in [0, 1]
         color[j, i, 0] = np.uint8(np.int32(c[0] * 255.0 + 0.5))
         color[j, i, 1] = np.uint8(np.int32(c[1] * 255.0 + 0.5))

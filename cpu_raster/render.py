@@ -20,11 +20,13 @@ from cpu_raster.fragment import (
     shade_pixels,
 )
 from cpu_raster.raster import Setup, rasterize, setup_triangles
+from cpu_raster.shadow import shadow_maps
 from cpu_raster.threads import Workers
 from rasterlab.enums import Cull, Filter, Interpolation, Shading
 from rasterlab.frame import Frame
-from rasterlab.prepare import Prepared, face_centers, prepare_scene
-from rasterlab.scene import Scene
+from rasterlab.prepare import LIGHT_SHADOW, Prepared, face_centers, prepare_scene
+from rasterlab.scene import MAX_SHADOWS, Scene
+from rasterlab.shadow import texel_depth
 
 
 def _flat_textures(images: list[np.ndarray | None]) -> tuple[np.ndarray, np.ndarray]:
@@ -59,24 +61,41 @@ def _read_only(a: np.ndarray) -> np.ndarray:
     return view
 
 
-def lighting(prep: Prepared) -> Lighting:
+def lighting(prep: Prepared, maps: np.ndarray | None = None) -> Lighting:
     """The :class:`~cpu_raster.fragment.Lighting` bundle of a Prepared: its light rows as
-    a tuple of MAX_LIGHTS tuples (zero rows after the lights), the camera and sampler."""
+    a tuple of MAX_LIGHTS tuples (zero rows after the lights), the camera and sampler, and
+    the shadow maps ``maps`` (N, S, S) float32 of :func:`~cpu_raster.shadow.shadow_maps`
+    (None or N = 0: no shadows)."""
     rows = prep.light_rows()
     padded = np.zeros((MAX_LIGHTS, rows.shape[1]), np.float64)
     padded[: len(rows)] = rows
     lights = tuple(tuple(float(x) for x in r) for r in padded)
     eye = tuple(float(x) for x in prep.eye_position())
+    n_shadows = 0 if maps is None else len(maps)
+    shadow_m = np.zeros((MAX_SHADOWS, 16), np.float64)
+    shadow_light = np.zeros(MAX_SHADOWS, np.int64)
+    if n_shadows:
+        shadow_m[:n_shadows] = np.asarray(prep.shadow_view_proj, np.float32).reshape(-1, 16)
+        index = rows[:, LIGHT_SHADOW]
+        for k in np.flatnonzero(index >= 0):
+            shadow_light[int(index[k])] = k
+    else:
+        maps = np.ones((1, 1, 1), np.float32)
     return Lighting(lights, len(rows), int(prep.specular_model), eye, int(prep.wrap),
-                    prep.filter == Filter.BILINEAR, np.asarray(prep.background, np.uint8))
+                    prep.filter == Filter.BILINEAR, np.asarray(prep.background, np.uint8),
+                    _read_only(np.ascontiguousarray(maps, np.float32)), _read_only(shadow_m),
+                    _read_only(shadow_light), n_shadows, float(prep.shadow_map_size),
+                    texel_depth(int(prep.shadow_map_size)))
 
 
 def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
-          nbands: int | None = None, workers: Workers | None = None) -> Frame:
+          nbands: int | None = None, workers: Workers | None = None,
+          maps: np.ndarray | None = None) -> Frame:
     """The fragment stage: the Frame of the visibility buffer ``ids`` (H, W) int32 and the
     window depth ``zbuf`` (H, W) float32 C-contiguous, which is overwritten: it becomes the
     Frame's depth (each pixel's distance is made from its own window depth, so no other
-    buffer is needed). ``nbands``, ``workers``: as in :func:`draw`."""
+    buffer is needed). ``nbands``, ``workers``: as in :func:`draw`; ``maps``: the shadow
+    maps (:func:`~cpu_raster.shadow.shadow_maps`), None for none."""
     perspective = prep.interpolation == Interpolation.PERSPECTIVE
     objs = prep.objects
     tex, tex_rows = _flat_textures([o.texture for o in objs])
@@ -89,7 +108,7 @@ def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
         np.array([o.shininess for o in objs], np.float64),
         np.array([o.ambient_color for o in objs], np.float64) * float(prep.ambient),
         spec_rows, spec)))
-    lig = lighting(prep)
+    lig = lighting(prep, maps)
     geo_in = Geometry(*(_read_only(a) for a in (
         prep.tri_object, prep.normals, prep.face_normals, prep.uvs, prep.tangents,
         prep.world, face_centers(prep.world))), corner_light=None)
@@ -97,7 +116,7 @@ def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
         highlights = bool(np.any(mat.specular[mat.shading == Shading.GOURAUD] > 0.0))
         corner_light = corner_terms(geo_in.normals, geo_in.world, geo_in.tri_object, mat.shading,
                                     mat.shininess, highlights, lig.lights, lig.n_lights,
-                                    lig.model, lig.eye)
+                                    lig.model, lig.eye, lig.n_shadows)
     else:
         corner_light = np.zeros((0, 3, 1), np.float32)
     ras = Raster(ids, zbuf, setup.x, setup.y, setup.invw, setup.area, setup.flip,
@@ -134,13 +153,15 @@ def draw(prep: Prepared, *, nbands: int | None = None) -> Frame:
     how the work is split, never the bytes."""
     w, h = prep.width, prep.height
     corners = prep.corner_index if _vertices_match(prep) else None
+    world = _read_only(prep.world)
+    positions = None if prep.positions is None else _read_only(prep.positions)
+    corners = None if corners is None else _read_only(corners)
     with Workers() as workers:
-        setup = setup_triangles(
-            _read_only(prep.world), _read_only(prep.view_proj), w, h, prep.cull == Cull.BACK,
-            positions=None if prep.positions is None else _read_only(prep.positions),
-            corners=None if corners is None else _read_only(corners), workers=workers)
+        maps = shadow_maps(prep, world, positions, corners, workers=workers)
+        setup = setup_triangles(world, _read_only(prep.view_proj), w, h, prep.cull == Cull.BACK,
+                                positions=positions, corners=corners, workers=workers)
         ids, zbuf = rasterize(setup, w, h, nbands, workers=workers)
-        return shade(prep, setup, ids, zbuf, nbands=nbands, workers=workers)
+        return shade(prep, setup, ids, zbuf, nbands=nbands, workers=workers, maps=maps)
 
 
 def render(scene: Scene) -> Frame:

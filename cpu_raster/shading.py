@@ -19,6 +19,7 @@ import numpy as np
 from numba import njit
 
 from rasterlab.enums import LightType, Specular, Wrap
+from rasterlab.shadow import SHADOW_BIAS_CONSTANT, SHADOW_BIAS_SLOPE, SHADOW_MAX_SLOPE
 
 
 @njit(cache=True, error_model="numpy")
@@ -283,3 +284,62 @@ def shade_lit(base, diffuse, specular, ambient):
         min(max(base[1] * (diffuse[1] + ambient[1]) + specular[1], 0.0), 1.0),
         min(max(base[2] * (diffuse[2] + ambient[2]) + specular[2], 0.0), 1.0),
     )
+
+
+# --------------------------------------------------------------------------------------------
+# Shadow maps (docs/contract.md §8, rasterlab.shadow)
+# --------------------------------------------------------------------------------------------
+
+
+@njit(cache=True, error_model="numpy")
+def shadow_coords(m, p, size):
+    """World point p in a shadow map: (x, y, depth), x and y in texels from the map's
+    bottom-left corner (texel (floor x, floor y) holds p), depth the window depth in [0, 1]
+    (outside it: beyond the map's depth range). m: the light's clip matrix as a 16-tuple,
+    row-major (orthographic: w = 1); size: texels per side.
+
+    GLSL twin: ``vec3 shadow_coords(mat4 m, vec3 p, float size)``.
+    """
+    qx = m[0] * p[0] + m[1] * p[1] + m[2] * p[2] + m[3]
+    qy = m[4] * p[0] + m[5] * p[1] + m[6] * p[2] + m[7]
+    qz = m[8] * p[0] + m[9] * p[1] + m[10] * p[2] + m[11]
+    return ((qx * 0.5 + 0.5) * size, (qy * 0.5 + 0.5) * size, qz * 0.5 + 0.5)
+
+
+@njit(cache=True, error_model="numpy")
+def shadow_bias(n, l, texel_depth):  # noqa: E741 - the lectures' name for the light direction
+    """The slope-scaled depth bias of a receiver with unit face normal n under a light of
+    unit direction l: texel_depth · (SHADOW_BIAS_CONSTANT + SHADOW_BIAS_SLOPE ·
+    min(tan θ, SHADOW_MAX_SLOPE)), cos θ = |n · l| (rasterlab.shadow).
+
+    GLSL twin: ``float shadow_bias(vec3 n, vec3 l, float texel_depth)``.
+    """
+    c = abs(n[0] * l[0] + n[1] * l[1] + n[2] * l[2])
+    t = SHADOW_MAX_SLOPE
+    if c > 0.0:
+        t = min(math.sqrt(max(1.0 - c * c, 0.0)) / c, SHADOW_MAX_SLOPE)
+    return texel_depth * (SHADOW_BIAS_CONSTANT + SHADOW_BIAS_SLOPE * t)
+
+
+@njit(cache=True, error_model="numpy")
+def shadow_visible(depth, bias, stored):
+    """1.0 where a receiver at window depth ``depth`` is lit by the light whose map holds
+    ``stored`` at its texel, 0.0 where it is in shadow (depth - bias > stored).
+
+    GLSL twin: ``float shadow_visible(float depth, float bias, float stored)``.
+    """
+    return 0.0 if depth - bias > stored else 1.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def shadow_factor(maps, j, m, p, size, bias):
+    """Shadow map j's factor at world point p: 1.0 lit (also outside the map), 0.0 in
+    shadow. maps: (N, S, S) float32 rows from the bottom; m: map j's matrix as a 16-tuple;
+    size: S as a float; bias: :func:`shadow_bias` of the receiver.
+
+    GLSL twin: ``float shadow_factor(int j, vec3 p, float bias)`` (mesh.frag).
+    """
+    x, y, depth = shadow_coords(m, p, size)
+    if x >= 0.0 and y >= 0.0 and x < size and y < size:
+        return shadow_visible(depth, bias, maps[j, np.int64(y), np.int64(x)])
+    return 1.0

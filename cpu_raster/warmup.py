@@ -130,7 +130,7 @@ def compile_shading() -> None:
     prep = _tiny_prepared()
     lig = lighting(prep)
     corner_terms(prep.normals, prep.world, prep.tri_object, np.zeros(1, np.int64), np.ones(1),
-                 False, lig.lights, lig.n_lights, lig.model, lig.eye)
+                 False, lig.lights, lig.n_lights, lig.model, lig.eye, lig.n_shadows)
     shape = (prep.height, prep.width)
     shade(prep, empty_setup(), np.full(shape, -1, np.int32), np.ones(shape, np.float32))
 

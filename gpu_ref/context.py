@@ -53,6 +53,7 @@ _GL_DEPTH_ATTACHMENT = 0x8D00
 _GL_RGBA8 = 0x8058
 _GL_DEPTH_COMPONENT32F = 0x8CAC
 _GL_FRAMEBUFFER_COMPLETE = 0x8CD5
+_GL_TEXTURE_2D = 0x0DE1
 
 
 @dataclass
@@ -116,3 +117,62 @@ def create_target(ctx, width: int, height: int) -> Target:
         depth.release()
 
     return Target(fbo, (width, height), "24", release_mgl)
+
+
+@dataclass
+class DepthTarget:
+    """A shadow maps' framebuffer: ``texture`` (w, h) one float32 channel (the stored window
+    depths, sampled by mesh.frag), depth-tested in a float32 depth buffer (24-bit where 32F
+    failed)."""
+
+    fbo: object
+    texture: object
+    depth_bits: str
+    _release: object
+
+    def release(self) -> None:
+        self._release()
+
+
+def create_depth_target(ctx, width: int, height: int) -> DepthTarget:
+    """A framebuffer of (width, height): an R32F color texture (nearest filtering) and a
+    float32 depth buffer, for the shadow maps."""
+    import moderngl
+
+    tex = ctx.texture((width, height), 1, dtype="f4")
+    tex.filter = (moderngl.NEAREST, moderngl.NEAREST)
+    tex.repeat_x = tex.repeat_y = False
+    gl = _libgl()
+    if gl is not None:
+        rb = ctypes.c_uint()
+        fb = ctypes.c_uint()
+        gl.glGenRenderbuffers(1, ctypes.byref(rb))
+        gl.glBindRenderbuffer(_GL_RENDERBUFFER, rb)
+        gl.glRenderbufferStorage(_GL_RENDERBUFFER, _GL_DEPTH_COMPONENT32F, width, height)
+        gl.glGenFramebuffers(1, ctypes.byref(fb))
+        gl.glBindFramebuffer(_GL_FRAMEBUFFER, fb)
+        gl.glFramebufferTexture2D(_GL_FRAMEBUFFER, _GL_COLOR_ATTACHMENT0, _GL_TEXTURE_2D,
+                                  tex.glo, 0)
+        gl.glFramebufferRenderbuffer(_GL_FRAMEBUFFER, _GL_DEPTH_ATTACHMENT, _GL_RENDERBUFFER,
+                                     rb)
+        ok = gl.glCheckFramebufferStatus(_GL_FRAMEBUFFER) == _GL_FRAMEBUFFER_COMPLETE
+        if ok and ctx.error == "GL_NO_ERROR":
+            fbo = ctx.detect_framebuffer(fb.value)
+
+            def release() -> None:
+                gl.glDeleteFramebuffers(1, ctypes.byref(fb))
+                gl.glDeleteRenderbuffers(1, ctypes.byref(rb))
+                tex.release()
+
+            return DepthTarget(fbo, tex, "32f", release)
+        gl.glDeleteFramebuffers(1, ctypes.byref(fb))
+        gl.glDeleteRenderbuffers(1, ctypes.byref(rb))
+    depth = ctx.depth_renderbuffer((width, height))
+    fbo = ctx.framebuffer(color_attachments=[tex], depth_attachment=depth)
+
+    def release_mgl() -> None:
+        fbo.release()
+        depth.release()
+        tex.release()
+
+    return DepthTarget(fbo, tex, "24", release_mgl)

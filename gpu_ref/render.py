@@ -19,6 +19,7 @@ from rasterlab.scene import Scene
 
 from .context import create_context, create_target, renderer_name
 from .shaders import compile_program
+from .shadow import draw_shadow_maps, read_shadow_maps, shadow_target
 
 
 def vertex_data(prep: Prepared) -> np.ndarray:
@@ -49,6 +50,8 @@ class GpuRenderer:
         self._programs: dict[str, object] = {}
         self._uploaded: dict[int, tuple[Prepared, dict]] = {}
         self._targets: dict[tuple[int, int], object] = {}
+        self._shadow_targets: dict[tuple[int, int], object] = {}
+        self._no_shadow = None  # a 1x1 float texture bound where a scene has no shadows
 
     @property
     def renderer(self) -> str:
@@ -69,12 +72,16 @@ class GpuRenderer:
         for _, res in self._uploaded.values():
             for r in res["release"]:
                 r.release()
-        for t in self._targets.values():
+        for t in (*self._targets.values(), *self._shadow_targets.values()):
             t.release()
+        if self._no_shadow is not None:
+            self._no_shadow.release()
+            self._no_shadow = None
         for p in self._programs.values():
             p.release()
         self._uploaded.clear()
         self._targets.clear()
+        self._shadow_targets.clear()
         self._programs.clear()
 
     def program(self, interpolation: Interpolation):
@@ -84,6 +91,13 @@ class GpuRenderer:
                 self.ctx, {"INTERP": interp}, self.shader_dir
             )
         return self._programs[interpolation]
+
+    def shadow_program(self):
+        """shadow.vert + shadow.frag (the shadow maps' pass)."""
+        if "shadow" not in self._programs:
+            self._programs["shadow"] = compile_program(self.ctx, {}, self.shader_dir,
+                                                       ("shadow.vert", "shadow.frag"))
+        return self._programs["shadow"]
 
     def _texture(self, image: np.ndarray | None, filt: Filter, wrap: Wrap, what: str):
         import moderngl
@@ -131,8 +145,15 @@ class GpuRenderer:
 
         textures = [(texture(o.texture, "texture"), texture(o.normal_map, "normal map"),
                      texture(o.specular_map, "specular map")) for o in prep.objects]
-        res = {"prog": prog, "vao": vao, "textures": textures,
-               "release": [vao, vbo, *uploaded.values()]}
+        release = [vao, vbo, *uploaded.values()]
+        shadow_vao = None
+        if prep.shadow_view_proj is not None and len(prep.shadow_view_proj):
+            # the same buffer, world xyz only (the other 15 floats of a corner skipped)
+            shadow_vao = self.ctx.vertex_array(self.shadow_program(),
+                                               [(vbo, "3f 60x", "a_world")])
+            release.append(shadow_vao)
+        res = {"prog": prog, "vao": vao, "textures": textures, "shadow_vao": shadow_vao,
+               "release": release}
         self._uploaded[key] = (prep, res)
         return res
 
@@ -140,6 +161,33 @@ class GpuRenderer:
         if (w, h) not in self._targets:
             self._targets[(w, h)] = create_target(self.ctx, w, h)
         return self._targets[(w, h)]
+
+    def _shadows(self, prep: Prepared, res: dict):
+        """Draw ``prep``'s shadow maps; their texture (a 1x1 one without shadows)."""
+        target = None
+        n = 0 if prep.shadow_view_proj is None else len(prep.shadow_view_proj)
+        if n:
+            key = (int(prep.shadow_map_size), n)
+            if key not in self._shadow_targets:
+                self._shadow_targets[key] = shadow_target(self.ctx, prep, self.max_texture_size)
+            target = self._shadow_targets[key]
+            draw_shadow_maps(self.ctx, self.shadow_program(), res["shadow_vao"], prep, target)
+            return target
+        if self._no_shadow is None:
+            self._no_shadow = self.ctx.texture((1, 1), 1, np.ones(1, np.float32).tobytes(),
+                                               dtype="f4")
+        return None
+
+    def shadow_maps(self, prep: Prepared) -> np.ndarray:
+        """(N, S, S) float32 ``prep``'s shadow maps as this GPU draws them, rows from the
+        bottom (as :func:`cpu_raster.shadow.shadow_maps`)."""
+        with self.ctx:
+            target = self._shadows(prep, self._upload(prep))
+            n = 0 if target is None else len(prep.shadow_view_proj)
+            size = int(prep.shadow_map_size)
+            if target is None:
+                return np.empty((0, size, size), np.float32)
+            return read_shadow_maps(target, n, size)
 
     def draw(self, prep: Prepared) -> Frame:
         """Draw prepared arrays and read back a Frame (row 0 at the top)."""
@@ -152,6 +200,7 @@ class GpuRenderer:
         ctx = self.ctx
         res = self._upload(prep)
         prog, vao = res["prog"], res["vao"]
+        shadows = self._shadows(prep, res)
         target = self._target(prep.width, prep.height)
         fbo = target.fbo
         fbo.use()
@@ -172,6 +221,9 @@ class GpuRenderer:
         _set(prog, "u_texture", 0)
         _set(prog, "u_normal_map", 1)
         _set(prog, "u_specular_map", 2)
+        _set(prog, "u_shadow_maps", 3)
+        (self._no_shadow if shadows is None else shadows.texture).use(3)
+        _set_shadows(prog, prep)
         for obj, (tex, nmap, smap) in zip(prep.objects, res["textures"], strict=True):
             if obj.count == 0:
                 continue
@@ -222,6 +274,28 @@ def _set_lights(prog, prep: Prepared) -> None:
         _set_array(prog, name, rows[:, cols].astype(np.float32))
     _set(prog, "u_eye", tuple(float(x) for x in prep.eye_position()))
     _set(prog, "u_specular_model", int(prep.specular_model))
+
+
+def _set_shadows(prog, prep: Prepared) -> None:
+    """The shadow maps' uniforms of mesh.vert / mesh.frag (docs/contract.md §8)."""
+    from rasterlab.prepare import LIGHT_SHADOW
+    from rasterlab.shadow import texel_depth
+
+    rows = prep.light_rows()
+    index = rows[:, LIGHT_SHADOW].astype(np.int32)
+    mats = prep.shadow_view_proj
+    n = 0 if mats is None else len(mats)
+    _set_array(prog, "u_light_shadow", index)
+    _set(prog, "u_shadow_count", n)
+    owner = np.zeros(max(n, 1), np.int32)
+    for k in np.flatnonzero(index >= 0):
+        owner[index[k]] = k
+    _set_array(prog, "u_shadow_light", owner)
+    if n:
+        _set_array(prog, "u_shadow_matrix",
+                   np.ascontiguousarray(np.transpose(np.asarray(mats, np.float32), (0, 2, 1))))
+    _set(prog, "u_shadow_size", float(prep.shadow_map_size))
+    _set(prog, "u_texel_depth", float(texel_depth(int(prep.shadow_map_size))))
 
 
 def _set_array(prog, name: str, values: np.ndarray) -> None:

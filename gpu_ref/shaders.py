@@ -16,6 +16,7 @@ from rasterlab.enums import glsl_defines
 from rasterlab.errors import RasterlabError
 from rasterlab.paths import shaders_dir
 from rasterlab.scene import MAX_LIGHTS
+from rasterlab.shadow import glsl_defines as shadow_defines
 
 LIBRARY = "lighting.glsl"
 
@@ -38,7 +39,7 @@ def assemble(stage_file: str, defines: dict[str, str], folder: Path | None = Non
     folder = folder or shaders_dir()
     files = [folder / LIBRARY, folder / stage_file]
     parts = ["#version 330 core"]
-    every = {**glsl_defines(), "MAX_LIGHTS": str(MAX_LIGHTS), **defines}
+    every = {**glsl_defines(), **shadow_defines(), "MAX_LIGHTS": str(MAX_LIGHTS), **defines}
     parts += [f"#define {k} {v}" for k, v in every.items()]
     for number, path in enumerate(files, start=1):
         parts.append(f"#line 1 {number}")
@@ -59,12 +60,14 @@ def explain(log: str, files: list[Path]) -> tuple[Path | None, int | None, str]:
     return None, None, first
 
 
-def compile_program(ctx, defines: dict[str, str], folder: Path | None = None):
-    """Compile mesh.vert + mesh.frag (with lighting.glsl) into a ModernGL program."""
+def compile_program(ctx, defines: dict[str, str], folder: Path | None = None,
+                    stages: tuple[str, str] = ("mesh.vert", "mesh.frag")):
+    """Compile a vertex and a fragment stage (default mesh.vert + mesh.frag; each with
+    lighting.glsl) into a ModernGL program."""
     import moderngl
 
-    vs, vs_files = assemble("mesh.vert", defines, folder)
-    fs, fs_files = assemble("mesh.frag", defines, folder)
+    vs, vs_files = assemble(stages[0], defines, folder)
+    fs, fs_files = assemble(stages[1], defines, folder)
     try:
         return ctx.program(vertex_shader=vs, fragment_shader=fs)
     except moderngl.Error as e:

@@ -211,6 +211,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--light", metavar="X,Y,Z", help="direction the light travels (world space)")
     r.add_argument("--specular", metavar="KS[,NS]",
                    help="highlights on every object: ks 0..1 and optionally the shininess Ns")
+    r.add_argument("--shadows", action="store_true",
+                   help="every directional light casts shadows (shadow maps, "
+                        "[render] shadow_map_size texels per side)")
     r.add_argument("--depth", metavar="OUT.npy|OUT.png", help="also save the depth (see below)")
 
     d = sub.add_parser("diff", help="compare two images", epilog=DIFF_EPILOG,
@@ -363,7 +366,7 @@ def cmd_render(args: argparse.Namespace) -> int:
         scene = apply_overrides(        # compilation (only a bare OBJ is parsed here)
             scene, shading=args.shading, texture=args.texture, normal_map=args.normal_map,
             size=size, interpolation=args.interpolation, filter=args.filter, light=light,
-            wrap=args.wrap, cull=args.cull, specular=specular,
+            wrap=args.wrap, cull=args.cull, specular=specular, shadows=args.shadows,
         )
         if scene.render.conventions == "course":  # docs/contract.md §7
             frame = _draw_course(scene, args.backend)

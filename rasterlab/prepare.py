@@ -24,6 +24,7 @@ from rasterlab.enums import Cull, Filter, Interpolation, LightType, Shading, Spe
 from rasterlab.errors import RasterlabError
 from rasterlab.mesh import Mesh
 from rasterlab.scene import LightSource, Scene, SceneObject, scene_lights
+from rasterlab.shadow import shadow_matrices
 from rasterlab.transform import look_at, model_matrix, normal_matrix, projection, view_direction
 
 
@@ -77,6 +78,9 @@ class Prepared:
     eye:           (3,) float64 the camera position, world space
     specular_model: a :class:`~rasterlab.enums.Specular`
     shadow_map_size: int, texels per side of a shadow map
+    shadow_view_proj: (N, 4, 4) float32 world -> light clip space of the N shadowing
+                   directional lights, in their shadow-index order (rasterlab.shadow);
+                   None or (0, 4, 4) without shadows
     positions, corner_index: (V, 3) float32 world vertex positions and (F, 3) int32 the
                    vertex of each corner, world == positions[corner_index] (the CPU's
                    setup does each shared vertex's work once); None when not known.
@@ -110,6 +114,7 @@ class Prepared:
     eye: np.ndarray | None = None
     specular_model: Specular = Specular.BLINN
     shadow_map_size: int = 2048
+    shadow_view_proj: np.ndarray | None = None
 
     def light_rows(self) -> np.ndarray:
         """``lights``, or the one white directional light of ``light`` when None."""
@@ -327,7 +332,8 @@ def prepare_scene(scene: Scene) -> Prepared:
 
 def _freeze(p: Prepared) -> None:
     for a in (p.view, p.proj, p.view_proj, p.light, p.world, p.normals, p.face_normals,
-              p.uvs, p.tangents, p.tri_object, p.positions, p.corner_index):
+              p.uvs, p.tangents, p.tri_object, p.positions, p.corner_index,
+              p.shadow_view_proj):
         if isinstance(a, np.ndarray):
             a.setflags(write=False)
     for o in p.objects:
@@ -380,6 +386,7 @@ def _prepare_scene(scene: Scene, deps: list) -> Prepared:
     tri_object = np.repeat(np.arange(len(parts), dtype=np.int32), [p.info.count for p in parts])
     vertex_first = np.cumsum([0] + [len(p.positions) for p in parts])
     positions = cat("positions")
+    world = cat("corners")
     corner_index = np.concatenate([np.asarray(p.corner_index, np.int64) + vertex_first[k]
                                    for k, p in enumerate(parts)]).astype(np.int32)
     return Prepared(
@@ -389,7 +396,7 @@ def _prepare_scene(scene: Scene, deps: list) -> Prepared:
         interpolation=member(Interpolation, scene.render.interpolation),
         filter=member(Filter, scene.render.filter), wrap=member(Wrap, scene.render.wrap),
         cull=member(Cull, scene.render.cull),
-        world=cat("corners"), normals=cat("normals"), face_normals=cat("face_normals"),
+        world=world, normals=cat("normals"), face_normals=cat("face_normals"),
         uvs=cat("uvs"), tangents=cat("tangents"),
         tri_object=tri_object, objects=tuple(p.info for p in parts),
         warnings=tuple(dict.fromkeys(w for m in loaded for w in m.warnings)),
@@ -397,4 +404,13 @@ def _prepare_scene(scene: Scene, deps: list) -> Prepared:
         eye=np.asarray(scene.camera.eye, np.float64),
         specular_model=member(Specular, scene.render.specular),
         shadow_map_size=int(scene.render.shadow_map_size),
+        shadow_view_proj=shadow_matrices(world, shadow_directions(lights)),
     )
+
+
+def shadow_directions(rows: np.ndarray) -> np.ndarray:
+    """(N, 3) float64 the directions of travel of the shadowing lights of light rows
+    (L, LIGHT_FIELDS), in their shadow-index order."""
+    idx = rows[:, LIGHT_SHADOW]
+    order = np.argsort(idx[idx >= 0])
+    return rows[idx >= 0][order][:, LIGHT_DIRECTION]

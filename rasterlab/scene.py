@@ -41,7 +41,7 @@ file, or a folder where a file is expected, is an error. ::
     color = [255, 255, 255]      # RGB integers 0..255
     intensity = 1.0              # >= 0
     attenuation = [1.0, 0.0, 0.0]  # point only: (c, l, q) >= 0, not all 0
-    shadows = false              # true is refused: shadow maps are not implemented yet
+    shadows = false              # directional only: cast shadows (a shadow map, at most 4)
     ambient = 0.0                # 0..1; the tables' ambient terms add up to at most 1
 
     [render]
@@ -52,7 +52,7 @@ file, or a folder where a file is expected, is an error. ::
     mode = "fill"                  # "fill" | "wireframe" | "points" (these two: course only)
     conventions = "opengl"         # "opengl" | "course" (below)
     specular = "blinn"             # "blinn" | "phong": the highlight model
-    shadow_map_size = 2048         # integer 16..8192 (read and checked; no shadows yet)
+    shadow_map_size = 2048         # integer 16..8192: texels per side of each shadow map
 
     [[object]]                     # one or more; they share one z-buffer
     mesh = "models/thing.obj"      # required
@@ -187,6 +187,7 @@ class LightSource:
 
 
 MAX_LIGHTS = 8
+MAX_SHADOWS = 4  # shadowing directional lights per scene (rasterlab.shadow)
 
 
 @dataclass(frozen=True)
@@ -577,9 +578,6 @@ def _read_light_source(data: Any, where: str) -> tuple[LightSource, float]:
             raise _Invalid(f"{t.name('shadows')} must be true or false, got {_show(v)}")
         if v and kind != "directional":
             raise _Invalid(f"{t.name('shadows')}: only directional lights cast shadows here")
-        if v:  # docs/contract.md §8's shadow maps are not drawn by either backend yet
-            raise _Invalid(f"{t.name('shadows')} = true: shadows are not implemented yet "
-                           "(no shadow maps on either backend); use false")
         vals["shadows"] = v
     ambient = 0.0
     if t.has("ambient"):
@@ -598,6 +596,9 @@ def _read_lights(data: Any, course: bool = False) -> tuple[Light, tuple[LightSou
         if not _is_light_source(t):
             return _read_light(data, course), ()
         source, ambient = _read_light_source(data, "[light]")
+        if course and source.shadows:
+            raise _Invalid(f"[light] shadows = true has no meaning under {_COURSE} (the labs "
+                           "draw no shadows)")
         return Light(direction=source.direction, ambient=ambient), (source,)
     if not isinstance(data, list) or not all(isinstance(x, dict) for x in data):
         raise _Invalid(f"light must be a [light] table or [[light]] tables, got {_show(data)}")
@@ -608,6 +609,12 @@ def _read_lights(data: Any, course: bool = False) -> tuple[Light, tuple[LightSou
     if ambient > 1.0:
         raise _Invalid(f"[[light]] ambient terms add up to {ambient:g}, more than 1")
     sources = tuple(src for src, _ in read)
+    shadowing = sum(src.shadows for src in sources)
+    if course and shadowing:
+        raise _Invalid(f"[[light]] shadows = true has no meaning under {_COURSE} (the labs "
+                       "draw no shadows)")
+    if shadowing > MAX_SHADOWS:
+        raise _Invalid(f"[[light]]: at most {MAX_SHADOWS} lights cast shadows, got {shadowing}")
     first = sources[0].direction if sources[0].type == "directional" else None
     return Light(direction=first, ambient=ambient), sources
 
@@ -885,6 +892,7 @@ def apply_overrides(
     wrap: str | None = None,
     cull: str | None = None,
     specular: tuple[float, float | None] | None = None,
+    shadows: bool = False,
 ) -> Scene:
     """The command-line flags, applied to every object (docs/contract.md §2). None = not given.
 
@@ -893,6 +901,8 @@ def apply_overrides(
     like [image]. light: a light direction (non-zero), keeping the scene's ambient; with
     ``[[light]]`` tables it replaces the first light by a directional one of that direction
     (its color and intensity kept). specular: (ks, ns or None) for every object.
+    shadows: every directional light casts shadows (the default headlight becomes one
+    shadowing light; its shadows are hidden behind what casts them).
     For a scene loaded from a bare OBJ, a new size re-frames the default camera for the
     new aspect ratio, so the model still fits.
     """
@@ -905,6 +915,9 @@ def apply_overrides(
                                    "interpolate in screen space and read the nearest texel)")
             if normal_map not in (None, "none"):
                 raise _Invalid(f"--normal-map has no meaning under {_COURSE}")
+            if shadows:
+                raise _Invalid(f"--shadows has no meaning under {_COURSE} (the labs draw no "
+                               "shadows)")
         obj_vals: dict[str, Any] = {}
         if shading is not None:
             obj_vals["shading"] = _enum(shading, "--shading", SHADINGS)
@@ -948,6 +961,9 @@ def apply_overrides(
             _nonzero_direction(direction, "--light")
             new_light = dataclasses.replace(new_light, direction=direction)
         lights = _override_lights(scene, light)
+        if shadows:
+            lights = _with_shadows(
+                lights or scene_lights(dataclasses.replace(scene, light=new_light)))
         obj_vals.update(_override_material(specular))
     except _Invalid as e:
         raise RasterlabError(str(e)) from None
@@ -969,6 +985,19 @@ def _override_lights(scene: Scene, light: tuple[float, float, float] | None
                                       position=LightSource().position,
                                       attenuation=LightSource().attenuation),) + lights[1:]
     return lights
+
+
+def _with_shadows(lights: tuple[LightSource, ...]) -> tuple[LightSource, ...]:
+    """``--shadows``: every directional light of ``lights`` casts shadows."""
+    directional = sum(src.type == "directional" for src in lights)
+    if directional == 0:
+        raise _Invalid("--shadows: the scene has no directional light (only directional "
+                       "lights cast shadows)")
+    if directional > MAX_SHADOWS:
+        raise _Invalid(f"--shadows: {directional} directional lights, but at most "
+                       f"{MAX_SHADOWS} can cast shadows")
+    return tuple(dataclasses.replace(src, shadows=True) if src.type == "directional" else src
+                 for src in lights)
 
 
 def _override_material(specular: tuple[float, float | None] | None) -> dict[str, Any]:

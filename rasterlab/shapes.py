@@ -37,8 +37,10 @@ def uv_sphere(rings: int, segments: int, radius: float = 1.0) -> Mesh:
     a, b = idx[:-1, :-1], idx[:-1, 1:]
     c, d = idx[1:, :-1], idx[1:, 1:]
     # a-b on a ring toward the east, c-d the next ring south: (a, c, d) and (a, d, b) wind
-    # counter-clockwise seen from outside
-    tri = np.concatenate([np.stack([a, c, d], -1)[1:], np.stack([a, d, b], -1)[:-1]], 0)
+    # counter-clockwise seen from outside. At the north pole a and b are the same point, so
+    # (a, d, b) is degenerate there; at the south pole c and d are, and (a, c, d) is: each
+    # is left out on its pole's band (the caps stay closed)
+    tri = np.concatenate([np.stack([a, c, d], -1)[:-1], np.stack([a, d, b], -1)[1:]], 0)
     tri = tri.reshape(-1, 3)
     return _mesh(n * radius, uv, n, tri, tri, tri)
 

@@ -81,3 +81,31 @@ float specular_term(int model, vec3 n, vec3 l, vec3 e, float ns) {
 vec3 shade_lit(vec3 base, vec3 diffuse, vec3 specular, vec3 ambient) {
     return clamp(base * (diffuse + ambient) + specular, 0.0, 1.0);
 }
+
+// ---- shadow maps (docs/contract.md section 8, rasterlab.shadow) ----
+
+// World point p in a shadow map: (x, y, depth), x and y in texels from the map's
+// bottom-left corner, depth the window depth. m: the light's clip matrix (orthographic).
+// Twin: cpu_raster.shading.shadow_coords
+vec3 shadow_coords(mat4 m, vec3 p, float size) {
+    vec4 q = m * vec4(p, 1.0);
+    return vec3((q.x * 0.5 + 0.5) * size, (q.y * 0.5 + 0.5) * size, q.z * 0.5 + 0.5);
+}
+
+// The slope-scaled depth bias of a receiver with unit face normal n under a light of unit
+// direction l: texel_depth (SHADOW_BIAS_CONSTANT + SHADOW_BIAS_SLOPE min(tan, SHADOW_MAX_SLOPE)).
+// Twin: cpu_raster.shading.shadow_bias
+float shadow_bias(vec3 n, vec3 l, float texel_depth) {
+    float c = abs(n.x * l.x + n.y * l.y + n.z * l.z);
+    float t = SHADOW_MAX_SLOPE;
+    if (c > 0.0) {
+        t = min(sqrt(max(1.0 - c * c, 0.0)) / c, SHADOW_MAX_SLOPE);
+    }
+    return texel_depth * (SHADOW_BIAS_CONSTANT + SHADOW_BIAS_SLOPE * t);
+}
+
+// 1.0 where a receiver at window depth `depth` is lit, 0.0 in shadow (depth - bias > stored).
+// Twin: cpu_raster.shading.shadow_visible
+float shadow_visible(float depth, float bias, float stored) {
+    return depth - bias > stored ? 0.0 : 1.0;
+}

@@ -10,6 +10,13 @@ uniform vec3 u_light_direction[MAX_LIGHTS];
 uniform vec3 u_light_position[MAX_LIGHTS];
 uniform vec3 u_light_radiance[MAX_LIGHTS];
 uniform vec3 u_light_attenuation[MAX_LIGHTS];
+uniform int u_light_shadow[MAX_LIGHTS];      // its shadow map, -1: none
+uniform int u_shadow_count;                  // shadow maps, 0..MAX_SHADOWS
+uniform int u_shadow_light[MAX_SHADOWS];     // the light of each map
+uniform mat4 u_shadow_matrix[MAX_SHADOWS];   // world -> the light's clip space
+uniform float u_shadow_size;                 // texels per side of a map
+uniform float u_texel_depth;                 // rasterlab.shadow.texel_depth
+uniform sampler2D u_shadow_maps;             // float32 depths, map j in rows j S .. j S + S - 1
 uniform vec3 u_eye;
 uniform int u_specular_model;
 uniform vec3 u_ambient;         // the object's Ka times the scene's ambient
@@ -31,15 +38,28 @@ INTERP in vec4 v_tangent;
 INTERP in vec3 v_world;
 INTERP in float v_diffuse[MAX_LIGHTS];
 INTERP in vec3 v_specular;
+INTERP in float v_shadow_specular[MAX_SHADOWS];
 flat in vec3 v_face_normal;
 flat in vec3 v_face_center;
 
 out vec4 f_color;
 
-// The sums over the lights of L_k max(0, -n.l_k) (into diffuse) and L_k spec_k (into
-// specular) at p with normal n; unit: n is unit, else only its direction counts.
-// Twin: cpu_raster.fragment.light_sum
-void light_sum(vec3 n, bool unit, vec3 p, out vec3 diffuse, out vec3 specular) {
+// Shadow map j's factor at world point p: 1.0 lit (also outside the map), 0.0 in shadow.
+// Twin: cpu_raster.shading.shadow_factor
+float shadow_factor(int j, vec3 p, float bias) {
+    vec3 c = shadow_coords(u_shadow_matrix[j], p, u_shadow_size);
+    if (c.x >= 0.0 && c.y >= 0.0 && c.x < u_shadow_size && c.y < u_shadow_size) {
+        int row = int(c.y) + j * int(u_shadow_size);
+        return shadow_visible(c.z, bias, texelFetch(u_shadow_maps, ivec2(int(c.x), row), 0).r);
+    }
+    return 1.0;
+}
+
+// The sums over the lights of s_k L_k max(0, -n.l_k) (into diffuse) and s_k L_k spec_k
+// (into specular) at p with normal n, s_k = vis[k] the shadow factors; unit: n is unit,
+// else only its direction counts. Twin: cpu_raster.fragment.light_sum
+void light_sum(vec3 n, bool unit, vec3 p, float vis[MAX_LIGHTS], out vec3 diffuse,
+               out vec3 specular) {
     diffuse = vec3(0.0);
     specular = vec3(0.0);
     vec3 nn = n;
@@ -56,10 +76,11 @@ void light_sum(vec3 n, bool unit, vec3 p, out vec3 diffuse, out vec3 specular) {
             ? attenuation(u_light_attenuation[k],
                           light_distance(u_light_type[k], u_light_position[k], p))
             : 1.0;
-        float i = clamp(unit ? lambert(n, l) : lambert_normalized(n, l), 0.0, 1.0) * a;
+        float i = clamp(unit ? lambert(n, l) : lambert_normalized(n, l), 0.0, 1.0) * a * vis[k];
         diffuse += u_light_radiance[k] * i;
         if (u_highlights) {
-            specular += u_light_radiance[k] * (specular_term(u_specular_model, nn, l, e, u_ns) * a);
+            specular += u_light_radiance[k]
+                * (specular_term(u_specular_model, nn, l, e, u_ns) * a * vis[k]);
         }
     }
 }
@@ -73,22 +94,38 @@ void main() {
     if (u_has_specular_map) {
         ks = ks * texture(u_specular_map, v_uv).rgb;
     }
+    // the shadow maps at the pixel's world position, biased by its face's slope
+    float vis[MAX_LIGHTS];
+    for (int k = 0; k < MAX_LIGHTS; ++k) {
+        vis[k] = 1.0;
+    }
+    for (int j = 0; j < u_shadow_count; ++j) {
+        int k = u_shadow_light[j];
+        vis[k] = shadow_factor(j, v_world,
+                               shadow_bias(v_face_normal, u_light_direction[k], u_texel_depth));
+    }
     vec3 diffuse;
     vec3 specular;
     if (u_shading == SHADING_FLAT) {
-        light_sum(v_face_normal, true, v_face_center, diffuse, specular);
+        light_sum(v_face_normal, true, v_face_center, vis, diffuse, specular);
     } else if (u_shading == SHADING_GOURAUD) {
         diffuse = vec3(0.0);
         for (int k = 0; k < u_light_count; ++k) {
-            diffuse += u_light_radiance[k] * clamp(v_diffuse[k], 0.0, 1.0);
+            diffuse += u_light_radiance[k] * (clamp(v_diffuse[k], 0.0, 1.0) * vis[k]);
         }
         specular = v_specular;
+        if (u_highlights) {
+            for (int j = 0; j < u_shadow_count; ++j) {
+                int k = u_shadow_light[j];
+                specular += u_light_radiance[k] * (v_shadow_specular[j] * vis[k]);
+            }
+        }
     } else if (u_has_normal_map) {
         vec3 m = decode_normal(texture(u_normal_map, v_uv).rgb);
         vec3 n = perturb_normal(v_normal, v_tangent.xyz, v_tangent.w < 0.0 ? -1.0 : 1.0, m);
-        light_sum(n, true, v_world, diffuse, specular);
+        light_sum(n, true, v_world, vis, diffuse, specular);
     } else {
-        light_sum(v_normal, false, v_world, diffuse, specular);
+        light_sum(v_normal, false, v_world, vis, diffuse, specular);
     }
     // alpha 1 marks coverage (the framebuffer is cleared with alpha 0)
     f_color = vec4(shade_lit(base, diffuse, ks * specular, u_ambient), 1.0);

@@ -11,6 +11,7 @@ uniform vec3 u_light_direction[MAX_LIGHTS];
 uniform vec3 u_light_position[MAX_LIGHTS];
 uniform vec3 u_light_radiance[MAX_LIGHTS];
 uniform vec3 u_light_attenuation[MAX_LIGHTS];
+uniform int u_light_shadow[MAX_LIGHTS];      // its shadow map, -1: none
 uniform vec3 u_eye;
 uniform int u_specular_model;
 uniform float u_ns;
@@ -29,6 +30,7 @@ INTERP out vec4 v_tangent;
 INTERP out vec3 v_world;
 INTERP out float v_diffuse[MAX_LIGHTS];
 INTERP out vec3 v_specular;
+INTERP out float v_shadow_specular[MAX_SHADOWS];
 flat out vec3 v_face_normal;
 flat out vec3 v_face_center;
 
@@ -41,10 +43,14 @@ void main() {
     v_face_normal = a_face_normal;
     v_face_center = a_face_center;
     // Gouraud: per light the signed attenuated diffuse term at the corner (interpolated,
-    // clamped in the fragment shader), and the sum of the highlights
+    // clamped in the fragment shader), the sum of the highlights of the lights without a
+    // shadow map, and each shadowing light's a spec (shadowed per pixel)
     v_specular = vec3(0.0);
     for (int k = 0; k < MAX_LIGHTS; ++k) {
         v_diffuse[k] = 0.0;
+    }
+    for (int j = 0; j < MAX_SHADOWS; ++j) {
+        v_shadow_specular[j] = 0.0;
     }
     if (u_shading == SHADING_GOURAUD) {
         vec3 n = normalize(a_normal);
@@ -58,7 +64,12 @@ void main() {
                 : 1.0;
             v_diffuse[k] = lambert(n, l) * a;
             if (u_highlights) {
-                v_specular += u_light_radiance[k] * (specular_term(u_specular_model, n, l, e, u_ns) * a);
+                float h = specular_term(u_specular_model, n, l, e, u_ns) * a;
+                if (u_light_shadow[k] >= 0) {
+                    v_shadow_specular[u_light_shadow[k]] = h;
+                } else {
+                    v_specular += u_light_radiance[k] * h;
+                }
             }
         }
     }

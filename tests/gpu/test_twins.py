@@ -26,6 +26,7 @@ from cpu_raster import shading
 from gpu_ref.shaders import read_shader
 from rasterlab.enums import Wrap, glsl_defines, member
 from rasterlab.scene import MAX_LIGHTS
+from rasterlab.shadow import glsl_defines as shadow_defines
 
 SIDE = 64  # a SIDE x SIDE grid of cases per function
 EPS32 = float(np.finfo(np.float32).eps)
@@ -56,7 +57,7 @@ def fragment_source(n_inputs: int, body: str, extra: str = "") -> str:
         f"    vec4 in{k} = texelFetch(u_in{k}, ivec2(gl_FragCoord.xy), 0);\n"
         for k in range(n_inputs)
     )
-    defines = {**glsl_defines(), "MAX_LIGHTS": str(MAX_LIGHTS)}
+    defines = {**glsl_defines(), **shadow_defines(), "MAX_LIGHTS": str(MAX_LIGHTS)}
     return (
         "#version 330 core\n"
         + "".join(f"#define {k} {v}\n" for k, v in defines.items())

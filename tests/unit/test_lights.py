@@ -76,7 +76,9 @@ def test_single_light_table_stays_todays(tmp_path):
     ("[[light]]\ntype = \"point\"\n", "needs a position"),
     ("[[light]]\ndirection = [0, 0, 0]\n", "zero"),
     ("[[light]]\ntype = \"point\"\nposition = [0, 0, 1]\nshadows = true\n", "shadows"),
-    ("[[light]]\nshadows = true\n", "not implemented"),
+    ("".join("[[light]]\nshadows = true\n" for _ in range(5)), "at most 4 lights cast"),
+    ("[render]\nconventions = \"course\"\n[camera]\nfx = 100.0\nfy = 100.0\ncx = 50.0\n"
+     "cy = 50.0\n[light]\ndirection = [0, 0, -1]\nshadows = true\n", "no meaning"),
     ("[[light]]\nposition = [0, 0, 1]\n", "point light"),
     ("[[light]]\nintensity = -1\n", "intensity"),
     ("[[light]]\ncolour = [1, 2, 3]\n", "did you mean 'color'"),

@@ -1,0 +1,31 @@
+"""The CPU's shadow maps (docs/contract.md §8, :mod:`rasterlab.shadow`): each shadowing
+light's map drawn by this backend's own setup and rasterizer (the coverage rules of §4,
+no culling), keeping the nearest window depth per texel."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cpu_raster.raster import rasterize, setup_triangles
+from cpu_raster.threads import Workers
+from rasterlab.prepare import Prepared
+
+
+def shadow_maps(prep: Prepared, world: np.ndarray | None = None,
+                positions: np.ndarray | None = None, corners: np.ndarray | None = None, *,
+                workers: Workers | None = None) -> np.ndarray:
+    """(N, S, S) float32: the window depth of the nearest caster per texel of each of the
+    N shadowing lights' maps (S = ``prep.shadow_map_size``), rows from the BOTTOM (row 0
+    is the map's bottom, as GL stores it), 1.0 where nothing was drawn. (0, S, S) for a
+    scene without shadows. ``world``, ``positions``, ``corners``: the arrays to draw, as
+    :func:`~cpu_raster.raster.setup_triangles` takes them (default ``prep.world`` alone)."""
+    mats = prep.shadow_view_proj
+    size = int(prep.shadow_map_size)
+    n = 0 if mats is None else len(mats)
+    out = np.empty((n, size, size), np.float32)
+    for k in range(n):
+        setup = setup_triangles(prep.world if world is None else world, mats[k], size, size,
+                                False, positions=positions, corners=corners, workers=workers)
+        _, depth = rasterize(setup, size, size, workers=workers)
+        out[k] = depth[::-1]
+    return out
