@@ -471,6 +471,7 @@ def all_cases(workdir: Path) -> list[Case]:
     cases.append(Case("demo-scene", "the built-in demo scene", load_scene(None)))
     cases += _course_cases(workdir)
     cases += light_cases()
+    cases += shadow_cases()
     return cases
 
 
@@ -635,4 +636,136 @@ def light_cases() -> list[Case]:
             replace(_scene(objs, render=RenderSettings(interpolation=interp, specular=model)),
                     lights=lights),
         ))
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# Shadows (docs/contract.md §8, rasterlab.shadow), appended after the cases above
+# --------------------------------------------------------------------------------------------
+
+SHADOWS = Tolerance(
+    "DEFAULT's float32 rounding, and on shadow edges: a pixel whose shadow-map coordinates "
+    "land within float32 rounding of a texel boundary (or whose depth is within it of the "
+    "stored one) can read the neighbouring texel on the GPU; both backends draw the same "
+    "maps with the same coverage rules, so off the edges the shadows are the same.",
+    max_bad_fraction=0.002,
+)
+
+DISC_FLOOR_Y = -1.5  # the floor under the unit sphere of the disc case
+
+
+def _exact_shadow_disc(w: int, h: int, cam: Camera, ambient: float, floor_half: float,
+                       floor_color) -> Reference:
+    """The exact image of the shadow-disc case: a unit sphere at the origin lit from
+    straight above (Lambert, no occluder), over a floor y = DISC_FLOOR_Y whose points with
+    x^2 + z^2 < 1 are in the sphere's shadow (an exact disc of radius 1)."""
+    eye, d = pixel_rays(cam, w, h)
+    d /= np.linalg.norm(d, axis=-1, keepdims=True)
+    b = d @ eye
+    disc = b * b - (eye @ eye - 1.0)
+    on_sphere = disc > 0
+    t_s = -b - np.sqrt(np.where(on_sphere, disc, 0.0))
+    t_f = (DISC_FLOOR_Y - eye[1]) / np.where(d[..., 1] < 0, d[..., 1], -1.0)
+    q = eye + t_f[..., None] * d
+    on_floor = (d[..., 1] < 0) & (np.abs(q[..., 0]) < floor_half) \
+        & (np.abs(q[..., 2]) < floor_half) & ~on_sphere
+    n = eye + t_s[..., None] * d  # the unit sphere's point is its normal
+    lit = np.clip(n[..., 1], 0.0, 1.0)  # -n.l with l = (0, -1, 0)
+    shadowed = q[..., 0] ** 2 + q[..., 2] ** 2 < 1.0
+    fc = np.asarray(floor_color, np.float64) / 255.0
+    floor = fc * (ambient + np.where(shadowed, 0.0, 1.0))[..., None]
+    sphere = (ambient + lit)[..., None] * np.ones(3)
+    img = np.where(on_sphere[..., None], sphere, np.where(on_floor[..., None], floor, 0.0))
+    img = np.floor(np.clip(img, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
+    # classes: 0 background, 1 sphere, 2 lit floor, 3 floor in shadow; exact where a pixel's
+    # 5 x 5 neighbourhood is one class (two pixels from every edge, the tessellated outline
+    # and the shadow map's texels), and off the sphere's band 0 < -n.l < 0.1, where the
+    # slope bias is capped (tan > SHADOW_MAX_SLOPE) and self-shadowing may show
+    cls = np.where(on_sphere, 1, np.where(on_floor, np.where(shadowed, 3, 2), 0))
+    same = np.ones((h, w), bool)
+    pad = np.pad(cls, 2, mode="edge")
+    for dy in range(5):
+        for dx in range(5):
+            same &= pad[dy:dy + h, dx:dx + w] == cls
+    grazing = on_sphere & (n[..., 1] > 0.0) & (n[..., 1] < 0.1)
+    return Reference(img, same & ~grazing & (cls > 0), 2, 0.99,
+                     "the floor is flat-shaded under a light along its normal (exact: "
+                     "ambient, or ambient + 1 outside the disc); the sphere is Phong on "
+                     "256x512 segments, within 1 LSB of Lambert; two pixels from every edge "
+                     "and off the grazing band (0 < -n.l < 0.1, where the slope bias is "
+                     "capped)")
+
+
+def shadow_cases() -> list[Case]:
+    """A sphere's shadow on a floor against the exact disc; the shading modes with a
+    shadowing light; two shadowing lights; a real model's shadow."""
+    from rasterlab.scene import LightSource
+
+    out = []
+    w = h = 256
+    cam = Camera(eye=(0.0, 3.0, 4.2), target=(0.0, -0.7, 0.0), fov=45.0, near=1.0, far=12.0)
+    half, ambient, floor_color = 3.0, 0.25, (220, 200, 170)
+    floor = shapes.grid_plane(6, 6, (2 * half, 2 * half))
+    objs = (SceneObject(mesh=shapes.uv_sphere(256, 512), shading="phong", normals="file"),
+            SceneObject(mesh=floor, shading="flat", color=floor_color, rotate=(-90.0, 0.0, 0.0),
+                        translate=(0.0, DISC_FLOOR_Y, 0.0)))
+    scene = Scene(Image(w, h, (0, 0, 0)), cam, Light((0.0, -1.0, 0.0), ambient),
+                  RenderSettings(shadow_map_size=2048), objs,
+                  lights=(LightSource(direction=(0.0, -1.0, 0.0), shadows=True),))
+    out.append(Case("analytic-shadow-disc", "a unit sphere lit from straight above casts "
+                    "its shadow on a floor: against the exact disc of radius 1 (ray traced)",
+                    scene, SHADOWS,
+                    reference=_exact_shadow_disc(w, h, cam, ambient, half, floor_color)))
+    demo = assets_dir() / "demo"
+    tex = demo / "sphere_albedo.png"
+    sphere = shapes.uv_sphere(48, 96)
+    ground = shapes.grid_plane(4, 4, (3.0, 4.0), uv_repeat=3.0)
+    key = LightSource(direction=(0.65, -0.7, 0.1), shadows=True)  # shadows to the right
+    fill = LightSource(type="point", position=(1.2, 1.0, 1.5), color=(255, 200, 160),
+                       attenuation=(1.0, 0.2, 0.1))
+    for shading, interp in itertools.product(("flat", "gouraud", "phong"),
+                                             ("perspective", "affine")):
+        objs = [
+            SceneObject(mesh=sphere, shading=shading, texture=tex, translate=(-0.3, 0.1, 0.0),
+                        specular=(0.5, 0.5, 0.5), shininess=24.0),
+            SceneObject(mesh=ground, shading=shading, texture=tex, rotate=(-80.0, 0.0, 0.0),
+                        translate=(0.0, -0.8, -0.5), color=(255, 230, 200),
+                        specular=(0.3, 0.3, 0.3), shininess=8.0),
+        ]
+        out.append(Case(
+            f"shadow-{shading}-{interp}",
+            f"{shading} shading, {interp} interpolation: a textured sphere shadows a floor "
+            "under a directional light, with a highlight and an unshadowed point light",
+            replace(_scene(objs, render=RenderSettings(interpolation=interp,
+                                                       shadow_map_size=1024)),
+                    lights=(key, fill)), SHADOWS))
+    objs = [SceneObject(mesh=sphere, shading="phong", texture=tex, translate=(0.0, 0.2, 0.0),
+                        specular=(0.4, 0.4, 0.4)),
+            SceneObject(mesh=shapes.box(0.6), shading="gouraud", color=(120, 200, 160),
+                        translate=(0.9, -0.4, 0.4), rotate=(0.0, 30.0, 0.0),
+                        specular=(0.5, 0.5, 0.5)),
+            SceneObject(mesh=ground, shading="phong", color=(230, 230, 230),
+                        rotate=(-90.0, 0.0, 0.0), translate=(0.0, -0.8, -0.3))]
+    two = (LightSource(direction=(-0.5, -0.8, -0.3), color=(255, 230, 200), intensity=0.7,
+                       shadows=True),
+           LightSource(direction=(0.6, -0.7, -0.2), color=(160, 190, 255), intensity=0.6,
+                       shadows=True), fill)
+    out.append(Case("shadow-two-lights", "two shadowing directional lights of different "
+                    "colors and a point light: a sphere and a Gouraud box on a floor (two "
+                    "overlapping shadows, one of each color)",
+                    replace(_scene(objs, render=RenderSettings(shadow_map_size=1024)),
+                            lights=two), SHADOWS))
+    root = models_dir()
+    spot = None if root is None else root / "spot" / "spot_triangulated.obj"
+    if spot is not None and spot.is_file():
+        objs = [SceneObject(mesh=spot, shading="phong", rotate=(0.0, 150.0, 0.0)),
+                SceneObject(mesh=shapes.grid_plane(2, 2, (4.0, 4.0)), shading="phong",
+                            color=(200, 200, 210), rotate=(-90.0, 0.0, 0.0),
+                            translate=(0.0, -0.74, 0.0))]
+        out.append(Case("shadow-model-spot", "the spot cow (CC0, ../shared/models) casts "
+                        "its shadow on a floor under a directional light",
+                        replace(_scene(objs, camera=Camera(eye=(0.4, 1.6, 4.4), fov=40.0,
+                                                           target=(0.0, -0.3, 0.0))),
+                                lights=(LightSource(direction=(0.5, -0.8, -0.4),
+                                                    shadows=True),)), SHADOWS))
     return out

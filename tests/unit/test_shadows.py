@@ -1,0 +1,200 @@
+"""Shadow maps on the CPU (docs/contract.md §8, rasterlab.shadow): the matrices, the maps,
+the lookup, the bias, and the scene keys and flag that turn them on."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from cpu_raster import shading
+from cpu_raster.render import render
+from cpu_raster.shadow import shadow_maps
+from rasterlab import shapes
+from rasterlab.errors import RasterlabError
+from rasterlab.prepare import prepare_scene
+from rasterlab.scene import (
+    Camera,
+    Image,
+    Light,
+    LightSource,
+    RenderSettings,
+    Scene,
+    SceneObject,
+    apply_overrides,
+    load_scene,
+)
+from rasterlab.shadow import (
+    FAR,
+    NEAR,
+    SHADOW_BIAS_CONSTANT,
+    SHADOW_BIAS_SLOPE,
+    SHADOW_MAX_SLOPE,
+    scene_sphere,
+    shadow_matrices,
+    shadow_view_proj,
+    texel_depth,
+)
+
+DOWN = (0.0, -1.0, 0.0)
+
+
+def _sphere_over_floor(shading="phong", size=512, light=DOWN, shadows=True, w=160, h=120,
+                       floor_shading="flat") -> Scene:
+    objs = (SceneObject(mesh=shapes.uv_sphere(32, 64), shading=shading),
+            SceneObject(mesh=shapes.grid_plane(4, 4, (6.0, 6.0)), shading=floor_shading,
+                        color=(220, 200, 170), rotate=(-90.0, 0.0, 0.0),
+                        translate=(0.0, -1.5, 0.0)))
+    cam = Camera(eye=(0.0, 3.0, 4.2), target=(0.0, -0.7, 0.0), fov=45.0, near=1.0, far=12.0)
+    return Scene(Image(w, h, (0, 0, 0)), cam, Light(light, 0.25),
+                 RenderSettings(shadow_map_size=size), objs,
+                 lights=(LightSource(direction=light, shadows=shadows),))
+
+
+def test_matrices_fit_the_scene():
+    """Every corner lands inside the light's clip box with room to spare, and depth grows
+    along the direction of travel (the nearest caster has the smallest depth)."""
+    rng = np.random.default_rng(1)
+    world = rng.uniform(-3.0, 5.0, (200, 3, 3)) * [1.0, 0.2, 2.0]
+    d = np.array([0.3, -0.8, 0.5])
+    d /= np.linalg.norm(d)
+    m = shadow_matrices(world, d[None])[0].astype(np.float64)
+    q = np.c_[world.reshape(-1, 3), np.ones(600)] @ m.T
+    assert np.allclose(q[:, 3], 1.0)
+    assert np.abs(q[:, :3]).max() < 0.99
+    # depth (window) = (distance from the light's eye - near) / (far - near)
+    center, radius = scene_sphere(world)
+    eye = center - 2.0 * radius * d
+    dist = (world.reshape(-1, 3) - eye) @ d
+    np.testing.assert_allclose(q[:, 2] * 0.5 + 0.5, (dist - NEAR * radius)
+                               / ((FAR - NEAR) * radius), atol=1e-6)
+
+
+@pytest.mark.parametrize("d", [(0.0, -1.0, 0.0), (0.0, 0.0, 1.0), (1.0, 0.0, 0.0),
+                               (0.577, 0.577, -0.577)])
+def test_light_view_never_degenerate(d):
+    m = shadow_view_proj(np.array(d), np.zeros(3), 2.0)
+    assert np.isfinite(m).all() and abs(np.linalg.det(m[:3, :3])) > 1e-3
+
+
+def test_map_holds_the_nearest_depth_at_the_lookup_texel():
+    """The CPU's map (rows from the bottom) and shadow_coords agree: a point of the top
+    caster reads its own depth back (to the texel's slope), points beside it read 1.0."""
+    prep = prepare_scene(_sphere_over_floor(size=256))
+    maps = shadow_maps(prep)
+    assert maps.shape == (1, 256, 256) and maps.dtype == np.float32
+    m = tuple(float(x) for x in prep.shadow_view_proj[0].ravel())
+    # the sphere's top (0, 1, 0) and a floor point far from the sphere
+    for p in ((0.0, 1.0, 0.0), (2.5, -1.5, 2.5)):
+        x, y, d = shading.shadow_coords(m, p, 256.0)
+        stored = maps[0, int(y), int(x)]
+        assert abs(stored - d) < 2.0 * texel_depth(256), (p, stored, d)
+    # under the sphere the floor reads the sphere's (smaller) depth
+    x, y, d = shading.shadow_coords(m, (0.0, -1.5, 0.0), 256.0)
+    assert maps[0, int(y), int(x)] < d - 0.1
+    # the map's corners are beyond the scene's box: nothing drawn there
+    assert maps[0, 0, 0] == 1.0 and maps[0, -1, -1] == 1.0
+
+
+def test_no_shadows_no_maps():
+    prep = prepare_scene(_sphere_over_floor(shadows=False))
+    assert prep.shadow_view_proj.shape == (0, 4, 4)
+    assert shadow_maps(prep).shape[0] == 0
+
+
+@pytest.mark.parametrize("shading_mode", ["flat", "gouraud", "phong"])
+def test_shadow_under_the_sphere(shading_mode):
+    """Under a light from straight above, the floor under the sphere is dark (ambient
+    only) and the floor away from it keeps its lit color; the lit cap of the sphere is
+    what it is without shadows (no self-shadowing acne)."""
+    scene = _sphere_over_floor(shading_mode, floor_shading=shading_mode)
+    lit = render(dataclasses.replace(scene, lights=(LightSource(direction=DOWN),)))
+    shadowed = render(scene)
+    floor = np.round(np.array([220, 200, 170]) * 0.25)
+    # the floor point straight below the sphere: the image's column 80, the lowest
+    # sphere-free row is found from the coverage of the floor-only rows
+    col = shadowed.color[:, 80].astype(int)
+    below = np.flatnonzero(np.abs(col - floor).max(axis=1) <= 1)
+    assert below.size >= 5, "no shadow under the sphere"
+    assert (np.abs(lit.color[below, 80].astype(int) - floor).max(axis=1) > 50).all()
+    # the sphere's upper half (rows above its center) is unchanged
+    top = slice(0, 40)
+    assert np.array_equal(lit.color[top], shadowed.color[top])
+    # far from the sphere the floor is lit in both
+    assert np.array_equal(lit.color[-3:, :10], shadowed.color[-3:, :10])
+
+
+def test_headlight_shadows_hide_behind_their_casters():
+    """A light from the eye casts every shadow behind what casts it: the picture is the
+    one without shadows, except where the bias cap allows self-shadowing (grazing
+    faces, whose diffuse term is below 0.1)."""
+    scene = _sphere_over_floor(light=None)
+    scene = dataclasses.replace(scene, lights=(LightSource(direction=None, shadows=True),),
+                                light=Light(None, 0.25))
+    a = render(scene).color.astype(int)
+    b = render(dataclasses.replace(scene, lights=(LightSource(),))).color.astype(int)
+    diff = np.abs(a - b).max(axis=-1)
+    assert (diff > 0).mean() < 0.005 and diff.max() <= 26
+
+
+def test_bias_formula():
+    td = texel_depth(1024)
+    n = (0.0, 1.0, 0.0)
+    assert shading.shadow_bias(n, (0.0, -1.0, 0.0), td) == pytest.approx(
+        td * SHADOW_BIAS_CONSTANT)
+    s = np.sqrt(0.5)
+    assert shading.shadow_bias(n, (s, -s, 0.0), td) == pytest.approx(
+        td * (SHADOW_BIAS_CONSTANT + SHADOW_BIAS_SLOPE))
+    assert shading.shadow_bias(n, (1.0, 0.0, 0.0), td) == pytest.approx(
+        td * (SHADOW_BIAS_CONSTANT + SHADOW_BIAS_SLOPE * SHADOW_MAX_SLOPE))
+    assert texel_depth(1024) == pytest.approx(2.0 / (1024 * (FAR - NEAR)))
+    assert shading.shadow_visible(0.5, 0.01, 0.45) == 0.0
+    assert shading.shadow_visible(0.5, 0.01, 0.495) == 1.0
+
+
+def test_shadow_factor_outside_the_map_is_lit():
+    maps = np.zeros((1, 4, 4), np.float32)  # everything in the map is nearer
+    m = tuple(float(x) for x in np.eye(4).ravel())
+    assert shading.shadow_factor(maps, 0, m, (0.0, 0.0, 0.5), 4.0, 0.0) == 0.0
+    for p in ((1.5, 0.0, 0.5), (0.0, -1.01, 0.5), (-3.0, 3.0, 0.5)):
+        assert shading.shadow_factor(maps, 0, m, p, 4.0, 0.0) == 1.0
+
+
+def test_gouraud_highlight_of_a_shadowing_light_is_shadowed():
+    """Gouraud's corner highlight of a shadowing light is multiplied by the pixel's
+    shadow factor: a shiny floor in the sphere's shadow has no highlight."""
+    scene = _sphere_over_floor("gouraud", floor_shading="gouraud")
+    objs = tuple(dataclasses.replace(o, specular=(1.0, 1.0, 1.0), shininess=1.0)
+                 for o in scene.objects)
+    shiny = dataclasses.replace(scene, objects=objs)
+    a = render(shiny).color.astype(int)
+    matte = render(scene).color.astype(int)
+    col = a[:, 80]
+    floor = np.round(np.array([220, 200, 170]) * 0.25)
+    assert (np.abs(col - floor).max(axis=1) <= 1).sum() >= 5  # the shadow: ambient only
+    assert (a >= matte).all() and (a > matte).any()
+
+
+def test_scene_keys_and_flag(tmp_path):
+    (tmp_path / "m.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    p = tmp_path / "s.toml"
+    p.write_text("[[light]]\ndirection = [0, -1, 0]\nshadows = true\n[render]\n"
+                 "shadow_map_size = 64\n[[object]]\nmesh = \"m.obj\"\n")
+    s = load_scene(p)
+    assert s.lights[0].shadows and s.render.shadow_map_size == 64
+    prep = prepare_scene(s)
+    assert prep.shadow_view_proj.shape == (1, 4, 4)
+    # --shadows: every directional light; the default headlight becomes one
+    p.write_text("[[object]]\nmesh = \"m.obj\"\n")
+    s = apply_overrides(load_scene(p), shadows=True)
+    assert len(s.lights) == 1 and s.lights[0].shadows and s.lights[0].direction is None
+    s = apply_overrides(load_scene(p), shadows=True, light=(0.0, -1.0, 0.0))
+    assert s.lights[0].direction == (0.0, -1.0, 0.0) and s.lights[0].shadows
+    p.write_text("[[light]]\ntype = \"point\"\nposition = [0, 0, 2]\n[[object]]\n"
+                 "mesh = \"m.obj\"\n")
+    with pytest.raises(RasterlabError, match="no directional light"):
+        apply_overrides(load_scene(p), shadows=True)
+    p.write_text("".join("[[light]]\n" for _ in range(5)) + "[[object]]\nmesh = \"m.obj\"\n")
+    with pytest.raises(RasterlabError, match="at most 4"):
+        apply_overrides(load_scene(p), shadows=True)
