@@ -63,7 +63,7 @@ SCENE_TOML = """\
 # rasterlab demo scene, written by assets/make_demo.py (do not edit by hand: rerun the script).
 # A tiled, normal-mapped, shiny sphere (Phong, Blinn highlight), a parquet floor (Phong,
 # repeating texture) and a faceted cube (Gouraud with per-face normals), sharing one
-# z-buffer, under a white key light and a warm point light.
+# z-buffer, under a white key light that casts shadows and a warm point light.
 # Paths are relative to this file.
 
 [image]
@@ -82,6 +82,7 @@ far = 100.0
 [[light]]                          # the key light
 direction = [0.7, -0.55, -0.35]    # travels right, down, away: comes from the upper left front
 ambient = 0.15
+shadows = true                     # a shadow map: the sphere and cube shade the floor
 
 [[light]]                          # a warm fill, low on the right
 type = "point"
