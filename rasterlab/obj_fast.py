@@ -71,19 +71,19 @@ class FastScan(NamedTuple):
     data: bytes
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _is_space(c):
     # what str.split() treats as white space in ASCII, less the line ends \n and \r
     return c == 32 or c == 9 or c == 11 or c == 12 or (28 <= c <= 31)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _is_end(c):
     # the end of a line's content: LF, CR or the start of a comment
     return c == 10 or c == 13 or c == 35
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _float_at(b, i, n, pow10):
     """Parse the token at b[i:n] as a plain decimal (``[-+]?(D+.?D*|.D+)([eE][-+]?D+)?``).
 
@@ -153,7 +153,7 @@ def _float_at(b, i, n, pow10):
     return v, i, 0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _index_at(b, i, n):
     """An optionally signed decimal integer at b[i:]: (value, end, ok)."""
     neg = False
@@ -174,7 +174,7 @@ def _index_at(b, i, n):
     return (-v if neg else v), i, True
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _kind(b, j, k):
     """The kind of a line whose keyword is b[j:k]."""
     m = k - j
@@ -200,90 +200,140 @@ def _kind(b, j, k):
     return _OTHER
 
 
+# the counts of pass 1 per chunk (_count_chunk), and the bases pass 2 starts from
+_C_LINES, _C_V, _C_VT, _C_VN, _C_TRI, _C_POLY = 0, 1, 2, 3, 4, 5
+_NCOUNTS = 6
 
 
 @njit(cache=True, nogil=True)
-def _classify(b, lo, hi, line_start, line_end, start, kind):
-    """Pass 1 over physical lines lo..hi-1 (``line_start``/``line_end``: their bytes, the
-    line end excluded): each line's kind and where its content starts (after the keyword).
-    Only the first bytes of each line are read."""
-    for li in range(lo, hi):
-        i = line_start[li]
-        n = line_end[li]
-        while i < n:
-            c = b[i]
-            if not (c == 32 or c == 9 or c == 11 or c == 12 or (28 <= c <= 31)):
-                break
-            i += 1
-        j = i
-        while i < n:
-            c = b[i]
-            if c == 32 or c == 9 or c == 11 or c == 12 or (28 <= c <= 31) or c == 35:
-                break
-            i += 1
-        kind[li] = _kind(b, j, i)
-        start[li] = i
-
-
-@njit(cache=True, nogil=True)
-def _layout(kind):
-    """Each v / vt / vn line's row in its stream, and the v, vt, vn lines above every line
-    (L, 3); the three totals."""
-    nl = kind.shape[0]
-    row = np.empty(nl, np.int64)
-    before = np.empty((nl, 3), np.int64)
+def _count_chunk(b, lo, hi, counts):
+    """Pass 1 over the bytes lo..hi-1 (whole lines): ``counts`` (_NCOUNTS,) gets the lines,
+    the v / vt / vn lines, and the triangles and polygons (face lines of 3 or more vertex
+    tokens) the face lines will make, so that pass 2 writes every row in its place."""
+    lines = 0
     nv = 0
     nt = 0
     nn = 0
-    for li in range(nl):
-        k = kind[li]
-        before[li, 0] = nv
-        before[li, 1] = nt
-        before[li, 2] = nn
-        row[li] = -1
-        if k == _V:
-            row[li] = nv
+    ntri = 0
+    npoly = 0
+    i = lo
+    while i < hi:
+        while i < hi and _is_space(b[i]):
+            i += 1
+        j = i
+        while i < hi:
+            c = b[i]
+            if _is_space(c) or c == 35 or c == 10:
+                break
+            i += 1
+        k = _kind(b, j, i)
+        if k == _F:
+            tokens = 0
+            in_token = False
+            while i < hi:
+                c = b[i]
+                if c == 10 or c == 35:
+                    break
+                if _is_space(c):
+                    in_token = False
+                elif not in_token:
+                    in_token = True
+                    tokens += 1
+                i += 1
+            if tokens >= 3:
+                ntri += tokens - 2
+                npoly += 1
+        elif k == _V:
             nv += 1
         elif k == _VT:
-            row[li] = nt
             nt += 1
         elif k == _VN:
-            row[li] = nn
             nn += 1
-    return row, before, nv, nt, nn
+        while i < hi and b[i] != 10:
+            i += 1
+        lines += 1
+        i += 1  # past the LF
+    counts[_C_LINES] = lines
+    counts[_C_V] = nv
+    counts[_C_VT] = nt
+    counts[_C_VN] = nn
+    counts[_C_TRI] = ntri
+    counts[_C_POLY] = npoly
 
 
-# line_status codes of pass 2
-_ST_OK, _ST_DECLINE, _ST_HARD, _ST_SHORT, _ST_FACE = 0, 1, 2, 3, 4
+@njit(cache=True, nogil=True, inline="always")
+def _grow(a, n):
+    """``a`` (rows, C) int64, or a copy with twice the rows when row n does not fit."""
+    if n < a.shape[0]:
+        return a
+    out = np.empty((2 * a.shape[0], a.shape[1]), np.int64)
+    out[:n] = a[:n]
+    return out
 
 
 @njit(cache=True, nogil=True)
-def _parse_lines(b, lo, hi, start, line_end, kind, row, before, pow10, pos, uv, nrm,
-                 line_status, max_index):
-    """Pass 2 over lines lo..hi-1 (a chunk; chunks run on threads): the numbers of v / vt /
-    vn lines into their rows; the face lines fanned into triangles, returned for the chunk
-    as (face_pos, face_uv, face_nrm (T, 3) int32, polygon (T,) int64 counted within the
-    chunk). ``line_status`` gets a code per line (_ST_*); ``max_index`` (3,) the largest
-    0-based index of each stream met."""
-    cap = 1024
-    fp = np.empty((cap, 3), np.int32)
-    ft = np.empty((cap, 3), np.int32)
-    fn = np.empty((cap, 3), np.int32)
-    owner = np.empty(cap, np.int64)
-    ntri = 0
-    npoly = 0
+def _parse_chunk(b, lo, hi, base, pow10, pos, uv, nrm, fp, ft, fn, owner, max_index):
+    """Pass 2 over the bytes lo..hi-1 (whole lines), which start at the counts ``base``
+    (_NCOUNTS,) of pass 1 (the lines, v / vt / vn rows, triangles and polygons before
+    them): the numbers of v / vt / vn lines into their rows of pos, uv, nrm; the face lines
+    fanned into triangles, their rows of fp, ft, fn (int32) and owner (their polygon).
+    ``max_index`` (3,) gets the largest 0-based index of each stream met.
+
+    Returns (ok, other (K, 4) int64: start byte, end byte, line number and polygons before
+    it of the lines left to the general line handler; short (S,) int64: the line numbers of
+    faces with fewer than 3 vertices; hard (H, 5) int64: stream (_V / _VT / _VN), row,
+    column, start and end byte of the numbers left to Python's float). ok is False when the
+    general parser must read the file (the other arrays are then empty)."""
+    other = np.empty((16, 4), np.int64)
+    short = np.empty((16, 1), np.int64)
+    hard = np.empty((16, 5), np.int64)
+    n_other = 0
+    n_short = 0
+    n_hard = 0
+    line_no = base[_C_LINES]
+    rv = base[_C_V]
+    rt = base[_C_VT]
+    rn = base[_C_VN]
+    ntri = base[_C_TRI]
+    tri_end = fp.shape[0]
+    npoly = base[_C_POLY]
     mp = np.int64(-1)
     mt = np.int64(-1)
     mn = np.int64(-1)
-    for li in range(lo, hi):
-        k = kind[li]
-        if k != _V and k != _VT and k != _VN and k != _F:
-            continue
-        i = start[li]
-        n = line_end[li]
-        st = _ST_OK
-        if k != _F:
-            r = row[li]
+    ok = True
+    i = lo
+    while i < hi:
+        line_start = i
+        line_no += 1
+        while i < hi and _is_space(b[i]):
+            i += 1
+        j = i
+        while i < hi:
+            c = b[i]
+            if _is_space(c) or c == 35 or c == 10:
+                break
+            i += 1
+        k = _kind(b, j, i)
+        n = hi  # the numbers and indices end at the LF (or a comment)
+        if k == _OTHER:
+            while i < hi and b[i] != 10:
+                i += 1
+            other = _grow(other, n_other)
+            other[n_other, 0] = line_start
+            other[n_other, 1] = i
+            other[n_other, 2] = line_no
+            other[n_other, 3] = npoly
+            n_other += 1
+        elif k == _V or k == _VT or k == _VN:
+            if k == _V:
+                r = rv
+                rv += 1
+            elif k == _VT:
+                r = rt
+                rt += 1
+            else:
+                r = rn
+                rn += 1
             nmax = 7 if k == _V else 3
             nmin = 1 if k == _VT else 3
             keep = 2 if k == _VT else 3
@@ -291,20 +341,27 @@ def _parse_lines(b, lo, hi, start, line_end, kind, row, before, pow10, pos, uv, 
             while True:
                 while i < n and _is_space(b[i]):
                     i += 1
-                if i >= n or b[i] == 35:
+                if i >= n or b[i] == 35 or b[i] == 10:
                     break
                 if cnt >= nmax:
-                    st = _ST_DECLINE
+                    ok = False
                     break
+                tok = i
                 v, i, fs = _float_at(b, i, n, pow10)
                 if fs == 2:
-                    st = _ST_DECLINE
+                    ok = False
                     break
                 if fs == 1:
-                    st = _ST_HARD
+                    hard = _grow(hard, n_hard)
+                    hard[n_hard, 0] = k
+                    hard[n_hard, 1] = r
+                    hard[n_hard, 2] = cnt
+                    hard[n_hard, 3] = tok
+                    hard[n_hard, 4] = i
+                    n_hard += 1
                     v = 0.0
                 elif not abs(v) <= MAX_COORDINATE:
-                    st = _ST_DECLINE
+                    ok = False
                     break
                 if cnt < keep:
                     if k == _V:
@@ -314,26 +371,28 @@ def _parse_lines(b, lo, hi, start, line_end, kind, row, before, pow10, pos, uv, 
                     else:
                         nrm[r, cnt] = v
                 cnt += 1
-            if st != _ST_DECLINE and cnt < nmin:
-                st = _ST_DECLINE
-            if st != _ST_DECLINE and k == _VT and cnt == 1:
+            if not ok or cnt < nmin:
+                ok = False
+                break
+            if k == _VT and cnt == 1:
                 uv[r, 1] = 0.0
-        else:
-            nv_before = before[li, 0]
-            nt_before = before[li, 1]
-            nn_before = before[li, 2]
+        elif k == _F:
+            nv_before = rv
+            nt_before = rt
+            nn_before = rn
             m = 0
             form = -1
+            first_tri = ntri
+            fmp = fmt = fmn = np.int64(-1)  # the face's largest indices
             p0 = t0 = n0 = np.int64(-1)
             p1 = t1 = n1 = np.int64(-1)
             while True:
                 while i < n and _is_space(b[i]):
                     i += 1
-                if i >= n or b[i] == 35:
+                if i >= n or b[i] == 35 or b[i] == 10:
                     break
                 p, i, ok = _index_at(b, i, n)
                 if not ok:
-                    st = _ST_DECLINE
                     break
                 t = np.int64(0)
                 q = np.int64(0)
@@ -343,78 +402,66 @@ def _parse_lines(b, lo, hi, start, line_end, kind, row, before, pow10, pos, uv, 
                     if i < n and b[i] == 47:
                         i += 1
                         if i >= n or not (48 <= b[i] <= 57 or b[i] == 45 or b[i] == 43):
-                            st = _ST_DECLINE  # "1//" with nothing after
+                            ok = False  # "1//" with nothing after
                             break
                         q, i, ok = _index_at(b, i, n)
                         f = 2
                     else:
                         if i >= n or not (48 <= b[i] <= 57 or b[i] == 45 or b[i] == 43):
-                            st = _ST_DECLINE  # "1/" with nothing after
+                            ok = False  # "1/" with nothing after
                             break
                         t, i, ok = _index_at(b, i, n)
                         f = 1
                         if ok and i < n and b[i] == 47:
                             i += 1
                             if i >= n or not (48 <= b[i] <= 57 or b[i] == 45 or b[i] == 43):
-                                st = _ST_DECLINE  # "1/2/"
+                                ok = False  # "1/2/"
                                 break
                             q, i, ok = _index_at(b, i, n)
                             f = 3
                     if not ok:
-                        st = _ST_DECLINE
                         break
-                if i < n and not (_is_space(b[i]) or b[i] == 35):
-                    st = _ST_DECLINE
+                if i < n and not (_is_space(b[i]) or b[i] == 35 or b[i] == 10):
+                    ok = False
                     break
                 if form == -1:
                     form = f
                 elif f != form:
-                    st = _ST_DECLINE
+                    ok = False
                     break
                 has_t = f == 1 or f == 3
                 has_n = f == 2 or f == 3
                 if p == 0 or (has_t and t == 0) or (has_n and q == 0):
-                    st = _ST_DECLINE
+                    ok = False
                     break
                 # negative indices count back from the elements read so far
                 p = p + nv_before if p < 0 else p - 1
                 if p < 0:
-                    st = _ST_DECLINE
+                    ok = False
                     break
-                mp = max(mp, p)
+                fmp = max(fmp, p)
                 if has_t:
                     t = t + nt_before if t < 0 else t - 1
                     if t < 0:
-                        st = _ST_DECLINE
+                        ok = False
                         break
-                    mt = max(mt, t)
+                    fmt = max(fmt, t)
                 else:
                     t = -1
                 if has_n:
                     q = q + nn_before if q < 0 else q - 1
                     if q < 0:
-                        st = _ST_DECLINE
+                        ok = False
                         break
-                    mn = max(mn, q)
+                    fmn = max(fmn, q)
                 else:
                     q = -1
                 if m == 0:
                     p0, t0, n0 = p, t, q
                 elif m >= 2:
-                    if ntri >= fp.shape[0]:
-                        cap = 2 * fp.shape[0]
-                        fp2 = np.empty((cap, 3), np.int32)
-                        fp2[:ntri] = fp[:ntri]
-                        fp = fp2
-                        ft2 = np.empty((cap, 3), np.int32)
-                        ft2[:ntri] = ft[:ntri]
-                        ft = ft2
-                        fn2 = np.empty((cap, 3), np.int32)
-                        fn2[:ntri] = fn[:ntri]
-                        fn = fn2
-                        ow2 = np.empty(cap, np.int64)
-                        ow2[:ntri] = owner[:ntri]
-                        owner = ow2
+                    if ntri >= tri_end:
+                        ok = False  # more triangles than pass 1 counted: not expected
+                        break
                     fp[ntri, 0] = p0
                     fp[ntri, 1] = p1
                     fp[ntri, 2] = p
@@ -428,29 +475,49 @@ def _parse_lines(b, lo, hi, start, line_end, kind, row, before, pow10, pos, uv, 
                     ntri += 1
                 p1, t1, n1 = p, t, q
                 m += 1
-            if st == _ST_OK:
-                if m >= 3:
-                    st = _ST_FACE
-                    npoly += 1
-                else:
-                    st = _ST_SHORT
-                    # a short face's triangles were not made (m < 3); its indices are
-                    # not checked by the general parser either
-        line_status[li] = st
+            if not ok:
+                break
+            if m >= 3:
+                # a short face's indices are not checked, by the general parser either
+                mp = max(mp, fmp)
+                mt = max(mt, fmt)
+                mn = max(mn, fmn)
+                npoly += 1
+            else:
+                ntri = first_tri
+                short = _grow(short, n_short)
+                short[n_short, 0] = line_no
+                n_short += 1
+        while i < hi and b[i] != 10:  # a comment, or the rest of a line not read
+            i += 1
+        i += 1  # past the LF
+    if ok and (ntri != base[_C_TRI + _NCOUNTS] or npoly != base[_C_POLY + _NCOUNTS]):
+        ok = False  # pass 1 counted otherwise: not expected
     max_index[0] = mp
     max_index[1] = mt
     max_index[2] = mn
-    return fp[:ntri], ft[:ntri], fn[:ntri], owner[:ntri]
+    if not ok:
+        n_other = n_short = n_hard = 0
+    return ok, other[:n_other], short[:n_short, 0], hard[:n_hard]
 
 
-def _chunks(nlines: int, parts: int) -> list[tuple[int, int]]:
-    bounds = np.linspace(0, nlines, parts + 1).astype(np.int64)
-    return [(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:], strict=True) if b > a]
+def _byte_chunks(data: bytes, parts: int) -> list[tuple[int, int]]:
+    """``parts`` ranges of about equal size covering data, each made of whole lines."""
+    n = len(data)
+    cuts = [0]
+    for k in range(1, parts):
+        at = data.find(b"\n", k * n // parts) + 1
+        if at <= 0:
+            break
+        if at > cuts[-1] and at < n:
+            cuts.append(at)
+    cuts.append(n)
+    return [(a, b) for a, b in zip(cuts[:-1], cuts[1:], strict=True) if b > a]
 
 
 def _run_parts(nthreads: int, nparts: int, work) -> None:
     if nthreads > 1 and nparts > 1:
-        with ThreadPoolExecutor(nthreads) as pool:
+        with ThreadPoolExecutor(min(nthreads, nparts)) as pool:
             list(pool.map(work, range(nparts)))
     else:
         for c in range(nparts):
@@ -465,6 +532,11 @@ def _threads() -> int:
         return max(1, len(os.sched_getaffinity(0)))
     except AttributeError:  # pragma: no cover - not Linux
         return max(1, os.cpu_count() or 1)
+
+
+#: Below this many bytes a file is read in one piece on one thread (unless ``threads``
+#: is given), where starting threads costs more than it gains.
+SERIAL_BYTES = 1 << 20
 
 
 def scan_bytes(data: bytes, threads: int | None = None) -> FastScan | None:
@@ -488,61 +560,49 @@ def scan_bytes(data: bytes, threads: int | None = None) -> FastScan | None:
             return None  # CR line ends: the general parser reads them
         data = data.replace(b"\r\n", b"\n")  # the same lines, the same numbers
     b = np.frombuffer(data, dtype=np.uint8)
-    nlines = data.count(b"\n") + 1
-    line_end = np.empty(nlines, np.int64)
-    line_end[:-1] = np.flatnonzero(b == 10)
-    line_end[-1] = b.size
-    line_start = np.empty(nlines, np.int64)
-    line_start[0] = 0
-    line_start[1:] = line_end[:-1] + 1
-    start = np.empty(nlines, np.int64)
-    kind = np.empty(nlines, np.uint8)
-    nthreads = threads or _threads()
-    parts = _chunks(nlines, 4 * nthreads)
-    _run_parts(nthreads, len(parts), lambda c: _classify(
-        b, parts[c][0], parts[c][1], line_start, line_end, start, kind))
-    row, before, nv, nt, nn = _layout(kind)
+    if threads is None and len(data) < SERIAL_BYTES:
+        nthreads, parts = 1, [(0, len(data))]
+    else:
+        nthreads = threads or _threads()
+        parts = _byte_chunks(data, 4 * nthreads)
+    counts = np.zeros((len(parts) + 1, _NCOUNTS), np.int64)
+    _run_parts(nthreads, len(parts), lambda c: _count_chunk(b, parts[c][0], parts[c][1],
+                                                            counts[c + 1]))
+    # each chunk's bases (the counts before it), then its own counts' end (for the check)
+    ends = np.cumsum(counts, axis=0)
+    bases = np.concatenate([ends[:-1], ends[1:]], axis=1)
+    nv, nt, nn, ntri = (int(ends[-1, c]) for c in (_C_V, _C_VT, _C_VN, _C_TRI))
     pos = np.empty((nv, 3))
     uv = np.empty((nt, 2))
     nrm = np.empty((nn, 3))
-    line_status = np.zeros(nlines, np.uint8)
+    fp = np.empty((ntri, 3), np.int32)
+    ft = np.empty((ntri, 3), np.int32)
+    fn = np.empty((ntri, 3), np.int32)
+    owner = np.empty(ntri, np.int64)
     max_index = np.full((len(parts), 3), -1, np.int64)
-    faces: list = [None] * len(parts)
+    results: list = [None] * len(parts)
 
     def work(c: int) -> None:
-        faces[c] = _parse_lines(b, parts[c][0], parts[c][1], start, line_end, kind, row,
-                                before, _POW10, pos, uv, nrm, line_status, max_index[c])
+        results[c] = _parse_chunk(b, parts[c][0], parts[c][1], bases[c], _POW10, pos, uv,
+                                  nrm, fp, ft, fn, owner, max_index[c])
 
     _run_parts(nthreads, len(parts), work)
-    if (line_status == _ST_DECLINE).any():
+    if not all(r[0] for r in results):
         return None
     top = max_index.max(axis=0)
     if top[0] >= nv or top[1] >= nt or top[2] >= nn:
         return None  # an index out of range: the general parser says which
-    npoly = [int(np.count_nonzero(line_status[lo:hi] == _ST_FACE)) for lo, hi in parts]
-    if sum(npoly) == 0:
+    if ends[-1, _C_POLY] == 0:
         return None  # no faces: the general parser says so
-    poly_first = np.cumsum([0] + npoly[:-1])
-    fp = np.concatenate([f[0] for f in faces])
-    ft = np.concatenate([f[1] for f in faces])
-    fn = np.concatenate([f[2] for f in faces])
-    owner = np.concatenate([f[3] + poly_first[c] for c, f in enumerate(faces)])
-    for li in np.flatnonzero(line_status == _ST_HARD).tolist():
-        target, keep = {_V: (pos, 3), _VT: (uv, 2), _VN: (nrm, 3)}[int(kind[li])]
-        body = data[int(start[li]):int(line_end[li])].split(b"#", 1)[0]
-        for col, tok in enumerate(body.decode("utf-8").split()):
-            v = float(tok)
+    targets = {_V: (pos, 3), _VT: (uv, 2), _VN: (nrm, 3)}
+    for r in results:
+        for kind, row, col, s0, s1 in r[3].tolist():
+            v = float(data[s0:s1])
             if not abs(v) <= MAX_COORDINATE:
                 return None
+            target, keep = targets[kind]
             if col < keep:
-                target[int(row[li]), col] = v
-    other_li = np.flatnonzero(kind == _OTHER)
-    other = np.empty((len(other_li), 4), np.int64)
-    if len(other_li):
-        polys_before = np.cumsum(line_status == _ST_FACE) - (line_status == _ST_FACE)
-        other[:, 0] = line_start[other_li]
-        other[:, 1] = line_end[other_li]
-        other[:, 2] = other_li + 1
-        other[:, 3] = polys_before[other_li]
-    short = np.flatnonzero(line_status == _ST_SHORT) + 1
+                target[row, col] = v
+    other = np.concatenate([r[1] for r in results])
+    short = np.concatenate([r[2] for r in results])
     return FastScan(pos, uv, nrm, fp, ft, fn, owner, other, short, data)

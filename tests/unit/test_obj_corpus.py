@@ -520,3 +520,85 @@ def test_non_ascii_lines_parsers_agree(line: str):
     fast = _outcome(lambda: parse_obj_text(text, CORPUS / "u.obj", parser="fast"))
     general = _outcome(lambda: parse_obj_text(text, CORPUS / "u.obj", parser="general"))
     assert fast == general
+
+
+def _mixed_file(seed: int, n_groups: int = 60, trailing_newline: bool = True) -> str:
+    """Every kind of line the fast path reads or hands on, shuffled through the file, so
+    that chunk boundaries fall between and after all of them: numbers that need Python's
+    float (long mantissas, exponents beyond ±22, 19+ digits), comments after numbers and
+    indices, blank and silent lines, usemtl / unknown lines, short faces, negative indices
+    and n-gons."""
+    rng = np.random.default_rng(seed)
+    hard = ["3.84731607e-19", "-1.15419482e-18", "0.30000000000000004", "9007199254740993",
+            "123456789012345678901", "1e-300", "4.9e-324", "1.7976931348623157e-300",
+            "12345678901234567.5", "0.000000000000000000000000012", "1e22", "1e23", "-0"]
+    lines: list[str] = []
+    nv = nt = nn = 0
+    for g in range(n_groups):
+        k = int(rng.integers(3, 7))
+        for _ in range(k):
+            x, y, z = (hard[int(rng.integers(len(hard)))] if rng.random() < 0.15
+                       else f"{v:.{int(rng.integers(1, 18))}g}" for v in rng.normal(size=3))
+            lines.append(f"v {x} {y} {z}" + (" # after" if rng.random() < 0.1 else ""))
+            lines.append(f"vt {x} {y}" if rng.random() < 0.8 else f"vt {y}")
+            lines.append(f"vn {z}\t{y} {x}#c")
+        nv, nt, nn = nv + k, nt + k, nn + k
+        if rng.random() < 0.5:
+            idx = [f"{nv - k + i + 1}/{nt - k + i + 1}/{nn - k + i + 1}" for i in range(k)]
+        else:
+            idx = [f"{i - k}/{i - k}/{i - k}" for i in range(k)]
+        lines.append("f " + " ".join(idx) + (" # quad or more" if k > 3 else ""))
+        r = rng.random()
+        if r < 0.1:
+            lines.append(f"f {nv} {nv - 1}")  # short: skipped with a warning
+        elif r < 0.25:
+            lines.append(f"usemtl m{g % 3}")
+        elif r < 0.35:
+            lines += ["", "   ", "# a comment", "s off", "g part"]
+        elif r < 0.4:
+            lines.append("l 1 2")  # an element the general line handler warns about
+    return "\n".join(lines) + ("\n" if trailing_newline else "")
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+@pytest.mark.parametrize("trailing_newline", [True, False])
+def test_chunked_scan_any_thread_count_gives_the_general_arrays(seed, trailing_newline):
+    """The fast path reads a file in chunks of whole lines (two passes: counts, then the
+    numbers in place): any number of chunks and threads gives the general parser's arrays
+    and messages, byte for byte, and the fast path does read the file."""
+    text = _mixed_file(seed, trailing_newline=trailing_newline)
+    data = text.encode("ascii")
+    general = _outcome(lambda: parse_obj_text(text, CORPUS / "mixed.obj", parser="general"))
+    assert general[0] == "mesh"
+    assert _outcome(lambda: parse_obj_text(text, CORPUS / "mixed.obj", parser="fast")) == general
+    first = None
+    for threads in (1, 2, 3, 7, 40):
+        scanned = obj_fast.scan_bytes(data, threads=threads)
+        assert scanned is not None
+        got = [a.tobytes() for a in scanned[:9]]
+        for a, want in zip(got[:6], general[1:7], strict=True):
+            assert a == want
+        if first is None:
+            first = got
+        assert got == first  # tri_owner, other lines, short faces too
+
+
+@pytest.mark.parametrize("number", [
+    "3.84731607e-19", "1.15419482e-18", "0.30000000000000004", "9007199254740993",
+    "9007199254740992", "123456789012345678", "1234567890123456789", "1e22", "1e-22", "1e23",
+    "1e-23", "4.9e-324", "2.2250738585072014e-308", "0.1e1", "100000000000000000000e-20",
+    "0.000001e+5", "00000000000000000000000000001.5", "1.00000000000000011102230246251565",
+])
+def test_long_and_hard_numbers_in_every_stream(number: str):
+    """Numbers the exact fast conversion leaves to Python's float (or just takes): the same
+    doubles as the general parser in v, vt and vn lines, as the first and the last column."""
+    text = (f"v {number} 0 -{number}\nv 1 {number} 0\nv 0 1 0\nvt {number} -{number} 7\n"
+            f"vn -{number} {number} {number}\nf 1 2 3\n")
+    general = _outcome(lambda: parse_obj_text(text, CORPUS / "n.obj", parser="general"))
+    assert general[0] == "mesh"
+    scanned = obj_fast.scan_bytes(text.encode())
+    assert scanned is not None
+    assert scanned.positions.tobytes() == general[1]
+    assert scanned.uvs.tobytes() == general[2]
+    assert scanned.normals.tobytes() == general[3]
+    assert float(number) in scanned.positions
