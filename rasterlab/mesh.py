@@ -80,11 +80,42 @@ def face_normals(corners: np.ndarray) -> np.ndarray:
     return unit_rows(np.cross(c[:, 1] - c[:, 0], c[:, 2] - c[:, 0]))
 
 
+#: Triangles per block in :func:`face_normals_indexed`: the temporaries of a block stay in
+#: the caches, and their memory is reused from one block to the next instead of being
+#: allocated for the whole mesh.
+BLOCK = 1 << 14
+
+
+def face_normals_indexed(points: np.ndarray, faces: np.ndarray,
+                         dtype: type = np.float64) -> np.ndarray:
+    """``face_normals(points[faces])`` as ``dtype``, computed by blocks of BLOCK triangles:
+    the same arithmetic on the same values, row by row, so the same bits, without the
+    (F, 3, 3) corners. points (P, 3) float, faces (F, 3) int -> (F, 3)."""
+    out = np.empty((len(faces), 3), dtype)
+    for s in range(0, len(faces), BLOCK):
+        out[s:s + BLOCK] = face_normals(np.take(points, faces[s:s + BLOCK], axis=0))
+    return out
+
+
+def gather_rows(table: np.ndarray, index: np.ndarray, dtype: type = np.float32) -> np.ndarray:
+    """``table[index].astype(dtype)`` (the cast of each element commutes with the gather),
+    without the full-size table[index] in the table's dtype; by ``np.take``, a few times
+    faster than fancy indexing for rows. table (K, C), index (...) int -> (..., C)."""
+    return np.take(np.ascontiguousarray(table, dtype), index, axis=0)
+
+
 def averaged_normals(positions: np.ndarray, face_pos: np.ndarray) -> np.ndarray:
     """Per-position normals: the unit sum of the unit normals of every triangle that uses
-    the position (docs/contract.md §4). positions (P, 3), face_pos (F, 3) int -> (P, 3) float64."""
-    fn = face_normals(positions[face_pos])
-    return unit_rows(_scatter_add(face_pos.T.reshape(-1), np.tile(fn, (3, 1)), len(positions)))
+    the position (docs/contract.md §4). positions (P, 3), face_pos (F, 3) int -> (P, 3) float64.
+
+    The sums are made as ``np.add.at`` adds (corner 0 of every face in face order, then
+    corner 1, then corner 2), by ``np.bincount`` per column."""
+    fn = face_normals_indexed(positions, face_pos)
+    index = face_pos.T.reshape(-1)
+    out = np.empty((len(positions), 3))
+    for c in range(3):
+        out[:, c] = np.bincount(index, weights=np.tile(fn[:, c], 3), minlength=len(positions))
+    return unit_rows(out)
 
 
 def _scatter_add(index: np.ndarray, values: np.ndarray, n: int) -> np.ndarray:
@@ -154,10 +185,13 @@ def vertex_normals_model(mesh: Mesh, mode: str) -> tuple[np.ndarray, np.ndarray]
     return averaged_normals(mesh.positions, mesh.face_pos), mesh.face_pos
 
 
-def corner_uvs(mesh: Mesh) -> np.ndarray:
-    """(F, 3, 2) float64 texture coordinates per corner; (0, 0) where a face has none."""
+def corner_uvs(mesh: Mesh, dtype: type = np.float64) -> np.ndarray:
+    """(F, 3, 2) texture coordinates per corner as ``dtype``; (0, 0) where a face has none."""
     if mesh.uvs.shape[0] == 0:
-        return np.zeros(mesh.face_pos.shape + (2,))
-    uv = mesh.uvs[np.maximum(mesh.face_uv, 0)]
-    uv[mesh.face_uv < 0] = 0.0
-    return uv
+        return np.zeros(mesh.face_pos.shape + (2,), dtype)
+    missing = mesh.face_uv < 0
+    if missing.any():
+        uv = gather_rows(mesh.uvs, np.maximum(mesh.face_uv, 0), dtype)
+        uv[missing] = 0.0
+        return uv
+    return gather_rows(mesh.uvs, mesh.face_uv, dtype)

@@ -168,14 +168,16 @@ def light_rows(lights: tuple[LightSource, ...], headlight: np.ndarray) -> np.nda
 class PreparedPart(NamedTuple):
     """One object's arrays before the scene concatenates them (F triangles, V vertices).
 
-    corners:       (F, 3, 3) float64 world-space corner positions
-    normals:       (F, 3, 3) float64 unit world-space corner normals
-    face_normals:  (F, 3) float64 unit world-space triangle normals
-    uvs:           (F, 3, 2) float64 texture coordinates per corner
-    tangents:      (F, 3, 4) float64 unit world tangent xyz and handedness w (zeros
-                   without a normal map)
+    All float32: each the float32 of the float64 value (computed in float64).
+
+    corners:       (F, 3, 3) world-space corner positions
+    normals:       (F, 3, 3) unit world-space corner normals
+    face_normals:  (F, 3) unit world-space triangle normals
+    uvs:           (F, 3, 2) texture coordinates per corner
+    tangents:      (F, 3, 4) unit world tangent xyz and handedness w (zeros without a
+                   normal map)
     info:          its :class:`PreparedObject` (slice, shading, color, textures)
-    positions:     (V, 3) float64 world-space vertex positions
+    positions:     (V, 3) world-space vertex positions
     corner_index:  (F, 3) int the vertex of each corner: corners == positions[corner_index]
     """
 
@@ -216,7 +218,9 @@ def load_texture(path: str | os.PathLike[str], what: str = "texture") -> np.ndar
     return np.ascontiguousarray(rgb[::-1])
 
 
-def _corner_normals(obj: SceneObject, mesh: Mesh, model: np.ndarray) -> np.ndarray:
+def _vertex_normals(obj: SceneObject, mesh: Mesh,
+                    model: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The unit world normals (K, 3) float64 and the (F, 3) index of each corner's."""
     if obj.normals == "file" and not mesh.has_normals:
         raise RasterlabError(
             "normals = \"file\" but the mesh has no vn indices on every face", obj.mesh
@@ -224,7 +228,7 @@ def _corner_normals(obj: SceneObject, mesh: Mesh, model: np.ndarray) -> np.ndarr
     # each distinct normal transformed once, then spread to the corners (the same numbers
     # as transforming every corner: the same operations on the same values)
     n, index = meshlib.vertex_normals_model(mesh, obj.normals)
-    return meshlib.unit_rows(n @ normal_matrix(model).T)[index]
+    return meshlib.unit_rows(n @ normal_matrix(model).T), index
 
 
 def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str,
@@ -237,10 +241,13 @@ def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str,
     model = model_matrix(obj)
     pos_h = np.c_[mesh.positions, np.ones(len(mesh.positions))]
     world_pos = (pos_h @ model.T)[:, :3]
-    corners = world_pos[mesh.face_pos]
-    normals = _corner_normals(obj, mesh, model)
-    face_n = meshlib.face_normals(corners)
-    uvs = meshlib.corner_uvs(mesh)
+    # float32 corner arrays gathered from float32 vertex arrays: the float32 of each
+    # float64 corner value, without the float64 (F, 3, ...) arrays
+    corners = meshlib.gather_rows(world_pos, mesh.face_pos)
+    vertex_normals, normal_index = _vertex_normals(obj, mesh, model)
+    normals = meshlib.gather_rows(vertex_normals, normal_index)
+    face_n = meshlib.face_normals_indexed(world_pos, mesh.face_pos, np.float32)
+    uvs = meshlib.corner_uvs(mesh, np.float32)
     texture_path = obj.texture
     if texture_path is None and obj.use_mtl_texture:
         texture_path = mesh.texture_path
@@ -248,14 +255,15 @@ def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str,
             texture_path = None  # the OBJ reader warned about the missing map_Kd image
     texture = texture_loader(texture_path, "texture") if texture_path is not None else None
     normal_map = None
-    tangents = np.zeros(corners.shape[:2] + (4,))
+    tangents = np.zeros(corners.shape[:2] + (4,), np.float32)
     if obj.normal_map is not None:
         normal_map = texture_loader(obj.normal_map, "normal map")
         keys = mesh.face_pos.astype(np.int64) * (len(mesh.uvs) + 1) + (mesh.face_uv + 1)
         model_corners = mesh.positions[mesh.face_pos]
-        t = meshlib.corner_tangents(model_corners, uvs, keys, normals)
+        t = meshlib.corner_tangents(model_corners, meshlib.corner_uvs(mesh), keys,
+                                    vertex_normals[normal_index])
         t[..., :3] = meshlib.unit_rows(t[..., :3] @ model[:3, :3].T)
-        tangents = t
+        tangents = t.astype(np.float32)
     color = np.asarray(obj.color, dtype=np.float64) / 255.0
     used = mesh.face_mat[mesh.face_mat >= 0] if mesh.materials else mesh.face_mat[:0]
     main = mesh.materials[int(np.bincount(used).argmax())] if used.size else None
@@ -289,7 +297,7 @@ def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str,
         tangents = tangents[:, order].copy()
         tangents[..., 3] *= -1.0  # a mirror flips the bitangent: B = -cross(N, T) w
         face_pos = face_pos[:, order]
-        face_n = meshlib.face_normals(corners)
+        face_n = meshlib.face_normals_indexed(world_pos, face_pos, np.float32)
     info = PreparedObject(name, first, len(corners), shading, color.astype(np.float32),
                           texture, normal_map,
                           specular=np.clip(np.asarray(ks, np.float64), 0.0, 1.0).astype(
@@ -297,8 +305,8 @@ def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str,
                           shininess=float(ns), specular_map=specular_map,
                           ambient_color=np.asarray(ka, np.float32), mirrored=mirrored)
     return PreparedPart(corners=corners, normals=normals, face_normals=face_n, uvs=uvs,
-                        tangents=tangents, info=info, positions=world_pos,
-                        corner_index=face_pos)
+                        tangents=tangents, info=info,
+                        positions=world_pos.astype(np.float32), corner_index=face_pos)
 
 
 def prepare_scene(scene: Scene) -> Prepared:
@@ -375,6 +383,8 @@ def _prepare_scene(scene: Scene, deps: list) -> Prepared:
         parts.append(part)
 
     def cat(field: str) -> np.ndarray:
+        if len(parts) == 1:  # the part's own float32 array (made for this scene)
+            return getattr(parts[0], field)
         return np.concatenate([getattr(p, field) for p in parts], dtype=np.float32)
 
     tri_object = np.repeat(np.arange(len(parts), dtype=np.int32), [p.info.count for p in parts])
