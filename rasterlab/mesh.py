@@ -91,6 +91,7 @@ def face_normals_indexed(points: np.ndarray, faces: np.ndarray,
     """``face_normals(points[faces])`` as ``dtype``, computed by blocks of BLOCK triangles:
     the same arithmetic on the same values, row by row, so the same bits, without the
     (F, 3, 3) corners. points (P, 3) float, faces (F, 3) int -> (F, 3)."""
+    points = np.ascontiguousarray(points, np.float64)  # np.take is slow on strided rows
     out = np.empty((len(faces), 3), dtype)
     for s in range(0, len(faces), BLOCK):
         out[s:s + BLOCK] = face_normals(np.take(points, faces[s:s + BLOCK], axis=0))
