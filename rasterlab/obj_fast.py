@@ -1,4 +1,7 @@
-"""The compiled OBJ fast path: one numba pass over the file's bytes.
+"""The compiled OBJ fast path: two numba passes over the file's bytes, by chunks of whole
+lines on threads: the first counts each chunk's lines, v / vt / vn rows, triangles and
+polygons; the second, knowing where each chunk's rows start, writes every number and
+index in its final place (no per-line arrays, no concatenation of the big arrays).
 
 ``scan_bytes(data)`` reads the common case of an OBJ file, the case exporters write, at
 hundreds of MB/s, and gives exactly the arrays of the general parser (:mod:`rasterlab.obj`)
