@@ -155,6 +155,12 @@ def _light_scenes() -> list[BenchScene]:
                               _lit(base, **shiny)))
     out.append(BenchScene("sphere-100k-1024-specular-2lights", "100k", 1024,
                           _lit(_sphere_scene(100_000, 1024), (key, point), **shiny)))
+    # shadows: the map's pass (2048², every triangle) and a lookup per pixel
+    shadowing = replace(key, shadows=True)
+    for shading in ("phong", "gouraud", "flat"):
+        suffix = "" if shading == "phong" else f"-{shading}"
+        out.append(BenchScene(f"sphere-100k-1024{suffix}-shadows", "100k", 1024,
+                              _lit(_sphere_scene(100_000, 1024, shading), (shadowing,))))
     return out
 
 
