@@ -12,13 +12,13 @@ from pathlib import Path
 
 import numpy as np
 
-from rasterlab.enums import Cull, Filter, Interpolation, Wrap
+from rasterlab.enums import Cull, Filter, Interpolation, Shading, Wrap
 from rasterlab.frame import Frame, frame_from_buffers
 from rasterlab.prepare import Prepared, face_centers, prepare_scene
 from rasterlab.scene import Scene
 
 from .context import create_context, create_target, renderer_name
-from .shaders import compile_program
+from .shaders import compile_program, variant_defines
 from .shadow import draw_shadow_maps, read_shadow_maps, shadow_target
 
 
@@ -84,13 +84,16 @@ class GpuRenderer:
         self._shadow_targets.clear()
         self._programs.clear()
 
-    def program(self, interpolation: Interpolation):
-        if interpolation not in self._programs:
-            interp = "smooth" if interpolation == Interpolation.PERSPECTIVE else "noperspective"
-            self._programs[interpolation] = compile_program(
-                self.ctx, {"INTERP": interp}, self.shader_dir
-            )
-        return self._programs[interpolation]
+    def program(self, interpolation: Interpolation, shading: Shading = Shading.PHONG,
+                n_lights: int = 1, n_shadows: int = 0):
+        """mesh.vert + mesh.frag compiled for one variant: the interpolation, the shading
+        mode of the objects it draws, the scene's number of lights and of shadow maps
+        (constants of the shaders, see mesh.vert)."""
+        key = (Interpolation(interpolation), Shading(shading), int(n_lights), int(n_shadows))
+        if key not in self._programs:
+            self._programs[key] = compile_program(
+                self.ctx, variant_defines(*key), self.shader_dir)
+        return self._programs[key]
 
     def shadow_program(self):
         """shadow.vert + shadow.frag (the shadow maps' pass)."""
@@ -128,14 +131,18 @@ class GpuRenderer:
         key = id(prep)
         if key in self._uploaded and self._uploaded[key][0] is prep:
             return self._uploaded[key][1]
-        prog = self.program(prep.interpolation)
         vbo = self.ctx.buffer(vertex_data(prep).tobytes())
-        vao = self.ctx.vertex_array(
-            prog,
-            [(vbo, "3f 3f 2f 4f 3f 3f", "a_world", "a_normal", "a_uv", "a_tangent",
-              "a_face_normal", "a_face_center")],
-            skip_errors=True,
-        )
+        n_lights = len(prep.light_rows())
+        n_shadows = 0 if prep.shadow_view_proj is None else len(prep.shadow_view_proj)
+        vaos: dict[Shading, tuple[object, object]] = {}  # per shading mode: program, vao
+        for shading in dict.fromkeys(Shading(o.shading) for o in prep.objects):
+            prog = self.program(prep.interpolation, shading, n_lights, n_shadows)
+            vaos[shading] = (prog, self.ctx.vertex_array(
+                prog,
+                [(vbo, "3f 3f 2f 4f 3f 3f", "a_world", "a_normal", "a_uv", "a_tangent",
+                  "a_face_normal", "a_face_center")],
+                skip_errors=True,
+            ))
         uploaded: dict[int, object] = {}  # one GL texture per image array (None: white)
 
         def texture(image: np.ndarray | None, what: str):
@@ -145,14 +152,14 @@ class GpuRenderer:
 
         textures = [(texture(o.texture, "texture"), texture(o.normal_map, "normal map"),
                      texture(o.specular_map, "specular map")) for o in prep.objects]
-        release = [vao, vbo, *uploaded.values()]
+        release = [*(vao for _, vao in vaos.values()), vbo, *uploaded.values()]
         shadow_vao = None
         if prep.shadow_view_proj is not None and len(prep.shadow_view_proj):
             # the same buffer, world xyz only (the other 15 floats of a corner skipped)
             shadow_vao = self.ctx.vertex_array(self.shadow_program(),
                                                [(vbo, "3f 60x", "a_world")])
             release.append(shadow_vao)
-        res = {"prog": prog, "vao": vao, "textures": textures, "shadow_vao": shadow_vao,
+        res = {"vaos": vaos, "textures": textures, "shadow_vao": shadow_vao,
                "release": release}
         self._uploaded[key] = (prep, res)
         return res
@@ -199,7 +206,6 @@ class GpuRenderer:
 
         ctx = self.ctx
         res = self._upload(prep)
-        prog, vao = res["prog"], res["vao"]
         shadows = self._shadows(prep, res)
         target = self._target(prep.width, prep.height)
         fbo = target.fbo
@@ -216,19 +222,21 @@ class GpuRenderer:
             ctx.disable(moderngl.CULL_FACE)
         bg = np.asarray(prep.background, np.float64) / 255.0
         fbo.clear(red=bg[0], green=bg[1], blue=bg[2], alpha=0.0, depth=1.0)
-        _set(prog, "u_view_proj", np.ascontiguousarray(prep.view_proj.T, np.float32).tobytes())
-        _set_lights(prog, prep)
-        _set(prog, "u_texture", 0)
-        _set(prog, "u_normal_map", 1)
-        _set(prog, "u_specular_map", 2)
-        _set(prog, "u_shadow_maps", 3)
         (self._no_shadow if shadows is None else shadows.texture).use(3)
-        _set_shadows(prog, prep)
+        for prog, _ in res["vaos"].values():  # the scene's uniforms, in each program
+            _set(prog, "u_view_proj",
+                 np.ascontiguousarray(prep.view_proj.T, np.float32).tobytes())
+            _set_lights(prog, prep)
+            _set(prog, "u_texture", 0)
+            _set(prog, "u_normal_map", 1)
+            _set(prog, "u_specular_map", 2)
+            _set(prog, "u_shadow_maps", 3)
+            _set_shadows(prog, prep)
         for obj, (tex, nmap, smap) in zip(prep.objects, res["textures"], strict=True):
             if obj.count == 0:
                 continue
+            prog, vao = res["vaos"][Shading(obj.shading)]
             _set(prog, "u_color", tuple(float(x) for x in obj.color))
-            _set(prog, "u_shading", int(obj.shading))
             _set(prog, "u_has_texture", obj.texture is not None)
             _set(prog, "u_has_normal_map", obj.normal_map is not None)
             _set(prog, "u_has_specular_map", obj.specular_map is not None)
@@ -265,7 +273,6 @@ def _set_lights(prog, prep: Prepared) -> None:
     )
 
     rows = prep.light_rows()
-    _set(prog, "u_light_count", len(rows))
     _set_array(prog, "u_light_type", rows[:, LIGHT_TYPE].astype(np.int32))
     for name, cols in (("u_light_direction", LIGHT_DIRECTION),
                        ("u_light_position", LIGHT_POSITION),
@@ -286,7 +293,6 @@ def _set_shadows(prog, prep: Prepared) -> None:
     mats = prep.shadow_view_proj
     n = 0 if mats is None else len(mats)
     _set_array(prog, "u_light_shadow", index)
-    _set(prog, "u_shadow_count", n)
     owner = np.zeros(max(n, 1), np.int32)
     for k in np.flatnonzero(index >= 0):
         owner[index[k]] = k

@@ -12,10 +12,10 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from rasterlab.enums import glsl_defines
+from rasterlab.enums import Interpolation, Shading, glsl_defines
 from rasterlab.errors import RasterlabError
 from rasterlab.paths import shaders_dir
-from rasterlab.scene import MAX_LIGHTS
+from rasterlab.scene import MAX_LIGHTS, MAX_SHADOWS
 from rasterlab.shadow import glsl_defines as shadow_defines
 
 LIBRARY = "lighting.glsl"
@@ -58,6 +58,17 @@ def explain(log: str, files: list[Path]) -> tuple[Path | None, int | None, str]:
             return files[number - 1], line, message
     first = next((ln.strip() for ln in log.splitlines() if ln.strip()), log.strip())
     return None, None, first
+
+
+def variant_defines(interpolation: Interpolation, shading: Shading, n_lights: int,
+                    n_shadows: int) -> dict[str, str]:
+    """The #defines of one variant of mesh.vert / mesh.frag (see mesh.vert): INTERP,
+    SHADING, LIGHT_COUNT (1..MAX_LIGHTS) and SHADOW_COUNT (0..MAX_SHADOWS)."""
+    if not 1 <= n_lights <= MAX_LIGHTS or not 0 <= n_shadows <= MAX_SHADOWS:
+        raise ValueError(f"no shader variant for {n_lights} lights and {n_shadows} shadows")
+    interp = "smooth" if interpolation == Interpolation.PERSPECTIVE else "noperspective"
+    return {"INTERP": interp, "SHADING": str(int(shading)), "LIGHT_COUNT": str(n_lights),
+            "SHADOW_COUNT": str(n_shadows)}
 
 
 def compile_program(ctx, defines: dict[str, str], folder: Path | None = None,

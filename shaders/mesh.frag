@@ -1,17 +1,16 @@
-// mesh.frag: flat / Gouraud / Phong, texture, tangent-space normal map, specular map and
-// the lights of docs/contract.md §8 (twin: cpu_raster.fragment.fragment). The SHADING_*,
-// LIGHT_TYPE_* and SPECULAR_* values are #defines from rasterlab.enums
-// (gpu_ref.shaders.assemble). Sampling (nearest or bilinear, repeat or clamp) is sampler
+// mesh.frag: flat / Gouraud / Phong, texture, tangent-space normal map, specular map,
+// shadow maps and the lights of docs/contract.md §8 (twin: cpu_raster.fragment.fragment).
+// The SHADING_*, LIGHT_TYPE_* and SPECULAR_* values are #defines from rasterlab.enums
+// (gpu_ref.shaders.assemble); SHADING, LIGHT_COUNT and SHADOW_COUNT pick the variant (see
+// mesh.vert). Sampling (nearest or bilinear, repeat or clamp) is sampler
 // state set by gpu_ref; the CPU twins are cpu_raster.shading.sample_nearest / _bilinear.
 
-uniform int u_light_count;
 uniform int u_light_type[MAX_LIGHTS];
 uniform vec3 u_light_direction[MAX_LIGHTS];
 uniform vec3 u_light_position[MAX_LIGHTS];
 uniform vec3 u_light_radiance[MAX_LIGHTS];
 uniform vec3 u_light_attenuation[MAX_LIGHTS];
 uniform int u_light_shadow[MAX_LIGHTS];      // its shadow map, -1: none
-uniform int u_shadow_count;                  // shadow maps, 0..MAX_SHADOWS
 uniform int u_shadow_light[MAX_SHADOWS];     // the light of each map
 uniform mat4 u_shadow_matrix[MAX_SHADOWS];   // world -> the light's clip space
 uniform float u_shadow_size;                 // texels per side of a map
@@ -24,7 +23,6 @@ uniform vec3 u_color;
 uniform vec3 u_ks;
 uniform float u_ns;
 uniform bool u_highlights;      // ks > 0
-uniform int u_shading;          // SHADING_FLAT, SHADING_GOURAUD or SHADING_PHONG
 uniform bool u_has_texture;
 uniform bool u_has_normal_map;
 uniform bool u_has_specular_map;
@@ -32,15 +30,21 @@ uniform sampler2D u_texture;
 uniform sampler2D u_normal_map;
 uniform sampler2D u_specular_map;
 
-INTERP in vec3 v_normal;
 INTERP in vec2 v_uv;
-INTERP in vec4 v_tangent;
 INTERP in vec3 v_world;
-INTERP in float v_diffuse[MAX_LIGHTS];
-INTERP in vec3 v_specular;
-INTERP in float v_shadow_specular[MAX_SHADOWS];
 flat in vec3 v_face_normal;
+#if SHADING == SHADING_PHONG
+INTERP in vec3 v_normal;
+INTERP in vec4 v_tangent;
+#elif SHADING == SHADING_FLAT
 flat in vec3 v_face_center;
+#else
+INTERP in float v_diffuse[LIGHT_COUNT];
+INTERP in vec3 v_specular;
+#if SHADOW_COUNT > 0
+INTERP in float v_shadow_specular[SHADOW_COUNT];
+#endif
+#endif
 
 out vec4 f_color;
 
@@ -58,7 +62,7 @@ float shadow_factor(int j, vec3 p, float bias) {
 // The sums over the lights of s_k L_k max(0, -n.l_k) (into diffuse) and s_k L_k spec_k
 // (into specular) at p with normal n, s_k = vis[k] the shadow factors; unit: n is unit,
 // else only its direction counts. Twin: cpu_raster.fragment.light_sum
-void light_sum(vec3 n, bool unit, vec3 p, float vis[MAX_LIGHTS], out vec3 diffuse,
+void light_sum(vec3 n, bool unit, vec3 p, float vis[LIGHT_COUNT], out vec3 diffuse,
                out vec3 specular) {
     diffuse = vec3(0.0);
     specular = vec3(0.0);
@@ -70,7 +74,7 @@ void light_sum(vec3 n, bool unit, vec3 p, float vis[MAX_LIGHTS], out vec3 diffus
         }
         e = normalize(u_eye - p);
     }
-    for (int k = 0; k < u_light_count; ++k) {
+    for (int k = 0; k < LIGHT_COUNT; ++k) {
         vec3 l = light_direction(u_light_type[k], u_light_direction[k], u_light_position[k], p);
         float a = u_light_type[k] == LIGHT_TYPE_POINT
             ? attenuation(u_light_attenuation[k],
@@ -95,38 +99,44 @@ void main() {
         ks = ks * texture(u_specular_map, v_uv).rgb;
     }
     // the shadow maps at the pixel's world position, biased by its face's slope
-    float vis[MAX_LIGHTS];
-    for (int k = 0; k < MAX_LIGHTS; ++k) {
+    float vis[LIGHT_COUNT];
+    for (int k = 0; k < LIGHT_COUNT; ++k) {
         vis[k] = 1.0;
     }
-    for (int j = 0; j < u_shadow_count; ++j) {
+#if SHADOW_COUNT > 0
+    for (int j = 0; j < SHADOW_COUNT; ++j) {
         int k = u_shadow_light[j];
         vis[k] = shadow_factor(j, v_world,
                                shadow_bias(v_face_normal, u_light_direction[k], u_texel_depth));
     }
+#endif
     vec3 diffuse;
     vec3 specular;
-    if (u_shading == SHADING_FLAT) {
-        light_sum(v_face_normal, true, v_face_center, vis, diffuse, specular);
-    } else if (u_shading == SHADING_GOURAUD) {
-        diffuse = vec3(0.0);
-        for (int k = 0; k < u_light_count; ++k) {
-            diffuse += u_light_radiance[k] * (clamp(v_diffuse[k], 0.0, 1.0) * vis[k]);
+#if SHADING == SHADING_FLAT
+    light_sum(v_face_normal, true, v_face_center, vis, diffuse, specular);
+#elif SHADING == SHADING_GOURAUD
+    diffuse = vec3(0.0);
+    for (int k = 0; k < LIGHT_COUNT; ++k) {
+        diffuse += u_light_radiance[k] * (clamp(v_diffuse[k], 0.0, 1.0) * vis[k]);
+    }
+    specular = v_specular;
+#if SHADOW_COUNT > 0
+    if (u_highlights) {
+        for (int j = 0; j < SHADOW_COUNT; ++j) {
+            int k = u_shadow_light[j];
+            specular += u_light_radiance[k] * (v_shadow_specular[j] * vis[k]);
         }
-        specular = v_specular;
-        if (u_highlights) {
-            for (int j = 0; j < u_shadow_count; ++j) {
-                int k = u_shadow_light[j];
-                specular += u_light_radiance[k] * (v_shadow_specular[j] * vis[k]);
-            }
-        }
-    } else if (u_has_normal_map) {
+    }
+#endif
+#else
+    if (u_has_normal_map) {
         vec3 m = decode_normal(texture(u_normal_map, v_uv).rgb);
         vec3 n = perturb_normal(v_normal, v_tangent.xyz, v_tangent.w < 0.0 ? -1.0 : 1.0, m);
         light_sum(n, true, v_world, vis, diffuse, specular);
     } else {
         light_sum(v_normal, false, v_world, vis, diffuse, specular);
     }
+#endif
     // alpha 1 marks coverage (the framebuffer is cleared with alpha 0)
     f_color = vec4(shade_lit(base, diffuse, ks * specular, u_ambient), 1.0);
 }
