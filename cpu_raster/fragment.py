@@ -91,7 +91,6 @@ class Geometry(NamedTuple):
     uvs:          (F, 3, 2) float32 texture coordinates
     tangents:     (F, 3, 4) float32 world tangent xyz and handedness w
     world:        (F, 3, 3) float32 world corner positions
-    face_centers: (F, 3) float32 the mean of each triangle's world corners (flat lighting)
     corner_light: (F, 3, C) float32 Gouraud's corner terms (:func:`corner_terms`):
                   per light the signed attenuated diffuse term, then (when any object
                   has a highlight) the rgb sum of the highlights; (0, 3, 1) when no
@@ -104,7 +103,6 @@ class Geometry(NamedTuple):
     uvs: np.ndarray
     tangents: np.ndarray
     world: np.ndarray
-    face_centers: np.ndarray
     corner_light: np.ndarray
 
 
@@ -471,9 +469,16 @@ def _row3(a, o):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _at(plane, di):
-    """An attribute plane (A, B) at di pixels from the run's first pixel."""
-    return plane[0] * di + plane[1]
+def _face_center(world, o):
+    """Triangle o's face center as :func:`rasterlab.prepare.face_centers` makes it (the
+    mean of its world corners (F, 3, 3) float32, in float64, rounded to float32: the
+    numbers the GPU gets), as a 3-tuple of float64."""
+    return (np.float64(np.float32((np.float64(world[o, 0, 0]) + np.float64(world[o, 1, 0])
+                                   + np.float64(world[o, 2, 0])) / 3.0)),
+            np.float64(np.float32((np.float64(world[o, 0, 1]) + np.float64(world[o, 1, 1])
+                                   + np.float64(world[o, 2, 1])) / 3.0)),
+            np.float64(np.float32((np.float64(world[o, 0, 2]) + np.float64(world[o, 1, 2])
+                                   + np.float64(world[o, 2, 2])) / 3.0)))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -527,8 +532,7 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
     # the bundles' arrays as locals: taking an array out of a tuple in the loop would
     # update its reference count (an atomic operation) per pixel
     ids, zbuf, x, y, invw, area, flip, n_main, tri, bary, perspective, proj_zz, proj_zw = ras
-    (tri_object, normals, face_normals, uvs, tangents, world, face_centers,
-     corner_light) = geo
+    tri_object, normals, face_normals, uvs, tangents, world, corner_light = geo
     texels, nm_texels, spec_texels = mat.texels, mat.nm_texels, mat.spec_texels
     color, depth, cover = out
     bg = lig.background
@@ -576,7 +580,7 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
             needs_p = obj.highlights or any_point
             flat = (_BLACK, _BLACK)
             face_n = _row3(face_normals, o)
-            face_c = _row3(face_centers, o)
+            face_c = _face_center(world, o)
             if mode == Shading.FLAT and n_shadows == 0:
                 flat = light_sum(lights, n_lights, model, face_n, True, face_c, eye, obj.ns,
                                  obj.highlights, LIT)

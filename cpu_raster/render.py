@@ -24,7 +24,7 @@ from cpu_raster.shadow import shadow_maps
 from cpu_raster.threads import Workers
 from rasterlab.enums import Cull, Filter, Interpolation, Shading
 from rasterlab.frame import Frame
-from rasterlab.prepare import LIGHT_SHADOW, Prepared, face_centers, prepare_scene
+from rasterlab.prepare import LIGHT_SHADOW, Prepared, prepare_scene
 from rasterlab.scene import MAX_SHADOWS, Scene
 from rasterlab.shadow import texel_depth
 
@@ -111,7 +111,7 @@ def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
     lig = lighting(prep, maps)
     geo_in = Geometry(*(_read_only(a) for a in (
         prep.tri_object, prep.normals, prep.face_normals, prep.uvs, prep.tangents,
-        prep.world, face_centers(prep.world))), corner_light=None)
+        prep.world)), corner_light=None)
     if np.any(mat.shading == Shading.GOURAUD):
         highlights = bool(np.any(mat.specular[mat.shading == Shading.GOURAUD] > 0.0))
         corner_light = corner_terms(geo_in.normals, geo_in.world, geo_in.tri_object, mat.shading,
