@@ -258,24 +258,22 @@ def light_sum(lights, n_lights, model, n, unit, p, eye, ns, highlights, shadow):
     return acc
 
 
-@njit(cache=True, error_model="numpy")
-def corner_terms(normals, world, tri_object, shading, ns, highlights, lights, n_lights, model,
-                 eye, n_shadows):
-    """The Gouraud vertex stage: at every corner of a Gouraud-shaded object's triangles,
-    per light the signed diffuse term a_k lambert(normalize(n_i), l_k) (a_k the point
-    attenuation, 1 for directional lights), then, where ``highlights``, the rgb sum
-    sum_k L_k a_k spec_k over the lights without a shadow map, then a_k spec_k of each
-    shadowing light in shadow-map order (its radiance and shadow factor are applied per
-    pixel).
+@njit(cache=True, error_model="numpy", inline="always")
+def _row16(rows, j):
+    """Row j of a (L, LIGHT_FIELDS = 16) float64 array of light rows as a 16-tuple."""
+    return (rows[j, 0], rows[j, 1], rows[j, 2], rows[j, 3], rows[j, 4], rows[j, 5],
+            rows[j, 6], rows[j, 7], rows[j, 8], rows[j, 9], rows[j, 10], rows[j, 11],
+            rows[j, 12], rows[j, 13], rows[j, 14], rows[j, 15])
 
-    normals, world: (F, 3, 3) float32; tri_object (F,); shading, ns (K,) per object;
-    lights: as :class:`Lighting`; n_shadows: the number of shadow maps ->
-    (F, 3, n_lights + (3 + n_shadows) · highlights) float32.
-    """
+
+@njit(cache=True, error_model="numpy", nogil=True)
+def _corner_terms_part(part, parts, normals, world, tri_object, shading, ns, highlights, rows,
+                       model, eye, out):
+    """:func:`corner_terms` for the triangles of part ``part`` of ``parts`` (contiguous
+    ranges), into ``out``."""
     f = normals.shape[0]
-    c = n_lights + (3 + n_shadows if highlights else 0)
-    out = np.zeros((f, 3, c), np.float32)
-    for t in range(f):
+    n_lights = rows.shape[0]
+    for t in range(f * part // parts, f * (part + 1) // parts):
         k = tri_object[t]
         if shading[k] != Shading.GOURAUD:
             continue
@@ -287,7 +285,7 @@ def corner_terms(normals, world, tri_object, shading, ns, highlights, lights, n_
             e = normalize3((eye[0] - p[0], eye[1] - p[1], eye[2] - p[2]))
             sr = sg = sb = 0.0
             for j in range(n_lights):
-                lk = lights[j]
+                lk = _row16(rows, j)
                 l_dir, a = light_terms(lk, p)
                 out[t, v, j] = lambert(n, l_dir) * a
                 if highlights:
@@ -302,6 +300,35 @@ def corner_terms(normals, world, tri_object, shading, ns, highlights, lights, n_
                 out[t, v, n_lights] = sr
                 out[t, v, n_lights + 1] = sg
                 out[t, v, n_lights + 2] = sb
+
+
+CORNER_PARTS_PER_THREAD = 4
+
+
+def corner_terms(normals: np.ndarray, world: np.ndarray, tri_object: np.ndarray,
+                 shading: np.ndarray, ns: np.ndarray, highlights: bool, rows: np.ndarray,
+                 model: int, eye: tuple, n_shadows: int, *,
+                 workers: Workers | None = None) -> np.ndarray:
+    """The Gouraud vertex stage: at every corner of a Gouraud-shaded object's triangles,
+    per light the signed diffuse term a_k lambert(normalize(n_i), l_k) (a_k the point
+    attenuation, 1 for directional lights), then, where ``highlights``, the rgb sum
+    sum_k L_k a_k spec_k over the lights without a shadow map, then a_k spec_k of each
+    shadowing light in shadow-map order (its radiance and shadow factor are applied per
+    pixel). Other objects' corners are 0. On the threads of ``workers`` (or new ones),
+    the same bytes for any number.
+
+    normals, world: (F, 3, 3) float32; tri_object (F,); shading, ns (K,) per object;
+    rows: (L, LIGHT_FIELDS) float64 the light rows (:meth:`Prepared.light_rows`);
+    n_shadows: the number of shadow maps -> (F, 3, L + (3 + n_shadows) · highlights)
+    float32.
+    """
+    f = normals.shape[0]
+    c = rows.shape[0] + (3 + n_shadows if highlights else 0)
+    out = np.zeros((f, 3, c), np.float32)
+    rows = np.ascontiguousarray(rows, np.float64)
+    run_parts(_corner_terms_part, parts_for(thread_count(), CORNER_PARTS_PER_THREAD), normals,
+              world, tri_object, shading, ns, bool(highlights), rows, int(model),
+              tuple(float(x) for x in eye), out, workers=workers)
     return out
 
 

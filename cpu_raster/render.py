@@ -115,8 +115,8 @@ def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
     if np.any(mat.shading == Shading.GOURAUD):
         highlights = bool(np.any(mat.specular[mat.shading == Shading.GOURAUD] > 0.0))
         corner_light = corner_terms(geo_in.normals, geo_in.world, geo_in.tri_object, mat.shading,
-                                    mat.shininess, highlights, lig.lights, lig.n_lights,
-                                    lig.model, lig.eye, lig.n_shadows)
+                                    mat.shininess, highlights, prep.light_rows(), lig.model,
+                                    lig.eye, lig.n_shadows, workers=workers)
     else:
         corner_light = np.zeros((0, 3, 1), np.float32)
     ras = Raster(ids, zbuf, setup.x, setup.y, setup.invw, setup.area, setup.flip,

@@ -125,12 +125,14 @@ def compile_shading() -> None:
     without drawing anything."""
     from cpu_raster.fragment import corner_terms
     from cpu_raster.raster import empty_setup
-    from cpu_raster.render import lighting, shade
+    from cpu_raster.render import _read_only, lighting, shade
 
     prep = _tiny_prepared()
     lig = lighting(prep)
-    corner_terms(prep.normals, prep.world, prep.tri_object, np.zeros(1, np.int64), np.ones(1),
-                 False, lig.lights, lig.n_lights, lig.model, lig.eye, lig.n_shadows)
+    ro = _read_only  # as render.shade passes them (one compiled version)
+    corner_terms(ro(prep.normals), ro(prep.world), ro(prep.tri_object),
+                 ro(np.zeros(1, np.int64)), ro(np.ones(1)), False, prep.light_rows(), lig.model,
+                 lig.eye, lig.n_shadows)
     shape = (prep.height, prep.width)
     shade(prep, empty_setup(), np.full(shape, -1, np.int32), np.ones(shape, np.float32))
 
