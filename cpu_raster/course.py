@@ -172,11 +172,14 @@ def rasterize(prep: CoursePrepared, mistakes: int = 0) -> Visibility:
 @njit(cache=True)
 def course_cos(nx, ny, nz, lx, ly, lz, normalized):
     """cos(n, l) = (n . l) / (|n| |l|), the lectures' l . n / (||l|| ||n||); without
-    ``normalized`` (the mistake ``unnormalized-normals``) just n . l."""
+    ``normalized`` (the mistake ``unnormalized-normals``) just n . l. A zero normal (a
+    degenerate triangle) gives 0: unlit (the labs' numpy gives NaN there, which their
+    uint8 cast makes 0 on x86)."""
     d = nx * lx + ny * ly + nz * lz
     if not normalized:
         return d
-    return d / (math.sqrt(nx * nx + ny * ny + nz * nz) * math.sqrt(lx * lx + ly * ly + lz * lz))
+    s = math.sqrt(nx * nx + ny * ny + nz * nz) * math.sqrt(lx * lx + ly * ly + lz * lz)
+    return d / s if s > 0.0 else 0.0
 
 
 @njit(cache=True)

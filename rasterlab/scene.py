@@ -595,13 +595,23 @@ def _read_lights(data: Any, course: bool = False) -> tuple[Light, tuple[LightSou
         t = _Table(data, "[light]", _LIGHT_SOURCE_KEYS)
         if not _is_light_source(t):
             return _read_light(data, course), ()
-        source, ambient = _read_light_source(data, "[light]")
-        if course and source.shadows:
+        if course and t.has("shadows") and t.get("shadows") is True:
             raise _Invalid(f"[light] shadows = true has no meaning under {_COURSE} (the labs "
                            "draw no shadows)")
+        if course:
+            extra = [k for k in _LIGHT_SOURCE_KEYS if k not in _LIGHT_KEYS and t.has(k)]
+            raise _Invalid(f"[light] {extra[0]} has no meaning under {_COURSE}: the labs have "
+                           "one light, [light] direction (docs/course.md)")
+        source, ambient = _read_light_source(data, "[light]")
         return Light(direction=source.direction, ambient=ambient), (source,)
     if not isinstance(data, list) or not all(isinstance(x, dict) for x in data):
         raise _Invalid(f"light must be a [light] table or [[light]] tables, got {_show(data)}")
+    if course:
+        if any(x.get("shadows") is True for x in data):
+            raise _Invalid(f"[[light]] shadows = true has no meaning under {_COURSE} (the "
+                           "labs draw no shadows)")
+        raise _Invalid(f"[[light]] tables have no meaning under {_COURSE}: the labs have one "
+                       "light, [light] direction (docs/course.md)")
     if not 1 <= len(data) <= MAX_LIGHTS:
         raise _Invalid(f"[[light]]: 1 to {MAX_LIGHTS} lights, got {len(data)}")
     read = [_read_light_source(x, f"[[light]] #{i}") for i, x in enumerate(data, start=1)]
@@ -610,9 +620,6 @@ def _read_lights(data: Any, course: bool = False) -> tuple[Light, tuple[LightSou
         raise _Invalid(f"[[light]] ambient terms add up to {ambient:g}, more than 1")
     sources = tuple(src for src, _ in read)
     shadowing = sum(src.shadows for src in sources)
-    if course and shadowing:
-        raise _Invalid(f"[[light]] shadows = true has no meaning under {_COURSE} (the labs "
-                       "draw no shadows)")
     if shadowing > MAX_SHADOWS:
         raise _Invalid(f"[[light]]: at most {MAX_SHADOWS} lights cast shadows, got {shadowing}")
     first = sources[0].direction if sources[0].type == "directional" else None

@@ -8,7 +8,8 @@ float course_cos(vec3 n, vec3 l, bool normalized) {
     if (!normalized) {
         return d;
     }
-    return d / (sqrt(n.x * n.x + n.y * n.y + n.z * n.z) * sqrt(l.x * l.x + l.y * l.y + l.z * l.z));
+    float s = sqrt(n.x * n.x + n.y * n.y + n.z * n.z) * sqrt(l.x * l.x + l.y * l.y + l.z * l.z);
+    return s > 0.0 ? d / s : 0.0;  // a zero normal (degenerate triangle): unlit
 }
 
 // the texel index of s along an axis of n texels: int() truncates toward 0, then clamped

@@ -59,6 +59,7 @@ def test_course_cos(ctx):
     g = np.random.default_rng(7)
     n = (g.normal(size=(N, 3)) * g.uniform(0.1, 3.0, (N, 1))).astype(np.float32)
     lt = (g.normal(size=(N, 3)) * g.uniform(0.1, 3.0, (N, 1))).astype(np.float32)
+    n[:8] = 0.0  # a degenerate triangle's zero normal: cos 0 on both (not NaN)
     got = run(ctx, [pack(n), pack(lt)],
               "f_out = vec4(course_cos(in0.xyz, in1.xyz, true), "
               "course_cos(in0.xyz, in1.xyz, false), 0.0, 0.0);")
@@ -69,6 +70,7 @@ def test_course_cos(ctx):
         scale = 1.0 if normalized else np.linalg.norm(n64, axis=1) * np.linalg.norm(l64, axis=1)
         bound = (1e-6 + 4 * EPS32 * np.abs(want)) * scale + 4 * EPS32 * scale
         assert np.all(np.abs(got[:, col] - want) <= bound), np.abs(got[:, col] - want).max()
+    assert not got[:8, :2].any() and not np.isnan(got[:, :2]).any()
 
 
 def test_course_texel(ctx):

@@ -47,6 +47,8 @@ def test_defaults_stay_opengl(tmp_path):
     ("camera", "up = [0.0, 1.0, 0.0]", "[camera] up"),
     ("camera", "fov = 45.0", "[camera] fov"),
     ("light", "ambient = 0.1", "[light] ambient"),
+    ("light", "color = [255, 0, 0]", "[light] color"),
+    ("light", "shadows = true", "[light] shadows"),
     ("render", 'interpolation = "affine"', "[render] interpolation"),
     ("render", 'filter = "bilinear"', "[render] filter"),
     ("render", 'wrap = "clamp"', "[render] wrap"),
@@ -110,3 +112,25 @@ def test_lab_rotation_matrices():
     np.testing.assert_allclose(lab_rotation([10.0, 20.0, 30.0], usual=True),
                                lab_rotation([-10, 0, 0]) @ lab_rotation([0, 20, 0])
                                @ lab_rotation([0, 0, -30]))
+
+
+def test_light_tables_without_meaning_under_course(tmp_path):
+    path = _write(tmp_path, CAMERA + RENDER + "[[light]]\ndirection = [0, 0, 1]\n" + OBJECT)
+    with pytest.raises(RasterlabError, match=r"\[\[light\]\] tables have no meaning"):
+        load_scene(path)
+
+
+def test_degenerate_triangle_under_course(tmp_path):
+    """A zero-area triangle (zero normal) is unlit, not a division by zero: the picture is
+    the one without it (it covers no pixel)."""
+    from cpu_raster.render import render
+
+    text = CAMERA + RENDER + 'cull = "none"\n' + OBJECT + 'shading = "flat"\n'
+    (tmp_path / "m.obj").write_text("v 0 0 1\nv 1 0 1\nv 0 1 1\nv 2 2 1\n"
+                                    "f 1 2 3\nf 1 4 4\n")
+    path = tmp_path / "s.toml"
+    path.write_text(text, encoding="utf-8")
+    with_degenerate = render(load_scene(path))
+    (tmp_path / "m.obj").write_text("v 0 0 1\nv 1 0 1\nv 0 1 1\nv 2 2 1\nf 1 2 3\n")
+    assert np.array_equal(with_degenerate.color, render(load_scene(path)).color)
+    assert with_degenerate.coverage.sum() > 100

@@ -236,3 +236,19 @@ def test_gouraud_and_flat_with_highlights_draw():
         plain = draw(prepare_scene(dataclasses.replace(s, objects=(dataclasses.replace(
             s.objects[0], specular=(0.0, 0.0, 0.0)),))))
         assert (f.color.astype(int) - plain.color).max() > 50
+
+
+@pytest.mark.parametrize("shading", ["gouraud", "phong", "flat"])
+def test_a_colored_light_colors_its_highlight(shading):
+    """Under one light of color (140, 84, 42), no ambient, a white object's every pixel,
+    highlight included, is that color times one number: R : G : B = 140 : 84 : 42 (to the
+    rounding of 8 bits). A highlight that forgot the light's color would be whiter."""
+    scene = _sphere_scene(specular=(0.5, 0.5, 0.5), shininess=6.0)
+    scene = dataclasses.replace(
+        scene, objects=tuple(dataclasses.replace(o, shading=shading) for o in scene.objects),
+        lights=(LightSource(direction=(-0.3, -0.2, -0.93), color=(140, 84, 42)),))
+    c = render(scene).color.astype(float)
+    lit = c[..., 0] > 40
+    assert lit.sum() > 500 and c[..., 0].max() < 255  # not saturated
+    np.testing.assert_allclose(c[lit, 1], c[lit, 0] * 0.6, atol=1.0)
+    np.testing.assert_allclose(c[lit, 2], c[lit, 0] * 0.3, atol=1.0)
