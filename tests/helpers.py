@@ -18,11 +18,20 @@ from PIL import Image as PILImage
 
 from cpu_raster.raster import rasterize, setup_triangles
 from cpu_raster.render import draw
+from rasterlab import shapes
 from rasterlab.check.compare import assert_images_close
 from rasterlab.enums import Cull
 from rasterlab.mesh import Mesh
 from rasterlab.prepare import Prepared, prepare_scene
-from rasterlab.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
+from rasterlab.scene import (
+    Camera,
+    Image,
+    Light,
+    LightSource,
+    RenderSettings,
+    Scene,
+    SceneObject,
+)
 from rasterlab.shapes import _mesh
 
 FAILURE_DIR = Path(__file__).resolve().parent.parent / "image-failures"
@@ -239,3 +248,17 @@ def one_error_line(err: str, *needles: str) -> str:
     for needle in needles:
         assert needle in lines[0], (needle, err)
     return lines[0]
+
+
+def quad_over_floor_scene() -> Scene:
+    """A floor and, above it, a quad whose front face looks down (away from a light from
+    straight above): both faces cast, so it shades the floor."""
+    quad = SceneObject(mesh=shapes.grid_plane(1, 1, (1.5, 1.5)), shading="flat",
+                       rotate=(90.0, 0.0, 0.0), translate=(0.4, 0.0, -0.3))
+    floor = SceneObject(mesh=shapes.grid_plane(2, 2, (6.0, 6.0)), shading="flat",
+                        color=(220, 200, 170), rotate=(-90.0, 0.0, 0.0),
+                        translate=(0.0, -1.5, 0.0))
+    cam = Camera(eye=(0.0, 3.0, 4.2), target=(0.0, -0.7, 0.0), fov=45.0, near=1.0, far=12.0)
+    return Scene(Image(160, 120, (0, 0, 0)), cam, Light((0.0, -1.0, 0.0), 0.25),
+                 RenderSettings(shadow_map_size=256), (quad, floor),
+                 lights=(LightSource(direction=(0.0, -1.0, 0.0), shadows=True),))

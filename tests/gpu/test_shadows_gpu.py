@@ -36,6 +36,7 @@ from tests.gpu.test_twins import (
     run_fragment,
     twin,
 )
+from tests.helpers import quad_over_floor_scene
 
 N = SIDE * SIDE
 
@@ -81,8 +82,9 @@ def test_shadow_bias(ctx):
 def test_shadow_visible(ctx):
     g = rng()
     depth = g.uniform(0.0, 1.0, N).astype(np.float32)
-    bias = g.uniform(0.0, 0.01, N).astype(np.float32)
-    stored = (depth - bias + g.choice([-0.05, 0.05], N)).astype(np.float32)
+    bias = g.uniform(1e-3, 1e-2, N).astype(np.float32)
+    # stored half a bias nearer than depth - bias (shadow) or half a bias farther (lit)
+    stored = (depth - bias * g.choice([1.5, 0.5], N)).astype(np.float32)
     gpu = run_fragment(ctx, [pack(depth, bias, stored)],
                        "f_out = vec4(shadow_visible(in0.x, in0.y, in0.z), 0.0, 0.0, 1.0);")
     cpu = twin(shading.shadow_visible, depth, bias, stored)[:, 0]
@@ -91,10 +93,12 @@ def test_shadow_visible(ctx):
 
 
 def test_both_backends_draw_the_same_maps(renderer):
-    """The disc case's map and the two-light case's two maps, texel by texel."""
-    cases = {c.name: c for c in shadow_cases()}
-    for name in ("analytic-shadow-disc", "shadow-two-lights"):
-        prep = prepare_scene(cases[name].scene)
+    """The disc case's map, the two-light case's two maps and a quad that casts with its
+    back face, texel by texel."""
+    cases = {c.name: c.scene for c in shadow_cases()}
+    cases["quad-back-face"] = quad_over_floor_scene()
+    for name in ("analytic-shadow-disc", "shadow-two-lights", "quad-back-face"):
+        prep = prepare_scene(cases[name])
         cpu = shadow_maps(prep)
         gpu = renderer.shadow_maps(prep)
         assert cpu.shape == gpu.shape and cpu.shape[0] >= 1

@@ -36,13 +36,14 @@ from rasterlab.shadow import (
     shadow_view_proj,
     texel_depth,
 )
+from tests.helpers import quad_over_floor_scene
 
 DOWN = (0.0, -1.0, 0.0)
 
 
 def _sphere_over_floor(shading="phong", size=512, light=DOWN, shadows=True, w=160, h=120,
-                       floor_shading="flat") -> Scene:
-    objs = (SceneObject(mesh=shapes.uv_sphere(32, 64), shading=shading),
+                       floor_shading="flat", at=(0.0, 0.0, 0.0)) -> Scene:
+    objs = (SceneObject(mesh=shapes.uv_sphere(32, 64), shading=shading, translate=at),
             SceneObject(mesh=shapes.grid_plane(4, 4, (6.0, 6.0)), shading=floor_shading,
                         color=(220, 200, 170), rotate=(-90.0, 0.0, 0.0),
                         translate=(0.0, -1.5, 0.0)))
@@ -79,19 +80,29 @@ def test_light_view_never_degenerate(d):
 
 
 def test_map_holds_the_nearest_depth_at_the_lookup_texel():
-    """The CPU's map (rows from the bottom) and shadow_coords agree: a point of the top
-    caster reads its own depth back (to the texel's slope), points beside it read 1.0."""
-    prep = prepare_scene(_sphere_over_floor(size=256))
+    """The CPU's map (rows from the bottom) and shadow_coords agree: points of the lit
+    cap of a sphere standing off the map's center read their own depth back (to the
+    slope of their texel), floor points read the floor's, and the floor under the sphere
+    reads the sphere's (smaller) depth. A map read upside down or mirrored would put the
+    sphere's depths where the floor is."""
+    at = np.array([1.2, 0.0, 0.7])
+    prep = prepare_scene(_sphere_over_floor(size=256, at=tuple(at)))
     maps = shadow_maps(prep)
     assert maps.shape == (1, 256, 256) and maps.dtype == np.float32
     m = tuple(float(x) for x in prep.shadow_view_proj[0].ravel())
-    # the sphere's top (0, 1, 0) and a floor point far from the sphere
-    for p in ((0.0, 1.0, 0.0), (2.5, -1.5, 2.5)):
-        x, y, d = shading.shadow_coords(m, p, 256.0)
+    rng = np.random.default_rng(3)
+    cap = rng.normal(size=(200, 3))
+    cap /= np.linalg.norm(cap, axis=1, keepdims=True)
+    cap = cap[cap[:, 1] > 0.5]  # the cap facing the light (tan < 1.8)
+    td = texel_depth(256)
+    for p in at + cap * 0.999:  # just inside the tessellated surface
+        x, y, d = shading.shadow_coords(m, tuple(p), 256.0)
         stored = maps[0, int(y), int(x)]
-        assert abs(stored - d) < 2.0 * texel_depth(256), (p, stored, d)
-    # under the sphere the floor reads the sphere's (smaller) depth
-    x, y, d = shading.shadow_coords(m, (0.0, -1.5, 0.0), 256.0)
+        assert abs(stored - d) < 3.0 * td, (p, stored, d)
+    for p in ((-2.5, -1.5, -2.5), (-2.5, -1.5, 2.0), (2.8, -1.5, -2.8)):
+        x, y, d = shading.shadow_coords(m, p, 256.0)
+        assert abs(maps[0, int(y), int(x)] - d) < 2.0 * td, p
+    x, y, d = shading.shadow_coords(m, tuple(at + [0.0, -1.5, 0.0]), 256.0)
     assert maps[0, int(y), int(x)] < d - 0.1
     # the map's corners are beyond the scene's box: nothing drawn there
     assert maps[0, 0, 0] == 1.0 and maps[0, -1, -1] == 1.0
@@ -198,3 +209,11 @@ def test_scene_keys_and_flag(tmp_path):
     p.write_text("".join("[[light]]\n" for _ in range(5)) + "[[object]]\nmesh = \"m.obj\"\n")
     with pytest.raises(RasterlabError, match="at most 4"):
         apply_overrides(load_scene(p), shadows=True)
+
+
+def test_both_faces_cast():
+    prep = prepare_scene(quad_over_floor_scene())
+    maps = shadow_maps(prep)
+    m = tuple(float(x) for x in prep.shadow_view_proj[0].ravel())
+    x, y, d = shading.shadow_coords(m, (0.4, -1.5, -0.3), 256.0)
+    assert maps[0, int(y), int(x)] < d - 0.1  # the quad's depth, not the floor's
