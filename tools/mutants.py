@@ -51,6 +51,7 @@ COURSE_REF = "tests/unit/test_course_reference.py"
 COURSE_ROTATION = "tests/unit/test_course_scene.py::test_lab_rotation_matrices"
 COURSE_TWINS = "tests/gpu/test_course_twins.py"
 LIGHTS = "tests/unit/test_lights.py"
+COURSE_SCENE_DEGENERATE = "tests/unit/test_course_scene.py::test_degenerate_triangle_under_course"
 SHADOWS = "tests/unit/test_shadows.py"
 TWINS_LIGHTS = "tests/gpu/test_twins_lights.py"
 SHADOWS_GPU = "tests/gpu/test_shadows_gpu.py"
@@ -188,11 +189,13 @@ MUTANTS: list[Mutant] = [
            (COURSE_REF, "-k", "integer_grid or coarse_grid"),
            "equal z: the later triangle wins (the labs draw where z < zbuf)"),
     Mutant("course-cos-light-not-normalized", "cpu_raster/course.py",
-           "return d / (math.sqrt(nx * nx + ny * ny + nz * nz) * math.sqrt(lx * lx + ly * ly"
-           " + lz * lz))",
-           "return d / math.sqrt(nx * nx + ny * ny + nz * nz)",
+           "s = math.sqrt(nx * nx + ny * ny + nz * nz) * math.sqrt(lx * lx + ly * ly + lz * lz)",
+           "s = math.sqrt(nx * nx + ny * ny + nz * nz)",
            (COURSE_TWINS, COURSE_REF, "-k", "course_cos or integer_grid"),
            "cos(n, l) divides by |n| only: a light that is not unit scales the picture"),
+    Mutant("course-cos-degenerate", "cpu_raster/course.py",
+           "return d / s if s > 0.0 else 0.0", "return d / s",
+           (COURSE_SCENE_DEGENERATE,), "a degenerate triangle divides by zero (a traceback)"),
     Mutant("course-texel-rounded", "cpu_raster/course.py",
            "return min(max(int(s), 0), n - 1)", "return min(max(int(s + 0.5), 0), n - 1)",
            (COURSE_TWINS, COURSE_REF, "-k", "course_texel or (labs_2_to_4 and True)"),
@@ -338,6 +341,21 @@ MUTANTS: list[Mutant] = [
            "return 1.0 / (att.x + att.y * d + att.z * d * d);",
            "return 1.0 / (att.x + att.y * d + att.z * d);",
            (TWINS_LIGHTS,), "the GPU's quadratic attenuation is linear"),
+    Mutant("fragment-face-center", "cpu_raster/fragment.py",
+           "    return (np.float64(np.float32((np.float64(world[o, 0, 0]) + "
+           "np.float64(world[o, 1, 0])\n                                   + "
+           "np.float64(world[o, 2, 0])) / 3.0)),",
+           "    return (np.float64(np.float32((np.float64(world[o, 0, 0]) + "
+           "np.float64(world[o, 1, 0])\n                                   + "
+           "np.float64(world[o, 2, 0])) / 2.0)),",
+           (CONFORMANCE, "-k", "specular-flat-perspective-blinn"),
+           "flat shading lights a face at the wrong point (x of its center)"),
+    Mutant("fragment-corner-terms-parts", "cpu_raster/fragment.py",
+           "    for t in range(f * part // parts, f * (part + 1) // parts):\n        k = "
+           "tri_object[t]",
+           "    for t in range(f * part // parts, f * (part + 1) // parts - 1):\n        k = "
+           "tri_object[t]",
+           (SHADING, LIGHTS), "Gouraud's corner terms skip the last triangle of each part"),
     # --------------------------------------------- shadow maps (rasterlab.shadow, §8)
     Mutant("shadow-bias-no-slope", "cpu_raster/shading.py",
            "return texel_depth * (SHADOW_BIAS_CONSTANT + SHADOW_BIAS_SLOPE * t)",
