@@ -151,7 +151,8 @@ MUTANTS: list[Mutant] = [
     Mutant("shading-ambient", "cpu_raster/shading.py",
            "k = min(max(intensity, 0.0), 1.0) + ambient",
            "k = min(max(intensity, 0.0), 1.0) * (1.0 + ambient)",
-           (SHADING,), "ambient multiplies instead of adds"),
+           (TWINS, TWINS_LIGHTS), "ambient multiplies instead of adds (the lectures' formula, "
+           "which shade_lit must equal for one white light)"),
     # --------------------------------------------------------------------------- shaders
     Mutant("glsl-lambert-sign", "shaders/lighting.glsl",
            "return -(n.x * l.x + n.y * l.y + n.z * l.z);",
