@@ -28,9 +28,11 @@ def shadow_target(ctx, prep: Prepared, max_texture_size: int) -> DepthTarget | N
     return create_depth_target(ctx, size, n * size)
 
 
-def draw_shadow_maps(ctx, prog, vao, prep: Prepared, target: DepthTarget) -> None:
+def draw_shadow_maps(ctx, prog, vao, prep: Prepared, target: DepthTarget,
+                     vertices: int) -> None:
     """Draw every shadow map of ``prep`` into ``target`` with ``prog`` (shadow.vert /
-    shadow.frag) and ``vao`` (its world corners)."""
+    shadow.frag) and ``vao`` (its world corners, ``vertices`` of them: see
+    :func:`gpu_ref.render.drawn_corners`)."""
     import moderngl
 
     size = int(prep.shadow_map_size)
@@ -45,7 +47,8 @@ def draw_shadow_maps(ctx, prog, vao, prep: Prepared, target: DepthTarget) -> Non
         ctx.scissor = (0, j * size, size, size)
         prog["u_light_view_proj"].write(np.ascontiguousarray(np.asarray(m, np.float32).T)
                                         .tobytes())
-        vao.render(moderngl.TRIANGLES, vertices=3 * len(prep.world))
+        if vertices:
+            vao.render(moderngl.TRIANGLES, vertices=vertices)
     ctx.scissor = None
 
 
