@@ -35,27 +35,6 @@ def vertex_data(prep: Prepared) -> np.ndarray:
     ).reshape(-1, 18)
 
 
-def drawn_corners(prep: Prepared) -> tuple[np.ndarray, list[tuple[int, int]]]:
-    """The corners the GPU draws: (indices (N,) int32 into :func:`vertex_data`'s rows, and
-    per object (first, count) into them). Every triangle but those of zero area in world
-    space (their corners exactly collinear), which cover no pixel on either backend:
-    llvmpipe (Mesa 22.3) was seen to drop a whole draw of three triangles whose last one
-    had zero area (tests/data/obj/empty_fields.obj), so they are left out of the draws."""
-    w = np.asarray(prep.world, np.float64)  # float32 products and differences: exact
-    cross = np.cross(w[:, 1] - w[:, 0], w[:, 2] - w[:, 0])
-    keep = np.any(cross != 0.0, axis=1)
-    ranges = []
-    chunks = []
-    start = 0
-    for obj in prep.objects:
-        tris = np.flatnonzero(keep[obj.first:obj.first + obj.count]) + obj.first
-        chunks.append((tris[:, None] * 3 + np.arange(3)).ravel())
-        ranges.append((start, 3 * len(tris)))
-        start += 3 * len(tris)
-    indices = np.concatenate(chunks) if chunks else np.zeros(0, np.int64)
-    return indices.astype(np.int32), ranges
-
-
 class GpuRenderer:
     """A GL context with its compiled programs and uploaded scenes.
 
@@ -153,9 +132,13 @@ class GpuRenderer:
         if key in self._uploaded and self._uploaded[key][0] is prep:
             return self._uploaded[key][1]
         vbo = self.ctx.buffer(vertex_data(prep).tobytes())
-        indices, ranges = drawn_corners(prep)
-        # an empty buffer cannot be made: one index, never drawn (every range is empty)
-        ibo = self.ctx.buffer((indices if len(indices) else np.zeros(1, np.int32)).tobytes())
+        # indexed draws of the corners in order: llvmpipe (Mesa 22.3) dropped a whole
+        # non-indexed draw of three triangles whose last one had zero area
+        # (tests/data/obj/empty_fields.obj, with the variant programs); drawn through an
+        # index buffer the same corners give the same pixels as everywhere else. (An empty
+        # buffer cannot be made: one index, never drawn.)
+        n_indices = 3 * len(prep.world)
+        ibo = self.ctx.buffer(np.arange(max(n_indices, 1), dtype=np.int32).tobytes())
         n_lights = len(prep.light_rows())
         n_shadows = 0 if prep.shadow_view_proj is None else len(prep.shadow_view_proj)
         vaos: dict[Shading, tuple[object, object]] = {}  # per shading mode: program, vao
@@ -185,7 +168,7 @@ class GpuRenderer:
                                                index_buffer=ibo, index_element_size=4)
             release.append(shadow_vao)
         res = {"vaos": vaos, "textures": textures, "shadow_vao": shadow_vao,
-               "ranges": ranges, "n_indices": len(indices),
+               "n_indices": n_indices,
                "release": release}
         self._uploaded[key] = (prep, res)
         return res
@@ -259,9 +242,8 @@ class GpuRenderer:
             _set(prog, "u_specular_map", 2)
             _set(prog, "u_shadow_maps", 3)
             _set_shadows(prog, prep)
-        for obj, (tex, nmap, smap), (first, count) in zip(prep.objects, res["textures"],
-                                                          res["ranges"], strict=True):
-            if count == 0:
+        for obj, (tex, nmap, smap) in zip(prep.objects, res["textures"], strict=True):
+            if obj.count == 0:
                 continue
             prog, vao = res["vaos"][Shading(obj.shading)]
             _set(prog, "u_color", tuple(float(x) for x in obj.color))
@@ -276,7 +258,7 @@ class GpuRenderer:
             tex.use(0)
             nmap.use(1)
             smap.use(2)
-            vao.render(moderngl.TRIANGLES, vertices=count, first=first)
+            vao.render(moderngl.TRIANGLES, vertices=3 * obj.count, first=3 * obj.first)
         rgba = np.frombuffer(fbo.read(components=4, alignment=1), np.uint8)
         rgba = rgba.reshape(prep.height, prep.width, 4)[::-1]
         raw = fbo.read(components=1, attachment=-1, dtype="f4", alignment=1)

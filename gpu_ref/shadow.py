@@ -31,8 +31,7 @@ def shadow_target(ctx, prep: Prepared, max_texture_size: int) -> DepthTarget | N
 def draw_shadow_maps(ctx, prog, vao, prep: Prepared, target: DepthTarget,
                      vertices: int) -> None:
     """Draw every shadow map of ``prep`` into ``target`` with ``prog`` (shadow.vert /
-    shadow.frag) and ``vao`` (its world corners, ``vertices`` of them: see
-    :func:`gpu_ref.render.drawn_corners`)."""
+    shadow.frag) and ``vao`` (its world corners, ``vertices`` of them)."""
     import moderngl
 
     size = int(prep.shadow_map_size)
