@@ -44,8 +44,11 @@ def scene_sphere(world: np.ndarray) -> tuple[np.ndarray, float]:
     and at least 1e-6 (a single point still gets a map)."""
     if world.size == 0:
         return np.zeros(3), 1.0
-    pts = np.asarray(world, np.float64).reshape(-1, 3)
-    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    pts = np.asarray(world).reshape(-1, 3)
+    # min and max in the corners' own dtype, then float64: the same numbers as in float64
+    # (the cast is exact and keeps the order), without a float64 copy of every corner
+    lo = pts.min(axis=0).astype(np.float64)
+    hi = pts.max(axis=0).astype(np.float64)
     center = (lo + hi) / 2.0
     radius = float(np.linalg.norm(hi - lo) / 2.0)
     return center, max(radius, 1e-6)
