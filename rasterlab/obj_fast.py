@@ -274,6 +274,162 @@ def _grow(a, n):
     return out
 
 
+# the state _fast_lines and _parse_chunk hand each other: rows, triangles, polygons, the
+# line number and the largest 0-based index of each stream
+_S_LINE, _S_V, _S_VT, _S_VN, _S_TRI, _S_POLY, _S_MP, _S_MT, _S_MN = range(9)
+_NSTATE = 9
+
+
+@njit(cache=True, nogil=True)
+def _fast_lines(b, i, hi, st, pow10, pos, uv, nrm, fp, ft, fn, owner):
+    """Read the common lines from byte i (a line start) on, each by a loop of its own:
+    "v x y z", "vn x y z", "vt u v" and "f p/t/n p/t/n p/t/n ..." (positive indices, 3 or
+    more vertices), spaces between, the LF right after the last one, every number exact.
+    Returns the start of the first line it does not read (or hi), for the general code of
+    :func:`_parse_chunk`: tabs, comments, other counts, numbers left to Python, index 0 or
+    negative, other face forms, other keywords. ``st`` (_NSTATE,) int64 is the state
+    (rows, triangles, polygons, line number, largest indices) read and updated.
+
+    Kept in a function of their own, apart from the general code, these loops keep their
+    values in registers. A line given up half-way has written nothing that the general
+    code does not write again (its triangle rows are written again from the same row)."""
+    line_no = st[_S_LINE]
+    rv = st[_S_V]
+    rt = st[_S_VT]
+    rn = st[_S_VN]
+    ntri = st[_S_TRI]
+    npoly = st[_S_POLY]
+    mp = st[_S_MP]
+    mt = st[_S_MT]
+    mn = st[_S_MN]
+    tri_end = fp.shape[0]
+    while i < hi:
+        c0 = b[i]
+        if c0 == 118 and i + 2 < hi:  # v
+            c1 = b[i + 1]
+            j = -1
+            if c1 == 32:
+                j = i + 2
+                k = _V
+            elif (c1 == 110 or c1 == 116) and b[i + 2] == 32:
+                j = i + 3
+                k = _VN if c1 == 110 else _VT
+            if j >= 0:
+                ncol = 2 if k == _VT else 3
+                x = y = z = 0.0
+                good = True
+                for col in range(ncol):
+                    while j < hi and b[j] == 32:
+                        j += 1
+                    if j >= hi:
+                        good = False
+                        break
+                    v, j, fs = _float_at(b, j, hi, pow10)
+                    if fs != 0 or not abs(v) <= MAX_COORDINATE:
+                        good = False
+                        break
+                    if col == 0:
+                        x = v
+                    elif col == 1:
+                        y = v
+                    else:
+                        z = v
+                if good and j < hi and b[j] == 10:
+                    if k == _V:
+                        pos[rv, 0] = x
+                        pos[rv, 1] = y
+                        pos[rv, 2] = z
+                        rv += 1
+                    elif k == _VN:
+                        nrm[rn, 0] = x
+                        nrm[rn, 1] = y
+                        nrm[rn, 2] = z
+                        rn += 1
+                    else:
+                        uv[rt, 0] = x
+                        uv[rt, 1] = y
+                        rt += 1
+                    i = j + 1
+                    line_no += 1
+                    continue
+        elif c0 == 102 and i + 1 < hi and b[i + 1] == 32:  # f
+            j = i + 2
+            m = 0
+            first_tri = ntri
+            good = True
+            fmp = fmt = fmn = np.int64(-1)
+            p0 = t0 = n0 = np.int64(-1)
+            p1 = t1 = n1 = np.int64(-1)
+            while True:
+                while j < hi and b[j] == 32:
+                    j += 1
+                if j >= hi:
+                    good = False
+                    break
+                if b[j] == 10:
+                    break
+                p, j, good = _index_at(b, j, hi)
+                if not good or j + 1 >= hi or b[j] != 47:
+                    good = False
+                    break
+                t, j, good = _index_at(b, j + 1, hi)
+                if not good or j + 1 >= hi or b[j] != 47:
+                    good = False
+                    break
+                q, j, good = _index_at(b, j + 1, hi)
+                if not good or j >= hi or not (b[j] == 32 or b[j] == 10):
+                    good = False
+                    break
+                if p <= 0 or t <= 0 or q <= 0:
+                    good = False
+                    break
+                p -= 1
+                t -= 1
+                q -= 1
+                fmp = max(fmp, p)
+                fmt = max(fmt, t)
+                fmn = max(fmn, q)
+                if m == 0:
+                    p0, t0, n0 = p, t, q
+                elif m >= 2:
+                    if ntri >= tri_end:
+                        good = False
+                        break
+                    fp[ntri, 0] = p0
+                    fp[ntri, 1] = p1
+                    fp[ntri, 2] = p
+                    ft[ntri, 0] = t0
+                    ft[ntri, 1] = t1
+                    ft[ntri, 2] = t
+                    fn[ntri, 0] = n0
+                    fn[ntri, 1] = n1
+                    fn[ntri, 2] = q
+                    owner[ntri] = npoly
+                    ntri += 1
+                p1, t1, n1 = p, t, q
+                m += 1
+            if good and m >= 3:
+                mp = max(mp, fmp)
+                mt = max(mt, fmt)
+                mn = max(mn, fmn)
+                npoly += 1
+                i = j + 1
+                line_no += 1
+                continue
+            ntri = first_tri
+        break
+    st[_S_LINE] = line_no
+    st[_S_V] = rv
+    st[_S_VT] = rt
+    st[_S_VN] = rn
+    st[_S_TRI] = ntri
+    st[_S_POLY] = npoly
+    st[_S_MP] = mp
+    st[_S_MT] = mt
+    st[_S_MN] = mn
+    return i
+
+
 @njit(cache=True, nogil=True)
 def _parse_chunk(b, lo, hi, base, pow10, pos, uv, nrm, fp, ft, fn, owner, max_index):
     """Pass 2 over the bytes lo..hi-1 (whole lines), which start at the counts ``base``
@@ -304,8 +460,30 @@ def _parse_chunk(b, lo, hi, base, pow10, pos, uv, nrm, fp, ft, fn, owner, max_in
     mt = np.int64(-1)
     mn = np.int64(-1)
     ok = True
+    st = np.empty(_NSTATE, np.int64)
     i = lo
     while i < hi:
+        st[_S_LINE] = line_no
+        st[_S_V] = rv
+        st[_S_VT] = rt
+        st[_S_VN] = rn
+        st[_S_TRI] = ntri
+        st[_S_POLY] = npoly
+        st[_S_MP] = mp
+        st[_S_MT] = mt
+        st[_S_MN] = mn
+        i = _fast_lines(b, i, hi, st, pow10, pos, uv, nrm, fp, ft, fn, owner)
+        line_no = st[_S_LINE]
+        rv = st[_S_V]
+        rt = st[_S_VT]
+        rn = st[_S_VN]
+        ntri = st[_S_TRI]
+        npoly = st[_S_POLY]
+        mp = st[_S_MP]
+        mt = st[_S_MT]
+        mn = st[_S_MN]
+        if i >= hi:
+            break
         line_start = i
         line_no += 1
         while i < hi and _is_space(b[i]):

@@ -602,3 +602,44 @@ def test_long_and_hard_numbers_in_every_stream(number: str):
     assert scanned.uvs.tobytes() == general[2]
     assert scanned.normals.tobytes() == general[3]
     assert float(number) in scanned.positions
+
+
+_HEAD = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvn 0 0 1\nvn 0 1 0\nvn 1 0 0\n"
+_COMMON_LIKE = [
+    "v 1 2 3", "v 1 2 3 4", "v 1 2", "v 1", "v", "v ", "v 1 2 3 ", "v 1 2 3 # c", "v 1 2 3#c",
+    "v  1   2  3", "v\t1 2 3", "v 1\t2 3", "v 1 2 3\t", "v 1e40 2 3", "v 1 2 1e31", "v 1 2 nan",
+    "v 1 2 3.0000000000000000001", "v 1 2 3e-30", "v 1 2 3x", "v -1 +2 .5", "v 1. 2 3",
+    "v 1 2 -", "v 1 2 3 4 5 6 7 8", "vt 0.5", "vt 0.5 0.5", "vt 0.5 0.5 0.5", "vt 0.5 0.5 #",
+    "vt 1e-40 2", "vt ", "vn 0 0 1", "vn 0 0", "vn 0 0 1 1", "vn 0 0 1e30", "vx 1 2 3",
+    "v1 2 3", "vtt 1 2", "f 1/1/1 2/2/2 3/3/3", "f 1/1/1 2/2/2", "f 1/1/1", "f", "f ",
+    "f 1/1/1 2/2/2 3/3/3 1/2/3 2/3/1", "f -3/-3/-3 -2/-2/-2 -1/-1/-1",
+    "f 1/1/1 2/2/2 -1/-1/-1", "f 0/1/1 2/2/2 3/3/3", "f 1/0/1 2/2/2 3/3/3",
+    "f 1/1/0 2/2/2 3/3/3", "f 1/1/1 2/2/2 4/3/3", "f 1/1/1 2/2/2 3/4/3", "f 1/1/1 2/2/2 3/3/4",
+    "f 1/1/1 2/2/2 3/3/3 ", "f 1/1/1 2/2/2 3/3/3 # c", "f 1/1/1 2/2/2 3/3/3#c",
+    "f 1/1/1  2/2/2\t3/3/3", "f 1/1/1 2/2/2 3/3/3/", "f 1/1/1 2/2/2 3/3/", "f 1/1/1 2/2/2 3/3",
+    "f 1/1/1 2/2/2 3//3", "f 1//1 2//2 3//3", "f 1/1 2/2 3/3", "f 1 2 3",
+    "f +1/+1/+1 2/2/2 3/3/3", "f 1/1/1 2/2/2 3/3/3x", "f 1/1/1 2/2/2 0000000000000000003/3/3",
+    "f 1/1/1 2/2/2 1234567890123456789/3/3", "f 01/1/1 2/2/2 3/3/3", "fo 1/1/1 2/2/2 3/3/3",
+    "f  1/1/1 2/2/2 3/3/3", "f 1/1/1 2/2/2 3/3/3 1/", "f 1/1/1 2/2/2 3/3/3 /1/1",
+]
+
+
+@pytest.mark.parametrize("last", [False, True])
+@pytest.mark.parametrize("line", _COMMON_LIKE)
+def test_lines_like_the_common_forms_read_as_the_general_parser_does(line: str, last: bool):
+    """The fast path reads "v x y z", "vt u v", "vn x y z" and "f p/t/n ..." lines by loops
+    of their own and gives every other line to its general code from the line's start:
+    lines that leave the common forms at any point (counts, spaces, comments, signs, index
+    0, negative or out-of-range indices, other face forms, hard numbers, errors), in the
+    middle of a file and as its last line without an LF, give the general parser's mesh or
+    error."""
+    tail = "" if last else "\nf 1/1/1 2/2/2 3/3/3\nv 5 6 7\n"
+    text = _HEAD + "f 3/3/3 2/2/2 1/1/1\n" + line + tail
+    general = _outcome(lambda: parse_obj_text(text, CORPUS / "like.obj", parser="general"))
+    assert _outcome(lambda: parse_obj_text(text, CORPUS / "like.obj", parser="fast")) == general
+    for threads in (1, 3):
+        scanned = obj_fast.scan_bytes(text.encode(), threads=threads)
+        if scanned is not None:
+            assert general[0] == "mesh"
+            got = [a.tobytes() for a in scanned[:6]]
+            assert got == list(general[1:7])
