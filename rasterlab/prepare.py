@@ -414,8 +414,18 @@ def _prepare_scene(scene: Scene, deps: list) -> Prepared:
         eye=np.asarray(scene.camera.eye, np.float64),
         specular_model=member(Specular, scene.render.specular),
         shadow_map_size=int(scene.render.shadow_map_size),
-        shadow_view_proj=shadow_matrices(world, shadow_directions(lights)),
+        shadow_view_proj=_shadow_view_proj(world, lights),
     )
+
+
+def _shadow_view_proj(world: np.ndarray, lights: np.ndarray) -> np.ndarray:
+    """:func:`rasterlab.shadow.shadow_matrices` of the shadowing lights among the light
+    rows (L, LIGHT_FIELDS): (N, 4, 4) float32; without one, the (0, 4, 4) result without
+    fitting the scene's bounds to the corners (F, 3, 3) (250 ms for 1M triangles)."""
+    directions = shadow_directions(lights)
+    if len(directions) == 0:
+        return np.zeros((0, 4, 4), np.float32)
+    return shadow_matrices(world, directions)
 
 
 def shadow_directions(rows: np.ndarray) -> np.ndarray:
