@@ -98,6 +98,33 @@ def face_normals_indexed(points: np.ndarray, faces: np.ndarray,
     return out
 
 
+#: Rows per call in :func:`rows_product`: rows · K · N stays under OpenBLAS's threshold for
+#: running a product on its threads (65536 · 4 multiply-adds), so that each product runs
+#: on the calling thread. Under load its threads could take 130-200 ms instead of 4 ms
+#: for the 500k world positions: they spin against other processes for the two cores.
+PRODUCT_ROWS = 1 << 13
+
+
+def rows_product(a: np.ndarray, m: np.ndarray) -> np.ndarray:
+    """``a @ m`` for many rows a (M, K) float64 and a small m (K, N) float64 (K, N <= 4),
+    by blocks of PRODUCT_ROWS rows -> (M, N) float64. Each row of the result is the same
+    dot products of that row and m's columns as in one product (the blocks split only the
+    rows, never the sums), so the same bits. No block has a single row: numpy multiplies
+    a (1, K) matrix by gemv instead of gemm, whose sums can round otherwise."""
+    a = np.asarray(a, np.float64)
+    if len(a) <= PRODUCT_ROWS:
+        return a @ m
+    stops = list(range(PRODUCT_ROWS, len(a), PRODUCT_ROWS)) + [len(a)]
+    if stops[-1] - stops[-2] == 1:
+        del stops[-2]  # the last row goes with the block before it
+    out = np.empty((len(a), m.shape[1]), np.result_type(a, m))
+    start = 0
+    for stop in stops:
+        np.matmul(a[start:stop], m, out=out[start:stop])
+        start = stop
+    return out
+
+
 def gather_rows(table: np.ndarray, index: np.ndarray, dtype: type = np.float32) -> np.ndarray:
     """``table[index].astype(dtype)`` (the cast of each element commutes with the gather),
     without the full-size table[index] in the table's dtype; by ``np.take``, a few times

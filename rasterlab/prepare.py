@@ -233,7 +233,7 @@ def _vertex_normals(obj: SceneObject, mesh: Mesh,
     # each distinct normal transformed once, then spread to the corners (the same numbers
     # as transforming every corner: the same operations on the same values)
     n, index = meshlib.vertex_normals_model(mesh, obj.normals)
-    return meshlib.unit_rows(n @ normal_matrix(model).T), index
+    return meshlib.unit_rows(meshlib.rows_product(n, normal_matrix(model).T)), index
 
 
 def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str,
@@ -245,7 +245,7 @@ def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str,
     passes one that reads each file once, so objects that share a file share its array."""
     model = model_matrix(obj)
     pos_h = np.c_[mesh.positions, np.ones(len(mesh.positions))]
-    world_pos = (pos_h @ model.T)[:, :3]
+    world_pos = meshlib.rows_product(pos_h, model.T)[:, :3]  # on this thread
     # float32 corner arrays gathered from float32 vertex arrays: the float32 of each
     # float64 corner value, without the float64 (F, 3, ...) arrays
     corners = meshlib.gather_rows(world_pos, mesh.face_pos)

@@ -96,10 +96,33 @@ def _plain_object_arrays(obj: SceneObject, mesh: Mesh):
     return world_pos, corners, normals, _plain_face_normals(corners), uvs
 
 
-def test_prepared_arrays_are_the_float32_of_the_plain_float64_arrays():
+@pytest.mark.parametrize("rows", [0, 1, 2, 3, meshlib.PRODUCT_ROWS - 1, meshlib.PRODUCT_ROWS,
+                                  meshlib.PRODUCT_ROWS + 1, meshlib.PRODUCT_ROWS + 2,
+                                  2 * meshlib.PRODUCT_ROWS + 1, 3 * meshlib.PRODUCT_ROWS + 5,
+                                  8 * meshlib.PRODUCT_ROWS + 3])
+def test_rows_product_is_the_product(rows: int):
+    """The product by blocks of rows (each on the calling thread) has the bits of ``a @ m``,
+    for the shapes prepare uses: homogeneous positions by a model matrix's transpose,
+    normals by a normal matrix's transpose (one row left over: numpy's gemv rounds
+    otherwise than gemm, which this test found)."""
+    rng = np.random.default_rng(rows)
+    model = model_matrix(SceneObject(mesh="m.obj", rotate=(10.0, 20.0, 30.0),
+                                     scale=(-1.0, 2.0, 0.5), translate=(1.0, -2.0, 3.0)))
+    pos_h = np.c_[rng.normal(size=(rows, 3)) * 1e3, np.ones(rows)]
+    n = rng.normal(size=(rows, 3))
+    for a, m in ((pos_h, model.T), (n, normal_matrix(model).T), (pos_h, rng.normal(size=(4, 4)))):
+        got = meshlib.rows_product(a, m)
+        want = a @ m
+        assert got.dtype == want.dtype and got.shape == want.shape
+        assert got.tobytes() == want.tobytes()
+
+
+@pytest.mark.parametrize("nv", [400, 2 * meshlib.PRODUCT_ROWS + 7])
+def test_prepared_arrays_are_the_float32_of_the_plain_float64_arrays(nv: int):
     """Several objects (one mirrored, averaged and file normals, a texture-less plane), so
-    that the scene concatenates parts; and one object alone (its arrays used as they are)."""
-    mesh = _random_mesh(11, 400, 1500, degenerate=False)
+    that the scene concatenates parts; and one object alone (its arrays used as they are);
+    with fewer and with more vertices than one block of :func:`rasterlab.mesh.rows_product`."""
+    mesh = _random_mesh(11, nv, 1500, degenerate=False)
     objs = (SceneObject(mesh=mesh, normals="file", rotate=(10.0, 20.0, 30.0)),
             SceneObject(mesh=mesh, normals="average", scale=(-1.0, 2.0, 1.0)),
             SceneObject(mesh=shapes.grid_plane(3, 2), translate=(0.0, 0.0, -1.0)))
