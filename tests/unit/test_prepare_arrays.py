@@ -52,6 +52,9 @@ def test_block_face_normals_equal_the_plain_formula(nf: int):
     assert got.tobytes() == want.tobytes()
     got32 = meshlib.face_normals_indexed(m.positions, m.face_pos, np.float32)
     assert got32.tobytes() == want.astype(np.float32).tobytes()
+    for threads in (1, 2, 3, 7):  # the blocks shared among threads: the same bits
+        got = meshlib.face_normals_indexed(m.positions, m.face_pos, np.float32, threads)
+        assert got.tobytes() == got32.tobytes()
 
 
 def test_gather_rows_is_the_cast_of_the_gather():
