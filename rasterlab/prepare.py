@@ -9,6 +9,7 @@ order on both backends).
 from __future__ import annotations
 
 import os
+import threading
 import warnings
 from dataclasses import dataclass
 from dataclasses import field as dataclass_field
@@ -236,6 +237,41 @@ def _vertex_normals(obj: SceneObject, mesh: Mesh,
     return meshlib.unit_rows(meshlib.rows_product(n, normal_matrix(model).T)), index
 
 
+#: From this many triangles on, an object's face normals are made on a thread of their
+#: own while :func:`prepare_object` gathers its corner arrays.
+BACKGROUND_FACES = 4 * meshlib.BLOCK
+
+
+def _meanwhile(background: bool, fn, *args):
+    """Start ``fn(*args)`` on a thread of its own when ``background`` (numpy lets go of the
+    GIL in its loops), else call it now; returns the function that gives its result (or
+    raises its exception), waiting for the thread if need be."""
+    box: list = []
+
+    def run() -> None:
+        try:
+            box.append((True, fn(*args)))
+        except BaseException as e:  # handed to the caller of result()
+            box.append((False, e))
+
+    if not background:
+        run()
+        thread = None
+    else:
+        thread = threading.Thread(target=run, name="rasterlab-prepare", daemon=True)
+        thread.start()
+
+    def result():
+        if thread is not None:
+            thread.join()
+        ok, value = box[0]
+        if not ok:
+            raise value
+        return value
+
+    return result
+
+
 def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str,
                    texture_loader=load_texture) -> PreparedPart:
     """World-space corner arrays of one object, its :class:`PreparedObject`, and its world
@@ -248,10 +284,17 @@ def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str,
     world_pos = meshlib.rows_product(pos_h, model.T)[:, :3]  # on this thread
     # float32 corner arrays gathered from float32 vertex arrays: the float32 of each
     # float64 corner value, without the float64 (F, 3, ...) arrays
+    mirrored = bool(np.linalg.det(model[:3, :3]) < 0.0)
+    order = [0, 2, 1]  # a mirrored object's corners (counter-clockwise front faces again)
+    face_pos = mesh.face_pos[:, order] if mirrored else mesh.face_pos
+    # the face normals (outward: from the corners in their final order) on another thread
+    # while this one gathers the corner arrays
+    face_normals = _meanwhile(len(face_pos) >= BACKGROUND_FACES, meshlib.face_normals_indexed,
+                              world_pos, face_pos, np.float32,
+                              max(1, meshlib.default_threads() - 1))
     corners = meshlib.gather_rows(world_pos, mesh.face_pos)
     vertex_normals, normal_index = _vertex_normals(obj, mesh, model)
     normals = meshlib.gather_rows(vertex_normals, normal_index)
-    face_n = meshlib.face_normals_indexed(world_pos, mesh.face_pos, np.float32)
     uvs = meshlib.corner_uvs(mesh, np.float32)
     texture_path = obj.texture
     if texture_path is None and obj.use_mtl_texture:
@@ -294,15 +337,11 @@ def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str,
     ka = (1.0, 1.0, 1.0)
     if main is not None and main.ka is not None and max(main.ka) > 0.0:
         ka = main.ka  # "Ka 0 0 0", which many exporters write, counts as unset
-    mirrored = bool(np.linalg.det(model[:3, :3]) < 0.0)
-    face_pos = mesh.face_pos
     if mirrored:  # corners (0, 2, 1): counter-clockwise front faces, outward face normals
-        order = [0, 2, 1]
         corners, normals, uvs = corners[:, order], normals[:, order], uvs[:, order]
         tangents = tangents[:, order].copy()
         tangents[..., 3] *= -1.0  # a mirror flips the bitangent: B = -cross(N, T) w
-        face_pos = face_pos[:, order]
-        face_n = meshlib.face_normals_indexed(world_pos, face_pos, np.float32)
+    face_n = face_normals()
     info = PreparedObject(name, first, len(corners), shading, color.astype(np.float32),
                           texture, normal_map,
                           specular=np.clip(np.asarray(ks, np.float64), 0.0, 1.0).astype(
