@@ -36,12 +36,27 @@ from concurrent.futures import ThreadPoolExecutor
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import intrinsic
 
 MAX_COORDINATE = 1e30
 _MAX_INDEX_DIGITS = 18
 
 _POW10 = np.array([10.0**k for k in range(23)], dtype=np.float64)
+
+# 8 bytes in one uint64 (SWAR), byte 0 the lowest: the constants of pass 1's byte tests
+_ONES = np.uint64(0x0101010101010101)
+_HIGH = np.uint64(0x8080808080808080)
+_LOW7 = np.uint64(0x7F7F7F7F7F7F7F7F)
+_SPACES = np.uint64(0x2020202020202020)  # ' '
+_LFS = np.uint64(0x0A0A0A0A0A0A0A0A)  # '\n'
+_HASHES = np.uint64(0x2323232323232323)  # '#'
+_U7 = np.uint64(7)
+_U8 = np.uint64(8)
+_U56 = np.uint64(56)
+_U63 = np.uint64(63)
+_U0 = np.uint64(0)
+_FIRST_HIGH = np.uint64(0x80)  # the high bit of byte 0
 
 # kernel status codes
 OK = 0
@@ -72,6 +87,50 @@ class FastScan(NamedTuple):
     other: np.ndarray
     short_faces: np.ndarray
     data: bytes
+
+
+@intrinsic
+def _load8(typingctx, arr, i):
+    """The 8 bytes arr[i:i + 8] of a uint8 array as one uint64 (little-endian: arr[i] the
+    lowest byte), by one unaligned load; the caller ensures i + 8 <= len(arr)."""
+    if not (isinstance(arr, types.Array) and arr.dtype == types.uint8
+            and isinstance(i, types.Integer)):
+        return None
+
+    def codegen(context, builder, signature, args):
+        ary = context.make_array(signature.args[0])(context, builder, args[0])
+        idx = context.cast(builder, args[1], signature.args[1], types.intp)
+        ptr = builder.gep(ary.data, [idx])
+        u64 = context.get_value_type(types.uint64)
+        return builder.load(builder.bitcast(ptr, u64.as_pointer()), align=1)
+
+    return types.uint64(arr, i), codegen
+
+
+@njit(cache=True, inline="always")
+def _has_zero_byte(x):
+    """Whether one of the 8 bytes of x (uint64) is 0 (a borrow reaches a byte's high bit
+    only from a zero byte below it, so the answer is exact though the marks are not)."""
+    return ((x - _ONES) & ~x & _HIGH) != _U0
+
+
+@njit(cache=True, inline="always")
+def _has_control(x):
+    """Whether one of the 8 bytes of x (uint64) is below 0x20 (LF, tab and the other white
+    space but ' ', NUL): exact as a yes or no, like :func:`_has_zero_byte`."""
+    return ((x - _SPACES) & ~x & _HIGH) != _U0
+
+
+@njit(cache=True, inline="always")
+def _token_starts(w, in_token):
+    """For 8 bytes w (uint64) none of which is below 0x20 or '#': (how many tokens start
+    in them, whether the last byte is in a token); a token is a run of bytes other than
+    ' ', ``in_token`` tells whether the byte before w's first one was in a token."""
+    x = w ^ _SPACES  # ' ' -> 0
+    nz = (((x & _LOW7) + _LOW7) | x) & _HIGH  # the high bit of each byte that is not ' '
+    before = (nz << _U8) | (_FIRST_HIGH if in_token else _U0)
+    starts = (nz & ~before) >> _U7  # 1 in each byte where a token starts
+    return np.int64((starts * _ONES) >> _U56), (nz >> _U63) != _U0
 
 
 @njit(cache=True, inline="always")
@@ -233,6 +292,15 @@ def _count_chunk(b, lo, hi, counts):
         if k == _F:
             tokens = 0
             in_token = False
+            # 8 bytes at a time while they hold neither '#' nor a byte below 0x20 (LF,
+            # tab, the other white space but ' '), then one at a time
+            while i + 8 <= hi:
+                w = _load8(b, i)
+                if _has_control(w) or _has_zero_byte(w ^ _HASHES):
+                    break
+                starts, in_token = _token_starts(w, in_token)
+                tokens += starts
+                i += 8
             while i < hi:
                 c = b[i]
                 if c == 10 or c == 35:
@@ -252,6 +320,8 @@ def _count_chunk(b, lo, hi, counts):
             nt += 1
         elif k == _VN:
             nn += 1
+        while i + 8 <= hi and not _has_zero_byte(_load8(b, i) ^ _LFS):
+            i += 8  # 8 bytes without an LF
         while i < hi and b[i] != 10:
             i += 1
         lines += 1

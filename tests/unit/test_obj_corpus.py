@@ -643,3 +643,61 @@ def test_lines_like_the_common_forms_read_as_the_general_parser_does(line: str, 
             assert general[0] == "mesh"
             got = [a.tobytes() for a in scanned[:6]]
             assert got == list(general[1:7])
+
+
+_SPACE_BYTES = b" \t\x0b\x0c\x1c\x1d\x1e\x1f"
+
+
+def _python_counts(data: bytes) -> list[int]:
+    """Pass 1's counts the plain way: lines, v / vt / vn lines, triangles, polygons."""
+    lines = nv = nt = nn = ntri = npoly = 0
+    for line in data.split(b"\n")[: data.count(b"\n") + (0 if data.endswith(b"\n") else 1)]:
+        lines += 1
+        rest = line.lstrip(_SPACE_BYTES)
+        k = 0
+        while k < len(rest) and rest[k] not in _SPACE_BYTES and rest[k] != 35:
+            k += 1
+        key, rest = rest[:k], rest[k:].split(b"#")[0]
+        if key in (b"f", b"fo"):
+            tokens = sum(1 for t in rest.translate(bytes.maketrans(
+                _SPACE_BYTES, b" " * len(_SPACE_BYTES))).split(b" ") if t)
+            if tokens >= 3:
+                ntri += tokens - 2
+                npoly += 1
+        nv += key == b"v"
+        nt += key == b"vt"
+        nn += key == b"vn"
+    return [lines, nv, nt, nn, ntri, npoly]
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_pass_one_counts_as_the_plain_count(seed: int):
+    """Pass 1 counts face tokens 8 bytes at a time where they hold no '#' and no byte below
+    0x20: face lines of every length and spacing (runs of spaces, tabs and the other white
+    space, comments, non-ASCII and control bytes in tokens, no final LF) give the plain
+    counts, for any cut into chunks."""
+    rng = np.random.default_rng(seed)
+    pieces = [b"1/2/3", b"17", b"-4//5", b"123456789", b"x", b"\xc3\xa9", b"\x01\x7f", b"#c", b""]
+    seps = [b" ", b"  ", b"\t", b" \t ", b"\x1c", b"\x0b", b"        ", b"         "]
+    lines = []
+    for _ in range(300):
+        r = rng.random()
+        if r < 0.6:
+            n = int(rng.integers(0, 12))
+            toks = [pieces[int(rng.integers(len(pieces)))] for _ in range(n)]
+            body = b"".join(seps[int(rng.integers(len(seps)))] + t for t in toks)
+            lead = b"" if rng.random() < 0.8 else b" \t"
+            lines.append(lead + (b"f" if rng.random() < 0.9 else b"fo") + body
+                         + (b"" if rng.random() < 0.7 else seps[int(rng.integers(len(seps)))]))
+        else:
+            lines.append([b"v 1 2 3", b"vt 0.5 0.5", b"vn 0 0 1", b"g x", b"", b"# f 1 2 3",
+                          b"vertex 1 2 3 4 5 6 7 8", b"  v\t1 2 3"][int(rng.integers(8))])
+    data = b"\n".join(lines) + (b"\n" if seed % 2 else b"")
+    b = np.frombuffer(data, np.uint8)
+    want = _python_counts(data)
+    for parts in (1, 3, 16):
+        chunks = obj_fast._byte_chunks(data, parts)
+        counts = np.zeros((len(chunks), obj_fast._NCOUNTS), np.int64)
+        for c, (lo, hi) in enumerate(chunks):
+            obj_fast._count_chunk(b, lo, hi, counts[c])
+        assert counts.sum(axis=0).tolist() == want
