@@ -51,6 +51,7 @@ _LOW7 = np.uint64(0x7F7F7F7F7F7F7F7F)
 _SPACES = np.uint64(0x2020202020202020)  # ' '
 _LFS = np.uint64(0x0A0A0A0A0A0A0A0A)  # '\n'
 _HASHES = np.uint64(0x2323232323232323)  # '#'
+_BACKSLASHES = np.uint64(0x5C5C5C5C5C5C5C5C)  # '\\'
 _U7 = np.uint64(7)
 _U8 = np.uint64(8)
 _U56 = np.uint64(56)
@@ -131,6 +132,17 @@ def _token_starts(w, in_token):
     before = (nz << _U8) | (_FIRST_HIGH if in_token else _U0)
     starts = (nz & ~before) >> _U7  # 1 in each byte where a token starts
     return np.int64((starts * _ONES) >> _U56), (nz >> _U63) != _U0
+
+
+#: 1 for the bytes that send a file to :func:`scan_bytes`' careful checks: not ASCII,
+#: NUL, CR, a backslash
+_SPECIAL = np.array([int(c >= 128 or c in (0, 13, 92)) for c in range(256)], np.uint8)
+
+
+@njit(cache=True, inline="always")
+def _is_special(c):
+    """Whether byte c (uint8) is special (:data:`_SPECIAL`), by one look-up."""
+    return _SPECIAL[c] != 0
 
 
 @njit(cache=True, inline="always")
@@ -271,13 +283,18 @@ _NCOUNTS = 6
 def _count_chunk(b, lo, hi, counts):
     """Pass 1 over the bytes lo..hi-1 (whole lines): ``counts`` (_NCOUNTS,) gets the lines,
     the v / vt / vn lines, and the triangles and polygons (face lines of 3 or more vertex
-    tokens) the face lines will make, so that pass 2 writes every row in its place."""
+    tokens) the face lines will make, so that pass 2 writes every row in its place.
+
+    Returns whether one of the bytes is special (:func:`_is_special`: not ASCII, NUL, CR,
+    a backslash); every byte is looked at, 8 at a time where it can."""
     lines = 0
     nv = 0
     nt = 0
     nn = 0
     ntri = 0
     npoly = 0
+    special = False
+    high = _U0  # the OR of the words read 8 bytes at a time: non-ASCII bytes set bit 7s
     i = lo
     while i < hi:
         while i < hi and _is_space(b[i]):
@@ -287,17 +304,20 @@ def _count_chunk(b, lo, hi, counts):
             c = b[i]
             if _is_space(c) or c == 35 or c == 10:
                 break
+            special |= _is_special(c)
             i += 1
         k = _kind(b, j, i)
         if k == _F:
             tokens = 0
             in_token = False
             # 8 bytes at a time while they hold neither '#' nor a byte below 0x20 (LF,
-            # tab, the other white space but ' '), then one at a time
+            # tab, the other white space but ' ', NUL, CR), then one at a time
             while i + 8 <= hi:
                 w = _load8(b, i)
                 if _has_control(w) or _has_zero_byte(w ^ _HASHES):
                     break
+                high |= w
+                special |= _has_zero_byte(w ^ _BACKSLASHES)
                 starts, in_token = _token_starts(w, in_token)
                 tokens += starts
                 i += 8
@@ -305,6 +325,7 @@ def _count_chunk(b, lo, hi, counts):
                 c = b[i]
                 if c == 10 or c == 35:
                     break
+                special |= _is_special(c)
                 if _is_space(c):
                     in_token = False
                 elif not in_token:
@@ -320,9 +341,18 @@ def _count_chunk(b, lo, hi, counts):
             nt += 1
         elif k == _VN:
             nn += 1
-        while i + 8 <= hi and not _has_zero_byte(_load8(b, i) ^ _LFS):
-            i += 8  # 8 bytes without an LF
-        while i < hi and b[i] != 10:
+        while i + 8 <= hi:  # 8 bytes at a time while none is below 0x20 (LF, NUL, CR...)
+            w = _load8(b, i)
+            if _has_control(w):
+                break
+            high |= w
+            special |= _has_zero_byte(w ^ _BACKSLASHES)
+            i += 8
+        while i < hi:
+            c = b[i]
+            if c == 10:
+                break
+            special |= _is_special(c)
             i += 1
         lines += 1
         i += 1  # past the LF
@@ -332,6 +362,7 @@ def _count_chunk(b, lo, hi, counts):
     counts[_C_VN] = nn
     counts[_C_TRI] = ntri
     counts[_C_POLY] = npoly
+    return special or (high & _HIGH) != _U0
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -790,11 +821,9 @@ def _threads() -> int:
 SERIAL_BYTES = 1 << 20
 
 
-def scan_bytes(data: bytes, threads: int | None = None) -> FastScan | None:
-    """Read the v / vt / vn / f lines of an OBJ file's bytes; None when the general parser
-    must read the file (see the module docstring). ``threads``: how many threads parse the
-    lines (default: the CPUs of the process, or ``RASTERLAB_THREADS``); any number gives
-    the same arrays."""
+def _careful(data: bytes) -> bytes | None:
+    """The checks of a file with special bytes (:func:`_is_special`): its bytes to read
+    (without a leading UTF-8 BOM, CRLF turned into LF), or None for the general parser."""
     if data.startswith(b"\xef\xbb\xbf"):
         data = data[3:]  # a UTF-8 BOM
     if not data or b"\\" in data or b"\x00" in data:
@@ -810,6 +839,12 @@ def scan_bytes(data: bytes, threads: int | None = None) -> FastScan | None:
         if data.count(b"\r") != data.count(b"\r\n"):
             return None  # CR line ends: the general parser reads them
         data = data.replace(b"\r\n", b"\n")  # the same lines, the same numbers
+    return data
+
+
+def _pass_one(data, threads: int | None):
+    """Pass 1 over data's chunks: (the bytes as a uint8 array, threads, chunks, counts
+    (chunks + 1, _NCOUNTS) int64 with a first row of zeros, whether a byte is special)."""
     b = np.frombuffer(data, dtype=np.uint8)
     if threads is None and len(data) < SERIAL_BYTES:
         nthreads, parts = 1, [(0, len(data))]
@@ -817,8 +852,35 @@ def scan_bytes(data: bytes, threads: int | None = None) -> FastScan | None:
         nthreads = threads or _threads()
         parts = _byte_chunks(data, 4 * nthreads)
     counts = np.zeros((len(parts) + 1, _NCOUNTS), np.int64)
-    _run_parts(nthreads, len(parts), lambda c: _count_chunk(b, parts[c][0], parts[c][1],
-                                                            counts[c + 1]))
+    special = [False] * len(parts)
+
+    def work(c: int) -> None:
+        special[c] = _count_chunk(b, parts[c][0], parts[c][1], counts[c + 1])
+
+    _run_parts(nthreads, len(parts), work)
+    return b, nthreads, parts, counts, any(special)
+
+
+def scan_bytes(data, threads: int | None = None) -> FastScan | None:
+    """Read the v / vt / vn / f lines of an OBJ file's bytes; None when the general parser
+    must read the file (see the module docstring). ``data``: bytes, or a read-only buffer
+    of them with ``find`` (an ``mmap`` of the file). ``threads``: how many threads parse
+    the lines (default: the CPUs of the process, or ``RASTERLAB_THREADS``); any number
+    gives the same arrays.
+
+    Pass 1 also tells whether the file has special bytes (not ASCII, NUL, CR, a
+    backslash); only then are the bytes checked further (BOM, UTF-8, line ends) and, if
+    they change, counted again."""
+    if len(data) == 0:
+        return None
+    b, nthreads, parts, counts, special = _pass_one(data, threads)
+    if special:
+        raw = data if isinstance(data, bytes) else bytes(data)
+        data = _careful(raw)
+        if data is None:
+            return None
+        if data is not raw:  # the BOM dropped or CRLF turned into LF: other positions
+            b, nthreads, parts, counts, _ = _pass_one(data, threads)
     # each chunk's bases (the counts before it), then its own counts' end (for the check)
     ends = np.cumsum(counts, axis=0)
     bases = np.concatenate([ends[:-1], ends[1:]], axis=1)

@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 from rasterlab import obj_fast
 from rasterlab.errors import RasterlabError
 from rasterlab.mesh import Mesh
-from rasterlab.obj import load_obj, parse_obj_text
+from rasterlab.obj import load_obj, parse_obj_bytes, parse_obj_text
 
 try:
     import tomllib
@@ -699,5 +699,24 @@ def test_pass_one_counts_as_the_plain_count(seed: int):
         chunks = obj_fast._byte_chunks(data, parts)
         counts = np.zeros((len(chunks), obj_fast._NCOUNTS), np.int64)
         for c, (lo, hi) in enumerate(chunks):
-            obj_fast._count_chunk(b, lo, hi, counts[c])
+            special = obj_fast._count_chunk(b, lo, hi, counts[c])
+            chunk = data[lo:hi]
+            assert special == any(x >= 128 or x in (0, 13, 92) for x in chunk)
         assert counts.sum(axis=0).tolist() == want
+
+
+@pytest.mark.parametrize("seed", range(4))
+@pytest.mark.parametrize("byte", [b"\\", b"\x00", b"\r", b"\r\n", "\u00e9".encode(), b"\xff",
+                                  b"\xef\xbb\xbf"])
+def test_one_special_byte_anywhere(seed: int, byte: bytes):
+    """Pass 1 looks at every byte (8 at a time in long runs) for the ones that need the
+    careful checks: one backslash, NUL, CR, CRLF, non-ASCII or invalid UTF-8 byte or BOM
+    anywhere in a file (in keywords, numbers, face tokens, comments, at a line's end)
+    gives the general parser's mesh or error."""
+    data = bytearray(_mixed_file(seed + 10, trailing_newline=True).encode("ascii"))
+    rng = np.random.default_rng(seed)
+    for at in sorted(rng.integers(0, len(data), size=6).tolist(), reverse=True):
+        one = bytes(data[:at]) + byte + bytes(data[at:])
+        general = _outcome(lambda d=one: parse_obj_bytes(d, CORPUS / "sp.obj", parser="general"))
+        fast = _outcome(lambda d=one: parse_obj_bytes(d, CORPUS / "sp.obj", parser="fast"))
+        assert fast == general, at
