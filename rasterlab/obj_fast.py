@@ -108,6 +108,22 @@ def _load8(typingctx, arr, i):
     return types.uint64(arr, i), codegen
 
 
+@intrinsic
+def _at(typingctx, arr, i):
+    """arr[i] of a uint8 array without numba's handling of negative indices (a compare
+    and a select at every access): the callers' indices are never negative."""
+    if not (isinstance(arr, types.Array) and arr.dtype == types.uint8
+            and isinstance(i, types.Integer)):
+        return None
+
+    def codegen(context, builder, signature, args):
+        ary = context.make_array(signature.args[0])(context, builder, args[0])
+        idx = context.cast(builder, args[1], signature.args[1], types.intp)
+        return builder.load(builder.gep(ary.data, [idx]))
+
+    return types.uint8(arr, i), codegen
+
+
 @njit(cache=True, inline="always")
 def _has_zero_byte(x):
     """Whether one of the 8 bytes of x (uint64) is 0 (a borrow reaches a byte's high bit
@@ -159,30 +175,30 @@ def _is_end(c):
 
 @njit(cache=True, inline="always")
 def _float_at(b, i, n, pow10):
-    """Parse the token at b[i:n] as a plain decimal (``[-+]?(D+.?D*|.D+)([eE][-+]?D+)?``).
+    """Parse the token at _at(b, i:n) as a plain decimal (``[-+]?(D+.?D*|.D+)([eE][-+]?D+)?``).
 
     Returns (value, end, status): status 0 exact, 1 well-formed but left to Python's
     ``float`` (more than 18 digits, or a decimal exponent beyond ±22 or a mantissa beyond
     2^53), 2 not a plain decimal (decline)."""
     neg = False
-    c = b[i]
+    c = _at(b, i)
     if c == 45 or c == 43:  # - +
         neg = c == 45
         i += 1
     mant = np.int64(0)
     ndig = 0
     while i < n:
-        d = np.int64(b[i]) - 48
+        d = np.int64(_at(b, i)) - 48
         if d < 0 or d > 9:
             break
         mant = mant * 10 + d
         ndig += 1
         i += 1
     exp10 = 0
-    if i < n and b[i] == 46:  # .
+    if i < n and _at(b, i) == 46:  # .
         i += 1
         while i < n:
-            d = np.int64(b[i]) - 48
+            d = np.int64(_at(b, i)) - 48
             if d < 0 or d > 9:
                 break
             mant = mant * 10 + d
@@ -191,16 +207,16 @@ def _float_at(b, i, n, pow10):
             i += 1
     if ndig == 0:
         return 0.0, i, 2
-    if i < n and (b[i] == 101 or b[i] == 69):  # e E
+    if i < n and (_at(b, i) == 101 or _at(b, i) == 69):  # e E
         i += 1
         eneg = False
-        if i < n and (b[i] == 45 or b[i] == 43):
-            eneg = b[i] == 45
+        if i < n and (_at(b, i) == 45 or _at(b, i) == 43):
+            eneg = _at(b, i) == 45
             i += 1
         e = 0
         edig = 0
         while i < n:
-            d = np.int64(b[i]) - 48
+            d = np.int64(_at(b, i)) - 48
             if d < 0 or d > 9:
                 break
             if e < 100000:
@@ -210,7 +226,7 @@ def _float_at(b, i, n, pow10):
         if edig == 0:
             return 0.0, i, 2
         exp10 += -e if eneg else e
-    if i < n and not (_is_space(b[i]) or _is_end(b[i])):
+    if i < n and not (_is_space(_at(b, i)) or _is_end(_at(b, i))):
         return 0.0, i, 2
     if ndig > 18:
         return 0.0, i, 1
@@ -229,18 +245,18 @@ def _float_at(b, i, n, pow10):
 
 @njit(cache=True, inline="always")
 def _index_at(b, i, n):
-    """An optionally signed decimal integer at b[i:]: (value, end, ok)."""
+    """An optionally signed decimal integer at _at(b, i:): (value, end, ok)."""
     neg = False
-    c = b[i]
+    c = _at(b, i)
     if c == 45 or c == 43:
         neg = c == 45
         i += 1
     v = np.int64(0)
     nd = 0
-    while i < n and 48 <= b[i] <= 57:
+    while i < n and 48 <= _at(b, i) <= 57:
         if nd >= _MAX_INDEX_DIGITS:
             return np.int64(0), i, False
-        v = v * 10 + (b[i] - 48)
+        v = v * 10 + (_at(b, i) - 48)
         nd += 1
         i += 1
     if nd == 0:
@@ -297,11 +313,11 @@ def _count_chunk(b, lo, hi, counts):
     high = _U0  # the OR of the words read 8 bytes at a time: non-ASCII bytes set bit 7s
     i = lo
     while i < hi:
-        while i < hi and _is_space(b[i]):
+        while i < hi and _is_space(_at(b, i)):
             i += 1
         j = i
         while i < hi:
-            c = b[i]
+            c = _at(b, i)
             if _is_space(c) or c == 35 or c == 10:
                 break
             special |= _is_special(c)
@@ -322,7 +338,7 @@ def _count_chunk(b, lo, hi, counts):
                 tokens += starts
                 i += 8
             while i < hi:
-                c = b[i]
+                c = _at(b, i)
                 if c == 10 or c == 35:
                     break
                 special |= _is_special(c)
@@ -349,7 +365,7 @@ def _count_chunk(b, lo, hi, counts):
             special |= _has_zero_byte(w ^ _BACKSLASHES)
             i += 8
         while i < hi:
-            c = b[i]
+            c = _at(b, i)
             if c == 10:
                 break
             special |= _is_special(c)
@@ -405,14 +421,14 @@ def _fast_lines(b, i, hi, st, pow10, pos, uv, nrm, fp, ft, fn, owner):
     mn = st[_S_MN]
     tri_end = fp.shape[0]
     while i < hi:
-        c0 = b[i]
+        c0 = _at(b, i)
         if c0 == 118 and i + 2 < hi:  # v
-            c1 = b[i + 1]
+            c1 = _at(b, i + 1)
             j = -1
             if c1 == 32:
                 j = i + 2
                 k = _V
-            elif (c1 == 110 or c1 == 116) and b[i + 2] == 32:
+            elif (c1 == 110 or c1 == 116) and _at(b, i + 2) == 32:
                 j = i + 3
                 k = _VN if c1 == 110 else _VT
             if j >= 0:
@@ -420,7 +436,7 @@ def _fast_lines(b, i, hi, st, pow10, pos, uv, nrm, fp, ft, fn, owner):
                 x = y = z = 0.0
                 good = True
                 for col in range(ncol):
-                    while j < hi and b[j] == 32:
+                    while j < hi and _at(b, j) == 32:
                         j += 1
                     if j >= hi:
                         good = False
@@ -435,7 +451,7 @@ def _fast_lines(b, i, hi, st, pow10, pos, uv, nrm, fp, ft, fn, owner):
                         y = v
                     else:
                         z = v
-                if good and j < hi and b[j] == 10:
+                if good and j < hi and _at(b, j) == 10:
                     if k == _V:
                         pos[rv, 0] = x
                         pos[rv, 1] = y
@@ -453,7 +469,7 @@ def _fast_lines(b, i, hi, st, pow10, pos, uv, nrm, fp, ft, fn, owner):
                     i = j + 1
                     line_no += 1
                     continue
-        elif c0 == 102 and i + 1 < hi and b[i + 1] == 32:  # f
+        elif c0 == 102 and i + 1 < hi and _at(b, i + 1) == 32:  # f
             j = i + 2
             m = 0
             first_tri = ntri
@@ -462,23 +478,23 @@ def _fast_lines(b, i, hi, st, pow10, pos, uv, nrm, fp, ft, fn, owner):
             p0 = t0 = n0 = np.int64(-1)
             p1 = t1 = n1 = np.int64(-1)
             while True:
-                while j < hi and b[j] == 32:
+                while j < hi and _at(b, j) == 32:
                     j += 1
                 if j >= hi:
                     good = False
                     break
-                if b[j] == 10:
+                if _at(b, j) == 10:
                     break
                 p, j, good = _index_at(b, j, hi)
-                if not good or j + 1 >= hi or b[j] != 47:
+                if not good or j + 1 >= hi or _at(b, j) != 47:
                     good = False
                     break
                 t, j, good = _index_at(b, j + 1, hi)
-                if not good or j + 1 >= hi or b[j] != 47:
+                if not good or j + 1 >= hi or _at(b, j) != 47:
                     good = False
                     break
                 q, j, good = _index_at(b, j + 1, hi)
-                if not good or j >= hi or not (b[j] == 32 or b[j] == 10):
+                if not good or j >= hi or not (_at(b, j) == 32 or _at(b, j) == 10):
                     good = False
                     break
                 if p <= 0 or t <= 0 or q <= 0:
