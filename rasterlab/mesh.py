@@ -88,6 +88,28 @@ def face_normals(corners: np.ndarray) -> np.ndarray:
 BLOCK = 1 << 14
 
 
+def _face_normals_columns(px: np.ndarray, py: np.ndarray, pz: np.ndarray,
+                          faces: np.ndarray) -> np.ndarray:
+    """:func:`face_normals` of the triangles ``faces`` (n, 3) int of the points whose x, y,
+    z are px, py, pz (P,) float64 -> (n, 3) float64, computed on (n,) columns: the same
+    operations on the same values as ``face_normals`` (np.cross: a1 b2 - a2 b1,
+    a2 b0 - a0 b2, a0 b1 - a1 b0; np.linalg.norm: the square root of (x² + y²) + z²;
+    a zero length gives zeros), so the same bits, without its strided (n, 3) temporaries."""
+    i0, i1, i2 = faces[:, 0], faces[:, 1], faces[:, 2]
+    x0, y0, z0 = np.take(px, i0), np.take(py, i0), np.take(pz, i0)
+    ax, ay, az = np.take(px, i1) - x0, np.take(py, i1) - y0, np.take(pz, i1) - z0
+    bx, by, bz = np.take(px, i2) - x0, np.take(py, i2) - y0, np.take(pz, i2) - z0
+    cx = ay * bz - az * by
+    cy = az * bx - ax * bz
+    cz = ax * by - ay * bx
+    length = np.sqrt((cx * cx + cy * cy) + cz * cz)
+    out = np.zeros((len(faces), 3))
+    ok = length > 0
+    for k, c in enumerate((cx, cy, cz)):
+        np.divide(c, length, out=out[:, k], where=ok)
+    return out
+
+
 def default_threads() -> int:
     """The threads numpy work is split over: ``$RASTERLAB_THREADS`` if a positive integer,
     else the CPUs this process may run on."""
@@ -109,11 +131,12 @@ def face_normals_indexed(points: np.ndarray, faces: np.ndarray,
     The blocks are shared among ``threads`` threads (default :func:`default_threads`;
     numpy lets go of the GIL in its loops): each block's rows are its own, so any number
     of threads gives the same bits."""
-    points = np.ascontiguousarray(points, np.float64)  # np.take is slow on strided rows
+    points = np.asarray(points, np.float64)
+    px, py, pz = (np.ascontiguousarray(points[:, k]) for k in range(3))
     out = np.empty((len(faces), 3), dtype)
 
     def block(s: int) -> None:
-        out[s:s + BLOCK] = face_normals(np.take(points, faces[s:s + BLOCK], axis=0))
+        out[s:s + BLOCK] = _face_normals_columns(px, py, pz, faces[s:s + BLOCK])
 
     starts = range(0, len(faces), BLOCK)
     nthreads = min(threads or default_threads(), len(starts))

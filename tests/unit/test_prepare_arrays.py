@@ -140,3 +140,19 @@ def test_prepared_arrays_are_the_float32_of_the_plain_float64_arrays(nv: int):
         want_pos = np.concatenate([p[0] for p in plain]).astype(np.float32)
         assert prep.positions.tobytes() == want_pos.tobytes()
         assert np.array_equal(prep.positions[prep.corner_index], prep.world)
+
+
+@pytest.mark.parametrize("scale", [1e-30, 1e-12, 1e-3, 1.0, 1e3, 1e12, 1e30])
+def test_face_normals_by_columns_at_every_scale(scale: float):
+    """The face normals computed on columns (x, y, z apart) have the bits of
+    ``face_normals(points[faces])`` (np.cross, np.linalg.norm) from tiny to huge
+    coordinates, with repeated points and zero-area triangles."""
+    rng = np.random.default_rng(int(np.log10(scale)) + 40)
+    points = rng.normal(size=(3000, 3)) * scale * rng.choice([1e-6, 1.0, 1e6], size=(3000, 1))
+    points[::97] = points[1::97]
+    faces = rng.integers(0, 3000, size=(meshlib.BLOCK + 100, 3))
+    faces[::13, 1] = faces[::13, 0]
+    want = meshlib.face_normals(points[faces])
+    for dtype in (np.float64, np.float32):
+        got = meshlib.face_normals_indexed(points, faces, dtype)
+        assert got.tobytes() == want.astype(dtype).tobytes()
