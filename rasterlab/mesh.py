@@ -67,10 +67,22 @@ class Mesh:
 
 
 def unit_rows(v: np.ndarray) -> np.ndarray:
-    """Rows of v (..., 3) divided by their length; zero rows stay zero. float64."""
+    """Rows of v (..., 3) divided by their length; zero rows stay zero. float64.
+
+    The length is np.linalg.norm's, the square root of (x² + y²) + z², computed on the x,
+    y, z columns (half the time of norm's (..., 3) temporaries; the same bits)."""
     v = np.asarray(v, dtype=np.float64)
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
-    return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
+    if v.ndim == 0 or v.shape[-1] != 3:
+        n = np.linalg.norm(v, axis=-1, keepdims=True)
+        return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
+    flat = v.reshape(-1, 3)
+    x, y, z = flat[:, 0], flat[:, 1], flat[:, 2]
+    length = np.sqrt((x * x + y * y) + z * z)
+    out = np.zeros(flat.shape)
+    ok = length > 0
+    for k in range(3):
+        np.divide(flat[:, k], length, out=out[:, k], where=ok)
+    return out.reshape(v.shape)
 
 
 def face_normals(corners: np.ndarray) -> np.ndarray:

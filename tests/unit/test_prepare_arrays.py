@@ -156,3 +156,27 @@ def test_face_normals_by_columns_at_every_scale(scale: float):
     for dtype in (np.float64, np.float32):
         got = meshlib.face_normals_indexed(points, faces, dtype)
         assert got.tobytes() == want.astype(dtype).tobytes()
+
+
+def _numpy_unit_rows(v):
+    v = np.asarray(v, np.float64)
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
+
+
+@pytest.mark.parametrize("shape", [(0, 3), (1, 3), (7, 3), (5000, 3), (300, 3, 3), (3,),
+                                   (40, 4), (2, 0)])
+def test_unit_rows_is_numpys_formula(shape):
+    """unit_rows on columns has the bits of np.linalg.norm and np.divide(where=) on rows:
+    zeros, tiny and huge rows, inf and nan, strided and float32 input."""
+    rng = np.random.default_rng(len(shape) * 100 + shape[0])
+    v = rng.normal(size=shape) * rng.choice([1e-200, 1e-30, 1.0, 1e30, 1e150], size=shape)
+    flat = v.reshape(-1)
+    if flat.size > 10:
+        flat[:3] = 0.0
+        flat[4], flat[7], flat[9] = np.inf, np.nan, -np.inf
+    with np.errstate(invalid="ignore", over="ignore"):
+        for a in (v, v.astype(np.float32), v[::-1] if v.ndim else v):
+            got, want = meshlib.unit_rows(a), _numpy_unit_rows(a)
+            assert got.dtype == want.dtype and got.shape == want.shape
+            assert got.tobytes() == want.tobytes()
