@@ -1,7 +1,11 @@
 """The compiled OBJ fast path: two numba passes over the file's bytes, by chunks of whole
 lines on threads: the first counts each chunk's lines, v / vt / vn rows, triangles and
-polygons; the second, knowing where each chunk's rows start, writes every number and
-index in its final place (no per-line arrays, no concatenation of the big arrays).
+polygons (face tokens 8 bytes at a time where it can) and tells whether a byte needs the
+careful checks below (not ASCII, NUL, CR, backslash); the second, knowing where each
+chunk's rows start, writes every number and index in its final place (no per-line arrays,
+no concatenation of the big arrays). In the second, runs of the common lines (``v x y z``,
+``vn x y z``, ``vt u v``, ``f p/t/n ...``) go through a small kernel of their own
+(:func:`_fast_lines`), every other line through the general code.
 
 ``scan_bytes(data)`` reads the common case of an OBJ file, the case exporters write, at
 hundreds of MB/s, and gives exactly the arrays of the general parser (:mod:`rasterlab.obj`)
