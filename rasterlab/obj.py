@@ -11,7 +11,8 @@ here (one Python step per line; every message below) and the compiled fast path 
 :mod:`rasterlab.obj_fast` (numba, over the file's bytes), which reads the common case and
 hands everything else, every error included, to the general one. ``parser=`` chooses
 (:data:`PARSERS`); the default uses the fast path for files of at least ``FAST_MIN_BYTES``
-or when numba is already loaded. :mod:`rasterlab.cache` keeps what was read per process.
+or when numba is already loaded; files of ``MAP_MIN_BYTES`` and more that it may read are
+memory-mapped rather than copied. :mod:`rasterlab.cache` keeps what was read per process.
 
 What is read
 ------------
