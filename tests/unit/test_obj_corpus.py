@@ -700,7 +700,8 @@ def test_pass_one_counts_as_the_plain_count(seed: int):
     space, comments, non-ASCII and control bytes in tokens, no final LF) give the plain
     counts, for any cut into chunks."""
     rng = np.random.default_rng(seed)
-    pieces = [b"1/2/3", b"17", b"-4//5", b"123456789", b"x", b"\xc3\xa9", b"\x01\x7f", b"#c", b""]
+    pieces = [b"1/2/3", b"17", b"-4//5", b"123456789", b"x", b"\xc3\xa9", b"\x01\x7f", b"#c", b"",
+              b"2\\", b"\x00", b"\r", b"12345678\\9"]
     seps = [b" ", b"  ", b"\t", b" \t ", b"\x1c", b"\x0b", b"        ", b"         "]
     lines = []
     for _ in range(300):
@@ -714,7 +715,11 @@ def test_pass_one_counts_as_the_plain_count(seed: int):
                          + (b"" if rng.random() < 0.7 else seps[int(rng.integers(len(seps)))]))
         else:
             lines.append([b"v 1 2 3", b"vt 0.5 0.5", b"vn 0 0 1", b"g x", b"", b"# f 1 2 3",
-                          b"vertex 1 2 3 4 5 6 7 8", b"  v\t1 2 3"][int(rng.integers(8))])
+                          b"vertex 1 2 3 4 5 6 7 8", b"  v\t1 2 3", b"v 1 2 3 # long \\",
+                          b"usemtl a-long-name\\", b"v 1.25 2.5 3.75\r", b"o caf\xc3\xa9 name",
+                          b"usemtl a\\b-and-a-long-tail", b"v 1 2 3 # a \\ amid a long comment",
+                          b"vn 0 0 1 # \x00 amid a long comment",
+                          ][int(rng.integers(15))])
     data = b"\n".join(lines) + (b"\n" if seed % 2 else b"")
     b = np.frombuffer(data, np.uint8)
     want = _python_counts(data)
@@ -726,6 +731,13 @@ def test_pass_one_counts_as_the_plain_count(seed: int):
             chunk = data[lo:hi]
             assert special == any(x >= 128 or x in (0, 13, 92) for x in chunk)
         assert counts.sum(axis=0).tolist() == want
+    lo = 0  # and line by line: each special byte found where it is, not by another one
+    one = np.zeros(obj_fast._NCOUNTS, np.int64)
+    for line in (x + b"\n" for x in data.split(b"\n")):
+        line = line[: len(data) - lo]  # the last line may have no LF
+        special = obj_fast._count_chunk(b, lo, lo + len(line), one)
+        assert special == any(x >= 128 or x in (0, 13, 92) for x in line), line
+        lo += len(line)
 
 
 @pytest.mark.parametrize("seed", range(4))
@@ -738,7 +750,9 @@ def test_one_special_byte_anywhere(seed: int, byte: bytes):
     gives the general parser's mesh or error."""
     data = bytearray(_mixed_file(seed + 10, trailing_newline=True).encode("ascii"))
     rng = np.random.default_rng(seed)
-    for at in sorted(rng.integers(0, len(data), size=6).tolist(), reverse=True):
+    line_ends = [k for k, c in enumerate(data) if c == 10]  # a backslash there continues
+    places = rng.integers(0, len(data), size=6).tolist() + rng.choice(line_ends, 4).tolist()
+    for at in places:
         one = bytes(data[:at]) + byte + bytes(data[at:])
         general = _outcome(lambda d=one: parse_obj_bytes(d, CORPUS / "sp.obj", parser="general"))
         fast = _outcome(lambda d=one: parse_obj_bytes(d, CORPUS / "sp.obj", parser="fast"))
