@@ -8,6 +8,8 @@ Corner arrays are "GL style": one entry per triangle corner, shape (F, 3, ...).
 
 from __future__ import annotations
 
+import os
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -65,10 +67,22 @@ class Mesh:
 
 
 def unit_rows(v: np.ndarray) -> np.ndarray:
-    """Rows of v (..., 3) divided by their length; zero rows stay zero. float64."""
+    """Rows of v (..., 3) divided by their length; zero rows stay zero. float64.
+
+    The length is np.linalg.norm's, the square root of (x² + y²) + z², computed on the x,
+    y, z columns (half the time of norm's (..., 3) temporaries; the same bits)."""
     v = np.asarray(v, dtype=np.float64)
-    n = np.linalg.norm(v, axis=-1, keepdims=True)
-    return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
+    if v.ndim == 0 or v.shape[-1] != 3:
+        n = np.linalg.norm(v, axis=-1, keepdims=True)
+        return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
+    flat = v.reshape(-1, 3)
+    x, y, z = flat[:, 0], flat[:, 1], flat[:, 2]
+    length = np.sqrt((x * x + y * y) + z * z)
+    out = np.zeros(flat.shape)
+    ok = length > 0
+    for k in range(3):
+        np.divide(flat[:, k], length, out=out[:, k], where=ok)
+    return out.reshape(v.shape)
 
 
 def face_normals(corners: np.ndarray) -> np.ndarray:
@@ -86,15 +100,91 @@ def face_normals(corners: np.ndarray) -> np.ndarray:
 BLOCK = 1 << 14
 
 
+def _face_normals_columns(px: np.ndarray, py: np.ndarray, pz: np.ndarray,
+                          faces: np.ndarray) -> np.ndarray:
+    """:func:`face_normals` of the triangles ``faces`` (n, 3) int of the points whose x, y,
+    z are px, py, pz (P,) float64 -> (n, 3) float64, computed on (n,) columns: the same
+    operations on the same values as ``face_normals`` (np.cross: a1 b2 - a2 b1,
+    a2 b0 - a0 b2, a0 b1 - a1 b0; np.linalg.norm: the square root of (x² + y²) + z²;
+    a zero length gives zeros), so the same bits, without its strided (n, 3) temporaries."""
+    i0, i1, i2 = faces[:, 0], faces[:, 1], faces[:, 2]
+    x0, y0, z0 = np.take(px, i0), np.take(py, i0), np.take(pz, i0)
+    ax, ay, az = np.take(px, i1) - x0, np.take(py, i1) - y0, np.take(pz, i1) - z0
+    bx, by, bz = np.take(px, i2) - x0, np.take(py, i2) - y0, np.take(pz, i2) - z0
+    cx = ay * bz - az * by
+    cy = az * bx - ax * bz
+    cz = ax * by - ay * bx
+    length = np.sqrt((cx * cx + cy * cy) + cz * cz)
+    out = np.zeros((len(faces), 3))
+    ok = length > 0
+    for k, c in enumerate((cx, cy, cz)):
+        np.divide(c, length, out=out[:, k], where=ok)
+    return out
+
+
+def default_threads() -> int:
+    """The threads numpy work is split over: ``$RASTERLAB_THREADS`` if a positive integer,
+    else the CPUs this process may run on."""
+    env = os.environ.get("RASTERLAB_THREADS", "")
+    if env.strip().isdigit() and int(env) > 0:
+        return int(env)
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
 def face_normals_indexed(points: np.ndarray, faces: np.ndarray,
-                         dtype: type = np.float64) -> np.ndarray:
+                         dtype: type = np.float64, threads: int | None = None) -> np.ndarray:
     """``face_normals(points[faces])`` as ``dtype``, computed by blocks of BLOCK triangles:
     the same arithmetic on the same values, row by row, so the same bits, without the
-    (F, 3, 3) corners. points (P, 3) float, faces (F, 3) int -> (F, 3)."""
-    points = np.ascontiguousarray(points, np.float64)  # np.take is slow on strided rows
+    (F, 3, 3) corners. points (P, 3) float, faces (F, 3) int -> (F, 3).
+
+    The blocks are shared among ``threads`` threads (default :func:`default_threads`;
+    numpy lets go of the GIL in its loops): each block's rows are its own, so any number
+    of threads gives the same bits."""
+    points = np.asarray(points, np.float64)
+    px, py, pz = (np.ascontiguousarray(points[:, k]) for k in range(3))
     out = np.empty((len(faces), 3), dtype)
-    for s in range(0, len(faces), BLOCK):
-        out[s:s + BLOCK] = face_normals(np.take(points, faces[s:s + BLOCK], axis=0))
+
+    def block(s: int) -> None:
+        out[s:s + BLOCK] = _face_normals_columns(px, py, pz, faces[s:s + BLOCK])
+
+    starts = range(0, len(faces), BLOCK)
+    nthreads = min(threads or default_threads(), len(starts))
+    if nthreads > 1:
+        with ThreadPoolExecutor(nthreads) as pool:
+            list(pool.map(block, starts))
+    else:
+        for s in starts:
+            block(s)
+    return out
+
+
+#: Rows per call in :func:`rows_product`: rows · K · N stays under OpenBLAS's threshold for
+#: running a product on its threads (65536 · 4 multiply-adds), so that each product runs
+#: on the calling thread. Under load its threads could take 130-200 ms instead of 4 ms
+#: for the 500k world positions: they spin against other processes for the two cores.
+PRODUCT_ROWS = 1 << 13
+
+
+def rows_product(a: np.ndarray, m: np.ndarray) -> np.ndarray:
+    """``a @ m`` for many rows a (M, K) float64 and a small m (K, N) float64 (K, N <= 4),
+    by blocks of PRODUCT_ROWS rows -> (M, N) float64. Each row of the result is the same
+    dot products of that row and m's columns as in one product (the blocks split only the
+    rows, never the sums), so the same bits. No block has a single row: numpy multiplies
+    a (1, K) matrix by gemv instead of gemm, whose sums can round otherwise."""
+    a = np.asarray(a, np.float64)
+    if len(a) <= PRODUCT_ROWS:
+        return a @ m
+    stops = list(range(PRODUCT_ROWS, len(a), PRODUCT_ROWS)) + [len(a)]
+    if stops[-1] - stops[-2] == 1:
+        del stops[-2]  # the last row goes with the block before it
+    out = np.empty((len(a), m.shape[1]), np.result_type(a, m))
+    start = 0
+    for stop in stops:
+        np.matmul(a[start:stop], m, out=out[start:stop])
+        start = stop
     return out
 
 

@@ -1,7 +1,11 @@
 """The compiled OBJ fast path: two numba passes over the file's bytes, by chunks of whole
 lines on threads: the first counts each chunk's lines, v / vt / vn rows, triangles and
-polygons; the second, knowing where each chunk's rows start, writes every number and
-index in its final place (no per-line arrays, no concatenation of the big arrays).
+polygons (face tokens 8 bytes at a time where it can) and tells whether a byte needs the
+careful checks below (not ASCII, NUL, CR, backslash); the second, knowing where each
+chunk's rows start, writes every number and index in its final place (no per-line arrays,
+no concatenation of the big arrays). In the second, runs of the common lines (``v x y z``,
+``vn x y z``, ``vt u v``, ``f p/t/n ...``) go through a small kernel of their own
+(:func:`_fast_lines`), every other line through the general code.
 
 ``scan_bytes(data)`` reads the common case of an OBJ file, the case exporters write, at
 hundreds of MB/s, and gives exactly the arrays of the general parser (:mod:`rasterlab.obj`)
@@ -36,12 +40,28 @@ from concurrent.futures import ThreadPoolExecutor
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
+from numba import njit, types
+from numba.extending import intrinsic
 
 MAX_COORDINATE = 1e30
 _MAX_INDEX_DIGITS = 18
 
 _POW10 = np.array([10.0**k for k in range(23)], dtype=np.float64)
+
+# 8 bytes in one uint64 (SWAR), byte 0 the lowest: the constants of pass 1's byte tests
+_ONES = np.uint64(0x0101010101010101)
+_HIGH = np.uint64(0x8080808080808080)
+_LOW7 = np.uint64(0x7F7F7F7F7F7F7F7F)
+_SPACES = np.uint64(0x2020202020202020)  # ' '
+_LFS = np.uint64(0x0A0A0A0A0A0A0A0A)  # '\n'
+_HASHES = np.uint64(0x2323232323232323)  # '#'
+_BACKSLASHES = np.uint64(0x5C5C5C5C5C5C5C5C)  # '\\'
+_U7 = np.uint64(7)
+_U8 = np.uint64(8)
+_U56 = np.uint64(56)
+_U63 = np.uint64(63)
+_U0 = np.uint64(0)
+_FIRST_HIGH = np.uint64(0x80)  # the high bit of byte 0
 
 # kernel status codes
 OK = 0
@@ -74,6 +94,77 @@ class FastScan(NamedTuple):
     data: bytes
 
 
+@intrinsic
+def _load8(typingctx, arr, i):
+    """The 8 bytes arr[i:i + 8] of a uint8 array as one uint64 (little-endian: arr[i] the
+    lowest byte), by one unaligned load; the caller ensures i + 8 <= len(arr)."""
+    if not (isinstance(arr, types.Array) and arr.dtype == types.uint8
+            and isinstance(i, types.Integer)):
+        return None
+
+    def codegen(context, builder, signature, args):
+        ary = context.make_array(signature.args[0])(context, builder, args[0])
+        idx = context.cast(builder, args[1], signature.args[1], types.intp)
+        ptr = builder.gep(ary.data, [idx])
+        u64 = context.get_value_type(types.uint64)
+        return builder.load(builder.bitcast(ptr, u64.as_pointer()), align=1)
+
+    return types.uint64(arr, i), codegen
+
+
+@intrinsic
+def _at(typingctx, arr, i):
+    """arr[i] of a uint8 array without numba's handling of negative indices (a compare
+    and a select at every access): the callers' indices are never negative."""
+    if not (isinstance(arr, types.Array) and arr.dtype == types.uint8
+            and isinstance(i, types.Integer)):
+        return None
+
+    def codegen(context, builder, signature, args):
+        ary = context.make_array(signature.args[0])(context, builder, args[0])
+        idx = context.cast(builder, args[1], signature.args[1], types.intp)
+        return builder.load(builder.gep(ary.data, [idx]))
+
+    return types.uint8(arr, i), codegen
+
+
+@njit(cache=True, inline="always")
+def _has_zero_byte(x):
+    """Whether one of the 8 bytes of x (uint64) is 0 (a borrow reaches a byte's high bit
+    only from a zero byte below it, so the answer is exact though the marks are not)."""
+    return ((x - _ONES) & ~x & _HIGH) != _U0
+
+
+@njit(cache=True, inline="always")
+def _has_control(x):
+    """Whether one of the 8 bytes of x (uint64) is below 0x20 (LF, tab and the other white
+    space but ' ', NUL): exact as a yes or no, like :func:`_has_zero_byte`."""
+    return ((x - _SPACES) & ~x & _HIGH) != _U0
+
+
+@njit(cache=True, inline="always")
+def _token_starts(w, in_token):
+    """For 8 bytes w (uint64) none of which is below 0x20 or '#': (how many tokens start
+    in them, whether the last byte is in a token); a token is a run of bytes other than
+    ' ', ``in_token`` tells whether the byte before w's first one was in a token."""
+    x = w ^ _SPACES  # ' ' -> 0
+    nz = (((x & _LOW7) + _LOW7) | x) & _HIGH  # the high bit of each byte that is not ' '
+    before = (nz << _U8) | (_FIRST_HIGH if in_token else _U0)
+    starts = (nz & ~before) >> _U7  # 1 in each byte where a token starts
+    return np.int64((starts * _ONES) >> _U56), (nz >> _U63) != _U0
+
+
+#: 1 for the bytes that send a file to :func:`scan_bytes`' careful checks: not ASCII,
+#: NUL, CR, a backslash
+_SPECIAL = np.array([int(c >= 128 or c in (0, 13, 92)) for c in range(256)], np.uint8)
+
+
+@njit(cache=True, inline="always")
+def _is_special(c):
+    """Whether byte c (uint8) is special (:data:`_SPECIAL`), by one look-up."""
+    return _SPECIAL[c] != 0
+
+
 @njit(cache=True, inline="always")
 def _is_space(c):
     # what str.split() treats as white space in ASCII, less the line ends \n and \r
@@ -88,30 +179,30 @@ def _is_end(c):
 
 @njit(cache=True, inline="always")
 def _float_at(b, i, n, pow10):
-    """Parse the token at b[i:n] as a plain decimal (``[-+]?(D+.?D*|.D+)([eE][-+]?D+)?``).
+    """Parse the token at _at(b, i:n) as a plain decimal (``[-+]?(D+.?D*|.D+)([eE][-+]?D+)?``).
 
     Returns (value, end, status): status 0 exact, 1 well-formed but left to Python's
     ``float`` (more than 18 digits, or a decimal exponent beyond ±22 or a mantissa beyond
     2^53), 2 not a plain decimal (decline)."""
     neg = False
-    c = b[i]
+    c = _at(b, i)
     if c == 45 or c == 43:  # - +
         neg = c == 45
         i += 1
     mant = np.int64(0)
     ndig = 0
     while i < n:
-        d = np.int64(b[i]) - 48
+        d = np.int64(_at(b, i)) - 48
         if d < 0 or d > 9:
             break
         mant = mant * 10 + d
         ndig += 1
         i += 1
     exp10 = 0
-    if i < n and b[i] == 46:  # .
+    if i < n and _at(b, i) == 46:  # .
         i += 1
         while i < n:
-            d = np.int64(b[i]) - 48
+            d = np.int64(_at(b, i)) - 48
             if d < 0 or d > 9:
                 break
             mant = mant * 10 + d
@@ -120,16 +211,16 @@ def _float_at(b, i, n, pow10):
             i += 1
     if ndig == 0:
         return 0.0, i, 2
-    if i < n and (b[i] == 101 or b[i] == 69):  # e E
+    if i < n and (_at(b, i) == 101 or _at(b, i) == 69):  # e E
         i += 1
         eneg = False
-        if i < n and (b[i] == 45 or b[i] == 43):
-            eneg = b[i] == 45
+        if i < n and (_at(b, i) == 45 or _at(b, i) == 43):
+            eneg = _at(b, i) == 45
             i += 1
         e = 0
         edig = 0
         while i < n:
-            d = np.int64(b[i]) - 48
+            d = np.int64(_at(b, i)) - 48
             if d < 0 or d > 9:
                 break
             if e < 100000:
@@ -139,7 +230,7 @@ def _float_at(b, i, n, pow10):
         if edig == 0:
             return 0.0, i, 2
         exp10 += -e if eneg else e
-    if i < n and not (_is_space(b[i]) or _is_end(b[i])):
+    if i < n and not (_is_space(_at(b, i)) or _is_end(_at(b, i))):
         return 0.0, i, 2
     if ndig > 18:
         return 0.0, i, 1
@@ -158,18 +249,18 @@ def _float_at(b, i, n, pow10):
 
 @njit(cache=True, inline="always")
 def _index_at(b, i, n):
-    """An optionally signed decimal integer at b[i:]: (value, end, ok)."""
+    """An optionally signed decimal integer at _at(b, i:): (value, end, ok)."""
     neg = False
-    c = b[i]
+    c = _at(b, i)
     if c == 45 or c == 43:
         neg = c == 45
         i += 1
     v = np.int64(0)
     nd = 0
-    while i < n and 48 <= b[i] <= 57:
+    while i < n and 48 <= _at(b, i) <= 57:
         if nd >= _MAX_INDEX_DIGITS:
             return np.int64(0), i, False
-        v = v * 10 + (b[i] - 48)
+        v = v * 10 + (_at(b, i) - 48)
         nd += 1
         i += 1
     if nd == 0:
@@ -212,31 +303,49 @@ _NCOUNTS = 6
 def _count_chunk(b, lo, hi, counts):
     """Pass 1 over the bytes lo..hi-1 (whole lines): ``counts`` (_NCOUNTS,) gets the lines,
     the v / vt / vn lines, and the triangles and polygons (face lines of 3 or more vertex
-    tokens) the face lines will make, so that pass 2 writes every row in its place."""
+    tokens) the face lines will make, so that pass 2 writes every row in its place.
+
+    Returns whether one of the bytes is special (:func:`_is_special`: not ASCII, NUL, CR,
+    a backslash); every byte is looked at, 8 at a time where it can."""
     lines = 0
     nv = 0
     nt = 0
     nn = 0
     ntri = 0
     npoly = 0
+    special = False
+    high = _U0  # the OR of the words read 8 bytes at a time: non-ASCII bytes set bit 7s
     i = lo
     while i < hi:
-        while i < hi and _is_space(b[i]):
+        while i < hi and _is_space(_at(b, i)):
             i += 1
         j = i
         while i < hi:
-            c = b[i]
+            c = _at(b, i)
             if _is_space(c) or c == 35 or c == 10:
                 break
+            special |= _is_special(c)
             i += 1
         k = _kind(b, j, i)
         if k == _F:
             tokens = 0
             in_token = False
+            # 8 bytes at a time while they hold neither '#' nor a byte below 0x20 (LF,
+            # tab, the other white space but ' ', NUL, CR), then one at a time
+            while i + 8 <= hi:
+                w = _load8(b, i)
+                if _has_control(w) or _has_zero_byte(w ^ _HASHES):
+                    break
+                high |= w
+                special |= _has_zero_byte(w ^ _BACKSLASHES)
+                starts, in_token = _token_starts(w, in_token)
+                tokens += starts
+                i += 8
             while i < hi:
-                c = b[i]
+                c = _at(b, i)
                 if c == 10 or c == 35:
                     break
+                special |= _is_special(c)
                 if _is_space(c):
                     in_token = False
                 elif not in_token:
@@ -252,7 +361,18 @@ def _count_chunk(b, lo, hi, counts):
             nt += 1
         elif k == _VN:
             nn += 1
-        while i < hi and b[i] != 10:
+        while i + 8 <= hi:  # 8 bytes at a time while none is below 0x20 (LF, NUL, CR...)
+            w = _load8(b, i)
+            if _has_control(w):
+                break
+            high |= w
+            special |= _has_zero_byte(w ^ _BACKSLASHES)
+            i += 8
+        while i < hi:
+            c = _at(b, i)
+            if c == 10:
+                break
+            special |= _is_special(c)
             i += 1
         lines += 1
         i += 1  # past the LF
@@ -262,6 +382,7 @@ def _count_chunk(b, lo, hi, counts):
     counts[_C_VN] = nn
     counts[_C_TRI] = ntri
     counts[_C_POLY] = npoly
+    return special or (high & _HIGH) != _U0
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -272,6 +393,162 @@ def _grow(a, n):
     out = np.empty((2 * a.shape[0], a.shape[1]), np.int64)
     out[:n] = a[:n]
     return out
+
+
+# the state _fast_lines and _parse_chunk hand each other: rows, triangles, polygons, the
+# line number and the largest 0-based index of each stream
+_S_LINE, _S_V, _S_VT, _S_VN, _S_TRI, _S_POLY, _S_MP, _S_MT, _S_MN = range(9)
+_NSTATE = 9
+
+
+@njit(cache=True, nogil=True)
+def _fast_lines(b, i, hi, st, pow10, pos, uv, nrm, fp, ft, fn, owner):
+    """Read the common lines from byte i (a line start) on, each by a loop of its own:
+    "v x y z", "vn x y z", "vt u v" and "f p/t/n p/t/n p/t/n ..." (positive indices, 3 or
+    more vertices), spaces between, the LF right after the last one, every number exact.
+    Returns the start of the first line it does not read (or hi), for the general code of
+    :func:`_parse_chunk`: tabs, comments, other counts, numbers left to Python, index 0 or
+    negative, other face forms, other keywords. ``st`` (_NSTATE,) int64 is the state
+    (rows, triangles, polygons, line number, largest indices) read and updated.
+
+    Kept in a function of their own, apart from the general code, these loops keep their
+    values in registers. A line given up half-way has written nothing that the general
+    code does not write again (its triangle rows are written again from the same row)."""
+    line_no = st[_S_LINE]
+    rv = st[_S_V]
+    rt = st[_S_VT]
+    rn = st[_S_VN]
+    ntri = st[_S_TRI]
+    npoly = st[_S_POLY]
+    mp = st[_S_MP]
+    mt = st[_S_MT]
+    mn = st[_S_MN]
+    tri_end = fp.shape[0]
+    while i < hi:
+        c0 = _at(b, i)
+        if c0 == 118 and i + 2 < hi:  # v
+            c1 = _at(b, i + 1)
+            j = -1
+            if c1 == 32:
+                j = i + 2
+                k = _V
+            elif (c1 == 110 or c1 == 116) and _at(b, i + 2) == 32:
+                j = i + 3
+                k = _VN if c1 == 110 else _VT
+            if j >= 0:
+                ncol = 2 if k == _VT else 3
+                x = y = z = 0.0
+                good = True
+                for col in range(ncol):
+                    while j < hi and _at(b, j) == 32:
+                        j += 1
+                    if j >= hi:
+                        good = False
+                        break
+                    v, j, fs = _float_at(b, j, hi, pow10)
+                    if fs != 0 or not abs(v) <= MAX_COORDINATE:
+                        good = False
+                        break
+                    if col == 0:
+                        x = v
+                    elif col == 1:
+                        y = v
+                    else:
+                        z = v
+                if good and j < hi and _at(b, j) == 10:
+                    if k == _V:
+                        pos[rv, 0] = x
+                        pos[rv, 1] = y
+                        pos[rv, 2] = z
+                        rv += 1
+                    elif k == _VN:
+                        nrm[rn, 0] = x
+                        nrm[rn, 1] = y
+                        nrm[rn, 2] = z
+                        rn += 1
+                    else:
+                        uv[rt, 0] = x
+                        uv[rt, 1] = y
+                        rt += 1
+                    i = j + 1
+                    line_no += 1
+                    continue
+        elif c0 == 102 and i + 1 < hi and _at(b, i + 1) == 32:  # f
+            j = i + 2
+            m = 0
+            first_tri = ntri
+            good = True
+            fmp = fmt = fmn = np.int64(-1)
+            p0 = t0 = n0 = np.int64(-1)
+            p1 = t1 = n1 = np.int64(-1)
+            while True:
+                while j < hi and _at(b, j) == 32:
+                    j += 1
+                if j >= hi:
+                    good = False
+                    break
+                if _at(b, j) == 10:
+                    break
+                p, j, good = _index_at(b, j, hi)
+                if not good or j + 1 >= hi or _at(b, j) != 47:
+                    good = False
+                    break
+                t, j, good = _index_at(b, j + 1, hi)
+                if not good or j + 1 >= hi or _at(b, j) != 47:
+                    good = False
+                    break
+                q, j, good = _index_at(b, j + 1, hi)
+                if not good or j >= hi or not (_at(b, j) == 32 or _at(b, j) == 10):
+                    good = False
+                    break
+                if p <= 0 or t <= 0 or q <= 0:
+                    good = False
+                    break
+                p -= 1
+                t -= 1
+                q -= 1
+                fmp = max(fmp, p)
+                fmt = max(fmt, t)
+                fmn = max(fmn, q)
+                if m == 0:
+                    p0, t0, n0 = p, t, q
+                elif m >= 2:
+                    if ntri >= tri_end:
+                        good = False
+                        break
+                    fp[ntri, 0] = p0
+                    fp[ntri, 1] = p1
+                    fp[ntri, 2] = p
+                    ft[ntri, 0] = t0
+                    ft[ntri, 1] = t1
+                    ft[ntri, 2] = t
+                    fn[ntri, 0] = n0
+                    fn[ntri, 1] = n1
+                    fn[ntri, 2] = q
+                    owner[ntri] = npoly
+                    ntri += 1
+                p1, t1, n1 = p, t, q
+                m += 1
+            if good and m >= 3:
+                mp = max(mp, fmp)
+                mt = max(mt, fmt)
+                mn = max(mn, fmn)
+                npoly += 1
+                i = j + 1
+                line_no += 1
+                continue
+            ntri = first_tri
+        break
+    st[_S_LINE] = line_no
+    st[_S_V] = rv
+    st[_S_VT] = rt
+    st[_S_VN] = rn
+    st[_S_TRI] = ntri
+    st[_S_POLY] = npoly
+    st[_S_MP] = mp
+    st[_S_MT] = mt
+    st[_S_MN] = mn
+    return i
 
 
 @njit(cache=True, nogil=True)
@@ -304,8 +581,30 @@ def _parse_chunk(b, lo, hi, base, pow10, pos, uv, nrm, fp, ft, fn, owner, max_in
     mt = np.int64(-1)
     mn = np.int64(-1)
     ok = True
+    st = np.empty(_NSTATE, np.int64)
     i = lo
     while i < hi:
+        st[_S_LINE] = line_no
+        st[_S_V] = rv
+        st[_S_VT] = rt
+        st[_S_VN] = rn
+        st[_S_TRI] = ntri
+        st[_S_POLY] = npoly
+        st[_S_MP] = mp
+        st[_S_MT] = mt
+        st[_S_MN] = mn
+        i = _fast_lines(b, i, hi, st, pow10, pos, uv, nrm, fp, ft, fn, owner)
+        line_no = st[_S_LINE]
+        rv = st[_S_V]
+        rt = st[_S_VT]
+        rn = st[_S_VN]
+        ntri = st[_S_TRI]
+        npoly = st[_S_POLY]
+        mp = st[_S_MP]
+        mt = st[_S_MT]
+        mn = st[_S_MN]
+        if i >= hi:
+            break
         line_start = i
         line_no += 1
         while i < hi and _is_space(b[i]):
@@ -542,11 +841,9 @@ def _threads() -> int:
 SERIAL_BYTES = 1 << 20
 
 
-def scan_bytes(data: bytes, threads: int | None = None) -> FastScan | None:
-    """Read the v / vt / vn / f lines of an OBJ file's bytes; None when the general parser
-    must read the file (see the module docstring). ``threads``: how many threads parse the
-    lines (default: the CPUs of the process, or ``RASTERLAB_THREADS``); any number gives
-    the same arrays."""
+def _careful(data: bytes) -> bytes | None:
+    """The checks of a file with special bytes (:func:`_is_special`): its bytes to read
+    (without a leading UTF-8 BOM, CRLF turned into LF), or None for the general parser."""
     if data.startswith(b"\xef\xbb\xbf"):
         data = data[3:]  # a UTF-8 BOM
     if not data or b"\\" in data or b"\x00" in data:
@@ -562,6 +859,12 @@ def scan_bytes(data: bytes, threads: int | None = None) -> FastScan | None:
         if data.count(b"\r") != data.count(b"\r\n"):
             return None  # CR line ends: the general parser reads them
         data = data.replace(b"\r\n", b"\n")  # the same lines, the same numbers
+    return data
+
+
+def _pass_one(data, threads: int | None):
+    """Pass 1 over data's chunks: (the bytes as a uint8 array, threads, chunks, counts
+    (chunks + 1, _NCOUNTS) int64 with a first row of zeros, whether a byte is special)."""
     b = np.frombuffer(data, dtype=np.uint8)
     if threads is None and len(data) < SERIAL_BYTES:
         nthreads, parts = 1, [(0, len(data))]
@@ -569,8 +872,35 @@ def scan_bytes(data: bytes, threads: int | None = None) -> FastScan | None:
         nthreads = threads or _threads()
         parts = _byte_chunks(data, 4 * nthreads)
     counts = np.zeros((len(parts) + 1, _NCOUNTS), np.int64)
-    _run_parts(nthreads, len(parts), lambda c: _count_chunk(b, parts[c][0], parts[c][1],
-                                                            counts[c + 1]))
+    special = [False] * len(parts)
+
+    def work(c: int) -> None:
+        special[c] = _count_chunk(b, parts[c][0], parts[c][1], counts[c + 1])
+
+    _run_parts(nthreads, len(parts), work)
+    return b, nthreads, parts, counts, any(special)
+
+
+def scan_bytes(data, threads: int | None = None) -> FastScan | None:
+    """Read the v / vt / vn / f lines of an OBJ file's bytes; None when the general parser
+    must read the file (see the module docstring). ``data``: bytes, or a read-only buffer
+    of them with ``find`` (an ``mmap`` of the file). ``threads``: how many threads parse
+    the lines (default: the CPUs of the process, or ``RASTERLAB_THREADS``); any number
+    gives the same arrays.
+
+    Pass 1 also tells whether the file has special bytes (not ASCII, NUL, CR, a
+    backslash); only then are the bytes checked further (BOM, UTF-8, line ends) and, if
+    they change, counted again."""
+    if len(data) == 0:
+        return None
+    b, nthreads, parts, counts, special = _pass_one(data, threads)
+    if special:
+        raw = data if isinstance(data, bytes) else bytes(data)
+        data = _careful(raw)
+        if data is None:
+            return None
+        if data is not raw:  # the BOM dropped or CRLF turned into LF: other positions
+            b, nthreads, parts, counts, _ = _pass_one(data, threads)
     # each chunk's bases (the counts before it), then its own counts' end (for the check)
     ends = np.cumsum(counts, axis=0)
     bases = np.concatenate([ends[:-1], ends[1:]], axis=1)

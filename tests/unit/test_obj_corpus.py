@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 from rasterlab import obj_fast
 from rasterlab.errors import RasterlabError
 from rasterlab.mesh import Mesh
-from rasterlab.obj import load_obj, parse_obj_text
+from rasterlab.obj import load_obj, parse_obj_bytes, parse_obj_text
 
 try:
     import tomllib
@@ -87,6 +87,29 @@ def test_corpus_parsers_agree(name: str):
     path = CORPUS / name
     assert _outcome(lambda: load_obj(path, parser="fast")) == _outcome(
         lambda: load_obj(path, parser="general"))
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_corpus_through_a_memory_map(name: str, monkeypatch):
+    """Read through a memory map of the file (as files of MAP_MIN_BYTES and more are),
+    every corpus file gives the general parser's mesh or error, and the map is closed."""
+    from rasterlab import obj as objlib
+
+    path = CORPUS / name
+    general = _outcome(lambda: load_obj(path, parser="general"))
+    maps = []
+    real = objlib._map_file
+
+    def spy(p, parser):
+        m = real(p, parser)
+        maps.append(m)
+        return m
+
+    monkeypatch.setattr(objlib, "MAP_MIN_BYTES", 1)
+    monkeypatch.setattr(objlib, "_map_file", spy)
+    assert _outcome(lambda: load_obj(path, parser="fast")) == general
+    if path.is_file() and path.stat().st_size > 0:
+        assert maps and maps[0] is not None and maps[0].closed
 
 
 # The loadable corpus files the fast path hands to the general parser, and why.
@@ -602,3 +625,135 @@ def test_long_and_hard_numbers_in_every_stream(number: str):
     assert scanned.uvs.tobytes() == general[2]
     assert scanned.normals.tobytes() == general[3]
     assert float(number) in scanned.positions
+
+
+_HEAD = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvn 0 0 1\nvn 0 1 0\nvn 1 0 0\n"
+_COMMON_LIKE = [
+    "v 1 2 3", "v 1 2 3 4", "v 1 2", "v 1", "v", "v ", "v 1 2 3 ", "v 1 2 3 # c", "v 1 2 3#c",
+    "v  1   2  3", "v\t1 2 3", "v 1\t2 3", "v 1 2 3\t", "v 1e40 2 3", "v 1 2 1e31", "v 1 2 nan",
+    "v 1 2 3.0000000000000000001", "v 1 2 3e-30", "v 1 2 3x", "v -1 +2 .5", "v 1. 2 3",
+    "v 1 2 -", "v 1 2 3 4 5 6 7 8", "vt 0.5", "vt 0.5 0.5", "vt 0.5 0.5 0.5", "vt 0.5 0.5 #",
+    "vt 1e-40 2", "vt ", "vn 0 0 1", "vn 0 0", "vn 0 0 1 1", "vn 0 0 1e30", "vx 1 2 3",
+    "v1 2 3", "vtt 1 2", "f 1/1/1 2/2/2 3/3/3", "f 1/1/1 2/2/2", "f 1/1/1", "f", "f ",
+    "f 1/1/1 2/2/2 3/3/3 1/2/3 2/3/1", "f -3/-3/-3 -2/-2/-2 -1/-1/-1",
+    "f 1/1/1 2/2/2 -1/-1/-1", "f 0/1/1 2/2/2 3/3/3", "f 1/0/1 2/2/2 3/3/3",
+    "f 1/1/0 2/2/2 3/3/3", "f 1/1/1 2/2/2 4/3/3", "f 1/1/1 2/2/2 3/4/3", "f 1/1/1 2/2/2 3/3/4",
+    "f 1/1/1 2/2/2 3/3/3 ", "f 1/1/1 2/2/2 3/3/3 # c", "f 1/1/1 2/2/2 3/3/3#c",
+    "f 1/1/1  2/2/2\t3/3/3", "f 1/1/1 2/2/2 3/3/3/", "f 1/1/1 2/2/2 3/3/", "f 1/1/1 2/2/2 3/3",
+    "f 1/1/1 2/2/2 3//3", "f 1//1 2//2 3//3", "f 1/1 2/2 3/3", "f 1 2 3",
+    "f +1/+1/+1 2/2/2 3/3/3", "f 1/1/1 2/2/2 3/3/3x", "f 1/1/1 2/2/2 0000000000000000003/3/3",
+    "f 1/1/1 2/2/2 1234567890123456789/3/3", "f 01/1/1 2/2/2 3/3/3", "fo 1/1/1 2/2/2 3/3/3",
+    "f  1/1/1 2/2/2 3/3/3", "f 1/1/1 2/2/2 3/3/3 1/", "f 1/1/1 2/2/2 3/3/3 /1/1",
+]
+
+
+@pytest.mark.parametrize("last", [False, True])
+@pytest.mark.parametrize("line", _COMMON_LIKE)
+def test_lines_like_the_common_forms_read_as_the_general_parser_does(line: str, last: bool):
+    """The fast path reads "v x y z", "vt u v", "vn x y z" and "f p/t/n ..." lines by loops
+    of their own and gives every other line to its general code from the line's start:
+    lines that leave the common forms at any point (counts, spaces, comments, signs, index
+    0, negative or out-of-range indices, other face forms, hard numbers, errors), in the
+    middle of a file and as its last line without an LF, give the general parser's mesh or
+    error."""
+    tail = "" if last else "\nf 1/1/1 2/2/2 3/3/3\nv 5 6 7\n"
+    text = _HEAD + "f 3/3/3 2/2/2 1/1/1\n" + line + tail
+    general = _outcome(lambda: parse_obj_text(text, CORPUS / "like.obj", parser="general"))
+    assert _outcome(lambda: parse_obj_text(text, CORPUS / "like.obj", parser="fast")) == general
+    for threads in (1, 3):
+        scanned = obj_fast.scan_bytes(text.encode(), threads=threads)
+        if scanned is not None:
+            assert general[0] == "mesh"
+            got = [a.tobytes() for a in scanned[:6]]
+            assert got == list(general[1:7])
+
+
+_SPACE_BYTES = b" \t\x0b\x0c\x1c\x1d\x1e\x1f"
+
+
+def _python_counts(data: bytes) -> list[int]:
+    """Pass 1's counts the plain way: lines, v / vt / vn lines, triangles, polygons."""
+    lines = nv = nt = nn = ntri = npoly = 0
+    for line in data.split(b"\n")[: data.count(b"\n") + (0 if data.endswith(b"\n") else 1)]:
+        lines += 1
+        rest = line.lstrip(_SPACE_BYTES)
+        k = 0
+        while k < len(rest) and rest[k] not in _SPACE_BYTES and rest[k] != 35:
+            k += 1
+        key, rest = rest[:k], rest[k:].split(b"#")[0]
+        if key in (b"f", b"fo"):
+            tokens = sum(1 for t in rest.translate(bytes.maketrans(
+                _SPACE_BYTES, b" " * len(_SPACE_BYTES))).split(b" ") if t)
+            if tokens >= 3:
+                ntri += tokens - 2
+                npoly += 1
+        nv += key == b"v"
+        nt += key == b"vt"
+        nn += key == b"vn"
+    return [lines, nv, nt, nn, ntri, npoly]
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_pass_one_counts_as_the_plain_count(seed: int):
+    """Pass 1 counts face tokens 8 bytes at a time where they hold no '#' and no byte below
+    0x20: face lines of every length and spacing (runs of spaces, tabs and the other white
+    space, comments, non-ASCII and control bytes in tokens, no final LF) give the plain
+    counts, for any cut into chunks."""
+    rng = np.random.default_rng(seed)
+    pieces = [b"1/2/3", b"17", b"-4//5", b"123456789", b"x", b"\xc3\xa9", b"\x01\x7f", b"#c", b"",
+              b"2\\", b"\x00", b"\r", b"12345678\\9"]
+    seps = [b" ", b"  ", b"\t", b" \t ", b"\x1c", b"\x0b", b"        ", b"         "]
+    lines = []
+    for _ in range(300):
+        r = rng.random()
+        if r < 0.6:
+            n = int(rng.integers(0, 12))
+            toks = [pieces[int(rng.integers(len(pieces)))] for _ in range(n)]
+            body = b"".join(seps[int(rng.integers(len(seps)))] + t for t in toks)
+            lead = b"" if rng.random() < 0.8 else b" \t"
+            lines.append(lead + (b"f" if rng.random() < 0.9 else b"fo") + body
+                         + (b"" if rng.random() < 0.7 else seps[int(rng.integers(len(seps)))]))
+        else:
+            lines.append([b"v 1 2 3", b"vt 0.5 0.5", b"vn 0 0 1", b"g x", b"", b"# f 1 2 3",
+                          b"vertex 1 2 3 4 5 6 7 8", b"  v\t1 2 3", b"v 1 2 3 # long \\",
+                          b"usemtl a-long-name\\", b"v 1.25 2.5 3.75\r", b"o caf\xc3\xa9 name",
+                          b"usemtl a\\b-and-a-long-tail", b"v 1 2 3 # a \\ amid a long comment",
+                          b"vn 0 0 1 # \x00 amid a long comment",
+                          ][int(rng.integers(15))])
+    data = b"\n".join(lines) + (b"\n" if seed % 2 else b"")
+    b = np.frombuffer(data, np.uint8)
+    want = _python_counts(data)
+    for parts in (1, 3, 16):
+        chunks = obj_fast._byte_chunks(data, parts)
+        counts = np.zeros((len(chunks), obj_fast._NCOUNTS), np.int64)
+        for c, (lo, hi) in enumerate(chunks):
+            special = obj_fast._count_chunk(b, lo, hi, counts[c])
+            chunk = data[lo:hi]
+            assert special == any(x >= 128 or x in (0, 13, 92) for x in chunk)
+        assert counts.sum(axis=0).tolist() == want
+    lo = 0  # and line by line: each special byte found where it is, not by another one
+    one = np.zeros(obj_fast._NCOUNTS, np.int64)
+    for line in (x + b"\n" for x in data.split(b"\n")):
+        line = line[: len(data) - lo]  # the last line may have no LF
+        special = obj_fast._count_chunk(b, lo, lo + len(line), one)
+        assert special == any(x >= 128 or x in (0, 13, 92) for x in line), line
+        lo += len(line)
+
+
+@pytest.mark.parametrize("seed", range(4))
+@pytest.mark.parametrize("byte", [b"\\", b"\x00", b"\r", b"\r\n", "\u00e9".encode(), b"\xff",
+                                  b"\xef\xbb\xbf"])
+def test_one_special_byte_anywhere(seed: int, byte: bytes):
+    """Pass 1 looks at every byte (8 at a time in long runs) for the ones that need the
+    careful checks: one backslash, NUL, CR, CRLF, non-ASCII or invalid UTF-8 byte or BOM
+    anywhere in a file (in keywords, numbers, face tokens, comments, at a line's end)
+    gives the general parser's mesh or error."""
+    data = bytearray(_mixed_file(seed + 10, trailing_newline=True).encode("ascii"))
+    rng = np.random.default_rng(seed)
+    line_ends = [k for k, c in enumerate(data) if c == 10]  # a backslash there continues
+    places = rng.integers(0, len(data), size=6).tolist() + rng.choice(line_ends, 4).tolist()
+    for at in places:
+        one = bytes(data[:at]) + byte + bytes(data[at:])
+        general = _outcome(lambda d=one: parse_obj_bytes(d, CORPUS / "sp.obj", parser="general"))
+        fast = _outcome(lambda d=one: parse_obj_bytes(d, CORPUS / "sp.obj", parser="fast"))
+        assert fast == general, at

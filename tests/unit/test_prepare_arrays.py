@@ -52,6 +52,9 @@ def test_block_face_normals_equal_the_plain_formula(nf: int):
     assert got.tobytes() == want.tobytes()
     got32 = meshlib.face_normals_indexed(m.positions, m.face_pos, np.float32)
     assert got32.tobytes() == want.astype(np.float32).tobytes()
+    for threads in (1, 2, 3, 7):  # the blocks shared among threads: the same bits
+        got = meshlib.face_normals_indexed(m.positions, m.face_pos, np.float32, threads)
+        assert got.tobytes() == got32.tobytes()
 
 
 def test_gather_rows_is_the_cast_of_the_gather():
@@ -96,10 +99,33 @@ def _plain_object_arrays(obj: SceneObject, mesh: Mesh):
     return world_pos, corners, normals, _plain_face_normals(corners), uvs
 
 
-def test_prepared_arrays_are_the_float32_of_the_plain_float64_arrays():
+@pytest.mark.parametrize("rows", [0, 1, 2, 3, meshlib.PRODUCT_ROWS - 1, meshlib.PRODUCT_ROWS,
+                                  meshlib.PRODUCT_ROWS + 1, meshlib.PRODUCT_ROWS + 2,
+                                  2 * meshlib.PRODUCT_ROWS + 1, 3 * meshlib.PRODUCT_ROWS + 5,
+                                  8 * meshlib.PRODUCT_ROWS + 3])
+def test_rows_product_is_the_product(rows: int):
+    """The product by blocks of rows (each on the calling thread) has the bits of ``a @ m``,
+    for the shapes prepare uses: homogeneous positions by a model matrix's transpose,
+    normals by a normal matrix's transpose (one row left over: numpy's gemv rounds
+    otherwise than gemm, which this test found)."""
+    rng = np.random.default_rng(rows)
+    model = model_matrix(SceneObject(mesh="m.obj", rotate=(10.0, 20.0, 30.0),
+                                     scale=(-1.0, 2.0, 0.5), translate=(1.0, -2.0, 3.0)))
+    pos_h = np.c_[rng.normal(size=(rows, 3)) * 1e3, np.ones(rows)]
+    n = rng.normal(size=(rows, 3))
+    for a, m in ((pos_h, model.T), (n, normal_matrix(model).T), (pos_h, rng.normal(size=(4, 4)))):
+        got = meshlib.rows_product(a, m)
+        want = a @ m
+        assert got.dtype == want.dtype and got.shape == want.shape
+        assert got.tobytes() == want.tobytes()
+
+
+@pytest.mark.parametrize("nv", [400, 2 * meshlib.PRODUCT_ROWS + 7])
+def test_prepared_arrays_are_the_float32_of_the_plain_float64_arrays(nv: int):
     """Several objects (one mirrored, averaged and file normals, a texture-less plane), so
-    that the scene concatenates parts; and one object alone (its arrays used as they are)."""
-    mesh = _random_mesh(11, 400, 1500, degenerate=False)
+    that the scene concatenates parts; and one object alone (its arrays used as they are);
+    with fewer and with more vertices than one block of :func:`rasterlab.mesh.rows_product`."""
+    mesh = _random_mesh(11, nv, 1500, degenerate=False)
     objs = (SceneObject(mesh=mesh, normals="file", rotate=(10.0, 20.0, 30.0)),
             SceneObject(mesh=mesh, normals="average", scale=(-1.0, 2.0, 1.0)),
             SceneObject(mesh=shapes.grid_plane(3, 2), translate=(0.0, 0.0, -1.0)))
@@ -114,3 +140,43 @@ def test_prepared_arrays_are_the_float32_of_the_plain_float64_arrays():
         want_pos = np.concatenate([p[0] for p in plain]).astype(np.float32)
         assert prep.positions.tobytes() == want_pos.tobytes()
         assert np.array_equal(prep.positions[prep.corner_index], prep.world)
+
+
+@pytest.mark.parametrize("scale", [1e-30, 1e-12, 1e-3, 1.0, 1e3, 1e12, 1e30])
+def test_face_normals_by_columns_at_every_scale(scale: float):
+    """The face normals computed on columns (x, y, z apart) have the bits of
+    ``face_normals(points[faces])`` (np.cross, np.linalg.norm) from tiny to huge
+    coordinates, with repeated points and zero-area triangles."""
+    rng = np.random.default_rng(int(np.log10(scale)) + 40)
+    points = rng.normal(size=(3000, 3)) * scale * rng.choice([1e-6, 1.0, 1e6], size=(3000, 1))
+    points[::97] = points[1::97]
+    faces = rng.integers(0, 3000, size=(meshlib.BLOCK + 100, 3))
+    faces[::13, 1] = faces[::13, 0]
+    want = meshlib.face_normals(points[faces])
+    for dtype in (np.float64, np.float32):
+        got = meshlib.face_normals_indexed(points, faces, dtype)
+        assert got.tobytes() == want.astype(dtype).tobytes()
+
+
+def _numpy_unit_rows(v):
+    v = np.asarray(v, np.float64)
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    return np.divide(v, n, out=np.zeros_like(v), where=n > 0)
+
+
+@pytest.mark.parametrize("shape", [(0, 3), (1, 3), (7, 3), (5000, 3), (300, 3, 3), (3,),
+                                   (40, 4), (2, 0)])
+def test_unit_rows_is_numpys_formula(shape):
+    """unit_rows on columns has the bits of np.linalg.norm and np.divide(where=) on rows:
+    zeros, tiny and huge rows, inf and nan, strided and float32 input."""
+    rng = np.random.default_rng(len(shape) * 100 + shape[0])
+    v = rng.normal(size=shape) * rng.choice([1e-200, 1e-30, 1.0, 1e30, 1e150], size=shape)
+    flat = v.reshape(-1)
+    if flat.size > 10:
+        flat[:3] = 0.0
+        flat[4], flat[7], flat[9] = np.inf, np.nan, -np.inf
+    with np.errstate(invalid="ignore", over="ignore"):
+        for a in (v, v.astype(np.float32), v[::-1] if v.ndim else v):
+            got, want = meshlib.unit_rows(a), _numpy_unit_rows(a)
+            assert got.dtype == want.dtype and got.shape == want.shape
+            assert got.tobytes() == want.tobytes()
