@@ -11,8 +11,9 @@ here (one Python step per line; every message below) and the compiled fast path 
 :mod:`rasterlab.obj_fast` (numba, over the file's bytes), which reads the common case and
 hands everything else, every error included, to the general one. ``parser=`` chooses
 (:data:`PARSERS`); the default uses the fast path for files of at least ``FAST_MIN_BYTES``
-or when numba is already loaded; files of ``MAP_MIN_BYTES`` and more that it may read are
-memory-mapped rather than copied. :mod:`rasterlab.cache` keeps what was read per process.
+or when numba is already loaded. Files are read into memory whole (not memory-mapped: a
+map of a file that another process truncates meanwhile ends the process with SIGBUS).
+:mod:`rasterlab.cache` keeps what was read per process.
 
 What is read
 ------------
@@ -75,7 +76,6 @@ from __future__ import annotations
 
 import codecs
 import importlib.util
-import mmap
 import os
 import re
 import sys
@@ -135,43 +135,8 @@ def load_obj_and_sources(path: str | os.PathLike[str], *,
     """:func:`load_obj`, and the MTL files it read (for :mod:`rasterlab.cache`)."""
     source = Path(path)
     mtl_paths: list[Path] = []
-    mapped = _map_file(source, parser)
-    if mapped is not None:
-        try:
-            mesh = parse_obj_bytes(mapped, source, parser=parser, _mtl_paths=mtl_paths)
-        finally:
-            try:
-                mapped.close()
-            except BufferError:  # an array still refers to it: closed when collected
-                pass
-        return mesh, tuple(mtl_paths)
     mesh = parse_obj_bytes(read_bytes(source), source, parser=parser, _mtl_paths=mtl_paths)
     return mesh, tuple(mtl_paths)
-
-
-#: From this many bytes on, a file the fast path may read is mapped into memory read-only
-#: instead of copied into a bytes object (46 ms for 110 MB on the 2-core bench machine,
-#: 5 ms mapped); the general parser, if it must read the file, copies it then.
-MAP_MIN_BYTES = 1 << 24
-
-
-def _map_file(path: Path, parser: str) -> mmap.mmap | None:
-    """A read-only memory map of a file of at least MAP_MIN_BYTES bytes that the fast path
-    may read, its pages read ahead (MAP_POPULATE where there is one); None otherwise and
-    on any error (then :func:`read_bytes` reads the file and names the error)."""
-    if parser == "general":
-        return None
-    try:
-        with open(path, "rb") as f:
-            size = os.fstat(f.fileno()).st_size
-            if size < MAP_MIN_BYTES or not _fast_path_wanted(size, parser):
-                return None
-            if hasattr(mmap, "MAP_POPULATE"):
-                return mmap.mmap(f.fileno(), 0, flags=mmap.MAP_SHARED | mmap.MAP_POPULATE,
-                                 prot=mmap.PROT_READ)
-            return mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ)
-    except (OSError, ValueError):
-        return None
 
 
 def parse_obj_text(text: str, source: str | os.PathLike[str], *, parser: str = "auto") -> Mesh:
@@ -188,7 +153,7 @@ def parse_obj_text(text: str, source: str | os.PathLike[str], *, parser: str = "
     return _ObjParser(src).parse(text)
 
 
-def parse_obj_bytes(data: bytes | mmap.mmap, source: str | os.PathLike[str], *,
+def parse_obj_bytes(data: bytes, source: str | os.PathLike[str], *,
                     parser: str = "auto", _mtl_paths: list[Path] | None = None,
                     _text: str | None = None) -> Mesh:
     """Parse the bytes of an OBJ file (decoded as :func:`read_text` does): ``bytes``, or a

@@ -884,7 +884,7 @@ def _pass_one(data, threads: int | None):
 def scan_bytes(data, threads: int | None = None) -> FastScan | None:
     """Read the v / vt / vn / f lines of an OBJ file's bytes; None when the general parser
     must read the file (see the module docstring). ``data``: bytes, or a read-only buffer
-    of them with ``find`` (an ``mmap`` of the file). ``threads``: how many threads parse
+    of them with ``find``. ``threads``: how many threads parse
     the lines (default: the CPUs of the process, or ``RASTERLAB_THREADS``); any number
     gives the same arrays.
 

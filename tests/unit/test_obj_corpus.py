@@ -89,29 +89,6 @@ def test_corpus_parsers_agree(name: str):
         lambda: load_obj(path, parser="general"))
 
 
-@pytest.mark.parametrize("name", CASES)
-def test_corpus_through_a_memory_map(name: str, monkeypatch):
-    """Read through a memory map of the file (as files of MAP_MIN_BYTES and more are),
-    every corpus file gives the general parser's mesh or error, and the map is closed."""
-    from rasterlab import obj as objlib
-
-    path = CORPUS / name
-    general = _outcome(lambda: load_obj(path, parser="general"))
-    maps = []
-    real = objlib._map_file
-
-    def spy(p, parser):
-        m = real(p, parser)
-        maps.append(m)
-        return m
-
-    monkeypatch.setattr(objlib, "MAP_MIN_BYTES", 1)
-    monkeypatch.setattr(objlib, "_map_file", spy)
-    assert _outcome(lambda: load_obj(path, parser="fast")) == general
-    if path.is_file() and path.stat().st_size > 0:
-        assert maps and maps[0] is not None and maps[0].closed
-
-
 # The loadable corpus files the fast path hands to the general parser, and why.
 DECLINED = {
     "continuation.obj": "a backslash (continuation lines)",
