@@ -233,8 +233,8 @@ MUTANTS: list[Mutant] = [
            "culling keeps the faces with n_z > 0 (the labs keep cos(n, [0, 0, 1]) < 0)"),
     # --------------------------------------------------------------- rasterlab/prepare.py
     Mutant("P1-normals-model-matrix", "rasterlab/prepare.py",
-           "return meshlib.unit_rows(n @ normal_matrix(model).T)",
-           "return meshlib.unit_rows(n @ model[:3, :3].T)",
+           "return meshlib.unit_rows(meshlib.rows_product(n, normal_matrix(model).T)), index",
+           "return meshlib.unit_rows(meshlib.rows_product(n, model[:3, :3].T)), index",
            (EXACT,), "normals transformed by the model matrix, not its inverse transpose"),
     Mutant("prepare-light-unit", "rasterlab/prepare.py",
            "rows[k, LIGHT_DIRECTION] = d / np.linalg.norm(d)", "rows[k, LIGHT_DIRECTION] = d",
