@@ -36,8 +36,8 @@ Choices made where the contract (docs/contract.md) is silent:
 - The success line on stdout: ``wrote OUT.png (WxH, cpu, 0.41 s)`` (render time only,
   loading included, writing not), with ``, depth DEPTH`` when ``--depth`` is given.
 - The first CPU render compiles the numba kernels; when they are not cached yet one line
-  ``rasterlab: compiling render kernels (first run only, half a minute to two minutes)...`` goes to stderr
-  first, and the kernels are compiled on two processes (:mod:`cpu_raster.warmup`).
+  ``rasterlab: compiling render kernels (first run only, half a minute to two minutes)...``
+  goes to stderr first, and the kernels are compiled on two processes (:mod:`cpu_raster.warmup`).
 """
 
 from __future__ import annotations
@@ -73,7 +73,8 @@ from rasterlab.scene import (
 PROG = "rasterlab"
 DEFAULT_MAX_DIFF = 2
 DEFAULT_MAX_BAD_FRACTION = 0.001
-COMPILING_NOTE = f"{PROG}: compiling render kernels (first run only, half a minute to two minutes)..."
+COMPILING_NOTE = (f"{PROG}: compiling render kernels (first run only, half a minute to two "
+                  "minutes)...")
 
 
 class UsageError(Exception):
