@@ -113,3 +113,25 @@ def test_both_backends_draw_the_same_maps(renderer):
         bad = both & (diff > allowed)
         assert not bad.any(), (f"{name}: {int(bad.sum())} stored depths differ by more than "
                                f"1/64 texel of their slope; worst {diff[both].max():.3g}")
+
+
+def test_maps_beyond_the_texture_limit_are_a_clear_error(renderer):
+    """The GPU stacks the maps in one S x N S texture: past GL_MAX_TEXTURE_SIZE that is a
+    RasterlabError saying so, not a GL error."""
+    import dataclasses
+
+    import pytest
+
+    from rasterlab.errors import RasterlabError
+    from rasterlab.scene import LightSource, RenderSettings
+
+    base = quad_over_floor_scene()
+    size = 8192
+    n = renderer.max_texture_size // size + 1
+    if n > 4:
+        pytest.skip(f"GL_MAX_TEXTURE_SIZE {renderer.max_texture_size}: 4 maps of 8192 fit")
+    lights = tuple(LightSource(direction=(0.1 * k, -1.0, 0.0), shadows=True) for k in range(n))
+    scene = dataclasses.replace(base, lights=lights,
+                                render=RenderSettings(shadow_map_size=size))
+    with pytest.raises(RasterlabError, match="GL_MAX_TEXTURE_SIZE"):
+        renderer.draw(prepare_scene(scene))
