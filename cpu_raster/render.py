@@ -24,7 +24,7 @@ from cpu_raster.shadow import shadow_maps
 from cpu_raster.threads import Workers
 from rasterlab.enums import Cull, Filter, Interpolation, Shading
 from rasterlab.frame import Frame
-from rasterlab.prepare import LIGHT_SHADOW, Prepared, prepare_scene
+from rasterlab.prepare import Prepared, prepare_scene, shadow_owners
 from rasterlab.scene import MAX_SHADOWS, Scene
 from rasterlab.shadow import texel_depth
 
@@ -76,9 +76,7 @@ def lighting(prep: Prepared, maps: np.ndarray | None = None) -> Lighting:
     shadow_light = np.zeros(MAX_SHADOWS, np.int64)
     if n_shadows:
         shadow_m[:n_shadows] = np.asarray(prep.shadow_view_proj, np.float32).reshape(-1, 16)
-        index = rows[:, LIGHT_SHADOW]
-        for k in np.flatnonzero(index >= 0):
-            shadow_light[int(index[k])] = k
+        shadow_light[:n_shadows] = shadow_owners(rows)
     else:
         maps = np.ones((1, 1, 1), np.float32)
     return Lighting(lights, len(rows), int(prep.specular_model), eye, int(prep.wrap),

@@ -295,7 +295,7 @@ def _set_lights(prog, prep: Prepared) -> None:
 
 def _set_shadows(prog, prep: Prepared) -> None:
     """The shadow maps' uniforms of mesh.vert / mesh.frag (docs/contract.md §8)."""
-    from rasterlab.prepare import LIGHT_SHADOW
+    from rasterlab.prepare import LIGHT_SHADOW, shadow_owners
     from rasterlab.shadow import texel_depth
 
     rows = prep.light_rows()
@@ -303,10 +303,7 @@ def _set_shadows(prog, prep: Prepared) -> None:
     mats = prep.shadow_view_proj
     n = 0 if mats is None else len(mats)
     _set_array(prog, "u_light_shadow", index)
-    owner = np.zeros(max(n, 1), np.int32)
-    for k in np.flatnonzero(index >= 0):
-        owner[index[k]] = k
-    _set_array(prog, "u_shadow_light", owner)
+    _set_array(prog, "u_shadow_light", shadow_owners(rows).astype(np.int32))
     if n:
         _set_array(prog, "u_shadow_matrix",
                    np.ascontiguousarray(np.transpose(np.asarray(mats, np.float32), (0, 2, 1))))

@@ -467,9 +467,15 @@ def _shadow_view_proj(world: np.ndarray, lights: np.ndarray) -> np.ndarray:
     return shadow_matrices(world, directions)
 
 
+def shadow_owners(rows: np.ndarray) -> np.ndarray:
+    """(N,) int64 the light (row of ``rows`` (L, LIGHT_FIELDS)) of each of the N shadow
+    maps, in shadow-index order."""
+    idx = rows[:, LIGHT_SHADOW]
+    lit = np.flatnonzero(idx >= 0)
+    return lit[np.argsort(idx[lit])].astype(np.int64)
+
+
 def shadow_directions(rows: np.ndarray) -> np.ndarray:
     """(N, 3) float64 the directions of travel of the shadowing lights of light rows
     (L, LIGHT_FIELDS), in their shadow-index order."""
-    idx = rows[:, LIGHT_SHADOW]
-    order = np.argsort(idx[idx >= 0])
-    return rows[idx >= 0][order][:, LIGHT_DIRECTION]
+    return rows[shadow_owners(rows)][:, LIGHT_DIRECTION]
