@@ -589,6 +589,27 @@ def _mirror_case() -> Case:
                     "the same bytes and the GPU's is within DEFAULT's 2 LSB"))
 
 
+def _sphere_and_floor(shading: str, sphere, floor, tex: Path, at, ks: float) -> list:
+    """A textured sphere at ``at`` with highlight ks (Ns 24) and a receding textured floor
+    (ks 0.3, Ns 8), both in ``shading``: the scene of the ``specular-*`` and ``shadow-*``
+    mode cases."""
+    return [
+        SceneObject(mesh=sphere, shading=shading, texture=tex, translate=at,
+                    specular=(ks, ks, ks), shininess=24.0),
+        SceneObject(mesh=floor, shading=shading, texture=tex, rotate=(-80.0, 0.0, 0.0),
+                    translate=(0.0, -0.8, -0.5), color=(255, 230, 200),
+                    specular=(0.3, 0.3, 0.3), shininess=8.0),
+    ]
+
+
+def _fill_light():
+    """The warm point light of the mode cases with lights."""
+    from rasterlab.scene import LightSource
+
+    return LightSource(type="point", position=(1.2, 1.0, 1.5), color=(255, 200, 160),
+                       attenuation=(1.0, 0.2, 0.1))
+
+
 def light_cases() -> list[Case]:
     """The cases of docs/contract.md §8: highlights and point lights against ray-traced
     spheres, a mirrored model, and mode cases with highlights."""
@@ -616,19 +637,11 @@ def light_cases() -> list[Case]:
     tex = demo / "sphere_albedo.png"
     sphere = shapes.uv_sphere(48, 96)
     floor = shapes.grid_plane(4, 4, (3.0, 4.0), uv_repeat=3.0)
-    lights = (LightSource(direction=(-0.4, -0.5, -0.75)),
-              LightSource(type="point", position=(1.2, 1.0, 1.5), color=(255, 200, 160),
-                          attenuation=(1.0, 0.2, 0.1)))
+    lights = (LightSource(direction=(-0.4, -0.5, -0.75)), _fill_light())
     for shading, interp, model in itertools.product(("flat", "gouraud", "phong"),
                                                     ("perspective", "affine"),
                                                     ("blinn", "phong")):
-        objs = [
-            SceneObject(mesh=sphere, shading=shading, texture=tex, translate=(-0.5, 0.3, 0.0),
-                        specular=(0.6, 0.6, 0.6), shininess=24.0),
-            SceneObject(mesh=floor, shading=shading, texture=tex, rotate=(-80.0, 0.0, 0.0),
-                        translate=(0.0, -0.8, -0.5), color=(255, 230, 200),
-                        specular=(0.3, 0.3, 0.3), shininess=8.0),
-        ]
+        objs = _sphere_and_floor(shading, sphere, floor, tex, (-0.5, 0.3, 0.0), 0.6)
         out.append(Case(
             f"specular-{shading}-{interp}-{model}",
             f"{shading} shading, {interp} interpolation, {model} highlights, a directional "
@@ -721,17 +734,10 @@ def shadow_cases() -> list[Case]:
     sphere = shapes.uv_sphere(48, 96)
     ground = shapes.grid_plane(4, 4, (3.0, 4.0), uv_repeat=3.0)
     key = LightSource(direction=(0.65, -0.7, 0.1), shadows=True)  # shadows to the right
-    fill = LightSource(type="point", position=(1.2, 1.0, 1.5), color=(255, 200, 160),
-                       attenuation=(1.0, 0.2, 0.1))
+    fill = _fill_light()
     for shading, interp in itertools.product(("flat", "gouraud", "phong"),
                                              ("perspective", "affine")):
-        objs = [
-            SceneObject(mesh=sphere, shading=shading, texture=tex, translate=(-0.3, 0.1, 0.0),
-                        specular=(0.5, 0.5, 0.5), shininess=24.0),
-            SceneObject(mesh=ground, shading=shading, texture=tex, rotate=(-80.0, 0.0, 0.0),
-                        translate=(0.0, -0.8, -0.5), color=(255, 230, 200),
-                        specular=(0.3, 0.3, 0.3), shininess=8.0),
-        ]
+        objs = _sphere_and_floor(shading, sphere, ground, tex, (-0.3, 0.1, 0.0), 0.5)
         out.append(Case(
             f"shadow-{shading}-{interp}",
             f"{shading} shading, {interp} interpolation: a textured sphere shadows a floor "
