@@ -17,6 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from rasterlab.kernel_cache import ship
+
 GUARD = 64.0  # guard band, in multiples of w (viewport half-widths)
 MAX_POLY = 9  # a triangle cut by 6 planes has at most 3 + 6 vertices
 
@@ -166,3 +168,6 @@ def clip_triangles(clip: np.ndarray) -> Clipped:
         verts[rows[:, None], idx], cand[rows].astype(np.int32), wts[rows[:, None], idx],
         wnp[rows[:, None], idx],
     )
+
+
+ship(globals())  # kernels compiled at install time first (rasterlab.kernel_cache)

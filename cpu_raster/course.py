@@ -40,6 +40,7 @@ from rasterlab.course import (
     project,
 )
 from rasterlab.frame import Frame
+from rasterlab.kernel_cache import ship
 
 # the kernels' switches (the bits of rasterlab.course.BIT, as plain ints for numba)
 TEXTURE_NOT_FLIPPED = BIT["texture-not-flipped"]
@@ -466,3 +467,6 @@ def image_distance(a, b, background, max_diff):
             if ina != inb:
                 cov += 1
     return bad, total, cov
+
+
+ship(globals())  # kernels compiled at install time first (rasterlab.kernel_cache)

@@ -46,6 +46,7 @@ from cpu_raster.shading import (
 )
 from cpu_raster.threads import Workers, parts_for, run_parts, thread_count
 from rasterlab.enums import LightType, Shading
+from rasterlab.kernel_cache import ship
 from rasterlab.scene import MAX_SHADOWS
 
 
@@ -718,3 +719,6 @@ def shade_pixels(ras: Raster, geo: Geometry, mat: Materials, lig: Lighting, out:
     if parts is None:
         parts = parts_for(thread_count(), SHADE_PARTS_PER_THREAD)
     run_parts(shade_part, parts, ras, geo, mat, lig, out, workers=workers)
+
+
+ship(globals())  # kernels compiled at install time first (rasterlab.kernel_cache)

@@ -31,6 +31,7 @@ from numba import njit
 
 from cpu_raster.clip import GUARD, clip_triangles, point_plane_distance
 from cpu_raster.threads import Workers, parts_for, run_parts, thread_count
+from rasterlab.kernel_cache import ship
 
 SUBPIXEL = 256  # 8 bits of sub-pixel precision, as GPUs (and llvmpipe) snap
 BAND_ROWS = 16
@@ -486,3 +487,6 @@ def rasterize(setup: Setup, width: int, height: int, nbands: int | None = None, 
               setup.tri, setup.run_start, setup.run_count, setup.sub_first, setup.sub_count,
               depth, ids, workers=workers)
     return ids, depth
+
+
+ship(globals())  # kernels compiled at install time first (rasterlab.kernel_cache)

@@ -19,6 +19,7 @@ import numpy as np
 from numba import njit
 
 from rasterlab.enums import LightType, Specular, Wrap
+from rasterlab.kernel_cache import ship
 from rasterlab.shadow import SHADOW_BIAS_CONSTANT, SHADOW_BIAS_SLOPE, SHADOW_MAX_SLOPE
 
 
@@ -343,3 +344,6 @@ def shadow_factor(maps, j, m, p, size, bias):
     if x >= 0.0 and y >= 0.0 and x < size and y < size:
         return shadow_visible(depth, bias, maps[j, np.int64(y), np.int64(x)])
     return 1.0
+
+
+ship(globals())  # kernels compiled at install time first (rasterlab.kernel_cache)

@@ -39,10 +39,37 @@ def _numba_cache_dirs(source: Path) -> list[Path]:
     return dirs
 
 
+def shipped_kernels_fresh() -> bool:
+    """Whether the build's kernels (:mod:`rasterlab.kernel_cache`) are here and were made
+    from these sources by this numba (their ``STAMP`` file)."""
+    from rasterlab import kernel_cache
+
+    if os.environ.get(kernel_cache.OFF_ENV, "") not in ("", "0"):
+        return False
+    from cpu_raster import fragment
+
+    stamp = Path(fragment.__file__).resolve().parent / kernel_cache.KERNELS_DIR / "STAMP"
+    try:
+        return stamp.read_text().strip() == _stamp_text()
+    except OSError:
+        return False
+
+
+def _stamp_text() -> str:
+    import numba
+
+    from rasterlab.kernel_cache import source_stamp
+
+    return f"{source_stamp()} numba {numba.__version__}"
+
+
 def kernels_cached(course: bool = False) -> bool:
-    """Whether numba has the shading kernel on disk, newer than its source (then the render
-    kernels need not be compiled). A heuristic: it looks for ``shade_part``'s index file
-    (``course=True``: the course kernels', ``cpu_raster.course._shade``)."""
+    """Whether the render kernels need not be compiled: the build's shipped kernels are
+    fresh, or numba has the shading kernel on disk, newer than its source. A heuristic: it
+    looks for ``shade_part``'s index file (``course=True``: the course kernels',
+    ``cpu_raster.course._shade``)."""
+    if shipped_kernels_fresh():
+        return True
     if course:
         from cpu_raster import course as module
     else:
@@ -155,3 +182,60 @@ def compile_kernels() -> None:
     if helper is not None:
         helper.wait()
     compile_shading()  # loads what the helper cached, or compiles it here
+
+
+def _render_demo() -> None:
+    """The demo scene, drawn once: the OBJ fast path on real files, textures, a normal
+    map, a point light and a shadow map."""
+    from cpu_raster.render import render
+    from rasterlab.paths import demo_scene_path
+    from rasterlab.scene import load_scene
+
+    render(load_scene(demo_scene_path()))
+
+
+def _render_clipped() -> None:
+    """A quad that crosses the near plane: the clipper's kernels."""
+    from cpu_raster.render import render
+    from rasterlab import shapes
+    from rasterlab.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
+
+    quad = SceneObject(mesh=shapes.grid_plane(1, 1), scale=(8.0, 8.0, 8.0),
+                       rotate=(-80.0, 0.0, 0.0))
+    render(Scene(Image(16, 16), Camera(eye=(0.0, 0.2, 0.0), target=(0.0, 0.2, -1.0),
+                                       near=0.5), Light(), RenderSettings(cull="none"),
+                 (quad,)))
+
+
+def compile_all() -> None:
+    """Every kernel the render, course and explain paths call, with the argument types
+    they pass, compiled (or loaded): what the build step ships
+    (:mod:`rasterlab.kernel_cache`). Writes the shipped folders' ``STAMP`` files when
+    building."""
+    from rasterlab import kernel_cache
+
+    if kernel_cache.building() and not shipped_kernels_fresh():
+        import shutil
+
+        from cpu_raster import fragment
+        from rasterlab import obj_fast
+
+        for module in (fragment, obj_fast):  # what an older build left
+            shutil.rmtree(Path(module.__file__).resolve().parent / kernel_cache.KERNELS_DIR,
+                          ignore_errors=True)
+    compile_kernels()
+    compile_course()
+    _render_demo()
+    _render_clipped()
+    if kernel_cache.building():
+        from cpu_raster import fragment
+        from rasterlab import obj_fast
+
+        for module in (fragment, obj_fast):
+            folder = Path(module.__file__).resolve().parent / kernel_cache.KERNELS_DIR
+            folder.mkdir(exist_ok=True)
+            (folder / "STAMP").write_text(_stamp_text() + "\n")
+
+
+if __name__ == "__main__":
+    compile_all()

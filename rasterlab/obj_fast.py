@@ -43,6 +43,8 @@ import numpy as np
 from numba import njit, types
 from numba.extending import intrinsic
 
+from rasterlab.kernel_cache import ship
+
 MAX_COORDINATE = 1e30
 _MAX_INDEX_DIGITS = 18
 
@@ -939,3 +941,6 @@ def scan_bytes(data, threads: int | None = None) -> FastScan | None:
     other = np.concatenate([r[1] for r in results])
     short = np.concatenate([r[2] for r in results])
     return FastScan(pos, uv, nrm, fp, ft, fn, owner, other, short, data)
+
+
+ship(globals())  # kernels compiled at install time first (rasterlab.kernel_cache)

@@ -1,0 +1,111 @@
+"""Kernels compiled at install time: numba's own cache, made by the build and shipped.
+
+numba compiles a kernel on its first call and, with ``cache=True``, keeps the machine code
+in a cache keyed by the function's bytecode, its argument types, the CPU and numba's
+version. That first call is what a fresh install paid: half a minute before the first
+picture. So the build step (``tools/build_backend.py``, run by
+``pip install``) draws small scenes that meet every kernel and argument-type combination
+the render, course and OBJ paths use, with :data:`BUILD_ENV` set, and the compiled
+kernels are written into a ``__kernels__`` folder beside each kernel module, which the
+package ships (a wheel carries it; an editable install has it in the checkout).
+
+At run time :func:`ship` makes each cached kernel of a module look there first, then in
+numba's own cache (``NUMBA_CACHE_DIR``, ``__pycache__``, the user cache), where it
+compiles and saves what the shipped folder lacks. The shipped entries carry a stamp of
+every source file of the two packages (:func:`source_stamp`): a kernel compiled from
+other sources (an edited checkout), by another numba or for another CPU does not match
+and is compiled as before, so the JIT is always the fallback. ``RASTERLAB_NO_SHIPPED_KERNELS=1``
+ignores the shipped folder (to measure or test the JIT path).
+
+This leans on two internals of numba (``Dispatcher._cache`` and the ``FunctionCache``
+methods ``_load_overload`` / ``_save_overload``), checked by tests/unit/test_startup.py.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import os
+from pathlib import Path
+
+from numba.core.caching import FunctionCache, IndexDataCacheFile
+from numba.core.dispatcher import Dispatcher
+
+KERNELS_DIR = "__kernels__"
+BUILD_ENV = "RASTERLAB_BUILD_KERNELS"  # set by the build: save into the shipped folders
+OFF_ENV = "RASTERLAB_NO_SHIPPED_KERNELS"  # set: use numba's own cache only
+PACKAGES = ("rasterlab", "cpu_raster")  # whose sources make the stamp
+
+
+def _package_dirs() -> list[Path]:
+    """The folders of :data:`PACKAGES`, found beside this file (a checkout, a wheel's
+    site-packages, an editable install alike), without importing them."""
+    top = Path(__file__).resolve().parent.parent
+    return [top / name for name in PACKAGES if (top / name).is_dir()]
+
+
+@functools.cache
+def source_stamp() -> str:
+    """sha256 of every ``*.py`` file of the two packages (names and bytes, sorted): the
+    freshness stamp of the shipped kernels. A kernel's machine code holds its callees,
+    which may live in other modules, so one stamp covers them all."""
+    h = hashlib.sha256()
+    for folder in _package_dirs():
+        for path in sorted(folder.rglob("*.py")):
+            h.update(path.relative_to(folder.parent).as_posix().encode())
+            h.update(b"\0")
+            h.update(path.read_bytes())
+    return h.hexdigest()
+
+
+def building() -> bool:
+    """Whether this process is the build step that writes the shipped kernels."""
+    return os.environ.get(BUILD_ENV, "") not in ("", "0")
+
+
+class ShippedFirstCache(FunctionCache):
+    """numba's per-function cache, with the shipped folder ``shipped`` read first.
+
+    While :func:`building`, kernels are loaded from and saved to the shipped folder only
+    (so the build compiles what it lacks, whatever numba's own cache holds)."""
+
+    def __init__(self, py_func, shipped: Path) -> None:
+        super().__init__(py_func)
+        self._shipped_dir = shipped
+        self._shipped = IndexDataCacheFile(cache_path=str(shipped),
+                                           filename_base=self._impl.filename_base,
+                                           source_stamp=source_stamp())
+
+    def _load_overload(self, sig, target_context):
+        if not self._enabled:
+            return None
+        key = self._index_key(sig, target_context.codegen())
+        data = self._shipped.load(key)
+        if data is None and not building():
+            data = self._cache_file.load(key)
+        return None if data is None else self._impl.rebuild(target_context, data)
+
+    def _save_overload(self, sig, data):
+        if not building():
+            return super()._save_overload(sig, data)
+        if not self._enabled or not self._impl.check_cachable(data):
+            return None
+        self._shipped_dir.mkdir(parents=True, exist_ok=True)
+        key = self._index_key(sig, data.codegen)
+        self._shipped.save(key, self._impl.reduce(data))
+        return None
+
+
+def ship(namespace: dict) -> None:
+    """Point every cached numba kernel defined in a module (its ``globals()``) at the
+    shipped folder beside the module first (see the module docstring). Called once at
+    the end of each kernel module; a no-op where :data:`OFF_ENV` is set."""
+    if os.environ.get(OFF_ENV, "") not in ("", "0"):
+        return
+    module = namespace["__name__"]
+    shipped = Path(namespace["__file__"]).resolve().parent / KERNELS_DIR
+    for obj in list(namespace.values()):
+        if (isinstance(obj, Dispatcher) and obj.py_func.__module__ == module
+                and isinstance(obj._cache, FunctionCache)
+                and not isinstance(obj._cache, ShippedFirstCache)):
+            obj._cache = ShippedFirstCache(obj.py_func, shipped)
