@@ -6,7 +6,7 @@ version. That first call is what a fresh install paid: half a minute before the 
 picture. So the build step (``tools/build_backend.py``, run by
 ``pip install``) draws small scenes that meet every kernel and argument-type combination
 the render, course and OBJ paths use, with :data:`BUILD_ENV` set, and the compiled
-kernels are written into a ``__kernels__`` folder beside each kernel module, which the
+kernels are written into a ``shipped-kernels`` folder beside each kernel module, which the
 package ships (a wheel carries it; an editable install has it in the checkout).
 
 At run time :func:`ship` makes each cached kernel of a module look there first, then in
@@ -31,10 +31,11 @@ from pathlib import Path
 from numba.core.caching import FunctionCache, IndexDataCacheFile
 from numba.core.dispatcher import Dispatcher
 
-KERNELS_DIR = "__kernels__"
+KERNELS_DIR = "shipped-kernels"
 BUILD_ENV = "RASTERLAB_BUILD_KERNELS"  # set by the build: save into the shipped folders
 OFF_ENV = "RASTERLAB_NO_SHIPPED_KERNELS"  # set: use numba's own cache only
 PACKAGES = ("rasterlab", "cpu_raster")  # whose sources make the stamp
+TOOLS = ("check", "cli.py", "__main__.py")  # ... but for these, which no kernel imports
 
 
 def _package_dirs() -> list[Path]:
@@ -46,12 +47,15 @@ def _package_dirs() -> list[Path]:
 
 @functools.cache
 def source_stamp() -> str:
-    """sha256 of every ``*.py`` file of the two packages (names and bytes, sorted): the
-    freshness stamp of the shipped kernels. A kernel's machine code holds its callees,
-    which may live in other modules, so one stamp covers them all."""
+    """sha256 of every ``*.py`` file of the two packages but the tools (:data:`TOOLS`;
+    names and bytes, sorted): the freshness stamp of the shipped kernels. A kernel's
+    machine code holds its callees and the constants it read, which may live in other
+    modules, so one stamp covers them all."""
     h = hashlib.sha256()
     for folder in _package_dirs():
         for path in sorted(folder.rglob("*.py")):
+            if path.relative_to(folder).parts[0] in TOOLS:
+                continue
             h.update(path.relative_to(folder.parent).as_posix().encode())
             h.update(b"\0")
             h.update(path.read_bytes())

@@ -393,7 +393,9 @@ def _grow(a, n):
     if n < a.shape[0]:
         return a
     out = np.empty((2 * a.shape[0], a.shape[1]), np.int64)
-    out[:n] = a[:n]
+    for r in range(n):  # element by element: a slice assignment compiles numba's
+        for c in range(a.shape[1]):  # shape-mismatch error (seconds of compile)
+            out[r, c] = a[r, c]
     return out
 
 

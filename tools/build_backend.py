@@ -3,7 +3,7 @@
 ``pip install .`` and ``pip install -e .`` call :func:`build_wheel` / :func:`build_editable`.
 Before setuptools packs the files, ``python -m cpu_raster.warmup`` runs on the checkout
 with ``RASTERLAB_BUILD_KERNELS=1``: it draws small scenes that meet every numba kernel and
-writes their machine code into ``cpu_raster/__kernels__`` and ``rasterlab/__kernels__``
+writes their machine code into ``cpu_raster/shipped-kernels`` and ``rasterlab/shipped-kernels``
 (see rasterlab/kernel_cache.py), which the wheel ships as package data and an editable
 install uses in place. A build that cannot compile (no numba in the build environment, a
 compiler error) still installs: the kernels then compile on first use, as numba does.

@@ -385,6 +385,9 @@ def main(argv: list[str] | None = None) -> int:
                         help="skip the fresh-process cold renders and peak memory")
     parser.add_argument("--no-whole", action="store_true",
                         help="skip the whole renders from OBJ files (parse + prepare + draw)")
+    parser.add_argument("--startup", action="store_true",
+                        help="also the start-up table: whole processes cold, warm and on the "
+                             "GPU (rasterlab.check.startup)")
     parser.add_argument("--cold-run", nargs=2, metavar=("SCENE", "BACKEND"),
                         help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
@@ -397,7 +400,13 @@ def main(argv: list[str] | None = None) -> int:
               file=sys.stderr, flush=True)
 
     result = run(args.pattern, args.repeat, not args.no_cold, progress, not args.no_whole)
+    if args.startup:
+        from rasterlab.check import startup
+
+        result["startup"] = startup.run()
     print(json.dumps(result, indent=2) if args.json else format_table(result))
+    if args.startup and not args.json:
+        print("\n" + startup.format_table(result["startup"]))
     return 0
 
 
