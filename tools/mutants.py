@@ -56,6 +56,10 @@ SHADOWS = "tests/unit/test_shadows.py"
 TWINS_LIGHTS = "tests/gpu/test_twins_lights.py"
 SHADOWS_GPU = "tests/gpu/test_shadows_gpu.py"
 CONFORMANCE = "tests/gpu/test_conformance.py"
+EXPLAIN = "tests/unit/test_explain.py"
+CACHE = "tests/unit/test_cache.py"
+SCENE = "tests/unit/test_scene.py"
+TRANSFORM = "tests/unit/test_transform.py"
 
 
 @dataclass(frozen=True)
@@ -66,6 +70,15 @@ class Mutant:
     mutated: str
     tests: tuple[str, ...]  # pytest arguments: test files, or "-k", "expr"
     reason: str
+
+    @property
+    def independent(self) -> bool:
+        """Written from the contract and the code without reading the tests (issue 17):
+        the names that start with "I-"; the others are curated with the tests."""
+        return self.name.startswith(INDEPENDENT_PREFIX)
+
+
+INDEPENDENT_PREFIX = "I-"
 
 
 MUTANTS: list[Mutant] = [
@@ -454,6 +467,273 @@ MUTANTS: list[Mutant] = [
            "specular += u_light_radiance[k] * v_shadow_specular[j];",
            (CONFORMANCE, "-k", "shadow-gouraud"),
            "a shadowing light's Gouraud highlight shows in its shadow on the GPU"),
+    # ---- independent mutants (issue 17): written from the contract and the code,
+    # without reading the tests
+    # (names start with "I-"; `--independent` selects them and reports their score apart)
+    # ............................................................ rasterlab/shadow.py: the fit
+    Mutant("I-shadow-fit-center", "rasterlab/shadow.py",
+           "center = (lo + hi) / 2.0", "center = (hi - lo) / 2.0",
+           (SHADOWS, SHADOWS_GPU),
+           "the shadow map is centred on the box's half size, not its center"),
+    Mutant("I-shadow-fit-eye-distance", "rasterlab/shadow.py",
+           "EYE_DISTANCE = 2.0", "EYE_DISTANCE = 1.0",
+           (SHADOWS, SHADOWS_GPU),
+           "the light's eye at c - r l: the near plane (0.5 r) clips casters"),
+    Mutant("I-shadow-ortho-depth-offset", "rasterlab/shadow.py",
+           "m[2, 3] = -(far + near) / (far - near)", "m[2, 3] = (far + near) / (far - near)",
+           (SHADOWS, SHADOWS_GPU),
+           "glOrtho's depth offset with the wrong sign: every depth leaves [0, 1]"),
+    Mutant("I-shadow-texel-depth-far", "rasterlab/shadow.py",
+           "return 2.0 / (size * (FAR - NEAR))", "return 2.0 / (size * FAR)",
+           (SHADOWS, SHADOWS_GPU),
+           "texel_depth over the far distance, not the depth range (2 / (3 S))"),
+    Mutant("I-shadow-up-most-aligned", "rasterlab/shadow.py",
+           "up[int(np.argmin(np.abs(direction)))] = 1.0",
+           "up[int(np.argmax(np.abs(direction)))] = 1.0",
+           (SHADOWS, SHADOWS_GPU),
+           "the light's up vector is the axis most aligned with it (parallel for an axis light)"),
+    # ............................................................ rasterlab/prepare.py: lights, MTL
+    Mutant("I-light-shadow-index-is-light-index", "rasterlab/prepare.py",
+           "rows[k, LIGHT_SHADOW] = float(shadow)", "rows[k, LIGHT_SHADOW] = float(k)",
+           (LIGHTS, SHADOWS, CONFORMANCE),
+           "shadow map index = light index: wrong past a non-shadowing light"),
+    Mutant("I-shadow-owners-drop-first", "rasterlab/prepare.py",
+           "lit = np.flatnonzero(idx >= 0)", "lit = np.flatnonzero(idx > 0)",
+           (SHADOWS, LIGHTS, SHADOWS_GPU),
+           "shadow map 0 has no owner light (its matrix is not made)"),
+    Mutant("I-light-intensity-ignored", "rasterlab/prepare.py",
+           "np.asarray(src.color, np.float64) / 255.0 * src.intensity",
+           "np.asarray(src.color, np.float64) / 255.0",
+           (LIGHTS, TWINS_LIGHTS), "a light's radiance ignores its intensity"),
+    Mutant("I-light-headlight-reversed", "rasterlab/prepare.py",
+           "src.direction if src.direction is not None else headlight,",
+           "src.direction if src.direction is not None else -headlight,",
+           (LIGHTS, EXACT, "tests/unit/test_prepare_arrays.py"),
+           "a directional light without a direction travels toward the camera"),
+    Mutant("I-mtl-ka-zero-counts", "rasterlab/prepare.py",
+           "if main is not None and main.ka is not None and max(main.ka) > 0.0:",
+           "if main is not None and main.ka is not None and max(main.ka) >= 0.0:",
+           (LIGHTS, "tests/unit/test_prepare_arrays.py"),
+           "'Ka 0 0 0' makes the ambient term black"),
+    Mutant("I-mtl-specular-map-alone-ks-zero", "rasterlab/prepare.py",
+           "ks = (1.0, 1.0, 1.0) if specular_map is not None else (0.0, 0.0, 0.0)",
+           "ks = (0.0, 0.0, 0.0) if specular_map is not None else (0.0, 0.0, 0.0)",
+           (LIGHTS, TWINS_LIGHTS), "a specular map without Ks / specular gives no highlight"),
+    Mutant("I-mtl-ns-default", "rasterlab/prepare.py",
+           "ns = main.ns if main is not None and main.ns is not None else 32.0",
+           "ns = main.ns if main is not None and main.ns is not None else 10.0",
+           (LIGHTS, SCENE), "the default shininess is not 32"),
+    Mutant("I-mtl-map-ks-reads-map-kd", "rasterlab/prepare.py",
+           "map_ks = main.map_ks", "map_ks = main.map_kd",
+           (LIGHTS, OBJ), "the MTL's map_Kd used as the specular map"),
+    Mutant("I-mtl-kd-times-texture", "rasterlab/prepare.py",
+           "if texture is None and main is not None:  # untextured",
+           "if main is not None:  # untextured",
+           (EXACT, OBJ, "tests/unit/test_prepare_arrays.py"),
+           "Kd multiplies a textured object's texture too"),
+    # ............................................................ rasterlab/obj.py: MTL
+    Mutant("I-mtl-ns-unclamped", "rasterlab/obj.py",
+           'extra["ns"] = min(max(ns, 0.0), 10000.0)', 'extra["ns"] = ns',
+           (OBJ, LIGHTS), "Ns outside 0..10000 is warned about but not clamped"),
+    Mutant("I-mtl-color-bgr", "rasterlab/obj.py",
+           "return (v[0], v[0], v[0]) if len(v) == 1 else (v[0], v[1], v[2])",
+           "return (v[0], v[0], v[0]) if len(v) == 1 else (v[2], v[1], v[0])",
+           (OBJ, LIGHTS), "Kd / Ks / Ka read as b g r"),
+    # ............................................................ rasterlab/course.py
+    Mutant("I-course-average-area-weighted", "rasterlab/course.py",
+           "np.add.at(acc, faces[:, k], unit)", "np.add.at(acc, faces[:, k], n)",
+           (COURSE_REF, "tests/unit/test_course_scene.py"),
+           "course averaged normals sum the raw cross products, not the unit normals"),
+    Mutant("I-course-average-normal-inward", "rasterlab/course.py",
+           "n = np.cross(v1 - v2, v1 - v0)\n    length",
+           "n = np.cross(v1 - v0, v1 - v2)\n    length",
+           (COURSE_REF, "tests/unit/test_course_scene.py"),
+           "course averaged normals point inward (the cross product's operands swapped)"),
+    Mutant("I-course-default-light", "rasterlab/course.py",
+           "else (0.0, 0.0, 1.0)", "else (0.0, 0.0, -1.0)",
+           (COURSE_REF, "tests/unit/test_course_scene.py"),
+           "the labs' default light l = [0, 0, 1] reversed"),
+    Mutant("I-course-missing-uv-index-zero", "rasterlab/course.py",
+           "uv[np.asarray(mesh.face_uv) < 0] = 0.0", "uv[np.asarray(mesh.face_uv) <= 0] = 0.0",
+           (COURSE_REF, "tests/unit/test_course_scene.py"),
+           "the corners that use vt 1 get uv (0, 0) too"),
+    Mutant("I-course-one-based-no-wrap", "rasterlab/course.py",
+           "return (index + 1) % count", "return np.minimum(index + 1, count - 1)",
+           (EXPLAIN, COURSE_REF),
+           "one-based-indices: the last index clamps instead of wrapping to the first"),
+    Mutant("I-course-usual-ry-flipped", "rasterlab/course.py",
+           "math.sin(b), math.cos(c), sign * math.sin(c))",
+           "sign * math.sin(b), math.cos(c), sign * math.sin(c))",
+           (EXPLAIN, COURSE_ROTATION, COURSE_REF),
+           "rotation-transposed also turns Ry the other way"),
+    Mutant("I-course-pixel-centers-not-raster", "rasterlab/course.py",
+           '"zbuffer-reversed",\n                   "pixel-centers")', '"zbuffer-reversed")',
+           (EXPLAIN,),
+           "explain's pixel-centers variant is drawn as the correct render (wrong stage)"),
+    # ............................................................ rasterlab/check/explain.py
+    Mutant("I-explain-match-threshold", "rasterlab/check/explain.py",
+           "MATCH_BAD_FRACTION = 0.005", "MATCH_BAD_FRACTION = 0.05",
+           (EXPLAIN,), "a match allows 5% bad pixels, not 0.5%"),
+    Mutant("I-explain-rank-mean-first", "rasterlab/check/explain.py",
+           "return (e.bad_fraction, e.mean_abs, len(names),",
+           "return (e.mean_abs, e.bad_fraction, len(names),",
+           (EXPLAIN,), "variants ranked by mean difference before the bad fraction"),
+    Mutant("I-explain-tie-more-mistakes", "rasterlab/check/explain.py",
+           "return (e.bad_fraction, e.mean_abs, len(names),",
+           "return (e.bad_fraction, e.mean_abs, -len(names),",
+           (EXPLAIN,),
+           "a tie goes to the variant with more mistakes (the correct render loses ties)"),
+    Mutant("I-explain-pairs-skip-neighbour", "rasterlab/check/explain.py",
+           "for b in bits[i + 1:]]", "for b in bits[i + 2:]]",
+           (EXPLAIN,),
+           "pairs of neighbouring mistakes in the catalogue are never rendered (120, not 136)"),
+    Mutant("I-explain-mean-per-pixel", "rasterlab/check/explain.py",
+           "total / (3 * n) if n else 0.0", "total / n if n else 0.0",
+           (EXPLAIN,), "explain's mean difference is per pixel, not per channel (3x compare's)"),
+    Mutant("I-explain-same-picture-has-best", "rasterlab/check/explain.py",
+           "same = [e for e in ranked[1:] if e.picture == best.picture]",
+           "same = [e for e in ranked if e.picture == best.picture]",
+           (EXPLAIN,), "same_picture lists the best variant itself"),
+    # ............................................................ rasterlab/cache.py
+    Mutant("I-cache-mesh-evict-newest", "rasterlab/cache.py",
+           "_meshes.popitem(last=False)", "_meshes.popitem(last=True)",
+           (CACHE,), "a full mesh cache drops the mesh just read, not the least recently used"),
+    Mutant("I-cache-mesh-hit-not-recent", "rasterlab/cache.py",
+           "if key in _meshes:\n                _meshes.move_to_end(key)",
+           "if key in _meshes:\n                pass",
+           (CACHE,), "a mesh cache hit does not make the mesh recently used (FIFO, not LRU)"),
+    Mutant("I-cache-first-mtl-unchecked", "rasterlab/cache.py",
+           "for s in hit[0][1:])", "for s in hit[0][2:])",
+           (CACHE,), "a change to the OBJ's first MTL file is not noticed"),
+    Mutant("I-cache-prepared-one", "rasterlab/cache.py",
+           "while len(_prepared) > MAX_PREPARED:", "while len(_prepared) >= MAX_PREPARED:",
+           (CACHE,), "the prepared-scene cache keeps MAX_PREPARED - 1 scenes"),
+    # ............................................................ rasterlab/check/compare.py
+    Mutant("I-compare-rms-is-mse", "rasterlab/check/compare.py",
+           "rms=math.sqrt(mse),", "rms=mse,",
+           (COMPARE,), "rms reported without the square root"),
+    Mutant("I-compare-heatmap-ramp", "rasterlab/check/compare.py",
+           "t = (per_pixel[bad].astype(np.float64) - max_diff) / (dmax - max_diff)",
+           "t = (per_pixel[bad].astype(np.float64) - max_diff) / dmax",
+           (COMPARE,), "the heat map's worst pixel is not pure red"),
+    Mutant("I-compare-coverage-fraction", "rasterlab/check/compare.py",
+           "cov_fraction = cov / n if n else 0.0", "cov_fraction = cov / (3 * n) if n else 0.0",
+           (COMPARE,), "the coverage fraction counted over channels, not pixels"),
+    # ............................................................ rasterlab/transform.py
+    Mutant("I-transform-euler-order", "rasterlab/transform.py",
+           "r = rotation_z(rz) @ rotation_y(ry) @ rotation_x(rx)",
+           "r = rotation_x(rx) @ rotation_y(ry) @ rotation_z(rz)",
+           (TRANSFORM, EXACT), "the model rotation applies z first, x last"),
+    # ............................................................ cpu_raster/fragment.py: lights
+    Mutant("I-cpu-fourth-light-row", "cpu_raster/fragment.py",
+           "acc = _one_light(acc, lights[3], n, unit,", "acc = _one_light(acc, lights[2], n, unit,",
+           (LIGHTS,), "the fourth light is drawn with the third's row"),
+    Mutant("I-cpu-sixth-light-shadow", "cpu_raster/fragment.py",
+           "lights[5], n, unit, nn, p, e, model, ns, highlights, shadow[5])",
+           "lights[5], n, unit, nn, p, e, model, ns, highlights, shadow[4])",
+           (LIGHTS, SHADOWS), "the sixth light takes the fifth light's shadow factor"),
+    Mutant("I-cpu-eighth-light-skipped", "cpu_raster/fragment.py",
+           "if n_lights > 7:", "if n_lights > 8:",
+           (LIGHTS,), "the eighth light is never added (Phong and flat)"),
+    Mutant("I-cpu-specular-map-green", "cpu_raster/fragment.py",
+           "ks[1] * spec_texel[1]", "ks[1] * spec_texel[0]",
+           (LIGHTS, SHADING), "the specular map's green channel read from its red"),
+    Mutant("I-cpu-shadow-vis-map-index", "cpu_raster/fragment.py",
+           "vis[slight[sj]] = shadow_factor(", "vis[sj] = shadow_factor(",
+           (SHADOWS, LIGHTS), "shadow map j darkens light j, not the light it belongs to"),
+    Mutant("I-cpu-shadow-bias-map-index", "cpu_raster/fragment.py",
+           "lj = slight[sj]\n                sbias[sj]", "lj = sj\n                sbias[sj]",
+           (SHADOWS,), "the bias of shadow map j uses light j's direction"),
+    Mutant("I-cpu-gouraud-shadow-spec-vis", "cpu_raster/fragment.py",
+           "* s * vis[lj]", "* s * vis[sj]",
+           (SHADOWS, LIGHTS),
+           "a Gouraud shadowing highlight takes the shadow of light j, not of map j's light"),
+    Mutant("I-cpu-gouraud-first-map-unshadowed", "cpu_raster/fragment.py",
+           "if lk[13] >= 0.0:  # LIGHT_SHADOW", "if lk[13] > 0.0:  # LIGHT_SHADOW",
+           (SHADOWS, LIGHTS),
+           "the highlight of shadow map 0's light is summed unshadowed (Gouraud)"),
+    Mutant("I-cpu-attenuation-l-q-swapped", "cpu_raster/fragment.py",
+           "a = attenuation((lk[10], lk[11], lk[12]),", "a = attenuation((lk[10], lk[12], lk[11]),",
+           (LIGHTS,), "a point light's linear and quadratic attenuation swapped"),
+    Mutant("I-cpu-highlight-eye-reversed", "cpu_raster/fragment.py",
+           "        e = normalize3((eye[0] - p[0], eye[1] - p[1], eye[2] - p[2]))\n    acc",
+           "        e = normalize3((p[0] - eye[0], p[1] - eye[1], p[2] - eye[2]))\n    acc",
+           (LIGHTS, SHADING), "Phong / flat highlights with the vector from the eye, not to it"),
+    Mutant("I-cpu-ambient-ka-dropped", "cpu_raster/render.py",
+           "np.array([o.ambient_color for o in objs], np.float64) * float(prep.ambient),",
+           "np.ones((len(objs), 3), np.float64) * float(prep.ambient),",
+           (LIGHTS, SHADING), "the CPU ignores the MTL's Ka"),
+    Mutant("I-cpu-shadow-bias-signed", "cpu_raster/shading.py",
+           "c = abs(n[0] * l[0] + n[1] * l[1] + n[2] * l[2])",
+           "c = (n[0] * l[0] + n[1] * l[1] + n[2] * l[2])",
+           (SHADOWS, SHADING),
+           "cos θ signed: lit faces (n·l < 0) always get the capped slope bias"),
+    # ............................................................ cpu_raster/course.py
+    Mutant("I-course-perspective-correct-times-z", "cpu_raster/course.py",
+           "q0 = l0 / vz[faces[f, 0]]", "q0 = l0 * vz[faces[f, 0]]",
+           (EXPLAIN, COURSE_REF), "perspective-correct variant weights corner 0 by z, not 1/z"),
+    Mutant("I-course-uv-swapped-col-scale", "cpu_raster/course.py",
+           "col = course_texel(th * tv, tw)", "col = course_texel(tw * tv, tw)",
+           (EXPLAIN, COURSE_REF),
+           "uv-swapped reads tex[int(w u), int(w v)] (wrong scale of the column)"),
+    Mutant("I-course-bresenham-half-step", "cpu_raster/course.py",
+           "derror -= 2 * (x1 - x0)", "derror -= (x1 - x0)",
+           (COURSE_REF, "tests/unit/test_course_examples.py"),
+           "Bresenham's error loses dx, not 2 dx, per step"),
+    Mutant("I-course-zbuffer-reversed-init", "cpu_raster/course.py",
+           "-np.inf if zmode == Z_GREATER else np.inf", "np.inf",
+           (EXPLAIN, COURSE_REF), "zbuffer-reversed starts at +inf: nothing is ever drawn"),
+    Mutant("I-course-flat-instead-gouraud-only", "cpu_raster/course.py",
+           "if mode != 0 and (flags & FLAT_INSTEAD):", "if mode == 1 and (flags & FLAT_INSTEAD):",
+           (EXPLAIN, COURSE_REF), "flat-instead-of-gouraud leaves Phong objects smooth"),
+    Mutant("I-course-distance-bad-ge", "cpu_raster/course.py",
+           "if dmax > max_diff:", "if dmax >= max_diff:",
+           (EXPLAIN,),
+           "explain's bad pixels include those off by exactly MAX_DIFF (compare's are >)"),
+    # ............................................................ shaders / gpu_ref
+    Mutant("I-glsl-shadow-vis-map-index", "shaders/mesh.frag",
+           "vis[k] = shadow_factor(j, v_world,", "vis[j] = shadow_factor(j, v_world,",
+           (SHADOWS_GPU, CONFORMANCE), "GPU: shadow map j darkens light j, not its own light"),
+    Mutant("I-glsl-specular-map-bgr", "shaders/mesh.frag",
+           "ks = ks * texture(u_specular_map, v_uv).rgb;",
+           "ks = ks * texture(u_specular_map, v_uv).bgr;",
+           (TWINS_LIGHTS, CONFORMANCE, GPU_RENDER), "GPU: a colored specular map read as b g r"),
+    Mutant("I-glsl-gouraud-shadow-spec-map-index", "shaders/mesh.frag",
+           "specular += u_light_radiance[k] * (v_shadow_specular[j] * vis[k]);",
+           "specular += u_light_radiance[k] * (v_shadow_specular[j] * vis[j]);",
+           (SHADOWS_GPU, CONFORMANCE), "GPU: a Gouraud shadowing highlight takes light j's shadow"),
+    Mutant("I-glsl-vert-first-map-unshadowed", "shaders/mesh.vert",
+           "if (u_light_shadow[k] >= 0) {", "if (u_light_shadow[k] > 0) {",
+           (SHADOWS_GPU, CONFORMANCE),
+           "GPU: shadow map 0's light's Gouraud highlight is unshadowed"),
+    Mutant("I-glsl-three-lights-only", "shaders/mesh.frag",
+           "for (int k = 0; k < LIGHT_COUNT; ++k) {\n        vec3 l = light_direction",
+           "for (int k = 0; k < min(LIGHT_COUNT, 3); ++k) {\n        vec3 l = light_direction",
+           (TWINS_LIGHTS, CONFORMANCE, GPU_RENDER),
+           "GPU: lights past the third are dropped (Phong, flat)"),
+    Mutant("I-glsl-attenuation-l-q-swapped", "shaders/lighting.glsl",
+           "return 1.0 / (att.x + att.y * d + att.z * d * d);",
+           "return 1.0 / (att.x + att.z * d + att.y * d * d);",
+           (TWINS_LIGHTS, TWINS), "GPU: linear and quadratic attenuation swapped"),
+    Mutant("I-glsl-course-row-scale", "shaders/course.frag",
+           "int row = course_texel(float(size.y) * v_uv.y, size.y);",
+           "int row = course_texel(float(size.x) * v_uv.y, size.y);",
+           (COURSE_TWINS, "tests/gpu/test_course_gpu.py"),
+           "GPU course: texel row scaled by the width"),
+    Mutant("I-gpu-ambient-ka-dropped", "gpu_ref/render.py",
+           "for x in obj.ambient_color))", "for x in (1.0, 1.0, 1.0)))",
+           (CONFORMANCE, GPU_RENDER, TWINS_LIGHTS), "GPU ignores the MTL's Ka"),
+    Mutant("I-gpu-shadow-owner-is-map-index", "gpu_ref/render.py",
+           '_set_array(prog, "u_shadow_light", shadow_owners(rows).astype(np.int32))',
+           '_set_array(prog, "u_shadow_light", np.arange(n, dtype=np.int32))',
+           (SHADOWS_GPU, CONFORMANCE), "GPU: map j belongs to light j"),
+    Mutant("I-gpu-highlights-red-only", "gpu_ref/render.py",
+           'bool(np.any(obj.specular > 0.0))', 'bool(obj.specular[0] > 0.0)',
+           (CONFORMANCE, GPU_RENDER, TWINS_LIGHTS), "GPU: a ks without red gives no highlight"),
+    Mutant("I-gpu-course-no-half-pixel", "gpu_ref/course.py",
+           "2.0 * (prep.cx + 0.5 + pad) / w - 1.0", "2.0 * (prep.cx + pad) / w - 1.0",
+           ("tests/gpu/test_course_gpu.py", COURSE_TWINS),
+           "GPU course: x sampled at pixel centers (u + 1/2)"),
 ]
 
 
@@ -583,8 +863,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-baseline", action="store_true",
                         help="skip the run of the named tests on the unmutated code")
     parser.add_argument("--keep", action="store_true", help="keep the temporary copies")
+    parser.add_argument("--independent", action="store_true",
+                        help=f"only the independent mutants (names {INDEPENDENT_PREFIX}*, "
+                        "written without reading the tests); their score is always "
+                        "reported apart")
     args = parser.parse_args(argv)
     mutants = select(MUTANTS, args.pattern)
+    if args.independent:
+        mutants = [m for m in mutants if m.independent]
     if args.list:
         for m in mutants:
             path = ROOT / m.file
@@ -593,7 +879,9 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{m.name:32s} {m.file:32s} {' '.join(m.tests)}{state}\n    {m.reason}")
         stale = sum(1 for m in mutants if not (ROOT / m.file).is_file()
                     or (ROOT / m.file).read_text(encoding="utf-8").count(m.original) != 1)
-        print(f"{len(mutants)} mutants, {stale} stale")
+        n_ind = sum(m.independent for m in mutants)
+        print(f"{len(mutants)} mutants ({n_ind} independent, {len(mutants) - n_ind} curated), "
+              f"{stale} stale")
         return 1 if stale else 0
     if not mutants:
         print(f"no mutant matches {args.pattern!r}", file=sys.stderr)
@@ -634,6 +922,11 @@ def _run_all(mutants: list[Mutant], snapshot: Path, files: list[str],
     counts = {r: sum(o.result == r for o in outcomes)
               for r in ("killed", "survived", "stale", "timeout")}
     print("\n" + ", ".join(f"{v} {k}" for k, v in counts.items()))
+    for label, group in (("independent", [o for o in outcomes if o.mutant.independent]),
+                         ("curated", [o for o in outcomes if not o.mutant.independent])):
+        if group:
+            killed = sum(o.result == "killed" for o in group)
+            print(f"{label}: {killed}/{len(group)} killed")
     return 0 if counts["killed"] == len(outcomes) else 1
 
 
