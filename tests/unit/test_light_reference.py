@@ -1,0 +1,45 @@
+"""The CPU backend against the independent reference of SPEC §8 (tests/light_reference.py)
+on random scenes: 1 to 8 lights of both types in any order, colored, shadowing ones
+anywhere in the list, Blinn or Phong highlights, a specular map whose channels differ,
+flat, Gouraud and Phong shading."""
+
+from __future__ import annotations
+
+from hypothesis import HealthCheck, example, given, settings
+
+from cpu_raster.render import render
+from tests.light_reference import (
+    EXAMPLES,
+    FIVE_LIGHTS,
+    GOURAUD_SHADOWS,
+    SHADOWS_NOT_FIRST,
+    check_against_reference,
+    light_scenes,
+    reference,
+)
+
+SETTINGS = settings(max_examples=20, deadline=None, derandomize=True, database=None,
+                    suppress_health_check=[HealthCheck.too_slow])
+
+
+@SETTINGS
+@given(light_scenes())
+@example(SHADOWS_NOT_FIRST)
+@example(FIVE_LIGHTS)
+@example(GOURAUD_SHADOWS)
+def test_cpu_matches_the_light_reference(ls):
+    f = render(ls.scene())
+    check_against_reference(f.color, f.coverage, reference(ls), "cpu-light-reference")
+
+
+def test_the_directed_examples_exercise_what_they_aim_at():
+    """The directed examples have what they are there for: shadowing lights that are not
+    first, five lights and more, highlights, and a shadow in the picture."""
+    assert len(EXAMPLES) == 3
+    assert [k.shadows for k in SHADOWS_NOT_FIRST.lights] == [False, False, True, True]
+    assert len(FIVE_LIGHTS.lights) == 5
+    ref = reference(SHADOWS_NOT_FIRST)
+    lit_floor = (ref.obj == 1)
+    assert (ref.shadow[..., 2][lit_floor] == 0).sum() > 100  # the sphere's shadow, light 3
+    assert (ref.shadow[..., 3][lit_floor] == 0).sum() > 100
+    assert GOURAUD_SHADOWS.sphere_shading == "gouraud"
