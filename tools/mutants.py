@@ -56,6 +56,8 @@ SHADOWS = "tests/unit/test_shadows.py"
 TWINS_LIGHTS = "tests/gpu/test_twins_lights.py"
 SHADOWS_GPU = "tests/gpu/test_shadows_gpu.py"
 CONFORMANCE = "tests/gpu/test_conformance.py"
+LIGHT_REF = "tests/unit/test_light_reference.py"
+LIGHT_REF_GPU = "tests/gpu/test_light_reference_gpu.py"
 
 
 @dataclass(frozen=True)
@@ -454,6 +456,41 @@ MUTANTS: list[Mutant] = [
            "specular += u_light_radiance[k] * v_shadow_specular[j];",
            (CONFORMANCE, "-k", "shadow-gouraud"),
            "a shadowing light's Gouraud highlight shows in its shadow on the GPU"),
+    # ------------------------------------------- issue 17: the independent light reference
+    # (tests/light_reference.py): lights past the third, shadowing lights that are not
+    # first, specular maps whose channels differ
+    Mutant("light-ref-cpu-spec-map-channel", "cpu_raster/fragment.py",
+           "ks = (ks[0] * spec_texel[0], ks[1] * spec_texel[1], ks[2] * spec_texel[2])",
+           "ks = (ks[0] * spec_texel[0], ks[1] * spec_texel[0], ks[2] * spec_texel[0])",
+           (LIGHT_REF,), "the CPU reads the specular map's red channel for all three"),
+    Mutant("light-ref-glsl-spec-map-rrr", "shaders/mesh.frag",
+           "ks = ks * texture(u_specular_map, v_uv).rgb;",
+           "ks = ks * texture(u_specular_map, v_uv).rrr;",
+           (LIGHT_REF_GPU,), "the GPU reads the specular map's red channel for all three"),
+    Mutant("light-ref-cpu-fourth-light", "cpu_raster/fragment.py",
+           "acc = _one_light(acc, lights[3], n, unit, nn, p, e, model, ns, highlights, "
+           "shadow[3])",
+           "acc = _one_light(acc, lights[2], n, unit, nn, p, e, model, ns, highlights, "
+           "shadow[3])",
+           (LIGHT_REF,), "the CPU's light loop lights the 4th light with the 3rd's row"),
+    Mutant("light-ref-glsl-shadow-of-map-j", "shaders/mesh.frag",
+           "        vis[k] = shadow_factor(j, v_world,",
+           "        vis[j] = shadow_factor(j, v_world,",
+           (LIGHT_REF_GPU,), "the GPU shadows light j with map j, not map j's light"),
+    Mutant("light-ref-glsl-bias-light", "shaders/mesh.frag",
+           "shadow_bias(v_face_normal, u_light_direction[k], u_texel_depth));",
+           "shadow_bias(v_face_normal, u_light_direction[j], u_texel_depth));",
+           (LIGHT_REF_GPU,), "the GPU's bias of map j from light j's direction"),
+    Mutant("light-ref-cpu-shadow-of-map-j", "cpu_raster/fragment.py",
+           "vis[slight[sj]] = shadow_factor(smaps, sj, m, pw, ssize, sbias[sj])",
+           "vis[sj] = shadow_factor(smaps, sj, m, pw, ssize, sbias[sj])",
+           (LIGHT_REF,), "the CPU shadows light j with map j, not map j's light"),
+    Mutant("light-ref-cpu-bias-light", "cpu_raster/fragment.py",
+           "sbias[sj] = shadow_bias(face_n, (radiance[lj, 4], radiance[lj, 5],\n"
+           "                                                 radiance[lj, 6]), tdepth)",
+           "sbias[sj] = shadow_bias(face_n, (radiance[sj, 4], radiance[sj, 5],\n"
+           "                                                 radiance[sj, 6]), tdepth)",
+           (LIGHT_REF,), "the CPU's bias of map j from light j's direction"),
 ]
 
 
