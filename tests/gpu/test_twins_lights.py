@@ -19,7 +19,6 @@ import pytest
 from cpu_raster import shading
 from rasterlab.enums import LightType, Specular
 from tests.gpu.test_twins import (
-    EPS32,
     SIDE,
     float32_close,
     pack,
@@ -154,6 +153,9 @@ def test_shade_lit(ctx):
     specular = g.uniform(0.0, 1.0, (N, 3)).astype(np.float32)
     ambient = g.uniform(0.0, 1.0, (N, 3)).astype(np.float32)
     specular[::3] = 0.0
+    # case 1 by hand: clamp(0.5 (0.6 + 0.2) + 0.1, 0.5 (0.2 + 0.2) + 0, 0.5 (1 + 0.2) + 0.9)
+    base[1], diffuse[1] = (0.5, 0.5, 0.5), (0.6, 0.2, 1.0)
+    specular[1], ambient[1] = (0.1, 0.0, 0.9), (0.2, 0.2, 0.2)
     gpu = run_fragment(ctx, [pack(base), pack(diffuse), pack(specular), pack(ambient)],
                        "f_out = vec4(shade_lit(in0.xyz, in1.xyz, in2.xyz, in3.xyz), 1.0);")
     cpu = twin(shading.shade_lit, base, diffuse, specular, ambient)
@@ -167,4 +169,7 @@ def test_shade_lit(ctx):
         new = shading.shade_lit(tuple(map(float, base[k])), (d, d, d), (0.0, 0.0, 0.0),
                                 (a, a, a))
         assert old == new
-    assert EPS32 > 0
+    # the hand case on both: (0.5, 0.2, 1.0), blue clamped; 1e-6: the float32 inputs
+    # (0.6 and 0.2 are not exact in float32: ~1e-8 each) and float32 arithmetic on the GPU
+    np.testing.assert_allclose(cpu[1], [0.5, 0.2, 1.0], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(gpu.reshape(-1, 4)[1, :3], [0.5, 0.2, 1.0], rtol=0, atol=1e-6)
