@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from cpu_raster.render import draw, render
+from cpu_raster.render import render
 from rasterlab import shapes
 from rasterlab.errors import RasterlabError
 from rasterlab.obj import load_obj
@@ -24,6 +24,12 @@ from rasterlab.scene import (
     SceneObject,
     apply_overrides,
     load_scene,
+)
+from tests.light_reference import (
+    LightScene,
+    LightSpec,
+    check_against_reference,
+    reference,
 )
 
 
@@ -162,10 +168,21 @@ def test_highlight_is_at_the_mirror_point_and_adds_light():
 
 
 def test_blinn_and_phong_differ_only_in_the_highlight():
-    a = render(_sphere_scene(specular=(0.5, 0.5, 0.5), shininess=16.0))
-    s = _sphere_scene(specular=(0.5, 0.5, 0.5), shininess=16.0)
-    b = render(dataclasses.replace(s, render=RenderSettings(specular="phong")))
-    assert np.array_equal(a.coverage, b.coverage) and not np.array_equal(a.color, b.color)
+    """Blinn and Phong pictures of one scene each match the independent reference
+    (tests/light_reference.py, 1 LSB), and the references differ only in the highlights,
+    by more than 20 LSB somewhere (the two models put different highlights there)."""
+    scene = LightScene((LightSpec(False, (0.0, -0.6, -0.8), (255, 255, 255), 0.9),),
+                       sphere_ks=(0.6, 0.6, 0.6), floor_ks=(0.0, 0.0, 0.0), shininess=16.0)
+    refs = {}
+    for model in ("blinn", "phong"):
+        ls = dataclasses.replace(scene, model=model)
+        f = render(ls.scene())
+        refs[model] = reference(ls)
+        check_against_reference(f.color, f.coverage, refs[model], f"lights-{model}")
+    a, b = (refs[m].color.astype(int) for m in ("blinn", "phong"))
+    d = np.abs(a - b).max(axis=2)
+    assert d[refs["blinn"].obj == 1].max() == 0  # the floor: ks = 0, no highlight
+    assert d.max() > 20
 
 
 def test_point_light_falls_off_with_attenuation():
@@ -227,15 +244,21 @@ def test_overrides_specular_and_light():
         apply_overrides(_sphere_scene(), specular=(2.0, None))
 
 
-def test_gouraud_and_flat_with_highlights_draw():
-    for shading in ("flat", "gouraud"):
-        s = _sphere_scene(specular=(0.8, 0.8, 0.8), shininess=8.0, color=(100, 100, 100))
-        s = dataclasses.replace(s, objects=(dataclasses.replace(s.objects[0],
-                                                                shading=shading),))
-        f = draw(prepare_scene(s))
-        plain = draw(prepare_scene(dataclasses.replace(s, objects=(dataclasses.replace(
-            s.objects[0], specular=(0.0, 0.0, 0.0)),))))
-        assert (f.color.astype(int) - plain.color).max() > 50
+@pytest.mark.parametrize("shading", ["flat", "gouraud"])
+def test_gouraud_and_flat_with_highlights_draw(shading):
+    """Flat and Gouraud highlights: the CPU's picture matches the independent reference
+    (tests/light_reference.py, 1 LSB) with ks = 0.8 and with ks = 0, and the reference's
+    highlight adds more than 50 LSB somewhere on the sphere."""
+    scene = LightScene((LightSpec(False, (0.0, -0.6, -0.8), (255, 255, 255), 0.8),),
+                       sphere_shading=shading, floor_shading=shading, shininess=8.0)
+    refs = []
+    for ks in ((0.8, 0.8, 0.8), (0.0, 0.0, 0.0)):
+        ls = dataclasses.replace(scene, sphere_ks=ks)
+        f = render(ls.scene())
+        refs.append(reference(ls))
+        check_against_reference(f.color, f.coverage, refs[-1], f"lights-{shading}-{ks[0]}")
+    added = refs[0].color.astype(int) - refs[1].color
+    assert added.min() >= 0 and added[refs[0].obj == 0].max() > 50
 
 
 @pytest.mark.parametrize("shading", ["gouraud", "phong", "flat"])
