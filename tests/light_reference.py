@@ -440,11 +440,14 @@ def compared_pixels(ref: Reference, coverage: np.ndarray) -> np.ndarray:
 # Tolerances, in LSB of the 8-bit channels:
 # - MAX_LSB on all but OUTLIERS of the compared pixels: the backends compute in float32
 #   (GLSL, and the CPU's float32 attributes) where the reference uses float64; a value
-#   within ~1e-6 of a rounding point (k + 0.5) / 255 rounds either way (1 LSB), and float32
-#   uv, normals and positions move a high-exponent highlight (Ns up to 48) by a little more;
-#   2 LSB covers both.
-# - OUTLIERS: a fraction of the compared pixels allowed above MAX_LSB (none expected: the
-#   masks above take out every place a real difference is allowed).
+#   within ~1e-6 of a rounding point (k + 0.5) / 255 rounds either way: 1 LSB. float32 uv,
+#   normals and positions move a highlight of exponent up to 48 by far less than 1/255 on
+#   these 64 x 64 pictures (measured: every compared pixel of every example within 1 LSB on
+#   both backends, over 99% of them exact).
+# - OUTLIERS: a fraction of the compared pixels allowed above MAX_LSB (0.2%, a handful of
+#   pixels; none seen: the masks above take out every place a real difference is allowed).
+#   The mutants of tools/mutants.py ("light-ref-*") put 5% to 38% of the pixels 50 to 144
+#   LSB off.
 MAX_LSB = 1
 OUTLIERS = 0.002
 
