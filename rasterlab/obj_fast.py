@@ -387,7 +387,7 @@ def _count_chunk(b, lo, hi, counts):
     return special or (high & _HIGH) != _U0
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _grow(a, n):
     """``a`` (rows, C) int64, or a copy with twice the rows when row n does not fit."""
     if n < a.shape[0]:
