@@ -35,9 +35,10 @@ Choices made where the contract (docs/contract.md) is silent:
 - OBJ warnings are printed once each on stderr as ``rasterlab: warning: ...``.
 - The success line on stdout: ``wrote OUT.png (WxH, cpu, 0.41 s)`` (render time only,
   loading included, writing not), with ``, depth DEPTH`` when ``--depth`` is given.
-- The first CPU render compiles the numba kernels; when they are not cached yet one line
-  ``rasterlab: compiling render kernels (first run only, half a minute to two minutes)...``
-  goes to stderr first, and the kernels are compiled on two processes (:mod:`cpu_raster.warmup`).
+- ``pip install`` compiles the numba kernels ahead (:mod:`rasterlab.kernel_cache`); where
+  they are neither shipped for these sources nor in numba's cache, one line
+  ``rasterlab: compiling render kernels (once; ...)...`` goes to stderr first, and the
+  kernels are compiled on two processes (:mod:`cpu_raster.warmup`).
 """
 
 from __future__ import annotations
@@ -73,8 +74,8 @@ from rasterlab.scene import (
 PROG = "rasterlab"
 DEFAULT_MAX_DIFF = 2
 DEFAULT_MAX_BAD_FRACTION = 0.001
-COMPILING_NOTE = (f"{PROG}: compiling render kernels (first run only, half a minute to two "
-                  "minutes)...")
+COMPILING_NOTE = (f"{PROG}: compiling render kernels (once; pip install compiles them ahead, "
+                  "but not for these sources, this numba or this CPU; 10-40 s)...")
 
 
 class UsageError(Exception):
