@@ -35,7 +35,6 @@ KERNELS_DIR = "shipped-kernels"
 BUILD_ENV = "RASTERLAB_BUILD_KERNELS"  # set by the build: save into the shipped folders
 OFF_ENV = "RASTERLAB_NO_SHIPPED_KERNELS"  # set: use numba's own cache only
 PACKAGES = ("rasterlab", "cpu_raster")  # whose sources make the stamp
-TOOLS = ("check", "cli.py", "__main__.py")  # ... but for these, which no kernel imports
 
 
 def _package_dirs() -> list[Path]:
@@ -47,15 +46,13 @@ def _package_dirs() -> list[Path]:
 
 @functools.cache
 def source_stamp() -> str:
-    """sha256 of every ``*.py`` file of the two packages but the tools (:data:`TOOLS`;
-    names and bytes, sorted): the freshness stamp of the shipped kernels. A kernel's
-    machine code holds its callees and the constants it read, which may live in other
-    modules, so one stamp covers them all."""
+    """sha256 of every ``*.py`` file of the two packages (names and bytes, sorted): the
+    freshness stamp of the shipped kernels. A kernel's machine code holds its callees and
+    the constants it read, which may live in other modules, so one stamp covers them all
+    (an edited checkout compiles afresh, into numba's own cache, until it is built again)."""
     h = hashlib.sha256()
     for folder in _package_dirs():
         for path in sorted(folder.rglob("*.py")):
-            if path.relative_to(folder).parts[0] in TOOLS:
-                continue
             h.update(path.relative_to(folder.parent).as_posix().encode())
             h.update(b"\0")
             h.update(path.read_bytes())
