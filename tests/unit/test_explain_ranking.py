@@ -1,0 +1,132 @@
+"""The numbers ``rasterlab explain`` ranks by (docs/explain.md, rasterlab/check/explain.py),
+on crafted images where each choice changes the answer: a pixel is bad when its largest
+channel difference exceeds MAX_DIFF = 2 (as rasterlab.check.compare.compare_images, which
+the expected numbers are also checked against); variants rank by bad fraction first, then
+mean absolute difference; a match has at most 0.5% bad pixels (at the bound included).
+
+The variants' pictures come from a stand-in renderer (explain's ``renderer`` argument), so
+these tests hold whatever the course kernels draw."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from rasterlab import load_scene
+from rasterlab.check.compare import compare_images
+from rasterlab.check.explain import explain
+from rasterlab.course import BIT
+
+W, H = 20, 20  # 400 pixels: one bad pixel is 0.25%, the match bound 0.5% is 2 pixels
+BACKGROUND = (0, 0, 0)
+
+
+@pytest.fixture
+def scene(tmp_path):
+    (tmp_path / "m.obj").write_text("v 0 0 1\nv 1 0 1\nv 0 1 1\nf 1 2 3\n")
+    path = tmp_path / "s.toml"
+    path.write_text(f"[image]\nwidth = {W}\nheight = {H}\nbackground = {list(BACKGROUND)}\n"
+                    "[camera]\nfx = 10.0\nfy = 10.0\ncx = 5.0\ncy = 5.0\n"
+                    '[render]\nconventions = "course"\n[[object]]\nmesh = "m.obj"\n',
+                    encoding="utf-8")
+    return load_scene(path)
+
+
+class Pictures:
+    """A renderer for explain: the given picture per bit set, ``far`` for the rest."""
+
+    def __init__(self, pictures: dict[int, np.ndarray], far: np.ndarray) -> None:
+        self.pictures, self.far = pictures, far
+
+    def each(self, bit_sets):
+        for b in bit_sets:
+            yield b, self.pictures.get(b, self.far)
+
+
+def base_image() -> np.ndarray:
+    """Channels 10..239, never the background: every pixel is drawn."""
+    rng = np.random.default_rng(7)
+    return rng.integers(10, 240, (H, W, 3), dtype=np.uint8)
+
+
+def entry(ex, bits: int):
+    (e,) = [e for e in ex.ranking if e.bits == bits]
+    return e
+
+
+def test_distance_counts_differences_above_the_threshold_only(scene):
+    """30 pixels off by exactly 2 (not bad), 7 by 3 and 5 by 25 (bad), 4 turned into the
+    background (bad, and a coverage mismatch each): 16 bad of 400."""
+    base = base_image()
+    student = base.copy()
+    flat = student.reshape(-1, 3)  # a view: pixel k is row k // W, column k % W
+    flat[0:30, 1] += 2
+    flat[40:47, 0] += 3
+    flat[50:55, 2] = 250
+    flat[50:55, 2] -= 25
+    base.reshape(-1, 3)[50:55, 2] = 250
+    flat[60:64] = BACKGROUND
+    diff = np.abs(student.astype(int) - base.astype(int))
+    total = int(diff.sum())
+    assert total == 30 * 2 + 7 * 3 + 5 * 25 + int(base.reshape(-1, 3)[60:64].astype(int).sum())
+
+    ex = explain(student, scene, renderer=Pictures({0: base}, 255 - base))
+    e = entry(ex, 0)
+    assert e.bad_fraction == 16 / 400
+    assert e.mean_abs == total / (3 * 400)
+    assert e.coverage_mismatch == 4
+    m = compare_images(base, student, max_diff=2, background=BACKGROUND)
+    assert m.bad_pixels == 16 and m.bad_fraction == e.bad_fraction
+    assert m.coverage_mismatch == e.coverage_mismatch
+    # compare's mean is numpy's sum of the same integers: equal to the last bits or so
+    assert m.mean_abs == pytest.approx(e.mean_abs, rel=1e-12)
+    # 16 bad pixels are 4%: over the match bound, so no verdict names a variant
+    assert ex.verdict == "unknown" and ex.best.bits == 0
+
+
+def test_ranking_takes_the_bad_fraction_before_the_mean(scene):
+    """Variant A: 2 pixels off by 200 in every channel (bad 0.5%, mean 1.0); variant B:
+    10 pixels off by 3 in one channel (bad 2.5%, mean 0.025). A ranks first though its mean
+    is 40 times B's, and at exactly the match bound it is named."""
+    student = base_image()
+    student.reshape(-1, 3)[[3, 77]] = 20
+    a = student.copy()
+    a.reshape(-1, 3)[[3, 77]] = 220
+    b = student.copy()
+    b.reshape(-1, 3)[100:110, 0] += 3
+    bits_a, bits_b = BIT["no-clamp"], BIT["light-sign"] | BIT["uv-swapped"]
+    ex = explain(student, scene, renderer=Pictures({bits_a: a, bits_b: b}, 255 - student))
+    ea, eb = entry(ex, bits_a), entry(ex, bits_b)
+    assert (ea.bad_fraction, eb.bad_fraction) == (2 / 400, 10 / 400)
+    assert eb.mean_abs == 30 / 1200
+    assert ea.mean_abs == 1200 / 1200
+    for e, m in ((ea, compare_images(a, student)), (eb, compare_images(b, student))):
+        assert e.bad_fraction == m.bad_fraction
+    assert [e.bits for e in ex.ranking[:2]] == [bits_a, bits_b]
+    assert ex.best.bits == bits_a and ex.verdict == "mistake"
+
+
+def test_ranking_takes_the_mean_where_the_bad_fractions_tie(scene):
+    """Both off on 1 pixel (0.25%): the one with the smaller mean ranks first, whatever
+    its number of mistakes (a pair before a single mistake)."""
+    student = base_image()
+    near, far = student.copy(), student.copy()
+    near.reshape(-1, 3)[5, 0] += 3
+    far.reshape(-1, 3)[9, 0] += 30
+    pair, single = BIT["transposed"] | BIT["no-zbuffer"], BIT["no-final-flip"]
+    ex = explain(student, scene, renderer=Pictures({pair: near, single: far}, 255 - student))
+    assert [e.bits for e in ex.ranking[:2]] == [pair, single]
+    assert entry(ex, pair).mean_abs == 3 / 1200 and entry(ex, single).mean_abs == 30 / 1200
+
+
+@pytest.mark.parametrize("bad,verdict", [(0, "correct"), (1, "correct"), (2, "correct"),
+                                         (3, "unknown"), (20, "unknown")])
+def test_match_bound_is_half_a_percent(scene, bad, verdict):
+    """The correct render's picture with ``bad`` pixels off by 3: a match up to 2 of 400
+    pixels (0.5%, the bound included), none from 3 (0.75%)."""
+    correct = base_image()
+    student = correct.copy()
+    student.reshape(-1, 3)[:bad, 2] += 3
+    ex = explain(student, scene, renderer=Pictures({0: correct}, 255 - correct))
+    assert ex.best.bits == 0 and ex.best.bad_fraction == bad / 400
+    assert ex.verdict == verdict
