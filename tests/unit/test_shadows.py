@@ -217,3 +217,43 @@ def test_both_faces_cast():
     m = tuple(float(x) for x in prep.shadow_view_proj[0].ravel())
     x, y, d = shading.shadow_coords(m, (0.4, -1.5, -0.3), 256.0)
     assert maps[0, int(y), int(x)] < d - 0.1  # the quad's depth, not the floor's
+
+
+def test_fit_is_the_box_of_the_corners_not_their_mean():
+    """§8's fit on a skewed scene: 99 small triangles at the origin and one big one. The
+    box is x 0..4, y 0..2, z -6..0, so c = (2, 1, -3) and r = |(4, 2, 6)| / 2 = sqrt(14);
+    the corners' mean (about (0.017, 0.008, -0.02)) is nowhere near it. The same in
+    float32 (the extremes are exact there)."""
+    small = [[0.0, 0.0, 0.0], [0.01, 0.0, 0.0], [0.0, 0.01, 0.0]]
+    big = [[4.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, -6.0]]
+    world = np.array([small] * 99 + [big])
+    for w in (world, world.astype(np.float32)):
+        center, radius = scene_sphere(w)
+        assert center.tolist() == [2.0, 1.0, -3.0]
+        # sqrt(16 + 4 + 36) / 2: the same real number, float64 rounding apart
+        assert radius == pytest.approx(np.sqrt(14.0), rel=1e-15)
+    # the light's clip space: the box's center at the middle of the map and of its depth
+    # range (the eye is 2 r before it, the range 0.5 r .. 3.5 r)
+    d = np.array([0.0, -1.0, 0.0])
+    m = shadow_matrices(world, d[None])[0].astype(np.float64)
+    q = m @ [2.0, 1.0, -3.0, 1.0]
+    np.testing.assert_allclose(q, [0.0, 0.0, 0.0, 1.0], atol=1e-6)  # float32 matrix
+    q = m @ [4.0, 2.0, 0.0, 1.0]  # 1 above c: 2 r - 1 from the eye, (1.5 r - 1) / (3 r)
+    assert q[2] * 0.5 + 0.5 == pytest.approx(0.5 - 1.0 / (3.0 * np.sqrt(14.0)), abs=1e-6)
+
+
+def test_fit_radius_is_the_half_diagonal_of_the_box():
+    """An octahedron of half-width 1 around (10, 0, 0), its +x tip repeated 50 times: the
+    box is 2 wide in each axis, c = (10, 0, 0) and r = sqrt(3) (the box's half diagonal),
+    not 1 (the farthest corner from c) and not centered on the mean (10.9, 0, 0)."""
+    tips = [[11.0, 0.0, 0.0], [9.0, 0.0, 0.0], [10.0, 1.0, 0.0], [10.0, -1.0, 0.0],
+            [10.0, 0.0, 1.0], [10.0, 0.0, -1.0]]
+    world = np.array(tips + [[11.0, 0.0, 0.0]] * 48).reshape(-1, 3, 3)
+    center, radius = scene_sphere(world)
+    assert center.tolist() == [10.0, 0.0, 0.0]
+    assert radius == pytest.approx(np.sqrt(3.0), rel=1e-15)
+    # no corners: radius 1 around the origin; one point: the 1e-6 floor
+    center, radius = scene_sphere(np.zeros((0, 3, 3)))
+    assert center.tolist() == [0.0, 0.0, 0.0] and radius == 1.0
+    center, radius = scene_sphere(np.full((1, 3, 3), 5.0))
+    assert center.tolist() == [5.0, 5.0, 5.0] and radius == 1e-6
