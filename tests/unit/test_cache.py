@@ -162,3 +162,70 @@ def test_prepared_scene_not_kept_for_in_memory_meshes_or_when_off(tmp_path, monk
     monkeypatch.setenv("RASTERLAB_CACHE", "0")
     a = prepare_scene(scene)
     assert prepare_scene(scene) is not a and a.world.flags.writeable
+
+
+def _counting_loader(monkeypatch):
+    from rasterlab import obj as objlib
+
+    reads: list[str] = []
+    real = objlib.load_obj_and_sources
+    monkeypatch.setattr(objlib, "load_obj_and_sources",
+                        lambda path, *a, **k: reads.append(os.path.basename(path))
+                        or real(path, *a, **k))
+    return reads
+
+
+def test_mesh_cache_evicts_the_least_recently_used(tmp_path, monkeypatch):
+    """MAX_MESHES + 1 files: the one used longest ago goes (f1: f0 was used again just
+    before f8 came), the others stay (no file is read again); f1 is then read again."""
+    reads = _counting_loader(monkeypatch)
+    n = cache.MAX_MESHES
+    paths = [tmp_path / f"f{k}.obj" for k in range(n + 1)]
+    for p in paths:
+        p.write_text(TRI.replace("mtllib m.mtl\nusemtl red\n", ""))
+    first = [cache.load_mesh(p) for p in paths[:n]]
+    assert cache.load_mesh(paths[0]) is first[0]  # a hit: f0 is now the newest
+    cache.load_mesh(paths[n])
+    assert reads == [f"f{k}.obj" for k in range(n + 1)]
+    for k in [0] + list(range(2, n)):
+        assert cache.load_mesh(paths[k]) is first[k], k
+    cache.load_mesh(paths[n])
+    assert len(reads) == n + 1  # every one of them a hit
+    assert cache.load_mesh(paths[1]) is not first[1]
+    assert reads[n + 1:] == ["f1.obj"]
+
+
+def test_image_cache_evicts_the_least_recently_used(tmp_path):
+    """The same for MAX_IMAGES + 1 images, counted by the loader's calls."""
+    n = cache.MAX_IMAGES
+    reads: list[str] = []
+
+    def loader(path, what):
+        reads.append(path.name)
+        return load_texture(path, what)
+
+    paths = [tmp_path / f"i{k}.png" for k in range(n + 1)]
+    for k, p in enumerate(paths):
+        Image.fromarray(np.full((1, 1, 3), k, np.uint8)).save(p)
+    first = [cache.load_image(p, "texture", loader) for p in paths[:n]]
+    assert cache.load_image(paths[0], "texture", loader) is first[0]
+    cache.load_image(paths[n], "texture", loader)
+    assert len(reads) == n + 1
+    for k in [0] + list(range(2, n)):
+        assert cache.load_image(paths[k], "texture", loader) is first[k], k
+    cache.load_image(paths[n], "texture", loader)
+    assert len(reads) == n + 1
+    assert int(cache.load_image(paths[1], "texture", loader)[0, 0, 0]) == 1
+    assert reads[n + 1:] == ["i1.png"]
+
+
+def test_prepared_cache_keeps_the_last_two_used():
+    """put a, put b, get a, put c: b (used longest ago) is gone, a and c are kept."""
+    assert cache.MAX_PREPARED == 2
+    values = {k: object() for k in "abc"}
+    cache.put_prepared("a", (), values["a"])
+    cache.put_prepared("b", (), values["b"])
+    assert cache.get_prepared("a") is values["a"]
+    cache.put_prepared("c", (), values["c"])
+    assert cache.get_prepared("b") is None
+    assert cache.get_prepared("a") is values["a"] and cache.get_prepared("c") is values["c"]
