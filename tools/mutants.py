@@ -56,6 +56,17 @@ SHADOWS = "tests/unit/test_shadows.py"
 TWINS_LIGHTS = "tests/gpu/test_twins_lights.py"
 SHADOWS_GPU = "tests/gpu/test_shadows_gpu.py"
 CONFORMANCE = "tests/gpu/test_conformance.py"
+EXPLAIN_RANKING = "tests/unit/test_explain_ranking.py"
+CACHE = "tests/unit/test_cache.py"
+SHADOW_FIT = "tests/unit/test_shadows.py::test_fit_is_the_box_of_the_corners_not_their_mean"
+SHADOW_FIT_RADIUS = "tests/unit/test_shadows.py::test_fit_radius_is_the_half_diagonal_of_the_box"
+COURSE_AVERAGE = "tests/unit/test_course_reference.py::" \
+    "test_gouraud_average_normals_are_the_unit_faces_normals_summed"
+
+
+def _mistake(name: str) -> tuple[str, ...]:
+    """The reference's test of one catalogue mistake (and its pairs)."""
+    return (COURSE_REF, "-k", f"mistake_variant and {name}")
 
 
 @dataclass(frozen=True)
@@ -454,6 +465,116 @@ MUTANTS: list[Mutant] = [
            "specular += u_light_radiance[k] * v_shadow_specular[j];",
            (CONFORMANCE, "-k", "shadow-gouraud"),
            "a shadowing light's Gouraud highlight shows in its shadow on the GPU"),
+    # ------------------------------------------------------------------ issue 17, items 2-4
+    # explain's distance, ranking and match bound (tests/unit/test_explain_ranking.py)
+    Mutant("explain-max-diff-x10", "rasterlab/check/explain.py",
+           "MAX_DIFF = 2  #", "MAX_DIFF = 20  #",
+           (EXPLAIN_RANKING,), "a pixel is bad only above 20, not 2"),
+    Mutant("explain-match-bound-x10", "rasterlab/check/explain.py",
+           "MATCH_BAD_FRACTION = 0.005", "MATCH_BAD_FRACTION = 0.05",
+           (EXPLAIN_RANKING,), "a match allows 5% bad pixels, not 0.5%"),
+    Mutant("explain-match-bound-strict", "rasterlab/check/explain.py",
+           "if best.bad_fraction > MATCH_BAD_FRACTION:",
+           "if best.bad_fraction >= MATCH_BAD_FRACTION:",
+           (EXPLAIN_RANKING,), "exactly 0.5% bad pixels is no match"),
+    Mutant("explain-rank-mean-first", "rasterlab/check/explain.py",
+           "return (e.bad_fraction, e.mean_abs, len(names)",
+           "return (e.mean_abs, e.bad_fraction, len(names)",
+           (EXPLAIN_RANKING,), "variants ranked by mean difference before bad fraction"),
+    Mutant("explain-distance-ge", "cpu_raster/course.py",
+           "if dmax > max_diff:", "if dmax >= max_diff:",
+           (EXPLAIN_RANKING,), "explain's own distance counts a difference of 2 as bad"),
+    # the shadow map's fit (docs/contract.md §8)
+    Mutant("shadow-fit-center-mean", "rasterlab/shadow.py",
+           "center = (lo + hi) / 2.0", "center = pts.mean(axis=0).astype(np.float64)",
+           (SHADOW_FIT,), "the map centered on the corners' mean, not their box's center"),
+    Mutant("shadow-fit-radius-farthest", "rasterlab/shadow.py",
+           "radius = float(np.linalg.norm(hi - lo) / 2.0)",
+           "radius = float(np.linalg.norm(pts - center, axis=1).max())",
+           (SHADOW_FIT_RADIUS,), "the radius is the farthest corner's distance, not the "
+           "box's half diagonal"),
+    # the mesh and image caches (rasterlab/cache.py)
+    Mutant("cache-mesh-evicts-newest", "rasterlab/cache.py",
+           "_meshes.popitem(last=False)", "_meshes.popitem(last=True)",
+           (CACHE,), "past MAX_MESHES the newest mesh is evicted, not the oldest"),
+    Mutant("cache-image-evicts-newest", "rasterlab/cache.py",
+           "_images.popitem(last=False)", "_images.popitem(last=True)",
+           (CACHE,), "past MAX_IMAGES the newest image is evicted, not the oldest"),
+    Mutant("cache-prepared-evicts-newest", "rasterlab/cache.py",
+           "_prepared.popitem(last=False)", "_prepared.popitem(last=True)",
+           (CACHE,), "past MAX_PREPARED the newest scene is evicted, not the oldest"),
+    Mutant("cache-mesh-hit-not-refreshed", "rasterlab/cache.py",
+           "            if key in _meshes:\n                _meshes.move_to_end(key)\n",
+           "            if key in _meshes:\n                pass\n",
+           (CACHE,), "a mesh used again is still evicted first (FIFO, not LRU)"),
+    # course mode: averaged normals (SPEC §7) and one break of each catalogue mistake,
+    # caught by the lab-formula reference with the mistake written in
+    # (tests/unit/test_course_reference.py)
+    Mutant("course-average-area-weighted", "rasterlab/course.py",
+           "np.add.at(acc, faces[:, k], unit)", "np.add.at(acc, faces[:, k], n)",
+           (COURSE_AVERAGE,), "averaged normals weighted by the faces' areas"),
+    Mutant("mistake-no-final-flip-rotates", "cpu_raster/course.py",
+           '    if not mistakes & BIT["no-final-flip"]:\n        out = out[::-1]\n',
+           '    out = out[::-1] if not mistakes & BIT["no-final-flip"] else out[::-1, ::-1]\n',
+           _mistake("no-final-flip"), "no-final-flip turns the picture by 180 degrees"),
+    Mutant("mistake-texture-not-flipped-off-by-one", "cpu_raster/course.py",
+           "row = th - 1 - row", "row = max(th - 2 - row, 0)",
+           _mistake("texture-not-flipped"), "the unflipped texture read one row off"),
+    Mutant("mistake-uv-swapped-column", "cpu_raster/course.py",
+           "col = course_texel(th * tv, tw)", "col = course_texel(tw * tv, tw)",
+           _mistake("uv-swapped"), "uv-swapped's column index int(w v), not int(h v)"),
+    Mutant("mistake-transposed-square-right", "cpu_raster/course.py",
+           "out[:m, :m] = np.swapaxes(buf[:m, :m], 0, 1)",
+           "out[:m, w - m:] = np.swapaxes(buf[:m, :m], 0, 1)",
+           _mistake("transposed"), "the transposed square put at the right edge"),
+    Mutant("mistake-cull-inverted-draws-all", "rasterlab/course.py",
+           'keep &= (nz > 0.0) if mistakes & BIT["cull-inverted"] else (nz < 0.0)',
+           'keep &= (nz != 0.0) if mistakes & BIT["cull-inverted"] else (nz < 0.0)',
+           _mistake("cull-inverted"), "cull-inverted draws the front faces too"),
+    Mutant("mistake-no-culling-wrong-bit", "rasterlab/course.py",
+           'if prep.cull and not mistakes & BIT["no-culling"]:',
+           'if prep.cull and not mistakes & BIT["cull-inverted"]:',
+           _mistake("no-culling"), "no-culling still culls (the switch reads another bit)"),
+    Mutant("mistake-no-zbuffer-reversed", "cpu_raster/course.py",
+           '    if mistakes & BIT["no-zbuffer"]:\n        zmode = Z_NONE',
+           '    if mistakes & BIT["no-zbuffer"]:\n        zmode = Z_GREATER',
+           _mistake("no-zbuffer"), "no-zbuffer keeps the farthest fragment"),
+    Mutant("mistake-zbuffer-reversed-starts-at-inf", "cpu_raster/course.py",
+           "zbuf = np.full((h, w), -np.inf if zmode == Z_GREATER else np.inf)",
+           "zbuf = np.full((h, w), np.inf)",
+           _mistake("zbuffer-reversed"), "the reversed z-buffer starts at +inf: nothing drawn"),
+    Mutant("mistake-light-sign-not-gouraud", "cpu_raster/course.py",
+           "inten = sign * (l0 * corner_cos[f, 0]", "inten = -(l0 * corner_cos[f, 0]",
+           _mistake("light-sign"), "Gouraud keeps -cos under light-sign"),
+    Mutant("mistake-no-clamp-mirrors", "cpu_raster/course.py",
+           "return int(value) & 255", "return abs(int(value)) & 255",
+           _mistake("no-clamp"), "no-clamp mirrors negative values instead of wrapping"),
+    Mutant("mistake-unnormalized-divides-by-l", "cpu_raster/course.py",
+           "    if not normalized:\n        return d\n",
+           "    if not normalized:\n        return d / math.sqrt(lx * lx + ly * ly + lz * lz)\n",
+           _mistake("unnormalized-normals"), "unnormalized-normals still divides by |l|"),
+    Mutant("mistake-flat-instead-not-phong", "cpu_raster/course.py",
+           "if mode != 0 and (flags & FLAT_INSTEAD):", "if mode == 1 and (flags & FLAT_INSTEAD):",
+           _mistake("flat-instead-of-gouraud"), "Phong keeps its normals under "
+           "flat-instead-of-gouraud"),
+    Mutant("mistake-uv-by-normal-index", "rasterlab/course.py",
+           "idx = _shift(mesh.face_pos, nv, one_based) % nt",
+           "idx = _shift(mesh.face_nrm, len(mesh.normals), one_based) % nt",
+           _mistake("vertex-index-for-uv"), "vt looked up with the vn index, not the v index"),
+    Mutant("mistake-one-based-previous", "rasterlab/course.py",
+           "return (index + 1) % count", "return (index - 1) % count",
+           _mistake("one-based-indices"), "one-based-indices takes the previous element"),
+    Mutant("mistake-rotation-transposed-normals", "rasterlab/course.py",
+           "n = apply_rotation(r, mesh.normals)[",
+           "n = apply_rotation(lab_rotation(obj.rotate), mesh.normals)[",
+           _mistake("rotation-transposed"), "rotation-transposed turns the normals by the "
+           "labs' R"),
+    Mutant("mistake-pixel-centers-minus-half", "cpu_raster/course.py",
+           "                x = xi + offset\n", "                x = xi - offset\n",
+           _mistake("pixel-centers"), "pixel-centers samples at x - 0.5"),
+    Mutant("mistake-perspective-correct-corner", "cpu_raster/course.py",
+           "q2 = l2 / vz[faces[f, 2]]", "q2 = l2 / vz[faces[f, 1]]",
+           _mistake("perspective-correct"), "perspective-correct divides l2 by z1"),
 ]
 
 
