@@ -133,4 +133,14 @@ def test_degenerate_triangle_under_course(tmp_path):
     with_degenerate = render(load_scene(path))
     (tmp_path / "m.obj").write_text("v 0 0 1\nv 1 0 1\nv 0 1 1\nv 2 2 1\nf 1 2 3\n")
     assert np.array_equal(with_degenerate.color, render(load_scene(path)).color)
-    assert with_degenerate.coverage.sum() > 100
+    # the other triangle's pixels: corners (50, 40), (150, 40), (50, 140), the labs'
+    # barycentric test (SPEC §7) at every integer point of the box; of the 5151 points
+    # i + j <= 100, float64 rounding of l2 = 1 - l0 - l1 drops some on the hypotenuse
+    ys, xs = np.mgrid[40:141, 50:151].astype(np.float64)
+    x0, y0, x1, y1, x2, y2 = 50.0, 40.0, 150.0, 40.0, 50.0, 140.0
+    den = (x0 - x2) * (y1 - y2) - (x1 - x2) * (y0 - y2)
+    l0 = ((xs - x2) * (y1 - y2) - (x1 - x2) * (ys - y2)) / den
+    l1 = ((x0 - x2) * (ys - y2) - (xs - x2) * (y0 - y2)) / den
+    inside = (l0 >= 0) & (l1 >= 0) & (1.0 - l0 - l1 >= 0)
+    assert 5100 < int(inside.sum()) <= 5151
+    assert int(with_degenerate.coverage.sum()) == int(inside.sum())

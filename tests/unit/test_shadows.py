@@ -75,8 +75,18 @@ def test_matrices_fit_the_scene():
 @pytest.mark.parametrize("d", [(0.0, -1.0, 0.0), (0.0, 0.0, 1.0), (1.0, 0.0, 0.0),
                                (0.577, 0.577, -0.577)])
 def test_light_view_never_degenerate(d):
+    """Fitted to radius 2 around the origin: x and y scaled by 1 / r and orthogonal to the
+    direction of travel, clip z growing along it by 2 / ((FAR - NEAR) r) = 1 / 3 per unit
+    (so |det| = 1/2 * 1/2 * 1/3), and the center at the clip origin."""
     m = shadow_view_proj(np.array(d), np.zeros(3), 2.0)
-    assert np.isfinite(m).all() and abs(np.linalg.det(m[:3, :3])) > 1e-3
+    u = np.array(d) / np.linalg.norm(d)
+    assert np.isfinite(m).all()
+    # float64 products of unit vectors: a few ulps
+    assert abs(np.linalg.det(m[:3, :3])) == pytest.approx(1.0 / 12.0, rel=1e-12)
+    np.testing.assert_allclose(m[2, :3], u / 3.0, atol=1e-15)
+    np.testing.assert_allclose(m[:2, :3] @ u, [0.0, 0.0], atol=1e-15)
+    np.testing.assert_allclose(np.linalg.norm(m[:2, :3], axis=1), [0.5, 0.5], rtol=1e-15)
+    np.testing.assert_allclose(m[:, 3], [0.0, 0.0, 0.0, 1.0], atol=1e-15)
 
 
 def test_map_holds_the_nearest_depth_at_the_lookup_texel():
@@ -216,7 +226,13 @@ def test_both_faces_cast():
     maps = shadow_maps(prep)
     m = tuple(float(x) for x in prep.shadow_view_proj[0].ravel())
     x, y, d = shading.shadow_coords(m, (0.4, -1.5, -0.3), 256.0)
-    assert maps[0, int(y), int(x)] < d - 0.1  # the quad's depth, not the floor's
+    # by hand (§8): the box is x, z -3..3 and y -1.5..0, so c_y = -0.75 and
+    # r = |(6, 1.5, 6)| / 2; the eye is 2 r above c, the depth range 0.5 r .. 3.5 r: the
+    # quad (y = 0) is at window depth (1.5 r - 0.75) / (3 r), the floor at
+    # (1.5 r + 0.75) / (3 r); float32 matrices and map: 1e-6
+    r = np.sqrt(6.0**2 + 1.5**2 + 6.0**2) / 2.0
+    assert d == pytest.approx(0.5 + 0.25 / r, abs=1e-6)
+    assert maps[0, int(y), int(x)] == pytest.approx(0.5 - 0.25 / r, abs=1e-6)  # the quad's
 
 
 def test_fit_is_the_box_of_the_corners_not_their_mean():
