@@ -108,7 +108,18 @@ def face_normal(v0, v1, v2):
     return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 
 
-def bresenham(img, x0, y0, x1, y1, color):
+def put(img, x, y, color, transposed=False):
+    """img[y, x] = color where (x, y) is in the image; ``transposed`` (the mistake):
+    img[x, y] instead, left out where that is not in the image (docs/explain.md)."""
+    h, w = img.shape[:2]
+    if 0 <= x < w and 0 <= y < h:
+        if not transposed:
+            img[y, x] = color
+        elif x < h and y < w:
+            img[x, y] = color
+
+
+def bresenham(img, x0, y0, x1, y1, color, transposed=False):
     steep = False
     if abs(x0 - x1) < abs(y0 - y1):
         x0, y0, x1, y1 = y0, x0, y1, x1
@@ -119,48 +130,47 @@ def bresenham(img, x0, y0, x1, y1, color):
     dy = 2 * abs(y1 - y0)
     derror = 0
     step = 1 if y1 > y0 else -1
-    h, w = img.shape[:2]
     for x in range(x0, x1 + 1):
         px, py = (y, x) if steep else (x, y)
-        if 0 <= px < w and 0 <= py < h:
-            img[py, px] = color
+        put(img, px, py, color, transposed)
         derror += dy
         if derror > x1 - x0:
             derror -= 2 * (x1 - x0)
             y += step
 
 
-def lab1_points(model, scene):
-    """Lab 1: every vertex's pixel (int(u), int(v)); the image flipped at the end."""
+def lab1_points(model, scene, mistakes=frozenset()):
+    """Lab 1: every vertex's pixel (int(u), int(v)); the image flipped at the end.
+    ``mistakes``: those of the catalogue that can show here, as in :func:`labs_2_to_4`."""
     v, _, _, _ = read_obj(model)
     img = np.zeros((scene["h"], scene["w"], 3), np.uint8)
-    r = rotation(*scene["rotate"])
+    r = rotation(*scene["rotate"], usual="rotation-transposed" in mistakes)
     for p in v:
         q = transform(p, r, scene["translate"], scene["scale"])
         if scene["projection"] != "scale" and q[2] <= scene["near"]:
             continue
         x, y = project(q, scene)
-        x, y = int(x), int(y)
-        if 0 <= x < scene["w"] and 0 <= y < scene["h"]:
-            img[y, x] = scene["color"]
-    return np.flipud(img)
+        put(img, int(x), int(y), scene["color"], "transposed" in mistakes)
+    return img if "no-final-flip" in mistakes else np.flipud(img)
 
 
-def lab1_wireframe(model, scene):
-    """Lab 1: the edges of every face with the integer Bresenham."""
-    v, _, _, faces = read_obj(model)
+def lab1_wireframe(model, scene, mistakes=frozenset()):
+    """Lab 1: the edges of every face with the integer Bresenham (``mistakes`` as in
+    :func:`labs_2_to_4`; one-based indices wrap past the end)."""
+    one_based = "one-based-indices" in mistakes
+    v, _, _, faces = read_obj(model, one_based)
     img = np.zeros((scene["h"], scene["w"], 3), np.uint8)
-    r = rotation(*scene["rotate"])
+    r = rotation(*scene["rotate"], usual="rotation-transposed" in mistakes)
     q = [transform(p, r, scene["translate"], scene["scale"]) for p in v]
     for face in faces:
-        corners = [q[c[0]] for c in face]
+        corners = [q[c[0] % len(q)] if one_based else q[c[0]] for c in face]
         if scene["projection"] != "scale" and min(c[2] for c in corners) <= scene["near"]:
             continue
         pts = [project(c, scene) for c in corners]
         for a, b in ((0, 1), (1, 2), (2, 0)):
             bresenham(img, int(pts[a][0]), int(pts[a][1]), int(pts[b][0]), int(pts[b][1]),
-                      scene["color"])
-    return np.flipud(img)
+                      scene["color"], "transposed" in mistakes)
+    return img if "no-final-flip" in mistakes else np.flipud(img)
 
 
 def barycentric(x, y, x0, y0, x1, y1, x2, y2):
@@ -370,9 +380,9 @@ scale = {float(s["scale"])!r}
 
 def reference(model: Path, s: dict, mistakes=frozenset()) -> np.ndarray:
     if s["mode"] == "points":
-        return lab1_points(model, s)
+        return lab1_points(model, s, mistakes)
     if s["mode"] == "wireframe":
-        return lab1_wireframe(model, s)
+        return lab1_wireframe(model, s, mistakes)
     return labs_2_to_4(model, s, s["texture"], mistakes)
 
 
@@ -655,3 +665,27 @@ def test_phong_average_normals_are_the_sum_docs_course_states(tmp_path):
 def test_phong_average_normals_normalised_as_a_student_may(tmp_path):
     model, s = _average_scene(tmp_path, "phong", average="unit")
     check_same(tmp_path, model, s)
+
+
+@pytest.mark.parametrize("mode", ["wireframe", "points"])
+@pytest.mark.parametrize("names", [("rotation-transposed",), ("one-based-indices",),
+                                   ("no-final-flip",), ("transposed",),
+                                   ("transposed", "rotation-transposed"),
+                                   ("light-sign", "no-zbuffer")],
+                         ids=lambda names: "+".join(names))
+def test_lab1_mistakes(tmp_path, mode, names):
+    """Lab 1's pictures with the mistakes that can show there (prepare and output; the
+    others change nothing: the last case), 0 differing pixels; a mistake of the points'
+    picture that cannot show there (one-based indices: no faces) gives the correct one."""
+    model, _ = write_standin(tmp_path, rings=14, segments=28)
+    s = scene_dict(mode=mode, w=96, h=80, fx=300.0, fy=300.0, cx=48.0, cy=8.0,
+                   translate=(0.005, -0.045, 0.3), rotate=(10.0, 35.0, -25.0))
+    expected = reference(model, s, frozenset(names))
+    assert_same(variant(tmp_path / "v", model, s, names), expected)
+    changed = differing(expected, reference(model, s))
+    silent = names == ("light-sign", "no-zbuffer") or (
+        mode == "points" and names == ("one-based-indices",))
+    if silent:
+        assert changed == 0
+    else:
+        assert changed >= 100, changed
