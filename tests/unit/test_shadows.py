@@ -75,8 +75,18 @@ def test_matrices_fit_the_scene():
 @pytest.mark.parametrize("d", [(0.0, -1.0, 0.0), (0.0, 0.0, 1.0), (1.0, 0.0, 0.0),
                                (0.577, 0.577, -0.577)])
 def test_light_view_never_degenerate(d):
+    """Fitted to radius 2 around the origin: x and y scaled by 1 / r and orthogonal to the
+    direction of travel, clip z growing along it by 2 / ((FAR - NEAR) r) = 1 / 3 per unit
+    (so |det| = 1/2 * 1/2 * 1/3), and the center at the clip origin."""
     m = shadow_view_proj(np.array(d), np.zeros(3), 2.0)
-    assert np.isfinite(m).all() and abs(np.linalg.det(m[:3, :3])) > 1e-3
+    u = np.array(d) / np.linalg.norm(d)
+    assert np.isfinite(m).all()
+    # float64 products of unit vectors: a few ulps
+    assert abs(np.linalg.det(m[:3, :3])) == pytest.approx(1.0 / 12.0, rel=1e-12)
+    np.testing.assert_allclose(m[2, :3], u / 3.0, atol=1e-15)
+    np.testing.assert_allclose(m[:2, :3] @ u, [0.0, 0.0], atol=1e-15)
+    np.testing.assert_allclose(np.linalg.norm(m[:2, :3], axis=1), [0.5, 0.5], rtol=1e-15)
+    np.testing.assert_allclose(m[:, 3], [0.0, 0.0, 0.0, 1.0], atol=1e-15)
 
 
 def test_map_holds_the_nearest_depth_at_the_lookup_texel():
@@ -216,4 +226,50 @@ def test_both_faces_cast():
     maps = shadow_maps(prep)
     m = tuple(float(x) for x in prep.shadow_view_proj[0].ravel())
     x, y, d = shading.shadow_coords(m, (0.4, -1.5, -0.3), 256.0)
-    assert maps[0, int(y), int(x)] < d - 0.1  # the quad's depth, not the floor's
+    # by hand (§8): the box is x, z -3..3 and y -1.5..0, so c_y = -0.75 and
+    # r = |(6, 1.5, 6)| / 2; the eye is 2 r above c, the depth range 0.5 r .. 3.5 r: the
+    # quad (y = 0) is at window depth (1.5 r - 0.75) / (3 r), the floor at
+    # (1.5 r + 0.75) / (3 r); float32 matrices and map: 1e-6
+    r = np.sqrt(6.0**2 + 1.5**2 + 6.0**2) / 2.0
+    assert d == pytest.approx(0.5 + 0.25 / r, abs=1e-6)
+    assert maps[0, int(y), int(x)] == pytest.approx(0.5 - 0.25 / r, abs=1e-6)  # the quad's
+
+
+def test_fit_is_the_box_of_the_corners_not_their_mean():
+    """§8's fit on a skewed scene: 99 small triangles at the origin and one big one. The
+    box is x 0..4, y 0..2, z -6..0, so c = (2, 1, -3) and r = |(4, 2, 6)| / 2 = sqrt(14);
+    the corners' mean (about (0.017, 0.008, -0.02)) is nowhere near it. The same in
+    float32 (the extremes are exact there)."""
+    small = [[0.0, 0.0, 0.0], [0.01, 0.0, 0.0], [0.0, 0.01, 0.0]]
+    big = [[4.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, -6.0]]
+    world = np.array([small] * 99 + [big])
+    for w in (world, world.astype(np.float32)):
+        center, radius = scene_sphere(w)
+        assert center.tolist() == [2.0, 1.0, -3.0]
+        # sqrt(16 + 4 + 36) / 2: the same real number, float64 rounding apart
+        assert radius == pytest.approx(np.sqrt(14.0), rel=1e-15)
+    # the light's clip space: the box's center at the middle of the map and of its depth
+    # range (the eye is 2 r before it, the range 0.5 r .. 3.5 r)
+    d = np.array([0.0, -1.0, 0.0])
+    m = shadow_matrices(world, d[None])[0].astype(np.float64)
+    q = m @ [2.0, 1.0, -3.0, 1.0]
+    np.testing.assert_allclose(q, [0.0, 0.0, 0.0, 1.0], atol=1e-6)  # float32 matrix
+    q = m @ [4.0, 2.0, 0.0, 1.0]  # 1 above c: 2 r - 1 from the eye, (1.5 r - 1) / (3 r)
+    assert q[2] * 0.5 + 0.5 == pytest.approx(0.5 - 1.0 / (3.0 * np.sqrt(14.0)), abs=1e-6)
+
+
+def test_fit_radius_is_the_half_diagonal_of_the_box():
+    """An octahedron of half-width 1 around (10, 0, 0), its +x tip repeated 50 times: the
+    box is 2 wide in each axis, c = (10, 0, 0) and r = sqrt(3) (the box's half diagonal),
+    not 1 (the farthest corner from c) and not centered on the mean (10.9, 0, 0)."""
+    tips = [[11.0, 0.0, 0.0], [9.0, 0.0, 0.0], [10.0, 1.0, 0.0], [10.0, -1.0, 0.0],
+            [10.0, 0.0, 1.0], [10.0, 0.0, -1.0]]
+    world = np.array(tips + [[11.0, 0.0, 0.0]] * 48).reshape(-1, 3, 3)
+    center, radius = scene_sphere(world)
+    assert center.tolist() == [10.0, 0.0, 0.0]
+    assert radius == pytest.approx(np.sqrt(3.0), rel=1e-15)
+    # no corners: radius 1 around the origin; one point: the 1e-6 floor
+    center, radius = scene_sphere(np.zeros((0, 3, 3)))
+    assert center.tolist() == [0.0, 0.0, 0.0] and radius == 1.0
+    center, radius = scene_sphere(np.full((1, 3, 3), 5.0))
+    assert center.tolist() == [5.0, 5.0, 5.0] and radius == 1e-6
