@@ -47,6 +47,14 @@ from cpu_raster.shading import (
 from cpu_raster.threads import Workers, parts_for, run_parts, thread_count
 from rasterlab.enums import LightType, Shading
 from rasterlab.kernel_cache import ship
+from rasterlab.prepare import (
+    LIGHT_ATTENUATION,
+    LIGHT_DIRECTION,
+    LIGHT_POSITION,
+    LIGHT_RADIANCE,
+    LIGHT_SHADOW,
+    LIGHT_TYPE,
+)
 from rasterlab.scene import MAX_SHADOWS
 
 
@@ -136,6 +144,19 @@ class Materials(NamedTuple):
 
 
 MAX_LIGHTS = 8
+
+# the columns of a light row (rasterlab.prepare.LIGHT_*), one name each: numba reads a
+# tuple at a constant index without copying it
+L_TYPE = LIGHT_TYPE
+L_DIR_X, L_DIR_Y, L_DIR_Z = range(LIGHT_DIRECTION.start, LIGHT_DIRECTION.stop)
+L_POS_X, L_POS_Y, L_POS_Z = range(LIGHT_POSITION.start, LIGHT_POSITION.stop)
+L_R, L_G, L_B = range(LIGHT_RADIANCE.start, LIGHT_RADIANCE.stop)
+L_ATT_C, L_ATT_L, L_ATT_Q = range(LIGHT_ATTENUATION.start, LIGHT_ATTENUATION.stop)
+L_SHADOW = LIGHT_SHADOW
+# the columns of :func:`_shade_row`'s per-light table: radiance rgb, 1.0 for a point light,
+# the direction of travel
+R_R, R_G, R_B, R_POINT, R_DIR_X, R_DIR_Y, R_DIR_Z = range(7)
+R_FIELDS = 7
 _BLACK = (0.0, 0.0, 0.0)
 LIT = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0)  # MAX_LIGHTS shadow factors: no shadow
 
@@ -198,12 +219,12 @@ def window_to_distance(z, a, b):
 def light_terms(lk, p):
     """(l, a): light row lk's unit direction of travel at world point p and its attenuation
     (1 for a directional light)."""
-    kind = np.int64(lk[0])
-    pos = (lk[4], lk[5], lk[6])
-    l_dir = light_direction(kind, (lk[1], lk[2], lk[3]), pos, p)
+    kind = np.int64(lk[L_TYPE])
+    pos = (lk[L_POS_X], lk[L_POS_Y], lk[L_POS_Z])
+    l_dir = light_direction(kind, (lk[L_DIR_X], lk[L_DIR_Y], lk[L_DIR_Z]), pos, p)
     a = 1.0
     if kind == LightType.POINT:
-        a = attenuation((lk[10], lk[11], lk[12]), light_distance(kind, pos, p))
+        a = attenuation((lk[L_ATT_C], lk[L_ATT_L], lk[L_ATT_Q]), light_distance(kind, pos, p))
     return l_dir, a
 
 
@@ -215,10 +236,10 @@ def _one_light(acc, lk, n, unit, nn, p, e, model, ns, highlights, vis):
     i = lambert(n, l_dir) if unit else lambert_normalized(n, l_dir)
     i = min(max(i, 0.0), 1.0) * a * vis
     d, sp = acc
-    d = (d[0] + lk[7] * i, d[1] + lk[8] * i, d[2] + lk[9] * i)
+    d = (d[0] + lk[L_R] * i, d[1] + lk[L_G] * i, d[2] + lk[L_B] * i)
     if highlights:
         h = specular_term(model, nn, l_dir, e, ns) * a * vis
-        sp = (sp[0] + lk[7] * h, sp[1] + lk[8] * h, sp[2] + lk[9] * h)
+        sp = (sp[0] + lk[L_R] * h, sp[1] + lk[L_G] * h, sp[2] + lk[L_B] * h)
     return d, sp
 
 
@@ -291,12 +312,12 @@ def _corner_terms_part(part, parts, normals, world, tri_object, shading, ns, hig
                 out[t, v, j] = lambert(n, l_dir) * a
                 if highlights:
                     h = specular_term(model, n, l_dir, e, ns[k]) * a
-                    if lk[13] >= 0.0:  # LIGHT_SHADOW: a shadow map's light
-                        out[t, v, n_lights + 3 + np.int64(lk[13])] = h
+                    if lk[L_SHADOW] >= 0.0:  # a shadow map's light
+                        out[t, v, n_lights + 3 + np.int64(lk[L_SHADOW])] = h
                     else:
-                        sr += lk[7] * h
-                        sg += lk[8] * h
-                        sb += lk[9] * h
+                        sr += lk[L_R] * h
+                        sg += lk[L_G] * h
+                        sb += lk[L_B] * h
             if highlights:
                 out[t, v, n_lights] = sr
                 out[t, v, n_lights + 1] = sg
@@ -569,12 +590,14 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
     smaps, sm, slight = lig.shadow_maps, lig.shadow_m, lig.shadow_light
     n_shadows, ssize, tdepth = lig.n_shadows, lig.shadow_size, lig.texel_depth
     # per light: rgb, whether it is a point light, and its direction of travel
-    radiance = np.empty((MAX_LIGHTS, 7))
+    radiance = np.empty((MAX_LIGHTS, R_FIELDS))
     for c, lk in enumerate(lights):
-        radiance[c, 0], radiance[c, 1], radiance[c, 2] = lk[7], lk[8], lk[9]
-        radiance[c, 3] = 1.0 if np.int64(lk[0]) == LightType.POINT and c < n_lights else 0.0
-        radiance[c, 4], radiance[c, 5], radiance[c, 6] = lk[1], lk[2], lk[3]
-    any_point = radiance[:, 3].max() > 0.0  # Phong then needs the world position per pixel
+        radiance[c, R_R], radiance[c, R_G], radiance[c, R_B] = lk[L_R], lk[L_G], lk[L_B]
+        radiance[c, R_POINT] = (1.0 if np.int64(lk[L_TYPE]) == LightType.POINT and c < n_lights
+                                else 0.0)
+        radiance[c, R_DIR_X], radiance[c, R_DIR_Y], radiance[c, R_DIR_Z] = (
+            lk[L_DIR_X], lk[L_DIR_Y], lk[L_DIR_Z])
+    any_point = radiance[:, R_POINT].max() > 0.0  # Phong then needs the world position
     sbias = np.zeros(MAX_SHADOWS)  # the run's bias per shadow map
     vis = np.ones(MAX_LIGHTS)  # the pixel's shadow factor per light
     face_n = face_c = _BLACK
@@ -617,8 +640,8 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
                     gp[c, 0], gp[c, 1] = _corner_plane(p, q, corner_light, o, c)
             for sj in range(n_shadows):  # the receiver's bias, from its face normal
                 lj = slight[sj]
-                sbias[sj] = shadow_bias(face_n, (radiance[lj, 4], radiance[lj, 5],
-                                                 radiance[lj, 6]), tdepth)
+                sbias[sj] = shadow_bias(face_n, (radiance[lj, R_DIR_X], radiance[lj, R_DIR_Y],
+                                                 radiance[lj, R_DIR_Z]), tdepth)
             pl = Planes(
                 wsum,
                 _planes2(uvs, o, p, q) if obj.tex[1] > 0 or has_nm or obj.spec[1] > 0
@@ -664,9 +687,9 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
             dr = dg = db = 0.0
             for c in range(n_lights):
                 g = min(max((gp[c, 0] * di + gp[c, 1]) * s, 0.0), 1.0) * vis[c]
-                dr += radiance[c, 0] * g
-                dg += radiance[c, 1] * g
-                db += radiance[c, 2] * g
+                dr += radiance[c, R_R] * g
+                dg += radiance[c, R_G] * g
+                db += radiance[c, R_B] * g
             spec = _BLACK
             if corner_light.shape[2] > n_lights:
                 spec = ((gp[n_lights, 0] * di + gp[n_lights, 1]) * s,
@@ -675,8 +698,8 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
                 for sj in range(n_shadows):  # the shadowing lights' highlights
                     lj = slight[sj]
                     h = (gp[n_lights + 3 + sj, 0] * di + gp[n_lights + 3 + sj, 1]) * s * vis[lj]
-                    spec = (spec[0] + radiance[lj, 0] * h, spec[1] + radiance[lj, 1] * h,
-                            spec[2] + radiance[lj, 2] * h)
+                    spec = (spec[0] + radiance[lj, R_R] * h, spec[1] + radiance[lj, R_G] * h,
+                            spec[2] + radiance[lj, R_B] * h)
             given = ((dr, dg, db), spec)
         c = fragment(lights, n_lights, model, eye, obj, pl, di, s, texel, nm_texel, spec_texel,
                      given, shadow)

@@ -59,7 +59,9 @@ def test_every_package_has_modules():
         assert _modules(package), package
 
 
-NUMBA_MODULE = "rasterlab/obj_fast.py"  # the core's one numba module (README "Layout")
+# the core's numba modules: the compiled OBJ fast path, and the cache of the kernels
+# compiled at install time, which every kernel module imports
+NUMBA_MODULES = ("rasterlab/obj_fast.py", "rasterlab/kernel_cache.py")
 
 
 @pytest.mark.parametrize("path", _modules("rasterlab"), ids=lambda p: str(p.relative_to(REPO)))
@@ -67,7 +69,7 @@ def test_core_and_tools_import_rules(path: Path):
     rel = path.relative_to(REPO).as_posix()
     is_tool = rel.startswith("rasterlab/check/") or rel == "rasterlab/cli.py"
     for name, at_top in _imports(path):
-        if rel == NUMBA_MODULE and name in ("numba", "llvmlite"):
+        if rel in NUMBA_MODULES and name in ("numba", "llvmlite"):
             continue
         if name in BACKENDS or name in HEAVY:
             assert is_tool, f"{rel}: the core imports {name}"
@@ -100,6 +102,16 @@ def test_the_numba_module_is_imported_only_lazily(path: Path):
     assert not any(found), f"{rel}: imports rasterlab.obj_fast at module level"
     if found:
         assert rel == "rasterlab/obj.py", f"{rel}: only rasterlab/obj.py imports obj_fast"
+
+
+@pytest.mark.parametrize("path", _modules("rasterlab"), ids=lambda p: str(p.relative_to(REPO)))
+def test_the_kernel_cache_is_imported_by_numba_modules_only(path: Path):
+    """rasterlab.kernel_cache (numba) is imported at module level only by a module that
+    imports numba itself; elsewhere in the core only inside functions."""
+    rel = path.relative_to(REPO).as_posix()
+    found = _imports_of_module(path, "rasterlab.kernel_cache")
+    if any(found):
+        assert rel in NUMBA_MODULES, f"{rel}: imports rasterlab.kernel_cache at module level"
 
 
 @pytest.mark.parametrize(("package", "forbidden"), [
