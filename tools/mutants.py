@@ -394,7 +394,7 @@ MUTANTS: list[Mutant] = [
            "    if n_lights > 2:\n        acc = _one_light(acc, lights[1]",
            (LIGHTS,), "Phong and flat light only the first of two lights"),
     Mutant("light-gouraud-specular-radiance", "cpu_raster/fragment.py",
-           "                        sr += lk[7] * h", "                        sr += h",
+           "                        sr += lk[L_R] * h", "                        sr += h",
            (LIGHTS,), "Gouraud's red highlight ignores the light's color"),
     Mutant("glsl-blinn-half-vector", "shaders/lighting.glsl",
            "float c = dot(n, normalize(e - l));", "float c = dot(n, normalize(e + l));",
@@ -661,11 +661,12 @@ MUTANTS: list[Mutant] = [
            (SHADOWS, LIGHTS),
            "a Gouraud shadowing highlight takes the shadow of light j, not of map j's light"),
     Mutant("I-cpu-gouraud-first-map-unshadowed", "cpu_raster/fragment.py",
-           "if lk[13] >= 0.0:  # LIGHT_SHADOW", "if lk[13] > 0.0:  # LIGHT_SHADOW",
+           "if lk[L_SHADOW] >= 0.0:", "if lk[L_SHADOW] > 0.0:",
            (SHADOWS, LIGHTS),
            "the highlight of shadow map 0's light is summed unshadowed (Gouraud)"),
     Mutant("I-cpu-attenuation-l-q-swapped", "cpu_raster/fragment.py",
-           "a = attenuation((lk[10], lk[11], lk[12]),", "a = attenuation((lk[10], lk[12], lk[11]),",
+           "a = attenuation((lk[L_ATT_C], lk[L_ATT_L], lk[L_ATT_Q]),",
+           "a = attenuation((lk[L_ATT_C], lk[L_ATT_Q], lk[L_ATT_L]),",
            (LIGHTS,), "a point light's linear and quadratic attenuation swapped"),
     Mutant("I-cpu-highlight-eye-reversed", "cpu_raster/fragment.py",
            "        e = normalize3((eye[0] - p[0], eye[1] - p[1], eye[2] - p[2]))\n    acc",
@@ -776,10 +777,10 @@ MUTANTS: list[Mutant] = [
            "vis[sj] = shadow_factor(smaps, sj, m, pw, ssize, sbias[sj])",
            (LIGHT_REF,), "the CPU shadows light j with map j, not map j's light"),
     Mutant("light-ref-cpu-bias-light", "cpu_raster/fragment.py",
-           "sbias[sj] = shadow_bias(face_n, (radiance[lj, 4], radiance[lj, 5],\n"
-           "                                                 radiance[lj, 6]), tdepth)",
-           "sbias[sj] = shadow_bias(face_n, (radiance[sj, 4], radiance[sj, 5],\n"
-           "                                                 radiance[sj, 6]), tdepth)",
+           "sbias[sj] = shadow_bias(face_n, (radiance[lj, R_DIR_X], radiance[lj, R_DIR_Y],\n"
+           "                                                 radiance[lj, R_DIR_Z]), tdepth)",
+           "sbias[sj] = shadow_bias(face_n, (radiance[sj, R_DIR_X], radiance[sj, R_DIR_Y],\n"
+           "                                                 radiance[sj, R_DIR_Z]), tdepth)",
            (LIGHT_REF,), "the CPU's bias of map j from light j's direction"),
     # ------------------------------------------------------------------ issue 17, items 2-4
     # explain's distance, ranking and match bound (tests/unit/test_explain_ranking.py)
