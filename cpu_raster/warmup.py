@@ -58,9 +58,9 @@ def shipped_kernels_fresh() -> bool:
 def _stamp_text() -> str:
     import numba
 
-    from rasterlab.kernel_cache import source_stamp
+    from rasterlab.sources import installed_stamp
 
-    return f"{source_stamp()} numba {numba.__version__}"
+    return f"{installed_stamp()} numba {numba.__version__}"
 
 
 def kernels_cached(course: bool = False) -> bool:

@@ -12,7 +12,7 @@ package ships (a wheel carries it; an editable install has it in the checkout).
 At run time :func:`ship` makes each cached kernel of a module look there first, then in
 numba's own cache (``NUMBA_CACHE_DIR``, ``__pycache__``, the user cache), where it
 compiles and saves what the shipped folder lacks. The shipped entries carry a stamp of
-every source file of the two packages (:func:`source_stamp`): a kernel compiled from
+every source file of the two packages (:mod:`rasterlab.sources`): a kernel compiled from
 other sources (an edited checkout), by another numba or for another CPU does not match
 and is compiled as before, so the JIT is always the fallback. ``RASTERLAB_NO_SHIPPED_KERNELS=1``
 ignores the shipped folder (to measure or test the JIT path).
@@ -23,40 +23,17 @@ methods ``_load_overload`` / ``_save_overload``), checked by tests/unit/test_sta
 
 from __future__ import annotations
 
-import functools
-import hashlib
 import os
 from pathlib import Path
 
 from numba.core.caching import FunctionCache, IndexDataCacheFile
 from numba.core.dispatcher import Dispatcher
 
+from rasterlab.sources import installed_stamp
+
 KERNELS_DIR = "shipped-kernels"
 BUILD_ENV = "RASTERLAB_BUILD_KERNELS"  # set by the build: save into the shipped folders
 OFF_ENV = "RASTERLAB_NO_SHIPPED_KERNELS"  # set: use numba's own cache only
-PACKAGES = ("rasterlab", "cpu_raster")  # whose sources make the stamp
-
-
-def _package_dirs() -> list[Path]:
-    """The folders of :data:`PACKAGES`, found beside this file (a checkout, a wheel's
-    site-packages, an editable install alike), without importing them."""
-    top = Path(__file__).resolve().parent.parent
-    return [top / name for name in PACKAGES if (top / name).is_dir()]
-
-
-@functools.cache
-def source_stamp() -> str:
-    """sha256 of every ``*.py`` file of the two packages (names and bytes, sorted): the
-    freshness stamp of the shipped kernels. A kernel's machine code holds its callees and
-    the constants it read, which may live in other modules, so one stamp covers them all
-    (an edited checkout compiles afresh, into numba's own cache, until it is built again)."""
-    h = hashlib.sha256()
-    for folder in _package_dirs():
-        for path in sorted(folder.rglob("*.py")):
-            h.update(path.relative_to(folder.parent).as_posix().encode())
-            h.update(b"\0")
-            h.update(path.read_bytes())
-    return h.hexdigest()
 
 
 def building() -> bool:
@@ -75,7 +52,7 @@ class ShippedFirstCache(FunctionCache):
         self._shipped_dir = shipped
         self._shipped = IndexDataCacheFile(cache_path=str(shipped),
                                            filename_base=self._impl.filename_base,
-                                           source_stamp=source_stamp())
+                                           source_stamp=installed_stamp())
 
     def _load_overload(self, sig, target_context):
         if not self._enabled:

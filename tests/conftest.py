@@ -15,28 +15,22 @@ Subprocesses that the tests start inherit the variable, and so does
 
 from __future__ import annotations
 
-import hashlib
 import os
 import shutil
 import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-HASHED_PACKAGES = ("cpu_raster", "rasterlab")
+HASHED_PACKAGES = ("cpu_raster", "rasterlab")  # rasterlab.sources.PACKAGES
 KEEP_CACHES = 3  # folders of older source versions kept under .numba-cache/
 
 
 def source_hash(root: Path = ROOT) -> str:
-    """sha256 (first 16 hex digits) over the relative paths and bytes of every .py file of
-    ``HASHED_PACKAGES`` under ``root``, in sorted order."""
-    h = hashlib.sha256()
-    for package in HASHED_PACKAGES:
-        for path in sorted((root / package).rglob("*.py")):
-            h.update(path.relative_to(root).as_posix().encode())
-            h.update(b"\0")
-            h.update(path.read_bytes())
-            h.update(b"\0")
-    return h.hexdigest()[:16]
+    """The first 16 hex digits of :func:`rasterlab.sources.stamp` of the tree at ``root``
+    (every .py file of ``HASHED_PACKAGES``)."""
+    from rasterlab.sources import stamp
+
+    return stamp(root)[:16]
 
 
 def _prune(base: Path, keep: Path) -> None:
