@@ -10,8 +10,11 @@ The checking tools (compare, report, conformance cases, bench, explain) are in
 :mod:`rasterlab.check`; the command line is :mod:`rasterlab.cli`.
 """
 
+__version__ = "0.1.0"  # the package version (pyproject.toml reads it from here)
+
 from rasterlab.errors import GpuUnavailableError, RasterlabError
 from rasterlab.frame import Frame
 from rasterlab.scene import Scene, load_scene
 
-__all__ = ["Frame", "GpuUnavailableError", "RasterlabError", "Scene", "load_scene"]
+__all__ = ["Frame", "GpuUnavailableError", "RasterlabError", "Scene", "__version__",
+           "load_scene"]

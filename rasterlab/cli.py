@@ -2,6 +2,7 @@
 
 ::
 
+    rasterlab --version
     rasterlab [--debug] render [INPUT] [-o OUT.png] [--backend cpu|gpu] [...]
     rasterlab [--debug] diff A.png B.png [--heatmap OUT.png] [--max-diff N]
                                          [--max-bad-fraction F] [--json]
@@ -57,6 +58,7 @@ from typing import IO, NoReturn
 
 import numpy as np
 
+from rasterlab import __version__
 from rasterlab.atomic import write_atomic
 from rasterlab.errors import GpuUnavailableError, RasterlabError
 from rasterlab.scene import (
@@ -187,6 +189,8 @@ def build_parser() -> argparse.ArgumentParser:
         "3 GPU backend unavailable.",
     )
     _add_debug(parser, top=True)
+    parser.add_argument("--version", action="version", version=f"{PROG} {__version__}",
+                        help="print the version and exit")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
 

@@ -252,7 +252,57 @@ _MISSING = object()
 
 
 class _Invalid(Exception):
-    """A bad value; turned into a RasterlabError with the right file by the caller."""
+    """A bad value; turned into a RasterlabError with the right file (and line) by the
+    caller. ``at`` is where in the file: (table, index, key) as :func:`key_line` takes it,
+    None where unknown (a command-line flag)."""
+
+    def __init__(self, message: str, at: tuple[str | None, int | None, str | None] | None = None
+                 ) -> None:
+        super().__init__(message)
+        self.at = at
+
+
+class _Name(str):
+    """A value's name in messages ("[camera] fov") that also knows where it is written:
+    ``at`` = (table, index, key) for :func:`key_line`."""
+
+    at: tuple[str | None, int | None, str | None] | None = None
+
+
+def _at(name: str) -> tuple[str | None, int | None, str | None] | None:
+    return getattr(name, "at", None)
+
+
+_HEADER_RE = re.compile(r"\s*(\[\[?)\s*([A-Za-z0-9_-]+)\s*\]\]?\s*(#.*)?$")
+_KEY_RE = re.compile(r"\s*(?:\"([^\"]*)\"|'([^']*)'|([A-Za-z0-9_-]+))\s*=")
+
+
+def key_line(text: str, table: str | None, index: int | None, key: str | None) -> int | None:
+    """The 1-based line of a scene file's ``text`` where ``key`` of ``table`` is written:
+    table None is the top level, index the 1-based number of an array table (``[[object]]``
+    #index; None for a plain table), key None the table's header line; None when not found.
+    A top-level ``key`` that is a table is found at its first header."""
+    current: tuple[str | None, int | None] = (None, None)
+    seen: dict[str, int] = {}
+    for lineno, line in enumerate(text.splitlines(), start=1):
+        head = _HEADER_RE.match(line)
+        if head is not None:
+            name = head.group(2)
+            if head.group(1) == "[[":
+                seen[name] = seen.get(name, 0) + 1
+                current = (name, seen[name])
+            else:
+                current = (name, None)
+            if table is None and key == name:
+                return lineno
+            if key is None and current == (table, index):
+                return lineno
+            continue
+        m = _KEY_RE.match(line)
+        if m is not None and current == (table, index) and key is not None:
+            if next(g for g in m.groups() if g is not None) == key:
+                return lineno
+    return None
 
 
 def _show(v: Any) -> str:
@@ -274,25 +324,25 @@ def _is_number(v: Any) -> bool:
 
 def _int(v: Any, name: str) -> int:
     if not isinstance(v, int) or isinstance(v, bool):
-        raise _Invalid(f"{name} must be an integer, got {_show(v)}")
+        raise _Invalid(f"{name} must be an integer, got {_show(v)}", _at(name))
     return int(v)
 
 
 def _num(v: Any, name: str) -> float:
     if not _is_number(v):
-        raise _Invalid(f"{name} must be a number, got {_show(v)}")
+        raise _Invalid(f"{name} must be a number, got {_show(v)}", _at(name))
     f = float(v)
     if not math.isfinite(f):
-        raise _Invalid(f"{name} must be a finite number, got {_show(v)}")
+        raise _Invalid(f"{name} must be a finite number, got {_show(v)}", _at(name))
     return f
 
 
 def _vec(v: Any, name: str, n: int = 3) -> tuple[float, ...]:
     if not isinstance(v, (list, tuple)) or len(v) != n or not all(_is_number(x) for x in v):
-        raise _Invalid(f"{name} must be a list of {n} numbers, got {_show(v)}")
+        raise _Invalid(f"{name} must be a list of {n} numbers, got {_show(v)}", _at(name))
     out = tuple(float(x) for x in v)
     if not all(math.isfinite(x) for x in out):
-        raise _Invalid(f"{name} must hold finite numbers, got {_show(v)}")
+        raise _Invalid(f"{name} must hold finite numbers, got {_show(v)}", _at(name))
     return out
 
 
@@ -300,15 +350,16 @@ def _color(v: Any, name: str) -> Color:
     ok = isinstance(v, (list, tuple)) and len(v) == 3
     ok = ok and all(isinstance(x, int) and not isinstance(x, bool) for x in v)
     if not ok:
-        raise _Invalid(f"{name} must be a list of 3 integers 0..255, got {_show(v)}")
+        raise _Invalid(f"{name} must be a list of 3 integers 0..255, got {_show(v)}", _at(name))
     if not all(0 <= x <= 255 for x in v):
-        raise _Invalid(f"{name} components must be 0..255, got {_show(v)}")
+        raise _Invalid(f"{name} components must be 0..255, got {_show(v)}", _at(name))
     return (int(v[0]), int(v[1]), int(v[2]))
 
 
 def _enum(v: Any, name: str, choices: tuple[str, ...]) -> str:
     if not isinstance(v, str) or v not in choices:
-        raise _Invalid(f"{name} must be one of {', '.join(map(repr, choices))}, got {_show(v)}")
+        raise _Invalid(f"{name} must be one of {', '.join(map(repr, choices))}, got {_show(v)}",
+                       _at(name))
     return v
 
 
@@ -317,13 +368,13 @@ def _file(v: Any, name: str, base: Path) -> Path:
     if isinstance(v, os.PathLike):
         v = os.fspath(v)
     if not isinstance(v, str) or not v:
-        raise _Invalid(f"{name} must be a file path (a string), got {_show(v)}")
+        raise _Invalid(f"{name} must be a file path (a string), got {_show(v)}", _at(name))
     p = Path(v).expanduser()
     p = (p if p.is_absolute() else base / p).resolve()
     if p.is_dir():
-        raise _Invalid(f"{name}: is a directory, not a file: {p}")
+        raise _Invalid(f"{name}: is a directory, not a file: {p}", _at(name))
     if not p.is_file():
-        raise _Invalid(f"{name}: no such file: {p}")
+        raise _Invalid(f"{name}: no such file: {p}", _at(name))
     return p
 
 
@@ -339,7 +390,7 @@ def _check_size(width: int, height: int, name: str) -> None:
 
 def _nonzero_direction(v: tuple[float, ...], name: str) -> None:
     if math.sqrt(sum(x * x for x in v)) == 0.0:
-        raise _Invalid(f"{name} must not be the zero vector")
+        raise _Invalid(f"{name} must not be the zero vector", _at(name))
 
 
 def _sub(a: tuple[float, ...], b: tuple[float, ...]) -> tuple[float, ...]:
@@ -358,8 +409,12 @@ class _Table:
     """A TOML table being read: take keys one by one, then complain about the rest."""
 
     def __init__(self, data: Any, where: str, known: tuple[str, ...]) -> None:
+        # where: "[camera]" or "[[object]] #2", as messages name the table
+        m = re.fullmatch(r"\[\[?(\w+)\]\]?(?: #(\d+))?", where)
+        self.table = m.group(1) if m else None
+        self.index = int(m.group(2)) if m and m.group(2) else None
         if not isinstance(data, dict):
-            raise _Invalid(f"{where} must be a table, got {_show(data)}")
+            raise _Invalid(f"{where} must be a table, got {_show(data)}", self.at())
         self.data = data
         self.where = where
         self.known = known
@@ -367,10 +422,17 @@ class _Table:
             if key not in known:
                 hint = difflib.get_close_matches(key, known, n=1)
                 also = f"; did you mean '{hint[0]}'?" if hint else ""
-                raise _Invalid(f"{where} unknown key '{key}' (known: {', '.join(known)}){also}")
+                raise _Invalid(f"{where} unknown key '{key}' (known: {', '.join(known)}){also}",
+                               self.at(key))
+
+    def at(self, key: str | None = None) -> tuple[str | None, int | None, str | None]:
+        """Where ``key`` of this table is written (None: the table's header)."""
+        return (self.table, self.index, key if key is None or key in self.data else None)
 
     def name(self, key: str) -> str:
-        return f"{self.where} {key}"
+        name = _Name(f"{self.where} {key}")
+        name.at = self.at(key)
+        return name
 
     def get(self, key: str) -> Any:
         return self.data.get(key, _MISSING)
@@ -416,7 +478,7 @@ def _read_image(data: Any) -> Image:
     height = d.height if not t.has("height") else _int(t.get("height"), t.name("height"))
     for key, value in (("width", width), ("height", height)):
         if value < 1:
-            raise _Invalid(f"{t.name(key)} must be at least 1, got {value}")
+            raise _Invalid(f"{t.name(key)} must be at least 1, got {value}", t.at(key))
     _check_size(width, height, "[image]")
     bg = d.background
     if t.has("background"):
@@ -446,7 +508,7 @@ def _read_camera(data: Any, course: bool = False) -> Camera:
     if course:
         return _read_course_camera(t)
     if t.has("projection"):
-        raise _Invalid(f"{t.name('projection')} is a key of {_COURSE_ONLY}")
+        raise _Invalid(f"{t.name('projection')} is a key of {_COURSE_ONLY}", t.at('projection'))
     d = Camera()
     vals: dict[str, Any] = {}
     for key in ("eye", "target", "up"):
@@ -454,7 +516,8 @@ def _read_camera(data: Any, course: bool = False) -> Camera:
     for key in ("near", "far"):
         vals[key] = _num(t.get(key), t.name(key)) if t.has(key) else getattr(d, key)
     if not vals["near"] > 0.0:
-        raise _Invalid(f"{t.name('near')} must be greater than 0, got {vals['near']:g}")
+        raise _Invalid(f"{t.name('near')} must be greater than 0, got {vals['near']:g}",
+                       t.at('near'))
 
     intrinsics = ("fx", "fy", "cx", "cy")
     given = [k for k in intrinsics if t.has(k)]
@@ -470,13 +533,15 @@ def _read_camera(data: Any, course: bool = False) -> Camera:
             vals[key] = _num(t.get(key), t.name(key))
         for key in ("fx", "fy"):
             if not vals[key] > 0.0:
-                raise _Invalid(f"{t.name(key)} must be greater than 0, got {vals[key]:g}")
+                raise _Invalid(f"{t.name(key)} must be greater than 0, got {vals[key]:g}",
+                               t.at(key))
         vals["fov"] = None
     else:
         fov = _num(t.get("fov"), t.name("fov")) if t.has("fov") else d.fov
         assert fov is not None
         if not 0.0 < fov < 180.0:
-            raise _Invalid(f"{t.name('fov')} must be between 0 and 180 degrees, got {fov:g}")
+            raise _Invalid(f"{t.name('fov')} must be between 0 and 180 degrees, got {fov:g}",
+                           t.at('fov'))
         vals["fov"] = fov
     cam = Camera(**vals)
     _check_camera(cam, "[camera]")
@@ -490,7 +555,7 @@ _COURSE_ONLY = f'{_COURSE} (docs/contract.md section 7)'
 def _not_in_course(t: _Table, keys: tuple[str, ...], why: str) -> None:
     for key in keys:
         if t.has(key):
-            raise _Invalid(f"{t.name(key)} has no meaning under {_COURSE}: {why}")
+            raise _Invalid(f"{t.name(key)} has no meaning under {_COURSE}: {why}", t.at(key))
 
 
 def _read_course_camera(t: _Table) -> Camera:
@@ -507,15 +572,15 @@ def _read_course_camera(t: _Table) -> Camera:
     vals: dict[str, Any] = {k: _num(t.get(k), t.name(k)) for k in ("fx", "fy", "cx", "cy")}
     for key in ("fx", "fy"):
         if vals[key] == 0.0:
-            raise _Invalid(f"{t.name(key)} must not be 0")
+            raise _Invalid(f"{t.name(key)} must not be 0", t.at(key))
     d = Camera()
     for key in ("near", "far"):
         vals[key] = _num(t.get(key), t.name(key)) if t.has(key) else getattr(d, key)
     if not vals["near"] >= 0.0:
-        raise _Invalid(f"{t.name('near')} must be at least 0, got {vals['near']:g}")
+        raise _Invalid(f"{t.name('near')} must be at least 0, got {vals['near']:g}", t.at('near'))
     if not vals["far"] > vals["near"]:
         raise _Invalid(f"{t.name('far')} ({vals['far']:g}) must be greater than near "
-                       f"({vals['near']:g})")
+                       f"({vals['near']:g})", t.at('far'))
     if t.has("projection"):
         vals["projection"] = _enum(t.get("projection"), t.name("projection"), PROJECTIONS)
     return Camera(fov=None, **vals)
@@ -533,7 +598,7 @@ def _read_light(data: Any, course: bool = False) -> Light:
     if t.has("ambient"):
         ambient = _num(t.get("ambient"), t.name("ambient"))
         if not 0.0 <= ambient <= 1.0:
-            raise _Invalid(f"{t.name('ambient')} must be 0..1, got {ambient:g}")
+            raise _Invalid(f"{t.name('ambient')} must be 0..1, got {ambient:g}", t.at('ambient'))
     return Light(direction=direction, ambient=ambient)  # type: ignore[arg-type]
 
 
@@ -551,39 +616,43 @@ def _read_light_source(data: Any, where: str) -> tuple[LightSource, float]:
     vals["type"] = kind
     if t.has("direction"):
         if kind != "directional":
-            raise _Invalid(f"{t.name('direction')}: a point light has a position, not a direction")
+            raise _Invalid(f"{t.name('direction')}: a point light has a position, not a direction",
+                           t.at('direction'))
         vals["direction"] = _vec(t.get("direction"), t.name("direction"))
         _nonzero_direction(vals["direction"], t.name("direction"))
     for key in ("position", "attenuation"):
         if t.has(key):
             if kind != "point":
-                raise _Invalid(f"{t.name(key)}: only a point light has a {key}")
+                raise _Invalid(f"{t.name(key)}: only a point light has a {key}", t.at(key))
             vals[key] = _vec(t.get(key), t.name(key))
     if kind == "point" and not t.has("position"):
-        raise _Invalid(f"{t.where} a point light needs a position")
+        raise _Invalid(f"{t.where} a point light needs a position", t.at())
     if "attenuation" in vals:
         att = vals["attenuation"]
         if min(att) < 0.0 or att[0] + att[1] + att[2] <= 0.0:
             raise _Invalid(f"{t.name('attenuation')} must be >= 0 and not all 0, "
-                           f"got {_show(att)}")
+                           f"got {_show(att)}", t.at('attenuation'))
     if t.has("color"):
         vals["color"] = _color(t.get("color"), t.name("color"))
     if t.has("intensity"):
         vals["intensity"] = _num(t.get("intensity"), t.name("intensity"))
         if vals["intensity"] < 0.0:
-            raise _Invalid(f"{t.name('intensity')} must be >= 0, got {vals['intensity']:g}")
+            raise _Invalid(f"{t.name('intensity')} must be >= 0, got {vals['intensity']:g}",
+                           t.at('intensity'))
     if t.has("shadows"):
         v = t.get("shadows")
         if not isinstance(v, bool):
-            raise _Invalid(f"{t.name('shadows')} must be true or false, got {_show(v)}")
+            raise _Invalid(f"{t.name('shadows')} must be true or false, got {_show(v)}",
+                           t.at('shadows'))
         if v and kind != "directional":
-            raise _Invalid(f"{t.name('shadows')}: only directional lights cast shadows here")
+            raise _Invalid(f"{t.name('shadows')}: only directional lights cast shadows here",
+                           t.at('shadows'))
         vals["shadows"] = v
     ambient = 0.0
     if t.has("ambient"):
         ambient = _num(t.get("ambient"), t.name("ambient"))
         if not 0.0 <= ambient <= 1.0:
-            raise _Invalid(f"{t.name('ambient')} must be 0..1, got {ambient:g}")
+            raise _Invalid(f"{t.name('ambient')} must be 0..1, got {ambient:g}", t.at('ambient'))
     return LightSource(**vals), ambient
 
 
@@ -635,7 +704,7 @@ def _read_material(t: _Table, base: Path) -> dict[str, Any]:
         if _is_number(v):
             ks = _num(v, t.name("specular"))
             if not 0.0 <= ks <= 1.0:
-                raise _Invalid(f"{t.name('specular')} must be 0..1, got {ks:g}")
+                raise _Invalid(f"{t.name('specular')} must be 0..1, got {ks:g}", t.at('specular'))
             vals["specular"] = (ks, ks, ks)
         else:
             c = _color(v, t.name("specular"))
@@ -643,7 +712,7 @@ def _read_material(t: _Table, base: Path) -> dict[str, Any]:
     if t.has("shininess"):
         ns = _num(t.get("shininess"), t.name("shininess"))
         if not 0.0 <= ns <= 10000.0:
-            raise _Invalid(f"{t.name('shininess')} must be 0..10000, got {ns:g}")
+            raise _Invalid(f"{t.name('shininess')} must be 0..10000, got {ns:g}", t.at('shininess'))
         vals["shininess"] = ns
     if t.has("specular_map"):
         if t.get("specular_map") == "none":
@@ -663,14 +732,16 @@ def _read_render(data: Any) -> RenderSettings:
     if t.has("shadow_map_size"):
         size = _int(t.get("shadow_map_size"), t.name("shadow_map_size"))
         if not 16 <= size <= MAX_SHADOW_MAP:
-            raise _Invalid(f"{t.name('shadow_map_size')} must be 16..{MAX_SHADOW_MAP}, got {size}")
+            raise _Invalid(f"{t.name('shadow_map_size')} must be 16..{MAX_SHADOW_MAP}, got {size}",
+                           t.at('shadow_map_size'))
         vals["shadow_map_size"] = size
     if vals.get("conventions") == "course":
         _not_in_course(t, ("interpolation", "filter", "wrap"),
                        "the labs interpolate in screen space and read the nearest texel "
                        "tex[int(h v), int(w u)], clamped to the image")
     elif vals.get("mode", "fill") != "fill":
-        raise _Invalid(f"{t.name('mode')} = {_show(vals['mode'])} is a mode of {_COURSE_ONLY}")
+        raise _Invalid(f"{t.name('mode')} = {_show(vals['mode'])} is a mode of {_COURSE_ONLY}",
+                       t.at('mode'))
     return RenderSettings(**vals)
 
 
@@ -682,7 +753,7 @@ def _read_object(data: Any, index: int, base: Path, course: bool = False) -> Sce
         if t.get("normal_map") not in (_MISSING, "none"):
             _not_in_course(t, ("normal_map",), "the labs' normals come from vn or are averaged")
     if not t.has("mesh"):
-        raise _Invalid(f"{t.where} is missing the required key 'mesh'")
+        raise _Invalid(f"{t.where} is missing the required key 'mesh'", t.at())
     vals: dict[str, Any] = {"mesh": _file(t.get("mesh"), t.name("mesh"), base)}
     if t.has("shading"):
         vals["shading"] = _enum(t.get("shading"), t.name("shading"), SHADINGS)
@@ -700,14 +771,15 @@ def _read_object(data: Any, index: int, base: Path, course: bool = False) -> Sce
     if t.has("translate"):
         vals["translate"] = _vec(t.get("translate"), t.name("translate"))
     if t.has("rotate") and t.has("quaternion"):
-        raise _Invalid(f"{t.where} give either rotate or quaternion, not both")
+        raise _Invalid(f"{t.where} give either rotate or quaternion, not both", t.at())
     if t.has("rotate"):
         vals["rotate"] = _vec(t.get("rotate"), t.name("rotate"))
     if t.has("quaternion"):
         q = _vec(t.get("quaternion"), t.name("quaternion"), 4)
         n = _norm(q)
         if n == 0.0 or not math.isfinite(n):
-            raise _Invalid(f"{t.name('quaternion')} must have a non-zero norm, got {_show(q)}")
+            raise _Invalid(f"{t.name('quaternion')} must have a non-zero norm, got {_show(q)}",
+                           t.at('quaternion'))
         vals["quaternion"] = tuple(x / n for x in q)
     if t.has("scale"):
         s = t.get("scale")
@@ -718,10 +790,10 @@ def _read_object(data: Any, index: int, base: Path, course: bool = False) -> Sce
             scale = _vec(s, t.name("scale"))
         else:
             raise _Invalid(
-                f"{t.name('scale')} must be a number or a list of 3 numbers, got {_show(s)}"
-            )
+                f"{t.name('scale')} must be a number or a list of 3 numbers, got {_show(s)}",
+                t.at('scale'))
         if any(x == 0.0 for x in scale):
-            raise _Invalid(f"{t.name('scale')} must be non-zero, got {_show(s)}")
+            raise _Invalid(f"{t.name('scale')} must be non-zero, got {_show(s)}", t.at('scale'))
         vals["scale"] = scale
     vals.update(_read_material(t, base))
     return SceneObject(**vals)
@@ -760,7 +832,8 @@ def _load_toml(path: Path) -> Scene:
             if key not in _TOP:
                 hint = difflib.get_close_matches(key, _TOP, n=1)
                 also = f"; did you mean '{hint[0]}'?" if hint else ""
-                raise _Invalid(f"unknown table or key '{key}' (known: {', '.join(_TOP)}){also}")
+                raise _Invalid(f"unknown table or key '{key}' (known: {', '.join(_TOP)}){also}",
+                               (None, None, key))
         image = _read_image(data.get("image", {}))
         render = _read_render(data.get("render", {}))
         course = render.conventions == "course"
@@ -775,7 +848,8 @@ def _load_toml(path: Path) -> Scene:
             raise _Invalid("the scene needs at least one [[object]] (with a mesh)")
         objects = tuple(_read_object(o, i, base, course) for i, o in enumerate(objs, start=1))
     except _Invalid as e:
-        raise RasterlabError(str(e), file=path) from None
+        line = key_line(text, *e.at) if e.at is not None else None
+        raise RasterlabError(str(e), file=path, line=line) from None
     return Scene(image, camera, light, render, objects, source=path, lights=lights)
 
 

@@ -196,6 +196,22 @@ def test_bad_scene_key_names_the_key(tmp_path, capsys, triangle):
     one_error_line(err, "s.toml", "shading")
 
 
+def test_unknown_scene_key_names_file_and_line(tmp_path, capsys, triangle):
+    scene = write(tmp_path / "s.toml", f'[[object]]\nmesh = "{triangle.name}"\nshadingg = 1\n')
+    rc, _, err = run(capsys, "render", scene, "-o", tmp_path / "x.png")
+    assert rc == 2
+    one_error_line(err, "s.toml:3:", "shadingg")
+
+
+def test_version_prints_the_package_version(capsys):
+    import rasterlab
+
+    rc, out, _ = run(capsys, "--version")
+    assert rc == 0
+    assert out.strip() == f"rasterlab {rasterlab.__version__}"
+    assert rasterlab.__version__.count(".") == 2
+
+
 def test_directory_as_input(tmp_path, capsys):
     rc, _, err = run(capsys, "render", tmp_path, "-o", tmp_path / "x.png")
     assert rc == 2

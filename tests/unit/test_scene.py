@@ -206,21 +206,53 @@ def test_absolute_and_parent_relative_paths(folder: Path) -> None:
 
 
 @pytest.mark.parametrize(
-    ("text", "parts"),
+    ("text", "parts", "line"),
     [
-        ("[camera]\nfvo = 30\n" + MINIMAL, ["[camera]", "unknown key 'fvo'", "fov"]),
-        ("[imag]\nwidth = 3\n" + MINIMAL, ["'imag'", "image"]),
-        (MINIMAL + "colour = [1, 2, 3]\n", ["[[object]] #1", "unknown key 'colour'"]),
-        ("[render]\nfilters = 'nearest'\n" + MINIMAL, ["[render]", "'filters'"]),
-        ("[light]\ndir = [0, 0, 1]\n" + MINIMAL, ["[light]", "'dir'"]),
+        ("[camera]\nfvo = 30\n" + MINIMAL, ["[camera]", "unknown key 'fvo'", "fov"], 2),
+        ("[imag]\nwidth = 3\n" + MINIMAL, ["'imag'", "image"], 1),
+        (MINIMAL + "colour = [1, 2, 3]\n", ["[[object]] #1", "unknown key 'colour'"], 3),
+        ("[render]\nfilters = 'nearest'\n" + MINIMAL, ["[render]", "'filters'"], 2),
+        ("[light]\n\n  dir = [0, 0, 1]\n" + MINIMAL, ["[light]", "'dir'"], 3),
+        (MINIMAL + "\n[[object]]\nmesh = 'models/thing.obj'\n'tint' = 1\n",
+         ["[[object]] #2", "'tint'"], 6),
+        ("top = 1\n" + MINIMAL, ["'top'"], 1),
     ],
 )
-def test_unknown_keys(folder: Path, text: str, parts: list[str]) -> None:
+def test_unknown_keys(folder: Path, text: str, parts: list[str], line: int) -> None:
+    """An unknown key is reported at FILE:LINE, the line where it is written."""
     err = error_of(folder, text)
     for part in parts:
         assert part in str(err)
     assert err.file == str((folder / "scene.toml").resolve())
-    assert err.line is None
+    assert err.line == line
+    assert str(err).startswith(f"{err.file}:{line}: ")
+
+
+@pytest.mark.parametrize(
+    ("text", "line"),
+    [
+        ("[image]\nwidth = 0\n" + MINIMAL, 2),  # a bad value: its key's line
+        (MINIMAL + "\n[[object]]\nshading = 'flat'\n", 4),  # a table's fault: its header
+        ("[camera]\n# fov = 10\nfov = 200\n" + MINIMAL, 3),
+    ],
+)
+def test_value_errors_name_their_line(folder: Path, text: str, line: int) -> None:
+    assert error_of(folder, text).line == line
+
+
+def test_key_line_finds_keys_tables_and_array_tables() -> None:
+    from rasterlab.scene import key_line
+
+    text = ('top = 1\n[camera]\n"fov" = 30\n[[object]]\nmesh = "a"\n'
+            "[[object]]  # two\n  mesh = 'b'\n")
+    assert key_line(text, None, None, "top") == 1
+    assert key_line(text, None, None, "object") == 4
+    assert key_line(text, "camera", None, "fov") == 3
+    assert key_line(text, "camera", None, None) == 2
+    assert key_line(text, "object", 2, "mesh") == 7
+    assert key_line(text, "object", 2, None) == 6
+    assert key_line(text, "object", 3, None) is None
+    assert key_line(text, "camera", None, "near") is None
 
 
 @pytest.mark.parametrize(
