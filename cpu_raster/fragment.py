@@ -318,7 +318,7 @@ def corner_terms(normals: np.ndarray, world: np.ndarray, tri_object: np.ndarray,
     the same bytes for any number.
 
     normals, world: (F, 3, 3) float32; tri_object (F,); shading, ns (K,) per object;
-    rows: (L, LIGHT_FIELDS) float64 the light rows (:meth:`Prepared.light_rows`);
+    rows: (L, LIGHT_FIELDS) float64 the light rows (:attr:`Prepared.lights`);
     n_shadows: the number of shadow maps -> (F, 3, L + (3 + n_shadows) · highlights)
     float32.
     """

@@ -66,11 +66,11 @@ def lighting(prep: Prepared, maps: np.ndarray | None = None) -> Lighting:
     a tuple of MAX_LIGHTS tuples (zero rows after the lights), the camera and sampler, and
     the shadow maps ``maps`` (N, S, S) float32 of :func:`~cpu_raster.shadow.shadow_maps`
     (None or N = 0: no shadows)."""
-    rows = prep.light_rows()
+    rows = prep.lights
     padded = np.zeros((MAX_LIGHTS, rows.shape[1]), np.float64)
     padded[: len(rows)] = rows
     lights = tuple(tuple(float(x) for x in r) for r in padded)
-    eye = tuple(float(x) for x in prep.eye_position())
+    eye = tuple(float(x) for x in prep.eye)
     n_shadows = 0 if maps is None else len(maps)
     shadow_m = np.zeros((MAX_SHADOWS, 16), np.float64)
     shadow_light = np.zeros(MAX_SHADOWS, np.int64)
@@ -113,7 +113,7 @@ def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
     if np.any(mat.shading == Shading.GOURAUD):
         highlights = bool(np.any(mat.specular[mat.shading == Shading.GOURAUD] > 0.0))
         corner_light = corner_terms(geo_in.normals, geo_in.world, geo_in.tri_object, mat.shading,
-                                    mat.shininess, highlights, prep.light_rows(), lig.model,
+                                    mat.shininess, highlights, prep.lights, lig.model,
                                     lig.eye, lig.n_shadows, workers=workers)
     else:
         corner_light = np.zeros((0, 3, 1), np.float32)

@@ -26,8 +26,8 @@ from rasterlab.shadow import SHADOW_BIAS_CONSTANT, SHADOW_BIAS_SLOPE, SHADOW_MAX
 def lambert(n, l):  # noqa: E741 - the lectures' name for the light direction
     """The lectures' diffuse term I = -(n · l) for unit n and unit light direction l.
 
-    Signed and unclamped: Gouraud interpolates the signed corner values; :func:`shade`
-    clamps. GLSL twin: ``float lambert(vec3 n, vec3 l)``.
+    Signed and unclamped: Gouraud interpolates the signed corner values; the pixel
+    clamps (:func:`shade_lit`'s diffuse). GLSL twin: ``float lambert(vec3 n, vec3 l)``.
     """
     return -(n[0] * l[0] + n[1] * l[1] + n[2] * l[2])
 
@@ -44,20 +44,6 @@ def lambert_normalized(n, l):  # noqa: E741 - the lectures' name for the light d
     if nn > 0.0:
         return lambert(n, l) / math.sqrt(nn)
     return 0.0
-
-
-@njit(cache=True, error_model="numpy")
-def shade(base, intensity, ambient):
-    """color = clamp(base · (clamp(I, 0, 1) + ambient), 0, 1), per channel.
-
-    GLSL twin: ``vec3 shade(vec3 base, float intensity, float ambient)``.
-    """
-    k = min(max(intensity, 0.0), 1.0) + ambient
-    return (
-        min(max(base[0] * k, 0.0), 1.0),
-        min(max(base[1] * k, 0.0), 1.0),
-        min(max(base[2] * k, 0.0), 1.0),
-    )
 
 
 @njit(cache=True, error_model="numpy")
@@ -275,7 +261,8 @@ def shade_lit(base, diffuse, specular, ambient):
     """color = clamp(base · (diffuse + ambient) + specular, 0, 1) per channel: the sum of
     docs/contract.md §8 with diffuse = sum_k s_k L_k max(0, -n·l_k), specular =
     ks · sum_k s_k L_k spec_k and ambient = ambient · Ka (all rgb). With one white light,
-    ks = 0 and Ka = 1 it is :func:`shade`'s number, bit for bit.
+    ks = 0 and Ka = 1 it is §4's clamp(base · (clamp(I, 0, 1) + ambient), 0, 1), bit for
+    bit.
 
     GLSL twin: ``vec3 shade_lit(vec3 base, vec3 diffuse, vec3 specular, vec3 ambient)``.
     """

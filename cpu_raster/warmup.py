@@ -75,7 +75,7 @@ def compile_course() -> None:
     mesh = shapes.grid_plane(1, 1, (1.0, 1.0))
     texture = np.zeros((2, 2, 3), np.uint8)
     scene = Scene(Image(16, 16, (0, 0, 0)), Camera(fx=8.0, fy=8.0, cx=8.0, cy=8.0),
-                  Light(), RenderSettings(conventions="course", cull="none"),
+                  (Light(),), RenderSettings(conventions="course", cull="none"),
                   (SceneObject(mesh, shading="gouraud", translate=(0.0, 0.0, 2.0)),))
     inputs = load_course_inputs(scene)
     inputs = replace(inputs, textures=(texture,))
@@ -96,7 +96,7 @@ def _tiny_prepared():
     from rasterlab.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
 
     quad = SceneObject(mesh=shapes.grid_plane(1, 1), shading="gouraud", scale=(4.0, 4.0, 4.0))
-    scene = Scene(Image(16, 16), Camera(eye=(0.0, 0.0, 1.0), near=0.5), Light(),
+    scene = Scene(Image(16, 16), Camera(eye=(0.0, 0.0, 1.0), near=0.5), (Light(),),
                   RenderSettings(cull="none"), (quad,))
     prep = prepare_scene(scene)
     texel = np.full((2, 2, 3), 128, np.uint8)
@@ -131,7 +131,7 @@ def compile_shading() -> None:
     lig = lighting(prep)
     ro = _read_only  # as render.shade passes them (one compiled version)
     corner_terms(ro(prep.normals), ro(prep.world), ro(prep.tri_object),
-                 ro(np.zeros(1, np.int64)), ro(np.ones(1)), False, prep.light_rows(), lig.model,
+                 ro(np.zeros(1, np.int64)), ro(np.ones(1)), False, prep.lights, lig.model,
                  lig.eye, lig.n_shadows)
     shape = (prep.height, prep.width)
     shade(prep, empty_setup(), np.full(shape, -1, np.int32), np.ones(shape, np.float32))

@@ -139,7 +139,7 @@ class GpuRenderer:
         # buffer cannot be made: one index, never drawn.)
         n_indices = 3 * len(prep.world)
         ibo = self.ctx.buffer(np.arange(max(n_indices, 1), dtype=np.int32).tobytes())
-        n_lights = len(prep.light_rows())
+        n_lights = len(prep.lights)
         n_shadows = 0 if prep.shadow_view_proj is None else len(prep.shadow_view_proj)
         vaos: dict[Shading, tuple[object, object]] = {}  # per shading mode: program, vao
         for shading in dict.fromkeys(Shading(o.shading) for o in prep.objects):
@@ -282,14 +282,14 @@ def _set_lights(prog, prep: Prepared) -> None:
         LIGHT_TYPE,
     )
 
-    rows = prep.light_rows()
+    rows = prep.lights
     _set_array(prog, "u_light_type", rows[:, LIGHT_TYPE].astype(np.int32))
     for name, cols in (("u_light_direction", LIGHT_DIRECTION),
                        ("u_light_position", LIGHT_POSITION),
                        ("u_light_radiance", LIGHT_RADIANCE),
                        ("u_light_attenuation", LIGHT_ATTENUATION)):
         _set_array(prog, name, rows[:, cols].astype(np.float32))
-    _set(prog, "u_eye", tuple(float(x) for x in prep.eye_position()))
+    _set(prog, "u_eye", tuple(float(x) for x in prep.eye))
     _set(prog, "u_specular_model", int(prep.specular_model))
 
 
@@ -298,7 +298,7 @@ def _set_shadows(prog, prep: Prepared) -> None:
     from rasterlab.prepare import LIGHT_SHADOW, shadow_owners
     from rasterlab.shadow import texel_depth
 
-    rows = prep.light_rows()
+    rows = prep.lights
     index = rows[:, LIGHT_SHADOW].astype(np.int32)
     mats = prep.shadow_view_proj
     n = 0 if mats is None else len(mats)

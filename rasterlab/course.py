@@ -287,7 +287,8 @@ def prepare_course(source: Scene | CourseInputs, mistakes: int = 0) -> CoursePre
             tex_rows[k] = placed[id(tex)]
 
     cam = scene.camera
-    light = scene.light.direction if scene.light.direction is not None else (0.0, 0.0, 1.0)
+    direction = scene.lights[0].direction  # the labs' one light (docs/contract.md §7)
+    light = direction if direction is not None else (0.0, 0.0, 1.0)
     return CoursePrepared(
         width=scene.image.width, height=scene.image.height,
         background=np.asarray(scene.image.background, np.uint8),

@@ -24,7 +24,7 @@ from rasterlab import mesh as meshlib
 from rasterlab.enums import Cull, Filter, Interpolation, LightType, Shading, Specular, Wrap, member
 from rasterlab.errors import RasterlabError
 from rasterlab.mesh import Mesh
-from rasterlab.scene import LightSource, Scene, SceneObject, scene_lights
+from rasterlab.scene import Light, Scene, SceneObject
 from rasterlab.shadow import shadow_matrices
 from rasterlab.transform import look_at, model_matrix, normal_matrix, projection, view_direction
 
@@ -73,10 +73,9 @@ class Prepared:
     tangents:      (F, 3, 4) float32 unit world tangent xyz and handedness w
     tri_object:    (F,) int32 index into ``objects``
     view, proj:    (4, 4) float64; view_proj = proj @ view as float32 (what both use)
-    light:         (3,) float64 unit direction the first light travels, world space (for a
-                   point light: the viewing direction)
     lights:        (L, LIGHT_FIELDS) float64, one row per light, L = 1..8 (see LIGHT_*)
     eye:           (3,) float64 the camera position, world space
+    ambient:       float, the scene's ambient term (:attr:`rasterlab.scene.Scene.ambient`)
     specular_model: a :class:`~rasterlab.enums.Specular`
     shadow_map_size: int, texels per side of a shadow map
     shadow_view_proj: (N, 4, 4) float32 world -> light clip space of the N shadowing
@@ -95,7 +94,8 @@ class Prepared:
     view: np.ndarray
     proj: np.ndarray
     view_proj: np.ndarray
-    light: np.ndarray
+    lights: np.ndarray
+    eye: np.ndarray
     ambient: float
     interpolation: Interpolation
     filter: Filter
@@ -111,23 +111,9 @@ class Prepared:
     warnings: tuple[str, ...] = ()  # from reading the meshes, each once, in load order
     positions: np.ndarray | None = None
     corner_index: np.ndarray | None = None
-    lights: np.ndarray | None = None  # None: one white directional light along ``light``
-    eye: np.ndarray | None = None
     specular_model: Specular = Specular.BLINN
     shadow_map_size: int = 2048
     shadow_view_proj: np.ndarray | None = None
-
-    def light_rows(self) -> np.ndarray:
-        """``lights``, or the one white directional light of ``light`` when None."""
-        if self.lights is not None:
-            return self.lights
-        return light_rows((LightSource(direction=tuple(self.light)),), self.light)
-
-    def eye_position(self) -> np.ndarray:
-        """``eye``, or the camera position recovered from ``view`` when None."""
-        if self.eye is not None:
-            return self.eye
-        return np.linalg.inv(self.view)[:3, 3].astype(np.float64)
 
 
 # The columns of a light row (Prepared.lights): type (a LightType), unit direction of
@@ -148,7 +134,7 @@ def face_centers(world: np.ndarray) -> np.ndarray:
     return (world.astype(np.float64).sum(axis=1) / 3.0).astype(np.float32)
 
 
-def light_rows(lights: tuple[LightSource, ...], headlight: np.ndarray) -> np.ndarray:
+def light_rows(lights: tuple[Light, ...], headlight: np.ndarray) -> np.ndarray:
     """The (L, LIGHT_FIELDS) float64 rows of ``lights``; a directional light without a
     direction travels along ``headlight`` (3,). Shadow indices count the shadowing
     directional lights in order."""
@@ -378,7 +364,7 @@ def prepare_scene(scene: Scene) -> Prepared:
 
 
 def _freeze(p: Prepared) -> None:
-    for a in (p.view, p.proj, p.view_proj, p.light, p.world, p.normals, p.face_normals,
+    for a in (p.view, p.proj, p.view_proj, p.lights, p.eye, p.world, p.normals, p.face_normals,
               p.uvs, p.tangents, p.tri_object, p.positions, p.corner_index,
               p.shadow_view_proj):
         if isinstance(a, np.ndarray):
@@ -394,10 +380,7 @@ def _prepare_scene(scene: Scene, deps: list) -> Prepared:
     view = look_at(scene.camera.eye, scene.camera.target, scene.camera.up)
     proj = projection(scene.camera, w, h)
     headlight = view_direction(scene.camera)
-    lights = light_rows(scene_lights(scene), headlight)
-    light = headlight
-    if lights[0, LIGHT_TYPE] == LightType.DIRECTIONAL:
-        light = lights[0, LIGHT_DIRECTION].copy()
+    lights = light_rows(scene.lights, headlight)
     parts = []
     first = 0
     meshes: dict[Path, Mesh] = {}
@@ -440,8 +423,8 @@ def _prepare_scene(scene: Scene, deps: list) -> Prepared:
                                    for k, p in enumerate(parts)]).astype(np.int32)
     return Prepared(
         width=w, height=h, background=tuple(scene.image.background), view=view, proj=proj,
-        view_proj=(proj @ view).astype(np.float32), light=light,
-        ambient=float(scene.light.ambient),
+        view_proj=(proj @ view).astype(np.float32), lights=lights,
+        eye=np.asarray(scene.camera.eye, np.float64), ambient=scene.ambient,
         interpolation=member(Interpolation, scene.render.interpolation),
         filter=member(Filter, scene.render.filter), wrap=member(Wrap, scene.render.wrap),
         cull=member(Cull, scene.render.cull),
@@ -449,8 +432,7 @@ def _prepare_scene(scene: Scene, deps: list) -> Prepared:
         uvs=cat("uvs"), tangents=cat("tangents"),
         tri_object=tri_object, objects=tuple(p.info for p in parts),
         warnings=tuple(dict.fromkeys(w for m in loaded for w in m.warnings)),
-        positions=positions, corner_index=corner_index, lights=lights,
-        eye=np.asarray(scene.camera.eye, np.float64),
+        positions=positions, corner_index=corner_index,
         specular_model=member(Specular, scene.render.specular),
         shadow_map_size=int(scene.render.shadow_map_size),
         shadow_view_proj=_shadow_view_proj(world, lights),

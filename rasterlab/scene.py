@@ -162,29 +162,29 @@ class Camera:
 
 @dataclass(frozen=True)
 class Light:
-    """Directional light: ``direction`` is where light travels (world space), None = headlight
-    (the camera's viewing direction). ``ambient`` is added to the diffuse term."""
+    """One light (docs/contract.md §8): a ``[light]`` table or one of the ``[[light]]``.
+
+    Directional: ``direction`` is where light travels (world space; under the course
+    conventions the labs' l in camera space), None = the headlight (the camera's viewing
+    direction; the labs' [0, 0, 1]). Point: ``position`` (world space) and ``attenuation``
+    (c, l, q): radiance / (c + l d + q d^2) at distance d. ``color`` RGB 0..255 times
+    ``intensity`` is the radiance; ``shadows``: a directional light casts shadows (a shadow
+    map). ``ambient`` 0..1 is this light's share of the scene's ambient term
+    (:attr:`Scene.ambient`, their sum). ``direction`` and ``ambient`` come first, so
+    ``Light((0, 0, -1), 0.1)`` is a directional light with ambient 0.1."""
 
     direction: Vec3 | None = None
     ambient: float = 0.0
-
-
-@dataclass(frozen=True)
-class LightSource:
-    """One ``[[light]]`` (docs/contract.md §8). Directional: ``direction`` is where light
-    travels (world space), None = headlight; point: ``position`` (world space) and
-    ``attenuation`` (c, l, q): radiance / (c + l d + q d^2) at distance d. ``color``
-    RGB 0..255 times ``intensity`` is the radiance; ``shadows``: a directional light casts
-    shadows (a shadow map)."""
-
     type: str = "directional"
-    direction: Vec3 | None = None
     position: Vec3 = (0.0, 0.0, 0.0)
     color: Color = (255, 255, 255)
     intensity: float = 1.0
     attenuation: Vec3 = (1.0, 0.0, 0.0)
     shadows: bool = False
 
+
+#: The name ``[[light]]`` code used for :class:`Light`: the same class.
+LightSource = Light
 
 MAX_LIGHTS = 8
 MAX_SHADOWS = 4  # shadowing directional lights per scene (rasterlab.shadow)
@@ -225,23 +225,30 @@ class SceneObject:
 
 @dataclass(frozen=True)
 class Scene:
-    """A scene. ``lights`` are the ``[[light]]`` tables; empty means one white directional
-    light of ``light.direction`` (today's ``[light]``); ``light.ambient`` is the ambient
-    term either way (see :func:`scene_lights`)."""
+    """A scene: the image, the camera, 1 to MAX_LIGHTS lights (default: one white
+    headlight), the render settings and the objects drawn into one z-buffer. Lists given
+    for ``lights`` or ``objects`` are stored as tuples."""
 
-    image: Image
-    camera: Camera
-    light: Light
-    render: RenderSettings
-    objects: tuple[SceneObject, ...]
+    image: Image = Image()
+    camera: Camera = Camera()
+    lights: tuple[Light, ...] = (Light(),)
+    render: RenderSettings = RenderSettings()
+    objects: tuple[SceneObject, ...] = ()
     source: Path | None = None  # the scene file (or OBJ) it was loaded from
-    lights: tuple[LightSource, ...] = ()
 
+    def __post_init__(self) -> None:
+        lights = tuple(self.lights) if isinstance(self.lights, (list, tuple)) else None
+        if lights is None or not all(isinstance(x, Light) for x in lights):
+            raise RasterlabError(f"Scene lights must be a tuple of Light, got {self.lights!r}")
+        if not 1 <= len(lights) <= MAX_LIGHTS:
+            raise RasterlabError(f"Scene lights: 1 to {MAX_LIGHTS} lights, got {len(lights)}")
+        object.__setattr__(self, "lights", lights)
+        object.__setattr__(self, "objects", tuple(self.objects))
 
-def scene_lights(scene: Scene) -> tuple[LightSource, ...]:
-    """The lights a scene is drawn with: its ``lights``, or the one directional white
-    light of ``[light]`` (its direction, or the headlight) when it has none."""
-    return scene.lights or (LightSource(direction=scene.light.direction),)
+    @property
+    def ambient(self) -> float:
+        """The ambient term: the sum of the lights' ``ambient`` (at most 1 in a file)."""
+        return float(sum(x.ambient for x in self.lights))
 
 
 # --------------------------------------------------------------------------------------------
@@ -449,9 +456,8 @@ _TOP = ("image", "camera", "light", "render", "object")
 _IMAGE_KEYS = ("width", "height", "background")
 _CAMERA_KEYS = ("eye", "target", "up", "fov", "fx", "fy", "cx", "cy", "near", "far",
                 "projection")
-_LIGHT_KEYS = ("direction", "ambient")
-_LIGHT_SOURCE_KEYS = ("type", "direction", "position", "color", "intensity", "attenuation",
-                      "shadows", "ambient")
+_LIGHT_KEYS = ("type", "direction", "position", "color", "intensity", "attenuation",
+               "shadows", "ambient")
 _RENDER_KEYS = ("interpolation", "filter", "wrap", "cull", "mode", "conventions", "specular",
                 "shadow_map_size")
 _OBJECT_KEYS = (
@@ -586,38 +592,34 @@ def _read_course_camera(t: _Table) -> Camera:
     return Camera(fov=None, **vals)
 
 
-def _read_light(data: Any, course: bool = False) -> Light:
-    t = _Table(data, "[light]", _LIGHT_KEYS)
-    if course:
-        _not_in_course(t, ("ambient",), "the labs' light has no ambient term")
+def _read_course_light(t: _Table) -> Light:
+    """The labs' one light (docs/contract.md §7): ``[light] direction`` only, the labs' l in
+    camera space (None: [0, 0, 1])."""
+    if t.get("shadows") is True:
+        raise _Invalid(f"[light] shadows = true has no meaning under {_COURSE} (the labs "
+                       "draw no shadows)", t.at("shadows"))
+    _not_in_course(t, ("ambient",), "the labs' light has no ambient term")
+    extra = [k for k in _LIGHT_KEYS if k != "direction" and t.has(k)]
+    if extra:
+        raise _Invalid(f"[light] {extra[0]} has no meaning under {_COURSE}: the labs have "
+                       "one light, [light] direction (docs/course.md)", t.at(extra[0]))
     direction = None
     if t.has("direction"):
         direction = _vec(t.get("direction"), t.name("direction"))
         _nonzero_direction(direction, t.name("direction"))
-    ambient = Light().ambient
-    if t.has("ambient"):
-        ambient = _num(t.get("ambient"), t.name("ambient"))
-        if not 0.0 <= ambient <= 1.0:
-            raise _Invalid(f"{t.name('ambient')} must be 0..1, got {ambient:g}", t.at('ambient'))
-    return Light(direction=direction, ambient=ambient)  # type: ignore[arg-type]
+    return Light(direction=direction)  # type: ignore[arg-type]
 
 
-def _is_light_source(t: _Table) -> bool:
-    """Whether a ``[light]`` table uses more than today's direction and ambient."""
-    return any(t.has(k) for k in _LIGHT_SOURCE_KEYS if k not in _LIGHT_KEYS)
-
-
-def _read_light_source(data: Any, where: str) -> tuple[LightSource, float]:
-    """One ``[[light]]`` table (or a ``[light]`` that uses its keys) and its ambient."""
-    t = _Table(data, where, _LIGHT_SOURCE_KEYS)
-    d = LightSource()
+def _read_light(t: _Table) -> Light:
+    """One ``[light]`` or ``[[light]]`` table."""
+    d = Light()
     vals: dict[str, Any] = {}
     kind = _enum(t.get("type"), t.name("type"), LIGHT_TYPES) if t.has("type") else d.type
     vals["type"] = kind
     if t.has("direction"):
         if kind != "directional":
-            raise _Invalid(f"{t.name('direction')}: a point light has a position, not a direction",
-                           t.at('direction'))
+            raise _Invalid(f"{t.name('direction')}: a point light has a position, not a "
+                           "direction", t.at("direction"))
         vals["direction"] = _vec(t.get("direction"), t.name("direction"))
         _nonzero_direction(vals["direction"], t.name("direction"))
     for key in ("position", "attenuation"):
@@ -648,51 +650,44 @@ def _read_light_source(data: Any, where: str) -> tuple[LightSource, float]:
             raise _Invalid(f"{t.name('shadows')}: only directional lights cast shadows here",
                            t.at('shadows'))
         vals["shadows"] = v
-    ambient = 0.0
     if t.has("ambient"):
-        ambient = _num(t.get("ambient"), t.name("ambient"))
-        if not 0.0 <= ambient <= 1.0:
-            raise _Invalid(f"{t.name('ambient')} must be 0..1, got {ambient:g}", t.at('ambient'))
-    return LightSource(**vals), ambient
+        vals["ambient"] = _num(t.get("ambient"), t.name("ambient"))
+        if not 0.0 <= vals["ambient"] <= 1.0:
+            raise _Invalid(f"{t.name('ambient')} must be 0..1, got {vals['ambient']:g}",
+                           t.at('ambient'))
+    return Light(**vals)
 
 
-def _read_lights(data: Any, course: bool = False) -> tuple[Light, tuple[LightSource, ...]]:
-    """``[light]`` (one table: today's direction and ambient, or one light of the
-    ``[[light]]`` keys) or ``[[light]]`` tables (at most MAX_LIGHTS; the ambient terms
-    of the tables add up, to at most 1)."""
+def _read_lights(data: Any, course: bool = False) -> tuple[Light, ...]:
+    """``[light]`` (one light) or ``[[light]]`` tables (1 to MAX_LIGHTS; their ambient
+    terms add up to at most 1; at most MAX_SHADOWS cast shadows). No table: the white
+    headlight."""
     if isinstance(data, dict):
-        t = _Table(data, "[light]", _LIGHT_SOURCE_KEYS)
-        if not _is_light_source(t):
-            return _read_light(data, course), ()
-        if course and t.has("shadows") and t.get("shadows") is True:
-            raise _Invalid(f"[light] shadows = true has no meaning under {_COURSE} (the labs "
-                           "draw no shadows)")
-        if course:
-            extra = [k for k in _LIGHT_SOURCE_KEYS if k not in _LIGHT_KEYS and t.has(k)]
-            raise _Invalid(f"[light] {extra[0]} has no meaning under {_COURSE}: the labs have "
-                           "one light, [light] direction (docs/course.md)")
-        source, ambient = _read_light_source(data, "[light]")
-        return Light(direction=source.direction, ambient=ambient), (source,)
+        t = _Table(data, "[light]", _LIGHT_KEYS)
+        return (_read_course_light(t) if course else _read_light(t),)
     if not isinstance(data, list) or not all(isinstance(x, dict) for x in data):
-        raise _Invalid(f"light must be a [light] table or [[light]] tables, got {_show(data)}")
+        raise _Invalid(f"light must be a [light] table or [[light]] tables, got {_show(data)}",
+                       (None, None, "light"))
     if course:
         if any(x.get("shadows") is True for x in data):
             raise _Invalid(f"[[light]] shadows = true has no meaning under {_COURSE} (the "
-                           "labs draw no shadows)")
+                           "labs draw no shadows)", ("light", 1, None))
         raise _Invalid(f"[[light]] tables have no meaning under {_COURSE}: the labs have one "
-                       "light, [light] direction (docs/course.md)")
+                       "light, [light] direction (docs/course.md)", ("light", 1, None))
     if not 1 <= len(data) <= MAX_LIGHTS:
-        raise _Invalid(f"[[light]]: 1 to {MAX_LIGHTS} lights, got {len(data)}")
-    read = [_read_light_source(x, f"[[light]] #{i}") for i, x in enumerate(data, start=1)]
-    ambient = sum(a for _, a in read)
+        raise _Invalid(f"[[light]]: 1 to {MAX_LIGHTS} lights, got {len(data)}",
+                       (None, None, "light"))
+    lights = tuple(_read_light(_Table(x, f"[[light]] #{i}", _LIGHT_KEYS))
+                   for i, x in enumerate(data, start=1))
+    ambient = sum(x.ambient for x in lights)
     if ambient > 1.0:
-        raise _Invalid(f"[[light]] ambient terms add up to {ambient:g}, more than 1")
-    sources = tuple(src for src, _ in read)
-    shadowing = sum(src.shadows for src in sources)
+        raise _Invalid(f"[[light]] ambient terms add up to {ambient:g}, more than 1",
+                       (None, None, "light"))
+    shadowing = sum(x.shadows for x in lights)
     if shadowing > MAX_SHADOWS:
-        raise _Invalid(f"[[light]]: at most {MAX_SHADOWS} lights cast shadows, got {shadowing}")
-    first = sources[0].direction if sources[0].type == "directional" else None
-    return Light(direction=first, ambient=ambient), sources
+        raise _Invalid(f"[[light]]: at most {MAX_SHADOWS} lights cast shadows, got {shadowing}",
+                       (None, None, "light"))
+    return lights
 
 
 def _read_material(t: _Table, base: Path) -> dict[str, Any]:
@@ -838,7 +833,7 @@ def _load_toml(path: Path) -> Scene:
         render = _read_render(data.get("render", {}))
         course = render.conventions == "course"
         camera = _read_camera(data.get("camera", {}), course)
-        light, lights = _read_lights(data.get("light", {}), course)
+        lights = _read_lights(data.get("light", {}), course)
         objs = data.get("object", [])
         if isinstance(objs, dict):
             raise _Invalid("objects are written [[object]] (an array of tables), not [object]")
@@ -850,7 +845,7 @@ def _load_toml(path: Path) -> Scene:
     except _Invalid as e:
         line = key_line(text, *e.at) if e.at is not None else None
         raise RasterlabError(str(e), file=path, line=line) from None
-    return Scene(image, camera, light, render, objects, source=path, lights=lights)
+    return Scene(image, camera, lights, render, objects, source=path)
 
 
 # --------------------------------------------------------------------------------------------
@@ -908,7 +903,7 @@ def _load_bare_obj(path: Path) -> Scene:
     image = Image()
     camera = default_camera(mesh.positions, image.width, image.height)
     obj = SceneObject(mesh=path, shading="phong", normals="auto", texture=None)
-    return Scene(image, camera, Light(), RenderSettings(), (obj,), source=path)
+    return Scene(image, camera, (Light(),), RenderSettings(), (obj,), source=path)
 
 
 # --------------------------------------------------------------------------------------------
@@ -979,9 +974,9 @@ def apply_overrides(
 
     texture / normal_map: a path (relative to the current directory, must be a file) or
     "none" (texture "none": no texture, not even the MTL's). size: (width, height), checked
-    like [image]. light: a light direction (non-zero), keeping the scene's ambient; with
-    ``[[light]]`` tables it replaces the first light by a directional one of that direction
-    (its color and intensity kept). specular: (ks, ns or None) for every object.
+    like [image]. light: a light direction (non-zero): the first light becomes a
+    directional one of that direction (its color, intensity and ambient kept).
+    specular: (ks, ns or None) for every object.
     shadows: every directional light casts shadows (the default headlight becomes one
     shadowing light; its shadows are hidden behind what casts them).
     For a scene loaded from a bare OBJ, a new size re-frames the default camera for the
@@ -1022,7 +1017,7 @@ def apply_overrides(
             if value is not None:
                 render_vals[key] = _enum(value, flag, choices)
 
-        image, camera, new_light = scene.image, scene.camera, scene.light
+        image, camera, lights = scene.image, scene.camera, scene.lights
         if size is not None:
             if not isinstance(size, (tuple, list)) or len(size) != 2:
                 raise _Invalid(f"--size must be (width, height), got {_show(size)}")
@@ -1040,35 +1035,29 @@ def apply_overrides(
         if light is not None:
             direction = _vec(light, "--light")
             _nonzero_direction(direction, "--light")
-            new_light = dataclasses.replace(new_light, direction=direction)
-        lights = _override_lights(scene, light)
+            lights = _override_light(lights, direction)
         if shadows:
-            lights = _with_shadows(
-                lights or scene_lights(dataclasses.replace(scene, light=new_light)))
+            lights = _with_shadows(lights)
         obj_vals.update(_override_material(specular))
     except _Invalid as e:
         raise RasterlabError(str(e)) from None
 
     objects = tuple(dataclasses.replace(o, **obj_vals) for o in scene.objects)
     render = dataclasses.replace(scene.render, **render_vals)
-    return dataclasses.replace(
-        scene, image=image, camera=camera, light=new_light, render=render, objects=objects,
-        lights=lights,
-    )
+    return dataclasses.replace(scene, image=image, camera=camera, lights=lights, render=render,
+                               objects=objects)
 
 
-def _override_lights(scene: Scene, light: tuple[float, float, float] | None
-                     ) -> tuple[LightSource, ...]:
-    """The scene's ``lights`` after ``--light``."""
-    lights = scene.lights
-    if light is not None and lights:
-        lights = (dataclasses.replace(lights[0], type="directional", direction=tuple(light),
-                                      position=LightSource().position,
-                                      attenuation=LightSource().attenuation),) + lights[1:]
-    return lights
+def _override_light(lights: tuple[Light, ...], direction: tuple[float, ...]
+                    ) -> tuple[Light, ...]:
+    """``--light``: the first light becomes a directional one of ``direction`` (its color,
+    intensity, ambient and shadows kept)."""
+    first = dataclasses.replace(lights[0], type="directional", direction=direction,
+                                position=Light().position, attenuation=Light().attenuation)
+    return (first,) + lights[1:]
 
 
-def _with_shadows(lights: tuple[LightSource, ...]) -> tuple[LightSource, ...]:
+def _with_shadows(lights: tuple[Light, ...]) -> tuple[Light, ...]:
     """``--shadows``: every directional light of ``lights`` casts shadows."""
     directional = sum(src.type == "directional" for src in lights)
     if directional == 0:

@@ -15,12 +15,6 @@ float lambert_normalized(vec3 n, vec3 l) {
     return s > 0.0 ? lambert(n, l) / s : 0.0;
 }
 
-// color = clamp(base * (clamp(I, 0, 1) + ambient), 0, 1). Twin: cpu_raster.shading.shade
-vec3 shade(vec3 base, float intensity, float ambient) {
-    float k = clamp(intensity, 0.0, 1.0) + ambient;
-    return clamp(base * k, 0.0, 1.0);
-}
-
 // A normal-map texel (rgb in 0..1) to a tangent-space vector. Twin: shading.decode_normal
 vec3 decode_normal(vec3 texel) {
     return texel * 2.0 - 1.0;

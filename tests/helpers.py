@@ -27,7 +27,6 @@ from rasterlab.scene import (
     Camera,
     Image,
     Light,
-    LightSource,
     RenderSettings,
     Scene,
     SceneObject,
@@ -102,7 +101,7 @@ def make_scene(
     return Scene(
         image=Image(width, height, background),
         camera=camera if camera is not None else exact_camera(width, height),
-        light=light if light is not None else Light(),
+        lights=(light if light is not None else Light(),),
         render=render if render is not None else RenderSettings(),
         objects=objs,
     )
@@ -259,6 +258,6 @@ def quad_over_floor_scene() -> Scene:
                         color=(220, 200, 170), rotate=(-90.0, 0.0, 0.0),
                         translate=(0.0, -1.5, 0.0))
     cam = Camera(eye=(0.0, 3.0, 4.2), target=(0.0, -0.7, 0.0), fov=45.0, near=1.0, far=12.0)
-    return Scene(Image(160, 120, (0, 0, 0)), cam, Light((0.0, -1.0, 0.0), 0.25),
-                 RenderSettings(shadow_map_size=256), (quad, floor),
-                 lights=(LightSource(direction=(0.0, -1.0, 0.0), shadows=True),))
+    return Scene(Image(160, 120, (0, 0, 0)), cam,
+                 (Light(direction=(0.0, -1.0, 0.0), ambient=0.25, shadows=True),),
+                 RenderSettings(shadow_map_size=256), (quad, floor))

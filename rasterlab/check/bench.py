@@ -78,7 +78,7 @@ def _sphere_scene(n_triangles: int, size: int, shading: str = "phong") -> Callab
         return Scene(
             Image(size, size, (16, 18, 24)),
             Camera(eye=(0.0, 0.4, 3.0), fov=45.0, near=0.5, far=10.0),
-            Light(direction=(-0.4, -0.5, -0.75), ambient=0.1),
+            (Light(direction=(-0.4, -0.5, -0.75), ambient=0.1),),
             RenderSettings(),
             (SceneObject(mesh=mesh, shading=shading, normals="file",
                          texture=assets_dir() / "demo" / "sphere_albedo.png",
@@ -130,22 +130,23 @@ def standard_scenes() -> list[BenchScene]:
 
 
 def _lit(build: Callable[[], Scene], lights: tuple = (), **obj) -> Callable[[], Scene]:
-    """``build``'s scene with ``lights`` (if any) and object values ``obj``."""
+    """``build``'s scene with ``lights`` (if any; the first one carries the scene's ambient
+    term) and object values ``obj``."""
     def lit() -> Scene:
         s = build()
         s = replace(s, objects=tuple(replace(o, **obj) for o in s.objects))
-        return replace(s, lights=lights) if lights else s
+        if not lights:
+            return s
+        return replace(s, lights=(replace(lights[0], ambient=s.ambient),) + tuple(lights[1:]))
 
     return lit
 
 
 def _light_scenes() -> list[BenchScene]:
     """The cost of highlights and of more lights on the 100k sphere at 1024² (appended)."""
-    from rasterlab.scene import LightSource
-
-    key = LightSource(direction=(-0.4, -0.5, -0.75))
-    point = LightSource(type="point", position=(1.5, 1.5, 2.0), color=(255, 200, 150),
-                        attenuation=(1.0, 0.1, 0.05))
+    key = Light(direction=(-0.4, -0.5, -0.75))
+    point = Light(type="point", position=(1.5, 1.5, 2.0), color=(255, 200, 150),
+                  attenuation=(1.0, 0.1, 0.05))
     shiny = {"specular": (0.5, 0.5, 0.5), "shininess": 32.0}
     out = []
     for shading in ("phong", "gouraud", "flat"):

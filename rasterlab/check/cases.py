@@ -92,10 +92,17 @@ def pixel_camera(width: int, height: int) -> Camera:
                   fx=1.0, fy=1.0, cx=0.0, cy=0.0, near=0.5, far=2.0)
 
 
-def _scene(objects, w=320, h=240, camera=None, light=None, render=None, bg=(20, 24, 32)):
-    return Scene(Image(w, h, bg), camera or Camera(eye=(0.0, 0.6, 3.2), fov=45.0),
-                 light or Light(direction=(-0.4, -0.5, -0.75), ambient=0.1),
+def _scene(objects, w=320, h=240, camera=None, lights=None, ambient=0.1, render=None,
+           bg=(20, 24, 32)):
+    lights = _ambient(lights or (Light(direction=(-0.4, -0.5, -0.75)),), ambient)
+    return Scene(Image(w, h, bg), camera or Camera(eye=(0.0, 0.6, 3.2), fov=45.0), lights,
                  render or RenderSettings(), tuple(objects))
+
+
+def _ambient(lights, ambient: float) -> tuple[Light, ...]:
+    """``lights`` with the scene's ambient term carried by the first one."""
+    lights = tuple(lights)
+    return (replace(lights[0], ambient=ambient),) + lights[1:]
 
 
 def checker_texture(path: Path, n: int = 8, size: int = 64) -> Path:
@@ -153,7 +160,7 @@ def _mode_cases(tex: Path, nmap: Path) -> list[Case]:
                             rotate=(10.0, 30.0, 0.0))]
         out.append(Case(f"normalmap-{filt}", f"tangent-space normal map, {filt}",
                         _scene(objs, render=RenderSettings(filter=filt),
-                               light=Light((0.6, -0.5, -0.6), 0.15))))
+                               lights=(Light((0.6, -0.5, -0.6)),), ambient=0.15)))
     return out
 
 
@@ -221,7 +228,7 @@ def _analytic_cases(workdir: Path) -> list[Case]:
     light = np.array([-0.3, -0.4, -0.866])
     light /= np.linalg.norm(light)
     sphere = shapes.uv_sphere(512, 1024)
-    scene = Scene(Image(256, 256, (0, 0, 0)), cam, Light(tuple(light), 0.0), RenderSettings(),
+    scene = Scene(Image(256, 256, (0, 0, 0)), cam, (Light(tuple(light)),), RenderSettings(),
                   (SceneObject(mesh=sphere, shading="phong", normals="file"),))
     out.append(Case("analytic-lambert-sphere", "Phong sphere against the exact Lambert "
                     "image from ray-sphere normals", scene,
@@ -231,7 +238,7 @@ def _analytic_cases(workdir: Path) -> list[Case]:
     pix, tris, classes = shapes.lattice_tiling(w, h, cell=8, seed=3)
     flip = np.random.default_rng(4).random(len(tris)) < 0.5
     tris = np.where(flip[:, None], tris[:, [0, 2, 1]], tris)  # both windings
-    base = Scene(Image(w, h, (0, 0, 0)), pixel_camera(w, h), Light((0.0, 0.0, -1.0), 0.0),
+    base = Scene(Image(w, h, (0, 0, 0)), pixel_camera(w, h), (Light((0.0, 0.0, -1.0)),),
                  RenderSettings(cull="none"), ())
     base = _pixel_scene(base, pix, tris)
     passes = tuple(_pixel_scene(base, pix, tris[classes == k]) for k in np.unique(classes))
@@ -278,7 +285,7 @@ def _checker_case(tex: Path) -> Case:
     plane = shapes.grid_plane(1, 1, (4.0, 8.0), uv_repeat=1.0)
     obj = SceneObject(mesh=plane, shading="flat", texture=tex, rotate=(-90.0, 0.0, 0.0),
                       translate=(0.0, 0.0, -2.0))
-    scene = Scene(Image(w, h, (0, 0, 0)), cam, Light((0.0, -1.0, 0.0), 0.0), RenderSettings(),
+    scene = Scene(Image(w, h, (0, 0, 0)), cam, (Light((0.0, -1.0, 0.0)),), RenderSettings(),
                   (obj,))
     from rasterlab.prepare import load_texture
 
@@ -339,7 +346,7 @@ def _model_cases() -> list[Case]:
         out.append(Case("model-african-head", "african_head and its eyes (two meshes), "
                         "diffuse TGA and tangent-space normal map",
                         _scene(objs, w=400, h=400, camera=cam,
-                               light=Light((-0.4, -0.3, -1.0), 0.1))))
+                               lights=(Light((-0.4, -0.3, -1.0)),))))
     return out
 
 
@@ -502,7 +509,7 @@ def lit_reference_image(hit, p, n, e, lights, ks: float, ns: float, model: str,
                         ambient: float, base=(1.0, 1.0, 1.0)) -> np.ndarray:
     """docs/contract.md §8's color, evaluated exactly (float64) per pixel: (H, W, 3) uint8.
 
-    lights: LightSource list; p, n, e: (H, W, 3) points, unit normals, unit vectors to the
+    lights: Light list; p, n, e: (H, W, 3) points, unit normals, unit vectors to the
     eye; base: the base color in 0..1."""
     b = np.asarray(base, np.float64)
     c = np.broadcast_to(b * ambient, p.shape).copy()
@@ -535,16 +542,13 @@ def lit_reference_image(hit, p, n, e, lights, ks: float, ns: float, model: str,
 
 def _lit_sphere_case(name: str, description: str, lights, ks: float, ns: float,
                      model: str, ambient: float) -> Case:
-    from rasterlab.scene import LightSource  # noqa: F401 - the type of ``lights``
-
     w = h = 256
     cam = Camera(eye=(0.0, 0.0, 3.0), fov=45.0, near=1.0, far=5.0)
     sphere = shapes.uv_sphere(512, 1024)
-    scene = Scene(Image(w, h, (0, 0, 0)), cam, Light(None, ambient),
+    scene = Scene(Image(w, h, (0, 0, 0)), cam, _ambient(lights, ambient),
                   RenderSettings(specular=model),
                   (SceneObject(mesh=sphere, shading="phong", normals="file",
-                               specular=(ks, ks, ks), shininess=ns),),
-                  lights=tuple(lights))
+                               specular=(ks, ks, ks), shininess=ns),))
     hit, p, n, e, interior = _sphere_hits(w, h, cam)
     img = lit_reference_image(hit, p, n, e, lights, ks, ns, model, ambient)
     return Case(name, description, scene, reference=Reference(
@@ -604,18 +608,16 @@ def _sphere_and_floor(shading: str, sphere, floor, tex: Path, at, ks: float) -> 
 
 def _fill_light():
     """The warm point light of the mode cases with lights."""
-    from rasterlab.scene import LightSource
 
-    return LightSource(type="point", position=(1.2, 1.0, 1.5), color=(255, 200, 160),
+    return Light(type="point", position=(1.2, 1.0, 1.5), color=(255, 200, 160),
                        attenuation=(1.0, 0.2, 0.1))
 
 
 def light_cases() -> list[Case]:
     """The cases of docs/contract.md §8: highlights and point lights against ray-traced
     spheres, a mirrored model, and mode cases with highlights."""
-    from rasterlab.scene import LightSource
 
-    key = LightSource(direction=(-0.3, -0.4, -0.866))
+    key = Light(direction=(-0.3, -0.4, -0.866))
     out = [
         _lit_sphere_case("analytic-blinn-sphere", "sphere under a directional light, "
                          "Blinn highlight ks 0.5 Ns 32, against the exact ray-traced image",
@@ -626,10 +628,10 @@ def light_cases() -> list[Case]:
         _lit_sphere_case("analytic-point-and-second-light", "sphere under a warm point "
                          "light with attenuation [1, 0.1, 0.05] plus a blue directional "
                          "light, Blinn Ns 24, against the exact ray-traced image",
-                         [LightSource(type="point", position=(1.5, 1.2, 2.0),
+                         [Light(type="point", position=(1.5, 1.2, 2.0),
                                       color=(255, 220, 180), intensity=1.6,
                                       attenuation=(1.0, 0.1, 0.05)),
-                          LightSource(direction=(0.6, 0.2, -0.5), color=(90, 120, 255),
+                          Light(direction=(0.6, 0.2, -0.5), color=(90, 120, 255),
                                       intensity=0.7)], 0.4, 24.0, "blinn", 0.03),
         _mirror_case(),
     ]
@@ -637,7 +639,7 @@ def light_cases() -> list[Case]:
     tex = demo / "sphere_albedo.png"
     sphere = shapes.uv_sphere(48, 96)
     floor = shapes.grid_plane(4, 4, (3.0, 4.0), uv_repeat=3.0)
-    lights = (LightSource(direction=(-0.4, -0.5, -0.75)), _fill_light())
+    lights = (Light(direction=(-0.4, -0.5, -0.75)), _fill_light())
     for shading, interp, model in itertools.product(("flat", "gouraud", "phong"),
                                                     ("perspective", "affine"),
                                                     ("blinn", "phong")):
@@ -646,8 +648,8 @@ def light_cases() -> list[Case]:
             f"specular-{shading}-{interp}-{model}",
             f"{shading} shading, {interp} interpolation, {model} highlights, a directional "
             "and a point light: a textured sphere and floor",
-            replace(_scene(objs, render=RenderSettings(interpolation=interp, specular=model)),
-                    lights=lights),
+            _scene(objs, lights=lights,
+                   render=RenderSettings(interpolation=interp, specular=model)),
         ))
     return out
 
@@ -712,7 +714,6 @@ def _exact_shadow_disc(w: int, h: int, cam: Camera, ambient: float, floor_half: 
 def shadow_cases() -> list[Case]:
     """A sphere's shadow on a floor against the exact disc; the shading modes with a
     shadowing light; two shadowing lights; a real model's shadow."""
-    from rasterlab.scene import LightSource
 
     out = []
     w = h = 256
@@ -722,9 +723,9 @@ def shadow_cases() -> list[Case]:
     objs = (SceneObject(mesh=shapes.uv_sphere(256, 512), shading="phong", normals="file"),
             SceneObject(mesh=floor, shading="flat", color=floor_color, rotate=(-90.0, 0.0, 0.0),
                         translate=(0.0, DISC_FLOOR_Y, 0.0)))
-    scene = Scene(Image(w, h, (0, 0, 0)), cam, Light((0.0, -1.0, 0.0), ambient),
-                  RenderSettings(shadow_map_size=2048), objs,
-                  lights=(LightSource(direction=(0.0, -1.0, 0.0), shadows=True),))
+    scene = Scene(Image(w, h, (0, 0, 0)), cam,
+                  _ambient((Light(direction=(0.0, -1.0, 0.0), shadows=True),), ambient),
+                  RenderSettings(shadow_map_size=2048), objs)
     out.append(Case("analytic-shadow-disc", "a unit sphere lit from straight above casts "
                     "its shadow on a floor: against the exact disc of radius 1 (ray traced)",
                     scene, SHADOWS,
@@ -733,7 +734,7 @@ def shadow_cases() -> list[Case]:
     tex = demo / "sphere_albedo.png"
     sphere = shapes.uv_sphere(48, 96)
     ground = shapes.grid_plane(4, 4, (3.0, 4.0), uv_repeat=3.0)
-    key = LightSource(direction=(0.65, -0.7, 0.1), shadows=True)  # shadows to the right
+    key = Light(direction=(0.65, -0.7, 0.1), shadows=True)  # shadows to the right
     fill = _fill_light()
     for shading, interp in itertools.product(("flat", "gouraud", "phong"),
                                              ("perspective", "affine")):
@@ -742,9 +743,9 @@ def shadow_cases() -> list[Case]:
             f"shadow-{shading}-{interp}",
             f"{shading} shading, {interp} interpolation: a textured sphere shadows a floor "
             "under a directional light, with a highlight and an unshadowed point light",
-            replace(_scene(objs, render=RenderSettings(interpolation=interp,
-                                                       shadow_map_size=1024)),
-                    lights=(key, fill)), SHADOWS))
+            _scene(objs, lights=(key, fill),
+                   render=RenderSettings(interpolation=interp, shadow_map_size=1024)),
+            SHADOWS))
     objs = [SceneObject(mesh=sphere, shading="phong", texture=tex, translate=(0.0, 0.2, 0.0),
                         specular=(0.4, 0.4, 0.4)),
             SceneObject(mesh=shapes.box(0.6), shading="gouraud", color=(120, 200, 160),
@@ -752,15 +753,15 @@ def shadow_cases() -> list[Case]:
                         specular=(0.5, 0.5, 0.5)),
             SceneObject(mesh=ground, shading="phong", color=(230, 230, 230),
                         rotate=(-90.0, 0.0, 0.0), translate=(0.0, -0.8, -0.3))]
-    two = (LightSource(direction=(-0.5, -0.8, -0.3), color=(255, 230, 200), intensity=0.7,
+    two = (Light(direction=(-0.5, -0.8, -0.3), color=(255, 230, 200), intensity=0.7,
                        shadows=True),
-           LightSource(direction=(0.6, -0.7, -0.2), color=(160, 190, 255), intensity=0.6,
+           Light(direction=(0.6, -0.7, -0.2), color=(160, 190, 255), intensity=0.6,
                        shadows=True), fill)
     out.append(Case("shadow-two-lights", "two shadowing directional lights of different "
                     "colors and a point light: a sphere and a Gouraud box on a floor (two "
                     "overlapping shadows, one of each color)",
-                    replace(_scene(objs, render=RenderSettings(shadow_map_size=1024)),
-                            lights=two), SHADOWS))
+                    _scene(objs, lights=two, render=RenderSettings(shadow_map_size=1024)),
+                    SHADOWS))
     root = models_dir()
     spot = None if root is None else root / "spot" / "spot_triangulated.obj"
     if spot is not None and spot.is_file():
@@ -770,8 +771,8 @@ def shadow_cases() -> list[Case]:
                             translate=(0.0, -0.74, 0.0))]
         out.append(Case("shadow-model-spot", "the spot cow (CC0, ../shared/models) casts "
                         "its shadow on a floor under a directional light",
-                        replace(_scene(objs, camera=Camera(eye=(0.4, 1.6, 4.4), fov=40.0,
-                                                           target=(0.0, -0.3, 0.0))),
-                                lights=(LightSource(direction=(0.5, -0.8, -0.4),
-                                                    shadows=True),)), SHADOWS))
+                        _scene(objs, camera=Camera(eye=(0.4, 1.6, 4.4), fov=40.0,
+                                                   target=(0.0, -0.3, 0.0)),
+                               lights=(Light(direction=(0.5, -0.8, -0.4), shadows=True),)),
+                        SHADOWS))
     return out

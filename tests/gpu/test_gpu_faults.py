@@ -25,7 +25,7 @@ def small_scene(**object_kw) -> Scene:
     return Scene(
         Image(32, 24, (0, 0, 0)),
         Camera(),
-        Light(),
+        (Light(),),
         RenderSettings(),
         (SceneObject(mesh=uv_sphere(6, 12), **object_kw),),
     )
@@ -244,7 +244,7 @@ def test_texture_over_max_size_is_downscaled_with_a_warning(renderer, monkeypatc
     scene = Scene(
         Image(40, 30, (0, 0, 0)),
         Camera(eye=(0.0, 0.0, 2.5)),
-        Light(direction=(1.0, 0.0, 0.0), ambient=1.0),
+        (Light(direction=(1.0, 0.0, 0.0), ambient=1.0),),
         RenderSettings(),
         (SceneObject(mesh=grid_plane(2, 2), texture=texture_file(tmp_path, tex)),),
     )
@@ -270,7 +270,7 @@ def test_normal_map_over_max_size_warns_too(renderer, monkeypatch, tmp_path):
     scene = Scene(
         Image(24, 16, (0, 0, 0)),
         Camera(),
-        Light(),
+        (Light(),),
         RenderSettings(),
         (SceneObject(mesh=grid_plane(1, 1), normal_map=texture_file(tmp_path, flat)),),
     )
@@ -289,7 +289,7 @@ def test_texture_at_max_size_is_not_downscaled(renderer, monkeypatch, tmp_path, 
     scene = Scene(
         Image(24, 16, (0, 0, 0)),
         Camera(),
-        Light(),
+        (Light(),),
         RenderSettings(),
         (SceneObject(mesh=grid_plane(1, 1), texture=texture_file(tmp_path, tex)),),
     )

@@ -198,7 +198,7 @@ def test_multiple_objects_share_one_z_buffer(renderer, near_first):
     scene = Scene(
         Image(64, 48, BACKGROUND),
         Camera(eye=(0.0, 0.0, 3.0)),
-        Light(direction=(1.0, 0.0, 0.0), ambient=1.0),
+        (Light(direction=(1.0, 0.0, 0.0), ambient=1.0),),
         RenderSettings(),
         objects,
     )

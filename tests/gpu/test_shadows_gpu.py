@@ -123,14 +123,14 @@ def test_maps_beyond_the_texture_limit_are_a_clear_error(renderer):
     import pytest
 
     from rasterlab.errors import RasterlabError
-    from rasterlab.scene import LightSource, RenderSettings
+    from rasterlab.scene import Light, RenderSettings
 
     base = quad_over_floor_scene()
     size = 8192
     n = renderer.max_texture_size // size + 1
     if n > 4:
         pytest.skip(f"GL_MAX_TEXTURE_SIZE {renderer.max_texture_size}: 4 maps of 8192 fit")
-    lights = tuple(LightSource(direction=(0.1 * k, -1.0, 0.0), shadows=True) for k in range(n))
+    lights = tuple(Light(direction=(0.1 * k, -1.0, 0.0), shadows=True) for k in range(n))
     scene = dataclasses.replace(base, lights=lights,
                                 render=RenderSettings(shadow_map_size=size))
     with pytest.raises(RasterlabError, match="GL_MAX_TEXTURE_SIZE"):

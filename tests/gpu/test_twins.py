@@ -7,8 +7,8 @@ attachment; the result is read back as float32 and compared with the twin evalua
 float64) on the very same float32 inputs.
 
 Tolerances (measured on Mesa llvmpipe, LLVM 15, moderngl 5.13):
-- lambert, shade, decode_normal: |gpu - cpu| <= 1e-6 + 4 eps32 |cpu| (float32 rounding);
-  worst measured 8.3e-8, 7.9e-8 and 3.0e-8.
+- lambert, decode_normal: |gpu - cpu| <= 1e-6 + 4 eps32 |cpu| (float32 rounding);
+  worst measured 8.3e-8 and 3.0e-8.
 - perturb_normal: PERTURB_TOL below; three normalize()s and a Gram-Schmidt step in float32
   on inputs kept away from degeneracy (t at least ~6 degrees off n, |m| >= 0.5).
 - nearest: the texel is exactly the twin's (compared as 8-bit values) away from texel
@@ -235,30 +235,6 @@ def test_lambert_normalized(ctx):
     # it is lambert of the normalized vector
     unit = n[1:] / np.linalg.norm(n[1:].astype(np.float64), axis=1, keepdims=True)
     np.testing.assert_allclose(cpu[1:], -np.sum(unit * ln[1:], axis=1), atol=1e-12)
-
-
-def test_shade(ctx):
-    g = rng()
-    n = SIDE * SIDE
-    base = with_edges(
-        [[0, 0, 0], [1, 1, 1], [0, 0.5, 1], [1, 0, 0.25]] * 8, g.uniform(0.0, 1.0, (n, 3))
-    )
-    # intensities below 0 and above 1, exactly 0 and 1, and ambient 0..1 (0 and 1 exactly)
-    i_edges = [-2.0, -1.0, -1e-7, 0.0, 1e-7, 0.5, 1.0, 1.0 + 1e-6, 1.5, 3.0] * 4
-    intensity = with_edges(i_edges, g.uniform(-1.5, 2.5, n))
-    ambient = with_edges(
-        [0.0, 1.0, 0.0, 1.0, 0.25, 0.0, 0.0, 1.0, 0.5, 1.0] * 4, g.uniform(0.0, 1.0, n)
-    )
-    ambient[::7] = 0.0
-    ambient[3::11] = 1.0
-    gpu = run_fragment(
-        ctx,
-        [pack(base, intensity), pack(ambient)],
-        "f_out = vec4(shade(in0.xyz, in0.w, in1.x), 1.0);",
-    )
-    cpu = twin(shading.shade, base, intensity, ambient)
-    float32_close(gpu.reshape(-1, 4)[:, :3], cpu, "shade")
-    assert np.all((gpu[..., :3] >= 0.0) & (gpu[..., :3] <= 1.0))
 
 
 def test_decode_normal(ctx):

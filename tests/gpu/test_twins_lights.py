@@ -158,13 +158,14 @@ def test_shade_lit(ctx):
                        "f_out = vec4(shade_lit(in0.xyz, in1.xyz, in2.xyz, in3.xyz), 1.0);")
     cpu = twin(shading.shade_lit, base, diffuse, specular, ambient)
     float32_close(gpu.reshape(-1, 4)[:, :3], cpu, "shade_lit")
-    # one white light, ks = 0, Ka = 1: shade()'s number, bit for bit
+    # one white light, ks = 0, Ka = 1: section 4's clamp(base (clamp(I, 0, 1) + ambient),
+    # 0, 1), bit for bit
     i = diffuse[:, 0].astype(np.float64)
     for k in range(0, N, 97):
         a = float(ambient[k, 0])
         d = min(max(float(i[k]), 0.0), 1.0)
-        old = shading.shade(tuple(map(float, base[k])), float(i[k]), a)
+        section4 = tuple(min(max(float(b) * (d + a), 0.0), 1.0) for b in base[k])
         new = shading.shade_lit(tuple(map(float, base[k])), (d, d, d), (0.0, 0.0, 0.0),
                                 (a, a, a))
-        assert old == new
+        assert section4 == new
     assert EPS32 > 0

@@ -104,7 +104,7 @@ def pixel_scene(pixels: np.ndarray, tris: np.ndarray, cull: str, w: int = W,
     matters here is coverage; the colors are whatever flat lighting gives)."""
     mesh = shapes.pixel_plane_mesh(np.asarray(pixels, np.float64), np.asarray(tris, np.int32),
                                    w, h)
-    return Scene(Image(w, h, (0, 0, 0)), pixel_camera(w, h), Light((0.0, 0.0, -1.0), 1.0),
+    return Scene(Image(w, h, (0, 0, 0)), pixel_camera(w, h), (Light((0.0, 0.0, -1.0), 1.0),),
                  RenderSettings(cull=cull), (SceneObject(mesh=mesh, shading="flat"),))
 
 
@@ -115,7 +115,7 @@ PERSPECTIVE = Camera(eye=(0.0, 0.0, 3.0), target=(0.0, 0.0, 0.0), up=(0.0, 1.0, 
 def soup_scene(corners: np.ndarray, cull: str, shading: str = "flat", w: int = W,
                h: int = H) -> Scene:
     mesh = _tri_mesh(np.asarray(corners, np.float64))
-    return Scene(Image(w, h, (0, 0, 0)), PERSPECTIVE, Light((-0.3, -0.4, -0.8), 0.2),
+    return Scene(Image(w, h, (0, 0, 0)), PERSPECTIVE, (Light((-0.3, -0.4, -0.8), 0.2),),
                  RenderSettings(cull=cull), (SceneObject(mesh=mesh, shading=shading),))
 
 

@@ -32,7 +32,7 @@ def test_course_scene_reads(tmp_path):
     assert s.render.conventions == "course" and s.render.mode == "wireframe"
     assert s.camera.projection == "scale" and s.camera.fov is None
     assert (s.camera.fx, s.camera.fy, s.camera.cx, s.camera.cy) == (100.0, 100.0, 50.0, 40.0)
-    assert s.render.cull == "none" and s.light.direction is None
+    assert s.render.cull == "none" and s.lights[0].direction is None
 
 
 def test_defaults_stay_opengl(tmp_path):

@@ -18,7 +18,6 @@ from rasterlab.scene import (
     Camera,
     Image,
     Light,
-    LightSource,
     RenderSettings,
     Scene,
     SceneObject,
@@ -52,10 +51,10 @@ specular = 0.25
 shininess = 8
 """))
     assert len(s.lights) == 2
-    assert s.lights[0] == LightSource(direction=(0.0, -1.0, 0.0), color=(255, 128, 0),
-                                      intensity=0.5)
+    assert s.lights[0] == Light(direction=(0.0, -1.0, 0.0), color=(255, 128, 0),
+                                intensity=0.5, ambient=0.1)
     assert s.lights[1].type == "point" and s.lights[1].position == (1.0, 2.0, 3.0)
-    assert s.light.ambient == pytest.approx(0.15)
+    assert s.ambient == pytest.approx(0.15)
     o = s.objects[0]
     assert o.specular == (0.25, 0.25, 0.25) and o.shininess == 8.0
     prep = prepare_scene(s)
@@ -65,7 +64,7 @@ shininess = 8
 def test_single_light_table_stays_todays(tmp_path):
     s = load_scene(write(tmp_path, "[light]\ndirection = [0, 0, -1]\nambient = 0.2\n"
                                    "[[object]]\nmesh = \"m.obj\"\n"))
-    assert s.lights == () and s.light == Light((0.0, 0.0, -1.0), 0.2)
+    assert s.lights == (Light((0.0, 0.0, -1.0), 0.2),) and s.ambient == 0.2
     s = load_scene(write(tmp_path, "[light]\ntype = \"point\"\nposition = [0, 0, 2]\n"
                                    "[[object]]\nmesh = \"m.obj\"\n"))
     assert len(s.lights) == 1 and s.lights[0].type == "point"
@@ -119,7 +118,7 @@ def test_mtl_ks_ns_ka_map_ks(tmp_path):
     m = load_obj(tmp_path / "m.obj").materials[0]
     assert m.ks == (0.5, 0.25, 0.0) and m.ns == 64.0 and m.ka == (0.2, 0.2, 0.2)
     assert m.map_ks == (tmp_path / "s.png").resolve()
-    scene = Scene(Image(8, 8), Camera(), Light(), RenderSettings(),
+    scene = Scene(Image(8, 8), Camera(), (Light(),), RenderSettings(),
                   (SceneObject(mesh=tmp_path / "m.obj"),))
     o = prepare_scene(scene).objects[0]
     np.testing.assert_allclose(o.specular, [0.5, 0.25, 0.0])
@@ -144,7 +143,7 @@ def test_mtl_bad_ns_is_an_error_with_its_line(tmp_path):
 
 def _sphere_scene(**obj):
     return Scene(Image(96, 96, (0, 0, 0)), Camera(eye=(0.0, 0.0, 3.0), near=1.0, far=5.0),
-                 Light((0.0, 0.0, -1.0), 0.0), RenderSettings(),
+                 (Light((0.0, 0.0, -1.0)),), RenderSettings(),
                  (SceneObject(mesh=shapes.uv_sphere(64, 128), shading="phong", **obj),))
 
 
@@ -169,7 +168,7 @@ def test_blinn_and_phong_differ_only_in_the_highlight():
 
 
 def test_point_light_falls_off_with_attenuation():
-    near = LightSource(type="point", position=(0.0, 0.0, 2.0), attenuation=(1.0, 0.0, 1.0))
+    near = Light(type="point", position=(0.0, 0.0, 2.0), attenuation=(1.0, 0.0, 1.0))
     far = dataclasses.replace(near, position=(0.0, 0.0, 4.0))
     a = render(dataclasses.replace(_sphere_scene(), lights=(near,))).color
     b = render(dataclasses.replace(_sphere_scene(), lights=(far,))).color
@@ -179,8 +178,8 @@ def test_point_light_falls_off_with_attenuation():
 
 
 def test_two_lights_add_and_colors_multiply():
-    red = LightSource(direction=(0.0, 0.0, -1.0), color=(255, 0, 0), intensity=0.5)
-    blue = LightSource(direction=(0.0, 0.0, -1.0), color=(0, 0, 255), intensity=0.25)
+    red = Light(direction=(0.0, 0.0, -1.0), color=(255, 0, 0), intensity=0.5)
+    blue = Light(direction=(0.0, 0.0, -1.0), color=(0, 0, 255), intensity=0.25)
     c = render(dataclasses.replace(_sphere_scene(), lights=(red, blue))).color[48, 48]
     assert abs(int(c[0]) - 128) <= 1 and c[1] == 0 and abs(int(c[2]) - 64) <= 1
 
@@ -189,7 +188,7 @@ def test_one_white_light_is_todays_image_byte_for_byte():
     s = _sphere_scene()
     assert np.array_equal(
         render(s).color,
-        render(dataclasses.replace(s, lights=(LightSource(direction=(0.0, 0.0, -1.0)),))).color)
+        render(dataclasses.replace(s, lights=(Light(direction=(0.0, 0.0, -1.0)),))).color)
 
 
 @pytest.mark.parametrize("scale", [(-1.0, 1.0, 1.0), (1.0, -1.0, 1.0), (-1.0, -1.0, -1.0)])
@@ -219,9 +218,9 @@ def test_overrides_specular_and_light():
     s = apply_overrides(_sphere_scene(), specular=(0.5, 12.0))
     assert s.objects[0].specular == (0.5, 0.5, 0.5) and s.objects[0].shininess == 12.0
     two = dataclasses.replace(s, lights=(
-        LightSource(type="point", position=(0.0, 0.0, 2.0)), LightSource(color=(9, 9, 9))))
+        Light(type="point", position=(0.0, 0.0, 2.0)), Light(color=(9, 9, 9))))
     moved = apply_overrides(two, light=(1.0, 0.0, 0.0))
-    assert moved.lights[0] == LightSource(direction=(1.0, 0.0, 0.0))
+    assert moved.lights[0] == Light(direction=(1.0, 0.0, 0.0))
     assert moved.lights[1] == two.lights[1]
     with pytest.raises(RasterlabError, match="--specular"):
         apply_overrides(_sphere_scene(), specular=(2.0, None))
@@ -246,9 +245,21 @@ def test_a_colored_light_colors_its_highlight(shading):
     scene = _sphere_scene(specular=(0.5, 0.5, 0.5), shininess=6.0)
     scene = dataclasses.replace(
         scene, objects=tuple(dataclasses.replace(o, shading=shading) for o in scene.objects),
-        lights=(LightSource(direction=(-0.3, -0.2, -0.93), color=(140, 84, 42)),))
+        lights=(Light(direction=(-0.3, -0.2, -0.93), color=(140, 84, 42)),))
     c = render(scene).color.astype(float)
     lit = c[..., 0] > 40
     assert lit.sum() > 500 and c[..., 0].max() < 255  # not saturated
     np.testing.assert_allclose(c[lit, 1], c[lit, 0] * 0.6, atol=1.0)
     np.testing.assert_allclose(c[lit, 2], c[lit, 0] * 0.3, atol=1.0)
+
+
+def test_a_scene_has_one_to_eight_lights_and_their_ambient_adds_up():
+    s = Scene(lights=[Light(ambient=0.25), Light(type="point", ambient=0.5)])
+    assert isinstance(s.lights, tuple) and s.ambient == 0.75
+    assert Scene().lights == (Light(),) and Scene().ambient == 0.0
+    with pytest.raises(RasterlabError, match="1 to 8 lights"):
+        Scene(lights=())
+    with pytest.raises(RasterlabError, match="1 to 8 lights"):
+        Scene(lights=(Light(),) * 9)
+    with pytest.raises(RasterlabError, match="tuple of Light"):
+        Scene(lights=Light())

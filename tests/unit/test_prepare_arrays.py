@@ -129,7 +129,8 @@ def test_prepared_arrays_are_the_float32_of_the_plain_float64_arrays(nv: int):
     objs = (SceneObject(mesh=mesh, normals="file", rotate=(10.0, 20.0, 30.0)),
             SceneObject(mesh=mesh, normals="average", scale=(-1.0, 2.0, 1.0)),
             SceneObject(mesh=shapes.grid_plane(3, 2), translate=(0.0, 0.0, -1.0)))
-    base = Scene(Image(32, 32), Camera(eye=(0.0, 0.0, 5.0)), Light(), RenderSettings(), objs)
+    base = Scene(Image(32, 32), Camera(eye=(0.0, 0.0, 5.0)), (Light(),), RenderSettings(),
+                 objs)
     for scene in (base, replace(base, objects=objs[1:2])):
         prep = prepare_scene(scene)
         plain = [_plain_object_arrays(o, o.mesh) for o in scene.objects]

@@ -128,7 +128,7 @@ def test_full_scene_round_trips(folder: Path) -> None:
         near=0.5,
         far=50.0,
     )
-    assert scene.light == Light(direction=(0.0, -1.0, -1.0), ambient=0.25)
+    assert scene.lights == (Light(direction=(0.0, -1.0, -1.0), ambient=0.25),)
     assert scene.render == RenderSettings("affine", "bilinear", "clamp", "none")
     assert len(scene.objects) == 2
     a, b = scene.objects
@@ -149,7 +149,7 @@ def test_full_scene_round_trips(folder: Path) -> None:
 
 def test_values_are_python_numbers(folder: Path) -> None:
     scene = load_text(folder, FULL)
-    for value in (*scene.camera.eye, scene.camera.fov, scene.camera.near, scene.light.ambient):
+    for value in (*scene.camera.eye, scene.camera.fov, scene.camera.near, scene.ambient):
         assert type(value) is float
     for value in (*scene.image.background, *scene.objects[0].color, scene.image.width):
         assert type(value) is int
@@ -173,7 +173,7 @@ def test_defaults_when_tables_missing(folder: Path) -> None:
     assert scene.image == Image(800, 600, (0, 0, 0))
     assert scene.camera == Camera()
     assert scene.camera.fov == 45.0 and scene.camera.eye == (0.0, 0.0, 3.0)
-    assert scene.light.direction is None and scene.light.ambient == 0.0
+    assert scene.lights == (Light(),) and scene.ambient == 0.0
     assert scene.render == RenderSettings("perspective", "nearest", "repeat", "back")
     (obj,) = scene.objects
     assert obj == SceneObject(mesh=(folder / "models" / "thing.obj").resolve())
@@ -508,7 +508,7 @@ def test_bare_obj_default_scene(tmp_path: Path) -> None:
     scene = load_scene(path)
     assert scene.source == path.resolve()
     assert scene.image == Image()
-    assert scene.light == Light(direction=None, ambient=0.0)
+    assert scene.lights == (Light(direction=None, ambient=0.0),)
     assert scene.render == RenderSettings()
     (obj,) = scene.objects
     assert obj.mesh == path.resolve()
@@ -559,7 +559,7 @@ def test_overrides_replace_every_object(folder: Path, monkeypatch: pytest.Monkey
     assert out.objects[1].scale == (1.0, 2.0, 3.0)
     assert (out.image.width, out.image.height, out.image.background) == (64, 32, (10, 20, 30))
     assert out.render == RenderSettings("perspective", "nearest", "repeat", "back")
-    assert out.light == Light(direction=(1.0, 0.0, 0.0), ambient=0.25)
+    assert out.lights == (Light(direction=(1.0, 0.0, 0.0), ambient=0.25),)
     assert out.camera == scene.camera  # a scene file's camera is not re-framed
     assert scene.objects[0].shading == "gouraud"  # the input is unchanged
 

@@ -18,7 +18,6 @@ from rasterlab.scene import (
     Camera,
     Image,
     Light,
-    LightSource,
     RenderSettings,
     Scene,
     SceneObject,
@@ -48,9 +47,9 @@ def _sphere_over_floor(shading="phong", size=512, light=DOWN, shadows=True, w=16
                         color=(220, 200, 170), rotate=(-90.0, 0.0, 0.0),
                         translate=(0.0, -1.5, 0.0)))
     cam = Camera(eye=(0.0, 3.0, 4.2), target=(0.0, -0.7, 0.0), fov=45.0, near=1.0, far=12.0)
-    return Scene(Image(w, h, (0, 0, 0)), cam, Light(light, 0.25),
-                 RenderSettings(shadow_map_size=size), objs,
-                 lights=(LightSource(direction=light, shadows=shadows),))
+    return Scene(Image(w, h, (0, 0, 0)), cam,
+                 (Light(direction=light, ambient=0.25, shadows=shadows),),
+                 RenderSettings(shadow_map_size=size), objs)
 
 
 def test_matrices_fit_the_scene():
@@ -120,7 +119,7 @@ def test_shadow_under_the_sphere(shading_mode):
     only) and the floor away from it keeps its lit color; the lit cap of the sphere is
     what it is without shadows (no self-shadowing acne)."""
     scene = _sphere_over_floor(shading_mode, floor_shading=shading_mode)
-    lit = render(dataclasses.replace(scene, lights=(LightSource(direction=DOWN),)))
+    lit = render(dataclasses.replace(scene, lights=(Light(direction=DOWN, ambient=0.25),)))
     shadowed = render(scene)
     floor = np.round(np.array([220, 200, 170]) * 0.25)
     # the floor point straight below the sphere: the image's column 80, the lowest
@@ -141,10 +140,9 @@ def test_headlight_shadows_hide_behind_their_casters():
     one without shadows, except where the bias cap allows self-shadowing (grazing
     faces, whose diffuse term is below 0.1)."""
     scene = _sphere_over_floor(light=None)
-    scene = dataclasses.replace(scene, lights=(LightSource(direction=None, shadows=True),),
-                                light=Light(None, 0.25))
+    scene = dataclasses.replace(scene, lights=(Light(None, 0.25, shadows=True),))
     a = render(scene).color.astype(int)
-    b = render(dataclasses.replace(scene, lights=(LightSource(),))).color.astype(int)
+    b = render(dataclasses.replace(scene, lights=(Light(None, 0.25),))).color.astype(int)
     diff = np.abs(a - b).max(axis=-1)
     assert (diff > 0).mean() < 0.005 and diff.max() <= 26
 
