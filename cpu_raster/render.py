@@ -129,31 +129,14 @@ def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
     return Frame(color=color, depth=depth, coverage=cover)
 
 
-def _vertices_match(prep: Prepared, samples: int = 257) -> bool:
-    """Whether ``prep.positions[prep.corner_index]`` are ``prep.world``, checked on up to
-    ``samples`` triangles spread over all of them: a copy of a Prepared whose ``world`` was
-    replaced alone is then drawn from ``world`` (a cheap check, not a proof)."""
-    if prep.positions is None or prep.corner_index is None:
-        return False
-    f = len(prep.world)
-    if len(prep.corner_index) != f:
-        return False
-    k = np.unique(np.linspace(0, f - 1, min(f, samples)).astype(np.int64))
-    idx = prep.corner_index[k]
-    if idx.size and (idx.min() < 0 or idx.max() >= len(prep.positions)):
-        return False
-    return bool(np.array_equal(prep.positions[idx], prep.world[k]))
-
-
 def draw(prep: Prepared, *, nbands: int | None = None) -> Frame:
     """Rasterize and shade prepared arrays, on :func:`~cpu_raster.threads.thread_count`
     threads (made once for the draw). ``nbands`` (default: a few per thread) changes only
     how the work is split, never the bytes."""
     w, h = prep.width, prep.height
-    corners = prep.corner_index if _vertices_match(prep) else None
     world = _read_only(prep.world)
     positions = None if prep.positions is None else _read_only(prep.positions)
-    corners = None if corners is None else _read_only(corners)
+    corners = None if prep.corner_index is None else _read_only(prep.corner_index)
     with Workers() as workers:
         maps = shadow_maps(prep, world, positions, corners, workers=workers)
         setup = setup_triangles(world, _read_only(prep.view_proj), w, h, prep.cull == Cull.BACK,

@@ -8,6 +8,7 @@ order on both backends).
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import threading
 import warnings
@@ -27,6 +28,19 @@ from rasterlab.mesh import Mesh
 from rasterlab.scene import Light, Scene, SceneObject
 from rasterlab.shadow import shadow_matrices
 from rasterlab.transform import look_at, model_matrix, normal_matrix, projection, view_direction
+
+
+def _read_only_fields(obj: object) -> None:
+    """Make every numpy array field of the frozen dataclass ``obj`` read-only: a read-only
+    view (no copy) in place of each writeable one. Called by :class:`Prepared` and
+    :class:`PreparedObject` on construction (``dataclasses.replace`` included), so no field
+    can be missed and no caller can change what a cached scene hands to the next one."""
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        if isinstance(value, np.ndarray) and value.flags.writeable:
+            view = value.view()
+            view.flags.writeable = False
+            object.__setattr__(obj, f.name, view)
 
 
 @dataclass(frozen=True, eq=False)
@@ -61,6 +75,9 @@ class PreparedObject:
         default_factory=lambda: np.ones(3, np.float32))
     mirrored: bool = False
 
+    def __post_init__(self) -> None:
+        _read_only_fields(self)
+
 
 @dataclass(frozen=True, eq=False)
 class Prepared:
@@ -84,8 +101,10 @@ class Prepared:
     positions, corner_index: (V, 3) float32 world vertex positions and (F, 3) int32 the
                    vertex of each corner, world == positions[corner_index] (the CPU's
                    setup does each shared vertex's work once); None when not known.
-                   A copy with other ``world`` corners should replace these too or set
-                   them to None (``render.draw`` checks a sample and falls back to world)
+                   A copy with other corners is made by :meth:`with_world`, which drops
+                   them; the backends trust them wherever they are set.
+
+    Every array field is read-only (a read-only view where it was given writeable).
     """
 
     width: int
@@ -114,6 +133,24 @@ class Prepared:
     specular_model: Specular = Specular.BLINN
     shadow_map_size: int = 2048
     shadow_view_proj: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        _read_only_fields(self)
+        if (self.positions is None) != (self.corner_index is None):
+            raise ValueError("Prepared: positions and corner_index go together (both or None)")
+        if self.corner_index is not None and self.corner_index.shape != (len(self.world), 3):
+            raise ValueError(f"Prepared: corner_index {self.corner_index.shape} does not match "
+                             f"world {self.world.shape} (a copy with other corners: with_world)")
+
+    def with_world(self, world: np.ndarray) -> Prepared:
+        """This scene with other world-space corners ``world`` (F, 3, 3) float32 (the same
+        F and order: every other array still describes triangle f); the vertex sharing
+        (``positions``, ``corner_index``) is dropped, so each corner is set up from
+        ``world`` itself."""
+        world = np.ascontiguousarray(world, np.float32)
+        if world.shape != self.world.shape:
+            raise ValueError(f"with_world: expected {self.world.shape}, got {world.shape}")
+        return dataclasses.replace(self, world=world, positions=None, corner_index=None)
 
 
 # The columns of a light row (Prepared.lights): type (a LightType), unit direction of
@@ -358,19 +395,8 @@ def prepare_scene(scene: Scene) -> Prepared:
     deps: list = []
     prepared = _prepare_scene(scene, deps)
     if from_files and cache.enabled():
-        _freeze(prepared)
-        cache.put_prepared(scene, tuple(deps), prepared)
+        cache.put_prepared(scene, tuple(deps), prepared)  # its arrays are read-only
     return prepared
-
-
-def _freeze(p: Prepared) -> None:
-    for a in (p.view, p.proj, p.view_proj, p.lights, p.eye, p.world, p.normals, p.face_normals,
-              p.uvs, p.tangents, p.tri_object, p.positions, p.corner_index,
-              p.shadow_view_proj):
-        if isinstance(a, np.ndarray):
-            a.setflags(write=False)
-    for o in p.objects:
-        o.color.setflags(write=False)
 
 
 def _prepare_scene(scene: Scene, deps: list) -> Prepared:
@@ -391,6 +417,7 @@ def _prepare_scene(scene: Scene, deps: list) -> Prepared:
         key = (Path(path), what)
         if key not in images:
             images[key] = cache.load_image(path, what, load_texture)
+            images[key].setflags(write=False)  # ours; shared by the objects that name it
             deps.append((lambda p=path, w=what: cache.load_image(p, w, load_texture),
                          images[key]))
         return images[key]

@@ -161,4 +161,31 @@ def test_prepared_scene_not_kept_for_in_memory_meshes_or_when_off(tmp_path, monk
     assert prepare_scene(in_memory) is not prepare_scene(in_memory)  # its arrays may change
     monkeypatch.setenv("RASTERLAB_CACHE", "0")
     a = prepare_scene(scene)
-    assert prepare_scene(scene) is not a and a.world.flags.writeable
+    assert prepare_scene(scene) is not a
+
+
+def test_every_prepared_array_is_read_only(tmp_path):
+    """Every numpy array of a Prepared and of its objects, cached or not, given writeable
+    or not, is read-only; the caller's own arrays keep their flags."""
+    import dataclasses
+
+    from rasterlab.prepare import Prepared, PreparedObject, prepare_scene
+
+    scene, _ = _textured_scene(tmp_path)
+    prep = prepare_scene(scene)
+    mine = np.zeros_like(prep.world)
+    colour = np.ones(3, np.float32)
+    copy = dataclasses.replace(prep, world=mine, objects=(
+        dataclasses.replace(prep.objects[0], color=colour),))
+    assert mine.flags.writeable and colour.flags.writeable
+    n = 0
+    for p, cls in ((prep, Prepared), (copy, Prepared), *((o, PreparedObject)
+                                                          for o in copy.objects)):
+        for f in dataclasses.fields(cls):
+            value = getattr(p, f.name)
+            if isinstance(value, np.ndarray):
+                n += 1
+                assert not value.flags.writeable, f.name
+    assert n >= 2 * 12 + 4
+    with pytest.raises(ValueError):
+        copy.world[0, 0, 0] = 1.0

@@ -225,10 +225,9 @@ def test_setup_from_shared_vertices_is_the_setup_from_corners(busy_prepared, cul
                                       err_msg=name)
 
 
-def test_a_copy_with_other_corners_alone_is_drawn_from_its_corners(busy_prepared):
-    """A Prepared whose ``world`` was replaced without ``positions`` / ``corner_index``
-    (another triangle count, or the same count moved) is drawn from ``world``, not from
-    the stale vertices."""
+def test_a_copy_with_other_corners_is_drawn_from_its_corners(busy_prepared):
+    """``with_world`` makes a Prepared of the same triangles moved, drawn from its new
+    corners; a copy whose corner_index does not fit its corners cannot be made."""
     import dataclasses
 
     from tests.helpers import subset
@@ -236,14 +235,19 @@ def test_a_copy_with_other_corners_alone_is_drawn_from_its_corners(busy_prepared
     prep = busy_prepared
     keep = np.arange(0, len(prep.world), 2)
     proper = subset(prep, keep)
-    ref = draw(proper).color
-    stale = dataclasses.replace(proper, corner_index=prep.corner_index)  # other length
-    np.testing.assert_array_equal(draw(stale).color, ref)
-    # the same length, other vertices: the corners of every other triangle, moved
-    moved = dataclasses.replace(prep, world=prep.world + np.float32(0.25))
-    ref_moved = draw(dataclasses.replace(moved, positions=None, corner_index=None)).color
+    with pytest.raises(ValueError, match="with_world"):
+        dataclasses.replace(proper, corner_index=prep.corner_index)  # other length
+    with pytest.raises(ValueError, match="together"):
+        dataclasses.replace(proper, positions=None)
+    moved = prep.with_world(prep.world + np.float32(0.25))
+    assert moved.positions is None and moved.corner_index is None
+    assert moved.objects is prep.objects and moved.normals is prep.normals
+    ref_moved = draw(dataclasses.replace(moved, world=np.ascontiguousarray(
+        prep.positions[prep.corner_index] + np.float32(0.25)))).color
     np.testing.assert_array_equal(draw(moved).color, ref_moved)
     assert not np.array_equal(ref_moved, draw(prep).color)
+    with pytest.raises(ValueError, match="expected"):
+        prep.with_world(prep.world[:3])
 
 
 def test_workers_are_reused_across_stages(monkeypatch):
