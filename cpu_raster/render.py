@@ -24,8 +24,9 @@ from cpu_raster.shadow import shadow_maps
 from cpu_raster.threads import Workers
 from rasterlab.enums import Cull, Filter, Interpolation, Shading
 from rasterlab.frame import Frame
+from rasterlab.limits import MAX_SHADOWS
 from rasterlab.prepare import Prepared, prepare_scene, shadow_owners
-from rasterlab.scene import MAX_SHADOWS, Scene
+from rasterlab.scene import Scene
 from rasterlab.shadow import texel_depth
 
 

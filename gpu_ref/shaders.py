@@ -14,8 +14,8 @@ from pathlib import Path
 
 from rasterlab.enums import Interpolation, Shading, glsl_defines
 from rasterlab.errors import RasterlabError
+from rasterlab.limits import MAX_LIGHTS, MAX_SHADOWS
 from rasterlab.paths import shaders_dir
-from rasterlab.scene import MAX_LIGHTS, MAX_SHADOWS
 from rasterlab.shadow import glsl_defines as shadow_defines
 
 LIBRARY = "lighting.glsl"

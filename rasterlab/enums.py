@@ -63,8 +63,30 @@ class LightType(IntEnum):
     POINT = 1  # position, attenuation 1 / (c + l d + q d^2)
 
 
+class Mode(IntEnum):
+    """What is drawn of each triangle (``[render] mode``; the last two: course only)."""
+
+    FILL = 0
+    WIREFRAME = 1  # lab 1: the edges, Bresenham lines
+    POINTS = 2  # the pixel of every vertex
+
+
+class Conventions(IntEnum):
+    """Whose conventions a scene follows (``[render] conventions``)."""
+
+    OPENGL = 0  # docs/contract.md §3-4
+    COURSE = 1  # the labs' own (§7)
+
+
+class Projection(IntEnum):
+    """The course camera's projection (``[camera] projection``)."""
+
+    PERSPECTIVE = 0  # u = fx x / z + cx
+    SCALE = 1  # lab 1: u = fx x + cx, no division
+
+
 ENUMS: tuple[type[IntEnum], ...] = (Shading, Interpolation, Filter, Wrap, Cull, Specular,
-                                    LightType)
+                                    LightType, Mode, Conventions, Projection)
 
 
 def choices(enum: type[IntEnum]) -> tuple[str, ...]:

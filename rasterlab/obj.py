@@ -85,6 +85,7 @@ from pathlib import Path
 import numpy as np
 
 from rasterlab.errors import RasterlabError
+from rasterlab.limits import MAX_COORDINATE, MAX_SHININESS
 from rasterlab.mesh import Mesh
 
 
@@ -105,9 +106,6 @@ class Material:
 # ------------------------------------------------------------------------------------------
 # Public entry points
 # ------------------------------------------------------------------------------------------
-
-#: Largest coordinate magnitude accepted in ``v`` / ``vt`` / ``vn`` lines.
-MAX_COORDINATE = 1e30
 
 
 #: The parsers ``load_obj`` and ``parse_obj_text`` may use (``parser=``): "general" reads
@@ -571,9 +569,10 @@ def _parse_mtl(text: str, source: Path, warn: list[str]) -> dict[str, Material]:
             if len(toks) != 1 or not _FLOAT_RE.fullmatch(toks[0]):
                 raise RasterlabError(f"'Ns' needs one number, got {rest!r}", source, lineno)
             ns = float(toks[0])
-            if not 0.0 <= ns <= 10000.0:
-                warn.append(f"{source}:{lineno}: 'Ns {toks[0]}' outside 0..10000, clamped")
-            extra["ns"] = min(max(ns, 0.0), 10000.0)
+            if not 0.0 <= ns <= MAX_SHININESS:
+                warn.append(f"{source}:{lineno}: 'Ns {toks[0]}' outside "
+                            f"0..{MAX_SHININESS:g}, clamped")
+            extra["ns"] = min(max(ns, 0.0), MAX_SHININESS)
         elif kw == "map_ks":
             if name is None:
                 warn.append(f"{source}:{lineno}: 'map_Ks' before any 'newmtl' ignored")

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rasterlab.scene import MAX_SHADOWS
+from rasterlab.limits import MAX_SHADOWS
 from rasterlab.transform import look_at
 
 SHADOW_BIAS_CONSTANT = 1.0  # texels

@@ -25,7 +25,7 @@ import pytest
 from cpu_raster import shading
 from gpu_ref.shaders import read_shader
 from rasterlab.enums import Wrap, glsl_defines, member
-from rasterlab.scene import MAX_LIGHTS
+from rasterlab.limits import MAX_LIGHTS
 from rasterlab.shadow import glsl_defines as shadow_defines
 
 SIDE = 64  # a SIDE x SIDE grid of cases per function

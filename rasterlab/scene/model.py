@@ -1,0 +1,143 @@
+"""The scene model: frozen dataclasses, the one description of a scene that every reader
+makes (the TOML reader :mod:`rasterlab.scene.reader`, the bare OBJ, the Python API) and
+both backends draw. The file format is docs/scene.md."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from rasterlab import enums
+from rasterlab.errors import RasterlabError
+from rasterlab.limits import MAX_LIGHTS
+from rasterlab.mesh import Mesh
+
+Vec3 = tuple[float, float, float]
+Color = tuple[int, int, int]
+
+# the choices of the scene file, declared once in rasterlab.enums: ("flat", "gouraud", ...)
+SHADINGS = enums.choices(enums.Shading)
+NORMALS = ("auto", "file", "average")
+INTERPOLATIONS = enums.choices(enums.Interpolation)
+FILTERS = enums.choices(enums.Filter)
+WRAPS = enums.choices(enums.Wrap)
+CULLS = enums.choices(enums.Cull)
+SPECULARS = enums.choices(enums.Specular)
+LIGHT_TYPES = enums.choices(enums.LightType)
+CONVENTIONS = enums.choices(enums.Conventions)  # docs/contract.md §7 (rasterlab/course.py)
+MODES = enums.choices(enums.Mode)
+PROJECTIONS = enums.choices(enums.Projection)
+
+
+@dataclass(frozen=True)
+class Image:
+    """Output size in pixels and the background color (RGB 0..255)."""
+
+    width: int = 800
+    height: int = 600
+    background: Color = (0, 0, 0)
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A look-at pinhole camera: either ``fov`` (vertical, degrees) or intrinsics fx, fy, cx, cy
+    in pixels (cx, cy from the top-left corner). Exactly one of the two is set."""
+
+    eye: Vec3 = (0.0, 0.0, 3.0)
+    target: Vec3 = (0.0, 0.0, 0.0)
+    up: Vec3 = (0.0, 1.0, 0.0)
+    fov: float | None = 45.0
+    fx: float | None = None
+    fy: float | None = None
+    cx: float | None = None
+    cy: float | None = None
+    near: float = 0.1
+    far: float = 100.0
+    projection: str = "perspective"  # course only: "perspective" (u = fx x/z + cx) | "scale"
+
+
+@dataclass(frozen=True)
+class Light:
+    """One light (docs/contract.md §8): a ``[light]`` table or one of the ``[[light]]``.
+
+    Directional: ``direction`` is where light travels (world space; under the course
+    conventions the labs' l in camera space), None = the headlight (the camera's viewing
+    direction; the labs' [0, 0, 1]). Point: ``position`` (world space) and ``attenuation``
+    (c, l, q): radiance / (c + l d + q d^2) at distance d. ``color`` RGB 0..255 times
+    ``intensity`` is the radiance; ``shadows``: a directional light casts shadows (a shadow
+    map). ``ambient`` 0..1 is this light's share of the scene's ambient term
+    (:attr:`Scene.ambient`, their sum). ``direction`` and ``ambient`` come first, so
+    ``Light((0, 0, -1), 0.1)`` is a directional light with ambient 0.1."""
+
+    direction: Vec3 | None = None
+    ambient: float = 0.0
+    type: str = "directional"
+    position: Vec3 = (0.0, 0.0, 0.0)
+    color: Color = (255, 255, 255)
+    intensity: float = 1.0
+    attenuation: Vec3 = (1.0, 0.0, 0.0)
+    shadows: bool = False
+
+
+#: The name ``[[light]]`` code used for :class:`Light`: the same class.
+LightSource = Light
+
+@dataclass(frozen=True)
+class RenderSettings:
+    interpolation: str = "perspective"
+    filter: str = "nearest"
+    wrap: str = "repeat"
+    cull: str = "back"
+    mode: str = "fill"  # "fill" | "wireframe" | "points" (the last two: course only)
+    conventions: str = "opengl"  # "opengl" (docs/contract.md §3-4) | "course" (§7)
+    specular: str = "blinn"  # the highlight model: "blinn" | "phong"
+    shadow_map_size: int = 2048  # texels per side of each shadow map
+
+
+@dataclass(frozen=True)
+class SceneObject:
+    """One ``[[object]]``: a mesh file and how to draw it. Paths are absolute."""
+
+    mesh: Path | Mesh  # a file (as loaded from a scene) or an in-memory Mesh (Python API)
+    shading: str = "phong"
+    normals: str = "auto"
+    texture: Path | None = None  # None: the MTL's map_Kd if any, else plain color
+    use_mtl_texture: bool = True  # False when the scene or CLI said texture = "none"
+    normal_map: Path | None = None
+    color: Color = (255, 255, 255)
+    translate: Vec3 = (0.0, 0.0, 0.0)
+    rotate: Vec3 = (0.0, 0.0, 0.0)
+    quaternion: tuple[float, float, float, float] | None = None  # [w, x, y, z]; replaces rotate
+    scale: Vec3 = (1.0, 1.0, 1.0)
+    specular: Vec3 | None = None  # ks per channel 0..1; None: the MTL's Ks, else 0
+    shininess: float | None = None  # Ns; None: the MTL's Ns, else 32
+    specular_map: Path | None = None  # None: the MTL's map_Ks if any
+    use_mtl_specular_map: bool = True  # False when the scene said specular_map = "none"
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A scene: the image, the camera, 1 to MAX_LIGHTS lights (default: one white
+    headlight), the render settings and the objects drawn into one z-buffer. Lists given
+    for ``lights`` or ``objects`` are stored as tuples."""
+
+    image: Image = Image()
+    camera: Camera = Camera()
+    lights: tuple[Light, ...] = (Light(),)
+    render: RenderSettings = RenderSettings()
+    objects: tuple[SceneObject, ...] = ()
+    source: Path | None = None  # the scene file (or OBJ) it was loaded from
+
+    def __post_init__(self) -> None:
+        lights = tuple(self.lights) if isinstance(self.lights, (list, tuple)) else None
+        if lights is None or not all(isinstance(x, Light) for x in lights):
+            raise RasterlabError(f"Scene lights must be a tuple of Light, got {self.lights!r}")
+        if not 1 <= len(lights) <= MAX_LIGHTS:
+            raise RasterlabError(f"Scene lights: 1 to {MAX_LIGHTS} lights, got {len(lights)}")
+        object.__setattr__(self, "lights", lights)
+        object.__setattr__(self, "objects", tuple(self.objects))
+
+    @property
+    def ambient(self) -> float:
+        """The ambient term: the sum of the lights' ``ambient`` (at most 1 in a file)."""
+        return float(sum(x.ambient for x in self.lights))
