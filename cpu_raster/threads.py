@@ -13,32 +13,12 @@ costs about 4 s more to compile, which the first render pays.
 from __future__ import annotations
 
 import itertools
-import os
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 
-from rasterlab.errors import RasterlabError
+from rasterlab.threads import THREADS_ENV, thread_count
 
-THREADS_ENV = "RASTERLAB_THREADS"
-
-
-def thread_count() -> int:
-    """How many threads the CPU backend uses: ``$RASTERLAB_THREADS`` if set (an integer
-    >= 1), else the number of CPUs this process may run on."""
-    value = os.environ.get(THREADS_ENV, "").strip()
-    if value:
-        try:
-            n = int(value)
-        except ValueError:
-            n = 0
-        if n < 1:
-            raise RasterlabError(f"{THREADS_ENV}={value!r} must be an integer >= 1")
-        return n
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # pragma: no cover - platforms without sched_getaffinity
-        return max(1, os.cpu_count() or 1)
-
+__all__ = ["THREADS_ENV", "Workers", "parts_for", "run_parts", "thread_count"]
 
 class Workers:
     """The threads of one draw: made once, used by every stage's :func:`run_parts` (a new

@@ -8,13 +8,14 @@ Corner arrays are "GL style": one entry per triangle corner, shape (F, 3, ...).
 
 from __future__ import annotations
 
-import os
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
+
+from rasterlab.threads import thread_count
 
 if TYPE_CHECKING:  # Material lives with the MTL reader, which imports this module
     from rasterlab.obj import Material
@@ -122,27 +123,15 @@ def _face_normals_columns(px: np.ndarray, py: np.ndarray, pz: np.ndarray,
     return out
 
 
-def default_threads() -> int:
-    """The threads numpy work is split over: ``$RASTERLAB_THREADS`` if a positive integer,
-    else the CPUs this process may run on."""
-    env = os.environ.get("RASTERLAB_THREADS", "")
-    if env.strip().isdigit() and int(env) > 0:
-        return int(env)
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # pragma: no cover - not Linux
-        return max(1, os.cpu_count() or 1)
-
-
 def face_normals_indexed(points: np.ndarray, faces: np.ndarray,
                          dtype: type = np.float64, threads: int | None = None) -> np.ndarray:
     """``face_normals(points[faces])`` as ``dtype``, computed by blocks of BLOCK triangles:
     the same arithmetic on the same values, row by row, so the same bits, without the
     (F, 3, 3) corners. points (P, 3) float, faces (F, 3) int -> (F, 3).
 
-    The blocks are shared among ``threads`` threads (default :func:`default_threads`;
-    numpy lets go of the GIL in its loops): each block's rows are its own, so any number
-    of threads gives the same bits."""
+    The blocks are shared among ``threads`` threads (default
+    :func:`rasterlab.threads.thread_count`; numpy lets go of the GIL in its loops): each
+    block's rows are its own, so any number of threads gives the same bits."""
     points = np.asarray(points, np.float64)
     px, py, pz = (np.ascontiguousarray(points[:, k]) for k in range(3))
     out = np.empty((len(faces), 3), dtype)
@@ -151,7 +140,7 @@ def face_normals_indexed(points: np.ndarray, faces: np.ndarray,
         out[s:s + BLOCK] = _face_normals_columns(px, py, pz, faces[s:s + BLOCK])
 
     starts = range(0, len(faces), BLOCK)
-    nthreads = min(threads or default_threads(), len(starts))
+    nthreads = min(threads or thread_count(), len(starts))
     if nthreads > 1:
         with ThreadPoolExecutor(nthreads) as pool:
             list(pool.map(block, starts))

@@ -35,13 +35,14 @@ This module imports numba at module level; the core imports it only inside
 
 from __future__ import annotations
 
-import os
 from concurrent.futures import ThreadPoolExecutor
 from typing import NamedTuple
 
 import numpy as np
 from numba import njit, types
 from numba.extending import intrinsic
+
+from rasterlab.threads import thread_count
 
 MAX_COORDINATE = 1e30
 _MAX_INDEX_DIGITS = 18
@@ -826,16 +827,6 @@ def _run_parts(nthreads: int, nparts: int, work) -> None:
             work(c)
 
 
-def _threads() -> int:
-    env = os.environ.get("RASTERLAB_THREADS", "")
-    if env.strip().isdigit() and int(env) > 0:
-        return int(env)
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # pragma: no cover - not Linux
-        return max(1, os.cpu_count() or 1)
-
-
 #: Below this many bytes a file is read in one piece on one thread (unless ``threads``
 #: is given), where starting threads costs more than it gains.
 SERIAL_BYTES = 1 << 20
@@ -869,7 +860,7 @@ def _pass_one(data, threads: int | None):
     if threads is None and len(data) < SERIAL_BYTES:
         nthreads, parts = 1, [(0, len(data))]
     else:
-        nthreads = threads or _threads()
+        nthreads = threads or thread_count()
         parts = _byte_chunks(data, 4 * nthreads)
     counts = np.zeros((len(parts) + 1, _NCOUNTS), np.int64)
     special = [False] * len(parts)

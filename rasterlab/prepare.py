@@ -27,6 +27,7 @@ from rasterlab.errors import RasterlabError
 from rasterlab.mesh import Mesh
 from rasterlab.scene import Light, Scene, SceneObject
 from rasterlab.shadow import shadow_matrices
+from rasterlab.threads import thread_count
 from rasterlab.transform import look_at, model_matrix, normal_matrix, projection, view_direction
 
 
@@ -314,7 +315,7 @@ def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str,
     # while this one gathers the corner arrays
     face_normals = _meanwhile(len(face_pos) >= BACKGROUND_FACES, meshlib.face_normals_indexed,
                               world_pos, face_pos, np.float32,
-                              max(1, meshlib.default_threads() - 1))
+                              max(1, thread_count() - 1))
     corners = meshlib.gather_rows(world_pos, mesh.face_pos)
     vertex_normals, normal_index = _vertex_normals(obj, mesh, model)
     normals = meshlib.gather_rows(vertex_normals, normal_index)

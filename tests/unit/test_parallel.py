@@ -149,6 +149,14 @@ def test_bad_thread_count_is_a_user_error(monkeypatch, value):
     monkeypatch.setenv(THREADS_ENV, value)
     with pytest.raises(RasterlabError, match=THREADS_ENV):
         thread_count()
+    # the core's numpy work and the OBJ fast path read the same variable the same way
+    from rasterlab import mesh as meshlib
+    from rasterlab import obj_fast
+
+    with pytest.raises(RasterlabError, match=THREADS_ENV):
+        meshlib.face_normals_indexed(np.zeros((3, 3)), np.zeros((1, 3), np.int64))
+    with pytest.raises(RasterlabError, match=THREADS_ENV):
+        obj_fast.scan_bytes(b"v 0 0 0\n" * (obj_fast.SERIAL_BYTES // 8 + 1) + b"f 1 1 1\n")
 
 
 def test_coplanar_tie_is_decided_by_submission_order(busy_prepared):
