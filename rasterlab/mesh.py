@@ -11,14 +11,11 @@ from __future__ import annotations
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
+from rasterlab.mtl import Material
 from rasterlab.threads import thread_count
-
-if TYPE_CHECKING:  # Material lives with the MTL reader, which imports this module
-    from rasterlab.obj import Material
 
 
 @dataclass(frozen=True, eq=False)

@@ -27,10 +27,8 @@ What is read
   elements further down the file. Polygons become fans (v0, vi, vi+1). An empty texture or
   normal field (``1/``, ``1//``, ``1/2/``) is read as absent.
 - ``mtllib`` (any number, anywhere in the file; the rest of the line is the file name, or,
-  when no file of that name exists, a list of names), ``usemtl`` (the rest of the line),
-  and in the MTL ``newmtl``, ``Kd`` and ``map_Kd`` (options such as ``-s 1 1 1`` before the
-  file name are skipped; the name is resolved relative to the MTL's folder and stored as an
-  absolute path). Other MTL statements are ignored silently.
+  when no file of that name exists, a list of names) and ``usemtl`` (the rest of the
+  line); the MTL files are read by :mod:`rasterlab.mtl` (which says what it reads).
 - ``o``, ``g``, ``s`` are ignored silently. Comments run from ``#`` to the end of the line.
   A line ending in ``\\`` continues on the next one. CRLF, CR, tabs, repeated spaces, a last
   line without a newline, UTF-8 with or without a BOM and UTF-16 / UTF-32 with a BOM (or
@@ -54,8 +52,7 @@ for any file contents.
 - A face where some vertices have a texture (or normal) index and others do not: error.
   Different faces may differ: a face without ``vt`` gets -1 in ``face_uv``.
 - A file with no faces (empty, only comments, only vertices): error "no faces".
-- In an MTL: malformed ``Kd`` numbers (or not 1 or 3 of them), ``newmtl`` or ``map_Kd``
-  without a name, undecodable bytes: error naming the MTL file and line. A missing or
+- In an MTL: the errors of :mod:`rasterlab.mtl`, naming the MTL file and line. A missing or
   unreadable-as-file (directory) MTL is only a warning.
 
 Warnings (kept in ``Mesh.warnings``, not raised or printed here; the CLI prints them):
@@ -74,10 +71,8 @@ face numbering.
 
 from __future__ import annotations
 
-import codecs
 import importlib.util
 import os
-import re
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -85,22 +80,22 @@ from pathlib import Path
 import numpy as np
 
 from rasterlab.errors import RasterlabError
-from rasterlab.limits import MAX_COORDINATE, MAX_SHININESS
+from rasterlab.limits import MAX_COORDINATE
 from rasterlab.mesh import Mesh
+from rasterlab.mtl import Material, parse_mtl
+from rasterlab.textfile import (
+    _FLOAT_RE,
+    _INT_RE,
+    _decode,
+    _existing,
+    _number_error,
+    _split_lines,
+    read_bytes,
+    read_text,
+)
 
-
-@dataclass(frozen=True)
-class Material:
-    """One ``newmtl`` block: diffuse color ``Kd`` (0..1 floats) and ``map_Kd`` (absolute path or None);
-    specular ``Ks``, ``Ns``, ``map_Ks`` and ambient ``Ka``, None where the block has none."""  # noqa: E501
-
-    name: str
-    kd: tuple[float, float, float] = (1.0, 1.0, 1.0)
-    map_kd: Path | None = None
-    ks: tuple[float, float, float] | None = None
-    ns: float | None = None
-    map_ks: Path | None = None
-    ka: tuple[float, float, float] | None = None
+__all__ = ["FAST_MIN_BYTES", "PARSERS", "Material", "Mesh", "load_obj", "load_obj_and_sources",
+           "parse_obj_bytes", "parse_obj_text", "read_bytes", "read_text"]
 
 
 # ------------------------------------------------------------------------------------------
@@ -185,128 +180,9 @@ def _fast_path_wanted(nbytes: int, parser: str) -> bool:
     return importlib.util.find_spec("numba") is not None
 
 
-def read_bytes(path: str | os.PathLike[str]) -> bytes:
-    """The bytes of a file; :class:`RasterlabError` for a missing file, a directory, an
-    unreadable file."""
-    p = Path(path)
-    try:
-        return p.read_bytes()
-    except FileNotFoundError:
-        raise RasterlabError("file not found", p) from None
-    except IsADirectoryError:
-        raise RasterlabError("is a directory, not a file", p) from None
-    except OSError as e:
-        raise RasterlabError(f"cannot read file: {e.strerror or e}", p) from None
-    except ValueError as e:  # e.g. an embedded NUL in the file name
-        raise RasterlabError(f"invalid file name: {e}", p) from None
-
-
-def read_text(path: str | os.PathLike[str]) -> str:
-    """Read a text file as OBJ / MTL files are read: UTF-8 (BOM optional), or UTF-16 /
-    UTF-32 with a BOM, or UTF-16 without one. Line ends are left as they are.
-
-    Raises :class:`RasterlabError` for a missing file, a directory, an unreadable file, bytes
-    that do not decode (naming the line) and NUL characters (naming the line).
-    """
-    p = Path(path)
-    return _decode(read_bytes(p), p)
-
-
-# ------------------------------------------------------------------------------------------
-# Decoding
-# ------------------------------------------------------------------------------------------
-
-
-def _line_number(text_before: str) -> int:
-    """1-based number of the line that starts after ``text_before`` (CRLF, CR, LF ends)."""
-    return text_before.count("\n") + text_before.count("\r") - text_before.count("\r\n") + 1
-
-
-def _guess_encoding(data: bytes) -> str:
-    if data.startswith((codecs.BOM_UTF32_LE, codecs.BOM_UTF32_BE)):
-        return "utf-32"
-    if data.startswith((codecs.BOM_UTF16_LE, codecs.BOM_UTF16_BE)):
-        return "utf-16"
-    if data.startswith(codecs.BOM_UTF8):
-        return "utf-8-sig"
-    if b"\x00" in data and len(data) % 2 == 0:
-        half = len(data) // 2
-        if data[1::2].count(0) == half:
-            return "utf-16-le"
-        if data[0::2].count(0) == half:
-            return "utf-16-be"
-    return "utf-8"
-
-
-def _decode(data: bytes, source: Path) -> str:
-    encoding = _guess_encoding(data)
-    try:
-        text = data.decode(encoding)
-    except UnicodeDecodeError as e:
-        before = data[: e.start].decode(encoding, errors="replace")
-        raise RasterlabError(
-            f"not valid {encoding.upper()} text ({e.reason})", source, _line_number(before)
-        ) from None
-    nul = text.find("\x00")
-    if nul >= 0:
-        raise RasterlabError(
-            "binary data (NUL character), not a text file", source, _line_number(text[:nul])
-        )
-    return text
-
-
-def _normalize(text: str) -> str:
-    """Drop BOM characters (U+FEFF anywhere) and turn CRLF and CR line ends into LF."""
-    if "\ufeff" in text:
-        text = text.replace("\ufeff", "")
-    if "\r" in text:
-        text = text.replace("\r\n", "\n").replace("\r", "\n")
-    return text
-
-
-def _split_lines(text: str) -> list[str]:
-    """Physical lines (LF, CRLF or CR ends) with continuation lines (``\\``) merged into the
-    first of them and the others left empty, so list index + 1 stays the line number."""
-    text = _normalize(text)
-    lines = text.split("\n")
-    if "\\" not in text:
-        return lines
-    n = len(lines)
-    i = 0
-    while i < n:
-        s = lines[i]
-        j = i
-        while True:
-            body = s.split("#", 1)[0].rstrip()
-            if not body.endswith("\\"):
-                break
-            s = body[:-1] + " "
-            if j + 1 >= n:
-                break
-            j += 1
-            s += lines[j]
-            lines[j] = ""
-        lines[i] = s
-        i = j + 1
-    return lines
-
-
 # ------------------------------------------------------------------------------------------
 # Numbers
 # ------------------------------------------------------------------------------------------
-
-_FLOAT_RE = re.compile(r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?", re.ASCII)
-_INT_RE = re.compile(r"[-+]?[0-9]+", re.ASCII)
-_NONFINITE_WORDS = ("nan", "inf", "infinity")
-
-
-def _number_error(token: str, what: str) -> str:
-    if token.lstrip("+-").lower() in _NONFINITE_WORDS:
-        return f"non-finite {what} {token!r}"
-    if _FLOAT_RE.fullmatch(token):
-        return f"{what} too large: {token!r} (limit {MAX_COORDINATE:g})"
-    return f"malformed number {token!r} in {what}"
-
 
 def _floats(flat: list[str], lens: np.ndarray, lines: list[int], what: str, source: Path):
     """All tokens as float64, checked: plain decimals, finite, at most MAX_COORDINATE."""
@@ -427,180 +303,6 @@ def _face_vertices(
         np.array(has_t, dtype=bool),
         np.array(has_n, dtype=bool),
     )
-
-
-# ------------------------------------------------------------------------------------------
-# MTL
-# ------------------------------------------------------------------------------------------
-
-# map_* options and how many arguments each takes (min, max); numbers unless noted.
-_MAP_OPTIONS = {
-    "-blendu": (1, 1),
-    "-blendv": (1, 1),
-    "-boost": (1, 1),
-    "-cc": (1, 1),
-    "-clamp": (1, 1),
-    "-imfchan": (1, 1),
-    "-mm": (1, 2),
-    "-o": (1, 3),
-    "-s": (1, 3),
-    "-t": (1, 3),
-    "-texres": (1, 1),
-    "-bm": (1, 1),
-    "-type": (1, 1),
-}
-
-
-def _strip_map_options(rest: str) -> str | None:
-    """The part of a ``map_Kd`` argument after its leading options (original spacing kept),
-    or None when an option is not understood."""
-    spans = [(m.start(), m.group()) for m in re.finditer(r"\S+", rest)]
-    i = 0
-    while i < len(spans) and spans[i][1].startswith("-") and not _FLOAT_RE.fullmatch(spans[i][1]):
-        opt = spans[i][1].lower()
-        if opt not in _MAP_OPTIONS:
-            return None
-        lo, hi = _MAP_OPTIONS[opt]
-        i += 1
-        taken = 0
-        while taken < hi and i < len(spans) - 1:  # never eat the last token (the file)
-            arg = spans[i][1]
-            if taken >= lo and not _FLOAT_RE.fullmatch(arg):
-                break
-            i += 1
-            taken += 1
-        if taken < lo:
-            return None
-    if i >= len(spans):
-        return None
-    return rest[spans[i][0] :].strip()
-
-
-def _existing(folder: Path, name: str) -> Path | None:
-    for variant in dict.fromkeys((name, name.replace("\\", "/"))):
-        try:
-            p = folder / variant
-            if p.is_file():
-                return p
-        except (OSError, ValueError):
-            continue
-    return None
-
-
-def _absolute(p: Path) -> Path:
-    return Path(os.path.abspath(p))
-
-
-def _resolve_map(rest: str, folder: Path) -> tuple[Path, bool]:
-    """(absolute path, exists) for a ``map_Kd`` argument: the whole rest of the line if such
-    a file exists, else the name after the options, else the last token."""
-    rest = rest.strip()
-    stripped = _strip_map_options(rest)
-    last = rest.split()[-1]
-    for cand in (rest, stripped, last):
-        if cand:
-            hit = _existing(folder, cand)
-            if hit is not None:
-                return _absolute(hit), True
-    name = stripped if stripped else last
-    return _absolute(folder / name.replace("\\", "/")), False
-
-
-def _parse_mtl(text: str, source: Path, warn: list[str]) -> dict[str, Material]:
-    """``newmtl`` / ``Kd`` / ``map_Kd`` / ``Ks`` / ``Ns`` / ``map_Ks`` / ``Ka`` of one MTL
-    file; other statements are ignored."""
-    folder = source.parent
-    found: dict[str, Material] = {}
-    name: str | None = None
-    kd = (1.0, 1.0, 1.0)
-    map_kd: Path | None = None
-    extra: dict[str, object] = {}  # ks, ns, map_ks, ka of the block
-
-    def finish() -> None:
-        if name is None:
-            return
-        if name in found:
-            warn.append(f"{source}: material {name!r} defined twice; the first one is used")
-            return
-        found[name] = Material(name=name, kd=kd, map_kd=map_kd, **extra)  # type: ignore[arg-type]
-
-    def color(kw: str, rest: str, lineno: int) -> tuple[float, float, float] | None:
-        """The 1 or 3 numbers of a Kd / Ks / Ka line, None (warned) for spectral / xyz."""
-        toks = rest.split()
-        if toks and toks[0].lower() in ("spectral", "xyz"):
-            warn.append(f"{source}:{lineno}: '{kw} {toks[0]}' not supported, ignored")
-            return None
-        if len(toks) not in (1, 3):
-            raise RasterlabError(f"'{kw}' needs 1 or 3 numbers, got {len(toks)}", source, lineno)
-        for tok in toks:
-            if not _FLOAT_RE.fullmatch(tok) or not abs(float(tok)) <= MAX_COORDINATE:
-                raise RasterlabError(_number_error(tok, f"'{kw}' color"), source, lineno)
-        v = [float(t) for t in toks]
-        return (v[0], v[0], v[0]) if len(v) == 1 else (v[0], v[1], v[2])
-
-    for lineno, line in enumerate(_split_lines(text), 1):
-        if "#" in line:
-            line = line[: line.index("#")]
-        parts = line.split(None, 1)
-        if not parts:
-            continue
-        kw = parts[0].lower()
-        rest = parts[1].strip() if len(parts) > 1 else ""
-        if kw == "newmtl":
-            finish()
-            if not rest:
-                raise RasterlabError("'newmtl' without a material name", source, lineno)
-            name, kd, map_kd, extra = rest, (1.0, 1.0, 1.0), None, {}
-        elif kw in ("kd", "ks", "ka"):
-            label = "K" + kw[1]
-            if name is None:
-                warn.append(f"{source}:{lineno}: '{label}' before any 'newmtl' ignored")
-                continue
-            c = color(label, rest, lineno)
-            if c is not None and kw == "kd":
-                kd = c
-            elif c is not None:
-                extra[kw] = c
-        elif kw == "ns":
-            if name is None:
-                warn.append(f"{source}:{lineno}: 'Ns' before any 'newmtl' ignored")
-                continue
-            toks = rest.split()
-            if len(toks) != 1 or not _FLOAT_RE.fullmatch(toks[0]):
-                raise RasterlabError(f"'Ns' needs one number, got {rest!r}", source, lineno)
-            ns = float(toks[0])
-            if not 0.0 <= ns <= MAX_SHININESS:
-                warn.append(f"{source}:{lineno}: 'Ns {toks[0]}' outside "
-                            f"0..{MAX_SHININESS:g}, clamped")
-            extra["ns"] = min(max(ns, 0.0), MAX_SHININESS)
-        elif kw == "map_ks":
-            if name is None:
-                warn.append(f"{source}:{lineno}: 'map_Ks' before any 'newmtl' ignored")
-                continue
-            if not rest:
-                raise RasterlabError("'map_Ks' without a file name", source, lineno)
-            map_ks, exists = _resolve_map(rest, folder)
-            if exists:
-                extra["map_ks"] = map_ks
-            else:
-                warn.append(
-                    f"{source}:{lineno}: specular map {str(map_ks)!r} (map_Ks of material "
-                    f"{name!r}) not found"
-                )
-        elif kw == "map_kd":
-            if name is None:
-                warn.append(f"{source}:{lineno}: 'map_Kd' before any 'newmtl' ignored")
-                continue
-            if not rest:
-                raise RasterlabError("'map_Kd' without a file name", source, lineno)
-            map_kd, exists = _resolve_map(rest, folder)
-            if not exists:
-                warn.append(
-                    f"{source}:{lineno}: texture {str(map_kd)!r} (map_Kd of material "
-                    f"{name!r}) not found"
-                )
-    finish()
-    return found
 
 
 # ------------------------------------------------------------------------------------------
@@ -832,7 +534,7 @@ class _ObjParser:
                     continue
                 seen.add(key)
                 self.mtl_paths.append(Path(key))
-                for mname, mat in _parse_mtl(read_text(path), path, self.warnings).items():
+                for mname, mat in parse_mtl(read_text(path), path, self.warnings).items():
                     if mname in library:
                         self.warnings.append(
                             f"{path}: material {mname!r} also defined in an earlier "
