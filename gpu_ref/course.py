@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from rasterlab.course import CoursePrepared, drawn_faces, face_normals, project
+from rasterlab.enums import Mode, glsl_defines
 from rasterlab.frame import Frame
 
 from .shaders import ShaderError, explain, read_shader
@@ -70,8 +71,9 @@ def viewport_pad(ctx, width: int, height: int) -> int:
 def _program(ctx, vert: str, frag: str, folder: Path | None, library: bool):
     import moderngl
 
-    parts_v = ["#version 330 core"]
-    parts_f = ["#version 330 core"]
+    defines = [f"#define {k} {v}" for k, v in glsl_defines().items()]  # SHADING_FLAT, ...
+    parts_v = ["#version 330 core", *defines]
+    parts_f = ["#version 330 core", *defines]
     files: list[Path] = []
     from rasterlab.paths import shaders_dir
 
@@ -144,7 +146,7 @@ def draw_course(ctx, prep: CoursePrepared, shader_dir: Path | None = None) -> Fr
         bg = prep.background.astype(np.float64) / 255.0
         fbo.clear(red=bg[0], green=bg[1], blue=bg[2], alpha=0.0, depth=1.0)
         z_lo = z_scale = 0.0
-        if prep.mode == 0:
+        if prep.mode == Mode.FILL:
             keep = drawn_faces(prep)
             faces = prep.faces[keep]
             corners = prep.vertices[faces]  # (K, 3, 3)
@@ -185,7 +187,7 @@ def draw_course(ctx, prep: CoursePrepared, shader_dir: Path | None = None) -> Fr
             lim = 1e5 + max(w, h)
             ok = (np.abs(u) <= lim) & (np.abs(v) <= lim)
             pix = np.stack([np.trunc(np.where(ok, u, 0)), np.trunc(np.where(ok, v, 0))], 1)
-            if prep.mode == 1:
+            if prep.mode == Mode.WIREFRAME:
                 keep = np.ones(len(prep.faces), bool)
                 if prep.perspective:
                     keep = np.all(prep.vertices[prep.faces, 2] > prep.near, axis=1)
@@ -218,7 +220,7 @@ def draw_course(ctx, prep: CoursePrepared, shader_dir: Path | None = None) -> Fr
         rgba = rgba.reshape(h, w, 4)[::-1]  # bottom-up rows (the labs' v) -> the final flip
         drawn = np.ascontiguousarray(rgba[..., 3] > 0)
         depth = np.zeros((h, w), np.float32)
-        if prep.mode == 0:
+        if prep.mode == Mode.FILL:
             raw = fbo.read(components=1, attachment=-1, dtype="f4", alignment=1)
             win = np.frombuffer(raw, np.float32).reshape(h, w)[::-1].astype(np.float64)
             depth = np.where(drawn, win / z_scale + z_lo, 0.0).astype(np.float32)

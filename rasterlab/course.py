@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from rasterlab import obj as objlib
+from rasterlab.enums import Cull, Mode, Projection, Shading, member
 from rasterlab.errors import RasterlabError
 from rasterlab.mesh import Mesh
 from rasterlab.scene import Scene
@@ -59,8 +60,6 @@ SHADE_MISTAKES = ("texture-not-flipped", "uv-swapped", "light-sign", "no-clamp",
                   "unnormalized-normals", "flat-instead-of-gouraud", "perspective-correct")
 OUTPUT_MISTAKES = ("no-final-flip", "transposed")
 
-MODE_CODES = {"fill": 0, "wireframe": 1, "points": 2}
-SHADING_CODES = {"flat": 0, "gouraud": 1, "phong": 2}
 
 
 def mistake_bits(names: Iterable[str]) -> int:
@@ -134,7 +133,7 @@ class CoursePrepared:
     fx, fy, cx, cy:  the labs' ax, ay, u0, v0 in pixels; v counted from the bottom
     perspective:     True: u = fx x / z + cx; False ("scale"): u = fx x + cx
     near:            (perspective) triangles with a corner at z <= near are skipped
-    mode:            0 fill, 1 wireframe, 2 points
+    mode:            int, a :class:`~rasterlab.enums.Mode`
     cull:            True for [render] cull = "back"
     light:           (3,) float64 the labs' l in camera space, as given (not normalised)
     vertices:        (P, 3) float64 camera-space v' = R (s v) + t, objects concatenated
@@ -145,7 +144,7 @@ class CoursePrepared:
                      the vertex (the lecture's average before its division)
     tri_object:      (F,) int64 the object of each triangle
     vertex_object:   (P,) int64 the object of each vertex
-    shading:         (O,) int64 0 flat, 1 Gouraud, 2 Phong
+    shading:         (O,) int64 each a :class:`~rasterlab.enums.Shading`
     color:           (O, 3) float64 0..255
     texels:          (N, 3) uint8 every texture's (flipped) rows, concatenated
     tex_rows:        (O, 3) int64 (offset into texels, w, h); w = 0: untextured
@@ -293,15 +292,17 @@ def prepare_course(source: Scene | CourseInputs, mistakes: int = 0) -> CoursePre
         width=scene.image.width, height=scene.image.height,
         background=np.asarray(scene.image.background, np.uint8),
         fx=float(cam.fx), fy=float(cam.fy), cx=float(cam.cx), cy=float(cam.cy),
-        perspective=cam.projection != "scale", near=float(cam.near),
-        mode=MODE_CODES[scene.render.mode], cull=scene.render.cull == "back",
+        perspective=member(Projection, cam.projection) == Projection.PERSPECTIVE,
+        near=float(cam.near),
+        mode=int(member(Mode, scene.render.mode)),
+        cull=member(Cull, scene.render.cull) == Cull.BACK,
         light=np.asarray(light, np.float64),
         vertices=np.ascontiguousarray(np.concatenate(verts)),
         faces=np.ascontiguousarray(np.concatenate(faces)),
         uvs=np.ascontiguousarray(np.concatenate(uvs)),
         normals=np.ascontiguousarray(np.concatenate(normals)),
         tri_object=np.concatenate(tri_obj), vertex_object=np.concatenate(vert_obj),
-        shading=np.array([SHADING_CODES[o.shading] for o in scene.objects], np.int64),
+        shading=np.array([int(member(Shading, o.shading)) for o in scene.objects], np.int64),
         color=np.array([o.color for o in scene.objects], np.float64),
         texels=np.ascontiguousarray(np.concatenate(chunks)) if chunks
         else np.zeros((1, 3), np.uint8),

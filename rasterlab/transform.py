@@ -8,10 +8,36 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Protocol
 
 import numpy as np
 
-from rasterlab.scene import Camera, SceneObject
+
+class Lens(Protocol):
+    """What a projection is made from (a :class:`rasterlab.scene.Camera` is one): the eye
+    and target (world), and the vertical ``fov`` in degrees or, with ``fov`` None, the
+    intrinsics fx, fy, cx, cy in pixels; near and far."""
+
+    eye: Sequence[float]
+    target: Sequence[float]
+    fov: float | None
+    fx: float | None
+    fy: float | None
+    cx: float | None
+    cy: float | None
+    near: float
+    far: float
+
+
+class Placement(Protocol):
+    """What a model matrix is made from (a :class:`rasterlab.scene.SceneObject` is one):
+    translate, rotate (degrees about x, y, z), scale (per axis) and an optional
+    quaternion [w, x, y, z] that replaces rotate."""
+
+    translate: Sequence[float]
+    rotate: Sequence[float]
+    scale: Sequence[float]
+    quaternion: Sequence[float] | None
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -69,7 +95,7 @@ def perspective_from_intrinsics(
     return m
 
 
-def projection(camera: Camera, width: int, height: int) -> np.ndarray:
+def projection(camera: Lens, width: int, height: int) -> np.ndarray:
     """The projection matrix of a scene camera (fov or intrinsics)."""
     if camera.fov is not None:
         return perspective(camera.fov, width / height, camera.near, camera.far)
@@ -121,7 +147,7 @@ def quaternion_rotation(q: Sequence[float]) -> np.ndarray:
     )
 
 
-def model_matrix(obj: SceneObject) -> np.ndarray:
+def model_matrix(obj: Placement) -> np.ndarray:
     """M = T · Rz · Ry · Rx · S, or T · R(quaternion) · S when a quaternion is given."""
     if obj.quaternion is not None:
         r = quaternion_rotation(obj.quaternion)
@@ -136,7 +162,7 @@ def normal_matrix(model: np.ndarray) -> np.ndarray:
     return np.linalg.inv(model[:3, :3]).T
 
 
-def view_direction(camera: Camera) -> np.ndarray:
+def view_direction(camera: Lens) -> np.ndarray:
     """(3,) unit vector from eye to target: the headlight's direction."""
     return _unit(np.asarray(camera.target, dtype=np.float64) - np.asarray(camera.eye))
 

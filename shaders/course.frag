@@ -3,7 +3,7 @@
 // depth is the screen-space interpolated camera z, mapped linearly into [0, 1].
 
 uniform vec3 u_light;
-uniform int u_shading;       // 0 flat, 1 Gouraud, 2 Phong
+uniform int u_shading;       // SHADING_FLAT, SHADING_GOURAUD or SHADING_PHONG
 uniform vec3 u_color;        // 0..255
 uniform bool u_has_texture;
 uniform sampler2D u_texture; // rows bottom-up: row 0 = v 0 (the labs' flipped texture)
@@ -20,9 +20,9 @@ out vec4 f_color;
 void main() {
     gl_FragDepth = (v_z - u_depth.x) * u_depth.y;
     float intensity;
-    if (u_shading == 0) {
+    if (u_shading == SHADING_FLAT) {
         intensity = -course_cos(v_face_normal, u_light, true);
-    } else if (u_shading == 1) {
+    } else if (u_shading == SHADING_GOURAUD) {
         intensity = -v_cos;
     } else {
         intensity = -course_cos(v_normal, u_light, true);

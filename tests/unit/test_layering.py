@@ -161,3 +161,38 @@ def test_gpu_backend_loads_no_numba():
 def test_cpu_backend_loads_no_moderngl():
     loaded = _loaded_after("import cpu_raster")
     assert "moderngl" not in loaded and "gpu_ref" not in loaded
+
+
+def _full_imports(path: Path) -> set[str]:
+    """Every absolute module name ``path`` imports (at any level)."""
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    names = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and not node.level and node.module:
+            names.add(node.module)
+    return names
+
+
+@pytest.mark.parametrize(("module", "forbidden"), [
+    ("rasterlab/transform.py", "rasterlab.scene"),   # matrices know no scene types
+    ("rasterlab/mesh.py", "rasterlab.obj"),          # Material lives in rasterlab.mtl
+    ("rasterlab/mtl.py", "rasterlab.obj"),
+    ("rasterlab/limits.py", "rasterlab"),            # the limits depend on nothing
+])
+def test_rooms_do_not_lean_on_each_other(module, forbidden):
+    imported = _full_imports(REPO / module)
+    assert not any(n == forbidden or n.startswith(forbidden + ".") for n in imported), imported
+
+
+def test_no_module_but_the_numba_kernels_is_over_700_lines():
+    kernels = {"cpu_raster/fragment.py", "rasterlab/obj_fast.py"}
+    long = {}
+    for package in ("rasterlab", "cpu_raster", "gpu_ref", "assets", "tools"):
+        for path in (REPO / package).rglob("*.py"):
+            rel = path.relative_to(REPO).as_posix()
+            n = len(path.read_text(encoding="utf-8").splitlines())
+            if n > 700 and rel not in kernels:
+                long[rel] = n
+    assert not long, long
