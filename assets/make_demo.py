@@ -26,11 +26,18 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from dataclasses import replace
 from pathlib import Path
-from typing import NamedTuple
 
 import numpy as np
 from PIL import Image
+
+if __name__ == "__main__" and __package__ in (None, ""):  # python assets/make_demo.py
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the checkout's core
+
+from rasterlab.mesh import Mesh, corner_tangents  # noqa: E402 - after the path above
+from rasterlab.obj import load_obj  # noqa: E402
+from rasterlab.shapes import _mesh, write_obj  # noqa: E402
 
 try:  # Python 3.11+; on 3.10 the TOML read-back check is skipped
     import tomllib
@@ -127,19 +134,6 @@ scale = 0.8
 specular = 0.2
 shininess = 12.0
 """
-
-
-class Mesh(NamedTuple):
-    """An OBJ-style mesh: three attribute streams, each with its own corner indices.
-
-    positions: (P, 3) float64; uvs: (T, 2) float64; normals: (N, 3) float64, unit length;
-    faces: (F, 3, 3) int64, faces[f, corner] = (position, uv, normal) index, 0-based.
-    """
-
-    positions: np.ndarray
-    uvs: np.ndarray
-    normals: np.ndarray
-    faces: np.ndarray
 
 
 # --------------------------------------------------------------------------------------------
@@ -255,9 +249,7 @@ def make_sphere(stacks: int, slices: int) -> Mesh:
         i = stacks - 1
         top = (north, north_uv0 + j)
         faces.append([(pos(i, j), tex(i, j)), (pos(i, j + 1), tex(i, j + 1)), top])
-    pv = np.array(faces, dtype=np.int64)  # (F, 3, 2): position, uv
-    faces_arr = np.concatenate([pv, pv[:, :, :1]], axis=2)  # normal index = position index
-    return Mesh(positions, uvs, positions.copy(), faces_arr)
+    return _corners_mesh(positions, uvs, positions.copy(), faces, normal_is_position=True)
 
 
 def make_plane(half: float, cells: int, uv_repeat: float) -> Mesh:
@@ -281,7 +273,7 @@ def make_plane(half: float, cells: int, uv_repeat: float) -> Mesh:
             d, e = (r + 1) * n + c, (r + 1) * n + c + 1
             for tri in ((a, b, e), (a, e, d)):
                 faces.append([(k, k, 0) for k in tri])
-    return Mesh(positions, uvs, normals, np.array(faces, dtype=np.int64))
+    return _corners_mesh(positions, uvs, normals, faces)
 
 
 def make_cube() -> Mesh:
@@ -313,7 +305,15 @@ def make_cube() -> Mesh:
         quad = [(corners[m], m, k) for m in range(4)]
         faces.append([quad[0], quad[1], quad[2]])
         faces.append([quad[0], quad[2], quad[3]])
-    return Mesh(positions, uvs, normals, np.array(faces, dtype=np.int64))
+    return _corners_mesh(positions, uvs, normals, faces)
+
+
+def _corners_mesh(positions, uvs, normals, faces, normal_is_position: bool = False) -> Mesh:
+    """The core's Mesh of corner tuples ``faces`` (F, 3) of (position, uv, normal) index,
+    0-based (or (position, uv) with ``normal_is_position``)."""
+    f = np.array(faces, dtype=np.int64)
+    nrm = f[:, :, 0] if normal_is_position else f[:, :, 2]
+    return _mesh(positions, uvs, normals, f[:, :, 0], f[:, :, 1], nrm)
 
 
 # --------------------------------------------------------------------------------------------
@@ -451,23 +451,19 @@ def write_png(path: Path, rgb: np.ndarray) -> None:
     Image.fromarray(np.ascontiguousarray(data[::-1]), "RGB").save(path, optimize=True)
 
 
-def write_obj(path: Path, mesh: Mesh, header: str, mtl: tuple[str, str] | None = None) -> None:
-    """Write ``v``/``vt``/``vn``/``f v/vt/vn`` (1-based) with an optional (mtllib, usemtl)."""
-    lines = [f"# {line}" for line in header.splitlines()]
-    lines.append(
-        f"# {len(mesh.positions)} v, {len(mesh.uvs)} vt, {len(mesh.normals)} vn, "
-        f"{len(mesh.faces)} triangles, counter-clockwise seen from outside"
-    )
-    if mtl is not None:
-        lines.append(f"mtllib {mtl[0]}")
-    lines += [f"v {x:.6f} {y:.6f} {z:.6f}" for x, y, z in mesh.positions]
-    lines += [f"vt {a:.6f} {b:.6f}" for a, b in mesh.uvs]
-    lines += [f"vn {x:.6f} {y:.6f} {z:.6f}" for x, y, z in mesh.normals]
-    if mtl is not None:
-        lines.append(f"usemtl {mtl[1]}")
-    f1 = mesh.faces + 1
-    lines += ["f " + " ".join(f"{p}/{t}/{n}" for p, t, n in face) for face in f1.tolist()]
-    path.write_text("\n".join(lines).replace("-0.000000", "0.000000") + "\n", encoding="ascii")
+def write_demo_obj(path: Path, mesh: Mesh, header: str, mtl: tuple[str, str] | None = None
+                   ) -> None:
+    """The core's OBJ writer with six decimals, a header with the counts and an optional
+    (mtllib, usemtl); numbers that would print as -0.000000 are written as 0.000000."""
+    counts = (f"{len(mesh.positions)} v, {len(mesh.uvs)} vt, {len(mesh.normals)} vn, "
+              f"{len(mesh.face_pos)} triangles, counter-clockwise seen from outside")
+
+    def unsigned(a: np.ndarray) -> np.ndarray:
+        return np.where(np.abs(a) < 5e-7, 0.0, a)
+
+    clean = replace(mesh, positions=unsigned(mesh.positions), uvs=unsigned(mesh.uvs),
+                    normals=unsigned(mesh.normals))
+    write_obj(path, clean, "%.6f", header=f"{header}\n{counts}", mtl=mtl)
 
 
 def write_mtl(path: Path, name: str, texture: str) -> None:
@@ -483,65 +479,39 @@ def write_mtl(path: Path, name: str, texture: str) -> None:
 # checks (raise AssertionError with a reason)
 
 
-def read_obj(path: Path) -> Mesh:
-    """Read back one of our OBJ files (triangles, ``f v/vt/vn`` only) for the checks."""
-    pos, uv, nrm, faces = [], [], [], []
-    for line in path.read_text(encoding="ascii").splitlines():
-        parts = line.split()
-        if not parts or parts[0].startswith("#"):
-            continue
-        if parts[0] == "v":
-            pos.append([float(x) for x in parts[1:4]])
-        elif parts[0] == "vt":
-            uv.append([float(x) for x in parts[1:3]])
-        elif parts[0] == "vn":
-            nrm.append([float(x) for x in parts[1:4]])
-        elif parts[0] == "f":
-            assert len(parts) == 4, f"{path}: non-triangle face {line!r}"
-            faces.append([[int(i) - 1 for i in c.split("/")] for c in parts[1:]])
-    return Mesh(np.array(pos), np.array(uv), np.array(nrm), np.array(faces, dtype=np.int64))
-
-
 def check_mesh(name: str, mesh: Mesh, uv_range: tuple[float, float]) -> None:
     """Indices in range, unit normals, no degenerate triangles, counter-clockwise winding (the
     face normal agrees with the corners' normals), uvs inside ``uv_range``."""
-    f = mesh.faces
-    for k, arr in enumerate((mesh.positions, mesh.uvs, mesh.normals)):
-        assert f[:, :, k].min() >= 0 and f[:, :, k].max() < len(arr), f"{name}: index range"
+    streams = ((mesh.face_pos, mesh.positions), (mesh.face_uv, mesh.uvs),
+               (mesh.face_nrm, mesh.normals))
+    for index, arr in streams:
+        assert index.min() >= 0 and index.max() < len(arr), f"{name}: index range"
     assert np.allclose(np.linalg.norm(mesh.normals, axis=1), 1.0, atol=1e-5), f"{name}: |vn|"
-    p = mesh.positions[f[:, :, 0]]
+    p = mesh.positions[mesh.face_pos]
     cross = np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
     area = 0.5 * np.linalg.norm(cross, axis=1)
     assert area.min() > 1e-7, f"{name}: degenerate triangle, area {area.min():.3g}"
-    corner_n = mesh.normals[f[:, :, 2]].sum(axis=1)
+    corner_n = mesh.normals[mesh.face_nrm].sum(axis=1)
     agree = np.einsum("ij,ij->i", cross, corner_n) / (2 * area * np.linalg.norm(corner_n, axis=1))
     assert agree.min() > 0.5, f"{name}: {np.sum(agree <= 0.5)} triangles not CCW from outside"
     lo, hi = uv_range
     assert mesh.uvs.min() >= lo - 1e-9 and mesh.uvs.max() <= hi + 1e-9, f"{name}: uv range"
 
 
-def uv_tangents(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
-    """Per-triangle tangent T = dP/du and bitangent B = dP/dv (F, 3), from the uv layout."""
-    f = mesh.faces
-    p = mesh.positions[f[:, :, 0]]
-    t = mesh.uvs[f[:, :, 1]]
-    e1, e2 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
-    d1, d2 = t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]
-    det = d1[:, 0] * d2[:, 1] - d2[:, 0] * d1[:, 1]
-    assert np.abs(det).min() > 1e-12, "degenerate uv triangle"
-    tan = (e1 * d2[:, 1:2] - e2 * d1[:, 1:2]) / det[:, None]
-    bit = (e2 * d1[:, 0:1] - e1 * d2[:, 0:1]) / det[:, None]
-    return tan, bit
-
-
 def check_sphere_tangent_space(mesh: Mesh) -> None:
     """u increases eastward, v northward, uv winding positive, and (T, B, N) right-handed."""
-    f = mesh.faces
-    t = mesh.uvs[f[:, :, 1]]
+    t = mesh.uvs[mesh.face_uv]
     d1, d2 = t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]
     assert np.all(d1[:, 0] * d2[:, 1] - d2[:, 0] * d1[:, 1] > 0), "uv triangles not CCW"
-    tan, bit = uv_tangents(mesh)
-    c = mesh.positions[f[:, :, 0]].mean(axis=1)
+    # the core's tangents (as prepare makes them for a normal map): per corner, averaged
+    # over the corners that share a (position, uv) pair, with the handedness w
+    corners = mesh.positions[mesh.face_pos]
+    keys = mesh.face_pos.astype(np.int64) * (len(mesh.uvs) + 1) + mesh.face_uv
+    normals = mesh.normals[mesh.face_nrm]
+    tw = corner_tangents(corners, t, keys, normals)
+    tan = tw[..., :3].mean(axis=1)
+    bit = (np.cross(normals, tw[..., :3]) * tw[..., 3:]).mean(axis=1)
+    c = corners.mean(axis=1)
     east = np.cross([0.0, 1.0, 0.0], c)  # y x r: counter-clockwise seen from +y
     east /= np.linalg.norm(east, axis=1, keepdims=True)
     north = np.cross(c, east)
@@ -613,7 +583,7 @@ def main(argv: list[str] | None = None) -> int:
     plane = make_plane(PLANE_HALF, PLANE_CELLS, PLANE_UV_REPEAT)
     cube = make_cube()
 
-    write_obj(
+    write_demo_obj(
         out / "sphere.obj",
         sphere,
         f"UV sphere, radius 1, {SPHERE_STACKS} stacks x {SPHERE_SLICES} slices; "
@@ -621,13 +591,13 @@ def main(argv: list[str] | None = None) -> int:
         mtl=("sphere.mtl", "tiles"),
     )
     write_mtl(out / "sphere.mtl", "tiles", "sphere_albedo.png")
-    write_obj(
+    write_demo_obj(
         out / "plane.obj",
         plane,
         f"ground plane y = 0, {2 * PLANE_HALF:g} x {2 * PLANE_HALF:g}, "
         f"uv 0..{PLANE_UV_REPEAT:g} (u along +x, v along -z)\nwritten by assets/make_demo.py",
     )
-    write_obj(
+    write_demo_obj(
         out / "cube.obj",
         cube,
         "unit cube centered at the origin, one vn per face\nwritten by assets/make_demo.py",
@@ -642,10 +612,10 @@ def main(argv: list[str] | None = None) -> int:
     meshes = {"sphere.obj": (0.0, 1.0), "plane.obj": (0.0, PLANE_UV_REPEAT), "cube.obj": (0, 1)}
     counts = {}
     for name, uv_range in meshes.items():
-        mesh = read_obj(out / name)
+        mesh = load_obj(out / name)
         check_mesh(name, mesh, uv_range)
-        counts[name] = len(mesh.faces)
-    sphere_back = read_obj(out / "sphere.obj")
+        counts[name] = len(mesh.face_pos)
+    sphere_back = load_obj(out / "sphere.obj")
     check_sphere_tangent_space(sphere_back)
     assert np.allclose(sphere_back.positions, sphere.positions, atol=1e-6)
     nm = check_normal_map(out / "sphere_normal.png")

@@ -129,17 +129,26 @@ def pixel_plane_mesh(pixels: np.ndarray, tris: np.ndarray, width: int, height: i
     return _mesh(pos, np.zeros((0, 2)), np.zeros((0, 3)), tris)
 
 
-def write_obj(path, mesh: Mesh, fmt: str = "%.9g") -> None:
+def write_obj(path, mesh: Mesh, fmt: str = "%.9g", *, header: str | None = None,
+              mtl: tuple[str, str] | None = None) -> None:
     """Write ``mesh`` as an OBJ file: its ``v``, ``vt``, ``vn`` lines (numbers in ``fmt``)
     and one ``f`` line per triangle in the form its indices allow (``v``, ``v/vt``,
-    ``v//vn`` or ``v/vt/vn``; 1-based). Materials are not written. For benchmarks and
-    tests: ``load_obj`` reads back the same indices and, with ``fmt="%r"``-exact numbers,
-    the same positions."""
-    parts = ["# written by rasterlab.shapes.write_obj\n"]
+    ``v//vn`` or ``v/vt/vn``; 1-based). ``header``: the comment lines on top (each line
+    of it after ``# ``; default a line naming this function); ``mtl`` = (mtllib file,
+    usemtl name): one material for every face (``mtllib`` after the header, ``usemtl``
+    before the faces). ``load_obj`` reads back the same indices and, with
+    ``fmt="%r"``-exact numbers, the same positions."""
+    if header is None:
+        header = "written by rasterlab.shapes.write_obj"
+    parts = [f"# {line}\n" for line in header.splitlines()]
+    if mtl is not None:
+        parts.append(f"mtllib {mtl[0]}\n")
     for kw, arr in (("v", mesh.positions), ("vt", mesh.uvs), ("vn", mesh.normals)):
         if len(arr):
             line = kw + (" " + fmt) * arr.shape[1] + "\n"
             parts.append((line * len(arr)) % tuple(np.asarray(arr, np.float64).ravel().tolist()))
+    if mtl is not None:
+        parts.append(f"usemtl {mtl[1]}\n")
     has_t = mesh.face_uv.size > 0 and bool(np.all(mesh.face_uv >= 0))
     has_n = mesh.face_nrm.size > 0 and bool(np.all(mesh.face_nrm >= 0))
     cols = [mesh.face_pos + 1]

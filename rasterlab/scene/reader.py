@@ -256,28 +256,8 @@ def _read_course_light(t: _Table) -> Light:
 
 def _read_light(t: _Table) -> Light:
     """One ``[light]`` or ``[[light]]`` table."""
-    d = Light()
-    vals: dict[str, Any] = {}
-    kind = _enum(t.get("type"), t.name("type"), LIGHT_TYPES) if t.has("type") else d.type
-    vals["type"] = kind
-    if t.has("direction"):
-        if kind != "directional":
-            raise _Invalid(f"{t.name('direction')}: a point light has a position, not a "
-                           "direction", t.at("direction"))
-        vals["direction"] = _vec(t.get("direction"), t.name("direction"))
-        _nonzero_direction(vals["direction"], t.name("direction"))
-    for key in ("position", "attenuation"):
-        if t.has(key):
-            if kind != "point":
-                raise _Invalid(f"{t.name(key)}: only a point light has a {key}", t.at(key))
-            vals[key] = _vec(t.get(key), t.name(key))
-    if kind == "point" and not t.has("position"):
-        raise _Invalid(f"{t.where} a point light needs a position", t.at())
-    if "attenuation" in vals:
-        att = vals["attenuation"]
-        if min(att) < 0.0 or att[0] + att[1] + att[2] <= 0.0:
-            raise _Invalid(f"{t.name('attenuation')} must be >= 0 and not all 0, "
-                           f"got {_show(att)}", t.at('attenuation'))
+    kind = _enum(t.get("type"), t.name("type"), LIGHT_TYPES) if t.has("type") else Light().type
+    vals = _read_light_place(t, kind)
     if t.has("color"):
         vals["color"] = _color(t.get("color"), t.name("color"))
     if t.has("intensity"):
@@ -300,6 +280,31 @@ def _read_light(t: _Table) -> Light:
             raise _Invalid(f"{t.name('ambient')} must be 0..1, got {vals['ambient']:g}",
                            t.at('ambient'))
     return Light(**vals)
+
+
+def _read_light_place(t: _Table, kind: str) -> dict[str, Any]:
+    """A light's type and where it is: a directional light's direction, a point light's
+    position and attenuation."""
+    vals: dict[str, Any] = {"type": kind}
+    if t.has("direction"):
+        if kind != "directional":
+            raise _Invalid(f"{t.name('direction')}: a point light has a position, not a "
+                           "direction", t.at("direction"))
+        vals["direction"] = _vec(t.get("direction"), t.name("direction"))
+        _nonzero_direction(vals["direction"], t.name("direction"))
+    for key in ("position", "attenuation"):
+        if t.has(key):
+            if kind != "point":
+                raise _Invalid(f"{t.name(key)}: only a point light has a {key}", t.at(key))
+            vals[key] = _vec(t.get(key), t.name(key))
+    if kind == "point" and not t.has("position"):
+        raise _Invalid(f"{t.where} a point light needs a position", t.at())
+    if "attenuation" in vals:
+        att = vals["attenuation"]
+        if min(att) < 0.0 or att[0] + att[1] + att[2] <= 0.0:
+            raise _Invalid(f"{t.name('attenuation')} must be >= 0 and not all 0, "
+                           f"got {_show(att)}", t.at('attenuation'))
+    return vals
 
 
 def _read_lights(data: Any, rules: _Rules) -> tuple[Light, ...]:
@@ -418,6 +423,14 @@ def _read_object(t: _Table, base: Path) -> SceneObject:
         vals["normal_map"] = _file(t.get("normal_map"), t.name("normal_map"), base)
     if t.has("color"):
         vals["color"] = _color(t.get("color"), t.name("color"))
+    vals.update(_read_placement(t))
+    vals.update(_read_material(t, base))
+    return SceneObject(**vals)
+
+
+def _read_placement(t: _Table) -> dict[str, Any]:
+    """An object's translate, rotate or quaternion (stored normalised), and scale."""
+    vals: dict[str, Any] = {}
     if t.has("translate"):
         vals["translate"] = _vec(t.get("translate"), t.name("translate"))
     if t.has("rotate") and t.has("quaternion"):
@@ -445,8 +458,7 @@ def _read_object(t: _Table, base: Path) -> SceneObject:
         if any(x == 0.0 for x in scale):
             raise _Invalid(f"{t.name('scale')} must be non-zero, got {_show(s)}", t.at('scale'))
         vals["scale"] = scale
-    vals.update(_read_material(t, base))
-    return SceneObject(**vals)
+    return vals
 
 
 @dataclass(frozen=True)
