@@ -8,6 +8,7 @@ It stands on the core (:mod:`rasterlab`: scene, OBJ, prepared arrays, Frame) and
 other backend.
 """
 
+from cpu_raster.backend import CpuBackend
 from cpu_raster.render import draw, render
 
-__all__ = ["draw", "render"]
+__all__ = ["CpuBackend", "draw", "render"]

@@ -25,7 +25,7 @@ from cpu_raster.threads import Workers
 from rasterlab.enums import Cull, Filter, Interpolation, Shading
 from rasterlab.frame import Frame
 from rasterlab.limits import MAX_SHADOWS
-from rasterlab.prepare import Prepared, prepare_scene, shadow_owners
+from rasterlab.prepare import Prepared, shadow_owners
 from rasterlab.scene import Scene
 from rasterlab.shadow import texel_depth
 
@@ -147,12 +147,8 @@ def draw(prep: Prepared, *, nbands: int | None = None) -> Frame:
 
 
 def render(scene: Scene) -> Frame:
-    """Render a scene on the CPU (docs/contract.md §5); a scene with
-    ``[render] conventions = "course"`` is drawn by the course mode (§7,
-    :mod:`cpu_raster.course`)."""
-    if scene.render.conventions == "course":
-        from cpu_raster.course import draw_course
-        from rasterlab.course import prepare_course
+    """Render a scene on the CPU (docs/contract.md §5), under its conventions (a course
+    scene by :mod:`cpu_raster.course`, §7)."""
+    from cpu_raster.backend import CpuBackend
 
-        return draw_course(prepare_course(scene))
-    return draw(prepare_scene(scene))
+    return CpuBackend().render(scene)

@@ -7,7 +7,8 @@
 
 from rasterlab.errors import GpuUnavailableError
 
+from .backend import GpuBackend
 from .render import GpuRenderer, render
 from .shaders import ShaderError
 
-__all__ = ["GpuRenderer", "GpuUnavailableError", "ShaderError", "render"]
+__all__ = ["GpuBackend", "GpuRenderer", "GpuUnavailableError", "ShaderError", "render"]

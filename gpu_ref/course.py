@@ -232,18 +232,3 @@ def draw_course(ctx, prep: CoursePrepared, shader_dir: Path | None = None) -> Fr
         for r in release:
             r.release()
         target.release()
-
-
-def render_course(scene) -> Frame:
-    """Render a scene with conventions "course" on OpenGL."""
-    from rasterlab.course import prepare_course
-
-    from .context import create_context
-
-    prep = prepare_course(scene)
-    ctx = create_context()
-    try:
-        with ctx:
-            return draw_course(ctx, prep)
-    finally:
-        ctx.release()

@@ -8,13 +8,14 @@ docs/contract.md §4 asks for, draws every object in order into one z-buffer, an
 from __future__ import annotations
 
 import warnings
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from rasterlab.enums import Cull, Filter, Interpolation, Shading, Wrap
 from rasterlab.frame import Frame, frame_from_buffers
-from rasterlab.prepare import Prepared, face_centers, prepare_scene
+from rasterlab.prepare import Prepared, face_centers
 from rasterlab.scene import Scene
 
 from .context import create_context, create_target, renderer_name
@@ -35,6 +36,29 @@ def vertex_data(prep: Prepared) -> np.ndarray:
     ).reshape(-1, 18)
 
 
+@dataclass
+class Uploaded:
+    """A Prepared on this GPU: the GL objects its draws use.
+
+    vaos:        per shading mode in the scene: (program, vertex array) over the one buffer
+    textures:    per object: (texture, normal map, specular map) (a white 1x1 for none)
+    shadow_vao:  the shadow pass's vertex array (world xyz only), None without shadows
+    n_indices:   3 * F, the corners drawn
+    owned:       every GL object made for it, released with it
+    """
+
+    vaos: dict[Shading, tuple[object, object]]
+    textures: list[tuple[object, object, object]]
+    shadow_vao: object | None
+    n_indices: int
+    owned: list = field(default_factory=list)
+
+    def release(self) -> None:
+        for r in self.owned:
+            r.release()
+        self.owned.clear()
+
+
 class GpuRenderer:
     """A GL context with its compiled programs and uploaded scenes.
 
@@ -48,7 +72,7 @@ class GpuRenderer:
         self.shader_dir = shader_dir
         self.max_texture_size = int(self.ctx.info["GL_MAX_TEXTURE_SIZE"])
         self._programs: dict[str, object] = {}
-        self._uploaded: dict[int, tuple[Prepared, dict]] = {}
+        self._uploaded: dict[int, tuple[Prepared, Uploaded]] = {}
         self._targets: dict[tuple[int, int], object] = {}
         self._shadow_targets: dict[tuple[int, int], object] = {}
         self._no_shadow = None  # a 1x1 float texture bound where a scene has no shadows
@@ -70,8 +94,7 @@ class GpuRenderer:
 
     def _release_resources(self) -> None:
         for _, res in self._uploaded.values():
-            for r in res["release"]:
-                r.release()
+            res.release()
         for t in (*self._targets.values(), *self._shadow_targets.values()):
             t.release()
         if self._no_shadow is not None:
@@ -127,7 +150,7 @@ class GpuRenderer:
         tex.repeat_x = tex.repeat_y = wrap == Wrap.REPEAT
         return tex
 
-    def _upload(self, prep: Prepared) -> dict:
+    def _upload(self, prep: Prepared) -> Uploaded:
         key = id(prep)
         if key in self._uploaded and self._uploaded[key][0] is prep:
             return self._uploaded[key][1]
@@ -167,9 +190,7 @@ class GpuRenderer:
                                                [(vbo, "3f 60x", "a_world")],
                                                index_buffer=ibo, index_element_size=4)
             release.append(shadow_vao)
-        res = {"vaos": vaos, "textures": textures, "shadow_vao": shadow_vao,
-               "n_indices": n_indices,
-               "release": release}
+        res = Uploaded(vaos, textures, shadow_vao, n_indices, release)
         self._uploaded[key] = (prep, res)
         return res
 
@@ -178,8 +199,9 @@ class GpuRenderer:
             self._targets[(w, h)] = create_target(self.ctx, w, h)
         return self._targets[(w, h)]
 
-    def _shadows(self, prep: Prepared, res: dict):
-        """Draw ``prep``'s shadow maps; their texture (a 1x1 one without shadows)."""
+    def _shadow_pass(self, prep: Prepared, res: Uploaded):
+        """The shadow pass: draw ``prep``'s shadow maps into their target, returned (None
+        without shadows, when the 1x1 stand-in texture is bound instead)."""
         target = None
         n = 0 if prep.shadow_view_proj is None else len(prep.shadow_view_proj)
         if n:
@@ -187,8 +209,8 @@ class GpuRenderer:
             if key not in self._shadow_targets:
                 self._shadow_targets[key] = shadow_target(self.ctx, prep, self.max_texture_size)
             target = self._shadow_targets[key]
-            draw_shadow_maps(self.ctx, self.shadow_program(), res["shadow_vao"], prep, target,
-                             res["n_indices"])
+            draw_shadow_maps(self.ctx, self.shadow_program(), res.shadow_vao, prep, target,
+                             res.n_indices)
             return target
         if self._no_shadow is None:
             self._no_shadow = self.ctx.texture((1, 1), 1, np.ones(1, np.float32).tobytes(),
@@ -199,7 +221,7 @@ class GpuRenderer:
         """(N, S, S) float32 ``prep``'s shadow maps as this GPU draws them, rows from the
         bottom (as :func:`cpu_raster.shadow.shadow_maps`)."""
         with self.ctx:
-            target = self._shadows(prep, self._upload(prep))
+            target = self._shadow_pass(prep, self._upload(prep))
             n = 0 if target is None else len(prep.shadow_view_proj)
             size = int(prep.shadow_map_size)
             if target is None:
@@ -207,18 +229,22 @@ class GpuRenderer:
             return read_shadow_maps(target, n, size)
 
     def draw(self, prep: Prepared) -> Frame:
-        """Draw prepared arrays and read back a Frame (row 0 at the top)."""
+        """Draw prepared arrays and read back a Frame (row 0 at the top): the passes of
+        :meth:`_upload` (once per Prepared), :meth:`_shadow_pass`, :meth:`_forward_pass`
+        and :meth:`_readback`."""
         with self.ctx:  # this renderer's context, whichever another renderer made current
-            return self._draw(prep)
+            res = self._upload(prep)
+            shadows = self._shadow_pass(prep, res)
+            fbo = self._forward_pass(prep, res, shadows)
+            return self._readback(prep, fbo)
 
-    def _draw(self, prep: Prepared) -> Frame:
+    def _forward_pass(self, prep: Prepared, res: Uploaded, shadows) -> object:
+        """The forward pass: every object, in order, into one z-buffer, with the GL state
+        docs/contract.md §4 asks for; returns the framebuffer drawn into."""
         import moderngl
 
         ctx = self.ctx
-        res = self._upload(prep)
-        shadows = self._shadows(prep, res)
-        target = self._target(prep.width, prep.height)
-        fbo = target.fbo
+        fbo = self._target(prep.width, prep.height).fbo
         fbo.use()
         ctx.viewport = (0, 0, prep.width, prep.height)
         ctx.disable(moderngl.BLEND)
@@ -233,43 +259,56 @@ class GpuRenderer:
         bg = np.asarray(prep.background, np.float64) / 255.0
         fbo.clear(red=bg[0], green=bg[1], blue=bg[2], alpha=0.0, depth=1.0)
         (self._no_shadow if shadows is None else shadows.texture).use(3)
-        for prog, _ in res["vaos"].values():  # the scene's uniforms, in each program
-            _set(prog, "u_view_proj",
-                 np.ascontiguousarray(prep.view_proj.T, np.float32).tobytes())
-            _set_lights(prog, prep)
-            _set(prog, "u_texture", 0)
-            _set(prog, "u_normal_map", 1)
-            _set(prog, "u_specular_map", 2)
-            _set(prog, "u_shadow_maps", 3)
-            _set_shadows(prog, prep)
-        for obj, (tex, nmap, smap) in zip(prep.objects, res["textures"], strict=True):
+        for prog, _ in res.vaos.values():  # the scene's uniforms, in each program
+            _set_scene_uniforms(prog, prep)
+        for obj, (tex, nmap, smap) in zip(prep.objects, res.textures, strict=True):
             if obj.count == 0:
                 continue
-            prog, vao = res["vaos"][Shading(obj.shading)]
-            _set(prog, "u_color", tuple(float(x) for x in obj.color))
-            _set(prog, "u_has_texture", obj.texture is not None)
-            _set(prog, "u_has_normal_map", obj.normal_map is not None)
-            _set(prog, "u_has_specular_map", obj.specular_map is not None)
-            _set(prog, "u_ks", tuple(float(x) for x in obj.specular))
-            _set(prog, "u_ns", float(obj.shininess))
-            _set(prog, "u_highlights", bool(np.any(obj.specular > 0.0)))
-            _set(prog, "u_ambient", tuple(float(np.float64(x) * prep.ambient)
-                                          for x in obj.ambient_color))
+            prog, vao = res.vaos[Shading(obj.shading)]
+            _set_object_uniforms(prog, prep, obj)
             tex.use(0)
             nmap.use(1)
             smap.use(2)
             vao.render(moderngl.TRIANGLES, vertices=3 * obj.count, first=3 * obj.first)
+        return fbo
+
+    def _readback(self, prep: Prepared, fbo) -> Frame:
+        """The readback: color and depth of ``fbo`` as a Frame (row 0 at the top)."""
         rgba = np.frombuffer(fbo.read(components=4, alignment=1), np.uint8)
         rgba = rgba.reshape(prep.height, prep.width, 4)[::-1]
         raw = fbo.read(components=1, attachment=-1, dtype="f4", alignment=1)
         zbuf = np.frombuffer(raw, np.float32)
         zbuf = zbuf.reshape(prep.height, prep.width)[::-1]
-        err = ctx.error
+        err = self.ctx.error
         if err != "GL_NO_ERROR":
             raise RuntimeError(f"OpenGL error after drawing: {err}")
         drawn = np.ascontiguousarray(rgba[..., 3] > 0)
         return frame_from_buffers(np.ascontiguousarray(rgba[..., :3]),
                                   np.ascontiguousarray(zbuf), drawn, prep.proj)
+
+
+def _set_scene_uniforms(prog, prep: Prepared) -> None:
+    """The uniforms every object of ``prep`` shares: matrices, lights, samplers, shadows."""
+    _set(prog, "u_view_proj", np.ascontiguousarray(prep.view_proj.T, np.float32).tobytes())
+    _set_lights(prog, prep)
+    _set(prog, "u_texture", 0)
+    _set(prog, "u_normal_map", 1)
+    _set(prog, "u_specular_map", 2)
+    _set(prog, "u_shadow_maps", 3)
+    _set_shadows(prog, prep)
+
+
+def _set_object_uniforms(prog, prep: Prepared, obj) -> None:
+    """One object's material: color, which maps it has, ks, Ns and its ambient term."""
+    _set(prog, "u_color", tuple(float(x) for x in obj.color))
+    _set(prog, "u_has_texture", obj.texture is not None)
+    _set(prog, "u_has_normal_map", obj.normal_map is not None)
+    _set(prog, "u_has_specular_map", obj.specular_map is not None)
+    _set(prog, "u_ks", tuple(float(x) for x in obj.specular))
+    _set(prog, "u_ns", float(obj.shininess))
+    _set(prog, "u_highlights", bool(np.any(obj.specular > 0.0)))
+    _set(prog, "u_ambient", tuple(float(np.float64(x) * prep.ambient)
+                                  for x in obj.ambient_color))
 
 
 def _set_lights(prog, prep: Prepared) -> None:
@@ -334,12 +373,9 @@ def _set(prog, name: str, value) -> None:
 
 
 def render(scene: Scene) -> Frame:
-    """Render a scene with OpenGL (docs/contract.md §5); raises GpuUnavailableError. A
-    scene with ``[render] conventions = "course"`` is drawn by :mod:`gpu_ref.course` (§7)."""
-    if scene.render.conventions == "course":
-        from .course import render_course
+    """Render a scene with OpenGL (docs/contract.md §5), under its conventions (a course
+    scene by :mod:`gpu_ref.course`, §7); raises GpuUnavailableError."""
+    from .backend import GpuBackend
 
-        return render_course(scene)
-    prep = prepare_scene(scene)
-    with GpuRenderer() as r:
-        return r.draw(prep)
+    with GpuBackend() as backend:
+        return backend.render(scene)

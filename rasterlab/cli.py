@@ -306,56 +306,10 @@ def save_depth(path: Path, depth: np.ndarray, coverage: np.ndarray | None = None
 # --------------------------------------------------------------------------- commands
 
 
-def _draw(prep, backend: str):
-    """Draw prepared arrays on the chosen backend."""
-    if backend == "gpu":
-        try:
-            import gpu_ref
-        except ImportError as e:
-            raise GpuUnavailableError(f"the GPU backend is not installed ({e})") from e
-        with gpu_ref.GpuRenderer() as r:
-            return r.draw(prep)
-    from cpu_raster.render import draw
-
-    return draw(prep)  # the kernels were compiled before reading (cmd_render)
-
-
-def _compile_cpu_kernels() -> None:
-    """The first CPU render on a machine compiles the kernels (the OBJ fast path's among
-    them), saying so once; later ones find them in numba's cache."""
-    from cpu_raster.warmup import compile_kernels, kernels_cached
-
-    if not kernels_cached():
-        _say(sys.stderr, COMPILING_NOTE)
-        compile_kernels()
-
-
-def _draw_course(scene, backend: str):
-    """Draw a scene under the course conventions on the chosen backend."""
-    from rasterlab.course import load_course_inputs
-
-    inputs = load_course_inputs(scene)
-    for warning in dict.fromkeys(w for m in inputs.meshes for w in m.warnings):
-        _say(sys.stderr, f"{PROG}: warning: {warning}")
-    if backend == "gpu":
-        try:
-            import gpu_ref
-        except ImportError as e:
-            raise GpuUnavailableError(f"the GPU backend is not installed ({e})") from e
-        return gpu_ref.render(scene)
-    from cpu_raster.course import draw_course
-    from cpu_raster.warmup import compile_course, kernels_cached
-    from rasterlab.course import prepare_course
-
-    if not kernels_cached(course=True):
-        _say(sys.stderr, COMPILING_NOTE)
-        compile_course()
-    return draw_course(prepare_course(inputs))
-
-
 def cmd_render(args: argparse.Namespace) -> int:
+    from rasterlab.backend import prepare_for_drawing
+    from rasterlab.check.backends import open_backend
     from rasterlab.check.compare import save_png
-    from rasterlab.prepare import prepare_scene
     from rasterlab.scene import apply_overrides, load_scene
 
     out = _check_output(args.output, "-o", (".png",))
@@ -373,15 +327,14 @@ def cmd_render(args: argparse.Namespace) -> int:
             size=size, interpolation=args.interpolation, filter=args.filter, light=light,
             wrap=args.wrap, cull=args.cull, specular=specular, shadows=args.shadows,
         )
-        if scene.render.conventions == "course":  # docs/contract.md §7
-            frame = _draw_course(scene, args.backend)
-        else:
-            if args.backend != "gpu":
-                _compile_cpu_kernels()  # before prepare: the OBJ reader compiles with them
-            prep = prepare_scene(scene)
-            for warning in prep.warnings:
+        with open_backend(args.backend) as backend:
+            # before preparing: the OBJ reader's fast path compiles with the kernels
+            backend.warm_up(course=scene.render.conventions == "course",
+                            note=lambda: _say(sys.stderr, COMPILING_NOTE))
+            prep, mesh_warnings = prepare_for_drawing(scene)  # every file read once
+            for warning in mesh_warnings:
                 _say(sys.stderr, f"{PROG}: warning: {warning}")
-            frame = _draw(prep, args.backend)
+            frame = backend.draw_prepared(prep)
     for w in caught:
         if issubclass(w.category, UserWarning):  # ours: a texture downscaled for the GPU,
             _say(sys.stderr, f"{PROG}: warning: {w.message}")  # a large texture

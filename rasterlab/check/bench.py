@@ -197,16 +197,11 @@ def cold_run(name: str, backend: str) -> dict:
 
     scene = next(s for s in standard_scenes() if s.name == name).build()
     prep = prepare_scene(scene)
+    from rasterlab.check.backends import open_backend
+
     t = time.perf_counter()
-    if backend == "cpu":
-        from cpu_raster.render import draw
-
-        draw(prep)
-    else:
-        from gpu_ref import GpuRenderer
-
-        with GpuRenderer() as r:
-            r.draw(prep)
+    with open_backend(backend) as b:
+        b.draw(prep)
     return {"seconds": time.perf_counter() - t, "peak_mib": _peak_mib()}
 
 
@@ -292,16 +287,17 @@ def run(pattern: str | None, repeat: int, cold: bool, progress=None,
         whole: bool = True) -> dict:
     import tempfile
 
-    from cpu_raster.render import draw
-    from gpu_ref import GpuRenderer
+    from rasterlab.check.backends import open_backend
     from rasterlab.prepare import prepare_scene
 
     rows = []
     scenes = [s for s in standard_scenes()
               if not pattern or pattern in s.name or fnmatch.fnmatch(s.name, pattern)]
-    with GpuRenderer() as gpu, tempfile.TemporaryDirectory(prefix="rasterlab-bench-") as tmp:
+    with (open_backend("cpu") as cpu, open_backend("gpu") as gpu,
+          tempfile.TemporaryDirectory(prefix="rasterlab-bench-") as tmp):
         env = machine()
-        env["gl_renderer"] = gpu.renderer
+        env["gl_renderer"] = gpu.gl_renderer
+        draw = cpu.draw
         for s in scenes:
             prep = prepare_scene(s.build())
             n = int(len(prep.world))

@@ -19,10 +19,11 @@ from pathlib import Path
 
 import numpy as np
 
+from rasterlab.backend import Backend, prepare_for_drawing
+from rasterlab.check.backends import open_backend
 from rasterlab.check.cases import Case, all_cases
 from rasterlab.check.compare import compare_images, heatmap, save_png
 from rasterlab.check.report import CaseResult, default_environment, write_report
-from rasterlab.prepare import prepare_scene
 
 
 def select(cases: list[Case], pattern: str | None) -> list[Case]:
@@ -69,54 +70,38 @@ def depth_check(cpu, gpu, max_depth_diff: float) -> str:
             f"pixels both drew (allowed {max_depth_diff:g})")
 
 
-def run_case(case: Case, gpu, out_dir: Path) -> CaseResult:
-    """Render one case on both backends and judge it."""
-    from cpu_raster.render import draw
-
+def run_case(case: Case, cpu: Backend, gpu: Backend, out_dir: Path) -> CaseResult:
+    """Render one case on both backends (prepared once) and judge it."""
     tol = case.tolerance
-    if case.scene.render.conventions == "course":  # docs/contract.md section 7
-        from cpu_raster.course import draw_course
-        from gpu_ref.course import draw_course as gpu_draw_course
-        from rasterlab.course import prepare_course
-
-        course = prepare_course(case.scene)
-        t0 = time.perf_counter()
-        cpu = draw_course(course)
-        t1 = time.perf_counter()
-        with gpu.ctx:
-            ref_gpu = gpu_draw_course(gpu.ctx, course)
-        t2 = time.perf_counter()
-    else:
-        prep = prepare_scene(case.scene)
-        t0 = time.perf_counter()
-        cpu = draw(prep)
-        t1 = time.perf_counter()
-        ref_gpu = gpu.draw(prep)
-        t2 = time.perf_counter()
-    metrics = compare_images(cpu.color, ref_gpu.color, max_diff=tol.max_diff,
-                             coverage_a=cpu.coverage, coverage_b=ref_gpu.coverage)
+    prep, _ = prepare_for_drawing(case.scene)
+    t0 = time.perf_counter()
+    mine = cpu.draw_prepared(prep)
+    t1 = time.perf_counter()
+    ref = gpu.draw_prepared(prep)
+    t2 = time.perf_counter()
+    metrics = compare_images(mine.color, ref.color, max_diff=tol.max_diff,
+                             coverage_a=mine.coverage, coverage_b=ref.coverage)
     passed = metrics.within(max_bad_fraction=tol.max_bad_fraction,
                             max_coverage_fraction=tol.max_coverage_fraction)
-    checks: dict[str, str] = {"cpu vs gpu depth": depth_check(cpu, ref_gpu, tol.max_depth_diff)}
+    checks: dict[str, str] = {"cpu vs gpu depth": depth_check(mine, ref, tol.max_depth_diff)}
     images = {"cpu": f"{case.name}-cpu.png", "gpu": f"{case.name}-gpu.png",
               "heatmap": f"{case.name}-heat.png"}
-    save_png(out_dir / images["cpu"], cpu.color)
-    save_png(out_dir / images["gpu"], ref_gpu.color)
-    save_png(out_dir / images["heatmap"], heatmap(cpu.color, ref_gpu.color,
+    save_png(out_dir / images["cpu"], mine.color)
+    save_png(out_dir / images["gpu"], ref.color)
+    save_png(out_dir / images["heatmap"], heatmap(mine.color, ref.color,
                                                   max_diff=tol.max_diff,
-                                                  coverage_a=cpu.coverage,
-                                                  coverage_b=ref_gpu.coverage))
+                                                  coverage_a=mine.coverage,
+                                                  coverage_b=ref.coverage))
     if case.reference is not None:
         images["exact"] = f"{case.name}-exact.png"
         save_png(out_dir / images["exact"], case.reference.image)
-        checks["cpu vs exact"] = reference_check("cpu", cpu.color, case)
-        checks["gpu vs exact"] = reference_check("gpu", ref_gpu.color, case)
+        checks["cpu vs exact"] = reference_check("cpu", mine.color, case)
+        checks["gpu vs exact"] = reference_check("gpu", ref.color, case)
     if case.passes:
-        preps = [prepare_scene(s) for s in case.passes]
-        checks["cpu coverage"] = count_check(
-            "cpu", coverage_count([draw(p).coverage for p in preps]))
-        checks["gpu coverage"] = count_check(
-            "gpu", coverage_count([gpu.draw(p).coverage for p in preps]))
+        preps = [prepare_for_drawing(s)[0] for s in case.passes]
+        for name, backend in (("cpu", cpu), ("gpu", gpu)):
+            counts = coverage_count([backend.draw_prepared(p).coverage for p in preps])
+            checks[f"{name} coverage"] = count_check(name, counts)
     passed = passed and all(v.startswith("PASS") for v in checks.values())
     return CaseResult(case.name, case.description, tol.as_dict(), metrics, passed, images,
                       {"cpu": t1 - t0, "gpu": t2 - t1}, None, checks)
@@ -124,15 +109,14 @@ def run_case(case: Case, gpu, out_dir: Path) -> CaseResult:
 
 def run(out_dir: Path, pattern: str | None = None, *, progress=None) -> list[CaseResult]:
     """Run the selected cases and write the report into ``out_dir``."""
-    from gpu_ref import GpuRenderer
-
     out_dir.mkdir(parents=True, exist_ok=True)
     results: list[CaseResult] = []
-    with tempfile.TemporaryDirectory(prefix="rasterlab-cases-") as work, GpuRenderer() as gpu:
+    with (tempfile.TemporaryDirectory(prefix="rasterlab-cases-") as work,
+          open_backend("cpu") as cpu, open_backend("gpu") as gpu):
         cases = select(all_cases(Path(work)), pattern)
         for k, case in enumerate(cases, 1):
             try:
-                res = run_case(case, gpu, out_dir)
+                res = run_case(case, cpu, gpu, out_dir)
             except Exception as e:  # noqa: BLE001 - a crashed case is reported, not fatal
                 res = CaseResult(case.name, case.description, case.tolerance.as_dict(), None,
                                  False, error="".join(traceback.format_exception_only(e)))
@@ -142,7 +126,7 @@ def run(out_dir: Path, pattern: str | None = None, *, progress=None) -> list[Cas
             if progress is not None:
                 progress(k, len(cases), res)
         env = default_environment()
-        env["gl_renderer"] = gpu.renderer
+        env["gl_renderer"] = gpu.gl_renderer
         write_report(out_dir, results, environment=env)
     return results
 

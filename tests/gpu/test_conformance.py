@@ -9,6 +9,8 @@ from pathlib import Path
 
 import pytest
 
+from cpu_raster import CpuBackend
+from gpu_ref import GpuBackend
 from rasterlab.check.cases import all_cases
 from rasterlab.check.conformance import run_case
 from rasterlab.paths import models_dir
@@ -32,7 +34,7 @@ _NAMES = _case_names(Path(os.environ.get("TMPDIR", "/tmp")))
 def test_case(name, cases, renderer, tmp_path):
     case = cases[name]
     out = Path(os.environ.get("RASTERLAB_FAILURE_DIR", "image-failures")) / "conformance"
-    res = run_case(case, renderer, tmp_path)
+    res = run_case(case, CpuBackend(), GpuBackend(renderer), tmp_path)
     if not res.passed:
         out.mkdir(parents=True, exist_ok=True)
         for file in res.images.values():

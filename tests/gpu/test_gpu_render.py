@@ -30,7 +30,7 @@ def sphere_scene(shading: str = "phong", width: int = 160, height: int = 120, **
     return Scene(
         image=Image(width, height, BACKGROUND),
         camera=Camera(eye=(0.3, 0.4, 3.0)),
-        light=Light(direction=(-0.4, -0.5, -1.0), ambient=0.1),
+        lights=(Light(direction=(-0.4, -0.5, -1.0), ambient=0.1),),
         render=RenderSettings(**render_kw),
         objects=(SceneObject(mesh=uv_sphere(12, 24), shading=shading, color=(230, 180, 90)),),
     )
@@ -77,7 +77,7 @@ def test_textured_plane_matches_cpu(renderer, tmp_path, interpolation):
     scene = Scene(
         image=Image(96, 64, BACKGROUND),
         camera=Camera(eye=(0.0, 1.5, 2.5)),
-        light=unlit(),
+        lights=(unlit(),),
         render=RenderSettings(interpolation=interpolation),
         objects=(
             SceneObject(

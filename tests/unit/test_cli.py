@@ -149,13 +149,13 @@ def test_compiling_note_only_when_kernels_are_not_cached(tmp_path, capsys, monke
     args = ("render", "-o", tmp_path / "k.png", "--size", "8")
     from cpu_raster import warmup
 
-    monkeypatch.setattr(warmup, "kernels_cached", lambda: False)
+    monkeypatch.setattr(warmup, "kernels_cached", lambda course=False: False)
     compiled = []
     monkeypatch.setattr(warmup, "compile_kernels", lambda: compiled.append(True))
     rc, _, err = run(capsys, *args)
     assert rc == 0 and err.splitlines() == [cli.COMPILING_NOTE]
     assert compiled == [True]
-    monkeypatch.setattr(warmup, "kernels_cached", lambda: True)
+    monkeypatch.setattr(warmup, "kernels_cached", lambda course=False: True)
     rc, _, err = run(capsys, *args)
     assert rc == 0 and err == ""
 
@@ -406,7 +406,7 @@ def test_gpu_backend_unavailable_is_exit_3(tmp_path, capsys, monkeypatch):
             raise GpuUnavailableError("no EGL display")
 
     fake = type(sys)("gpu_ref")
-    fake.GpuRenderer = NoGpu
+    fake.GpuBackend = NoGpu
     monkeypatch.setitem(sys.modules, "gpu_ref", fake)
     rc, _, err = run(capsys, "render", "--backend", "gpu", "-o", tmp_path / "g.png", "--size", "8")
     assert rc == 3

@@ -1,0 +1,72 @@
+"""What a renderer is to its callers: one object per backend that warms up, draws a
+prepared scene under either conventions, and is closed when done.
+
+``cpu_raster.CpuBackend`` and ``gpu_ref.GpuBackend`` are the two; the CLI, the conformance
+suite and the bench take one by name (:func:`rasterlab.check.backends.open_backend`) and
+never choose a draw function by hand. :func:`prepare_for_drawing` reads and prepares a
+scene once, whichever its conventions.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from rasterlab.course import CoursePrepared, load_course_inputs, prepare_course
+from rasterlab.frame import Frame
+from rasterlab.prepare import Prepared, prepare_scene
+from rasterlab.scene import Scene
+
+#: Either kind of prepared scene: :class:`Prepared` (OpenGL conventions) or
+#: :class:`CoursePrepared` (the labs', docs/contract.md §7).
+AnyPrepared = Prepared | CoursePrepared
+
+
+def prepare_for_drawing(scene: Scene) -> tuple[AnyPrepared, tuple[str, ...]]:
+    """``scene``'s arrays, its files read once, and the warnings of reading its meshes
+    (each once, in load order)."""
+    if scene.render.conventions == "course":
+        inputs = load_course_inputs(scene)
+        warnings = tuple(dict.fromkeys(w for m in inputs.meshes for w in m.warnings))
+        return prepare_course(inputs), warnings
+    prep = prepare_scene(scene)
+    return prep, prep.warnings
+
+
+class Backend:
+    """A renderer: subclasses define :meth:`draw` and :meth:`draw_course` (and, where
+    there is something to do first, :meth:`warm_up` and :meth:`close`). Use as a context
+    manager."""
+
+    name = "backend"
+
+    def warm_up(self, course: bool = False, note: Callable[[], None] | None = None) -> None:
+        """Get ready for a first draw of a scene (under the course conventions when
+        ``course``); ``note()`` is called first when that will take a while. Call it before
+        preparing: preparing may use what it readies."""
+
+    def draw(self, prep: Prepared) -> Frame:
+        """Draw a scene under the OpenGL conventions (docs/contract.md §3-4)."""
+        raise NotImplementedError
+
+    def draw_course(self, prep: CoursePrepared) -> Frame:
+        """Draw a scene under the course conventions (docs/contract.md §7)."""
+        raise NotImplementedError
+
+    def draw_prepared(self, prep: AnyPrepared) -> Frame:
+        """:meth:`draw` or :meth:`draw_course`, as ``prep`` is."""
+        if isinstance(prep, CoursePrepared):
+            return self.draw_course(prep)
+        return self.draw(prep)
+
+    def render(self, scene: Scene) -> Frame:
+        """Prepare ``scene`` (:func:`prepare_for_drawing`) and draw it."""
+        return self.draw_prepared(prepare_for_drawing(scene)[0])
+
+    def close(self) -> None:
+        """Let go of what the backend holds (a GL context, threads)."""
+
+    def __enter__(self) -> Backend:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
