@@ -59,7 +59,7 @@ def pixel_to_ndc(width: int, height: int, pad: int = 0) -> np.ndarray:
 def viewport_pad(ctx, width: int, height: int) -> int:
     """How far the viewport reaches beyond the image on each side (pixels): GL then clips
     only triangles that reach beyond it, and llvmpipe's clipper, which loses the
-    ``noperspective`` varyings of the triangles it cuts (README, "Conformance"), leaves
+    ``noperspective`` varyings of the triangles it cuts (docs/conformance.md), leaves
     the others alone."""
     try:
         most = int(min(ctx.info["GL_MAX_VIEWPORT_DIMS"]))

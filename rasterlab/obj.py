@@ -158,7 +158,7 @@ def parse_obj_bytes(data: bytes, source: str | os.PathLike[str], *,
     if _mtl_paths is not None:
         reader.mtl_paths = _mtl_paths
     if _fast_path_wanted(len(data), parser):
-        from rasterlab import obj_fast  # numba, imported only here (README "Layout")
+        from rasterlab import obj_fast  # numba, imported only here (CONTRIBUTING.md "Layout")
 
         fast = obj_fast.scan_bytes(data)
         mesh = reader.from_fast(fast) if fast is not None else None

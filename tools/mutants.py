@@ -149,8 +149,8 @@ MUTANTS: list[Mutant] = [
            "return (top * (1.0 - b) + bot * (1.0 - b)) * INV255",
            (SHADING,), "bilinear filter's vertical weights do not sum to 1"),
     Mutant("shading-ambient", "cpu_raster/shading.py",
-           "k = min(max(intensity, 0.0), 1.0) + ambient",
-           "k = min(max(intensity, 0.0), 1.0) * (1.0 + ambient)",
+           "min(max(base[1] * (diffuse[1] + ambient[1]) + specular[1], 0.0), 1.0),",
+           "min(max(base[1] * diffuse[1] * (1.0 + ambient[1]) + specular[1], 0.0), 1.0),",
            (TWINS, TWINS_LIGHTS), "ambient multiplies instead of adds (the lectures' formula, "
            "which shade_lit must equal for one white light)"),
     # --------------------------------------------------------------------------- shaders
@@ -257,7 +257,7 @@ MUTANTS: list[Mutant] = [
     Mutant("obj-negative-index", "rasterlab/obj.py",
            "            neg = col < 0\n", "            neg = col < -1\n",
            (OBJ, CORPUS), "index -1 (the last vertex) not resolved as relative"),
-    Mutant("obj-max-coordinate", "rasterlab/obj.py",
+    Mutant("obj-max-coordinate", "rasterlab/limits.py",
            "MAX_COORDINATE = 1e30", "MAX_COORDINATE = 1e300",
            (OBJ, CORPUS), "absurd coordinates accepted"),
     Mutant("obj-fan-winding", "rasterlab/obj.py",

@@ -1,4 +1,4 @@
-"""The scene keys of the course conventions (docs/contract.md §7, rasterlab/scene.py):
+"""The scene keys of the course conventions (docs/contract.md §7, rasterlab/scene/reader.py):
 [render] conventions and mode, [camera] projection, and the keys that make no sense under
 "course" as errors naming the key (exit 2 from the CLI, one line)."""
 

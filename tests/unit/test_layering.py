@@ -1,4 +1,4 @@
-"""The layering of the packages (README "Layout"), held by parsing every module's imports.
+"""The layering of the packages (CONTRIBUTING.md "Layout"), held by parsing every module's imports.
 
 - ``rasterlab`` (the core) imports neither backend, nor numba, nor moderngl; the one
   exception is ``rasterlab/obj_fast.py``, the compiled OBJ fast path, which imports numba
@@ -59,7 +59,7 @@ def test_every_package_has_modules():
         assert _modules(package), package
 
 
-NUMBA_MODULE = "rasterlab/obj_fast.py"  # the core's one numba module (README "Layout")
+NUMBA_MODULE = "rasterlab/obj_fast.py"  # the core's one numba module (CONTRIBUTING.md "Layout")
 
 
 @pytest.mark.parametrize("path", _modules("rasterlab"), ids=lambda p: str(p.relative_to(REPO)))

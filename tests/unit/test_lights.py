@@ -61,7 +61,7 @@ shininess = 8
     np.testing.assert_allclose(prep.lights[0, LIGHT_RADIANCE], [0.5, 128 / 255 * 0.5, 0.0])
 
 
-def test_single_light_table_stays_todays(tmp_path):
+def test_a_single_light_table_is_one_light(tmp_path):
     s = load_scene(write(tmp_path, "[light]\ndirection = [0, 0, -1]\nambient = 0.2\n"
                                    "[[object]]\nmesh = \"m.obj\"\n"))
     assert s.lights == (Light((0.0, 0.0, -1.0), 0.2),) and s.ambient == 0.2
@@ -184,7 +184,7 @@ def test_two_lights_add_and_colors_multiply():
     assert abs(int(c[0]) - 128) <= 1 and c[1] == 0 and abs(int(c[2]) - 64) <= 1
 
 
-def test_one_white_light_is_todays_image_byte_for_byte():
+def test_one_white_light_is_the_lectures_image_byte_for_byte():
     s = _sphere_scene()
     assert np.array_equal(
         render(s).color,

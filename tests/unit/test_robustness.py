@@ -604,7 +604,7 @@ GPU_SMALL_MAX = textwrap.dedent("""\
         def __init__(self, *args, **kwargs):
             super().__init__(*args, **kwargs)
             self.max_texture_size = 16
-    gpu_ref.GpuRenderer = Small
+    sys.modules["gpu_ref.backend"].GpuRenderer = Small  # what GpuBackend makes
     from rasterlab import cli
     sys.exit(cli.main(sys.argv[1:]))
     """)
