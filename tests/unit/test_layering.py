@@ -196,3 +196,19 @@ def test_no_module_but_the_numba_kernels_is_over_700_lines():
             if n > 700 and rel not in kernels:
                 long[rel] = n
     assert not long, long
+
+
+def test_the_kernels_copies_of_limits_agree_with_their_home():
+    """rasterlab/limits.py is each limit's home; the numba kernel files still hold copies
+    of two (compile-time constants of their kernels) until they import them from there."""
+    import re
+
+    from rasterlab import limits
+
+    def constant(path: str, name: str) -> float:
+        text = (REPO / path).read_text(encoding="utf-8")
+        m = re.search(rf"^{name} = (\S+)", text, re.M)
+        return float(m.group(1)) if m else getattr(limits, name)
+
+    assert constant("cpu_raster/fragment.py", "MAX_LIGHTS") == limits.MAX_LIGHTS
+    assert constant("rasterlab/obj_fast.py", "MAX_COORDINATE") == limits.MAX_COORDINATE
