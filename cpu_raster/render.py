@@ -24,8 +24,9 @@ from cpu_raster.shadow import shadow_maps
 from cpu_raster.threads import Workers
 from rasterlab.enums import Cull, Filter, Interpolation, Shading
 from rasterlab.frame import Frame
-from rasterlab.prepare import Prepared, prepare_scene, shadow_owners
-from rasterlab.scene import MAX_SHADOWS, Scene
+from rasterlab.limits import MAX_SHADOWS
+from rasterlab.prepare import Prepared, shadow_owners
+from rasterlab.scene import Scene
 from rasterlab.shadow import texel_depth
 
 
@@ -66,11 +67,11 @@ def lighting(prep: Prepared, maps: np.ndarray | None = None) -> Lighting:
     a tuple of MAX_LIGHTS tuples (zero rows after the lights), the camera and sampler, and
     the shadow maps ``maps`` (N, S, S) float32 of :func:`~cpu_raster.shadow.shadow_maps`
     (None or N = 0: no shadows)."""
-    rows = prep.light_rows()
+    rows = prep.lights
     padded = np.zeros((MAX_LIGHTS, rows.shape[1]), np.float64)
     padded[: len(rows)] = rows
     lights = tuple(tuple(float(x) for x in r) for r in padded)
-    eye = tuple(float(x) for x in prep.eye_position())
+    eye = tuple(float(x) for x in prep.eye)
     n_shadows = 0 if maps is None else len(maps)
     shadow_m = np.zeros((MAX_SHADOWS, 16), np.float64)
     shadow_light = np.zeros(MAX_SHADOWS, np.int64)
@@ -113,7 +114,7 @@ def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
     if np.any(mat.shading == Shading.GOURAUD):
         highlights = bool(np.any(mat.specular[mat.shading == Shading.GOURAUD] > 0.0))
         corner_light = corner_terms(geo_in.normals, geo_in.world, geo_in.tri_object, mat.shading,
-                                    mat.shininess, highlights, prep.light_rows(), lig.model,
+                                    mat.shininess, highlights, prep.lights, lig.model,
                                     lig.eye, lig.n_shadows, workers=workers)
     else:
         corner_light = np.zeros((0, 3, 1), np.float32)
@@ -129,31 +130,14 @@ def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
     return Frame(color=color, depth=depth, coverage=cover)
 
 
-def _vertices_match(prep: Prepared, samples: int = 257) -> bool:
-    """Whether ``prep.positions[prep.corner_index]`` are ``prep.world``, checked on up to
-    ``samples`` triangles spread over all of them: a copy of a Prepared whose ``world`` was
-    replaced alone is then drawn from ``world`` (a cheap check, not a proof)."""
-    if prep.positions is None or prep.corner_index is None:
-        return False
-    f = len(prep.world)
-    if len(prep.corner_index) != f:
-        return False
-    k = np.unique(np.linspace(0, f - 1, min(f, samples)).astype(np.int64))
-    idx = prep.corner_index[k]
-    if idx.size and (idx.min() < 0 or idx.max() >= len(prep.positions)):
-        return False
-    return bool(np.array_equal(prep.positions[idx], prep.world[k]))
-
-
 def draw(prep: Prepared, *, nbands: int | None = None) -> Frame:
     """Rasterize and shade prepared arrays, on :func:`~cpu_raster.threads.thread_count`
     threads (made once for the draw). ``nbands`` (default: a few per thread) changes only
     how the work is split, never the bytes."""
     w, h = prep.width, prep.height
-    corners = prep.corner_index if _vertices_match(prep) else None
     world = _read_only(prep.world)
     positions = None if prep.positions is None else _read_only(prep.positions)
-    corners = None if corners is None else _read_only(corners)
+    corners = None if prep.corner_index is None else _read_only(prep.corner_index)
     with Workers() as workers:
         maps = shadow_maps(prep, world, positions, corners, workers=workers)
         setup = setup_triangles(world, _read_only(prep.view_proj), w, h, prep.cull == Cull.BACK,
@@ -163,12 +147,8 @@ def draw(prep: Prepared, *, nbands: int | None = None) -> Frame:
 
 
 def render(scene: Scene) -> Frame:
-    """Render a scene on the CPU (docs/contract.md §5); a scene with
-    ``[render] conventions = "course"`` is drawn by the course mode (§7,
-    :mod:`cpu_raster.course`)."""
-    if scene.render.conventions == "course":
-        from cpu_raster.course import draw_course
-        from rasterlab.course import prepare_course
+    """Render a scene on the CPU (docs/contract.md §5), under its conventions (a course
+    scene by :mod:`cpu_raster.course`, §7)."""
+    from cpu_raster.backend import CpuBackend
 
-        return draw_course(prepare_course(scene))
-    return draw(prepare_scene(scene))
+    return CpuBackend().render(scene)

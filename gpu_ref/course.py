@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from rasterlab.course import CoursePrepared, drawn_faces, face_normals, project
+from rasterlab.enums import Mode, glsl_defines
 from rasterlab.frame import Frame
 
 from .shaders import ShaderError, explain, read_shader
@@ -58,7 +59,7 @@ def pixel_to_ndc(width: int, height: int, pad: int = 0) -> np.ndarray:
 def viewport_pad(ctx, width: int, height: int) -> int:
     """How far the viewport reaches beyond the image on each side (pixels): GL then clips
     only triangles that reach beyond it, and llvmpipe's clipper, which loses the
-    ``noperspective`` varyings of the triangles it cuts (README, "Conformance"), leaves
+    ``noperspective`` varyings of the triangles it cuts (docs/conformance.md), leaves
     the others alone."""
     try:
         most = int(min(ctx.info["GL_MAX_VIEWPORT_DIMS"]))
@@ -70,8 +71,9 @@ def viewport_pad(ctx, width: int, height: int) -> int:
 def _program(ctx, vert: str, frag: str, folder: Path | None, library: bool):
     import moderngl
 
-    parts_v = ["#version 330 core"]
-    parts_f = ["#version 330 core"]
+    defines = [f"#define {k} {v}" for k, v in glsl_defines().items()]  # SHADING_FLAT, ...
+    parts_v = ["#version 330 core", *defines]
+    parts_f = ["#version 330 core", *defines]
     files: list[Path] = []
     from rasterlab.paths import shaders_dir
 
@@ -144,7 +146,7 @@ def draw_course(ctx, prep: CoursePrepared, shader_dir: Path | None = None) -> Fr
         bg = prep.background.astype(np.float64) / 255.0
         fbo.clear(red=bg[0], green=bg[1], blue=bg[2], alpha=0.0, depth=1.0)
         z_lo = z_scale = 0.0
-        if prep.mode == 0:
+        if prep.mode == Mode.FILL:
             keep = drawn_faces(prep)
             faces = prep.faces[keep]
             corners = prep.vertices[faces]  # (K, 3, 3)
@@ -185,7 +187,7 @@ def draw_course(ctx, prep: CoursePrepared, shader_dir: Path | None = None) -> Fr
             lim = 1e5 + max(w, h)
             ok = (np.abs(u) <= lim) & (np.abs(v) <= lim)
             pix = np.stack([np.trunc(np.where(ok, u, 0)), np.trunc(np.where(ok, v, 0))], 1)
-            if prep.mode == 1:
+            if prep.mode == Mode.WIREFRAME:
                 keep = np.ones(len(prep.faces), bool)
                 if prep.perspective:
                     keep = np.all(prep.vertices[prep.faces, 2] > prep.near, axis=1)
@@ -218,7 +220,7 @@ def draw_course(ctx, prep: CoursePrepared, shader_dir: Path | None = None) -> Fr
         rgba = rgba.reshape(h, w, 4)[::-1]  # bottom-up rows (the labs' v) -> the final flip
         drawn = np.ascontiguousarray(rgba[..., 3] > 0)
         depth = np.zeros((h, w), np.float32)
-        if prep.mode == 0:
+        if prep.mode == Mode.FILL:
             raw = fbo.read(components=1, attachment=-1, dtype="f4", alignment=1)
             win = np.frombuffer(raw, np.float32).reshape(h, w)[::-1].astype(np.float64)
             depth = np.where(drawn, win / z_scale + z_lo, 0.0).astype(np.float32)
@@ -230,18 +232,3 @@ def draw_course(ctx, prep: CoursePrepared, shader_dir: Path | None = None) -> Fr
         for r in release:
             r.release()
         target.release()
-
-
-def render_course(scene) -> Frame:
-    """Render a scene with conventions "course" on OpenGL."""
-    from rasterlab.course import prepare_course
-
-    from .context import create_context
-
-    prep = prepare_course(scene)
-    ctx = create_context()
-    try:
-        with ctx:
-            return draw_course(ctx, prep)
-    finally:
-        ctx.release()

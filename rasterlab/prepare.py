@@ -8,6 +8,7 @@ order on both backends).
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import threading
 import warnings
@@ -24,9 +25,23 @@ from rasterlab import mesh as meshlib
 from rasterlab.enums import Cull, Filter, Interpolation, LightType, Shading, Specular, Wrap, member
 from rasterlab.errors import RasterlabError
 from rasterlab.mesh import Mesh
-from rasterlab.scene import LightSource, Scene, SceneObject, scene_lights
+from rasterlab.scene import Light, Scene, SceneObject
 from rasterlab.shadow import shadow_matrices
+from rasterlab.threads import thread_count
 from rasterlab.transform import look_at, model_matrix, normal_matrix, projection, view_direction
+
+
+def _read_only_fields(obj: object) -> None:
+    """Make every numpy array field of the frozen dataclass ``obj`` read-only: a read-only
+    view (no copy) in place of each writeable one. Called by :class:`Prepared` and
+    :class:`PreparedObject` on construction (``dataclasses.replace`` included), so no field
+    can be missed and no caller can change what a cached scene hands to the next one."""
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        if isinstance(value, np.ndarray) and value.flags.writeable:
+            view = value.view()
+            view.flags.writeable = False
+            object.__setattr__(obj, f.name, view)
 
 
 @dataclass(frozen=True, eq=False)
@@ -61,6 +76,9 @@ class PreparedObject:
         default_factory=lambda: np.ones(3, np.float32))
     mirrored: bool = False
 
+    def __post_init__(self) -> None:
+        _read_only_fields(self)
+
 
 @dataclass(frozen=True, eq=False)
 class Prepared:
@@ -73,10 +91,9 @@ class Prepared:
     tangents:      (F, 3, 4) float32 unit world tangent xyz and handedness w
     tri_object:    (F,) int32 index into ``objects``
     view, proj:    (4, 4) float64; view_proj = proj @ view as float32 (what both use)
-    light:         (3,) float64 unit direction the first light travels, world space (for a
-                   point light: the viewing direction)
     lights:        (L, LIGHT_FIELDS) float64, one row per light, L = 1..8 (see LIGHT_*)
     eye:           (3,) float64 the camera position, world space
+    ambient:       float, the scene's ambient term (:attr:`rasterlab.scene.Scene.ambient`)
     specular_model: a :class:`~rasterlab.enums.Specular`
     shadow_map_size: int, texels per side of a shadow map
     shadow_view_proj: (N, 4, 4) float32 world -> light clip space of the N shadowing
@@ -85,8 +102,10 @@ class Prepared:
     positions, corner_index: (V, 3) float32 world vertex positions and (F, 3) int32 the
                    vertex of each corner, world == positions[corner_index] (the CPU's
                    setup does each shared vertex's work once); None when not known.
-                   A copy with other ``world`` corners should replace these too or set
-                   them to None (``render.draw`` checks a sample and falls back to world)
+                   A copy with other corners is made by :meth:`with_world`, which drops
+                   them; the backends trust them wherever they are set.
+
+    Every array field is read-only (a read-only view where it was given writeable).
     """
 
     width: int
@@ -95,7 +114,8 @@ class Prepared:
     view: np.ndarray
     proj: np.ndarray
     view_proj: np.ndarray
-    light: np.ndarray
+    lights: np.ndarray
+    eye: np.ndarray
     ambient: float
     interpolation: Interpolation
     filter: Filter
@@ -111,23 +131,27 @@ class Prepared:
     warnings: tuple[str, ...] = ()  # from reading the meshes, each once, in load order
     positions: np.ndarray | None = None
     corner_index: np.ndarray | None = None
-    lights: np.ndarray | None = None  # None: one white directional light along ``light``
-    eye: np.ndarray | None = None
     specular_model: Specular = Specular.BLINN
     shadow_map_size: int = 2048
     shadow_view_proj: np.ndarray | None = None
 
-    def light_rows(self) -> np.ndarray:
-        """``lights``, or the one white directional light of ``light`` when None."""
-        if self.lights is not None:
-            return self.lights
-        return light_rows((LightSource(direction=tuple(self.light)),), self.light)
+    def __post_init__(self) -> None:
+        _read_only_fields(self)
+        if (self.positions is None) != (self.corner_index is None):
+            raise ValueError("Prepared: positions and corner_index go together (both or None)")
+        if self.corner_index is not None and self.corner_index.shape != (len(self.world), 3):
+            raise ValueError(f"Prepared: corner_index {self.corner_index.shape} does not match "
+                             f"world {self.world.shape} (a copy with other corners: with_world)")
 
-    def eye_position(self) -> np.ndarray:
-        """``eye``, or the camera position recovered from ``view`` when None."""
-        if self.eye is not None:
-            return self.eye
-        return np.linalg.inv(self.view)[:3, 3].astype(np.float64)
+    def with_world(self, world: np.ndarray) -> Prepared:
+        """This scene with other world-space corners ``world`` (F, 3, 3) float32 (the same
+        F and order: every other array still describes triangle f); the vertex sharing
+        (``positions``, ``corner_index``) is dropped, so each corner is set up from
+        ``world`` itself."""
+        world = np.ascontiguousarray(world, np.float32)
+        if world.shape != self.world.shape:
+            raise ValueError(f"with_world: expected {self.world.shape}, got {world.shape}")
+        return dataclasses.replace(self, world=world, positions=None, corner_index=None)
 
 
 # The columns of a light row (Prepared.lights): type (a LightType), unit direction of
@@ -148,7 +172,7 @@ def face_centers(world: np.ndarray) -> np.ndarray:
     return (world.astype(np.float64).sum(axis=1) / 3.0).astype(np.float32)
 
 
-def light_rows(lights: tuple[LightSource, ...], headlight: np.ndarray) -> np.ndarray:
+def light_rows(lights: tuple[Light, ...], headlight: np.ndarray) -> np.ndarray:
     """The (L, LIGHT_FIELDS) float64 rows of ``lights``; a directional light without a
     direction travels along ``headlight`` (3,). Shadow indices count the shadowing
     directional lights in order."""
@@ -291,7 +315,7 @@ def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str,
     # while this one gathers the corner arrays
     face_normals = _meanwhile(len(face_pos) >= BACKGROUND_FACES, meshlib.face_normals_indexed,
                               world_pos, face_pos, np.float32,
-                              max(1, meshlib.default_threads() - 1))
+                              max(1, thread_count() - 1))
     corners = meshlib.gather_rows(world_pos, mesh.face_pos)
     vertex_normals, normal_index = _vertex_normals(obj, mesh, model)
     normals = meshlib.gather_rows(vertex_normals, normal_index)
@@ -372,19 +396,8 @@ def prepare_scene(scene: Scene) -> Prepared:
     deps: list = []
     prepared = _prepare_scene(scene, deps)
     if from_files and cache.enabled():
-        _freeze(prepared)
-        cache.put_prepared(scene, tuple(deps), prepared)
+        cache.put_prepared(scene, tuple(deps), prepared)  # its arrays are read-only
     return prepared
-
-
-def _freeze(p: Prepared) -> None:
-    for a in (p.view, p.proj, p.view_proj, p.light, p.world, p.normals, p.face_normals,
-              p.uvs, p.tangents, p.tri_object, p.positions, p.corner_index,
-              p.shadow_view_proj):
-        if isinstance(a, np.ndarray):
-            a.setflags(write=False)
-    for o in p.objects:
-        o.color.setflags(write=False)
 
 
 def _prepare_scene(scene: Scene, deps: list) -> Prepared:
@@ -394,10 +407,7 @@ def _prepare_scene(scene: Scene, deps: list) -> Prepared:
     view = look_at(scene.camera.eye, scene.camera.target, scene.camera.up)
     proj = projection(scene.camera, w, h)
     headlight = view_direction(scene.camera)
-    lights = light_rows(scene_lights(scene), headlight)
-    light = headlight
-    if lights[0, LIGHT_TYPE] == LightType.DIRECTIONAL:
-        light = lights[0, LIGHT_DIRECTION].copy()
+    lights = light_rows(scene.lights, headlight)
     parts = []
     first = 0
     meshes: dict[Path, Mesh] = {}
@@ -408,6 +418,7 @@ def _prepare_scene(scene: Scene, deps: list) -> Prepared:
         key = (Path(path), what)
         if key not in images:
             images[key] = cache.load_image(path, what, load_texture)
+            images[key].setflags(write=False)  # ours; shared by the objects that name it
             deps.append((lambda p=path, w=what: cache.load_image(p, w, load_texture),
                          images[key]))
         return images[key]
@@ -440,8 +451,8 @@ def _prepare_scene(scene: Scene, deps: list) -> Prepared:
                                    for k, p in enumerate(parts)]).astype(np.int32)
     return Prepared(
         width=w, height=h, background=tuple(scene.image.background), view=view, proj=proj,
-        view_proj=(proj @ view).astype(np.float32), light=light,
-        ambient=float(scene.light.ambient),
+        view_proj=(proj @ view).astype(np.float32), lights=lights,
+        eye=np.asarray(scene.camera.eye, np.float64), ambient=scene.ambient,
         interpolation=member(Interpolation, scene.render.interpolation),
         filter=member(Filter, scene.render.filter), wrap=member(Wrap, scene.render.wrap),
         cull=member(Cull, scene.render.cull),
@@ -449,8 +460,7 @@ def _prepare_scene(scene: Scene, deps: list) -> Prepared:
         uvs=cat("uvs"), tangents=cat("tangents"),
         tri_object=tri_object, objects=tuple(p.info for p in parts),
         warnings=tuple(dict.fromkeys(w for m in loaded for w in m.warnings)),
-        positions=positions, corner_index=corner_index, lights=lights,
-        eye=np.asarray(scene.camera.eye, np.float64),
+        positions=positions, corner_index=corner_index,
         specular_model=member(Specular, scene.render.specular),
         shadow_map_size=int(scene.render.shadow_map_size),
         shadow_view_proj=_shadow_view_proj(world, lights),

@@ -1,4 +1,4 @@
-"""The scene keys of the course conventions (docs/contract.md §7, rasterlab/scene.py):
+"""The scene keys of the course conventions (docs/contract.md §7, rasterlab/scene/reader.py):
 [render] conventions and mode, [camera] projection, and the keys that make no sense under
 "course" as errors naming the key (exit 2 from the CLI, one line)."""
 
@@ -32,7 +32,7 @@ def test_course_scene_reads(tmp_path):
     assert s.render.conventions == "course" and s.render.mode == "wireframe"
     assert s.camera.projection == "scale" and s.camera.fov is None
     assert (s.camera.fx, s.camera.fy, s.camera.cx, s.camera.cy) == (100.0, 100.0, 50.0, 40.0)
-    assert s.render.cull == "none" and s.light.direction is None
+    assert s.render.cull == "none" and s.lights[0].direction is None
 
 
 def test_defaults_stay_opengl(tmp_path):

@@ -149,6 +149,14 @@ def test_bad_thread_count_is_a_user_error(monkeypatch, value):
     monkeypatch.setenv(THREADS_ENV, value)
     with pytest.raises(RasterlabError, match=THREADS_ENV):
         thread_count()
+    # the core's numpy work and the OBJ fast path read the same variable the same way
+    from rasterlab import mesh as meshlib
+    from rasterlab import obj_fast
+
+    with pytest.raises(RasterlabError, match=THREADS_ENV):
+        meshlib.face_normals_indexed(np.zeros((3, 3)), np.zeros((1, 3), np.int64))
+    with pytest.raises(RasterlabError, match=THREADS_ENV):
+        obj_fast.scan_bytes(b"v 0 0 0\n" * (obj_fast.SERIAL_BYTES // 8 + 1) + b"f 1 1 1\n")
 
 
 def test_coplanar_tie_is_decided_by_submission_order(busy_prepared):
@@ -225,10 +233,9 @@ def test_setup_from_shared_vertices_is_the_setup_from_corners(busy_prepared, cul
                                       err_msg=name)
 
 
-def test_a_copy_with_other_corners_alone_is_drawn_from_its_corners(busy_prepared):
-    """A Prepared whose ``world`` was replaced without ``positions`` / ``corner_index``
-    (another triangle count, or the same count moved) is drawn from ``world``, not from
-    the stale vertices."""
+def test_a_copy_with_other_corners_is_drawn_from_its_corners(busy_prepared):
+    """``with_world`` makes a Prepared of the same triangles moved, drawn from its new
+    corners; a copy whose corner_index does not fit its corners cannot be made."""
     import dataclasses
 
     from tests.helpers import subset
@@ -236,14 +243,19 @@ def test_a_copy_with_other_corners_alone_is_drawn_from_its_corners(busy_prepared
     prep = busy_prepared
     keep = np.arange(0, len(prep.world), 2)
     proper = subset(prep, keep)
-    ref = draw(proper).color
-    stale = dataclasses.replace(proper, corner_index=prep.corner_index)  # other length
-    np.testing.assert_array_equal(draw(stale).color, ref)
-    # the same length, other vertices: the corners of every other triangle, moved
-    moved = dataclasses.replace(prep, world=prep.world + np.float32(0.25))
-    ref_moved = draw(dataclasses.replace(moved, positions=None, corner_index=None)).color
+    with pytest.raises(ValueError, match="with_world"):
+        dataclasses.replace(proper, corner_index=prep.corner_index)  # other length
+    with pytest.raises(ValueError, match="together"):
+        dataclasses.replace(proper, positions=None)
+    moved = prep.with_world(prep.world + np.float32(0.25))
+    assert moved.positions is None and moved.corner_index is None
+    assert moved.objects is prep.objects and moved.normals is prep.normals
+    ref_moved = draw(dataclasses.replace(moved, world=np.ascontiguousarray(
+        prep.positions[prep.corner_index] + np.float32(0.25)))).color
     np.testing.assert_array_equal(draw(moved).color, ref_moved)
     assert not np.array_equal(ref_moved, draw(prep).color)
+    with pytest.raises(ValueError, match="expected"):
+        prep.with_world(prep.world[:3])
 
 
 def test_workers_are_reused_across_stages(monkeypatch):

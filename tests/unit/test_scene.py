@@ -128,7 +128,7 @@ def test_full_scene_round_trips(folder: Path) -> None:
         near=0.5,
         far=50.0,
     )
-    assert scene.light == Light(direction=(0.0, -1.0, -1.0), ambient=0.25)
+    assert scene.lights == (Light(direction=(0.0, -1.0, -1.0), ambient=0.25),)
     assert scene.render == RenderSettings("affine", "bilinear", "clamp", "none")
     assert len(scene.objects) == 2
     a, b = scene.objects
@@ -149,7 +149,7 @@ def test_full_scene_round_trips(folder: Path) -> None:
 
 def test_values_are_python_numbers(folder: Path) -> None:
     scene = load_text(folder, FULL)
-    for value in (*scene.camera.eye, scene.camera.fov, scene.camera.near, scene.light.ambient):
+    for value in (*scene.camera.eye, scene.camera.fov, scene.camera.near, scene.ambient):
         assert type(value) is float
     for value in (*scene.image.background, *scene.objects[0].color, scene.image.width):
         assert type(value) is int
@@ -173,7 +173,7 @@ def test_defaults_when_tables_missing(folder: Path) -> None:
     assert scene.image == Image(800, 600, (0, 0, 0))
     assert scene.camera == Camera()
     assert scene.camera.fov == 45.0 and scene.camera.eye == (0.0, 0.0, 3.0)
-    assert scene.light.direction is None and scene.light.ambient == 0.0
+    assert scene.lights == (Light(),) and scene.ambient == 0.0
     assert scene.render == RenderSettings("perspective", "nearest", "repeat", "back")
     (obj,) = scene.objects
     assert obj == SceneObject(mesh=(folder / "models" / "thing.obj").resolve())
@@ -206,21 +206,53 @@ def test_absolute_and_parent_relative_paths(folder: Path) -> None:
 
 
 @pytest.mark.parametrize(
-    ("text", "parts"),
+    ("text", "parts", "line"),
     [
-        ("[camera]\nfvo = 30\n" + MINIMAL, ["[camera]", "unknown key 'fvo'", "fov"]),
-        ("[imag]\nwidth = 3\n" + MINIMAL, ["'imag'", "image"]),
-        (MINIMAL + "colour = [1, 2, 3]\n", ["[[object]] #1", "unknown key 'colour'"]),
-        ("[render]\nfilters = 'nearest'\n" + MINIMAL, ["[render]", "'filters'"]),
-        ("[light]\ndir = [0, 0, 1]\n" + MINIMAL, ["[light]", "'dir'"]),
+        ("[camera]\nfvo = 30\n" + MINIMAL, ["[camera]", "unknown key 'fvo'", "fov"], 2),
+        ("[imag]\nwidth = 3\n" + MINIMAL, ["'imag'", "image"], 1),
+        (MINIMAL + "colour = [1, 2, 3]\n", ["[[object]] #1", "unknown key 'colour'"], 3),
+        ("[render]\nfilters = 'nearest'\n" + MINIMAL, ["[render]", "'filters'"], 2),
+        ("[light]\n\n  dir = [0, 0, 1]\n" + MINIMAL, ["[light]", "'dir'"], 3),
+        (MINIMAL + "\n[[object]]\nmesh = 'models/thing.obj'\n'tint' = 1\n",
+         ["[[object]] #2", "'tint'"], 6),
+        ("top = 1\n" + MINIMAL, ["'top'"], 1),
     ],
 )
-def test_unknown_keys(folder: Path, text: str, parts: list[str]) -> None:
+def test_unknown_keys(folder: Path, text: str, parts: list[str], line: int) -> None:
+    """An unknown key is reported at FILE:LINE, the line where it is written."""
     err = error_of(folder, text)
     for part in parts:
         assert part in str(err)
     assert err.file == str((folder / "scene.toml").resolve())
-    assert err.line is None
+    assert err.line == line
+    assert str(err).startswith(f"{err.file}:{line}: ")
+
+
+@pytest.mark.parametrize(
+    ("text", "line"),
+    [
+        ("[image]\nwidth = 0\n" + MINIMAL, 2),  # a bad value: its key's line
+        (MINIMAL + "\n[[object]]\nshading = 'flat'\n", 4),  # a table's fault: its header
+        ("[camera]\n# fov = 10\nfov = 200\n" + MINIMAL, 3),
+    ],
+)
+def test_value_errors_name_their_line(folder: Path, text: str, line: int) -> None:
+    assert error_of(folder, text).line == line
+
+
+def test_key_line_finds_keys_tables_and_array_tables() -> None:
+    from rasterlab.scene import key_line
+
+    text = ('top = 1\n[camera]\n"fov" = 30\n[[object]]\nmesh = "a"\n'
+            "[[object]]  # two\n  mesh = 'b'\n")
+    assert key_line(text, None, None, "top") == 1
+    assert key_line(text, None, None, "object") == 4
+    assert key_line(text, "camera", None, "fov") == 3
+    assert key_line(text, "camera", None, None) == 2
+    assert key_line(text, "object", 2, "mesh") == 7
+    assert key_line(text, "object", 2, None) == 6
+    assert key_line(text, "object", 3, None) is None
+    assert key_line(text, "camera", None, "near") is None
 
 
 @pytest.mark.parametrize(
@@ -476,7 +508,7 @@ def test_bare_obj_default_scene(tmp_path: Path) -> None:
     scene = load_scene(path)
     assert scene.source == path.resolve()
     assert scene.image == Image()
-    assert scene.light == Light(direction=None, ambient=0.0)
+    assert scene.lights == (Light(direction=None, ambient=0.0),)
     assert scene.render == RenderSettings()
     (obj,) = scene.objects
     assert obj.mesh == path.resolve()
@@ -527,7 +559,7 @@ def test_overrides_replace_every_object(folder: Path, monkeypatch: pytest.Monkey
     assert out.objects[1].scale == (1.0, 2.0, 3.0)
     assert (out.image.width, out.image.height, out.image.background) == (64, 32, (10, 20, 30))
     assert out.render == RenderSettings("perspective", "nearest", "repeat", "back")
-    assert out.light == Light(direction=(1.0, 0.0, 0.0), ambient=0.25)
+    assert out.lights == (Light(direction=(1.0, 0.0, 0.0), ambient=0.25),)
     assert out.camera == scene.camera  # a scene file's camera is not re-framed
     assert scene.objects[0].shading == "gouraud"  # the input is unchanged
 
