@@ -203,7 +203,7 @@ def _render_clipped() -> None:
     quad = SceneObject(mesh=shapes.grid_plane(1, 1), scale=(8.0, 8.0, 8.0),
                        rotate=(-80.0, 0.0, 0.0))
     render(Scene(Image(16, 16), Camera(eye=(0.0, 0.2, 0.0), target=(0.0, 0.2, -1.0),
-                                       near=0.5), Light(), RenderSettings(cull="none"),
+                                       near=0.5), (Light(),), RenderSettings(cull="none"),
                  (quad,)))
 
 

@@ -60,7 +60,7 @@ def compiled_by(fn) -> list[str]:
 
 def _sphere_scene(**light) -> Scene:
     obj = SceneObject(mesh=shapes.uv_sphere(12, 24), shading="gouraud")
-    return Scene(Image(48, 36), Camera(eye=(0.0, 0.0, 3.0)), Light(**light), RenderSettings(),
+    return Scene(Image(48, 36), Camera(eye=(0.0, 0.0, 3.0)), (Light(**light),), RenderSettings(),
                  (obj,))
 
 
@@ -82,7 +82,7 @@ def test_second_course_render_compiles_nothing():
 
     obj = SceneObject(mesh=shapes.uv_sphere(8, 16), shading="gouraud",
                       translate=(0.0, 0.0, 3.0))
-    scene = Scene(Image(32, 32), Camera(fx=30.0, fy=30.0, cx=16.0, cy=16.0), Light(),
+    scene = Scene(Image(32, 32), Camera(fx=30.0, fy=30.0, cx=16.0, cy=16.0), (Light(),),
                   RenderSettings(conventions="course", cull="none"), (obj,))
     render(scene)
     assert compiled_by(lambda: render(scene)) == []
@@ -139,7 +139,7 @@ from cpu_raster.render import render
 from rasterlab import shapes
 from rasterlab.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
 obj = SceneObject(mesh=shapes.uv_sphere(12, 24), shading="phong")
-render(Scene(Image(48, 36), Camera(eye=(0.0, 0.0, 3.0)), Light(), RenderSettings(), (obj,)))
+render(Scene(Image(48, 36), Camera(eye=(0.0, 0.0, 3.0)), (Light(),), RenderSettings(), (obj,)))
 used = []
 for m in (cpu_raster.clip, cpu_raster.course, cpu_raster.fragment, cpu_raster.raster,
           cpu_raster.shading, rasterlab.obj_fast):
