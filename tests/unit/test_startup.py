@@ -116,9 +116,14 @@ def test_fresh_process_compiles_nothing_with_shipped_kernels(tmp_path):
         pytest.skip(msg)
     from rasterlab.check.startup import sphere_scene
 
+    import shutil
+
+    from rasterlab.check.course_standins import write_standin
+
     sphere = sphere_scene(tmp_path)
-    course = ROOT / "examples" / "course" / "lab4-gouraud-texture.toml"
-    assert course.is_file(), course
+    course = tmp_path / "lab4-gouraud-texture.toml"  # on the stand-in of the course model
+    shutil.copy(ROOT / "examples" / "course" / course.name, course)
+    write_standin(tmp_path)
     env = dict(os.environ)
     env["NUMBA_CACHE_DIR"] = str(tmp_path / "empty-cache")
     env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
