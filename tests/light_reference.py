@@ -48,7 +48,7 @@ from __future__ import annotations
 import dataclasses
 import os
 import tempfile
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -58,7 +58,7 @@ from PIL import Image as PILImage
 from rasterlab import shapes
 from rasterlab.check.compare import assert_images_close
 from rasterlab.prepare import LIGHT_RADIANCE, prepare_scene
-from rasterlab.scene import Camera, Image, Light, LightSource, RenderSettings, Scene, SceneObject
+from rasterlab.scene import Camera, Image, LightSource, RenderSettings, Scene, SceneObject
 
 SIZE = 64  # the pictures are SIZE x SIZE pixels
 SHADOW_MAP_SIZE = 512  # texels per side: a texel is about a sixth of a pixel on the floor
@@ -126,9 +126,11 @@ class LightScene:
                             specular_map=ks_map)
         cam = Camera(eye=(0.4, 2.2, 4.6), target=(0.0, -0.6, 0.0), fov=50.0, near=1.0,
                      far=14.0)
-        return Scene(Image(SIZE, SIZE, (0, 0, 0)), cam, Light((0.0, -1.0, 0.0), self.ambient),
+        lights = [k.source() for k in self.lights]
+        lights[0] = replace(lights[0], ambient=self.ambient)  # the scene's ambient: their sum
+        return Scene(Image(SIZE, SIZE, (0, 0, 0)), cam, tuple(lights),
                      RenderSettings(specular=self.model, shadow_map_size=SHADOW_MAP_SIZE),
-                     (sphere, floor), lights=tuple(k.source() for k in self.lights))
+                     (sphere, floor))
 
 
 def _unit(v):

@@ -164,6 +164,7 @@ def test_kernels_cached_looks_in_numba_cache_dir(tmp_path, monkeypatch):
     from cpu_raster import fragment, warmup
 
     monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    monkeypatch.setenv("RASTERLAB_NO_SHIPPED_KERNELS", "1")  # numba's own cache, alone
     assert warmup.kernels_cached() is False
     (cache,) = warmup._numba_cache_dirs(Path(os.path.abspath(fragment.__file__)))
     cache.mkdir(parents=True)

@@ -114,11 +114,10 @@ def test_fresh_process_compiles_nothing_with_shipped_kernels(tmp_path):
         if os.environ.get("RASTERLAB_REQUIRE_SHIPPED_KERNELS"):
             pytest.fail(msg)
         pytest.skip(msg)
-    from rasterlab.check.startup import sphere_scene
-
     import shutil
 
     from rasterlab.check.course_standins import write_standin
+    from rasterlab.check.startup import sphere_scene
 
     sphere = sphere_scene(tmp_path)
     course = tmp_path / "lab4-gouraud-texture.toml"  # on the stand-in of the course model
@@ -216,3 +215,33 @@ def test_shipped_cache_round_trip(tmp_path, monkeypatch):
     recorded = compiled_by(lambda: fresh(4))
     assert fresh(4) == 8
     assert recorded == []  # loaded from the shipped folder, not compiled
+
+
+def test_kernels_cached_when_the_shipped_kernels_are_fresh(tmp_path, monkeypatch):
+    """The CLI's compiling note: not shown when the build's kernels are fresh, whatever
+    numba's own cache holds; shown for an empty cache once the shipped ones are off."""
+    from cpu_raster import warmup
+
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(warmup, "shipped_kernels_fresh", lambda: True)
+    assert warmup.kernels_cached() is True and warmup.kernels_cached(course=True) is True
+    monkeypatch.setattr(warmup, "shipped_kernels_fresh", lambda: False)
+    assert warmup.kernels_cached() is False
+
+
+def test_shipped_kernels_fresh_reads_the_stamp(tmp_path, monkeypatch):
+    """STAMP must hold this installation's source stamp and numba's version."""
+    from cpu_raster import fragment, warmup
+
+    folder = tmp_path / "cpu_raster"
+    (folder / "shipped-kernels").mkdir(parents=True)
+    monkeypatch.setattr(fragment, "__file__", str(folder / "fragment.py"))
+    monkeypatch.delenv(kernel_cache.OFF_ENV, raising=False)
+    assert warmup.shipped_kernels_fresh() is False  # no STAMP
+    (folder / "shipped-kernels" / "STAMP").write_text(warmup._stamp_text() + "\n")
+    assert warmup.shipped_kernels_fresh() is True
+    (folder / "shipped-kernels" / "STAMP").write_text("0" * 64 + " numba 0.0\n")
+    assert warmup.shipped_kernels_fresh() is False
+    (folder / "shipped-kernels" / "STAMP").write_text(warmup._stamp_text() + "\n")
+    monkeypatch.setenv(kernel_cache.OFF_ENV, "1")
+    assert warmup.shipped_kernels_fresh() is False
