@@ -25,7 +25,9 @@ checkout that is not installed)::
   check, the failures tinted and linked at the top with their images.
 
 Importing this module imports only pytest and the standard library: numpy, Pillow and the
-comparison are imported at the first image check (never numba nor moderngl).
+comparison are imported at the first image check (never numba nor moderngl). It has no
+``assert`` to rewrite: PYTEST_DONT_REWRITE (no warning when it was imported before pytest
+registers it).
 """
 
 from __future__ import annotations
