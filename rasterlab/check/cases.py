@@ -85,6 +85,30 @@ class Case:
     passes: tuple[Scene, ...] = field(default=())
 
 
+@dataclass(frozen=True)
+class Skipped:
+    """A case that could not be built here, and why (e.g. a shared model is missing)."""
+
+    name: str
+    reason: str
+
+
+MODELS_HINT = "../shared/models beside the checkout, or RASTERLAB_MODELS"
+
+
+def model_file(rel: str, case: str, skipped: list[Skipped] | None) -> Path | None:
+    """The shared model file ``rel`` (a path below :func:`models_dir`), or None when it is
+    not there, after adding ``case`` with the reason to ``skipped`` (if given)."""
+    root = models_dir()
+    path = None if root is None else root / rel
+    if path is not None and path.is_file():
+        return path
+    if skipped is not None:
+        where = f"no models folder ({MODELS_HINT})" if root is None else f"not in {root}"
+        skipped.append(Skipped(case, f"needs the shared model {rel}: {where}"))
+    return None
+
+
 def pixel_camera(width: int, height: int) -> Camera:
     """A camera under which the point (x, -y, 0) lands exactly at column x, row y (w = 1):
     intrinsics fx = fy = 1, cx = cy = 0, eye (0, 0, 1). For exact 2D tests."""
@@ -326,17 +350,18 @@ def _checker_case(tex: Path) -> Case:
                 "nearest texturing against ray-plane intersection", scene, reference=ref)
 
 
-def _model_cases() -> list[Case]:
-    root = models_dir()
-    if root is None:
-        return []
+def _model_cases(skipped: list[Skipped] | None = None) -> list[Case]:
+    """The real models of ../shared/models; each one missing goes to ``skipped``."""
     out = []
 
-    def obj_case(name: str, rel: str, description: str, **kw) -> None:
-        path = root / rel
-        if path.is_file():
+    def obj_case(name: str, rel: str, description: str, texture: str | None = None,
+                 **kw) -> None:
+        path = model_file(rel, name, skipped)
+        if path is not None:
             s = load_scene(path)
             s = replace(s, image=Image(400, 300, (0, 0, 0)))
+            if texture is not None:  # a file beside the model
+                kw["texture"] = path.parent / texture
             if kw:
                 s = replace(s, objects=tuple(replace(o, **kw) for o in s.objects))
             out.append(Case(name, description, s))
@@ -349,9 +374,10 @@ def _model_cases() -> list[Case]:
              "n-gons triangulated as fans, flat", shading="flat")
     obj_case("model-bob", "bob/bob_tri.obj", "bob: vn from file, mtllib mid-file")
     obj_case("model-blub-quads", "blub/blub_quadrangulated.obj", "blub as quads, averaged "
-             "normals, its 2048x2048 texture", texture=root / "blub" / "blub_texture.png")
-    head = root / "african_head"
-    if (head / "african_head.obj").is_file():
+             "normals, its 2048x2048 texture", texture="blub_texture.png")
+    obj = model_file("african_head/african_head.obj", "model-african-head", skipped)
+    if obj is not None:
+        head = obj.parent
         cam = Camera(eye=(1.0, 0.5, 3.0), fov=40.0, near=1.0, far=10.0)
         objs = tuple(
             SceneObject(mesh=head / f"{m}.obj", shading="phong", texture=head / f"{m}_diffuse.tga",
@@ -389,7 +415,7 @@ COURSE_POINTS = Tolerance(
     max_coverage_fraction=0.0)
 
 
-def _course_cases(workdir: Path) -> list[Case]:
+def _course_cases(workdir: Path, skipped: list[Skipped] | None = None) -> list[Case]:
     """The course conventions (docs/contract.md section 7) on both backends: the labs'
     pictures of a generated stand-in of the course's model, a tie grid, african_head."""
     from rasterlab.check.course_standins import write_standin
@@ -451,9 +477,8 @@ def _course_cases(workdir: Path) -> list[Case]:
         Case("course-lab1-points", "course mode: lab 1's vertices",
              scene(standin(), scale_cam, mode="points"), COURSE_POINTS),
     ]
-    root = models_dir()
-    head = None if root is None else root / "african_head" / "african_head.obj"
-    if head is not None and head.is_file():
+    head = model_file("african_head/african_head.obj", "course-model-african-head", skipped)
+    if head is not None:
         head = head.resolve()
         cases.append(Case(
             "course-model-african-head", "course mode: african_head, Gouraud, its diffuse "
@@ -465,19 +490,21 @@ def _course_cases(workdir: Path) -> list[Case]:
     return cases
 
 
-def all_cases(workdir: Path) -> list[Case]:
-    """Every conformance case. ``workdir`` receives generated inputs (textures)."""
+def all_cases(workdir: Path, skipped: list[Skipped] | None = None) -> list[Case]:
+    """Every conformance case that can be built here. ``workdir`` receives generated inputs
+    (textures); each case left out (a shared model missing) is added to ``skipped``, with
+    the reason, when that list is given."""
     demo = assets_dir() / "demo"
     tex = demo / "sphere_albedo.png"
     nmap = demo / "sphere_normal.png"
     cases = _mode_cases(tex, nmap) + _structure_cases(tex) + _analytic_cases(workdir)
-    cases += _model_cases()
+    cases += _model_cases(skipped)
     cases.append(Case("demo-scene", "the built-in demo scene", load_scene(None)))
-    cases += _course_cases(workdir)
+    cases += _course_cases(workdir, skipped)
     from rasterlab.check.cases_lights import light_cases, shadow_cases  # they use this module
 
     cases += light_cases()
-    cases += shadow_cases()
+    cases += shadow_cases(skipped)
     return cases
 
 

@@ -14,13 +14,15 @@ from rasterlab import shapes
 from rasterlab.check.cases import (
     Case,
     Reference,
+    Skipped,
     Tolerance,
     _ambient,
     _scene,
     _sphere_hits,
+    model_file,
     pixel_rays,
 )
-from rasterlab.paths import assets_dir, models_dir
+from rasterlab.paths import assets_dir
 from rasterlab.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
 
 
@@ -230,9 +232,10 @@ def _exact_shadow_disc(w: int, h: int, cam: Camera, ambient: float, floor_half: 
                      "capped)")
 
 
-def shadow_cases() -> list[Case]:
+def shadow_cases(skipped: list[Skipped] | None = None) -> list[Case]:
     """A sphere's shadow on a floor against the exact disc; the shading modes with a
-    shadowing light; two shadowing lights; a real model's shadow."""
+    shadowing light; two shadowing lights; a real model's shadow (added to ``skipped`` when
+    the model is missing)."""
 
     out = []
     w = h = 256
@@ -281,9 +284,8 @@ def shadow_cases() -> list[Case]:
                     "overlapping shadows, one of each color)",
                     _scene(objs, lights=two, render=RenderSettings(shadow_map_size=1024)),
                     SHADOWS))
-    root = models_dir()
-    spot = None if root is None else root / "spot" / "spot_triangulated.obj"
-    if spot is not None and spot.is_file():
+    spot = model_file("spot/spot_triangulated.obj", "shadow-model-spot", skipped)
+    if spot is not None:
         objs = [SceneObject(mesh=spot, shading="phong", rotate=(0.0, 150.0, 0.0)),
                 SceneObject(mesh=shapes.grid_plane(2, 2, (4.0, 4.0)), shading="phong",
                             color=(200, 200, 210), rotate=(-90.0, 0.0, 0.0),

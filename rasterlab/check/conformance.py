@@ -15,21 +15,26 @@ import sys
 import tempfile
 import time
 import traceback
+from collections.abc import Sequence
 from pathlib import Path
+from typing import TypeVar
 
 import numpy as np
 
 from rasterlab.backend import Backend, prepare_for_drawing
 from rasterlab.check.backends import open_backend
-from rasterlab.check.cases import Case, all_cases
+from rasterlab.check.cases import Case, Skipped, all_cases
 from rasterlab.check.compare import compare_images, heatmap, save_png
 from rasterlab.check.report import CaseResult, default_environment, write_report
 
+T = TypeVar("T", Case, Skipped)
 
-def select(cases: list[Case], pattern: str | None) -> list[Case]:
-    """Cases whose name contains ``pattern`` or matches it as a glob (``-k``)."""
+
+def select(cases: Sequence[T], pattern: str | None) -> list[T]:
+    """Cases (or skipped cases) whose name contains ``pattern`` or matches it as a glob
+    (``-k``)."""
     if not pattern:
-        return cases
+        return list(cases)
     return [c for c in cases if pattern in c.name or fnmatch.fnmatch(c.name, pattern)]
 
 
@@ -107,13 +112,23 @@ def run_case(case: Case, cpu: Backend, gpu: Backend, out_dir: Path) -> CaseResul
                       {"cpu": t1 - t0, "gpu": t2 - t1}, None, checks)
 
 
-def run(out_dir: Path, pattern: str | None = None, *, progress=None) -> list[CaseResult]:
-    """Run the selected cases and write the report into ``out_dir``."""
+def run(out_dir: Path, pattern: str | None = None, *, progress=None,
+        skipped: list[Skipped] | None = None) -> list[CaseResult]:
+    """Run the selected cases and write the report into ``out_dir``. The selected cases
+    that cannot be built here (a shared model missing) are named with the reason on stderr
+    (with ``progress``), in the report and, when given, in ``skipped``."""
     out_dir.mkdir(parents=True, exist_ok=True)
     results: list[CaseResult] = []
+    left_out: list[Skipped] = []
     with (tempfile.TemporaryDirectory(prefix="rasterlab-cases-") as work,
           open_backend("cpu") as cpu, open_backend("gpu") as gpu):
-        cases = select(all_cases(Path(work)), pattern)
+        cases = select(all_cases(Path(work), left_out), pattern)
+        left_out = select(left_out, pattern)
+        if skipped is not None:
+            skipped.extend(left_out)
+        if progress is not None:
+            for s in left_out:
+                print(f"[skip] {s.name}: {s.reason}", file=sys.stderr, flush=True)
         for k, case in enumerate(cases, 1):
             try:
                 res = run_case(case, cpu, gpu, out_dir)
@@ -127,7 +142,8 @@ def run(out_dir: Path, pattern: str | None = None, *, progress=None) -> list[Cas
                 progress(k, len(cases), res)
         env = default_environment()
         env["gl_renderer"] = gpu.gl_renderer
-        write_report(out_dir, results, environment=env)
+        write_report(out_dir, results, environment=env,
+                     skipped=[(s.name, s.reason) for s in left_out])
     return results
 
 
@@ -149,8 +165,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("-k", dest="pattern", default=None,
                         help="only cases whose name contains PATTERN (or matches the glob)")
     args = parser.parse_args(argv)
-    results = run(args.out, args.pattern, progress=_progress)
+    skipped: list[Skipped] = []
+    results = run(args.out, args.pattern, progress=_progress, skipped=skipped)
     failed = [r for r in results if r.failed]
-    print(f"{len(results) - len(failed)} passed, {len(failed)} failed; report: "
+    also = ""
+    if skipped:
+        also = f", {len(skipped)} skipped ({', '.join(s.name for s in skipped)}: see above)"
+    print(f"{len(results) - len(failed)} passed, {len(failed)} failed{also}; report: "
           f"{args.out / 'report.html'}")
     return 1 if failed else 0

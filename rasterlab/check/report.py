@@ -146,16 +146,19 @@ def write_report(
     *,
     environment: Mapping[str, Any] | None = None,
     title: str = "rasterlab conformance",
+    skipped: Sequence[tuple[str, str]] = (),
 ) -> tuple[Path, Path]:
     """Write ``report.html`` and ``report.json`` into ``out_dir``; returns their paths.
 
     ``environment``: machine info shown at the top (e.g. platform, python, numpy, GL
     renderer); default :func:`default_environment`. Cases keep the given order; failing
     rows are tinted red and listed, linked, in the summary. ``out_dir`` is created if
-    needed; files are written atomically.
+    needed; files are written atomically. ``skipped``: (name, reason) of each case that was
+    not run, listed under the summary.
 
-    report.json: ``{"title", "environment", "summary": {"passed", "failed", "total"},
-    "cases": [CaseResult.to_dict(), ...]}``, strict JSON.
+    report.json: ``{"title", "environment", "summary": {"passed", "failed", "total",
+    "skipped"}, "cases": [CaseResult.to_dict(), ...], "skipped": [{"name", "reason"}, ...]}``,
+    strict JSON; ``total`` counts the cases run.
 
     Raises:
         RasterlabError: the directory or a file cannot be written.
@@ -169,18 +172,20 @@ def write_report(
         ) from None
     env = dict(default_environment() if environment is None else environment)
     failed = sum(1 for c in cases if c.failed)
-    summary = {"passed": len(cases) - failed, "failed": failed, "total": len(cases)}
+    summary = {"passed": len(cases) - failed, "failed": failed, "total": len(cases),
+               "skipped": len(skipped)}
 
     data = {
         "title": title,
         "environment": _jsonable(env),
         "summary": summary,
         "cases": [c.to_dict() for c in cases],
+        "skipped": [{"name": str(n), "reason": str(r)} for n, r in skipped],
     }
     json_path = out / "report.json"
     html_path = out / "report.html"
     _write_text_atomic(json_path, json.dumps(data, indent=2, allow_nan=False) + "\n")
-    _write_text_atomic(html_path, _render_html(title, env, summary, cases))
+    _write_text_atomic(html_path, _render_html(title, env, summary, cases, skipped))
     return html_path, json_path
 
 
@@ -228,8 +233,19 @@ def _num(x: float | None, fmt: str = ".4g") -> str:
     return format(x, fmt)
 
 
+def _skipped_html(skipped: Sequence[tuple[str, str]]) -> str:
+    if not skipped:
+        return ""
+    items = "".join(f'<li><span class="name">{_e(n)}</span>: {_e(r)}</li>' for n, r in skipped)
+    return f'<p class="summary">Skipped, not run here:</p><ul class="skipped">{items}</ul>'
+
+
 def _render_html(
-    title: str, env: Mapping[str, Any], summary: Mapping[str, int], cases: Sequence[CaseResult]
+    title: str,
+    env: Mapping[str, Any],
+    summary: Mapping[str, int],
+    cases: Sequence[CaseResult],
+    skipped: Sequence[tuple[str, str]] = (),
 ) -> str:
     env_html = " &middot; ".join(f"{_e(k)} <code>{_e(v)}</code>" for k, v in env.items())
     failing = [(i, c) for i, c in enumerate(cases) if c.failed]
@@ -238,6 +254,8 @@ def _render_html(
         f'<span class="status {"fail" if summary["failed"] else "pass"}">'
         f"{summary['failed']} failed</span> of {summary['total']} cases"
     )
+    if skipped:
+        status_line += f", {len(skipped)} skipped"
     failing_html = ""
     if failing:
         links = ", ".join(f'<a href="#case-{i}">{_e(c.name)}</a>' for i, c in failing)
@@ -254,6 +272,7 @@ def _render_html(
 <h1>{_e(title)}</h1>
 <p class="summary">{status_line}</p>
 {failing_html}
+{_skipped_html(skipped)}
 <p class="env">{env_html}</p>
 <table>
 <thead><tr><th>case</th><th>images</th><th>metrics</th><th>tolerance</th>

@@ -119,7 +119,7 @@ def test_a_changed_image_fails_shortly_with_its_images(project: pytest.Pytester)
     for src in re.findall(r'<img src="([^"]+)"', page.read_text()):
         assert (page.parent / src).is_file(), src
     data = json.loads((page.parent / "report.json").read_text())
-    assert data["summary"] == {"passed": 0, "failed": 1, "total": 1}
+    assert data["summary"] == {"passed": 0, "failed": 1, "total": 1, "skipped": 0}
     assert data["cases"][0]["metrics"]["bad_pixels"] == 150
 
 
@@ -139,7 +139,7 @@ def test_report_lists_passes_and_failures_and_holds_the_images(
     (project.path / "level.txt").write_text("90")
     run(project, "--rasterlab-report", "rep").assert_outcomes(passed=1, failed=1)
     data = json.loads((project.path / "rep" / "report.json").read_text())
-    assert data["summary"] == {"passed": 1, "failed": 1, "total": 2}
+    assert data["summary"] == {"passed": 1, "failed": 1, "total": 2, "skipped": 0}
     failed = [c for c in data["cases"] if not c["passed"]]
     assert [c["name"] for c in failed] == ["test_shapes.py::test_square"]
     for filename in failed[0]["images"].values():

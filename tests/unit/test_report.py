@@ -100,7 +100,7 @@ def test_json_round_trips(tmp_path) -> None:
     assert "Infinity" not in raw and "NaN" not in raw
     data = json.loads(raw)
     assert data["environment"] == ENV
-    assert data["summary"] == {"passed": 1, "failed": 2, "total": 3}
+    assert data["summary"] == {"passed": 1, "failed": 2, "total": 3, "skipped": 0}
     assert [c["name"] for c in data["cases"]] == [c.name for c in cases]
     assert data["cases"][0]["metrics"]["psnr"] == "inf"
     assert data["cases"][1]["metrics"]["bad_pixels"] == 1
@@ -123,7 +123,7 @@ def test_json_handles_numpy_and_inf_in_free_form_fields(tmp_path) -> None:
 def test_empty_and_default_environment(tmp_path) -> None:
     html_path, json_path = write_report(tmp_path, [])
     data = json.loads(json_path.read_text())
-    assert data["summary"] == {"passed": 0, "failed": 0, "total": 0}
+    assert data["summary"] == {"passed": 0, "failed": 0, "total": 0, "skipped": 0}
     assert set(default_environment()) >= {"platform", "python", "numpy"}
     assert data["environment"]["numpy"] == np.__version__
     assert "0 passed" in html_path.read_text()
@@ -141,3 +141,15 @@ def test_unwritable_dir_is_user_error(tmp_path) -> None:
     blocker.write_text("x")
     with pytest.raises(RasterlabError):
         write_report(blocker / "out", _cases(), environment=ENV)
+
+
+def test_skipped_cases_are_listed_with_their_reasons(tmp_path) -> None:
+    html_path, json_path = write_report(tmp_path, _cases(), environment=ENV,
+                                        skipped=[("model-bob", "needs <bob>")])
+    data = json.loads(json_path.read_text())
+    assert data["summary"] == {"passed": 1, "failed": 2, "total": 3, "skipped": 1}
+    assert data["skipped"] == [{"name": "model-bob", "reason": "needs <bob>"}]
+    text = html_path.read_text()
+    assert "of 3 cases, 1 skipped" in text
+    assert '<span class="name">model-bob</span>: needs &lt;bob&gt;' in text
+    assert "skipped" not in write_report(tmp_path / "b", [])[0].read_text()
