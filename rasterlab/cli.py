@@ -5,7 +5,8 @@
     rasterlab --version
     rasterlab [--debug] render [INPUT] [-o OUT.png] [--backend cpu|gpu] [...]
     rasterlab [--debug] diff A.png B.png [--heatmap OUT.png] [--max-diff N]
-                                         [--max-bad-fraction F] [--json]
+                                         [--max-bad-fraction F] [--background R,G,B]
+                                         [--json]
     rasterlab [--debug] conformance [...]     (rasterlab.check.conformance.main)
     rasterlab [--debug] bench [...]           (rasterlab.check.bench.main)
     rasterlab [--debug] explain STUDENT.png SCENE.toml [--json] [--out DIR] [--top N]

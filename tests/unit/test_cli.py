@@ -5,8 +5,11 @@ main() runs in-process with argv lists; one test runs ``python3 -m cpu_raster`` 
 
 from __future__ import annotations
 
+import argparse
+import itertools
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -555,3 +558,30 @@ def test_python_m_rasterlab_real_process(tmp_path):
     assert bad.returncode == 2
     assert bad.stdout == ""
     one_error_line(bad.stderr, "--size")
+
+
+def _usage_lines(text: str, command: str) -> str:
+    """The usage of ``rasterlab COMMAND`` in a document: its line and the indented lines
+    that continue it."""
+    lines = text.splitlines()
+    for i, line in enumerate(lines):
+        if line.startswith(f"rasterlab {command} "):
+            rest = itertools.takewhile(lambda s: s.startswith(" ") and s.strip(), lines[i + 1:])
+            return " ".join([line, *rest])
+    raise AssertionError(f"no usage line of rasterlab {command}")
+
+
+@pytest.mark.parametrize("doc", ["README.md", "docs/contract.md"])
+@pytest.mark.parametrize("command", ["render", "diff", "explain"])
+def test_documented_usage_lines_name_every_flag(doc, command):
+    sub = next(a for a in cli.build_parser()._actions
+               if isinstance(a, argparse._SubParsersAction))
+    flags = [a.option_strings for a in sub.choices[command]._actions
+             if a.option_strings and a.dest not in ("help", "debug")]
+    usage = _usage_lines((REPO / doc).read_text(encoding="utf-8"), command)
+    assert len(flags) >= 3, command
+
+    def shown(flag: str) -> bool:
+        return re.search(rf"(?<![\w-]){re.escape(flag)}(?![\w-])", usage) is not None
+
+    assert [f[-1] for f in flags if not any(shown(x) for x in f)] == []
