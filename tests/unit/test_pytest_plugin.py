@@ -279,3 +279,56 @@ def test_importing_the_plugin_imports_no_backend() -> None:
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           cwd=ROOT, env=env, check=True)
     assert done.stdout.split() == []
+
+
+README_SCENE = """
+[image]
+width = 48
+height = 32
+
+[[object]]
+mesh = "cube.obj"
+shading = "flat"
+rotate = [20.0, 30.0, 0.0]
+"""
+
+CUBE_OBJ = "".join(f"v {x} {y} {z}\n" for x in (-0.5, 0.5) for y in (-0.5, 0.5)
+                   for z in (-0.5, 0.5)) + """\
+f 1 3 4 2
+f 5 6 8 7
+f 1 2 6 5
+f 3 7 8 4
+f 1 5 7 3
+f 2 4 8 6
+"""
+
+
+def readme_snippet() -> str:
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = text.split("## Image tests in your own project", 1)[1]
+    return section.split("```python\n", 1)[1].split("```", 1)[0]
+
+
+def test_the_readme_snippet_runs_as_it_stands(pytester: pytest.Pytester) -> None:
+    """The README's image test, copied as it stands, with its scene and a `my_renderer`
+    (here: rasterlab's CPU renderer writing a PNG): no baseline, then --rasterlab-update,
+    then both tests pass."""
+    snippet = readme_snippet()
+    pytester.makepyfile(test_scene=snippet, my_project="""
+        from cpu_raster import render
+        from rasterlab import load_scene
+        from rasterlab.check.compare import save_png
+
+        def my_renderer(scene_path):
+            return save_png(scene_path.with_name("mine.png"), render(load_scene(scene_path)).color)
+    """)
+    (pytester.path / "scene.toml").write_text(README_SCENE)
+    (pytester.path / "cube.obj").write_text(CUBE_OBJ)
+    first = run(pytester)
+    first.assert_outcomes(passed=1, failed=1)
+    assert "--rasterlab-update" in first.stdout.str()
+    run(pytester, "--rasterlab-update").assert_outcomes(passed=2)
+    baseline = load_rgb(pytester.path / "baselines" / "test_scene" / "test_scene.png")
+    assert baseline.shape == (32, 48, 3)
+    assert int(np.count_nonzero(baseline.any(axis=2))) > 100  # the cube is in the picture
+    run(pytester).assert_outcomes(passed=2)
