@@ -1,4 +1,4 @@
-"""The pytest plugin of docs/contract.md §12: image tests against baseline PNGs.
+"""The pytest plugin (the contract's §12; docs/library.md): image tests against baselines.
 
 Registered as the ``pytest11`` entry point ``rasterlab`` (so installing rasterlab enables
 it; ``-p no:rasterlab`` turns it off, ``-p rasterlab.pytest_plugin`` loads it from a

@@ -1,4 +1,5 @@
-"""The pytest plugin (docs/contract.md §12), run on tiny projects with pytester."""
+"""The pytest plugin (the contract's §12, docs/library.md), run on tiny projects with
+pytester."""
 
 from __future__ import annotations
 
