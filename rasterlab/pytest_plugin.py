@@ -24,8 +24,9 @@ checkout that is not installed)::
   :func:`rasterlab.check.report.write_report`) at the end of the session: every image
   check, the failures tinted and linked at the top with their images.
 
-Importing this module imports only pytest and the standard library: numpy, Pillow and the
-comparison are imported at the first image check (never numba nor moderngl). It has no
+Importing this module imports pytest and the ``rasterlab`` package (numpy, not numba nor
+moderngl, which no image check imports either); Pillow and the comparison are imported at
+the first image check. It has no
 ``assert`` to rewrite: PYTEST_DONT_REWRITE (no warning when it was imported before pytest
 registers it).
 """
