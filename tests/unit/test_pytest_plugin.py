@@ -64,6 +64,13 @@ def assertion_lines(output: str) -> list[str]:
     return [line for line in output.splitlines() if line.startswith("E ")]
 
 
+def failures_section(output: str) -> str:
+    """What pytest prints under ``= FAILURES =``, up to the next ``= ... =`` header (the
+    warnings summary, say: a ResourceWarning of an earlier test can land in this run)."""
+    after = output.split("= FAILURES =", 1)[1]
+    return re.split(r"\n=+ [^\n]* =+\n", after, maxsplit=1)[0]
+
+
 @pytest.fixture
 def project(pytester: pytest.Pytester, monkeypatch: pytest.MonkeyPatch) -> pytest.Pytester:
     monkeypatch.setenv("RASTERLAB_FAILURE_DIR", str(pytester.path / "failures"))
@@ -101,12 +108,13 @@ def test_a_changed_image_fails_shortly_with_its_images(project: pytest.Pytester)
     result = run(project, "--rasterlab-report", "report")
     result.assert_outcomes(failed=1)
     out = result.stdout.str()
-    message = assertion_lines(out)
+    failure = failures_section(out)
+    message = assertion_lines(failure)
     assert 10 <= len(message) <= 15, "\n".join(message)
     assert "150 of 600 pixels" in message[1]  # the 15 x 10 square differs by 40
-    assert "pytest_plugin.py" not in out  # the plugin's frames are hidden
+    assert "pytest_plugin.py" not in failure  # the plugin's frames are hidden
+    assert "compare.py" not in failure
     assert "PytestAssertRewriteWarning" not in out
-    assert "compare.py" not in out
     failures = project.path / "failures"
     stem = "test_shapes-test_square"
     assert np.array_equal(load_rgb(failures / f"{stem}-actual.png"), square(140))
@@ -265,11 +273,10 @@ def test_assert_images_close_fails_shortly_under_pytest(pytester: pytest.Pyteste
     """)
     result = pytester.runpytest("-p", "no:rasterlab")
     result.assert_outcomes(failed=1)
-    out = result.stdout.str()
-    failure = out.split("= FAILURES =", 1)[1].split("short test summary", 1)[0]
+    failure = failures_section(result.stdout.str())
     assert "def assert_images_close" not in failure
     assert len(failure.splitlines()) <= 20, failure
-    assert 10 <= len(assertion_lines(out)) <= 15
+    assert 10 <= len(assertion_lines(failure)) <= 15
     assert (tmp_path / "test_differ-heatmap.png").is_file()
 
 
