@@ -340,3 +340,27 @@ def test_the_readme_snippet_runs_as_it_stands(pytester: pytest.Pytester) -> None
     assert baseline.shape == (32, 48, 3)
     assert int(np.count_nonzero(baseline.any(axis=2))) > 100  # the cube is in the picture
     run(pytester).assert_outcomes(passed=2)
+
+
+def test_a_baseline_of_another_size_fails_saying_both_sizes(pytester: pytest.Pytester,
+                                                            tmp_path: Path,
+                                                            monkeypatch: pytest.MonkeyPatch
+                                                            ) -> None:
+    monkeypatch.setenv("RASTERLAB_FAILURE_DIR", str(tmp_path))
+    pytester.makepyfile(test_size="""
+        import numpy as np
+
+        def test_wide(image_snapshot):
+            image_snapshot(np.zeros((4, 6, 3), np.uint8))
+    """)
+    folder = pytester.path / "baselines" / "test_size"
+    folder.mkdir(parents=True)
+    save_png(folder / "test_wide.png", np.zeros((4, 5, 3), np.uint8))
+    result = run(pytester, "--rasterlab-report", "rep")
+    result.assert_outcomes(failed=1)
+    message = assertion_lines(failures_section(result.stdout.str()))
+    assert "images differ in size: actual 6x4, expected 5x4" in message[1]
+    assert len(message) <= 15
+    assert (tmp_path / "test_size-test_wide-side.png").is_file()
+    case = json.loads((pytester.path / "rep" / "report.json").read_text())["cases"][0]
+    assert case["error"].startswith("images differ in size")
