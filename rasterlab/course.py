@@ -9,10 +9,13 @@ corner normals rotated by R, corner uvs, the textures (flipped, as the labs flip
 colors and shadings. The kernels that fill, shade and draw lines are
 :mod:`cpu_raster.course`; the GPU reference is :mod:`gpu_ref.course`.
 
-The catalogue of mistakes (``MISTAKES``, docs/explain.md) is a bit set: each mistake is
-a switch of the one stage it changes. Three of them change what is prepared here
-(``PREPARE_MISTAKES``); the others are switches of the kernels (raster, shading) or of the
-final image (flip, transpose).
+The catalogue of mistakes (:mod:`rasterlab.check.catalogue`, docs/explain.md) is a bit
+set: each mistake is a switch of the one stage it changes. Three of them change what is
+prepared here (``PREPARE_MISTAKES``); the others are switches of the kernels (raster,
+shading) or of the final image (flip, transpose).
+
+Under "course" no MTL file is read (the labs never read one): ``mtllib`` and ``usemtl``
+lines are skipped without a word, and a texture is only what ``texture`` names.
 """
 
 from __future__ import annotations
@@ -25,62 +28,26 @@ from pathlib import Path
 import numpy as np
 
 from rasterlab import obj as objlib
+
+# The catalogue of mistakes lives beside explain; its names are re-exported here for the
+# code that imported them from this module.
+from rasterlab.check.catalogue import (  # noqa: F401
+    BIT,
+    MISTAKES,
+    OUTPUT_MISTAKES,
+    PREPARE_MISTAKES,
+    RASTER_MISTAKES,
+    SHADE_MISTAKES,
+    mistake_bits,
+    mistake_names,
+    stage_bits,
+)
 from rasterlab.errors import RasterlabError
 from rasterlab.mesh import Mesh
 from rasterlab.scene import Scene
 
-#: The catalogue of ``rasterlab explain`` (docs/explain.md), in this order.
-MISTAKES: tuple[str, ...] = (
-    "no-final-flip",
-    "texture-not-flipped",
-    "uv-swapped",
-    "transposed",
-    "cull-inverted",
-    "no-culling",
-    "no-zbuffer",
-    "zbuffer-reversed",
-    "light-sign",
-    "no-clamp",
-    "unnormalized-normals",
-    "flat-instead-of-gouraud",
-    "vertex-index-for-uv",
-    "one-based-indices",
-    "rotation-transposed",
-    "pixel-centers",
-    "perspective-correct",
-)
-BIT: dict[str, int] = {name: 1 << k for k, name in enumerate(MISTAKES)}
-
-#: Which stage each mistake changes.
-PREPARE_MISTAKES = ("vertex-index-for-uv", "one-based-indices", "rotation-transposed")
-RASTER_MISTAKES = ("cull-inverted", "no-culling", "no-zbuffer", "zbuffer-reversed",
-                   "pixel-centers")
-SHADE_MISTAKES = ("texture-not-flipped", "uv-swapped", "light-sign", "no-clamp",
-                  "unnormalized-normals", "flat-instead-of-gouraud", "perspective-correct")
-OUTPUT_MISTAKES = ("no-final-flip", "transposed")
-
 MODE_CODES = {"fill": 0, "wireframe": 1, "points": 2}
 SHADING_CODES = {"flat": 0, "gouraud": 1, "phong": 2}
-
-
-def mistake_bits(names: Iterable[str]) -> int:
-    """The bit set of catalogue names (each must be one of ``MISTAKES``)."""
-    bits = 0
-    for name in names:
-        if name not in BIT:
-            raise ValueError(f"unknown mistake {name!r} (known: {', '.join(MISTAKES)})")
-        bits |= BIT[name]
-    return bits
-
-
-def mistake_names(bits: int) -> tuple[str, ...]:
-    """The catalogue names of a bit set, in catalogue order."""
-    return tuple(name for name in MISTAKES if bits & BIT[name])
-
-
-def stage_bits(bits: int, stage: tuple[str, ...]) -> int:
-    """The part of ``bits`` that belongs to one stage (e.g. ``RASTER_MISTAKES``)."""
-    return bits & mistake_bits(stage)
 
 
 def lab_rotation(angles_deg: Iterable[float], usual: bool = False) -> np.ndarray:
@@ -190,13 +157,9 @@ def load_course_inputs(scene: Scene) -> CourseInputs:
             mesh = obj.mesh
         else:
             if obj.mesh not in meshes:
-                meshes[obj.mesh] = objlib.load_obj(obj.mesh)
+                meshes[obj.mesh] = objlib.load_obj(obj.mesh, materials=False)
             mesh = meshes[obj.mesh]
-        path = obj.texture
-        if path is None and obj.use_mtl_texture:
-            path = mesh.texture_path
-            if path is not None and not Path(path).is_file():
-                path = None  # the OBJ reader warned about the missing map_Kd image
+        path = obj.texture  # never an MTL's map_Kd: the labs read no MTL
         tex = None
         if path is not None:
             if Path(path) not in images:

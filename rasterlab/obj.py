@@ -120,22 +120,25 @@ PARSERS = ("auto", "fast", "general")
 FAST_MIN_BYTES = 1 << 20
 
 
-def load_obj(path: str | os.PathLike[str], *, parser: str = "auto") -> Mesh:
+def load_obj(path: str | os.PathLike[str], *, parser: str = "auto",
+             materials: bool = True) -> Mesh:
     """Read an OBJ file (and the MTL files it names) into a :class:`Mesh`.
 
     Raises :class:`RasterlabError` (file, line, reason) for anything wrong with the file;
     see the module docstring for what counts as an error and what only as a warning.
-    ``parser``: one of :data:`PARSERS`.
+    ``parser``: one of :data:`PARSERS`. ``materials=False``: ``mtllib`` and ``usemtl`` are
+    skipped silently (no MTL is read, no material warning; the course's labs read none).
     """
-    return load_obj_and_sources(path, parser=parser)[0]
+    return load_obj_and_sources(path, parser=parser, materials=materials)[0]
 
 
-def load_obj_and_sources(path: str | os.PathLike[str], *,
-                         parser: str = "auto") -> tuple[Mesh, tuple[Path, ...]]:
+def load_obj_and_sources(path: str | os.PathLike[str], *, parser: str = "auto",
+                         materials: bool = True) -> tuple[Mesh, tuple[Path, ...]]:
     """:func:`load_obj`, and the MTL files it read (for :mod:`rasterlab.cache`)."""
     source = Path(path)
     mtl_paths: list[Path] = []
-    mesh = parse_obj_bytes(read_bytes(source), source, parser=parser, _mtl_paths=mtl_paths)
+    mesh = parse_obj_bytes(read_bytes(source), source, parser=parser, _mtl_paths=mtl_paths,
+                           materials=materials)
     return mesh, tuple(mtl_paths)
 
 
@@ -155,13 +158,13 @@ def parse_obj_text(text: str, source: str | os.PathLike[str], *, parser: str = "
 
 def parse_obj_bytes(data: bytes, source: str | os.PathLike[str], *,
                     parser: str = "auto", _mtl_paths: list[Path] | None = None,
-                    _text: str | None = None) -> Mesh:
+                    _text: str | None = None, materials: bool = True) -> Mesh:
     """Parse the bytes of an OBJ file (decoded as :func:`read_text` does): ``bytes``, or a
     read-only memory map of the file (which must stay open until this returns)."""
     src = Path(source)
     if parser not in PARSERS:
         raise ValueError(f"parser must be one of {PARSERS}, got {parser!r}")
-    reader = _ObjParser(src)
+    reader = _ObjParser(src, materials)
     if _mtl_paths is not None:
         reader.mtl_paths = _mtl_paths
     if _fast_path_wanted(len(data), parser):
@@ -171,7 +174,7 @@ def parse_obj_bytes(data: bytes, source: str | os.PathLike[str], *,
         mesh = reader.from_fast(fast) if fast is not None else None
         if mesh is not None:
             return mesh
-        reader = _ObjParser(src)  # afresh: from_fast may have begun warnings
+        reader = _ObjParser(src, materials)  # afresh: from_fast may have begun warnings
         if _mtl_paths is not None:
             reader.mtl_paths = _mtl_paths
     if _text is None and not isinstance(data, bytes):
@@ -687,8 +690,9 @@ class _ObjParser:
     conversion of each stream with its errors; or, given the fast path's arrays, only the
     other lines, the warnings and the materials (:meth:`from_fast`)."""
 
-    def __init__(self, source: Path) -> None:
+    def __init__(self, source: Path, materials: bool = True) -> None:
         self.source = source
+        self.read_materials = materials  # False: mtllib / usemtl skipped silently
         self.warnings: list[str] = []
         self.mtl_paths: list[Path] = []  # the MTL files read, in order
 
@@ -809,6 +813,8 @@ class _ObjParser:
     # -- materials --------------------------------------------------------------------------
 
     def _materials(self, mtllibs, mat_events, nfl):
+        if not self.read_materials:
+            return (), np.full(nfl, -1, dtype=np.int64)
         source = self.source
         folder = source.parent
         library: dict[str, Material] = {}
