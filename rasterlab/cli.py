@@ -8,7 +8,11 @@
     rasterlab [--debug] conformance [...]     (rasterlab.check.conformance.main)
     rasterlab [--debug] bench [...]           (rasterlab.check.bench.main)
     rasterlab [--debug] explain STUDENT.png SCENE.toml [--json] [--out DIR] [--top N]
+                        [--variants VARIANTS.npz] [--gradescope FILE]
                                               (rasterlab.check.explain.run)
+    rasterlab [--debug] variants SCENE.toml -o VARIANTS.npz  (rasterlab.check.variants.run)
+    rasterlab [--debug] grade SUBMISSIONS SCENE.toml [--variants VARIANTS.npz] [--csv FILE]
+                        [--json] [--out DIR] [--jobs N]   (rasterlab.check.grade.run)
 
 Exit codes: 0 success; 1 a comparison outside its tolerance; 2 bad input or usage (one
 line ``rasterlab: error: ...`` on stderr, never a traceback); 3 the GPU backend cannot run
@@ -238,6 +242,7 @@ def build_parser() -> argparse.ArgumentParser:
     from rasterlab.check.explain import add_arguments as _explain_arguments
 
     _explain_arguments(x)
+    _add_grading_commands(sub)
 
     # These two own their flags: everything after the subcommand is passed through.
     for name, what in (("conformance", "run the CPU-vs-GPU conformance suite"),
@@ -245,6 +250,24 @@ def build_parser() -> argparse.ArgumentParser:
         p = sub.add_parser(name, help=what, add_help=False)
         _add_debug(p, top=False)
     return parser
+
+
+def _add_grading_commands(sub) -> None:
+    """``rasterlab variants`` and ``rasterlab grade`` (docs/explain.md; their flags are
+    the modules' own)."""
+    from rasterlab.check.grade import add_arguments as grade_arguments
+    from rasterlab.check.variants import add_arguments as variants_arguments
+
+    v = sub.add_parser("variants", help="render a course scene's catalogue of mistakes "
+                       "once (for explain and grade --variants)")
+    _add_debug(v, top=False)
+    variants_arguments(v)
+    g = sub.add_parser("grade", help="grade a folder of students' pictures of a scene")
+    _add_debug(g, top=False)
+    grade_arguments(g)
+
+
+_CHECK_COMMANDS = {"explain": "explain", "variants": "variants", "grade": "grade"}
 
 
 # --------------------------------------------------------------------------- helpers
@@ -465,10 +488,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _delegate(args.command, rest)
         if rest:
             raise UsageError(f"unrecognized arguments: {' '.join(rest)}")
-        if args.command == "explain":
-            from rasterlab.check.explain import run as cmd_explain
+        if args.command in _CHECK_COMMANDS:  # rasterlab.check.<module>.run(args)
+            import importlib
 
-            return cmd_explain(args)
+            return int(importlib.import_module(
+                f"rasterlab.check.{_CHECK_COMMANDS[args.command]}").run(args))
         return cmd_render(args) if args.command == "render" else cmd_diff(args)
     except KeyboardInterrupt:
         return 130

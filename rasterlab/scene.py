@@ -383,7 +383,8 @@ class _Table:
 # Tables
 # --------------------------------------------------------------------------------------------
 
-_TOP = ("image", "camera", "light", "render", "object")
+_TOP = ("image", "camera", "light", "render", "object", "grade")  # [grade]: read by
+# rasterlab.check.grade (rasterlab grade), ignored by render
 _IMAGE_KEYS = ("width", "height", "background")
 _CAMERA_KEYS = ("eye", "target", "up", "fov", "fx", "fy", "cx", "cy", "near", "far",
                 "projection")

@@ -32,8 +32,14 @@ COURSE_MODEL = {
 RINGS, SEGMENTS = 77, 197  # 2 * 77 * 197 = 30,338 triangles, 77 * 197 + 2 vertices used
 
 
+#: The small stand-in of :func:`standin_arrays` (the stand-in's shape before it had the
+#: course model's box; tests cut it open).
+CENTER = (-0.0168, 0.110, -0.0015)
+RADIUS = 0.075
+
+
 def standin_arrays(rings: int = 24, segments: int = 48):
-    """A small bumpy sphere about (0, 0.05, -0.01), one index for all three streams:
+    """A small bumpy sphere about ``CENTER``, one index for all three streams:
     (positions (P, 3), uvs (P, 2), normals (P, 3), faces (F, 3) 0-based),
     2 * segments * (rings - 1) triangles, counter-clockwise seen from outside (for tests
     that cut it open)."""
@@ -42,8 +48,7 @@ def standin_arrays(rings: int = 24, segments: int = 48):
     t, p = np.meshgrid(th, ph, indexing="ij")
     n = np.stack([np.sin(t) * np.sin(p), np.cos(t), np.sin(t) * np.cos(p)], -1)
     bump = 1.0 + 0.12 * np.sin(3.0 * t) * np.cos(2.0 * p) + 0.05 * np.cos(5.0 * p)
-    pos = np.array([0.0, 0.05, -0.01]) + 0.045 * n * bump[..., None] * np.array(
-        [1.0, 1.0, 0.8])
+    pos = np.asarray(CENTER) + RADIUS * n * bump[..., None] * np.array([1.0, 1.05, 0.8])
     length = 1.0 + 0.5 * np.sin(7.0 * t + 3.0 * p)
     nrm = n * length[..., None]
     uv = np.stack([p / (2 * np.pi), 1.0 - t / np.pi], -1)

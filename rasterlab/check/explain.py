@@ -1,27 +1,29 @@
 """``rasterlab explain STUDENT.png SCENE.toml``: which mistake made this picture?
 
-(docs/contract.md §9; the catalogue is :data:`rasterlab.course.MISTAKES`, each name
-described in docs/explain.md.) The scene is rendered correctly, with each mistake of the
-catalogue and with each pair of them (1 + 17 + 136 variants), and the variants are ranked
-by their distance to the student's image: the fraction of pixels off by more than
-``MAX_DIFF`` in some channel, then the mean absolute difference.
+(docs/contract.md §9, docs/explain.md; the catalogue is :mod:`rasterlab.check.catalogue`.)
+The scene is rendered correctly, with each mistake of the catalogue and with each pair of
+them (1 + 17 + 136 variants; :mod:`rasterlab.check.variants`, or a VARIANTS.npz made once),
+and the variants' distinct pictures are ranked by their distance to the student's
+picture: the fraction of pixels off by more than ``MAX_DIFF`` in some channel, then the
+mean absolute difference.
 
-Work is shared between variants: the stages of the course pipeline (prepare, fill,
-shade, output) are each run once per distinct switch setting of the mistakes that change
-them, in an order that keeps one fill result alive at a time; every variant is compared
-as soon as it is made and only its metrics and a hash of its picture are kept.
+Trust (docs/explain.md says the same):
 
-Choices where the contract is silent (docs/explain.md says the same):
-
-- Variants that give the very same picture (the same bytes) are one "picture": the
-  ranking marks them with one ``picture`` number, and the verdict names all of them
-  (``best`` is the one with the fewest mistakes, in catalogue order; ``same_picture``
-  lists the others). The correct render wins a tie, so a scene where a mistake changes
-  nothing calls the image correct.
-- The verdict is "correct" when the best picture is the correct render's and at most
-  ``MATCH_BAD_FRACTION`` of the pixels differ by more than ``MAX_DIFF``; "mistake" when
-  the best picture is a mistake's and within the same bound; "unknown" otherwise (the
-  closest variants are still listed).
+- A lossy file (JPEG) is compared with the variants saved the same way: the shortlist of
+  the ``SHORTLIST`` pictures closest by mean difference, and the correct render always,
+  are encoded with the file's own quantisation tables and chroma subsampling and read
+  back, then compared; the rest keep their plain distance (``lossy_compare`` false) and
+  rank after them.
+- The correct render is named whenever it is as close as the best variant within the
+  noise the file can carry (``LOSSY_NOISE`` of the pixels for a lossy file, exact ties
+  for a lossless one); a mistake is never named, as the verdict or as "the closest", then.
+- The verdict is "correct" (the best picture is the correct render's) or "mistake" when at
+  most ``MATCH_BAD_FRACTION`` (lossy: ``LOSSY_MATCH_BAD_FRACTION``) of the pixels are bad,
+  else "unknown", with a ``hint`` (:mod:`rasterlab.check.hints`) when the picture is the
+  correct one changed in a way the catalogue cannot render.
+- Names whose single variant is the correct picture cannot change this scene's picture:
+  they are reported apart (``indistinguishable``), and variants that differ from the
+  verdict's only by such names are not listed as "the same picture".
 - A scene with conventions "opengl" has no catalogue: it is compared with its correct
   render alone (verdict "correct" or "unknown").
 """
@@ -29,82 +31,75 @@ Choices where the contract is silent (docs/explain.md says the same):
 from __future__ import annotations
 
 import argparse
-import hashlib
 import html
 import json
 import sys
 import time
-from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from rasterlab.course import (
+from rasterlab.check.catalogue import (
     BIT,
+    DESCRIPTION,
+    FIX,
     MISTAKES,
     OUTPUT_MISTAKES,
     PREPARE_MISTAKES,
     RASTER_MISTAKES,
     SHADE_MISTAKES,
+    SUMMARY,
     mistake_names,
+    names_text,
     stage_bits,
+    variant_list,
 )
+from rasterlab.check.student import Lossy, Student, student_from_array
+from rasterlab.check.variants import VariantSet, render_variants
 from rasterlab.errors import RasterlabError
+
+__all__ = ["MISTAKES", "SUMMARY", "CourseVariants", "Entry", "Explanation", "explain",
+           "variant_list"]
 
 MAX_DIFF = 2  # a channel difference above this makes a pixel "bad" (as rasterlab diff)
 #: at most this fraction of bad pixels for a match: a student's correct solution can
-#: differ from ours on a few pixels (a JPEG decoded by another library, barycentrics
-#: computed in another algebraic order on edge pixels)
+#: differ from ours on a few pixels (barycentrics computed in another algebraic order on
+#: edge pixels)
 MATCH_BAD_FRACTION = 0.005
+#: a lossy file compared with the variants saved the same way: a student's encoder (or
+#: decoder) may round differently from Pillow's on some pixels
+LOSSY_MATCH_BAD_FRACTION = 0.01
+#: how much closer than the correct render a mistake must be in a lossy file to be named
+LOSSY_NOISE = 0.001
+SHORTLIST = 8  # lossy files: pictures compared through the file's quantisation
 DEFAULT_TOP = 5
-
-#: One line per mistake (docs/explain.md has a paragraph on each, with its lab formula).
-SUMMARY: dict[str, str] = {
-    "no-final-flip": "the image is not flipped vertically at the end (upside down)",
-    "texture-not-flipped": "the texture is not flipped before tex[int(h v), int(w u)]",
-    "uv-swapped": "texel read at tex[int(w u), int(h v)] instead of tex[int(h v), int(w u)]",
-    "transposed": "pixels written to img[x, y] instead of img[y, x]",
-    "cull-inverted": "back-face test reversed: drawn where cos(n, l) > 0",
-    "no-culling": "no back-face culling",
-    "no-zbuffer": "no z-buffer: every fragment overwrites, in file order",
-    "zbuffer-reversed": "z-buffer test reversed: the farthest fragment wins",
-    "light-sign": "I = +cos instead of -cos",
-    "no-clamp": "no np.clip before astype(np.uint8): values wrap around",
-    "unnormalized-normals": "cos(n, l) without dividing by |n| |l|",
-    "flat-instead-of-gouraud": "the face normal used where Gouraud (or Phong) was asked",
-    "vertex-index-for-uv": "vt looked up with the v index of the face",
-    "one-based-indices": "OBJ indices used without the -1",
-    "rotation-transposed": "the usual rotation matrices instead of the labs' ones",
-    "pixel-centers": "pixels sampled at (x + 0.5, y + 0.5)",
-    "perspective-correct": "attributes interpolated perspective-correctly, not in screen "
-                           "space",
-}
-assert tuple(SUMMARY) == MISTAKES
-
-
-def variant_list() -> list[int]:
-    """The bit sets explain renders: none, each mistake, each pair (catalogue order)."""
-    bits = [BIT[m] for m in MISTAKES]
-    pairs = [a | b for i, a in enumerate(bits) for b in bits[i + 1:]]
-    return [0] + bits + pairs
 
 
 @dataclass
 class Entry:
-    """One variant: its mistakes, its distance to the student's image, its picture."""
+    """One variant: its mistakes, its distance to the student's image, its picture
+    (numbered in rank order), and whether it was compared through the file's
+    quantisation."""
 
     bits: int
     bad_fraction: float
     mean_abs: float
     coverage_mismatch: int | None
-    digest: bytes
-    picture: int = -1  # index of its distinct picture in rank order, set by rank()
+    picture: int = -1
+    lossy_compare: bool = False
 
     @property
     def mistakes(self) -> tuple[str, ...]:
         return mistake_names(self.bits)
+
+
+def details(names) -> list[dict[str, str]]:
+    """For each catalogue name: its summary, description (the lab formula it breaks) and
+    fix (the line that mends it)."""
+    return [{"name": m, "summary": SUMMARY[m], "description": DESCRIPTION[m], "fix": FIX[m]}
+            for m in names]
 
 
 @dataclass
@@ -118,20 +113,51 @@ class Explanation:
     width: int
     height: int
     seconds: float
+    file: str | None = None
+    lossy: Lossy | None = None
+    indistinguishable: tuple[str, ...] = ()
+    hint: str | None = None
+    bound: float = MATCH_BAD_FRACTION
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def note(self) -> str | None:
+        return self.lossy.note() if self.lossy is not None else None
+
+    @property
+    def named(self) -> tuple[str, ...]:
+        """The mistakes the verdict names (none for correct or unknown)."""
+        return self.best.mistakes if self.verdict == "mistake" else ()
+
+    def feedback(self) -> str:
+        """One paragraph for the student: the verdict, what to mend, the hint."""
+        if self.verdict == "correct":
+            return "The picture is the correct render."
+        if self.verdict == "mistake":
+            return " ".join(f"{m}: {DESCRIPTION[m]} Fix: {FIX[m]}." for m in self.named)
+        closest = names_text(self.best.mistakes)
+        text = f"No catalogued mistake makes this picture (the closest is {closest})."
+        return text + (f" Hint: {self.hint}." if self.hint else "")
 
     def to_dict(self) -> dict[str, Any]:
         return {
+            "file": self.file,
             "verdict": self.verdict,
             "best": list(self.best.mistakes),
             "same_picture": [list(e.mistakes) for e in self.same_picture],
+            "indistinguishable": list(self.indistinguishable),
+            "hint": self.hint,
+            "lossy": self.lossy.to_dict() if self.lossy is not None else None,
+            "note": self.note,
+            "details": details(self.named),
             "ranking": [
                 {"mistakes": list(e.mistakes), "bad_fraction": e.bad_fraction,
                  "mean_abs": e.mean_abs, "coverage_mismatch": e.coverage_mismatch,
-                 "picture": e.picture}
+                 "picture": e.picture, "lossy_compare": e.lossy_compare}
                 for e in self.ranking
             ],
             "max_diff": MAX_DIFF,
-            "match_bad_fraction": MATCH_BAD_FRACTION,
+            "match_bad_fraction": self.bound,
             "seconds": round(self.seconds, 3),
         }
 
@@ -196,34 +222,17 @@ class CourseVariants:
 # ------------------------------------------------------------------------- ranking
 
 
-def _distance(student: np.ndarray, image: np.ndarray, bits: int, background) -> Entry:
-    """The variant's Entry: rasterlab.check.compare's bad fraction (threshold MAX_DIFF),
-    mean absolute difference and coverage mismatch (by the background color), made in
-    one compiled pass, and a hash of its picture."""
-    from cpu_raster.course import image_distance
+def distance(student: np.ndarray, image: np.ndarray, background) -> tuple[float, float, int]:
+    """(bad fraction, mean absolute difference, coverage mismatch in pixels) of two
+    (H, W, 3) uint8 images: rasterlab.check.compare's definitions (threshold MAX_DIFF,
+    coverage by the background color), made in one compiled pass."""
+    from cpu_raster.distance import image_distance
 
     bg = np.asarray(background, np.uint8)
-    bad, total, cov = image_distance(np.ascontiguousarray(image), student, bg, MAX_DIFF)
+    bad, total, cov = image_distance(np.ascontiguousarray(np.asarray(image)),
+                                     np.ascontiguousarray(student), bg, MAX_DIFF)
     n = image.shape[0] * image.shape[1]
-    digest = hashlib.blake2b(image.tobytes(), digest_size=16).digest()
-    return Entry(bits, bad / n if n else 0.0, total / (3 * n) if n else 0.0, int(cov),
-                 digest)
-
-
-def rank(entries: list[Entry]) -> list[Entry]:
-    """Best first: by bad fraction, mean difference, then fewer mistakes and catalogue
-    order; variants with one picture get one ``picture`` number (in rank order)."""
-    def order(e: Entry):
-        names = e.mistakes
-        return (e.bad_fraction, e.mean_abs, len(names), [MISTAKES.index(n) for n in names])
-
-    ranked = sorted(entries, key=order)
-    pictures: dict[bytes, int] = {}
-    for e in ranked:
-        e.picture = pictures.setdefault(e.digest, len(pictures))
-    # keep each picture's variants together, in the order of their best member
-    ranked.sort(key=lambda e: (e.picture, order(e)))
-    return ranked
+    return (bad / n if n else 0.0, total / (3 * n) if n else 0.0, int(cov))
 
 
 def check_size(student: np.ndarray, scene, file=None) -> None:
@@ -236,44 +245,88 @@ def check_size(student: np.ndarray, scene, file=None) -> None:
             file=file)
 
 
-def explain(student: np.ndarray, scene, *, progress: Callable[[str], None] | None = None,
-            renderer: CourseVariants | None = None) -> Explanation:
-    """Rank every variant of ``scene`` by its distance to ``student`` (H, W, 3) uint8
-    (row 0 at the top, the scene's size; else a RasterlabError)."""
-    start = time.perf_counter()
-    w, h = scene.image.width, scene.image.height
-    check_size(student, scene)
-    bg = scene.image.background
-    student = np.ascontiguousarray(student, np.uint8)
-    entries: list[Entry] = []
-    if scene.render.conventions != "course":
-        from cpu_raster import render
+def indistinguishable(vs: VariantSet) -> tuple[str, ...]:
+    """The names whose single variant is the correct picture (catalogue order)."""
+    if vs.conventions != "course":
+        return ()
+    pc = vs.picture_index(0)
+    return tuple(m for m in MISTAKES if vs.picture_index(BIT[m]) == pc)
 
-        entries.append(_distance(student, render(scene).color, 0, bg))
-    else:
-        renderer = renderer or CourseVariants(scene)
-        bit_sets = variant_list()
-        n = len(bit_sets)
-        for k, (bits, image) in enumerate(renderer.each(bit_sets), start=1):
-            entries.append(_distance(student, image, bits, bg))
-            if progress is not None and (k % 22 == 0 or k == n):
-                progress(f"explain: {k}/{n} variants rendered and compared "
-                         f"({time.perf_counter() - start:.1f} s)")
-    ranked = rank(entries)
-    best = ranked[0]
-    same = [e for e in ranked[1:] if e.picture == best.picture]
-    if best.bad_fraction > MATCH_BAD_FRACTION:
+
+def _order(bits: int) -> tuple:
+    names = mistake_names(bits)
+    return (len(names), [MISTAKES.index(n) for n in names])
+
+
+def explain(student: np.ndarray | Student, scene, *, progress=None,
+            renderer: CourseVariants | None = None,
+            variants: VariantSet | None = None) -> Explanation:
+    """Rank every variant of ``scene`` by its distance to ``student`` (a Student, or
+    (H, W, 3) uint8 pixels of a lossless file; row 0 at the top, the scene's size, else a
+    RasterlabError). ``variants``: the catalogue already rendered (or read from
+    VARIANTS.npz); else it is rendered here (with ``renderer`` when given)."""
+    start = time.perf_counter()
+    if not isinstance(student, Student):
+        student = student_from_array(student)
+    pixels, lossy = student.pixels, student.lossy
+    check_size(pixels, scene, None if student.path == "<array>" else student.path)
+    if variants is None:
+        variants = render_variants(scene, progress, renderer)
+    vs = variants
+    bg = vs.background
+    metrics = [distance(pixels, p, bg) for p in vs.pictures]
+    through = [False] * len(vs.pictures)
+    pc = vs.picture_index(0)
+    bound, noise = MATCH_BAD_FRACTION, 0.0
+    if lossy is not None:
+        bound, noise = LOSSY_MATCH_BAD_FRACTION, LOSSY_NOISE
+        near = sorted(range(len(vs.pictures)), key=lambda k: metrics[k][1])[:SHORTLIST]
+        for k in dict.fromkeys([pc, *near]):
+            metrics[k] = distance(pixels, lossy.apply(np.asarray(vs.pictures[k])), bg)
+            through[k] = True
+    members = vs.members()
+    for m in members:
+        m.sort(key=_order)
+
+    def key(k: int) -> tuple:
+        return (not through[k], metrics[k][0], metrics[k][1], _order(members[k][0]))
+
+    order = sorted(range(len(vs.pictures)), key=key)
+    # the correct render first whenever it is as close within the file's noise (for a
+    # lossless file the sort already puts it first on an exact tie)
+    if lossy is not None and order[0] != pc and through[order[0]] and (
+            metrics[pc][0] <= metrics[order[0]][0] + noise):
+        order.remove(pc)
+        order.insert(0, pc)
+    indist = indistinguishable(vs)
+    hidden = sum(BIT[m] for m in indist)
+    ranking: list[Entry] = []
+    for rank, k in enumerate(order):
+        bad, mean, cov = metrics[k]
+        ranking += [Entry(b, bad, mean, cov, rank, through[k]) for b in members[k]]
+    best = ranking[0]
+    # the same picture: not the variants with a name that cannot show in this scene
+    same = [e for e in ranking[1:] if e.picture == 0 and not e.bits & hidden]
+    if best.bad_fraction > bound:
         verdict = "unknown"
     else:
-        verdict = "correct" if best.bits == 0 else "mistake"
-    return Explanation(verdict, ranked, best, same, w, h, time.perf_counter() - start)
+        verdict = "correct" if order[0] == pc else "mistake"
+    hint = None
+    if verdict == "unknown":
+        from rasterlab.check.hints import hint as find_hint
+
+        hint = find_hint(pixels, np.asarray(vs.correct), bg, lossy, MAX_DIFF, bound)
+    return Explanation(verdict, ranking, best, same, vs.width, vs.height,
+                       time.perf_counter() - start,
+                       None if student.path == "<array>" else student.path, lossy, indist,
+                       hint, bound)
 
 
 # ------------------------------------------------------------------------- output
 
 
-def _names(bits_names: tuple[str, ...]) -> str:
-    return " + ".join(bits_names) if bits_names else "correct"
+def _names(names: tuple[str, ...]) -> str:
+    return names_text(names)
 
 
 def pictures(ex: Explanation) -> list[list[Entry]]:
@@ -287,8 +340,8 @@ def pictures(ex: Explanation) -> list[list[Entry]]:
     return groups
 
 
-def format_text(ex: Explanation, top: int = DEFAULT_TOP) -> str:
-    """The verdict line and the ranking of the ``top`` closest pictures."""
+def verdict_line(ex: Explanation) -> str:
+    """The first line of the text output."""
     b = ex.best
     pct = f"{100.0 * b.bad_fraction:.3g}% of the pixels differ by more than {MAX_DIFF}"
     also = ""
@@ -296,29 +349,58 @@ def format_text(ex: Explanation, top: int = DEFAULT_TOP) -> str:
         also = (" (the same picture as: "
                 + "; ".join(_names(e.mistakes) for e in ex.same_picture) + ")")
     if ex.verdict == "correct":
-        line = f"verdict: correct: the image is the correct render ({pct}){also}"
-    elif ex.verdict == "mistake":
+        return f"verdict: correct: the image is the correct render ({pct}){also}"
+    if ex.verdict == "mistake":
         what = "; ".join(SUMMARY[m] for m in b.mistakes)
-        line = f"verdict: mistake: {_names(b.mistakes)}: {what} ({pct}){also}"
-    else:
-        line = (f"verdict: unknown: no variant matches; the closest is {_names(b.mistakes)} "
-                f"({pct}){also}")
-    lines = [line, f"ranking (closest {top} pictures of {ex.ranking[-1].picture + 1}, "
-                   f"{len(ex.ranking)} variants):"]
+        return f"verdict: mistake: {_names(b.mistakes)}: {what} ({pct}){also}"
+    return (f"verdict: unknown: no variant matches; the closest is {_names(b.mistakes)} "
+            f"({pct}){also}")
+
+
+def format_text(ex: Explanation, top: int = DEFAULT_TOP) -> str:
+    """The verdict line, its explanation, and the ranking of the ``top`` closest
+    pictures."""
+    lines = [verdict_line(ex)]
+    if ex.file:
+        lines.append(f"file: {ex.file}")
+    if ex.note:
+        lines.append(f"note: {ex.note}")
+    for d in details(ex.named):
+        lines += [f"  {d['name']}: {d['description']}", f"    fix: {d['fix']}"]
+    if ex.verdict == "unknown":
+        lines.append(f"hint: {ex.hint}" if ex.hint else
+                     "hint: none (the picture is not the correct one swapped, gray, "
+                     "mirrored, shifted or scaled)")
+    if ex.indistinguishable:
+        lines.append("cannot change this scene's picture (not told apart): "
+                     + ", ".join(ex.indistinguishable))
+    lines.append(f"ranking (closest {top} pictures of {ex.ranking[-1].picture + 1}, "
+                 f"{len(ex.ranking)} variants):")
+    hidden = sum(BIT[m] for m in ex.indistinguishable)
     for k, group in enumerate(pictures(ex)[:top], start=1):
         e = group[0]
         cov = "" if e.coverage_mismatch is None else f", coverage {e.coverage_mismatch} px"
+        how = " (saved as the file)" if e.lossy_compare and ex.lossy is not None else ""
         lines.append(f"{k:3d}. {_names(e.mistakes):45s} bad {100 * e.bad_fraction:7.3f}%"
-                     f", mean {e.mean_abs:7.3f}{cov}")
-        lines += [f"     = {_names(x.mistakes)}" for x in group[1:]]
+                     f", mean {e.mean_abs:7.3f}{cov}{how}")
+        lines += [f"     = {_names(x.mistakes)}" for x in group[1:] if not x.bits & hidden]
     return "\n".join(lines)
+
+
+def _catalogue_html(names) -> str:
+    e = html.escape
+    rows = "".join(f"<tr><td class=\"name\">{e(d['name'])}</td><td>{e(d['description'])}"
+                   f"</td><td><code>{e(d['fix'])}</code></td></tr>" for d in details(names))
+    return ("<table><thead><tr><th>mistake</th><th>the lab formula it breaks</th>"
+            f"<th>the line that mends it</th></tr></thead><tbody>{rows}</tbody></table>")
 
 
 def write_html(out_dir: Path, ex: Explanation, student: np.ndarray, correct: np.ndarray,
                best: np.ndarray, top: int, student_name: str, scene_name: str,
-               background=None) -> Path:
+               background=None, page_name: str = "explain.html") -> Path:
     """``out_dir/explain.html`` with the student's image, the correct render, the best
-    variant and the heat maps of the student's image against both (PNGs beside it)."""
+    variant, the heat maps of the student's image against both (PNGs beside it), the
+    ranking, and the catalogue's descriptions and fixes (the page carries them itself)."""
     from rasterlab.atomic import write_atomic
     from rasterlab.check.compare import heatmap, save_png
     from rasterlab.check.report import _CSS
@@ -336,8 +418,7 @@ def write_html(out_dir: Path, ex: Explanation, student: np.ndarray, correct: np.
         return (f'<figure><a href="{name}"><img src="{name}" width="300" alt="{e(caption)}">'
                 f"</a><figcaption>{e(caption)}</figcaption></figure>")
 
-    verdict = format_text(ex, top).splitlines()[0].removeprefix("verdict: ")
-    verdict = verdict.removeprefix(f"{ex.verdict}: ")
+    verdict = verdict_line(ex).removeprefix("verdict: ").removeprefix(f"{ex.verdict}: ")
     cls = "pass" if ex.verdict == "correct" else "fail"
     rows = []
     for k, group in enumerate(pictures(ex)[:top], start=1):
@@ -347,6 +428,17 @@ def write_html(out_dir: Path, ex: Explanation, student: np.ndarray, correct: np.
         rows.append(f"<tr><td>{k}</td><td class=\"name\">{e(_names(first.mistakes))}{also}"
                     f"</td><td>{e(desc)}</td><td>{100 * first.bad_fraction:.3f}%</td>"
                     f"<td>{first.mean_abs:.3f}</td><td>{first.coverage_mismatch}</td></tr>")
+    notes = []
+    if ex.note:
+        notes.append(f"<p class=\"desc\">Note: {e(ex.note)}.</p>")
+    if ex.named:
+        notes.append("<h2>What to mend</h2>" + _catalogue_html(ex.named))
+    if ex.verdict == "unknown":
+        notes.append(f"<p class=\"desc\">Hint: {e(ex.hint or 'none')}.</p>")
+    if ex.indistinguishable:
+        notes.append("<p class=\"desc\">These mistakes cannot change this scene's picture, "
+                     "so explain cannot tell them apart here: "
+                     f"{e(', '.join(ex.indistinguishable))}.</p>")
     best_caption = f"best: {_names(ex.best.mistakes)}"
     page = f"""<!DOCTYPE html>
 <html lang="en">
@@ -360,13 +452,13 @@ def write_html(out_dir: Path, ex: Explanation, student: np.ndarray, correct: np.
 <p class="env"><code>{e(student_name)}</code> against <code>{e(scene_name)}</code>,
 {ex.width}x{ex.height}, {len(ex.ranking)} variants in {ex.seconds:.1f} s</p>
 <p class="summary"><span class="status {cls}">{e(ex.verdict)}</span> {e(verdict)}</p>
+{chr(10).join(notes)}
 <p class="thumbs">{fig("student.png", "the student's image")}{fig("correct.png", "correct render")}
 {fig("best.png", best_caption)}</p>
 <p class="thumbs">{fig("heat-correct.png", "student vs correct")}
 {fig("heat-best.png", "student vs " + _names(ex.best.mistakes))}</p>
 <p class="desc">Heat maps: black where equal, gray-blue within {MAX_DIFF}, yellow to red
-above it, magenta where only one of the two drew (background {tuple(background or ())}).
-The mistakes are described in docs/explain.md.</p>
+above it, magenta where only one of the two drew (background {tuple(background or ())}).</p>
 <table>
 <thead><tr><th>#</th><th>variant</th><th>what it does</th><th>bad pixels (&gt; {MAX_DIFF})</th>
 <th>mean abs</th><th>coverage mismatch (px)</th></tr></thead>
@@ -374,10 +466,13 @@ The mistakes are described in docs/explain.md.</p>
 {chr(10).join(rows)}
 </tbody>
 </table>
+<details><summary>The catalogue of mistakes</summary>
+{_catalogue_html(MISTAKES)}
+</details>
 </body>
 </html>
 """
-    path = out_dir / "explain.html"
+    path = out_dir / page_name
     write_atomic(path, lambda f: f.write(page.encode("utf-8")), "HTML")
     return path
 
@@ -402,42 +497,57 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", metavar="DIR", help="write DIR/explain.html and its images")
     p.add_argument("--top", type=_top, default=DEFAULT_TOP, metavar="N",
                    help=f"how many pictures the ranking shows (default {DEFAULT_TOP})")
+    p.add_argument("--variants", metavar="VARIANTS.npz",
+                   help="the catalogue rendered once by rasterlab variants")
+    p.add_argument("--gradescope", metavar="FILE",
+                   help="also write Gradescope's autograder results.json")
 
 
 def run(args: argparse.Namespace) -> int:
     """``rasterlab explain``: exit 0 when the verdict is "correct", 1 otherwise (user
     errors raise RasterlabError, exit 2 in the CLI)."""
-    from rasterlab.check.compare import load_rgb
+    from rasterlab.check.progress import ProgressBar
+    from rasterlab.check.student import load_student
+    from rasterlab.check.variants import load_variants
     from rasterlab.scene import load_scene
-
-    def say(msg: str) -> None:
-        print(msg, file=sys.stderr, flush=True)
 
     if not str(args.scene).lower().endswith(".toml"):
         raise RasterlabError("explain needs a scene file (.toml)", file=args.scene)
-    student = load_rgb(args.student)
+    gradescope = None
+    if getattr(args, "gradescope", None):
+        from rasterlab.check.gradescope import check_output
+
+        gradescope = check_output(args.gradescope)
+    student = load_student(args.student)
     scene = load_scene(args.scene)
-    check_size(student, scene, args.student)
+    check_size(student.pixels, scene, args.student)
     out = Path(args.out) if args.out else None
     if out is not None and out.exists() and not out.is_dir():
         raise RasterlabError("--out: is not a directory", file=out)
-    renderer = CourseVariants(scene) if scene.render.conventions == "course" else None
-    if renderer is not None:
-        say(f"explain: rendering {len(variant_list())} variants of {args.scene} "
-            "(the first run on a machine also compiles the course kernels, about 15 s)")
-    ex = explain(student, scene, progress=say, renderer=renderer)
+    if getattr(args, "variants", None):
+        vs = load_variants(args.variants, scene, args.scene)
+    else:
+        course = scene.render.conventions == "course"
+        if course:
+            print(f"explain: rendering {len(variant_list())} variants of {args.scene} "
+                  "(the first run on a machine also compiles the course kernels, about "
+                  "15 s; rasterlab variants renders them once)", file=sys.stderr, flush=True)
+        bar = ProgressBar("explain: variants", len(variant_list()) if course else 1)
+        vs = render_variants(scene, bar)
+        bar.done()
+    ex = explain(student, scene, variants=vs)
     if args.json:
         print(json.dumps(ex.to_dict()))
     else:
         print(format_text(ex, args.top))
     if out is not None:
-        if renderer is not None:
-            correct, best = renderer.image(0), renderer.image(ex.best.bits)
-        else:
-            from cpu_raster import render
-
-            correct = best = render(scene).color
-        page = write_html(out, ex, student, correct, best, args.top, str(args.student),
+        page = write_html(out, ex, student.pixels, np.asarray(vs.correct),
+                          np.asarray(vs.image(ex.best.bits)), args.top, str(args.student),
                           str(args.scene), scene.image.background)
-        say(f"explain: wrote {page}")
+        print(f"explain: wrote {page}", file=sys.stderr, flush=True)
+    if gradescope is not None:
+        from rasterlab.check.gradescope import write_results
+
+        write_results(gradescope, [(Path(args.scene).stem, ex)], scene)
+        print(f"explain: wrote {gradescope}", file=sys.stderr, flush=True)
     return 0 if ex.verdict == "correct" else 1

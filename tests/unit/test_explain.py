@@ -16,10 +16,10 @@ import numpy as np
 import pytest
 
 from rasterlab import load_scene
+from rasterlab.check.catalogue import BIT, MISTAKES, mistake_names
 from rasterlab.check.course_standins import standin_arrays, write_standin
 from rasterlab.check.explain import CourseVariants, explain, variant_list
 from rasterlab.cli import main
-from rasterlab.course import BIT, MISTAKES, mistake_names
 from rasterlab.paths import models_dir
 
 REQUIRE_MODELS = os.environ.get("RASTERLAB_REQUIRE_MODELS") == "1"
@@ -96,7 +96,7 @@ def standin_scene(folder: Path) -> Path:
     write_standin(folder)
     path = folder / "standin.toml"
     path.write_text(scene_text("model_1.obj", "bunny-atlas.jpg", w=150, h=110,
-                               shading="gouraud", translate=[0.005, -0.045, 0.3],
+                               shading="gouraud", translate=[-0.0018, -0.0097, 0.33],
                                rotate=[20.0, 35.0, 10.0], fx=330.0, cx=75.0, cy=20.0),
                     encoding="utf-8")
     return path
@@ -134,7 +134,11 @@ def confusion(scene, cached: Cached) -> tuple[dict[int, list[int]], dict[int, se
     same: dict[int, set[int]] = {}
     for bits, image in cached.images.items():
         ex = explain(image, scene, renderer=cached)
-        named[bits] = [ex.best.bits] + [e.bits for e in ex.same_picture]
+        # the verdict's picture: best, same_picture, and the variants that differ from
+        # them only by names that cannot change this scene's picture (reported apart)
+        named[bits] = [e.bits for e in ex.ranking if e.picture == 0]
+        hidden = {BIT[m] for m in ex.indistinguishable}
+        assert all(not {BIT[m] for m in e.mistakes} & hidden for e in ex.same_picture)
         same[bits] = {b for b, im in cached.images.items() if np.array_equal(im, image)}
         if bits == 0 or 0 in same[bits]:
             assert ex.verdict == "correct", mistake_names(bits)
@@ -200,7 +204,7 @@ def test_noisy_student_images_are_still_named(tmp_path):
         k = rng.choice(len(flat), max(1, len(flat) // 2000), replace=False)
         flat[k] = rng.integers(0, 256, (len(k), 3))
         ex = explain(np.clip(image, 0, 255).astype(np.uint8), scene, renderer=cached)
-        first = {ex.best.bits} | {e.bits for e in ex.same_picture}
+        first = {e.bits for e in ex.ranking if e.picture == 0}
         assert bits in first, (mistake_names(bits), [mistake_names(b) for b in first])
 
 
@@ -276,14 +280,14 @@ def test_wireframe_scene_and_opengl_scene(tmp_path, capsys):
     write_standin(tmp_path)
     wire = tmp_path / "wire.toml"
     wire.write_text(scene_text("model_1.obj", None, w=150, h=110, shading="flat",
-                               translate=[0.005, -0.045, 0.3], rotate=[20.0, 35.0, 10.0],
+                               translate=[-0.0018, -0.0097, 0.33], rotate=[20.0, 35.0, 10.0],
                                fx=330.0, cx=75.0, cy=20.0).replace(
         'conventions = "course"', 'conventions = "course"\nmode = "wireframe"'),
         encoding="utf-8")
     scene = load_scene(wire)
     image = CourseVariants(scene).image(BIT["no-final-flip"])
     ex = explain(image, scene)
-    named = {ex.best.bits} | {e.bits for e in ex.same_picture}
+    named = {e.bits for e in ex.ranking if e.picture == 0}
     assert ex.verdict == "mistake" and ex.best.bits == BIT["no-final-flip"]
     assert BIT["no-final-flip"] | BIT["light-sign"] in named  # shading cannot show here
 

@@ -1,0 +1,473 @@
+"""``rasterlab grade SUBMISSIONS SCENE.toml``: a class's pictures, one row each.
+
+(docs/contract.md §10, docs/explain.md "Grading a class".) SUBMISSIONS is a folder: each
+image file directly in it is one submission (named by its file name), and so is each
+sub-folder holding exactly one image (named by the sub-folder: an LMS export). A file is
+an image when Pillow knows its extension; other files (a README, a CSV) are not
+submissions. A sub-folder with no image or several is an "error" row, as is a file that
+cannot be read or has another size than the scene; the batch goes on.
+
+The catalogue is rendered once for the batch (or read from ``--variants``) and each
+submission is explained against it (:func:`rasterlab.check.explain.explain`) on
+``--jobs`` processes (forked, so the pictures are shared, not copied; where fork is not
+available they read a temporary VARIANTS.npz, memory-mapped). Memory is the catalogue's
+plus one submission per process, whatever the class size.
+
+Scores: the scene's optional ``[grade]`` table, ``points`` (default 10) and ``deduct =
+{ NAME = P }`` (default points / 2 per named mistake): correct ``points``, mistake
+``max(0, points - sum of its deductions)``, unknown and error 0.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import html
+import io
+import json
+import math
+import multiprocessing
+import os
+import re
+import sys
+import tempfile
+import time
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+try:  # Python >= 3.11
+    import tomllib
+except ModuleNotFoundError:  # pragma: no cover - Python 3.10
+    import tomli as tomllib  # type: ignore[no-redef]
+
+from rasterlab.check.catalogue import DESCRIPTION, FIX, MISTAKES, variant_list
+from rasterlab.errors import RasterlabError
+
+COLUMNS = ("name", "verdict", "mistakes", "description", "fix", "hint", "agreement",
+           "score", "max_score", "message")
+VERDICTS = ("correct", "mistake", "unknown", "error")
+THUMB = 160  # px: the gallery's thumbnails
+
+
+# ------------------------------------------------------------------------- [grade]
+
+
+@dataclass(frozen=True)
+class GradeTable:
+    """The scene's ``[grade]`` table."""
+
+    points: float = 10.0
+    deduct: dict[str, float] = field(default_factory=dict)
+
+    def deduction(self, name: str) -> float:
+        return self.deduct.get(name, self.points / 2.0)
+
+
+def _number(value: Any, where: str, path) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not (
+            math.isfinite(value) and value >= 0):
+        raise RasterlabError(f"{where}: expected a number >= 0, got {value!r}", file=path)
+    return float(value)
+
+
+def grade_table(scene) -> GradeTable:
+    """``[grade]`` of the scene's file (defaults when there is none); a RasterlabError
+    naming the key for a bad value or an unknown mistake."""
+    path = getattr(scene, "source", None)
+    if path is None or Path(path).suffix.lower() != ".toml":
+        return GradeTable()
+    with open(path, "rb") as f:
+        data = tomllib.load(f).get("grade")
+    if data is None:
+        return GradeTable()
+    if not isinstance(data, dict):
+        raise RasterlabError("[grade] must be a table", file=path)
+    for key in data:
+        if key not in ("points", "deduct"):
+            raise RasterlabError(f"[grade]: unknown key '{key}' (known: points, deduct)",
+                                 file=path)
+    points = _number(data.get("points", 10.0), "[grade] points", path)
+    deduct_raw = data.get("deduct", {})
+    if not isinstance(deduct_raw, dict):
+        raise RasterlabError("[grade] deduct: expected a table { NAME = P, ... }", file=path)
+    deduct = {}
+    for name, value in deduct_raw.items():
+        if name not in MISTAKES:
+            raise RasterlabError(f"[grade] deduct: unknown mistake '{name}' (known: "
+                                 f"{', '.join(MISTAKES)})", file=path)
+        deduct[name] = _number(value, f"[grade] deduct.{name}", path)
+    return GradeTable(points, deduct)
+
+
+def score(verdict: str, named: Sequence[str], table: GradeTable) -> float:
+    """The points of one verdict (docs/contract.md §10)."""
+    if verdict == "correct":
+        return table.points
+    if verdict == "mistake":
+        return max(0.0, table.points - sum(table.deduction(m) for m in named))
+    return 0.0
+
+
+# ------------------------------------------------------------------------- submissions
+
+
+def _is_image(path: Path) -> bool:
+    from PIL import Image
+
+    return path.is_file() and not path.name.startswith(".") and (
+        path.suffix.lower() in Image.registered_extensions())
+
+
+@dataclass(frozen=True)
+class Submission:
+    name: str
+    path: Path | None
+    message: str | None = None  # why it cannot be graded (no image, several)
+
+
+def find_submissions(folder: str | os.PathLike) -> list[Submission]:
+    """The submissions of ``folder`` in name order (see the module docstring)."""
+    root = Path(folder)
+    if not root.is_dir():
+        raise RasterlabError("SUBMISSIONS must be a folder (of images, or of sub-folders "
+                             "holding one image each)", file=root)
+    found = []
+    for entry in sorted(root.iterdir(), key=lambda p: p.name):
+        if entry.name.startswith("."):
+            continue
+        if entry.is_dir():
+            images = sorted(p for p in entry.iterdir() if _is_image(p))
+            if len(images) == 1:
+                found.append(Submission(entry.name, images[0]))
+            else:
+                what = "no image file" if not images else (
+                    f"{len(images)} image files ({', '.join(p.name for p in images[:3])}"
+                    f"{', ...' if len(images) > 3 else ''})")
+                found.append(Submission(entry.name, None, f"the folder holds {what}, "
+                                        "not exactly one"))
+        elif _is_image(entry):
+            found.append(Submission(entry.name, entry))
+    return found
+
+
+# ------------------------------------------------------------------------- one row
+
+
+@dataclass
+class Row:
+    name: str
+    verdict: str
+    mistakes: list[str]
+    description: str
+    fix: str
+    hint: str | None
+    agreement: float | None
+    score: float
+    max_score: float
+    message: str | None
+    page: str | None = None  # the explain page in the gallery, relative to --out
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d.pop("page")
+        return d
+
+
+def agreement(student: np.ndarray, correct: np.ndarray, background,
+              max_diff: int = 2) -> float:
+    """The fraction of the pixels drawn in either image (off the background by more than
+    ``max_diff``) that are within ``max_diff`` of the correct render; 1.0 when neither
+    draws anything."""
+    bg = np.asarray(background, np.int16)
+    s, c = student.astype(np.int16), np.asarray(correct).astype(np.int16)
+    drawn = (np.abs(s - bg).max(axis=2) > max_diff) | (np.abs(c - bg).max(axis=2) > max_diff)
+    n = int(np.count_nonzero(drawn))
+    if n == 0:
+        return 1.0
+    close = np.abs(s - c).max(axis=2) <= max_diff
+    return float(np.count_nonzero(close & drawn)) / n
+
+
+_STATE: dict[str, Any] = {}
+
+
+def _init_worker(scene_path: str, variants_path: str | None) -> None:
+    """A worker that was not forked with the state: read the scene and the variants."""
+    if "scene" in _STATE:
+        return
+    from rasterlab.check.variants import read_variants
+    from rasterlab.scene import load_scene
+
+    scene = load_scene(scene_path)
+    _STATE.update(scene=scene, variants=read_variants(variants_path),
+                  table=grade_table(scene), out=None)
+
+
+def _safe(name: str) -> str:
+    return re.sub(r"[^A-Za-z0-9._-]+", "_", name).strip("._") or "submission"
+
+
+def grade_one(sub: Submission, out: str | None = None) -> Row:
+    """Explain one submission against the state's catalogue; an "error" row when it
+    cannot be read or has another size."""
+    from rasterlab.check.explain import MAX_DIFF, explain
+    from rasterlab.check.student import load_student
+
+    scene, vs, table = _STATE["scene"], _STATE["variants"], _STATE["table"]
+    if sub.path is None:
+        return Row(sub.name, "error", [], "", "", None, None, 0.0, table.points, sub.message)
+    try:
+        student = load_student(sub.path)
+        ex = explain(student, scene, variants=vs)
+    except RasterlabError as e:
+        return Row(sub.name, "error", [], "", "", None, None, 0.0, table.points, str(e))
+    correct = np.asarray(vs.correct)
+    reference = student.lossy.apply(correct) if student.lossy is not None else correct
+    named = list(ex.named)
+    row = Row(sub.name, ex.verdict, named, " ".join(DESCRIPTION[m] for m in named),
+              " ".join(FIX[m] for m in named), ex.hint,
+              round(agreement(student.pixels, reference, vs.background, MAX_DIFF), 6),
+              score(ex.verdict, named, table), table.points, ex.note)
+    if out is not None:
+        row.page = _write_page(Path(out), sub, row, ex, student.pixels, vs, reference)
+    return row
+
+
+def _write_page(out: Path, sub: Submission, row: Row, ex, pixels, vs, reference) -> str:
+    from PIL import Image
+
+    from rasterlab.check.compare import heatmap, save_png
+    from rasterlab.check.explain import MAX_DIFF, write_html
+
+    folder = out / "submissions" / _safe(sub.name)
+    write_html(folder, ex, pixels, np.asarray(vs.correct), np.asarray(vs.image(ex.best.bits)),
+               5, sub.name, str(_STATE["scene"].source), vs.background)
+    heat = heatmap(pixels, reference, max_diff=MAX_DIFF, background=vs.background)
+    for name, image in (("thumb.png", pixels), ("thumb-heat.png", heat)):
+        im = Image.fromarray(np.ascontiguousarray(image))
+        im.thumbnail((THUMB, THUMB))
+        save_png(folder / name, np.asarray(im))
+    return (folder / "explain.html").relative_to(out).as_posix()
+
+
+def _grade_indexed(args: tuple[int, Submission, str | None]) -> tuple[int, Row]:
+    k, sub, out = args
+    return k, grade_one(sub, out)
+
+
+# ------------------------------------------------------------------------- the batch
+
+
+def grade(submissions: list[Submission], scene, variants, jobs: int = 1,
+          out: str | None = None, progress=None) -> list[Row]:
+    """One row per submission, in their order."""
+    _STATE.update(scene=scene, variants=variants, table=grade_table(scene))
+    rows: list[Row | None] = [None] * len(submissions)
+    tasks = [(k, s, out) for k, s in enumerate(submissions)]
+    jobs = max(1, min(jobs, len(submissions)))
+    done = 0
+    if jobs == 1:
+        for task in tasks:
+            k, row = _grade_indexed(task)
+            rows[k] = row
+            done += 1
+            if progress is not None:
+                progress(done, len(tasks))
+        return rows  # type: ignore[return-value]
+    from rasterlab.check.explain import distance
+
+    distance(np.zeros((1, 1, 3), np.uint8), np.zeros((1, 1, 3), np.uint8), (0, 0, 0))
+    methods = multiprocessing.get_all_start_methods()  # (the kernel loaded before a fork)
+    tmp = None
+    if "fork" in methods:
+        ctx = multiprocessing.get_context("fork")
+        init: tuple = (str(scene.source), None)
+    else:  # the workers read the catalogue from a file, memory-mapped
+        from rasterlab.check.variants import save_variants
+
+        ctx = multiprocessing.get_context()
+        tmp = tempfile.TemporaryDirectory(prefix="rasterlab-grade-")
+        path = variants.source or save_variants(variants, Path(tmp.name) / "variants.npz")
+        init = (str(scene.source), str(path))
+    try:
+        with ProcessPoolExecutor(jobs, mp_context=ctx, initializer=_init_worker,
+                                 initargs=init) as pool:
+            for k, row in pool.map(_grade_indexed, tasks, chunksize=1):
+                rows[k] = row
+                done += 1
+                if progress is not None:
+                    progress(done, len(tasks))
+    finally:
+        if tmp is not None:
+            tmp.cleanup()
+    return rows  # type: ignore[return-value]
+
+
+# ------------------------------------------------------------------------- output
+
+
+def _cell(value: Any) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, list):
+        return " + ".join(value)
+    if isinstance(value, float):
+        return f"{value:g}"
+    return str(value)
+
+
+def format_table(rows: list[Row]) -> str:
+    """The rows as a text table: name, verdict, score, agreement, and what was found."""
+    head = ("name", "verdict", "score", "agreement", "mistakes / hint / message")
+    body = []
+    for r in rows:
+        what = " + ".join(r.mistakes) or r.hint or (r.message if r.verdict == "error"
+                                                     else "") or ""
+        agree = "" if r.agreement is None else f"{100 * r.agreement:.1f}%"
+        body.append((r.name, r.verdict, f"{r.score:g}/{r.max_score:g}", agree, what))
+    widths = [max(len(x[i]) for x in [head, *body]) for i in range(4)]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(line[:4], widths, strict=True))
+             + "  " + line[4] for line in [head, *body]]
+    counts = {v: sum(r.verdict == v for r in rows) for v in VERDICTS}
+    lines.append(f"{len(rows)} submissions: " + ", ".join(f"{n} {v}" for v, n in
+                                                          counts.items()))
+    return "\n".join(line.rstrip() for line in lines)
+
+
+def write_csv(path: Path, rows: list[Row]) -> None:
+    from rasterlab.atomic import write_atomic
+
+    buf = io.StringIO()
+    w = csv.writer(buf)
+    w.writerow(COLUMNS)
+    for r in rows:
+        d = r.to_dict()
+        w.writerow([_cell(d[c]) for c in COLUMNS])
+    data = buf.getvalue().encode("utf-8")
+    write_atomic(path, lambda f: f.write(data), "CSV")
+
+
+def write_gallery(out: Path, rows: list[Row], scene_name: str) -> Path:
+    """``out/index.html``: one line per submission (thumbnail, heat map against the
+    correct render, verdict, feedback, a link to its explain page), grouped by verdict."""
+    from rasterlab.atomic import write_atomic
+    from rasterlab.check.report import _CSS
+
+    e = html.escape
+    parts = []
+    for verdict in VERDICTS:
+        group = [r for r in rows if r.verdict == verdict]
+        if not group:
+            continue
+        lines = []
+        for r in group:
+            if r.page:
+                folder = r.page.rsplit("/", 1)[0]
+                imgs = (f'<a href="{e(r.page)}"><img src="{e(folder)}/thumb.png" '
+                        f'alt="{e(r.name)}"></a></td><td><img src="{e(folder)}/thumb-heat.png" '
+                        f'alt="heat map"></td>')
+            else:
+                imgs = "</td><td></td>"
+            feedback = (" ".join(f"{m}: {DESCRIPTION[m]} Fix: {FIX[m]}" for m in r.mistakes)
+                        or (f"Hint: {r.hint}" if r.hint else "") or r.message or "")
+            lines.append(f"<tr><td>{imgs}<td class=\"name\">{e(r.name)}</td>"
+                         f"<td>{e(r.verdict)} {e(' + '.join(r.mistakes))}</td>"
+                         f"<td>{r.score:g}/{r.max_score:g}</td><td>{e(feedback)}</td></tr>")
+        parts.append(f"<h2>{e(verdict)} ({len(group)})</h2><table><thead><tr><th>picture</th>"
+                     "<th>against the correct render</th><th>submission</th><th>verdict</th>"
+                     "<th>score</th><th>feedback</th></tr></thead><tbody>"
+                     + "\n".join(lines) + "</tbody></table>")
+    page = f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>rasterlab grade: {e(scene_name)}</title>
+<style>{_CSS}</style></head><body>
+<h1>rasterlab grade</h1>
+<p class="env">{len(rows)} submissions against <code>{e(scene_name)}</code>. Heat maps:
+black where equal to the correct render, gray-blue within 2, yellow to red above it,
+magenta where only one of the two drew.</p>
+{chr(10).join(parts)}
+</body></html>
+"""
+    path = out / "index.html"
+    write_atomic(path, lambda f: f.write(page.encode("utf-8")), "HTML")
+    return path
+
+
+# ------------------------------------------------------------------------- command
+
+
+def _jobs(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
+    return n
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("submissions", metavar="SUBMISSIONS",
+                   help="a folder of images, or of sub-folders holding one image each")
+    p.add_argument("scene", metavar="SCENE.toml", help="the scene they should show")
+    p.add_argument("--variants", metavar="VARIANTS.npz",
+                   help="the catalogue rendered once by rasterlab variants")
+    p.add_argument("--csv", metavar="FILE", help="also write the rows as CSV")
+    p.add_argument("--json", action="store_true", help="print the rows as one JSON list")
+    p.add_argument("--out", metavar="DIR", help="write a gallery DIR/index.html and each "
+                   "submission's explain page")
+    p.add_argument("--jobs", type=_jobs, default=os.cpu_count() or 1, metavar="N",
+                   help="compare on N processes (default: the machine's CPUs)")
+
+
+def run(args: argparse.Namespace) -> int:
+    """``rasterlab grade``: exit 0 when every submission was graded (whatever the
+    verdicts), 2 on bad usage (a RasterlabError)."""
+    from rasterlab.check.progress import ProgressBar
+    from rasterlab.check.variants import load_variants, render_variants
+    from rasterlab.scene import load_scene
+
+    if not str(args.scene).lower().endswith(".toml"):
+        raise RasterlabError("grade needs a scene file (.toml)", file=args.scene)
+    subs = find_submissions(args.submissions)
+    out = Path(args.out) if args.out else None
+    if out is not None and out.exists() and not out.is_dir():
+        raise RasterlabError("--out: is not a directory", file=out)
+    csv_path = Path(args.csv) if args.csv else None
+    if csv_path is not None and not csv_path.parent.is_dir():
+        raise RasterlabError(f"--csv: no such directory {str(csv_path.parent)!r}",
+                             file=csv_path)
+    scene = load_scene(args.scene)
+    grade_table(scene)  # a bad [grade] table before any work
+    start = time.perf_counter()
+    if args.variants:
+        vs = load_variants(args.variants, scene, args.scene)
+    else:
+        n = len(variant_list()) if scene.render.conventions == "course" else 1
+        bar = ProgressBar("grade: variants", n)
+        vs = render_variants(scene, bar)
+        bar.done()
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+    bar = ProgressBar("grade: submissions", len(subs))
+    begin = time.perf_counter()
+    rows = grade(subs, scene, vs, args.jobs, str(out) if out is not None else None, bar)
+    bar.done()
+    seconds = time.perf_counter() - begin
+    if args.json:
+        print(json.dumps([r.to_dict() for r in rows]))
+    else:
+        print(format_table(rows))
+    if csv_path is not None:
+        write_csv(csv_path, rows)
+    if out is not None:
+        write_gallery(out, rows, str(args.scene))
+    per = seconds / len(rows) if rows else 0.0
+    print(f"grade: {len(rows)} submissions in {seconds:.2f} s ({per:.2f} s each, "
+          f"{args.jobs} jobs; {time.perf_counter() - start:.1f} s in all)",
+          file=sys.stderr, flush=True)
+    return 0

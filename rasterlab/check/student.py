@@ -1,0 +1,120 @@
+"""A student's picture as explain and grade read it: the pixels, and what the file's
+format does to them.
+
+Any format and mode Pillow reads is accepted (:func:`rasterlab.check.compare.load_rgb`'s
+conversion to RGB). A JPEG is lossy: :class:`Lossy` keeps its quantisation tables and
+chroma subsampling, so that every variant can be passed through the very same
+quantisation (:func:`Lossy.apply`) before it is compared with the student's file
+(docs/explain.md, "Lossy files"). Its quality is estimated from the luminance table
+(libjpeg's scaling of the standard table), for the messages only.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+from rasterlab.errors import RasterlabError
+
+#: libjpeg's standard luminance table (Annex K), natural order.
+_STD_LUMA = np.array([
+    16, 11, 10, 16, 24, 40, 51, 61, 12, 12, 14, 19, 26, 58, 60, 55,
+    14, 13, 16, 24, 40, 57, 69, 56, 14, 17, 22, 29, 51, 87, 80, 62,
+    18, 22, 37, 56, 68, 109, 103, 77, 24, 35, 55, 64, 81, 104, 113, 92,
+    49, 64, 78, 87, 103, 121, 120, 101, 72, 92, 95, 98, 112, 100, 103, 99], np.float64)
+
+
+@dataclass(frozen=True)
+class Lossy:
+    """A lossy file's quantisation: ``qtables`` (Pillow's ``Image.quantization``),
+    ``subsampling`` (0 4:4:4, 1 4:2:2, 2 4:2:0; -1 unknown: Pillow's default),
+    ``quality`` (estimated, 1..100)."""
+
+    format: str
+    qtables: tuple[tuple[int, ...], ...]
+    subsampling: int
+    quality: int
+
+    def apply(self, image: np.ndarray) -> np.ndarray:
+        """``image`` (H, W, 3) uint8 saved as this file was saved and read back."""
+        buf = io.BytesIO()
+        kwargs = {"qtables": [list(t) for t in self.qtables]}
+        if self.subsampling >= 0:
+            kwargs["subsampling"] = self.subsampling
+        Image.fromarray(np.ascontiguousarray(image)).save(buf, "JPEG", **kwargs)
+        buf.seek(0)
+        with Image.open(buf) as im:
+            im.load()
+            if im.mode != "RGB":
+                im = im.convert("RGB")
+            return np.asarray(im, np.uint8)
+
+    def to_dict(self) -> dict:
+        return {"format": self.format, "quality": self.quality,
+                "subsampling": ("4:4:4", "4:2:2", "4:2:0")[self.subsampling]
+                if 0 <= self.subsampling <= 2 else None}
+
+    def note(self) -> str:
+        return (f"the file is a lossy {self.format} (quality about {self.quality}): every "
+                "variant was saved the same way before the comparison")
+
+
+@dataclass(frozen=True)
+class Student:
+    """A student's picture: (H, W, 3) uint8 pixels, row 0 at the top; ``lossy`` None for
+    a lossless file."""
+
+    path: str
+    pixels: np.ndarray
+    lossy: Lossy | None
+
+
+def estimate_quality(luma: np.ndarray) -> int:
+    """The libjpeg quality whose scaled standard table is closest to ``luma`` (64,)."""
+    best, best_err = 50, np.inf
+    for q in range(1, 101):
+        scale = 5000.0 / q if q < 50 else 200.0 - 2.0 * q
+        table = np.clip(np.floor((_STD_LUMA * scale + 50.0) / 100.0), 1, 255)
+        err = float(np.abs(table - luma).sum())
+        if err < best_err:
+            best, best_err = q, err
+    return best
+
+
+def _lossy_of(img: Image.Image) -> Lossy | None:
+    if img.format != "JPEG" or not getattr(img, "quantization", None):
+        return None
+    from PIL import JpegImagePlugin
+
+    tables = tuple(tuple(int(x) for x in img.quantization[k])
+                   for k in sorted(img.quantization))
+    try:
+        sampling = int(JpegImagePlugin.get_sampling(img))
+    except Exception:  # noqa: BLE001 (an odd layout: Pillow's default is used)
+        sampling = -1
+    return Lossy("JPEG", tables, sampling, estimate_quality(np.asarray(tables[0], float)))
+
+
+def load_student(path: str | os.PathLike) -> Student:
+    """Read a student's file (any format Pillow reads); RasterlabError naming it when it
+    cannot be read."""
+    from rasterlab.check.compare import load_rgb
+
+    pixels = load_rgb(path)
+    lossy = None
+    try:
+        with Image.open(path) as img:
+            lossy = _lossy_of(img)
+    except (OSError, ValueError, SyntaxError) as e:  # load_rgb read it: not expected
+        raise RasterlabError(f"cannot read image: {e}", file=path) from None
+    return Student(str(path), pixels, lossy)
+
+
+def student_from_array(pixels: np.ndarray, path: str | Path = "<array>",
+                       lossy: Lossy | None = None) -> Student:
+    return Student(str(path), np.ascontiguousarray(pixels, np.uint8), lossy)

@@ -1,0 +1,229 @@
+"""explain on the files students really have (docs/contract.md §9 "Trust",
+docs/explain.md): JPEGs of the correct render and of mistakes at several qualities,
+pictures the catalogue cannot render (hints), names that cannot show in a scene, the
+JSON's file / description / fix, an HTML page that carries the catalogue itself.
+
+Hold-out style: every student picture is made here, from the renders, with Pillow."""
+
+from __future__ import annotations
+
+import io
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from rasterlab import load_scene
+from rasterlab.check.catalogue import BIT, DESCRIPTION, FIX, MISTAKES, mistake_names
+from rasterlab.check.course_standins import write_standin
+from rasterlab.check.explain import LOSSY_NOISE, MAX_DIFF, explain
+from rasterlab.check.student import load_student
+from rasterlab.check.variants import render_variants
+from rasterlab.cli import main
+
+QUALITIES = (75, 85, 90, 98)
+
+LAB4 = """
+[image]
+width = 160
+height = 150
+background = [30, 50, 80]
+[camera]
+fx = 220.0
+fy = 220.0
+cx = 80.0
+cy = 75.0
+near = 0.01
+[light]
+direction = [0.2, -0.3, 1.0]
+[render]
+conventions = "course"
+[[object]]
+mesh = "model_1.obj"
+texture = "bunny-atlas.jpg"
+shading = "gouraud"
+rotate = [20.0, 150.0, 10.0]
+translate = [0.015, -0.05, 0.2]
+"""
+
+LAB2 = """
+[image]
+width = 120
+height = 120
+[camera]
+projection = "scale"
+fx = 1000.0
+fy = 1000.0
+cx = 60.0
+cy = 10.0
+[render]
+conventions = "course"
+cull = "back"
+[[object]]
+mesh = "model_1.obj"
+shading = "flat"
+color = [255, 255, 255]
+"""
+
+
+@pytest.fixture(scope="module")
+def course(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("trust")
+    write_standin(folder)
+    out = {}
+    for name, text in (("lab4", LAB4), ("lab2", LAB2)):
+        path = folder / f"{name}.toml"
+        path.write_text(text, encoding="utf-8")
+        scene = load_scene(path)
+        out[name] = (path, scene, render_variants(scene))
+    out["folder"] = folder
+    return out
+
+
+def jpeg(image: np.ndarray, path: Path, quality: int) -> Path:
+    Image.fromarray(np.ascontiguousarray(image)).save(path, quality=quality)
+    return path
+
+
+def _saved_like(image: np.ndarray, quality: int) -> np.ndarray:
+    buf = io.BytesIO()
+    Image.fromarray(np.ascontiguousarray(image)).save(buf, "JPEG", quality=quality)
+    return np.asarray(Image.open(io.BytesIO(buf.getvalue())).convert("RGB"))
+
+
+def _differs(a: np.ndarray, b: np.ndarray) -> float:
+    d = np.abs(a.astype(np.int16) - b.astype(np.int16)).max(axis=2)
+    return float(np.mean(d > MAX_DIFF))
+
+
+@pytest.mark.parametrize("quality", QUALITIES)
+def test_a_jpeg_of_the_correct_render_is_correct(course, tmp_path, quality):
+    _, scene, vs = course["lab4"]
+    student = load_student(jpeg(np.asarray(vs.correct), tmp_path / "c.jpg", quality))
+    assert student.lossy is not None and abs(student.lossy.quality - quality) <= 1
+    ex = explain(student, scene, variants=vs)
+    assert ex.verdict == "correct", ex.best.mistakes
+    assert ex.best.bits == 0 and ex.best.bad_fraction == 0.0  # Pillow's own round trip
+    record = ex.to_dict()
+    assert record["lossy"]["format"] == "JPEG" and "lossy" in record["note"]
+
+
+@pytest.mark.parametrize("quality", QUALITIES)
+def test_a_jpeg_of_each_mistake_is_named(course, tmp_path, quality):
+    """Every single mistake that changes the picture, saved as a JPEG, is named (among
+    the variants of its very picture); the only exception the contract allows: its
+    JPEG is as close to the correct render's JPEG as the noise bound, then "correct"."""
+    _, scene, vs = course["lab4"]
+    correct_jpeg = _saved_like(np.asarray(vs.correct), quality)
+    named = 0
+    for m in MISTAKES:
+        image = np.asarray(vs.image(BIT[m]))
+        if np.array_equal(image, vs.correct):
+            continue
+        ex = explain(load_student(jpeg(image, tmp_path / "m.jpg", quality)), scene,
+                     variants=vs)
+        first = {ex.best.bits} | {e.bits for e in ex.ranking if e.picture == 0}
+        if ex.verdict == "correct":
+            assert _differs(_saved_like(image, quality), correct_jpeg) <= LOSSY_NOISE, m
+            continue
+        assert ex.verdict == "mistake", (m, ex.verdict, ex.best.mistakes)
+        assert BIT[m] in first, (m, [mistake_names(b) for b in first])
+        named += 1
+    assert named >= 12, named
+
+
+@pytest.mark.parametrize("quality", (75, 90))
+def test_a_jpeg_of_a_pair_is_named(course, tmp_path, quality):
+    _, scene, vs = course["lab4"]
+    bits = BIT["no-final-flip"] | BIT["light-sign"]
+    ex = explain(load_student(jpeg(np.asarray(vs.image(bits)), tmp_path / "p.jpg", quality)),
+                 scene, variants=vs)
+    first = {ex.best.bits} | {e.bits for e in ex.ranking if e.picture == 0}
+    assert ex.verdict == "mistake" and bits in first
+
+
+def _transforms(correct: np.ndarray, background) -> dict[str, np.ndarray]:
+    bg = np.asarray(background, np.uint8)
+    shifted = np.empty_like(correct)
+    shifted[:] = bg
+    shifted[3:, 3:] = correct[:-3, :-3]
+    left = np.empty_like(correct)
+    left[:] = bg
+    left[:, :-2] = correct[:, 2:]
+    big = np.asarray(Image.fromarray(correct).resize((176, 165), Image.NEAREST))
+    return {"red and blue are swapped": correct[..., ::-1],
+            "grayscale": np.asarray(Image.fromarray(correct).convert("L").convert("RGB")),
+            "mirrored left to right": correct[:, ::-1],
+            "shifted by 3 px right and 3 px down": shifted,
+            "shifted by 2 px left": left,
+            "expected size": big[8:158, 8:168]}
+
+
+@pytest.mark.parametrize("quality", (None, 75, 90))
+def test_pictures_outside_the_catalogue_are_unknown_with_a_hint(course, tmp_path, quality):
+    _, scene, vs = course["lab4"]
+    for words, image in _transforms(np.asarray(vs.correct), vs.background).items():
+        path = tmp_path / ("s.png" if quality is None else "s.jpg")
+        Image.fromarray(np.ascontiguousarray(image)).save(
+            path, **({} if quality is None else {"quality": quality}))
+        ex = explain(load_student(path), scene, variants=vs)
+        assert ex.verdict == "unknown", (words, ex.best.mistakes)
+        assert ex.hint is not None and words in ex.hint, (words, ex.hint)
+        assert ex.to_dict()["hint"] == ex.hint
+
+
+def test_no_hint_for_a_picture_that_is_none_of_them(course):
+    _, scene, vs = course["lab4"]
+    rng = np.random.default_rng(5)
+    noise = rng.integers(0, 256, np.asarray(vs.correct).shape, dtype=np.uint8)
+    ex = explain(noise, scene, variants=vs)
+    assert ex.verdict == "unknown" and ex.hint is None
+
+
+def test_names_that_cannot_show_are_apart(course):
+    """Lab 2 (flat, untextured, closed model, no rotation): the texture, Gouraud and
+    rotation mistakes cannot change its picture. They are "indistinguishable", and the
+    verdict's same picture never names them."""
+    _, scene, vs = course["lab2"]
+    ex = explain(np.asarray(vs.correct), scene, variants=vs)
+    assert ex.verdict == "correct"
+    cannot = set(ex.indistinguishable)
+    assert {"texture-not-flipped", "uv-swapped", "flat-instead-of-gouraud",
+            "vertex-index-for-uv", "rotation-transposed"} <= cannot
+    for m in cannot:
+        assert np.array_equal(vs.image(BIT[m]), vs.correct), m
+    for m in set(MISTAKES) - cannot:
+        assert not np.array_equal(vs.image(BIT[m]), vs.correct), m
+    for e in ex.same_picture:
+        assert not set(e.mistakes) & cannot, e.mistakes
+    ex = explain(np.asarray(vs.image(BIT["no-final-flip"])), scene, variants=vs)
+    assert ex.verdict == "mistake" and ex.best.mistakes == ("no-final-flip",)
+    assert all(not set(e.mistakes) & cannot for e in ex.same_picture)
+
+
+def test_cli_json_names_the_file_and_says_how_to_mend(course, tmp_path, capsys):
+    path, scene, vs = course["lab4"]
+    student = jpeg(np.asarray(vs.image(BIT["light-sign"] | BIT["no-final-flip"])),
+                   tmp_path / "pair.jpg", 85)
+    from rasterlab.check.variants import save_variants
+
+    npz = save_variants(vs, tmp_path / "v.npz")
+    code = main(["explain", str(student), str(path), "--json", "--variants", str(npz),
+                 "--out", str(tmp_path / "page")])
+    out = capsys.readouterr().out
+    assert code == 1
+    record = json.loads(out)
+    assert record["file"] == str(student)
+    assert record["verdict"] == "mistake"
+    assert record["best"] == ["no-final-flip", "light-sign"]
+    assert [d["name"] for d in record["details"]] == record["best"]
+    for d in record["details"]:
+        assert d["description"] == DESCRIPTION[d["name"]] and d["fix"] == FIX[d["name"]]
+    assert "indistinguishable" in record and record["lossy"]["quality"] == 85
+    page = (tmp_path / "page" / "explain.html").read_text(encoding="utf-8")
+    assert "docs/explain.md" not in page
+    for m in MISTAKES:  # the page carries the whole catalogue itself
+        assert m in page
+    assert "np.flipud" in page  # a fix, HTML-escaped text
