@@ -83,6 +83,9 @@ def compile_course() -> None:
         frame = draw_course(prepare_course(replace(
             inputs, scene=replace(scene, render=replace(scene.render, mode=mode)))))
     image_distance(frame.color, frame.color, np.zeros(3, np.uint8), 2)
+    from cpu_raster.distance import image_distance as flat_distance
+
+    flat_distance(frame.color, frame.color, np.zeros(3, np.uint8), 2)
 
 
 def _tiny_prepared():
