@@ -395,7 +395,7 @@ def _course_cases(workdir: Path) -> list[Case]:
 
     def scene(name: str, obj: str, render: str = "", mesh: Path = model, w: int = 320,
               h: int = 260, cam: str = "fx = 560.0\nfy = 560.0\ncx = 160.0\ncy = 40.0",
-              place: str = "translate = [0.005, -0.045, 0.3]\nrotate = [15.0, 40.0, 5.0]"
+              place: str = "translate = [0.003, 0.0026, 0.324]\nrotate = [15.0, 40.0, 5.0]"
               ) -> Scene:
         return _course_scene(folder, name, f"""
 [image]
@@ -417,7 +417,7 @@ mesh = "{mesh.as_posix()}"
 """)
 
     tex_line = f'texture = "{tex.as_posix()}"'
-    scale_cam = 'projection = "scale"\nfx = 1800.0\nfy = 1800.0\ncx = 190.0\ncy = -70.0'
+    scale_cam = 'projection = "scale"\nfx = 1800.0\nfy = 1800.0\ncx = 160.0\ncy = 41.0'
     pixel_cam = 'projection = "scale"\nfx = 1.0\nfy = 1.0\ncx = 0.0\ncy = 0.0'
     cases = [
         Case("course-lab4-gouraud-texture", "course mode: the stand-in bunny, Gouraud, "

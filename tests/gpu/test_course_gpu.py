@@ -28,7 +28,7 @@ mode = "{mode}"
 mesh = "model_1.obj"
 texture = "bunny-atlas.jpg"
 shading = "gouraud"
-translate = [0.005, -0.045, 0.3]
+translate = [-0.002, -0.01, 0.3]
 rotate = [10.0, 30.0, 0.0]
 """
 
@@ -52,9 +52,11 @@ def test_gpu_render_dispatches_on_conventions(tmp_path, gpu_available):
         assert m.within(max_bad_fraction=tol.max_bad_fraction,
                         max_coverage_fraction=tol.max_coverage_fraction), m.format()
         assert cpu.coverage.sum() > (1000 if mode == "fill" else 100)
-        if mode == "fill":  # the camera z, from float32 depth
+        if mode == "fill":  # the camera z, from float32 depth: the GPU interpolates it
+            # in float32 (on the stand-in's 30,338 small triangles a few pixels are 2e-5
+            # off relatively, about 170 float32 steps), the CPU in float64
             both = cpu.coverage & gpu.coverage
-            assert np.allclose(gpu.depth[both], cpu.depth[both], rtol=1e-5)
+            assert np.allclose(gpu.depth[both], cpu.depth[both], rtol=1e-4)
 
 
 def test_cli_backend_gpu(tmp_path, capsys, gpu_available):
