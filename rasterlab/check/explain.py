@@ -518,9 +518,16 @@ def run(args: argparse.Namespace) -> int:
         from rasterlab.check.gradescope import check_output
 
         gradescope = check_output(args.gradescope)
-    student = load_student(args.student)
     scene = load_scene(args.scene)
-    check_size(student.pixels, scene, args.student)
+    try:
+        student = load_student(args.student)
+        check_size(student.pixels, scene, args.student)
+    except RasterlabError as e:
+        if gradescope is not None:  # the student still gets a result (0 points) and why
+            from rasterlab.check.gradescope import write_error
+
+            write_error(gradescope, Path(args.scene).stem, str(e), scene)
+        raise
     out = Path(args.out) if args.out else None
     if out is not None and out.exists() and not out.is_dir():
         raise RasterlabError("--out: is not a directory", file=out)

@@ -4,6 +4,8 @@ The file is the one Gradescope reads from ``/autograder/results/results.json``: 
 top-level ``score`` (the sum of the tests' scores), ``output`` (the verdict line and the
 feedback), ``visibility`` and ``tests``, one per scene, each with ``name``, ``score``,
 ``max_score``, ``output`` and ``status`` ("passed" for a correct picture, else "failed").
+A student's file that cannot be read, or has another size, still gets a results.json
+(0 points and the reason) before explain exits 2.
 Points come from the scene's ``[grade]`` table (:mod:`rasterlab.check.grade`).
 """
 
@@ -51,3 +53,19 @@ def write_results(path: str | os.PathLike, tests: list[tuple[str, object]], scen
 
     data = json.dumps(results(tests, scene), indent=1).encode("utf-8")
     return write_atomic(path, lambda f: f.write(data), "Gradescope results")
+
+
+def write_error(path: str | os.PathLike, name: str, message: str, scene) -> Path:
+    """results.json for a submission that could not be explained (unreadable, another
+    size): 0 points and the reason, so the student sees it."""
+    from rasterlab.atomic import write_atomic
+    from rasterlab.check.grade import grade_table
+
+    table = grade_table(scene)
+    text = f"error: {message}"
+    data = {"score": 0.0, "output": text, "visibility": "visible",
+            "stdout_visibility": "hidden",
+            "tests": [{"name": name, "score": 0.0, "max_score": table.points,
+                       "output": text, "visibility": "visible", "status": "failed"}]}
+    raw = json.dumps(data, indent=1).encode("utf-8")
+    return write_atomic(path, lambda f: f.write(raw), "Gradescope results")

@@ -206,6 +206,13 @@ def test_gradescope_results(lab, tmp_path, capsys):
     # Gradescope's schema: numbers are numbers, strings are strings
     assert all(isinstance(t["score"], float) and isinstance(t["output"], str)
                for t in data["tests"])
+    # a picture of another size: exit 2, and still a result the student can read
+    _save(student, np.zeros((10, 10, 3), np.uint8), quality=90)
+    assert main(["explain", str(student), str(path), "--gradescope", str(results)]) == 2
+    capsys.readouterr()
+    data = json.loads(results.read_text(encoding="utf-8"))
+    assert data["score"] == 0.0 and data["tests"][0]["max_score"] == 20.0
+    assert "10x10" in data["tests"][0]["output"]
 
 
 def test_grade_table_rules(tmp_path):
