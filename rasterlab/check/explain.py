@@ -4,8 +4,8 @@
 The scene is rendered correctly, with each mistake of the catalogue and with each pair of
 them (1 + 17 + 136 variants; :mod:`rasterlab.check.variants`, or a VARIANTS.npz made once),
 and the variants' distinct pictures are ranked by their distance to the student's
-picture: the fraction of pixels off by more than ``MAX_DIFF`` in some channel, then the
-mean absolute difference.
+picture: the fraction of pixels off by more than ``MAX_DIFF`` (a lossy file:
+``LOSSY_MAX_DIFF``) in some channel, then the mean absolute difference.
 
 Trust (docs/explain.md says the same):
 
@@ -73,6 +73,10 @@ MATCH_BAD_FRACTION = 0.005
 LOSSY_MATCH_BAD_FRACTION = 0.01
 #: how much closer than the correct render a mistake must be in a lossy file to be named
 LOSSY_NOISE = 0.001
+#: a lossy file's pixel is bad above this channel difference from a variant saved the
+#: same way: another encoder than Pillow's (or ±1 in the picture before encoding) moves
+#: 2.8% of a lab-4 JPEG's pixels by more than 2 but only 0.09% by more than 6
+LOSSY_MAX_DIFF = 6
 SHORTLIST = 8  # lossy files: pictures compared through the file's quantisation
 DEFAULT_TOP = 5
 
@@ -118,6 +122,8 @@ class Explanation:
     indistinguishable: tuple[str, ...] = ()
     hint: str | None = None
     bound: float = MATCH_BAD_FRACTION
+    max_diff: int = MAX_DIFF
+    noise: float = 0.0  # how much closer than the correct render a mistake must be
     extra: dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -156,8 +162,9 @@ class Explanation:
                  "picture": e.picture, "lossy_compare": e.lossy_compare}
                 for e in self.ranking
             ],
-            "max_diff": MAX_DIFF,
+            "max_diff": self.max_diff,
             "match_bad_fraction": self.bound,
+            "noise_fraction": self.noise,
             "seconds": round(self.seconds, 3),
         }
 
@@ -222,17 +229,30 @@ class CourseVariants:
 # ------------------------------------------------------------------------- ranking
 
 
-def distance(student: np.ndarray, image: np.ndarray, background) -> tuple[float, float, int]:
+def distance(student: np.ndarray, image: np.ndarray, background,
+             max_diff: int = MAX_DIFF) -> tuple[float, float, int]:
     """(bad fraction, mean absolute difference, coverage mismatch in pixels) of two
-    (H, W, 3) uint8 images: rasterlab.check.compare's definitions (threshold MAX_DIFF,
-    coverage by the background color), made in one compiled pass."""
+    (H, W, 3) uint8 images: rasterlab.check.compare's definitions (threshold
+    ``max_diff``, coverage by the background color), made in one compiled pass."""
     from cpu_raster.distance import image_distance
 
     bg = np.asarray(background, np.uint8)
     bad, total, cov = image_distance(np.ascontiguousarray(np.asarray(image)),
-                                     np.ascontiguousarray(student), bg, MAX_DIFF)
+                                     np.ascontiguousarray(student), bg, max_diff)
     n = image.shape[0] * image.shape[1]
     return (bad / n if n else 0.0, total / (3 * n) if n else 0.0, int(cov))
+
+
+def lossy_noise(lossy: Lossy, picture: np.ndarray, background, max_diff: int) -> float:
+    """The noise a lossy file can carry: the fraction of bad pixels (above ``max_diff``)
+    between ``picture`` saved like the file and the same picture changed by ±1 (a fixed
+    pseudo-random pattern) before it is saved the same way, i.e. what another encoder's
+    rounding, or a re-save, does to such a picture with these quantisation tables."""
+    rng = np.random.default_rng(20)
+    shaken = np.clip(picture.astype(np.int16) + rng.integers(-1, 2, picture.shape,
+                                                             dtype=np.int16), 0, 255)
+    return distance(lossy.apply(shaken.astype(np.uint8)), lossy.apply(picture), background,
+                    max_diff)[0]
 
 
 def check_size(student: np.ndarray, scene, file=None) -> None:
@@ -274,16 +294,22 @@ def explain(student: np.ndarray | Student, scene, *, progress=None,
         variants = render_variants(scene, progress, renderer)
     vs = variants
     bg = vs.background
-    metrics = [distance(pixels, p, bg) for p in vs.pictures]
+    md, bound, noise = MAX_DIFF, MATCH_BAD_FRACTION, 0.0
+    if lossy is not None:
+        md, bound, noise = LOSSY_MAX_DIFF, LOSSY_MATCH_BAD_FRACTION, LOSSY_NOISE
+    metrics = [distance(pixels, p, bg, md) for p in vs.pictures]
     through = [False] * len(vs.pictures)
     pc = vs.picture_index(0)
-    bound, noise = MATCH_BAD_FRACTION, 0.0
     if lossy is not None:
-        bound, noise = LOSSY_MATCH_BAD_FRACTION, LOSSY_NOISE
         near = sorted(range(len(vs.pictures)), key=lambda k: metrics[k][1])[:SHORTLIST]
         for k in dict.fromkeys([pc, *near]):
-            metrics[k] = distance(pixels, lossy.apply(np.asarray(vs.pictures[k])), bg)
+            metrics[k] = distance(pixels, lossy.apply(np.asarray(vs.pictures[k])), bg, md)
             through[k] = True
+        best_k = min((k for k in range(len(vs.pictures)) if through[k]),
+                     key=lambda k: metrics[k][:2])
+        carried = lossy_noise(lossy, np.asarray(vs.pictures[best_k]), bg, md)
+        noise = max(noise, carried)
+        bound = max(bound, 2.0 * carried)
     members = vs.members()
     for m in members:
         m.sort(key=_order)
@@ -315,11 +341,11 @@ def explain(student: np.ndarray | Student, scene, *, progress=None,
     if verdict == "unknown":
         from rasterlab.check.hints import hint as find_hint
 
-        hint = find_hint(pixels, np.asarray(vs.correct), bg, lossy, MAX_DIFF, bound)
+        hint = find_hint(pixels, np.asarray(vs.correct), bg, lossy, md, bound)
     return Explanation(verdict, ranking, best, same, vs.width, vs.height,
                        time.perf_counter() - start,
                        None if student.path == "<array>" else student.path, lossy, indist,
-                       hint, bound)
+                       hint, bound, md, noise)
 
 
 # ------------------------------------------------------------------------- output
@@ -343,7 +369,7 @@ def pictures(ex: Explanation) -> list[list[Entry]]:
 def verdict_line(ex: Explanation) -> str:
     """The first line of the text output."""
     b = ex.best
-    pct = f"{100.0 * b.bad_fraction:.3g}% of the pixels differ by more than {MAX_DIFF}"
+    pct = f"{100.0 * b.bad_fraction:.3g}% of the pixels differ by more than {ex.max_diff}"
     also = ""
     if ex.same_picture:
         also = (" (the same picture as: "
@@ -460,7 +486,7 @@ def write_html(out_dir: Path, ex: Explanation, student: np.ndarray, correct: np.
 <p class="desc">Heat maps: black where equal, gray-blue within {MAX_DIFF}, yellow to red
 above it, magenta where only one of the two drew (background {tuple(background or ())}).</p>
 <table>
-<thead><tr><th>#</th><th>variant</th><th>what it does</th><th>bad pixels (&gt; {MAX_DIFF})</th>
+<thead><tr><th>#</th><th>variant</th><th>what it does</th><th>bad pixels (&gt; {ex.max_diff})</th>
 <th>mean abs</th><th>coverage mismatch (px)</th></tr></thead>
 <tbody>
 {chr(10).join(rows)}

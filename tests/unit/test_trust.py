@@ -18,7 +18,7 @@ from PIL import Image
 from rasterlab import load_scene
 from rasterlab.check.catalogue import BIT, DESCRIPTION, FIX, MISTAKES, mistake_names
 from rasterlab.check.course_standins import write_standin
-from rasterlab.check.explain import LOSSY_NOISE, MAX_DIFF, explain
+from rasterlab.check.explain import LOSSY_MAX_DIFF, LOSSY_NOISE, explain
 from rasterlab.check.student import load_student
 from rasterlab.check.variants import render_variants
 from rasterlab.cli import main
@@ -95,7 +95,7 @@ def _saved_like(image: np.ndarray, quality: int) -> np.ndarray:
 
 def _differs(a: np.ndarray, b: np.ndarray) -> float:
     d = np.abs(a.astype(np.int16) - b.astype(np.int16)).max(axis=2)
-    return float(np.mean(d > MAX_DIFF))
+    return float(np.mean(d > LOSSY_MAX_DIFF))
 
 
 @pytest.mark.parametrize("quality", QUALITIES)
@@ -126,12 +126,30 @@ def test_a_jpeg_of_each_mistake_is_named(course, tmp_path, quality):
                      variants=vs)
         first = {ex.best.bits} | {e.bits for e in ex.ranking if e.picture == 0}
         if ex.verdict == "correct":
-            assert _differs(_saved_like(image, quality), correct_jpeg) <= LOSSY_NOISE, m
+            assert _differs(_saved_like(image, quality), correct_jpeg) <= ex.noise, m
+            assert ex.noise >= LOSSY_NOISE
             continue
         assert ex.verdict == "mistake", (m, ex.verdict, ex.best.mistakes)
         assert BIT[m] in first, (m, [mistake_names(b) for b in first])
         named += 1
     assert named >= 12, named
+
+
+@pytest.mark.parametrize("quality", (75, 90))
+def test_another_encoders_rounding_is_noise(course, tmp_path, quality):
+    """±1 on every channel before the JPEG (as a re-save, or an encoder that rounds
+    otherwise, does): the correct render is still correct, a mistake still named."""
+    _, scene, vs = course["lab4"]
+    rng = np.random.default_rng(quality)
+    for bits in (0, BIT["texture-not-flipped"], BIT["no-final-flip"] | BIT["no-clamp"]):
+        image = np.asarray(vs.image(bits)).astype(np.int16)
+        image += rng.integers(-1, 2, image.shape, dtype=np.int16)
+        noisy = np.clip(image, 0, 255).astype(np.uint8)
+        ex = explain(load_student(jpeg(noisy, tmp_path / "n.jpg", quality)), scene,
+                     variants=vs)
+        first = {e.bits for e in ex.ranking if e.picture == 0}
+        assert ex.verdict == ("correct" if bits == 0 else "mistake"), (bits, ex.verdict)
+        assert bits in first, [mistake_names(b) for b in first]
 
 
 @pytest.mark.parametrize("quality", (75, 90))
