@@ -83,9 +83,11 @@ def compile_course() -> None:
         frame = draw_course(prepare_course(replace(
             inputs, scene=replace(scene, render=replace(scene.render, mode=mode)))))
     image_distance(frame.color, frame.color, np.zeros(3, np.uint8), 2)
-    from cpu_raster.distance import image_distance as flat_distance
+    from cpu_raster import distance
 
-    flat_distance(frame.color, frame.color, np.zeros(3, np.uint8), 2)
+    distance.image_distance(frame.color, frame.color, np.zeros(3, np.uint8), 2)
+    distance.rows_distance(frame.color, frame.color, np.zeros(3, np.uint8), 2, 4)
+    distance.agreement_counts(frame.color, frame.color, np.zeros(3, np.uint8), 2)
 
 
 def _tiny_prepared():

@@ -78,6 +78,7 @@ LOSSY_NOISE = 0.001
 #: 2.8% of a lab-4 JPEG's pixels by more than 2 but only 0.09% by more than 6
 LOSSY_MAX_DIFF = 6
 SHORTLIST = 8  # lossy files: pictures compared through the file's quantisation
+ROW_STEP = 4  # grade: every ROW_STEP-th row bounds each picture's distance from below
 DEFAULT_TOP = 5
 
 
@@ -278,13 +279,42 @@ def _order(bits: int) -> tuple:
     return (len(names), [MISTAKES.index(n) for n in names])
 
 
+def _pruned(pixels: np.ndarray, vs: VariantSet, bg, md: int, lossy: bool
+            ) -> tuple[list, list[bool]]:
+    """The distances of the pictures that can be the closest, None for the others.
+
+    Every fourth row gives a lower bound of each picture's bad pixels (a quarter of the
+    work); exact distances are made for the correct render and the closest bounds, then
+    for every picture whose bound is not above the best exact count, until none is left:
+    the pictures left out are strictly farther than the best, so the verdict is the one
+    of the full ranking. A lossy file: the shortlist by the bounds' mean difference."""
+    from cpu_raster.distance import rows_distance
+
+    n = len(vs.pictures)
+    bounds = [rows_distance(pixels, np.asarray(p), bg, md, ROW_STEP) for p in vs.pictures]
+    metrics: list = [None] * n
+    pc = vs.picture_index(0)
+    if lossy:
+        near = sorted(range(n), key=lambda k: bounds[k][1])[:SHORTLIST]
+        return metrics, [k == pc or k in near for k in range(n)]
+    todo = sorted(range(n), key=lambda k: bounds[k][0])[:4] + [pc]
+    while todo:
+        for k in todo:
+            metrics[k] = distance(pixels, vs.pictures[k], bg, md)
+        best = min(m[0] for m in metrics if m is not None) * pixels.shape[0] * pixels.shape[1]
+        todo = [k for k in range(n) if metrics[k] is None and bounds[k][0] <= best + 0.5]
+    return metrics, [False] * n
+
+
 def explain(student: np.ndarray | Student, scene, *, progress=None,
             renderer: CourseVariants | None = None,
-            variants: VariantSet | None = None) -> Explanation:
+            variants: VariantSet | None = None, full: bool = True) -> Explanation:
     """Rank every variant of ``scene`` by its distance to ``student`` (a Student, or
     (H, W, 3) uint8 pixels of a lossless file; row 0 at the top, the scene's size, else a
     RasterlabError). ``variants``: the catalogue already rendered (or read from
-    VARIANTS.npz); else it is rendered here (with ``renderer`` when given)."""
+    VARIANTS.npz); else it is rendered here (with ``renderer`` when given).
+    ``full=False`` (grade): the same verdict, but the ranking holds only the pictures
+    that could be the closest (:func:`_pruned`)."""
     start = time.perf_counter()
     if not isinstance(student, Student):
         student = student_from_array(student)
@@ -297,12 +327,16 @@ def explain(student: np.ndarray | Student, scene, *, progress=None,
     md, bound, noise = MAX_DIFF, MATCH_BAD_FRACTION, 0.0
     if lossy is not None:
         md, bound, noise = LOSSY_MAX_DIFF, LOSSY_MATCH_BAD_FRACTION, LOSSY_NOISE
-    metrics = [distance(pixels, p, bg, md) for p in vs.pictures]
-    through = [False] * len(vs.pictures)
     pc = vs.picture_index(0)
+    if full:
+        metrics = [distance(pixels, p, bg, md) for p in vs.pictures]
+        shortlist = sorted(range(len(vs.pictures)), key=lambda k: metrics[k][1])[:SHORTLIST]
+    else:
+        metrics, wanted = _pruned(pixels, vs, bg, md, lossy is not None)
+        shortlist = [k for k, w in enumerate(wanted) if w]
+    through = [False] * len(vs.pictures)
     if lossy is not None:
-        near = sorted(range(len(vs.pictures)), key=lambda k: metrics[k][1])[:SHORTLIST]
-        for k in dict.fromkeys([pc, *near]):
+        for k in dict.fromkeys([pc, *shortlist]):
             metrics[k] = distance(pixels, lossy.apply(np.asarray(vs.pictures[k])), bg, md)
             through[k] = True
         best_k = min((k for k in range(len(vs.pictures)) if through[k]),
@@ -317,7 +351,7 @@ def explain(student: np.ndarray | Student, scene, *, progress=None,
     def key(k: int) -> tuple:
         return (not through[k], metrics[k][0], metrics[k][1], _order(members[k][0]))
 
-    order = sorted(range(len(vs.pictures)), key=key)
+    order = sorted((k for k in range(len(vs.pictures)) if metrics[k] is not None), key=key)
     # the correct render first whenever it is as close within the file's noise (for a
     # lossless file the sort already puts it first on an exact tie)
     if lossy is not None and order[0] != pc and through[order[0]] and (

@@ -182,15 +182,11 @@ def agreement(student: np.ndarray, correct: np.ndarray, background,
               max_diff: int = 2) -> float:
     """The fraction of the pixels drawn in either image (off the background by more than
     ``max_diff``) that are within ``max_diff`` of the correct render; 1.0 when neither
-    draws anything."""
-    bg = np.asarray(background, np.int16)
-    s, c = student.astype(np.int16), np.asarray(correct).astype(np.int16)
-    drawn = (np.abs(s - bg).max(axis=2) > max_diff) | (np.abs(c - bg).max(axis=2) > max_diff)
-    n = int(np.count_nonzero(drawn))
-    if n == 0:
-        return 1.0
-    close = np.abs(s - c).max(axis=2) <= max_diff
-    return float(np.count_nonzero(close & drawn)) / n
+    draws anything (one compiled pass, :func:`cpu_raster.distance.agreement_counts`)."""
+    from cpu_raster.distance import agreement_counts
+
+    drawn, close = agreement_counts(student, np.asarray(correct), background, max_diff)
+    return close / drawn if drawn else 1.0
 
 
 _STATE: dict[str, Any] = {}
@@ -223,7 +219,7 @@ def grade_one(sub: Submission, out: str | None = None) -> Row:
         return Row(sub.name, "error", [], "", "", None, None, 0.0, table.points, sub.message)
     try:
         student = load_student(sub.path)
-        ex = explain(student, scene, variants=vs)
+        ex = explain(student, scene, variants=vs, full=out is not None)
     except RasterlabError as e:
         return Row(sub.name, "error", [], "", "", None, None, 0.0, table.points, str(e))
     correct = np.asarray(vs.correct)

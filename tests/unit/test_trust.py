@@ -245,3 +245,23 @@ def test_cli_json_names_the_file_and_says_how_to_mend(course, tmp_path, capsys):
     for m in MISTAKES:  # the page carries the whole catalogue itself
         assert m in page
     assert "np.flipud" in page  # a fix, HTML-escaped text
+
+
+def test_grades_pruned_ranking_gives_the_full_verdict(course, tmp_path):
+    """grade's explain(full=False) compares only the pictures that can be the closest:
+    the same verdict, best variant and picture group as the full ranking, for every
+    single mistake, as PNG pixels with ±1 noise and as a JPEG."""
+    _, scene, vs = course["lab4"]
+    rng = np.random.default_rng(11)
+    for m in ("correct",) + MISTAKES:
+        bits = 0 if m == "correct" else BIT[m]
+        image = np.asarray(vs.image(bits)).astype(np.int16)
+        noisy = np.clip(image + rng.integers(-1, 2, image.shape, dtype=np.int16), 0,
+                        255).astype(np.uint8)
+        for student in (noisy, load_student(jpeg(noisy, tmp_path / "p.jpg", 85))):
+            a = explain(student, scene, variants=vs)
+            b = explain(student, scene, variants=vs, full=False)
+            assert (a.verdict, a.best.bits, a.hint) == (b.verdict, b.best.bits, b.hint), m
+            assert ({e.bits for e in a.ranking if e.picture == 0}
+                    == {e.bits for e in b.ranking if e.picture == 0}), m
+            assert len(b.ranking) <= len(a.ranking)
