@@ -98,7 +98,8 @@ def key_line(text: str, table: str | None, index: int | None, key: str | None) -
 
 
 
-_TOP = ("image", "camera", "light", "render", "object")
+_TOP = ("image", "camera", "light", "render", "object", "grade")  # [grade]: read by
+# rasterlab.check.grade (rasterlab grade), ignored by render
 _IMAGE_KEYS = ("width", "height", "background")
 _CAMERA_KEYS = ("eye", "target", "up", "fov", "fx", "fy", "cx", "cy", "near", "far",
                 "projection")
