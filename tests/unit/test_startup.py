@@ -100,7 +100,7 @@ assert main(["render", "-o", "demo.png"]) == 0
 assert main(["render", {sphere!r}, "-o", "sphere.png"]) == 0
 assert main(["render", {course!r}, "-o", "course.png"]) == 0
 from cpu_raster.warmup import compile_course
-compile_course()  # explain's image distance and the course kernels' other modes
+compile_course()  # explain's and grade's distances and the course kernels' other modes
 print(json.dumps(rec.names))
 """
 
