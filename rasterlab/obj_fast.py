@@ -43,9 +43,9 @@ from numba import njit, types
 from numba.extending import intrinsic
 
 from rasterlab.kernel_cache import ship
+from rasterlab.limits import MAX_COORDINATE
 from rasterlab.threads import thread_count
 
-MAX_COORDINATE = 1e30
 _MAX_INDEX_DIGITS = 18
 
 _POW10 = np.array([10.0**k for k in range(23)], dtype=np.float64)
