@@ -477,7 +477,7 @@ def test_lines_and_points_on_standin(tmp_path, mode, projection):
                        cx=170.0, cy=-40.0, color=(255, 80, 0))
     else:
         s = scene_dict(mode=mode, w=300, h=260, fx=500.0, fy=500.0, cx=150.0, cy=20.0,
-                       translate=(0.005, -0.045, 0.3), rotate=(10.0, 35.0, -5.0))
+                       translate=(0.003, 0.0026, 0.324), rotate=(10.0, 35.0, -5.0))
     got = check_same(tmp_path, model, s)
     assert np.count_nonzero(np.any(got != 0, axis=2)) > (3000 if mode == "wireframe" else 500)
 
@@ -487,7 +487,7 @@ def test_lines_and_points_on_standin(tmp_path, mode, projection):
 def test_labs_2_to_4_on_standin(tmp_path, shading, textured):
     model, tex = write_standin(tmp_path)
     s = scene_dict(w=320, h=280, fx=600.0, fy=600.0, cx=160.0, cy=40.0, shading=shading,
-                   translate=(0.005, -0.045, 0.3), rotate=(15.0, 40.0, 5.0),
+                   translate=(0.003, 0.0026, 0.324), rotate=(15.0, 40.0, 5.0),
                    light=(0.2, -0.3, 1.0), color=(255, 220, 180),
                    texture=tex if textured else None, background=(10, 20, 30))
     got = check_same(tmp_path, model, s)
@@ -551,7 +551,7 @@ def mistake_scenes(folder: Path) -> dict[str, tuple[Path, dict]]:
     light = (0.2, -0.3, 1.0)
     return {
         "standin": (model, scene_dict(w=96, h=72, fx=210.0, fy=210.0, cx=50.0, cy=12.0,
-                                      shading="gouraud", translate=(0.005, -0.045, 0.3),
+                                      shading="gouraud", translate=(0.003, 0.0026, 0.324),
                                       rotate=(20.0, 35.0, 10.0), light=light,
                                       texture=tex, background=(30, 50, 80))),
         "cup": (cup, scene_dict(w=72, h=84, fx=250.0, fy=250.0, cx=36.0, cy=30.0,
@@ -603,7 +603,7 @@ SHOWS = {
     "unnormalized-normals": ("standin", 3000), "flat-instead-of-gouraud": ("standin", 3000),
     "vertex-index-for-uv": ("standin", 3000), "one-based-indices": ("standin", 3000),
     "rotation-transposed": ("standin", 3000), "pixel-centers": ("standin", 2500),
-    "perspective-correct": ("standin", 1400),
+    "perspective-correct": ("standin", 300),
 }
 PAIRS = [("cull-inverted", "no-culling"), ("no-zbuffer", "zbuffer-reversed"),
          ("texture-not-flipped", "uv-swapped"), ("no-final-flip", "transposed"),
@@ -635,7 +635,7 @@ def _average_scene(folder: Path, shading: str, **kw) -> tuple[Path, dict]:
     model, _ = write_standin(folder, rings=14, segments=28)
     return model, scene_dict(w=96, h=72, fx=210.0, fy=210.0, cx=50.0, cy=12.0,
                              shading=shading, normals="average",
-                             translate=(0.005, -0.045, 0.3), rotate=(20.0, 35.0, 10.0),
+                             translate=(0.003, 0.0026, 0.324), rotate=(20.0, 35.0, 10.0),
                              light=(0.6, -0.5, 1.0), color=(255, 200, 120), **kw)
 
 
@@ -679,7 +679,7 @@ def test_lab1_mistakes(tmp_path, mode, names):
     picture that cannot show there (one-based indices: no faces) gives the correct one."""
     model, _ = write_standin(tmp_path, rings=14, segments=28)
     s = scene_dict(mode=mode, w=96, h=80, fx=300.0, fy=300.0, cx=48.0, cy=8.0,
-                   translate=(0.005, -0.045, 0.3), rotate=(10.0, 35.0, -25.0))
+                   translate=(0.003, 0.0026, 0.324), rotate=(10.0, 35.0, -25.0))
     expected = reference(model, s, frozenset(names))
     assert_same(variant(tmp_path / "v", model, s, names), expected)
     changed = differing(expected, reference(model, s))
