@@ -11,6 +11,7 @@ from __future__ import annotations
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -32,6 +33,11 @@ class Mesh:
     materials:   the materials named by ``usemtl``, in first-use order
     source:      the file it came from
     warnings:    human-readable warnings met while reading (missing MTL, ignored elements)
+    texture_image: (h, w, 3) uint8, row 0 at the TOP, an image in memory used as the
+                 texture where an OBJ's is its MTL's map_Kd (:meth:`from_arrays`,
+                 :meth:`from_trimesh`); None for a mesh read from a file
+
+    A mesh made in memory: :meth:`from_arrays` or :meth:`from_trimesh` (checked arrays).
     """
 
     positions: np.ndarray
@@ -44,6 +50,27 @@ class Mesh:
     materials: tuple[Material, ...] = ()
     source: Path | None = None
     warnings: tuple[str, ...] = field(default_factory=tuple)
+    texture_image: np.ndarray | None = None
+
+    @classmethod
+    def from_arrays(cls, positions: Any, faces: Any, uvs: Any = None, normals: Any = None,
+                    *, texture: Any = None) -> Mesh:
+        """A mesh from arrays: ``positions`` (n, 3) float, ``faces`` (m, 3) int (0-based
+        indices into positions, counter-clockwise front), optional per-vertex ``uvs``
+        (n, 2) and ``normals`` (n, 3), and an optional ``texture`` image (h, w, 3) uint8
+        (row 0 at the top) or PIL image, drawn with the uvs. A bad array raises
+        RasterlabError naming it (:func:`rasterlab.arrays.mesh_from_arrays`)."""
+        from rasterlab.arrays import mesh_from_arrays
+
+        return mesh_from_arrays(positions, faces, uvs, normals, texture)
+
+    @classmethod
+    def from_trimesh(cls, tm: Any) -> Mesh:
+        """A mesh from a ``trimesh.Trimesh``, with its uvs and texture image when it has
+        them (:func:`rasterlab.arrays.mesh_from_trimesh`; trimesh itself is optional)."""
+        from rasterlab.arrays import mesh_from_trimesh
+
+        return mesh_from_trimesh(tm)
 
     @property
     def has_uvs(self) -> bool:

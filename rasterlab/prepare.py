@@ -248,6 +248,14 @@ def load_texture(path: str | os.PathLike[str], what: str = "texture") -> np.ndar
     return np.ascontiguousarray(rgb[::-1])
 
 
+def memory_texture(mesh: Mesh) -> np.ndarray | None:
+    """The in-memory texture of ``mesh`` (:attr:`Mesh.texture_image`, row 0 at the top) as
+    :func:`load_texture` gives an image: (h, w, 3) uint8, row 0 at the BOTTOM; or None."""
+    if mesh.texture_image is None:
+        return None
+    return np.ascontiguousarray(mesh.texture_image[::-1])
+
+
 def _vertex_normals(obj: SceneObject, mesh: Mesh,
                     model: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The unit world normals (K, 3) float64 and the (F, 3) index of each corner's."""
@@ -326,6 +334,8 @@ def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str,
         if texture_path is not None and not Path(texture_path).is_file():
             texture_path = None  # the OBJ reader warned about the missing map_Kd image
     texture = texture_loader(texture_path, "texture") if texture_path is not None else None
+    if texture is None and obj.texture is None and obj.use_mtl_texture:
+        texture = memory_texture(mesh)
     normal_map = None
     tangents = np.zeros(corners.shape[:2] + (4,), np.float32)
     if obj.normal_map is not None:
