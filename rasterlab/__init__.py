@@ -6,6 +6,13 @@ types. It imports no backend and neither numba nor moderngl.
 >>> from cpu_raster import render          # or: from gpu_ref import render
 >>> frame = render(load_scene("scene.toml"))
 
+A scene built in memory (docs/contract.md §11, docs/cameras.md):
+
+>>> from rasterlab import Camera, Mesh, Scene, SceneObject
+>>> mesh = Mesh.from_arrays(positions, faces)              # (n, 3) float, (m, 3) int
+>>> cam = Camera.from_opencv(K, world_to_camera, 640, 480)
+>>> frame = render(Scene(objects=[SceneObject(mesh=mesh)], camera=cam))
+
 The checking tools (compare, report, conformance cases, bench, explain) are in
 :mod:`rasterlab.check`; the command line is :mod:`rasterlab.cli`.
 """
@@ -14,7 +21,9 @@ __version__ = "0.1.0"  # the package version (pyproject.toml reads it from here)
 
 from rasterlab.errors import GpuUnavailableError, RasterlabError
 from rasterlab.frame import Frame
-from rasterlab.scene import Scene, load_scene
+from rasterlab.mesh import Mesh
+from rasterlab.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject, load_scene
 
-__all__ = ["Frame", "GpuUnavailableError", "RasterlabError", "Scene", "__version__",
+__all__ = ["Camera", "Frame", "GpuUnavailableError", "Image", "Light", "Mesh",
+           "RasterlabError", "RenderSettings", "Scene", "SceneObject", "__version__",
            "load_scene"]

@@ -177,7 +177,8 @@ class CoursePrepared:
 def load_course_inputs(scene: Scene) -> CourseInputs:
     """Read every object's mesh and texture once (a missing file is a RasterlabError that
     names it). Objects that name one file share its Mesh and its texture array."""
-    from rasterlab.prepare import load_texture  # the one texture reader of the project
+    # the one texture reader of the project
+    from rasterlab.prepare import load_texture, memory_texture
 
     if scene.render.conventions != "course":
         raise ValueError("load_course_inputs: the scene's conventions are not 'course'")
@@ -201,6 +202,8 @@ def load_course_inputs(scene: Scene) -> CourseInputs:
             if Path(path) not in images:
                 images[Path(path)] = load_texture(path, "texture")
             tex = images[Path(path)]
+        elif obj.texture is None and obj.use_mtl_texture:
+            tex = memory_texture(mesh)  # a mesh made in memory with its own image
         out_meshes.append(mesh)
         out_tex.append(tex)
     return CourseInputs(scene, tuple(out_meshes), tuple(out_tex))
@@ -286,6 +289,9 @@ def prepare_course(source: Scene | CourseInputs, mistakes: int = 0) -> CoursePre
             tex_rows[k] = placed[id(tex)]
 
     cam = scene.camera
+    if cam.skew != 0.0:
+        raise RasterlabError("the labs' camera (course conventions) has no skew; the camera "
+                             f"has skew {cam.skew:g} (Camera.from_opencv with K[0, 1] != 0)")
     direction = scene.lights[0].direction  # the labs' one light (docs/contract.md §7)
     light = direction if direction is not None else (0.0, 0.0, 1.0)
     return CoursePrepared(

@@ -16,7 +16,7 @@ import numpy as np
 class Lens(Protocol):
     """What a projection is made from (a :class:`rasterlab.scene.Camera` is one): the eye
     and target (world), and the vertical ``fov`` in degrees or, with ``fov`` None, the
-    intrinsics fx, fy, cx, cy in pixels; near and far."""
+    intrinsics fx, fy, cx, cy and skew in pixels; near and far."""
 
     eye: Sequence[float]
     target: Sequence[float]
@@ -25,6 +25,7 @@ class Lens(Protocol):
     fy: float | None
     cx: float | None
     cy: float | None
+    skew: float
     near: float
     far: float
 
@@ -76,16 +77,19 @@ def perspective(fov_deg: float, aspect: float, near: float, far: float) -> np.nd
 
 
 def perspective_from_intrinsics(
-    fx: float, fy: float, cx: float, cy: float, width: int, height: int, near: float, far: float
+    fx: float, fy: float, cx: float, cy: float, width: int, height: int, near: float,
+    far: float, skew: float = 0.0,
 ) -> np.ndarray:
     """The projection of a pinhole with intrinsics in pixels (the lectures' ax, ay, u0, v0).
 
-    A camera-space point (x, y, z), z < 0, lands at column ``cx + fx * x / -z`` and row
-    ``cy - fy * y / -z`` counted from the top-left corner (y is up in camera space, rows go
-    down). Depth is mapped exactly as by :func:`perspective`.
+    A camera-space point (x, y, z), z < 0, lands at column ``cx + (fx * x - skew * y) / -z``
+    and row ``cy - fy * y / -z`` counted from the top-left corner (y is up in camera space,
+    rows go down; ``skew`` is OpenCV's K[0, 1], whose y points down). Depth is mapped
+    exactly as by :func:`perspective`. (docs/cameras.md derives it.)
     """
     m = np.zeros((4, 4))
     m[0, 0] = 2.0 * fx / width
+    m[0, 1] = -2.0 * skew / width
     m[0, 2] = 1.0 - 2.0 * cx / width
     m[1, 1] = 2.0 * fy / height
     m[1, 2] = 2.0 * cy / height - 1.0
@@ -100,7 +104,8 @@ def projection(camera: Lens, width: int, height: int) -> np.ndarray:
     if camera.fov is not None:
         return perspective(camera.fov, width / height, camera.near, camera.far)
     return perspective_from_intrinsics(
-        camera.fx, camera.fy, camera.cx, camera.cy, width, height, camera.near, camera.far
+        camera.fx, camera.fy, camera.cx, camera.cy, width, height, camera.near, camera.far,
+        camera.skew,
     )
 
 

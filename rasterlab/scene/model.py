@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from rasterlab import enums
 from rasterlab.errors import RasterlabError
@@ -41,7 +42,12 @@ class Image:
 @dataclass(frozen=True)
 class Camera:
     """A look-at pinhole camera: either ``fov`` (vertical, degrees) or intrinsics fx, fy, cx, cy
-    in pixels (cx, cy from the top-left corner). Exactly one of the two is set."""
+    in pixels (cx, cy from the top-left corner). Exactly one of the two is set.
+
+    ``skew`` (pixels, with the intrinsics) shears the pixel grid: a camera-space point
+    (x, y, z), z < 0, lands at column cx + (fx x - skew y) / -z (OpenCV's K[0, 1]).
+    ``size`` (width, height): the image the intrinsics were made for (set by
+    :meth:`from_opencv`); a :class:`Scene` given no image takes its size from it."""
 
     eye: Vec3 = (0.0, 0.0, 3.0)
     target: Vec3 = (0.0, 0.0, 0.0)
@@ -54,6 +60,22 @@ class Camera:
     near: float = 0.1
     far: float = 100.0
     projection: str = "perspective"  # course only: "perspective" (u = fx x/z + cx) | "scale"
+    skew: float = 0.0
+    size: tuple[int, int] | None = None
+
+    @classmethod
+    def from_opencv(cls, K: Any, world_to_camera: Any, width: int, height: int,
+                    near: float = 0.01, far: float = 100.0) -> Camera:
+        """An OpenCV camera (docs/cameras.md): intrinsics ``K`` (3, 3)
+        [[fx, s, cx], [0, fy, cy], [0, 0, 1]] and ``world_to_camera`` [R | t] (4, 4) or
+        (3, 4), x right, y down, z forward; a point projecting to integer (u, v) lies at
+        the center of pixel (column u, row v from the top). ``width`` x ``height`` is the
+        image K is for (the scene's image size by default); near, far are distances
+        along the view axis (camera Z). Skew K[0, 1] is supported. A bad argument (shape,
+        NaN, a degenerate K, an R that is not a rotation) raises RasterlabError naming it."""
+        from rasterlab.opencv import opencv_camera_fields
+
+        return cls(**opencv_camera_fields(K, world_to_camera, width, height, near, far))
 
 
 @dataclass(frozen=True)
@@ -119,9 +141,12 @@ class SceneObject:
 class Scene:
     """A scene: the image, the camera, 1 to MAX_LIGHTS lights (default: one white
     headlight), the render settings and the objects drawn into one z-buffer. Lists given
-    for ``lights`` or ``objects`` are stored as tuples."""
+    for ``lights`` or ``objects`` are stored as tuples. ``image`` None (the default) is
+    the 800x600 black :class:`Image`, or the camera's ``size`` when it has one (an
+    :meth:`Camera.from_opencv`); an image of another size than the camera's is an error.
+    """
 
-    image: Image = Image()
+    image: Image = None  # type: ignore[assignment]  # None -> resolved in __post_init__
     camera: Camera = Camera()
     lights: tuple[Light, ...] = (Light(),)
     render: RenderSettings = RenderSettings()
@@ -135,9 +160,27 @@ class Scene:
         if not 1 <= len(lights) <= MAX_LIGHTS:
             raise RasterlabError(f"Scene lights: 1 to {MAX_LIGHTS} lights, got {len(lights)}")
         object.__setattr__(self, "lights", lights)
+        object.__setattr__(self, "image", _scene_image(self.image, self.camera))
         object.__setattr__(self, "objects", tuple(self.objects))
 
     @property
     def ambient(self) -> float:
         """The ambient term: the sum of the lights' ``ambient`` (at most 1 in a file)."""
         return float(sum(x.ambient for x in self.lights))
+
+
+def _scene_image(image: Image | None, camera: Camera) -> Image:
+    """The image of a scene given ``image`` (None: the default, sized as the camera's
+    ``size`` when it has one); an image whose size differs from the camera's is an error."""
+    if image is None:
+        if camera.size is None:
+            return Image()
+        return Image(width=camera.size[0], height=camera.size[1])
+    if not isinstance(image, Image):
+        raise RasterlabError(f"Scene image must be an Image, got {image!r}")
+    if camera.size is not None and tuple(camera.size) != (image.width, image.height):
+        w, h = camera.size
+        raise RasterlabError(f"Scene image is {image.width}x{image.height} but the camera's "
+                             f"intrinsics are for {w}x{h} (Camera.from_opencv width, "
+                             "height); leave image out, or make them agree")
+    return image

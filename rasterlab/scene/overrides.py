@@ -137,6 +137,8 @@ class Overrides:
         w, h = _int(size[0], "--size width"), _int(size[1], "--size height")
         _check_size(w, h, "--size")
         image = dataclasses.replace(image, width=w, height=h)
+        if camera.size is not None:  # the intrinsics stay in pixels, as for fx, fy, cx, cy
+            camera = dataclasses.replace(camera, size=(w, h))
         from_obj = scene.source is not None and scene.source.suffix.lower() == ".obj"
         resized = (w, h) != (scene.image.width, scene.image.height)
         if from_obj and resized and camera.fov is not None:

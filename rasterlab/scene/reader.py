@@ -46,6 +46,11 @@ from rasterlab.scene.model import (
     Scene,
     SceneObject,
 )
+from rasterlab.scene.opencv_camera import (
+    camera_convention,
+    check_opengl_keys,
+    read_opencv_camera,
+)
 from rasterlab.scene.values import (
     _MISSING,
     _check_size,
@@ -101,7 +106,7 @@ def key_line(text: str, table: str | None, index: int | None, key: str | None) -
 _TOP = ("image", "camera", "light", "render", "object")
 _IMAGE_KEYS = ("width", "height", "background")
 _CAMERA_KEYS = ("eye", "target", "up", "fov", "fx", "fy", "cx", "cy", "near", "far",
-                "projection")
+                "projection", "convention", "K", "world_to_camera")
 _LIGHT_KEYS = ("type", "direction", "position", "color", "intensity", "attenuation",
                "shadows", "ambient")
 _RENDER_KEYS = ("interpolation", "filter", "wrap", "cull", "mode", "conventions", "specular",
@@ -159,6 +164,7 @@ def _read_camera(t: _Table) -> Camera:
     """``[camera]`` under the OpenGL conventions (docs/contract.md §3)."""
     if t.has("projection"):
         raise _Invalid(f"{t.name('projection')} is a key of {_COURSE_ONLY}", t.at('projection'))
+    check_opengl_keys(t)
     d = Camera()
     vals: dict[str, Any] = {}
     for key in ("eye", "target", "up"):
@@ -211,6 +217,8 @@ def _not_in_course(t: _Table, keys: tuple[str, ...], why: str) -> None:
 def _read_course_camera(t: _Table) -> Camera:
     """The labs' camera (docs/contract.md §7): a pinhole at the origin looking along +z,
     fx, fy, cx, cy required (the labs' ax, ay, u0, v0; v counted from the bottom)."""
+    _not_in_course(t, ("convention", "K", "world_to_camera"),
+                   "the labs' camera is their own (fx, fy, cx, cy; v counted from the bottom)")
     _not_in_course(t, ("eye", "target", "up", "fov"),
                    "the labs' camera sits at the origin and looks along +z; "
                    "place the model with [[object]] translate and rotate, "
@@ -517,7 +525,11 @@ def _load_toml(path: Path) -> Scene:
         image = _read_image(data.get("image", {}))
         render = _read_render(data.get("render", {}))
         rules = _RULES[render.conventions]
-        camera = rules.camera(_Table(data.get("camera", {}), "[camera]", _CAMERA_KEYS))
+        cam_table = _Table(data.get("camera", {}), "[camera]", _CAMERA_KEYS)
+        if render.conventions == "opengl" and camera_convention(cam_table) == "opencv":
+            camera = read_opencv_camera(cam_table, image)
+        else:
+            camera = rules.camera(cam_table)
         lights = _read_lights(data.get("light", {}), rules)
         objs = data.get("object", [])
         if isinstance(objs, dict):
