@@ -478,6 +478,9 @@ def all_cases(workdir: Path) -> list[Case]:
 
     cases += light_cases()
     cases += shadow_cases()
+    from rasterlab.check.cases_cameras import opencv_cases  # it uses this module too
+
+    cases += opencv_cases()
     return cases
 
 
