@@ -42,8 +42,8 @@ def real_rows(value: Any, name: str, columns: int, rows: int | None = None) -> n
     bad = ~np.isfinite(out) | (np.abs(out) > MAX_COORDINATE)
     if bad.any():
         r, c = np.argwhere(bad)[0]
-        raise RasterlabError(f"{name}[{r}, {c}] is {a[r, c]!r}: every value must be finite "
-                             f"(and at most {MAX_COORDINATE:g} in size)")
+        raise RasterlabError(f"{name}[{r}, {c}] is {a[r, c].item()!r}: every value must be "
+                             f"finite (and at most {MAX_COORDINATE:g} in size)")
     out.flags.writeable = False
     return out
 
