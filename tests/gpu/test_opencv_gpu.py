@@ -1,0 +1,142 @@
+"""Under an OpenCV camera (Camera.from_opencv), a trimesh box and an array mesh land on the
+pixels that OpenCV's pinhole model gives, on both backends, with Frame.depth = camera Z.
+
+The expectation is computed here by hand from K and [R | t]: u = (fx X + s Y) / Z + cx,
+v = fy Y / Z + cy for camera points (X, Y, Z) = R x + t, and pixel (column i, row j) is
+covered when OpenCV's point (u, v) = (i, j) is inside the projected outline (pixels whose
+center is within EDGE pixels of the outline may go either way); its depth is the Z where
+the ray through (i, j) meets the surface."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cpu_raster import CpuBackend
+from gpu_ref import GpuBackend
+from rasterlab import Camera, Light, Mesh, Scene, SceneObject
+
+W, H = 160, 120
+EDGE = 0.02  # pixels: centers this close to the outline are not judged
+DEPTH_RTOL = 1e-4  # float32 depth buffers: 1.3e-5 seen at Z = 3 with near 0.01, far 100
+SUBPIXEL = 256  # the vertex snap, per pixel (docs/conventions.md)
+
+
+def rotation(axis, deg: float) -> np.ndarray:
+    a = np.asarray(axis, float) / np.linalg.norm(axis)
+    x = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
+    th = np.radians(deg)
+    return np.eye(3) + np.sin(th) * x + (1 - np.cos(th)) * x @ x
+
+
+R = rotation((0.3, 1.0, 0.2), 35.0)
+T = np.array([0.2, -0.1, 3.5])
+
+
+def project(k: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """OpenCV's pinhole: world points (N, 3) -> (N, 3) rows (u, v, Z)."""
+    c = p @ R.T + T
+    x, y, z = c.T
+    return np.c_[(k[0, 0] * x + k[0, 1] * y) / z + k[0, 2], k[1, 1] * y / z + k[1, 2], z]
+
+
+def cross2(a, b) -> float:
+    """The z of the cross product of two 2D vectors."""
+    return float(a[0] * b[1] - a[1] * b[0])
+
+
+def hull(points: np.ndarray) -> np.ndarray:
+    """The convex hull (monotone chain) of (N, 2) points, counter-clockwise in (u, v)."""
+    pts = sorted(map(tuple, points))
+
+    def half(seq):
+        out: list = []
+        for p in seq:
+            while len(out) >= 2 and cross2(np.subtract(out[-1], out[-2]),
+                                           np.subtract(p, out[-2])) <= 0:
+                out.pop()
+            out.append(p)
+        return out[:-1]
+
+    return np.array(half(pts) + half(pts[::-1]))
+
+
+def outline_masks(poly: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(inside, outside) (H, W) bool for pixel centers (u, v) = (i, j) and a convex
+    polygon (n, 2) counter-clockwise in (u, v), EDGE pixels left out between them."""
+    v, u = np.mgrid[0:H, 0:W].astype(float)
+    dist = np.full((H, W), np.inf)
+    for a, b in zip(poly, np.roll(poly, -1, axis=0), strict=True):
+        e = b - a
+        d = (e[0] * (v - a[1]) - e[1] * (u - a[0])) / np.hypot(*e)  # > 0 inside
+        dist = np.minimum(dist, d)
+    return dist > EDGE, dist < -EDGE
+
+
+def rays(k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The eye (3,) and the world direction (H, W, 3) of the ray through each pixel
+    center, scaled so that its camera Z grows by 1 per unit (so t is the depth Z)."""
+    v, u = np.mgrid[0:H, 0:W].astype(float)
+    cam = np.stack([u, v, np.ones_like(u)], -1) @ np.linalg.inv(k).T
+    return -R.T @ T, cam @ R  # Rᵀ d for each pixel
+
+
+def frames(scene: Scene, renderer):
+    return {"cpu": CpuBackend().render(scene), "gpu": GpuBackend(renderer).render(scene)}
+
+
+def check(frames_, inside, outside, depth):
+    for name, f in frames_.items():
+        cov = f.depth > 0
+        assert cov[inside].all(), f"{name}: {int((~cov[inside]).sum())} pixels missing"
+        assert not cov[outside].any(), f"{name}: {int(cov[outside].sum())} pixels too many"
+        # vertices are snapped to 1/256 pixel: a steep face's depth moves by its gradient
+        # times that much in u and in v
+        du, dv = np.gradient(depth, axis=1), np.gradient(depth, axis=0)
+        tol = DEPTH_RTOL * depth + (np.abs(du) + np.abs(dv)) / SUBPIXEL
+        err = np.abs(f.depth.astype(np.float64) - depth)
+        worst = np.argmax(np.where(inside, err - tol, -np.inf))
+        assert (err <= tol)[inside].all(), (
+            f"{name}: depth {f.depth.flat[worst]} at pixel {np.unravel_index(worst, err.shape)}"
+            f", expected Z = {depth.flat[worst]} ± {tol.flat[worst]:.3g}")
+
+
+UNLIT = (Light(intensity=0.0, ambient=1.0),)
+
+
+def test_trimesh_box_lands_on_opencv_pixels(renderer):
+    trimesh = pytest.importorskip("trimesh")
+    k = np.array([[150.0, 0.0, 79.0], [0.0, 140.0, 61.0], [0.0, 0.0, 1.0]])
+    half = np.array([0.6, 0.4, 0.5])
+    box = trimesh.creation.box(extents=2 * half)
+    cam = Camera.from_opencv(k, np.c_[R, T], W, H)
+    scene = Scene(objects=[SceneObject(mesh=Mesh.from_trimesh(box), shading="flat")],
+                  camera=cam, lights=UNLIT)
+    inside, outside = outline_masks(hull(project(k, box.vertices)[:, :2]))
+    eye, d = rays(k)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t1, t2 = (-half - eye) / d, (half - eye) / d
+    depth = np.minimum(t1, t2).max(axis=-1)  # the slab method: where the ray enters
+    assert inside.sum() > 2000 and outside.sum() > 8000  # the box fills part of the view
+    check(frames(scene, renderer), inside, outside, depth)
+
+
+def test_array_quad_under_a_skewed_k_lands_on_opencv_pixels(renderer):
+    k = np.array([[130.0, 9.0, 80.0], [0.0, 150.0, 58.0], [0.0, 0.0, 1.0]])
+    # a tilted parallelogram in world space (planar), front-facing: counter-clockwise on
+    # screen, which is clockwise in (u, v) (v runs down)
+    a, b, c = np.array([[-0.9, -0.6, 0.3], [-0.7, 0.7, -0.2], [0.8, 0.5, 0.4]])
+    quad = np.array([a, b, c, a + c - b])
+    poly = project(k, quad)[:, :2]
+    if cross2(poly[1] - poly[0], poly[2] - poly[0]) > 0:
+        quad = quad[::-1]
+    mesh = Mesh.from_arrays(quad, [[0, 1, 2], [0, 2, 3]])
+    scene = Scene(objects=[SceneObject(mesh=mesh, shading="flat")],
+                  camera=Camera.from_opencv(k, np.c_[R, T], W, H), lights=UNLIT)
+    inside, outside = outline_masks(hull(project(k, quad)[:, :2]))
+    eye, d = rays(k)
+    n = np.cross(quad[1] - quad[0], quad[2] - quad[0])
+    assert abs(n @ (quad[3] - quad[0])) < 1e-12  # planar
+    depth = ((quad[0] - eye) @ n) / (d @ n)  # ray-plane: the Z of the hit
+    assert inside.sum() > 2000
+    check(frames(scene, renderer), inside, outside, depth)
