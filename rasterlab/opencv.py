@@ -121,10 +121,10 @@ def opencv_camera_fields(K: Any, world_to_camera: Any, width: Any, height: Any,
     eye = -r.T @ t
     forward = r[2]  # Rᵀ (0, 0, 1): the camera's z axis in world space
     up = -r[1]  # Rᵀ (0, -1, 0): OpenCV's y points down
-    return {
-        "eye": tuple(float(x) for x in eye),
-        "target": tuple(float(x) for x in eye + forward),
-        "up": tuple(float(x) for x in up),
+    return {  # + 0.0: no negative zeros in the camera's fields
+        "eye": tuple(float(x) + 0.0 for x in eye),
+        "target": tuple(float(x) + 0.0 for x in eye + forward),
+        "up": tuple(float(x) + 0.0 for x in up),
         "fov": None,
         "fx": float(k[0, 0]), "fy": float(k[1, 1]),
         "cx": float(k[0, 2]) + 0.5, "cy": float(k[1, 2]) + 0.5,
