@@ -140,3 +140,22 @@ def test_array_quad_under_a_skewed_k_lands_on_opencv_pixels(renderer):
     depth = ((quad[0] - eye) @ n) / (d @ n)  # ray-plane: the Z of the hit
     assert inside.sum() > 2000
     check(frames(scene, renderer), inside, outside, depth)
+
+
+def test_in_memory_texture_on_both_backends(renderer):
+    """Mesh.from_arrays(texture=...) reaches both backends with row 0 at the top: a quad
+    filling the view (OpenCV camera looking down the world z axis), uv (0, 0) at the
+    bottom left of the picture, a 2 x 1 texture red over blue."""
+    tex = np.array([[[255, 0, 0]], [[0, 0, 255]]], np.uint8)
+    # world (x, y, 0) is camera (x, y, 1): u = 4 x + 3.5, v = 4 y + 3.5; the corners at
+    # the image's corners, bottom left, bottom right, top right, top left
+    pos = [[-1, 1, 0], [1, 1, 0], [1, -1, 0], [-1, -1, 0]]
+    mesh = Mesh.from_arrays(pos, [[0, 1, 2], [0, 2, 3]],  # counter-clockwise on screen
+                            uvs=[[0, 0], [1, 0], [1, 1], [0, 1]], texture=tex)
+    k = np.array([[4.0, 0.0, 3.5], [0.0, 4.0, 3.5], [0.0, 0.0, 1.0]])
+    cam = Camera.from_opencv(k, np.c_[np.eye(3), (0.0, 0.0, 1.0)], 8, 8)
+    scene = Scene(objects=[SceneObject(mesh=mesh, shading="flat")], camera=cam,
+                  lights=UNLIT)
+    for name, f in frames(scene, renderer).items():
+        assert (f.color[:4] == (255, 0, 0)).all(), name  # v = 1 (the top): image row 0
+        assert (f.color[4:] == (0, 0, 255)).all(), name
