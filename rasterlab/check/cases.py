@@ -436,9 +436,9 @@ def _course_cases(workdir: Path, skipped: list[Skipped] | None = None) -> list[C
     grid.write_text("\n".join(lines) + "\n", encoding="utf-8")
 
     lab_cam = Camera(fov=None, fx=560.0, fy=560.0, cx=160.0, cy=40.0, near=0.01)
-    scale_cam = replace(lab_cam, fx=1800.0, fy=1800.0, cx=190.0, cy=-70.0, projection="scale")
+    scale_cam = replace(lab_cam, fx=1800.0, fy=1800.0, cx=160.0, cy=41.0, projection="scale")
     pixel_cam = replace(lab_cam, fx=1.0, fy=1.0, cx=0.0, cy=0.0, projection="scale")
-    placed = {"translate": (0.005, -0.045, 0.3), "rotate": (15.0, 40.0, 5.0)}
+    placed = {"translate": (0.003, 0.0026, 0.324), "rotate": (15.0, 40.0, 5.0)}
 
     def scene(obj: SceneObject, camera: Camera = lab_cam, w: int = 320, h: int = 260,
               **render) -> Scene:
@@ -505,6 +505,9 @@ def all_cases(workdir: Path, skipped: list[Skipped] | None = None) -> list[Case]
 
     cases += light_cases()
     cases += shadow_cases(skipped)
+    from rasterlab.check.cases_cameras import opencv_cases  # it uses this module too
+
+    cases += opencv_cases()
     return cases
 
 
