@@ -318,11 +318,12 @@ def readme_snippet() -> str:
 
 
 def test_the_readme_snippet_runs_as_it_stands(pytester: pytest.Pytester) -> None:
-    """The README's image test, copied as it stands, with its scene and a `my_renderer`
+    """The README's image test, copied as it stands (in a file of its own name: the suite
+    has a test_scene.py), with its scene and a `my_renderer`
     (here: rasterlab's CPU renderer writing a PNG): no baseline, then --rasterlab-update,
     then both tests pass."""
     snippet = readme_snippet()
-    pytester.makepyfile(test_scene=snippet, my_project="""
+    pytester.makepyfile(test_readme_scene=snippet, my_project="""
         from cpu_raster import render
         from rasterlab import load_scene
         from rasterlab.check.compare import save_png
@@ -336,7 +337,7 @@ def test_the_readme_snippet_runs_as_it_stands(pytester: pytest.Pytester) -> None
     first.assert_outcomes(passed=1, failed=1)
     assert "--rasterlab-update" in first.stdout.str()
     run(pytester, "--rasterlab-update").assert_outcomes(passed=2)
-    baseline = load_rgb(pytester.path / "baselines" / "test_scene" / "test_scene.png")
+    baseline = load_rgb(pytester.path / "baselines" / "test_readme_scene" / "test_scene.png")
     assert baseline.shape == (32, 48, 3)
     assert int(np.count_nonzero(baseline.any(axis=2))) > 100  # the cube is in the picture
     run(pytester).assert_outcomes(passed=2)
