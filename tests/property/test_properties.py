@@ -3,8 +3,13 @@ crashing and with matching coverage, random tilings cover every pixel exactly on
 renders are deterministic (the same bytes twice, and for every band split).
 
 Every test is ``@settings(max_examples=N, derandomize=True, deadline=None)``: the examples
-are the same on every run, and N keeps the whole file well under ~90 s on 2 cores (numba's
-first compile excluded). Images are small (64 x 64 and below).
+are the same on every run of the same session, and N keeps the whole file well under ~90 s
+on 2 cores (numba's first compile excluded). Images are small (64 x 64 and below). "The
+same session": Hypothesis (6.13x and later) also draws numbers from the literal constants
+of the project's modules that are imported when it generates, so a test run alone gets
+other examples than the same test after others have imported more of rasterlab (seen:
+test_grid_soup_coverage_matches_gpu_exactly diverged from its third example on). A test
+here must hold for any example, not just for the ones one order of runs happens to draw.
 
 The GPU side uses one module-scoped :class:`gpu_ref.GpuRenderer`; where no EGL / OpenGL 3.3
 context can be made, its tests are skipped, unless ``RASTERLAB_REQUIRE_GPU=1`` (then they
@@ -63,9 +68,17 @@ def _mismatch(a: np.ndarray, b: np.ndarray) -> int:
     return int(np.count_nonzero(a != b))
 
 
-# In 1/256 pixel: how close to an edge's line llvmpipe was seen to misjudge a pixel center
-# (0.004 for a sliver, 0.063 for an exactly collinear triangle, which it drew). 1e-3 px.
-NEAR_EDGE = 0.25
+# In 1/256 pixel: how close to an edge's line llvmpipe may misjudge a pixel center. Seen
+# first: 0.004 for a sliver, 0.063 for an exactly collinear triangle (which it drew); then,
+# in the whole suite's examples, 0.332 (SOUP_LONG_EDGE). Measured against the exact answer
+# (integer edge functions, no rasterizer's code) on 80,000 random single triangles of this
+# grid and view, half of them slivers (llvmpipe, Mesa 22.3, LLVM 15): 2,424 centers
+# misjudged, in ~3% of the triangles, every one within 0.45 of an edge's line, none
+# beyond (counts per band: < 0.1: 1,426; 0.1-0.2: 664; 0.2-0.3: 267; 0.3-0.45: 67). The
+# corners reach it exactly on the grid (the pixel camera's matrix is powers of two), so
+# this is its rasterizer's precision. 0.5 sub-pixel units = 2e-3 px; and only on the GPU
+# side: where a pixel is excused, the CPU must still give the exact answer (see the test).
+NEAR_EDGE = 0.5
 
 
 def _near_an_edge(pix: np.ndarray, idx: np.ndarray, rows: np.ndarray, cols: np.ndarray
@@ -87,6 +100,29 @@ def _near_an_edge(pix: np.ndarray, idx: np.ndarray, rows: np.ndarray, cols: np.n
             within = (np.minimum(ay, by) <= cy) & (cy <= np.maximum(ay, by))
             near |= within & (np.abs(e) <= NEAR_EDGE * length)
     return near
+
+
+def _exact_answer(pix: np.ndarray, idx: np.ndarray, rows: np.ndarray, cols: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """For each pixel (rows[k], cols[k]), with no culling: (decided, inside): inside = its
+    center lies strictly inside one of the triangles (corners snapped to 1/256; exact
+    integers); decided = no center lies exactly on an edge's line of a triangle of nonzero
+    area (there the top-left rule decides, which this does not model)."""
+    q = np.rint(np.asarray(pix, np.float64) * 256.0).astype(np.int64)
+    cx = cols.astype(np.int64) * 256 + 128
+    cy = rows.astype(np.int64) * 256 + 128
+    inside = np.zeros(len(rows), bool)
+    decided = np.ones(len(rows), bool)
+    for tri in np.asarray(idx):
+        a, b, c = q[tri]
+        area = (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1])
+        if area == 0:  # zero area: covers no center (test_zero_area_triangle_draws_nothing)
+            continue
+        e = [(v[0] - u[0]) * (cy - u[1]) - (v[1] - u[1]) * (cx - u[0])
+             for u, v in ((a, b), (b, c), (c, a))]
+        decided &= ~np.any([x == 0 for x in e], axis=0)
+        inside |= np.all([(x > 0) == (area > 0) for x in e], axis=0)
+    return decided, inside
 
 
 # ----------------------------------------------------------------------------- scenes
@@ -188,12 +224,17 @@ def test_grid_soup_coverage_matches_gpu_exactly(gpu, tris, cull):
     gpu_frame = gpu_draw(gpu, prep)
     rows, cols = np.nonzero(cpu.coverage != gpu_frame.coverage)
     # Exact, except for one limitation of llvmpipe found by this test: a pixel center
-    # within ~1e-3 px of an edge's line (a long near-degenerate sliver, or even an exactly
-    # collinear zero-area triangle, which it may draw) can be misjudged by it,
-    # while the CPU's exact integer edge functions get it right (see
-    # test_llvmpipe_misjudges_a_center_very_close_to_a_long_edge). Only such pixels may
-    # differ; any other mismatch fails.
+    # within 2e-3 px (NEAR_EDGE) of an edge's line (of a long edge, a near-degenerate
+    # sliver, or even an exactly collinear zero-area triangle, which it may draw) can be
+    # misjudged by it, while the CPU's exact integer edge functions get it right (see
+    # test_llvmpipe_misjudges_a_center_very_close_to_a_long_edge and
+    # test_llvmpipe_long_edge_miss_is_within_the_soup_allowance). Only such pixels may
+    # differ, and (without culling) only where the CPU gives the exact answer; any other
+    # mismatch fails.
     unexplained = ~_near_an_edge(pix, idx, rows, cols)
+    if cull == "none":  # the allowance is the GPU's: the CPU must be exact where excused
+        decided, inside = _exact_answer(pix, idx, rows, cols)
+        unexplained |= decided & (cpu.coverage[rows, cols] != inside)
     assert not unexplained.any(), (
         f"{int(unexplained.sum())} pixels differ in coverage (cull {cull}, {len(tris)} "
         f"triangles) at (row, col) {np.c_[rows, cols][unexplained][:5].tolist()}")
@@ -390,3 +431,33 @@ def test_llvmpipe_misjudges_a_center_very_close_to_a_long_edge(gpu):
     # wrong on the one pixel, and only there: the exact answer with (38, 0) toggled
     assert got["sliver"] == [p for p in exact["sliver"] if p != [38, 0]]
     assert got["right"] == sorted(exact["right"] + [[38, 0]])
+
+
+# The example the soup test shrank to in the whole suite's order (and never drew alone:
+# see the module's docstring): five zero-area triangles at the origin and this one, whose
+# long edge (84 px) passes 0.332 sub-pixel units (1.3e-3 px) right of the center of pixel
+# (16, 59), inside. The zero-area ones change nothing: this triangle alone is the case.
+SOUP_LONG_EDGE = [(0.0, 0.0), (13.01171875, 51.56640625), (80.0, 1.0390625)]
+
+
+def test_long_edge_center_decided_exactly_cpu():
+    """The CPU's integer edge functions give the exact answer, (16, 59) included."""
+    exact = exact_coverage(SOUP_LONG_EDGE)
+    assert [16, 59] in exact
+    assert np.argwhere(draw(_sliver_prep(SOUP_LONG_EDGE)).coverage).tolist() == exact
+
+
+def test_llvmpipe_long_edge_miss_is_within_the_soup_allowance(gpu):
+    """The same triangle on the GPU backend, in a fresh renderer and whatever ran before (it
+    is not GL state: the same pixels after course renders, in new contexts, with
+    RASTERLAB_THREADS=1). llvmpipe (Mesa 22.3) leaves (16, 59) empty, and that pixel only;
+    the soup test's allowance (NEAR_EDGE) must excuse it, and nothing farther. A GPU with
+    exact edge functions must give the exact answer."""
+    got = np.argwhere(gpu_draw(gpu, _sliver_prep(SOUP_LONG_EDGE)).coverage).tolist()
+    exact = exact_coverage(SOUP_LONG_EDGE)
+    if "llvmpipe" not in gpu.renderer:
+        assert got == exact
+        return
+    assert got == [p for p in exact if p != [16, 59]]
+    pix, idx = np.asarray(SOUP_LONG_EDGE), np.array([[0, 1, 2]], np.int32)
+    assert _near_an_edge(pix, idx, np.array([16]), np.array([59])).all()
