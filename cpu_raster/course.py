@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -219,11 +220,40 @@ def _cosines(normals, fnorm, light, normalized, corner_cos, face_cos):
                                  normalized)
 
 
+class Surface(NamedTuple):
+    """What :func:`_shade` reads per triangle (F of them) and vertex: faces (F, 3) the
+    vertex indices, vz (P,) float64 the vertices' camera z, normals (F, 3, 3) the corner
+    normals, corner_cos (F, 3) and face_cos (F,) of :func:`_cosines`, uvs (F, 3, 2),
+    tri_object (F,) the object of each triangle."""
+
+    faces: np.ndarray
+    vz: np.ndarray
+    normals: np.ndarray
+    corner_cos: np.ndarray
+    face_cos: np.ndarray
+    uvs: np.ndarray
+    tri_object: np.ndarray
+
+
+class Paint(NamedTuple):
+    """What :func:`_shade` reads per object: shading (K,) 0 flat, 1 Gouraud, 2 Phong; color
+    (K, 3); the textures as one flat texel buffer ``texels`` (N, 3) and each object's rows
+    ``tex_rows`` (K, 3) (offset, w, h; w = 0: none)."""
+
+    shading: np.ndarray
+    color: np.ndarray
+    texels: np.ndarray
+    tex_rows: np.ndarray
+
+
 @njit(cache=True)
-def _shade(ids, b0, b1, faces, vz, normals, corner_cos, face_cos, uvs, tri_object, shading,
-           color, texels, tex_rows, light, flags, out):
-    """Shade every won pixel of the visibility buffer into out (H, W, 3) uint8 (rows from
-    the bottom). Background pixels are left as they are."""
+def _shade(ids, b0, b1, surface, paint, light, flags, out):
+    """Shade every won pixel of the visibility buffer (ids, b0, b1 of :class:`Visibility`)
+    into out (H, W, 3) uint8 (rows from the bottom), from the :class:`Surface` and
+    :class:`Paint` bundles. Background pixels are left as they are."""
+    # the bundles' arrays as locals, taken out once (not per pixel)
+    faces, vz, normals, corner_cos, face_cos, uvs, tri_object = surface
+    shading, color, texels, tex_rows = paint
     h, w = ids.shape
     lx, ly, lz = light[0], light[1], light[2]
     normalized = (flags & UNNORMALIZED) == 0
@@ -291,9 +321,10 @@ def shade(prep: CoursePrepared, vis: Visibility, mistakes: int = 0,
     corner_cos, face_cos = np.empty((f, 3)), np.empty(f)
     _cosines(prep.normals, np.ascontiguousarray(fnorm), prep.light,
              not mistakes & UNNORMALIZED, corner_cos, face_cos)
-    _shade(vis.ids, vis.l0, vis.l1, prep.faces, np.ascontiguousarray(prep.vertices[:, 2]),
-           prep.normals, corner_cos, face_cos, prep.uvs, prep.tri_object, prep.shading,
-           prep.color, prep.texels, prep.tex_rows, prep.light, int(mistakes), out)
+    surface = Surface(prep.faces, np.ascontiguousarray(prep.vertices[:, 2]), prep.normals,
+                      corner_cos, face_cos, prep.uvs, prep.tri_object)
+    paint = Paint(prep.shading, prep.color, prep.texels, prep.tex_rows)
+    _shade(vis.ids, vis.l0, vis.l1, surface, paint, prep.light, int(mistakes), out)
     return out
 
 

@@ -25,6 +25,7 @@ functions are exact 64-bit integers, so ties are decided exactly.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -89,6 +90,51 @@ class Setup:
     @property
     def n_main(self) -> int:
         return int(self.status.shape[0])
+
+
+class Viewport(NamedTuple):
+    """The window the setup snaps to: width, height in pixels, and whether back faces are
+    culled (the scalars of :func:`_setup_part_indexed` and :func:`_setup_sub`)."""
+
+    width: int
+    height: int
+    cull_back: bool
+
+
+class Vertices(NamedTuple):
+    """The per-vertex half of setup (:func:`_vertex_part`), V vertices: x, y (V,) int32
+    snapped window coordinates (meaningful where the vertex is inside every clip plane),
+    z, invw (V,) float32 window depth and 1 / w_clip, code (V,) int8 the outcode."""
+
+    x: np.ndarray
+    y: np.ndarray
+    z: np.ndarray
+    invw: np.ndarray
+    code: np.ndarray
+
+
+class Rows(NamedTuple):
+    """The per-row arrays of a :class:`Setup` (M rows), as the setup kernels write them and
+    :func:`_raster_band` reads them: x, y, z, invw, area, bbox, flip, tri."""
+
+    x: np.ndarray
+    y: np.ndarray
+    z: np.ndarray
+    invw: np.ndarray
+    area: np.ndarray
+    bbox: np.ndarray
+    flip: np.ndarray
+    tri: np.ndarray
+
+
+class Runs(NamedTuple):
+    """Where :func:`_raster_band` finds a :class:`Setup`'s rows: the parts' runs
+    (run_start, run_count) and the cut triangles' sub-triangle rows (sub_first, sub_count)."""
+
+    run_start: np.ndarray
+    run_count: np.ndarray
+    sub_first: np.ndarray
+    sub_count: np.ndarray
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -160,9 +206,9 @@ def _window(c, hw, hh):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _setup_snapped(x0, y0, z0, w0, x1, y1, z1, w1, x2, y2, z2, w2, width, height, cull_back):
-    """Set up one triangle from its corners in window space (:func:`_window`: x, y int64
-    snapped, z, w = 1 / w_clip).
+def _setup_snapped(c0, c1, c2, width, height, cull_back):
+    """Set up one triangle from its corners in window space, each a tuple (x, y, z, w) as
+    :func:`_window` makes it (x, y int64 snapped, z, w = 1 / w_clip).
 
     Returns (area, xs, ys, zs, iws, box, front): area 0 for a triangle that is not drawn
     (degenerate or culled; the rest is then meaningless), else twice its area in
@@ -170,6 +216,9 @@ def _setup_snapped(x0, y0, z0, w0, x1, y1, z1, w1, x2, y2, z2, w2, width, height
     snapped corners, zs the window depths, iws the 1 / w; box (xmin, xmax, ymin, ymax) in
     pixels, inclusive.
     """
+    x0, y0, z0, w0 = c0
+    x1, y1, z1, w1 = c1
+    x2, y2, z2, w2 = c2
     area = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)
     # y is down: a counter-clockwise (front) triangle of GL window space has area < 0 here
     front = area < 0
@@ -200,11 +249,8 @@ def _setup_one(c0, c1, c2, width, height, cull_back):
     then :func:`_setup_snapped`."""
     hw = 0.5 * width
     hh = 0.5 * height
-    x0, y0, z0, w0 = _window(c0, hw, hh)
-    x1, y1, z1, w1 = _window(c1, hw, hh)
-    x2, y2, z2, w2 = _window(c2, hw, hh)
-    return _setup_snapped(x0, y0, z0, w0, x1, y1, z1, w1, x2, y2, z2, w2, width, height,
-                          cull_back)
+    return _setup_snapped(_window(c0, hw, hh), _window(c1, hw, hh), _window(c2, hw, hh),
+                          width, height, cull_back)
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
@@ -231,15 +277,19 @@ def _vertex_part(part, parts, positions, m, width, height, vx, vy, vz, viw, vcod
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def _setup_part_indexed(part, parts, corners, vx, vy, vz, viw, vcode, width, height,
-                        cull_back, status, run_count, x, y, z, iw, area, bbox, flip, tri):
+def _setup_part_indexed(part, parts, corners, verts, view, status, run_count, rows):
     """The per-triangle half of setup for triangles whose corners are vertices
-    ``corners`` (F, 3) int32 of :func:`_vertex_part`'s arrays, range part of ``parts``
+    ``corners`` (F, 3) int32 of :func:`_vertex_part`'s arrays (:class:`Vertices`), range
+    part of ``parts``, in the :class:`Viewport` ``view``, into the :class:`Rows` ``rows``
     (see :class:`Setup`): each gets its ``status`` (0 inside every clip plane, 1 outside
     one: dropped, 2 crossing one: cut, from the corners' outcodes); those that can cover a
     pixel get a row (:func:`_setup_snapped`), written densely from the first row of the
     range on, and a cut one a stand-in row (area 0); ``run_count[part]`` is how many rows
     were written. Each vertex's arithmetic is done once for all its triangles."""
+    # the bundles' arrays as locals, taken out once (see :func:`_raster_band`)
+    vx, vy, vz, viw, vcode = verts
+    width, height, cull_back = view
+    x, y, z, iw, area, bbox, flip, tri = rows
     n = corners.shape[0]
     lo = n * part // parts
     out = lo
@@ -256,9 +306,9 @@ def _setup_part_indexed(part, parts, corners, vx, vy, vz, viw, vcode, width, hei
             out += 1
             continue
         a, xs, ys, zs, ws, box, front = _setup_snapped(
-            np.int64(vx[k0]), np.int64(vy[k0]), vz[k0], viw[k0],
-            np.int64(vx[k1]), np.int64(vy[k1]), vz[k1], viw[k1],
-            np.int64(vx[k2]), np.int64(vy[k2]), vz[k2], viw[k2], width, height, cull_back)
+            (np.int64(vx[k0]), np.int64(vy[k0]), vz[k0], viw[k0]),
+            (np.int64(vx[k1]), np.int64(vy[k1]), vz[k1], viw[k1]),
+            (np.int64(vx[k2]), np.int64(vy[k2]), vz[k2], viw[k2]), width, height, cull_back)
         if a == 0 or box[0] > box[1] or box[2] > box[3]:
             continue
         area[out] = a
@@ -273,13 +323,15 @@ def _setup_part_indexed(part, parts, corners, vx, vy, vz, viw, vcode, width, hei
 
 
 @njit(cache=True, error_model="numpy")
-def _setup_sub(sub_clip, sub_tri, first, width, height, cull_back, x, y, z, iw, area, bbox,
-               flip, tri):
+def _setup_sub(sub_clip, sub_tri, first, view, rows):
     """Set up the sub-triangles of the cut triangles, from their clip-space corners
     ``sub_clip[r]`` (R, 3, 4) float64 and their submitted triangles ``sub_tri[r]``, into
-    rows first + r, each written (one that covers nothing gets area 0 and an empty box).
+    rows first + r of the :class:`Rows` ``rows``, each written (one that covers nothing
+    gets area 0 and an empty box), in the :class:`Viewport` ``view``.
     The row is stored as :func:`_setup_part_indexed` stores one, written out in both: a
     helper given the arrays would update their reference counts per triangle."""
+    width, height, cull_back = view
+    x, y, z, iw, area, bbox, flip, tri = rows
     for q in range(sub_clip.shape[0]):
         out = first + q
         tri[out] = sub_tri[q]
@@ -304,9 +356,9 @@ def _setup_sub(sub_clip, sub_tri, first, width, height, cull_back, x, y, z, iw, 
 SUB_RESERVE = 8192  # rows set aside for sub-triangles; more cost one copy of the arrays
 
 
-def _allocate(rows: int):
-    """Uninitialised per-row setup arrays: x, y, z, invw, area, bbox, flip, tri."""
-    return (np.empty((rows, 3), np.int32), np.empty((rows, 3), np.int32),
+def _allocate(rows: int) -> Rows:
+    """Uninitialised per-row setup arrays (:class:`Rows`)."""
+    return Rows(np.empty((rows, 3), np.int32), np.empty((rows, 3), np.int32),
             np.empty((rows, 3), np.float32), np.empty((rows, 3), np.float32),
             np.empty(rows, np.int64), np.empty((rows, 4), np.int32), np.empty(rows, np.bool_),
             np.empty(rows, np.int32))
@@ -346,13 +398,12 @@ def setup_triangles(world: np.ndarray, view_proj: np.ndarray, width: int, height
     positions = np.ascontiguousarray(positions, np.float32)
     corners = np.ascontiguousarray(corners, np.int32)
     nv = positions.shape[0]
-    vx, vy = np.empty(nv, np.int32), np.empty(nv, np.int32)
-    vz, viw = np.empty(nv, np.float32), np.empty(nv, np.float32)
-    vcode = np.empty(nv, np.int8)
-    run_parts(_vertex_part, parts, positions, m, width, height, vx, vy, vz, viw, vcode,
+    verts = Vertices(np.empty(nv, np.int32), np.empty(nv, np.int32), np.empty(nv, np.float32),
+                     np.empty(nv, np.float32), np.empty(nv, np.int8))
+    view = Viewport(int(width), int(height), bool(cull_back))
+    run_parts(_vertex_part, parts, positions, m, width, height, *verts, workers=workers)
+    run_parts(_setup_part_indexed, parts, corners, verts, view, status, run_count, arrays,
               workers=workers)
-    run_parts(_setup_part_indexed, parts, corners, vx, vy, vz, viw, vcode, width, height,
-              cull_back, status, run_count, *arrays, workers=workers)
     cand = np.flatnonzero(status == 2)
     cut = clip_triangles(transform_corners(world[cand], m)) if cand.size else None
     n_sub = 0 if cut is None else len(cut.orig)
@@ -361,10 +412,10 @@ def setup_triangles(world: np.ndarray, view_proj: np.ndarray, width: int, height
     bary = bary_np = np.zeros((0, 3, 3))
     if cut is not None:
         if n_sub > SUB_RESERVE:
-            arrays = tuple(np.concatenate([a[:f], np.empty((n_sub,) + a.shape[1:], a.dtype)])
-                           for a in arrays)
+            arrays = Rows(*(np.concatenate([a[:f], np.empty((n_sub,) + a.shape[1:], a.dtype)])
+                            for a in arrays))
         sub_tri = cand[cut.orig].astype(np.int32)  # cut.orig indexes ``cand``
-        _setup_sub(cut.clip, sub_tri, f, width, height, cull_back, *arrays)
+        _setup_sub(cut.clip, sub_tri, f, view, arrays)
         starts = np.flatnonzero(np.r_[True, sub_tri[1:] != sub_tri[:-1]])
         sub_first[sub_tri[starts]] = f + starts
         np.add.at(sub_count, sub_tri, 1)
@@ -390,14 +441,17 @@ def edge_bias(ax, ay, bx, by):
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def _raster_band(band, nbands, x, y, z, area, bbox, tri, run_start, run_count, sub_first,
-                 sub_count, depth, ids):
-    """Clear the rows of one band, then rasterize every row of the setup into them, in
-    submission order (the runs in order; see :class:`Setup`).
+def _raster_band(band, nbands, rows, runs, depth, ids):
+    """Clear the rows of one band, then rasterize every row of the setup (its :class:`Rows`
+    and :class:`Runs`) into them, in submission order (the runs in order; see
+    :class:`Setup`).
 
     The loop over a triangle's pixels is written out here rather than in a helper: a helper
     given the arrays would update their reference counts (atomic operations) per triangle.
+    For the same reason the bundles' arrays are taken out once, here, into locals.
     """
+    x, y, z, _, area, bbox, _, tri = rows
+    run_start, run_count, sub_first, sub_count = runs
     height = depth.shape[0]
     half = SUBPIXEL // 2
     # the band owns the tiles (runs of BAND_ROWS rows) band, band + nbands, band + 2 nbands...
@@ -483,9 +537,10 @@ def rasterize(setup: Setup, width: int, height: int, nbands: int | None = None, 
     nbands = 1 << (max(1, int(nbands)).bit_length() - 1)  # a power of two, at most nbands
     depth = np.empty((height, width), np.float32)  # cleared by the bands
     ids = np.empty((height, width), np.int32)
-    run_parts(_raster_band, nbands, setup.x, setup.y, setup.z, setup.area, setup.bbox,
-              setup.tri, setup.run_start, setup.run_count, setup.sub_first, setup.sub_count,
-              depth, ids, workers=workers)
+    rows = Rows(setup.x, setup.y, setup.z, setup.invw, setup.area, setup.bbox, setup.flip,
+                setup.tri)
+    runs = Runs(setup.run_start, setup.run_count, setup.sub_first, setup.sub_count)
+    run_parts(_raster_band, nbands, rows, runs, depth, ids, workers=workers)
     return ids, depth
 
 
