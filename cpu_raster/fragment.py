@@ -16,9 +16,14 @@ The kernels take five bundles (numba-compatible NamedTuples), made by
 A row is shaded in runs of pixels won by one triangle: when the triangle changes,
 :func:`run_weights` and the ``_planes*`` helpers set up the run's attribute planes (the
 varyings of mesh.vert), and per pixel :func:`fragment` (the twin of mesh.frag's
-``main()``) shades from them. Helpers that take an array have no branch: an array handed
-to a helper with branches gets its reference count updated (an atomic operation) on every
-call, which tripled the time of this stage when tried (the lesson of cpu_raster.raster).
+``main()``: the shadow factors per light, the diffuse and specular sums of the shading
+mode, then :func:`~cpu_raster.shading.shade_lit`) shades from them. Helpers that take an
+array have no branch: an array handed to a helper with branches gets its reference count
+updated (an atomic operation) on every call, which tripled the time of this stage when
+tried (the lesson of cpu_raster.raster). The one exception is :func:`fragment`, inlined
+at its one call site. Helpers that take only scalars and tuples (:func:`light_sum`,
+:func:`_one_light`, :func:`light_terms`) are compiled once and called, which halves the
+compile time of the stage.
 """
 
 from __future__ import annotations
@@ -55,7 +60,6 @@ from rasterlab.prepare import (
     LIGHT_SHADOW,
     LIGHT_TYPE,
 )
-from rasterlab.scene import MAX_SHADOWS
 
 
 class Raster(NamedTuple):
@@ -192,6 +196,20 @@ class Lighting(NamedTuple):
     shadow_maps: np.ndarray
     shadow_m: np.ndarray
     shadow_light: np.ndarray
+    n_shadows: int
+    shadow_size: float
+    texel_depth: float
+
+
+class Uniforms(NamedTuple):
+    """The scalars of :class:`Lighting` that :func:`fragment` reads (mesh.frag's light and
+    shadow uniforms): a bundle of no arrays, so that handing it to the per-pixel program
+    updates no reference count."""
+
+    lights: tuple
+    n_lights: int
+    model: int
+    eye: tuple
     n_shadows: int
     shadow_size: float
     texel_depth: float
@@ -476,8 +494,10 @@ class Planes(NamedTuple):
     uv: tuple  # two planes, u and v
     normal: tuple  # three planes, x y z
     tangent: tuple  # four planes, x y z and handedness
-    position: tuple  # three planes, world x y z (point lights, highlights)
-    flat: tuple  # flat: the face's (diffuse, specular) light sums, constants
+    position: tuple  # three planes, world x y z (point lights, highlights, shadows)
+    flat: tuple  # flat without shadows: the face's (diffuse, specular) light sums, constants
+    face_normal: tuple  # the unit face normal (mesh.vert's flat v_face_normal)
+    face_center: tuple  # the face center (flat v_face_center, see :func:`_face_center`)
 
 
 _ZERO = (0.0, 0.0)
@@ -488,7 +508,8 @@ _ZERO4 = (_ZERO, _ZERO, _ZERO, _ZERO)
 @njit(cache=True, error_model="numpy", inline="always")
 def no_planes():
     """A placeholder :class:`Planes` (of the same numba type as a run's)."""
-    return Planes(_ZERO, (_ZERO, _ZERO), _ZERO3, _ZERO4, _ZERO3, (_BLACK, _BLACK))
+    return Planes(_ZERO, (_ZERO, _ZERO), _ZERO3, _ZERO4, _ZERO3, (_BLACK, _BLACK), _BLACK,
+                  _BLACK)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -536,26 +557,72 @@ def _at3(planes, di, s):
     return (_at(planes[0], di) * s, _at(planes[1], di) * s, _at(planes[2], di) * s)
 
 
-@njit(cache=True, error_model="numpy")
-def fragment(lights, n_lights, model, eye, obj, pl, di, s, texel, nm_texel, spec_texel,
-             given, shadow):
+@njit(cache=True, error_model="numpy", inline="always")
+def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, gp, vis):
     """One pixel's color in 0..1, di pixels into its run: the twin of mesh.frag's main().
 
-    s is the perspective factor (1 / the interpolated 1 / w_clip, or 1 for affine);
-    texel, nm_texel, spec_texel the samples of the object's texture, normal map and
-    specular map at the pixel's uv (0..1 rgb; unused where the object has none);
-    given: the (diffuse, specular) sums of a flat or Gouraud object, made by
-    :func:`_shade_row` (flat: the face's; Gouraud: the interpolated corner terms), shadows
-    applied; shadow: the lights' shadow factors at the pixel (Phong);
-    lights, n_lights, model, eye: of :class:`Lighting`."""
+    u: the :class:`Uniforms`; obj: the :class:`ObjectState`; pl: the run's
+    :class:`Planes` (the varyings); s the perspective factor (1 / the interpolated
+    1 / w_clip, or 1 for affine); samples: (texel, nm_texel, spec_texel), the object's
+    texture, normal map and specular map at the pixel's uv (0..1 rgb; unused where the
+    object has none); radiance: :func:`_shade_row`'s per-light table (R_*); smaps, sm,
+    slight: :class:`Lighting`'s shadow_maps, shadow_m and shadow_light; gp (C, 2) the
+    run's Gouraud planes (the columns of ``Geometry.corner_light``: mesh.vert's
+    v_diffuse, v_specular, v_shadow_specular); vis (MAX_LIGHTS,) float64 scratch for the
+    shadow factors, 1.0 on entry for every light without a map (no entry of it but those
+    of the maps' lights is ever written).
+
+    Inlined at its one call site: it takes arrays, and a called helper would update their
+    reference counts (an atomic operation) per pixel.
+    """
+    texel, nm_texel, spec_texel = samples
     base = obj.color
     if obj.tex[1] > 0:
         base = (base[0] * texel[0], base[1] * texel[1], base[2] * texel[2])
     ks = obj.ks
     if obj.spec[1] > 0:  # the specular map: ks per texel (grey maps: the same per channel)
         ks = (ks[0] * spec_texel[0], ks[1] * spec_texel[1], ks[2] * spec_texel[2])
-    if obj.shading != Shading.PHONG:
-        diffuse, specular = given
+    # the shadow maps at the pixel's world position, biased by its face's slope
+    n_lights = u.n_lights
+    n_shadows = u.n_shadows
+    shadow = LIT
+    if n_shadows > 0:
+        pw = _at3(pl.position, di, s)
+        for j in range(n_shadows):
+            k = slight[j]  # map j shadows light k
+            bias = shadow_bias(pl.face_normal, (radiance[k, R_DIR_X], radiance[k, R_DIR_Y],
+                                                radiance[k, R_DIR_Z]), u.texel_depth)
+            m = (sm[j, 0], sm[j, 1], sm[j, 2], sm[j, 3], sm[j, 4], sm[j, 5], sm[j, 6],
+                 sm[j, 7], sm[j, 8], sm[j, 9], sm[j, 10], sm[j, 11], sm[j, 12], sm[j, 13],
+                 sm[j, 14], sm[j, 15])
+            vis[k] = shadow_factor(smaps, j, m, pw, u.shadow_size, bias)
+        shadow = (vis[0], vis[1], vis[2], vis[3], vis[4], vis[5], vis[6], vis[7])
+    if obj.shading == Shading.FLAT:
+        if n_shadows == 0:  # the run's sums: the same at every pixel of the face
+            diffuse, specular = pl.flat
+        else:
+            diffuse, specular = light_sum(u.lights, n_lights, u.model, pl.face_normal, True,
+                                          pl.face_center, u.eye, obj.ns, obj.highlights,
+                                          shadow)
+    elif obj.shading == Shading.GOURAUD:  # per light: clamp the interpolated diffuse term
+        dr = dg = db = 0.0
+        for k in range(n_lights):
+            g = min(max((gp[k, 0] * di + gp[k, 1]) * s, 0.0), 1.0) * vis[k]
+            dr += radiance[k, R_R] * g
+            dg += radiance[k, R_G] * g
+            db += radiance[k, R_B] * g
+        diffuse = (dr, dg, db)
+        specular = _BLACK
+        if gp.shape[0] > n_lights:  # the highlights' columns
+            specular = ((gp[n_lights, 0] * di + gp[n_lights, 1]) * s,
+                        (gp[n_lights + 1, 0] * di + gp[n_lights + 1, 1]) * s,
+                        (gp[n_lights + 2, 0] * di + gp[n_lights + 2, 1]) * s)
+            for j in range(n_shadows):  # the shadowing lights' highlights
+                k = slight[j]
+                h = (gp[n_lights + 3 + j, 0] * di + gp[n_lights + 3 + j, 1]) * s * vis[k]
+                specular = (specular[0] + radiance[k, R_R] * h,
+                            specular[1] + radiance[k, R_G] * h,
+                            specular[2] + radiance[k, R_B] * h)
     else:
         n = (_at(pl.normal[0], di), _at(pl.normal[1], di), _at(pl.normal[2], di))
         p = _at3(pl.position, di, s)
@@ -566,7 +633,7 @@ def fragment(lights, n_lights, model, eye, obj, pl, di, s, texel, nm_texel, spec
             handedness = -1.0 if _at(pl.tangent[3], di) < 0.0 else 1.0
             n = perturb_normal(n, t, handedness, m)
             unit = True
-        diffuse, specular = light_sum(lights, n_lights, model, n, unit, p, eye, obj.ns,
+        diffuse, specular = light_sum(u.lights, n_lights, u.model, n, unit, p, u.eye, obj.ns,
                                       obj.highlights, shadow)
     specular = (ks[0] * specular[0], ks[1] * specular[1], ks[2] * specular[2])
     return shade_lit(base, diffuse, specular, obj.ambient)
@@ -588,7 +655,9 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
     lights, n_lights, model, eye = lig.lights, lig.n_lights, lig.model, lig.eye
     wrap, bilinear = lig.wrap, lig.bilinear
     smaps, sm, slight = lig.shadow_maps, lig.shadow_m, lig.shadow_light
-    n_shadows, ssize, tdepth = lig.n_shadows, lig.shadow_size, lig.texel_depth
+    n_shadows = lig.n_shadows
+    uni = Uniforms(lights, n_lights, model, eye, n_shadows, lig.shadow_size,
+                   lig.texel_depth)
     # per light: rgb, whether it is a point light, and its direction of travel
     radiance = np.empty((MAX_LIGHTS, R_FIELDS))
     for c, lk in enumerate(lights):
@@ -598,9 +667,7 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
         radiance[c, R_DIR_X], radiance[c, R_DIR_Y], radiance[c, R_DIR_Z] = (
             lk[L_DIR_X], lk[L_DIR_Y], lk[L_DIR_Z])
     any_point = radiance[:, R_POINT].max() > 0.0  # Phong then needs the world position
-    sbias = np.zeros(MAX_SHADOWS)  # the run's bias per shadow map
-    vis = np.ones(MAX_LIGHTS)  # the pixel's shadow factor per light
-    face_n = face_c = _BLACK
+    vis = np.ones(MAX_LIGHTS)  # the pixel's shadow factor per light (see fragment)
     width = ids.shape[1]
     last = -1
     i0 = 0  # the run's first pixel
@@ -638,10 +705,6 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
             elif mode == Shading.GOURAUD:
                 for c in range(corner_light.shape[2]):
                     gp[c, 0], gp[c, 1] = _corner_plane(p, q, corner_light, o, c)
-            for sj in range(n_shadows):  # the receiver's bias, from its face normal
-                lj = slight[sj]
-                sbias[sj] = shadow_bias(face_n, (radiance[lj, R_DIR_X], radiance[lj, R_DIR_Y],
-                                                 radiance[lj, R_DIR_Z]), tdepth)
             pl = Planes(
                 wsum,
                 _planes2(uvs, o, p, q) if obj.tex[1] > 0 or has_nm or obj.spec[1] > 0
@@ -650,7 +713,7 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
                 _planes4(tangents, o, p, q) if mode == Shading.PHONG and has_nm else _ZERO4,
                 _planes3(world, o, p, q) if (mode == Shading.PHONG and needs_p) or n_shadows > 0
                 else _ZERO3,
-                flat)
+                flat, face_n, face_c)
         di = np.float64(i - i0)
         if perspective:
             # s = 1 / (interpolated 1 / w) = w = -z_eye: the distance along the view axis
@@ -670,39 +733,8 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
         if obj.spec[1] > 0:
             spec_texel = sample(spec_texels, obj.spec[0], obj.spec[1], obj.spec[2], u, v,
                                 wrap, bilinear)
-        shadow = LIT
-        if n_shadows > 0:  # the shadow maps at the pixel's world position
-            pw = _at3(pl.position, di, s)
-            for sj in range(n_shadows):
-                m = (sm[sj, 0], sm[sj, 1], sm[sj, 2], sm[sj, 3], sm[sj, 4], sm[sj, 5],
-                     sm[sj, 6], sm[sj, 7], sm[sj, 8], sm[sj, 9], sm[sj, 10], sm[sj, 11],
-                     sm[sj, 12], sm[sj, 13], sm[sj, 14], sm[sj, 15])
-                vis[slight[sj]] = shadow_factor(smaps, sj, m, pw, ssize, sbias[sj])
-            shadow = (vis[0], vis[1], vis[2], vis[3], vis[4], vis[5], vis[6], vis[7])
-        given = pl.flat
-        if obj.shading == Shading.FLAT and n_shadows > 0:  # the face's sums, shadowed here
-            given = light_sum(lights, n_lights, model, face_n, True, face_c, eye, obj.ns,
-                              obj.highlights, shadow)
-        elif obj.shading == Shading.GOURAUD:  # per light: clamp the interpolated diffuse term
-            dr = dg = db = 0.0
-            for c in range(n_lights):
-                g = min(max((gp[c, 0] * di + gp[c, 1]) * s, 0.0), 1.0) * vis[c]
-                dr += radiance[c, R_R] * g
-                dg += radiance[c, R_G] * g
-                db += radiance[c, R_B] * g
-            spec = _BLACK
-            if corner_light.shape[2] > n_lights:
-                spec = ((gp[n_lights, 0] * di + gp[n_lights, 1]) * s,
-                        (gp[n_lights + 1, 0] * di + gp[n_lights + 1, 1]) * s,
-                        (gp[n_lights + 2, 0] * di + gp[n_lights + 2, 1]) * s)
-                for sj in range(n_shadows):  # the shadowing lights' highlights
-                    lj = slight[sj]
-                    h = (gp[n_lights + 3 + sj, 0] * di + gp[n_lights + 3 + sj, 1]) * s * vis[lj]
-                    spec = (spec[0] + radiance[lj, R_R] * h, spec[1] + radiance[lj, R_G] * h,
-                            spec[2] + radiance[lj, R_B] * h)
-            given = ((dr, dg, db), spec)
-        c = fragment(lights, n_lights, model, eye, obj, pl, di, s, texel, nm_texel, spec_texel,
-                     given, shadow)
+        c = fragment(uni, obj, pl, di, s, (texel, nm_texel, spec_texel), radiance, smaps,
+                     sm, slight, gp, vis)
         # float -> unorm8 as GL converts: round(c * 255); c is in [0, 1]
         color[j, i, 0] = np.uint8(np.int32(c[0] * 255.0 + 0.5))
         color[j, i, 1] = np.uint8(np.int32(c[1] * 255.0 + 0.5))

@@ -147,8 +147,8 @@ MUTANTS: list[Mutant] = [
            "color[j, i, 1] = np.uint8(np.int32(c[1] * 255.0))",
            (SHADING,), "green truncated instead of rounded to 8 bits"),
     Mutant("fragment-gouraud-perspective", "cpu_raster/fragment.py",
-           "g = min(max((gp[c, 0] * di + gp[c, 1]) * s, 0.0), 1.0)",
-           "g = min(max((gp[c, 0] * di + gp[c, 1]), 0.0), 1.0)",
+           "g = min(max((gp[k, 0] * di + gp[k, 1]) * s, 0.0), 1.0)",
+           "g = min(max((gp[k, 0] * di + gp[k, 1]), 0.0), 1.0)",
            (SHADING,), "Gouraud intensity not divided by the interpolated 1/w"),
     Mutant("fragment-handedness", "cpu_raster/fragment.py",
            "handedness = -1.0 if _at(pl.tangent[3], di) < 0.0 else 1.0",
@@ -443,19 +443,19 @@ MUTANTS: list[Mutant] = [
            "radius = float(np.linalg.norm(hi - lo) / 4.0)",
            (SHADOWS,), "the map covers half the scene: casters are cut off"),
     Mutant("shadow-gouraud-diffuse", "cpu_raster/fragment.py",
-           "g = min(max((gp[c, 0] * di + gp[c, 1]) * s, 0.0), 1.0) * vis[c]",
-           "g = min(max((gp[c, 0] * di + gp[c, 1]) * s, 0.0), 1.0)",
+           "g = min(max((gp[k, 0] * di + gp[k, 1]) * s, 0.0), 1.0) * vis[k]",
+           "g = min(max((gp[k, 0] * di + gp[k, 1]) * s, 0.0), 1.0)",
            (SHADOWS, "-k", "under_the_sphere"), "Gouraud objects ignore their shadows"),
     Mutant("shadow-gouraud-highlight", "cpu_raster/fragment.py",
-           "h = (gp[n_lights + 3 + sj, 0] * di + gp[n_lights + 3 + sj, 1]) * s * vis[lj]",
-           "h = (gp[n_lights + 3 + sj, 0] * di + gp[n_lights + 3 + sj, 1]) * s",
+           "h = (gp[n_lights + 3 + j, 0] * di + gp[n_lights + 3 + j, 1]) * s * vis[k]",
+           "h = (gp[n_lights + 3 + j, 0] * di + gp[n_lights + 3 + j, 1]) * s",
            (SHADOWS, "-k", "gouraud_highlight"),
            "a shadowing light's Gouraud highlight shows in its own shadow"),
     Mutant("shadow-flat-unshadowed", "cpu_raster/fragment.py",
-           "            given = light_sum(lights, n_lights, model, face_n, True, face_c, eye, "
-           "obj.ns,\n                              obj.highlights, shadow)",
-           "            given = light_sum(lights, n_lights, model, face_n, True, face_c, eye, "
-           "obj.ns,\n                              obj.highlights, LIT)",
+           "pl.face_center, u.eye, obj.ns, obj.highlights,\n"
+           "                                          shadow)",
+           "pl.face_center, u.eye, obj.ns, obj.highlights,\n"
+           "                                          LIT)",
            (SHADOWS, "-k", "under_the_sphere"), "flat objects ignore their shadows"),
     Mutant("glsl-shadow-visible-sign", "shaders/lighting.glsl",
            "return depth - bias > stored ? 0.0 : 1.0;",
@@ -651,13 +651,16 @@ MUTANTS: list[Mutant] = [
            "ks[1] * spec_texel[1]", "ks[1] * spec_texel[0]",
            (LIGHTS, SHADING), "the specular map's green channel read from its red"),
     Mutant("I-cpu-shadow-vis-map-index", "cpu_raster/fragment.py",
-           "vis[slight[sj]] = shadow_factor(", "vis[sj] = shadow_factor(",
+           "vis[k] = shadow_factor(", "vis[j] = shadow_factor(",
            (SHADOWS, LIGHTS), "shadow map j darkens light j, not the light it belongs to"),
     Mutant("I-cpu-shadow-bias-map-index", "cpu_raster/fragment.py",
-           "lj = slight[sj]\n                sbias[sj]", "lj = sj\n                sbias[sj]",
+           "(radiance[k, R_DIR_X], radiance[k, R_DIR_Y],\n"
+           "                                                radiance[k, R_DIR_Z]), u.texel_depth)",
+           "(radiance[j, R_DIR_X], radiance[j, R_DIR_Y],\n"
+           "                                                radiance[j, R_DIR_Z]), u.texel_depth)",
            (SHADOWS,), "the bias of shadow map j uses light j's direction"),
     Mutant("I-cpu-gouraud-shadow-spec-vis", "cpu_raster/fragment.py",
-           "* s * vis[lj]", "* s * vis[sj]",
+           "* s * vis[k]", "* s * vis[j]",
            (SHADOWS, LIGHTS),
            "a Gouraud shadowing highlight takes the shadow of light j, not of map j's light"),
     Mutant("I-cpu-gouraud-first-map-unshadowed", "cpu_raster/fragment.py",
@@ -773,14 +776,14 @@ MUTANTS: list[Mutant] = [
            "shadow_bias(v_face_normal, u_light_direction[j], u_texel_depth));",
            (LIGHT_REF_GPU,), "the GPU's bias of map j from light j's direction"),
     Mutant("light-ref-cpu-shadow-of-map-j", "cpu_raster/fragment.py",
-           "vis[slight[sj]] = shadow_factor(smaps, sj, m, pw, ssize, sbias[sj])",
-           "vis[sj] = shadow_factor(smaps, sj, m, pw, ssize, sbias[sj])",
+           "vis[k] = shadow_factor(smaps, j, m, pw, u.shadow_size, bias)",
+           "vis[j] = shadow_factor(smaps, j, m, pw, u.shadow_size, bias)",
            (LIGHT_REF,), "the CPU shadows light j with map j, not map j's light"),
     Mutant("light-ref-cpu-bias-light", "cpu_raster/fragment.py",
-           "sbias[sj] = shadow_bias(face_n, (radiance[lj, R_DIR_X], radiance[lj, R_DIR_Y],\n"
-           "                                                 radiance[lj, R_DIR_Z]), tdepth)",
-           "sbias[sj] = shadow_bias(face_n, (radiance[sj, R_DIR_X], radiance[sj, R_DIR_Y],\n"
-           "                                                 radiance[sj, R_DIR_Z]), tdepth)",
+           "bias = shadow_bias(pl.face_normal, (radiance[k, R_DIR_X], radiance[k, R_DIR_Y],\n"
+           "                                                radiance[k, R_DIR_Z]), u.texel_depth)",
+           "bias = shadow_bias(pl.face_normal, (radiance[j, R_DIR_X], radiance[j, R_DIR_Y],\n"
+           "                                                radiance[j, R_DIR_Z]), u.texel_depth)",
            (LIGHT_REF,), "the CPU's bias of map j from light j's direction"),
     # ------------------------------------------------------------------ issue 17, items 2-4
     # explain's distance, ranking and match bound (tests/unit/test_explain_ranking.py)
