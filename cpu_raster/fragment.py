@@ -21,9 +21,11 @@ mode, then :func:`~cpu_raster.shading.shade_lit`) shades from them. Helpers that
 array have no branch: an array handed to a helper with branches gets its reference count
 updated (an atomic operation) on every call, which tripled the time of this stage when
 tried (the lesson of cpu_raster.raster). The one exception is :func:`fragment`, inlined
-at its one call site. Helpers that take only scalars and tuples (:func:`light_sum`,
-:func:`_one_light`, :func:`light_terms`) are compiled once and called, which halves the
-compile time of the stage.
+at its one call site and handed :func:`borrowed` views of its arrays (views without a
+reference: inlined or not, an array handed to it had its count updated per pixel).
+Helpers that take only scalars and tuples (:func:`light_sum`, :func:`_one_light`,
+:func:`light_terms`) are compiled once and called, which halves the compile time of the
+stage.
 """
 
 from __future__ import annotations
@@ -32,6 +34,8 @@ from typing import NamedTuple
 
 import numpy as np
 from numba import njit
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from cpu_raster.raster import SUBPIXEL
 from cpu_raster.shading import (
@@ -60,6 +64,24 @@ from rasterlab.prepare import (
     LIGHT_SHADOW,
     LIGHT_TYPE,
 )
+
+
+@intrinsic
+def borrowed(typingctx, arr):
+    """A view of array ``arr`` that holds no reference to it (its meminfo is NULL, and
+    numba's reference-count updates skip a NULL one): handing it to a helper costs no
+    atomic operation. Valid only while ``arr`` lives (:func:`_shade_row` makes them of
+    its own locals, once per row)."""
+
+    def codegen(context, builder, sig, args):
+        src = context.make_array(sig.args[0])(context, builder, value=args[0])
+        out = context.make_array(sig.return_type)(context, builder)
+        for name in ("nitems", "itemsize", "data", "shape", "strides", "parent"):
+            setattr(out, name, getattr(src, name))
+        out.meminfo = cgutils.get_null_value(out.meminfo.type)
+        return out._getvalue()
+
+    return arr(arr), codegen
 
 
 class Raster(NamedTuple):
@@ -572,8 +594,10 @@ def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, gp, vis):
     shadow factors, 1.0 on entry for every light without a map (no entry of it but those
     of the maps' lights is ever written).
 
-    Inlined at its one call site: it takes arrays, and a called helper would update their
-    reference counts (an atomic operation) per pixel.
+    Inlined at its one call site, and its arrays are :func:`borrowed` views: given the
+    arrays themselves, inlined or called, it updated their reference counts (atomic
+    operations, contended between the threads) at every pixel, which made the shading
+    stage 1.2 to 1.4 times slower.
     """
     texel, nm_texel, spec_texel = samples
     base = obj.color
@@ -668,6 +692,9 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
             lk[L_DIR_X], lk[L_DIR_Y], lk[L_DIR_Z])
     any_point = radiance[:, R_POINT].max() > 0.0  # Phong then needs the world position
     vis = np.ones(MAX_LIGHTS)  # the pixel's shadow factor per light (see fragment)
+    # fragment's arrays as views without a reference (see borrowed), made once per row
+    b_radiance, b_smaps, b_sm = borrowed(radiance), borrowed(smaps), borrowed(sm)
+    b_slight, b_gp, b_vis = borrowed(slight), borrowed(gp), borrowed(vis)
     width = ids.shape[1]
     last = -1
     i0 = 0  # the run's first pixel
@@ -733,8 +760,8 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
         if obj.spec[1] > 0:
             spec_texel = sample(spec_texels, obj.spec[0], obj.spec[1], obj.spec[2], u, v,
                                 wrap, bilinear)
-        c = fragment(uni, obj, pl, di, s, (texel, nm_texel, spec_texel), radiance, smaps,
-                     sm, slight, gp, vis)
+        c = fragment(uni, obj, pl, di, s, (texel, nm_texel, spec_texel), b_radiance, b_smaps,
+                     b_sm, b_slight, b_gp, b_vis)
         # float -> unorm8 as GL converts: round(c * 255); c is in [0, 1]
         color[j, i, 0] = np.uint8(np.int32(c[0] * 255.0 + 0.5))
         color[j, i, 1] = np.uint8(np.int32(c[1] * 255.0 + 0.5))
