@@ -594,10 +594,11 @@ def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, gp, vis):
     shadow factors, 1.0 on entry for every light without a map (no entry of it but those
     of the maps' lights is ever written).
 
-    Inlined at its one call site, and its arrays are :func:`borrowed` views: given the
-    arrays themselves, inlined or called, it updated their reference counts (atomic
-    operations, contended between the threads) at every pixel, which made the shading
-    stage 1.2 to 1.4 times slower.
+    Inlined at its one call site (a call would pass the tuple of light rows, and more,
+    at every pixel), and its arrays are :func:`borrowed` views: given the arrays
+    themselves, inlined or called, it updated their reference counts (atomic operations,
+    contended between the threads) at every pixel, which made the 100k sphere's draws 1.5
+    to 3 times slower.
     """
     texel, nm_texel, spec_texel = samples
     base = obj.color
