@@ -40,6 +40,7 @@ from rasterlab.course import (
     mistake_bits,
     project,
 )
+from rasterlab.enums import Mode, Shading
 from rasterlab.frame import Frame
 from rasterlab.kernel_cache import ship
 
@@ -62,6 +63,10 @@ FAR_LIMIT = 1e5  # px: a line end point farther than this from the image is not 
 SPAN_MIN_WIDTH = 8.0
 SPAN_MIN_SLOPE = 1e-3
 SPAN_MARGIN = 2.0
+
+# the shading codes as plain ints (compile-time constants of the kernels)
+FLAT = int(Shading.FLAT)
+GOURAUD = int(Shading.GOURAUD)
 
 
 @dataclass(frozen=True, eq=False)
@@ -275,11 +280,11 @@ def _shade(ids, b0, b1, surface, paint, light, flags, out):
                 l0, l1, l2 = q0 / qs, q1 / qs, q2 / qs
             o = tri_object[f]
             mode = shading[o]
-            if mode != 0 and (flags & FLAT_INSTEAD):
-                mode = 0
-            if mode == 0:
+            if mode != FLAT and (flags & FLAT_INSTEAD):
+                mode = FLAT
+            if mode == FLAT:
                 inten = sign * face_cos[f]
-            elif mode == 1:
+            elif mode == GOURAUD:
                 inten = sign * (l0 * corner_cos[f, 0] + l1 * corner_cos[f, 1]
                                 + l2 * corner_cos[f, 2])
             else:
@@ -436,13 +441,13 @@ def draw_course(prep: CoursePrepared, mistakes: int | tuple[str, ...] = 0) -> Fr
     top; depth: the camera z of the pixel's triangle (0 where none, and in the line and
     point modes)."""
     bits = mistakes if isinstance(mistakes, int) else mistake_bits(mistakes)
-    if prep.mode == 0:
+    if prep.mode == Mode.FILL:
         vis = rasterize(prep, bits)
         buf = shade(prep, vis, bits)
         drawn = vis.ids >= 0
         depth = np.where(drawn, vis.z, 0.0).astype(np.float32)
     else:
-        buf = draw_lines(prep) if prep.mode == 1 else draw_points(prep)
+        buf = draw_lines(prep) if prep.mode == Mode.WIREFRAME else draw_points(prep)
         drawn = np.any(buf != prep.background, axis=2)
         depth = np.zeros(drawn.shape, np.float32)
     return Frame(color=finish(buf, bits, prep.background),

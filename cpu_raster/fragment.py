@@ -56,6 +56,7 @@ from cpu_raster.shading import (
 from cpu_raster.threads import Workers, parts_for, run_parts, thread_count
 from rasterlab.enums import LightType, Shading
 from rasterlab.kernel_cache import ship
+from rasterlab.limits import MAX_LIGHTS
 from rasterlab.prepare import (
     LIGHT_ATTENUATION,
     LIGHT_DIRECTION,
@@ -169,7 +170,6 @@ class Materials(NamedTuple):
     spec_texels: np.ndarray
 
 
-MAX_LIGHTS = 8
 
 # the columns of a light row (rasterlab.prepare.LIGHT_*), one name each: numba reads a
 # tuple at a constant index without copying it

@@ -210,17 +210,22 @@ def test_no_module_but_the_numba_kernels_is_over_700_lines():
     assert not long, long
 
 
-def test_the_kernels_copies_of_limits_agree_with_their_home():
-    """rasterlab/limits.py is each limit's home; the numba kernel files still hold copies
-    of two (compile-time constants of their kernels) until they import them from there."""
+def test_each_limit_is_defined_once():
+    """rasterlab/limits.py is each limit's home: no other module of the packages assigns
+    one of its names at module level (they import it)."""
     import re
 
     from rasterlab import limits
 
-    def constant(path: str, name: str) -> float:
-        text = (REPO / path).read_text(encoding="utf-8")
-        m = re.search(rf"^{name} = (\S+)", text, re.M)
-        return float(m.group(1)) if m else getattr(limits, name)
-
-    assert constant("cpu_raster/fragment.py", "MAX_LIGHTS") == limits.MAX_LIGHTS
-    assert constant("rasterlab/obj_fast.py", "MAX_COORDINATE") == limits.MAX_COORDINATE
+    names = [n for n in vars(limits) if n.isupper()]
+    assert "MAX_LIGHTS" in names and "MAX_COORDINATE" in names
+    pattern = re.compile(rf"^({'|'.join(names)})\s*(:[^=]*)?=", re.M)
+    copies = {}
+    for package in ("rasterlab", "cpu_raster", "gpu_ref"):
+        for path in (REPO / package).rglob("*.py"):
+            rel = path.relative_to(REPO).as_posix()
+            if rel != "rasterlab/limits.py":
+                found = pattern.findall(path.read_text(encoding="utf-8"))
+                if found:
+                    copies[rel] = [f[0] for f in found]
+    assert copies == {}
