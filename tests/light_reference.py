@@ -192,7 +192,19 @@ FIVE_LIGHTS = LightScene(
     sphere_shading="flat", floor_shading="phong", model="phong")
 GOURAUD_SHADOWS = dataclasses.replace(SHADOWS_NOT_FIRST, sphere_shading="gouraud",
                                       floor_shading="flat", model="phong")
-EXAMPLES = (SHADOWS_NOT_FIRST, FIVE_LIGHTS, GOURAUD_SHADOWS)
+# Six lights, three of them shadowing (lights 1, 4 and 5: maps 0, 1 and 2), the fifth and
+# sixth from clearly different sides, so that their shadows on the floor lie apart: a
+# light that takes another's shadow factor or map (the sixth the fifth's, light k map k)
+# darkens floor the other light reaches.
+SIX_LIGHTS = LightScene(
+    (LightSpec(False, _unit((0.3, -1.0, -0.4)), (255, 60, 60), 0.2),
+     LightSpec(False, _unit((-0.2, -1.0, 0.3)), (60, 255, 60), 0.25, shadows=True),
+     LightSpec(True, (2.0, 2.5, 2.0), (60, 60, 255), 0.4, (1.0, 0.1, 0.02)),
+     LightSpec(False, _unit((0.2, -0.7, -0.9)), (255, 255, 40), 0.2),
+     LightSpec(False, _unit((0.75, -0.6, 0.2)), (255, 160, 60), 0.35, shadows=True),
+     LightSpec(False, _unit((-0.7, -0.65, -0.1)), (120, 200, 255), 0.45, shadows=True)),
+    sphere_shading="phong", floor_shading="phong", model="blinn")
+EXAMPLES = (SHADOWS_NOT_FIRST, FIVE_LIGHTS, GOURAUD_SHADOWS, SIX_LIGHTS)
 
 
 # -------------------------------------------------------------------------- the reference

@@ -10,6 +10,7 @@ from tests.light_reference import (
     FIVE_LIGHTS,
     GOURAUD_SHADOWS,
     SHADOWS_NOT_FIRST,
+    SIX_LIGHTS,
     check_against_reference,
     light_scenes,
     reference,
@@ -25,6 +26,7 @@ SETTINGS = settings(max_examples=12, deadline=None, derandomize=True, database=N
 @example(ls=SHADOWS_NOT_FIRST)
 @example(ls=FIVE_LIGHTS)
 @example(ls=GOURAUD_SHADOWS)
+@example(ls=SIX_LIGHTS)
 def test_gpu_matches_the_light_reference(renderer, ls):
     f = renderer.draw(prepare_scene(ls.scene()))
     check_against_reference(f.color, f.coverage, reference(ls), "gpu-light-reference")

@@ -13,6 +13,7 @@ from tests.light_reference import (
     FIVE_LIGHTS,
     GOURAUD_SHADOWS,
     SHADOWS_NOT_FIRST,
+    SIX_LIGHTS,
     check_against_reference,
     light_scenes,
     reference,
@@ -27,6 +28,7 @@ SETTINGS = settings(max_examples=20, deadline=None, derandomize=True, database=N
 @example(SHADOWS_NOT_FIRST)
 @example(FIVE_LIGHTS)
 @example(GOURAUD_SHADOWS)
+@example(SIX_LIGHTS)
 def test_cpu_matches_the_light_reference(ls):
     f = render(ls.scene())
     check_against_reference(f.color, f.coverage, reference(ls), "cpu-light-reference")
@@ -34,8 +36,9 @@ def test_cpu_matches_the_light_reference(ls):
 
 def test_the_directed_examples_exercise_what_they_aim_at():
     """The directed examples have what they are there for: shadowing lights that are not
-    first, five lights and more, highlights, and a shadow in the picture."""
-    assert len(EXAMPLES) == 3
+    first, five lights and more, highlights, and a shadow in the picture; six lights whose
+    fifth and sixth cast shadows apart."""
+    assert len(EXAMPLES) == 4
     assert [k.shadows for k in SHADOWS_NOT_FIRST.lights] == [False, False, True, True]
     assert len(FIVE_LIGHTS.lights) == 5
     ref = reference(SHADOWS_NOT_FIRST)
@@ -43,3 +46,8 @@ def test_the_directed_examples_exercise_what_they_aim_at():
     assert (ref.shadow[..., 2][lit_floor] == 0).sum() > 100  # the sphere's shadow, light 3
     assert (ref.shadow[..., 3][lit_floor] == 0).sum() > 100
     assert GOURAUD_SHADOWS.sphere_shading == "gouraud"
+    assert [k.shadows for k in SIX_LIGHTS.lights] == [False, True, False, False, True, True]
+    ref = reference(SIX_LIGHTS)
+    lit_floor = (ref.obj == 1)
+    s4, s5 = ref.shadow[..., 4] == 0, ref.shadow[..., 5] == 0
+    assert (lit_floor & s4 & ~s5).sum() > 100 and (lit_floor & s5 & ~s4).sum() > 100
