@@ -275,3 +275,56 @@ def test_a_colored_light_colors_its_highlight(shading):
     assert lit.sum() > 500 and c[..., 0].max() < 255  # not saturated
     np.testing.assert_allclose(c[lit, 1], c[lit, 0] * 0.6, atol=1.0)
     np.testing.assert_allclose(c[lit, 2], c[lit, 0] * 0.3, atol=1.0)
+
+
+def test_mtl_values_unset_defaults_and_channel_order(tmp_path):
+    """The MTL's part of an object's material (docs/contract.md §3 and §8, the prepared
+    values both backends draw with), each number written down by hand:
+
+    - material ``t`` (on 3 of 4 faces, so the object's): ``Kd 0.5 0.25 1`` with a map_Kd
+      texture (the texture alone is the base: color 255 / 255 = 1, Kd not multiplied in),
+      ``Ka 0 0 0`` (what exporters write for "no ambient color": counts as unset, Ka = 1),
+      no Ks, no Ns (shininess 32), and a map_Ks (a specular map alone: ks = 1 per channel,
+      the map being ks per texel) whose texel is another color than map_Kd's;
+    - material ``u``: ``Kd 0.5 0.25 1`` and ``Ks 0.1 0.2 0.3``, ``Ka 0.3 0.2 0.1`` read in
+      r g b order, ``Ns 20000`` clamped to 10000 (``Ns -3`` to 0) with a warning."""
+    from PIL import Image as PILImage
+
+    PILImage.new("RGB", (2, 2), (10, 20, 30)).save(tmp_path / "kd.png")
+    PILImage.new("RGB", (2, 2), (200, 150, 100)).save(tmp_path / "ks.png")
+    (tmp_path / "m.mtl").write_text(
+        "newmtl t\nKd 0.5 0.25 1\nKa 0 0 0\nmap_Kd kd.png\nmap_Ks ks.png\n"
+        "newmtl u\nKd 0.5 0.25 1\nKs 0.1 0.2 0.3\nKa 0.3 0.2 0.1\nNs 20000\n"
+        "newmtl v\nNs -3\n")
+    quad = "vt 0 0\nvt 1 0\nvt 0 1\n"
+    (tmp_path / "t.obj").write_text("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n" + quad
+                                    + "usemtl t\nf 1/1 2/2 3/3\nf 1/1 2/2 3/3\nf 1/1 2/2 3/3\n"
+                                    "usemtl u\nf 1/1 2/2 3/3\n")
+    (tmp_path / "u.obj").write_text("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"
+                                    "usemtl u\nf 1 2 3\n")
+    mesh = load_obj(tmp_path / "u.obj")
+    u = mesh.materials[0]
+    assert (u.kd, u.ks, u.ka, u.ns) == ((0.5, 0.25, 1.0), (0.1, 0.2, 0.3), (0.3, 0.2, 0.1),
+                                        10000.0)
+    assert any("Ns 20000" in w and "clamped" in w for w in mesh.warnings)
+    (tmp_path / "v.obj").write_text("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"
+                                    "usemtl v\nf 1 2 3\n")
+    assert [m.ns for m in load_obj(tmp_path / "v.obj").materials if m.name == "v"] == [0.0]
+    scene = Scene(Image(8, 8), Camera(), Light(), RenderSettings(),
+                  (SceneObject(mesh=tmp_path / "t.obj"), SceneObject(mesh=tmp_path / "u.obj"),
+                   SceneObject(mesh=tmp_path / "u.obj", color=(255, 128, 0))))
+    t_obj, u_obj, u_red = prepare_scene(scene).objects
+    # t: float32 of exact decimals (1e-7 relative)
+    np.testing.assert_allclose(t_obj.color, [1.0, 1.0, 1.0], rtol=1e-7)
+    assert t_obj.texture is not None and t_obj.texture[0, 0].tolist() == [10, 20, 30]
+    np.testing.assert_allclose(t_obj.ambient_color, [1.0, 1.0, 1.0], rtol=1e-7)
+    assert t_obj.shininess == 32.0
+    np.testing.assert_allclose(t_obj.specular, [1.0, 1.0, 1.0], rtol=1e-7)
+    assert t_obj.specular_map is not None and t_obj.specular_map[0, 0].tolist() == [200, 150,
+                                                                                    100]
+    # u: untextured, so the color is color / 255 times Kd
+    np.testing.assert_allclose(u_obj.color, [0.5, 0.25, 1.0], rtol=1e-7)
+    np.testing.assert_allclose(u_red.color, [0.5, 0.25 * 128 / 255, 0.0], rtol=1e-6)
+    np.testing.assert_allclose(u_obj.specular, [0.1, 0.2, 0.3], rtol=1e-6)
+    np.testing.assert_allclose(u_obj.ambient_color, [0.3, 0.2, 0.1], rtol=1e-6)
+    assert u_obj.shininess == 10000.0 and u_obj.specular_map is None
