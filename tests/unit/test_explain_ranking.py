@@ -130,3 +130,16 @@ def test_match_bound_is_half_a_percent(scene, bad, verdict):
     ex = explain(student, scene, renderer=Pictures({0: correct}, 255 - correct))
     assert ex.best.bits == 0 and ex.best.bad_fraction == bad / 400
     assert ex.verdict == verdict
+
+
+def test_same_picture_lists_the_other_variants_of_the_best_picture(scene):
+    """A single mistake and a pair both draw the student's picture exactly (every other
+    variant draws another one): the single is ``best`` (fewer mistakes), ``same_picture``
+    is the pair alone (not the best itself, and none of the other picture's variants)."""
+    student = base_image()
+    single, pair = BIT["no-final-flip"], BIT["transposed"] | BIT["no-zbuffer"]
+    ex = explain(student, scene, renderer=Pictures({single: student.copy(),
+                                                    pair: student.copy()}, 255 - student))
+    assert ex.best.bits == single and ex.best.bad_fraction == 0.0
+    assert [e.bits for e in ex.same_picture] == [pair]
+    assert ex.verdict == "mistake"
