@@ -204,7 +204,16 @@ SIX_LIGHTS = LightScene(
      LightSpec(False, _unit((0.75, -0.6, 0.2)), (255, 160, 60), 0.35, shadows=True),
      LightSpec(False, _unit((-0.7, -0.65, -0.1)), (120, 200, 255), 0.45, shadows=True)),
     sphere_shading="phong", floor_shading="phong", model="blinn")
-EXAMPLES = (SHADOWS_NOT_FIRST, FIVE_LIGHTS, GOURAUD_SHADOWS, SIX_LIGHTS)
+# A shiny Gouraud floor in the shadow of the sphere: the shadowing light (light 1, map 0)
+# travels toward the camera and mirrors into it off the floor's middle vertex, so the
+# floor's interpolated highlight is strong where the sphere's shadow falls; a Gouraud
+# highlight left unshadowed (or shadowed by light 0's factor) shows there.
+GOURAUD_FLOOR = LightScene(
+    (LightSpec(False, _unit((0.2, -1.0, -0.3)), (255, 255, 255), 0.3),
+     LightSpec(False, _unit((0.0, -0.6, 0.8)), (255, 230, 200), 0.7, shadows=True)),
+    sphere_shading="gouraud", floor_shading="gouraud", model="phong",
+    floor_ks=(0.9, 0.9, 0.9), shininess=16.0, ambient=0.05)
+EXAMPLES = (SHADOWS_NOT_FIRST, FIVE_LIGHTS, GOURAUD_SHADOWS, SIX_LIGHTS, GOURAUD_FLOOR)
 
 
 # -------------------------------------------------------------------------- the reference

@@ -8,6 +8,7 @@ from hypothesis import HealthCheck, example, given, settings
 from rasterlab.prepare import prepare_scene
 from tests.light_reference import (
     FIVE_LIGHTS,
+    GOURAUD_FLOOR,
     GOURAUD_SHADOWS,
     SHADOWS_NOT_FIRST,
     SIX_LIGHTS,
@@ -27,6 +28,7 @@ SETTINGS = settings(max_examples=12, deadline=None, derandomize=True, database=N
 @example(ls=FIVE_LIGHTS)
 @example(ls=GOURAUD_SHADOWS)
 @example(ls=SIX_LIGHTS)
+@example(ls=GOURAUD_FLOOR)
 def test_gpu_matches_the_light_reference(renderer, ls):
     f = renderer.draw(prepare_scene(ls.scene()))
     check_against_reference(f.color, f.coverage, reference(ls), "gpu-light-reference")

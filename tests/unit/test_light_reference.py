@@ -11,6 +11,7 @@ from cpu_raster.render import render
 from tests.light_reference import (
     EXAMPLES,
     FIVE_LIGHTS,
+    GOURAUD_FLOOR,
     GOURAUD_SHADOWS,
     SHADOWS_NOT_FIRST,
     SIX_LIGHTS,
@@ -29,6 +30,7 @@ SETTINGS = settings(max_examples=20, deadline=None, derandomize=True, database=N
 @example(FIVE_LIGHTS)
 @example(GOURAUD_SHADOWS)
 @example(SIX_LIGHTS)
+@example(GOURAUD_FLOOR)
 def test_cpu_matches_the_light_reference(ls):
     f = render(ls.scene())
     check_against_reference(f.color, f.coverage, reference(ls), "cpu-light-reference")
@@ -37,8 +39,8 @@ def test_cpu_matches_the_light_reference(ls):
 def test_the_directed_examples_exercise_what_they_aim_at():
     """The directed examples have what they are there for: shadowing lights that are not
     first, five lights and more, highlights, and a shadow in the picture; six lights whose
-    fifth and sixth cast shadows apart."""
-    assert len(EXAMPLES) == 4
+    fifth and sixth cast shadows apart; a shiny Gouraud floor in a shadow."""
+    assert len(EXAMPLES) == 5
     assert [k.shadows for k in SHADOWS_NOT_FIRST.lights] == [False, False, True, True]
     assert len(FIVE_LIGHTS.lights) == 5
     ref = reference(SHADOWS_NOT_FIRST)
@@ -51,3 +53,6 @@ def test_the_directed_examples_exercise_what_they_aim_at():
     lit_floor = (ref.obj == 1)
     s4, s5 = ref.shadow[..., 4] == 0, ref.shadow[..., 5] == 0
     assert (lit_floor & s4 & ~s5).sum() > 100 and (lit_floor & s5 & ~s4).sum() > 100
+    ref = reference(GOURAUD_FLOOR)
+    assert GOURAUD_FLOOR.floor_shading == "gouraud" and GOURAUD_FLOOR.lights[1].shadows
+    assert ((ref.obj == 1) & (ref.shadow[..., 1] == 0)).sum() > 300
