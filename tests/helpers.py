@@ -262,3 +262,21 @@ def quad_over_floor_scene() -> Scene:
     return Scene(Image(160, 120, (0, 0, 0)), cam, Light((0.0, -1.0, 0.0), 0.25),
                  RenderSettings(shadow_map_size=256), (quad, floor),
                  lights=(LightSource(direction=(0.0, -1.0, 0.0), shadows=True),))
+
+
+# The MTL's Ka on the ambient term (docs/contract.md §8: b · ambient, times the object's
+# ambient color, the MTL's Ka, else 1): a quad filling the picture, facing the camera, its
+# light travelling away from the camera (no diffuse term, no highlight), ambient 0.5,
+# color (200, 100, 50), Kd 1, Ka (0.2, 0.4, 0.6). Every pixel is then
+# floor(255 · (200, 100, 50) / 255 · 0.5 · (0.2, 0.4, 0.6) + 1/2) = (20, 20, 15);
+# without Ka it would be (100, 50, 25).
+KA_QUAD_PIXEL = (20, 20, 15)
+
+
+def ka_quad_scene(folder: Path) -> Scene:
+    (folder / "ka.mtl").write_text("newmtl a\nKd 1 1 1\nKa 0.2 0.4 0.6\n")
+    (folder / "ka.obj").write_text("mtllib ka.mtl\nv -2 -2 0\nv 2 -2 0\nv 2 2 0\nv -2 2 0\n"
+                                   "usemtl a\nf 1 2 3 4\n")
+    return Scene(Image(8, 8, (0, 0, 0)), Camera(eye=(0.0, 0.0, 3.0), near=1.0, far=5.0),
+                 Light((0.0, 0.0, 1.0), 0.5), RenderSettings(),
+                 (SceneObject(mesh=folder / "ka.obj", shading="flat", color=(200, 100, 50)),))

@@ -14,7 +14,16 @@ from cpu_raster.render import draw as cpu_draw
 from rasterlab.prepare import prepare_scene
 from rasterlab.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
 from rasterlab.shapes import grid_plane, uv_sphere
-from tests.helpers import FAILURE_DIR, exact_camera, make_scene, px, quad_mesh, unlit
+from tests.helpers import (
+    FAILURE_DIR,
+    KA_QUAD_PIXEL,
+    exact_camera,
+    ka_quad_scene,
+    make_scene,
+    px,
+    quad_mesh,
+    unlit,
+)
 
 from .conftest import assert_no_gl_error
 
@@ -260,3 +269,11 @@ def test_two_renderers_each_draw_in_their_own_context(gpu_available):
             other = second.draw(prep)
     assert np.array_equal(again.color, expected.color)
     assert np.array_equal(other.color, expected.color)
+
+
+def test_the_mtl_ka_scales_the_ambient_term(renderer, tmp_path):
+    """The GPU draws b · ambient · Ka (tests/helpers.ka_quad_scene: every pixel by hand)."""
+    frame = renderer.draw(prepare_scene(ka_quad_scene(tmp_path)))
+    assert np.asarray(frame.coverage).all()
+    color = np.asarray(frame.color).reshape(-1, 3)
+    assert (color == KA_QUAD_PIXEL).all(), np.unique(color, axis=0)

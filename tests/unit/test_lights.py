@@ -25,6 +25,7 @@ from rasterlab.scene import (
     apply_overrides,
     load_scene,
 )
+from tests.helpers import KA_QUAD_PIXEL, ka_quad_scene
 from tests.light_reference import (
     LightScene,
     LightSpec,
@@ -328,3 +329,11 @@ def test_mtl_values_unset_defaults_and_channel_order(tmp_path):
     np.testing.assert_allclose(u_obj.specular, [0.1, 0.2, 0.3], rtol=1e-6)
     np.testing.assert_allclose(u_obj.ambient_color, [0.3, 0.2, 0.1], rtol=1e-6)
     assert u_obj.shininess == 10000.0 and u_obj.specular_map is None
+
+
+def test_the_mtl_ka_scales_the_ambient_term(tmp_path):
+    """The CPU draws b · ambient · Ka (tests/helpers.ka_quad_scene: every pixel by hand)."""
+    f = render(ka_quad_scene(tmp_path))
+    assert f.coverage.all()
+    assert (f.color.reshape(-1, 3) == KA_QUAD_PIXEL).all(), np.unique(f.color.reshape(-1, 3),
+                                                                    axis=0)
