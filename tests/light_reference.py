@@ -213,7 +213,12 @@ GOURAUD_FLOOR = LightScene(
      LightSpec(False, _unit((0.0, -0.6, 0.8)), (255, 230, 200), 0.7, shadows=True)),
     sphere_shading="gouraud", floor_shading="gouraud", model="phong",
     floor_ks=(0.9, 0.9, 0.9), shininess=16.0, ambient=0.05)
-EXAMPLES = (SHADOWS_NOT_FIRST, FIVE_LIGHTS, GOURAUD_SHADOWS, SIX_LIGHTS, GOURAUD_FLOOR)
+# ks without red on both objects (Phong sphere, Gouraud floor): a backend that decides
+# "no highlights" from ks's red channel alone loses every green and blue highlight.
+KS_WITHOUT_RED = dataclasses.replace(SHADOWS_NOT_FIRST, sphere_ks=(0.0, 0.9, 0.7),
+                                     floor_ks=(0.0, 0.6, 0.8), floor_shading="gouraud")
+EXAMPLES = (SHADOWS_NOT_FIRST, FIVE_LIGHTS, GOURAUD_SHADOWS, SIX_LIGHTS, GOURAUD_FLOOR,
+            KS_WITHOUT_RED)
 
 
 # -------------------------------------------------------------------------- the reference

@@ -10,6 +10,7 @@ from tests.light_reference import (
     FIVE_LIGHTS,
     GOURAUD_FLOOR,
     GOURAUD_SHADOWS,
+    KS_WITHOUT_RED,
     SHADOWS_NOT_FIRST,
     SIX_LIGHTS,
     check_against_reference,
@@ -29,6 +30,7 @@ SETTINGS = settings(max_examples=12, deadline=None, derandomize=True, database=N
 @example(ls=GOURAUD_SHADOWS)
 @example(ls=SIX_LIGHTS)
 @example(ls=GOURAUD_FLOOR)
+@example(ls=KS_WITHOUT_RED)
 def test_gpu_matches_the_light_reference(renderer, ls):
     f = renderer.draw(prepare_scene(ls.scene()))
     check_against_reference(f.color, f.coverage, reference(ls), "gpu-light-reference")

@@ -13,6 +13,7 @@ from tests.light_reference import (
     FIVE_LIGHTS,
     GOURAUD_FLOOR,
     GOURAUD_SHADOWS,
+    KS_WITHOUT_RED,
     SHADOWS_NOT_FIRST,
     SIX_LIGHTS,
     check_against_reference,
@@ -31,6 +32,7 @@ SETTINGS = settings(max_examples=20, deadline=None, derandomize=True, database=N
 @example(GOURAUD_SHADOWS)
 @example(SIX_LIGHTS)
 @example(GOURAUD_FLOOR)
+@example(KS_WITHOUT_RED)
 def test_cpu_matches_the_light_reference(ls):
     f = render(ls.scene())
     check_against_reference(f.color, f.coverage, reference(ls), "cpu-light-reference")
@@ -39,8 +41,8 @@ def test_cpu_matches_the_light_reference(ls):
 def test_the_directed_examples_exercise_what_they_aim_at():
     """The directed examples have what they are there for: shadowing lights that are not
     first, five lights and more, highlights, and a shadow in the picture; six lights whose
-    fifth and sixth cast shadows apart; a shiny Gouraud floor in a shadow."""
-    assert len(EXAMPLES) == 5
+    fifth and sixth cast shadows apart; a shiny Gouraud floor in a shadow; ks without red."""
+    assert len(EXAMPLES) == 6
     assert [k.shadows for k in SHADOWS_NOT_FIRST.lights] == [False, False, True, True]
     assert len(FIVE_LIGHTS.lights) == 5
     ref = reference(SHADOWS_NOT_FIRST)
@@ -56,3 +58,4 @@ def test_the_directed_examples_exercise_what_they_aim_at():
     ref = reference(GOURAUD_FLOOR)
     assert GOURAUD_FLOOR.floor_shading == "gouraud" and GOURAUD_FLOOR.lights[1].shadows
     assert ((ref.obj == 1) & (ref.shadow[..., 1] == 0)).sum() > 300
+    assert KS_WITHOUT_RED.sphere_ks[0] == KS_WITHOUT_RED.floor_ks[0] == 0.0
