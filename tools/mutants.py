@@ -62,6 +62,7 @@ SCENE = "tests/unit/test_scene.py"
 TRANSFORM = "tests/unit/test_transform.py"
 LIGHT_REF = "tests/unit/test_light_reference.py"
 LIGHT_REF_GPU = "tests/gpu/test_light_reference_gpu.py"
+MTL_VALUES = "tests/unit/test_lights.py::test_mtl_values_unset_defaults_and_channel_order"
 EXPLAIN_RANKING = "tests/unit/test_explain_ranking.py"
 SHADOW_FIT = "tests/unit/test_shadows.py::test_fit_is_the_box_of_the_corners_not_their_mean"
 SHADOW_FIT_RADIUS = "tests/unit/test_shadows.py::test_fit_radius_is_the_half_diagonal_of_the_box"
@@ -541,7 +542,7 @@ MUTANTS: list[Mutant] = [
     Mutant("I-mtl-kd-times-texture", "rasterlab/prepare.py",
            "if texture is None and main is not None:  # untextured",
            "if main is not None:  # untextured",
-           (EXACT, OBJ, "tests/unit/test_prepare_arrays.py"),
+           (MTL_VALUES, EXACT, OBJ, "tests/unit/test_prepare_arrays.py"),
            "Kd multiplies a textured object's texture too"),
     # ............................................................ rasterlab/obj.py: MTL
     Mutant("I-mtl-ns-unclamped", "rasterlab/obj.py",
