@@ -217,8 +217,15 @@ GOURAUD_FLOOR = LightScene(
 # "no highlights" from ks's red channel alone loses every green and blue highlight.
 KS_WITHOUT_RED = dataclasses.replace(SHADOWS_NOT_FIRST, sphere_ks=(0.0, 0.9, 0.7),
                                      floor_ks=(0.0, 0.6, 0.8), floor_shading="gouraud")
+# Eight lights (the most, docs/contract.md §8), the last the brightest: a loop that stops
+# one light short loses most of the picture's light.
+EIGHT_LIGHTS = LightScene(
+    tuple(LightSpec(False, _unit((0.3 * k - 1.0, -1.0, 0.2 * k - 0.7)), (90, 90, 90), 0.15)
+          for k in range(7))
+    + (LightSpec(True, (-1.5, 3.0, 2.5), (255, 200, 120), 0.9, (1.0, 0.05, 0.02)),),
+    sphere_shading="phong", floor_shading="flat", model="blinn")
 EXAMPLES = (SHADOWS_NOT_FIRST, FIVE_LIGHTS, GOURAUD_SHADOWS, SIX_LIGHTS, GOURAUD_FLOOR,
-            KS_WITHOUT_RED)
+            KS_WITHOUT_RED, EIGHT_LIGHTS)
 
 
 # -------------------------------------------------------------------------- the reference

@@ -7,6 +7,7 @@ from hypothesis import HealthCheck, example, given, settings
 
 from rasterlab.prepare import prepare_scene
 from tests.light_reference import (
+    EIGHT_LIGHTS,
     FIVE_LIGHTS,
     GOURAUD_FLOOR,
     GOURAUD_SHADOWS,
@@ -31,6 +32,7 @@ SETTINGS = settings(max_examples=12, deadline=None, derandomize=True, database=N
 @example(ls=SIX_LIGHTS)
 @example(ls=GOURAUD_FLOOR)
 @example(ls=KS_WITHOUT_RED)
+@example(ls=EIGHT_LIGHTS)
 def test_gpu_matches_the_light_reference(renderer, ls):
     f = renderer.draw(prepare_scene(ls.scene()))
     check_against_reference(f.color, f.coverage, reference(ls), "gpu-light-reference")

@@ -9,6 +9,7 @@ from hypothesis import HealthCheck, example, given, settings
 
 from cpu_raster.render import render
 from tests.light_reference import (
+    EIGHT_LIGHTS,
     EXAMPLES,
     FIVE_LIGHTS,
     GOURAUD_FLOOR,
@@ -33,6 +34,7 @@ SETTINGS = settings(max_examples=20, deadline=None, derandomize=True, database=N
 @example(SIX_LIGHTS)
 @example(GOURAUD_FLOOR)
 @example(KS_WITHOUT_RED)
+@example(EIGHT_LIGHTS)
 def test_cpu_matches_the_light_reference(ls):
     f = render(ls.scene())
     check_against_reference(f.color, f.coverage, reference(ls), "cpu-light-reference")
@@ -41,8 +43,9 @@ def test_cpu_matches_the_light_reference(ls):
 def test_the_directed_examples_exercise_what_they_aim_at():
     """The directed examples have what they are there for: shadowing lights that are not
     first, five lights and more, highlights, and a shadow in the picture; six lights whose
-    fifth and sixth cast shadows apart; a shiny Gouraud floor in a shadow; ks without red."""
-    assert len(EXAMPLES) == 6
+    fifth and sixth cast shadows apart; a shiny Gouraud floor in a shadow; ks without red;
+    eight lights."""
+    assert len(EXAMPLES) == 7
     assert [k.shadows for k in SHADOWS_NOT_FIRST.lights] == [False, False, True, True]
     assert len(FIVE_LIGHTS.lights) == 5
     ref = reference(SHADOWS_NOT_FIRST)
@@ -59,3 +62,4 @@ def test_the_directed_examples_exercise_what_they_aim_at():
     assert GOURAUD_FLOOR.floor_shading == "gouraud" and GOURAUD_FLOOR.lights[1].shadows
     assert ((ref.obj == 1) & (ref.shadow[..., 1] == 0)).sum() > 300
     assert KS_WITHOUT_RED.sphere_ks[0] == KS_WITHOUT_RED.floor_ks[0] == 0.0
+    assert len(EIGHT_LIGHTS.lights) == 8
