@@ -13,7 +13,7 @@ from cpu_raster.render import render
 from rasterlab import shapes
 from rasterlab.errors import RasterlabError
 from rasterlab.obj import load_obj
-from rasterlab.prepare import LIGHT_RADIANCE, prepare_scene
+from rasterlab.prepare import LIGHT_DIRECTION, LIGHT_RADIANCE, prepare_scene
 from rasterlab.scene import (
     Camera,
     Image,
@@ -337,3 +337,24 @@ def test_the_mtl_ka_scales_the_ambient_term(tmp_path):
     assert f.coverage.all()
     assert (f.color.reshape(-1, 3) == KA_QUAD_PIXEL).all(), np.unique(f.color.reshape(-1, 3),
                                                                     axis=0)
+
+
+def test_a_directional_light_without_direction_travels_along_the_view():
+    """docs/contract.md §3: without a direction a directional light is the headlight, the
+    camera's viewing direction (eye -> target): for the eye at (1, 2, 3) looking at the
+    origin, l = -(1, 2, 3) / sqrt(14), both for ``[light]`` and for a ``[[light]]``. A
+    sphere lit by it is lit where it faces the camera: the center pixel's normal points
+    at the eye, -n·l = 1 there (to the sphere's tessellation: cos of a few degrees), so
+    the pixel is nearly the object's color (ambient 0)."""
+    cam = Camera(eye=(1.0, 2.0, 3.0), target=(0.0, 0.0, 0.0), fov=30.0, near=1.0, far=8.0)
+    sphere = SceneObject(mesh=shapes.uv_sphere(24, 48), shading="phong", color=(200, 160, 120))
+    want = -np.array([1.0, 2.0, 3.0]) / math.sqrt(14.0)
+    for lights in ((), (LightSource(color=(255, 255, 255)),
+                        LightSource(direction=(0.0, -1.0, 0.0)))):
+        scene = Scene(Image(33, 33, (0, 0, 0)), cam, Light(None, 0.0), RenderSettings(),
+                      (sphere,), lights=lights)
+        rows = prepare_scene(scene).lights
+        np.testing.assert_allclose(rows[0, LIGHT_DIRECTION], want, rtol=0, atol=1e-12)
+    one = dataclasses.replace(scene, lights=())
+    center = render(one).color[16, 16].astype(int)
+    assert (center >= np.array([200, 160, 120]) * 0.98).all(), center
