@@ -63,6 +63,7 @@ TRANSFORM = "tests/unit/test_transform.py"
 LIGHT_REF = "tests/unit/test_light_reference.py"
 LIGHT_REF_GPU = "tests/gpu/test_light_reference_gpu.py"
 MTL_VALUES = "tests/unit/test_lights.py::test_mtl_values_unset_defaults_and_channel_order"
+COURSE_DEFAULTS = "tests/unit/test_course_scene.py::test_course_default_light_and_corner_uvs"
 EXPLAIN_RANKING = "tests/unit/test_explain_ranking.py"
 SHADOW_FIT = "tests/unit/test_shadows.py::test_fit_is_the_box_of_the_corners_not_their_mean"
 SHADOW_FIT_RADIUS = "tests/unit/test_shadows.py::test_fit_radius_is_the_half_diagonal_of_the_box"
@@ -564,11 +565,11 @@ MUTANTS: list[Mutant] = [
            "course averaged normals point inward (the cross product's operands swapped)"),
     Mutant("I-course-default-light", "rasterlab/course.py",
            "else (0.0, 0.0, 1.0)", "else (0.0, 0.0, -1.0)",
-           (COURSE_REF, "tests/unit/test_course_scene.py"),
+           (COURSE_DEFAULTS, COURSE_REF, "tests/unit/test_course_scene.py"),
            "the labs' default light l = [0, 0, 1] reversed"),
     Mutant("I-course-missing-uv-index-zero", "rasterlab/course.py",
            "uv[np.asarray(mesh.face_uv) < 0] = 0.0", "uv[np.asarray(mesh.face_uv) <= 0] = 0.0",
-           (COURSE_REF, "tests/unit/test_course_scene.py"),
+           (COURSE_DEFAULTS, COURSE_REF, "tests/unit/test_course_scene.py"),
            "the corners that use vt 1 get uv (0, 0) too"),
     Mutant("I-course-one-based-no-wrap", "rasterlab/course.py",
            "return (index + 1) % count", "return np.minimum(index + 1, count - 1)",
@@ -704,7 +705,7 @@ MUTANTS: list[Mutant] = [
            (EXPLAIN, COURSE_REF), "flat-instead-of-gouraud leaves Phong objects smooth"),
     Mutant("I-course-distance-bad-ge", "cpu_raster/course.py",
            "if dmax > max_diff:", "if dmax >= max_diff:",
-           (EXPLAIN,),
+           (EXPLAIN_RANKING,),
            "explain's bad pixels include those off by exactly MAX_DIFF (compare's are >)"),
     # ............................................................ shaders / gpu_ref
     Mutant("I-glsl-shadow-vis-map-index", "shaders/mesh.frag",

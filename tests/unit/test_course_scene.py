@@ -144,3 +144,24 @@ def test_degenerate_triangle_under_course(tmp_path):
     inside = (l0 >= 0) & (l1 >= 0) & (1.0 - l0 - l1 >= 0)
     assert 5100 < int(inside.sum()) <= 5151
     assert int(with_degenerate.coverage.sum()) == int(inside.sum())
+
+
+def test_course_default_light_and_corner_uvs(tmp_path):
+    """Under the course conventions (docs/contract.md §7), by hand: without a [light]
+    direction the labs' l = [0, 0, 1] (camera space, as given); each corner's uv is its
+    own vt, the first vt of the file included (vt 1 is uv index 0), and (0, 0) for a
+    corner without vt."""
+    from rasterlab.course import prepare_course
+
+    (tmp_path / "m.obj").write_text("v 0 0 1\nv 1 0 1\nv 0 1 1\nv 1 1 1\n"
+                                    "vt 0.25 0.75\nvt 0.5 0.125\n"
+                                    "f 1/1 2/2 3/1\nf 2 4 3\n")
+    path = tmp_path / "s.toml"
+    path.write_text("[image]\nwidth = 8\nheight = 8\n"
+                    "[camera]\nfx = 4.0\nfy = 4.0\ncx = 4.0\ncy = 4.0\n"
+                    '[render]\nconventions = "course"\n[[object]]\nmesh = "m.obj"\n',
+                    encoding="utf-8")
+    prep = prepare_course(load_scene(path))
+    assert np.asarray(prep.light).tolist() == [0.0, 0.0, 1.0]
+    assert prep.uvs.tolist() == [[[0.25, 0.75], [0.5, 0.125], [0.25, 0.75]],
+                                 [[0.0, 0.0], [0.0, 0.0], [0.0, 0.0]]]
