@@ -175,8 +175,9 @@ def light_scenes(draw) -> LightScene:
 
 
 # Directed examples (hypothesis @example), each aimed at a bug random scenes might meet
-# rarely: the shadowing lights not first, one of them grazing the floor; and five lights
-# or more of clearly different colors and directions under flat and Phong shading.
+# rarely: the shadowing lights not first, one of them grazing the floor; five lights or
+# more of clearly different colors and directions under flat and Phong shading; six and
+# eight lights, a shiny Gouraud floor in a shadow, ks without red (each says why below).
 SHADOWS_NOT_FIRST = LightScene(
     (LightSpec(False, _unit((0.0, -1.0, 0.05)), (255, 255, 255), 0.45),
      LightSpec(True, (2.0, 2.5, 2.0), (60, 120, 255), 0.5, (1.0, 0.1, 0.02)),
