@@ -177,8 +177,9 @@ def light_scenes(draw) -> LightScene:
 
 
 # Directed examples (hypothesis @example), each aimed at a bug random scenes might meet
-# rarely: the shadowing lights not first, one of them grazing the floor; and five lights
-# or more of clearly different colors and directions under flat and Phong shading.
+# rarely: the shadowing lights not first, one of them grazing the floor; five lights or
+# more of clearly different colors and directions under flat and Phong shading; six and
+# eight lights, a shiny Gouraud floor in a shadow, ks without red (each says why below).
 SHADOWS_NOT_FIRST = LightScene(
     (LightSpec(False, _unit((0.0, -1.0, 0.05)), (255, 255, 255), 0.45),
      LightSpec(True, (2.0, 2.5, 2.0), (60, 120, 255), 0.5, (1.0, 0.1, 0.02)),
@@ -194,7 +195,40 @@ FIVE_LIGHTS = LightScene(
     sphere_shading="flat", floor_shading="phong", model="phong")
 GOURAUD_SHADOWS = dataclasses.replace(SHADOWS_NOT_FIRST, sphere_shading="gouraud",
                                       floor_shading="flat", model="phong")
-EXAMPLES = (SHADOWS_NOT_FIRST, FIVE_LIGHTS, GOURAUD_SHADOWS)
+# Six lights, three of them shadowing (lights 1, 4 and 5: maps 0, 1 and 2), the fifth and
+# sixth from clearly different sides, so that their shadows on the floor lie apart: a
+# light that takes another's shadow factor or map (the sixth the fifth's, light k map k)
+# darkens floor the other light reaches.
+SIX_LIGHTS = LightScene(
+    (LightSpec(False, _unit((0.3, -1.0, -0.4)), (255, 60, 60), 0.2),
+     LightSpec(False, _unit((-0.2, -1.0, 0.3)), (60, 255, 60), 0.25, shadows=True),
+     LightSpec(True, (2.0, 2.5, 2.0), (60, 60, 255), 0.4, (1.0, 0.1, 0.02)),
+     LightSpec(False, _unit((0.2, -0.7, -0.9)), (255, 255, 40), 0.2),
+     LightSpec(False, _unit((0.75, -0.6, 0.2)), (255, 160, 60), 0.35, shadows=True),
+     LightSpec(False, _unit((-0.7, -0.65, -0.1)), (120, 200, 255), 0.45, shadows=True)),
+    sphere_shading="phong", floor_shading="phong", model="blinn")
+# A shiny Gouraud floor in the shadow of the sphere: the shadowing light (light 1, map 0)
+# travels toward the camera and mirrors into it off the floor's middle vertex, so the
+# floor's interpolated highlight is strong where the sphere's shadow falls; a Gouraud
+# highlight left unshadowed (or shadowed by light 0's factor) shows there.
+GOURAUD_FLOOR = LightScene(
+    (LightSpec(False, _unit((0.2, -1.0, -0.3)), (255, 255, 255), 0.3),
+     LightSpec(False, _unit((0.0, -0.6, 0.8)), (255, 230, 200), 0.7, shadows=True)),
+    sphere_shading="gouraud", floor_shading="gouraud", model="phong",
+    floor_ks=(0.9, 0.9, 0.9), shininess=16.0, ambient=0.05)
+# ks without red on both objects (Phong sphere, Gouraud floor): a backend that decides
+# "no highlights" from ks's red channel alone loses every green and blue highlight.
+KS_WITHOUT_RED = dataclasses.replace(SHADOWS_NOT_FIRST, sphere_ks=(0.0, 0.9, 0.7),
+                                     floor_ks=(0.0, 0.6, 0.8), floor_shading="gouraud")
+# Eight lights (the most, docs/contract.md §8), the last the brightest: a loop that stops
+# one light short loses most of the picture's light.
+EIGHT_LIGHTS = LightScene(
+    tuple(LightSpec(False, _unit((0.3 * k - 1.0, -1.0, 0.2 * k - 0.7)), (90, 90, 90), 0.15)
+          for k in range(7))
+    + (LightSpec(True, (-1.5, 3.0, 2.5), (255, 200, 120), 0.9, (1.0, 0.05, 0.02)),),
+    sphere_shading="phong", floor_shading="flat", model="blinn")
+EXAMPLES = (SHADOWS_NOT_FIRST, FIVE_LIGHTS, GOURAUD_SHADOWS, SIX_LIGHTS, GOURAUD_FLOOR,
+            KS_WITHOUT_RED, EIGHT_LIGHTS)
 
 
 # -------------------------------------------------------------------------- the reference

@@ -13,7 +13,7 @@ from cpu_raster.render import render
 from rasterlab import shapes
 from rasterlab.errors import RasterlabError
 from rasterlab.obj import load_obj
-from rasterlab.prepare import LIGHT_RADIANCE, prepare_scene
+from rasterlab.prepare import LIGHT_DIRECTION, LIGHT_RADIANCE, prepare_scene
 from rasterlab.scene import (
     Camera,
     Image,
@@ -24,6 +24,7 @@ from rasterlab.scene import (
     apply_overrides,
     load_scene,
 )
+from tests.helpers import KA_QUAD_PIXEL, ka_quad_scene
 from tests.light_reference import (
     LightScene,
     LightSpec,
@@ -286,3 +287,84 @@ def test_a_scene_has_one_to_eight_lights_and_their_ambient_adds_up():
         Scene(lights=(Light(),) * 9)
     with pytest.raises(RasterlabError, match="tuple of Light"):
         Scene(lights=Light())
+
+
+def test_mtl_values_unset_defaults_and_channel_order(tmp_path):
+    """The MTL's part of an object's material (docs/contract.md §3 and §8, the prepared
+    values both backends draw with), each number written down by hand:
+
+    - material ``t`` (on 3 of 4 faces, so the object's): ``Kd 0.5 0.25 1`` with a map_Kd
+      texture (the texture alone is the base: color 255 / 255 = 1, Kd not multiplied in),
+      ``Ka 0 0 0`` (what exporters write for "no ambient color": counts as unset, Ka = 1),
+      no Ks, no Ns (shininess 32), and a map_Ks (a specular map alone: ks = 1 per channel,
+      the map being ks per texel) whose texel is another color than map_Kd's;
+    - material ``u``: ``Kd 0.5 0.25 1`` and ``Ks 0.1 0.2 0.3``, ``Ka 0.3 0.2 0.1`` read in
+      r g b order, ``Ns 20000`` clamped to 10000 (``Ns -3`` to 0) with a warning."""
+    from PIL import Image as PILImage
+
+    PILImage.new("RGB", (2, 2), (10, 20, 30)).save(tmp_path / "kd.png")
+    PILImage.new("RGB", (2, 2), (200, 150, 100)).save(tmp_path / "ks.png")
+    (tmp_path / "m.mtl").write_text(
+        "newmtl t\nKd 0.5 0.25 1\nKa 0 0 0\nmap_Kd kd.png\nmap_Ks ks.png\n"
+        "newmtl u\nKd 0.5 0.25 1\nKs 0.1 0.2 0.3\nKa 0.3 0.2 0.1\nNs 20000\n"
+        "newmtl v\nNs -3\n")
+    quad = "vt 0 0\nvt 1 0\nvt 0 1\n"
+    (tmp_path / "t.obj").write_text("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n" + quad
+                                    + "usemtl t\nf 1/1 2/2 3/3\nf 1/1 2/2 3/3\nf 1/1 2/2 3/3\n"
+                                    "usemtl u\nf 1/1 2/2 3/3\n")
+    (tmp_path / "u.obj").write_text("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"
+                                    "usemtl u\nf 1 2 3\n")
+    mesh = load_obj(tmp_path / "u.obj")
+    u = mesh.materials[0]
+    assert (u.kd, u.ks, u.ka, u.ns) == ((0.5, 0.25, 1.0), (0.1, 0.2, 0.3), (0.3, 0.2, 0.1),
+                                        10000.0)
+    assert any("Ns 20000" in w and "clamped" in w for w in mesh.warnings)
+    (tmp_path / "v.obj").write_text("mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"
+                                    "usemtl v\nf 1 2 3\n")
+    assert [m.ns for m in load_obj(tmp_path / "v.obj").materials if m.name == "v"] == [0.0]
+    scene = Scene(Image(8, 8), Camera(), (Light(),), RenderSettings(),
+                  (SceneObject(mesh=tmp_path / "t.obj"), SceneObject(mesh=tmp_path / "u.obj"),
+                   SceneObject(mesh=tmp_path / "u.obj", color=(255, 128, 0))))
+    t_obj, u_obj, u_red = prepare_scene(scene).objects
+    # t: float32 of exact decimals (1e-7 relative)
+    np.testing.assert_allclose(t_obj.color, [1.0, 1.0, 1.0], rtol=1e-7)
+    assert t_obj.texture is not None and t_obj.texture[0, 0].tolist() == [10, 20, 30]
+    np.testing.assert_allclose(t_obj.ambient_color, [1.0, 1.0, 1.0], rtol=1e-7)
+    assert t_obj.shininess == 32.0
+    np.testing.assert_allclose(t_obj.specular, [1.0, 1.0, 1.0], rtol=1e-7)
+    assert t_obj.specular_map is not None and t_obj.specular_map[0, 0].tolist() == [200, 150,
+                                                                                    100]
+    # u: untextured, so the color is color / 255 times Kd
+    np.testing.assert_allclose(u_obj.color, [0.5, 0.25, 1.0], rtol=1e-7)
+    np.testing.assert_allclose(u_red.color, [0.5, 0.25 * 128 / 255, 0.0], rtol=1e-6)
+    np.testing.assert_allclose(u_obj.specular, [0.1, 0.2, 0.3], rtol=1e-6)
+    np.testing.assert_allclose(u_obj.ambient_color, [0.3, 0.2, 0.1], rtol=1e-6)
+    assert u_obj.shininess == 10000.0 and u_obj.specular_map is None
+
+
+def test_the_mtl_ka_scales_the_ambient_term(tmp_path):
+    """The CPU draws b · ambient · Ka (tests/helpers.ka_quad_scene: every pixel by hand)."""
+    f = render(ka_quad_scene(tmp_path))
+    assert f.coverage.all()
+    assert (f.color.reshape(-1, 3) == KA_QUAD_PIXEL).all(), np.unique(f.color.reshape(-1, 3),
+                                                                    axis=0)
+
+
+def test_a_directional_light_without_direction_travels_along_the_view():
+    """docs/contract.md §3: without a direction a directional light is the headlight, the
+    camera's viewing direction (eye -> target): for the eye at (1, 2, 3) looking at the
+    origin, l = -(1, 2, 3) / sqrt(14), both for ``[light]`` and for a ``[[light]]``. A
+    sphere lit by it is lit where it faces the camera: the center pixel's normal points
+    at the eye, -n·l = 1 there (to the sphere's tessellation: cos of a few degrees), so
+    the pixel is nearly the object's color (ambient 0)."""
+    cam = Camera(eye=(1.0, 2.0, 3.0), target=(0.0, 0.0, 0.0), fov=30.0, near=1.0, far=8.0)
+    sphere = SceneObject(mesh=shapes.uv_sphere(24, 48), shading="phong", color=(200, 160, 120))
+    want = -np.array([1.0, 2.0, 3.0]) / math.sqrt(14.0)
+    for lights in ((Light(None, 0.0),), (Light(color=(255, 255, 255)),
+                                          Light(direction=(0.0, -1.0, 0.0)))):
+        scene = Scene(Image(33, 33, (0, 0, 0)), cam, lights, RenderSettings(), (sphere,))
+        rows = prepare_scene(scene).lights
+        np.testing.assert_allclose(rows[0, LIGHT_DIRECTION], want, rtol=0, atol=1e-12)
+    one = dataclasses.replace(scene, lights=(Light(None, 0.0),))
+    center = render(one).color[16, 16].astype(int)
+    assert (center >= np.array([200, 160, 120]) * 0.98).all(), center
