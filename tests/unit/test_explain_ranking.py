@@ -138,8 +138,12 @@ def test_same_picture_lists_the_other_variants_of_the_best_picture(scene):
     is the pair alone (not the best itself, and none of the other picture's variants)."""
     student = base_image()
     single, pair = BIT["no-final-flip"], BIT["transposed"] | BIT["no-zbuffer"]
-    ex = explain(student, scene, renderer=Pictures({single: student.copy(),
-                                                    pair: student.copy()}, 255 - student))
+    # the pair's two mistakes each draw a picture of their own (else they could not change
+    # this scene's picture: explain reports such names apart, never as the same picture)
+    ex = explain(student, scene, renderer=Pictures({
+        single: student.copy(), pair: student.copy(),
+        BIT["transposed"]: np.roll(student, 1, axis=0),
+        BIT["no-zbuffer"]: np.roll(student, 1, axis=1)}, 255 - student))
     assert ex.best.bits == single and ex.best.bad_fraction == 0.0
     assert [e.bits for e in ex.same_picture] == [pair]
     assert ex.verdict == "mistake"
