@@ -1,0 +1,63 @@
+"""The mutants' type and the test files they name (tools/mutants.py runs them)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+EXACT = "tests/unit/test_exact_references.py"
+SHADING = "tests/unit/test_shading_cpu.py"
+COVERAGE = "tests/unit/test_coverage.py"
+CLIPPING = "tests/unit/test_clipping.py"
+OBJ = "tests/unit/test_obj.py"
+CORPUS = "tests/unit/test_obj_corpus.py"
+COMPARE = "tests/unit/test_compare.py"
+TWINS = "tests/gpu/test_twins.py"
+GPU_EXACT = "tests/gpu/test_exact_gpu.py"
+GPU_RENDER = "tests/gpu/test_gpu_render.py"
+DEPTH_CHECK = "tests/unit/test_conformance_depth.py"
+COURSE_REF = "tests/unit/test_course_reference.py"
+COURSE_ROTATION = "tests/unit/test_course_scene.py::test_lab_rotation_matrices"
+COURSE_TWINS = "tests/gpu/test_course_twins.py"
+LIGHTS = "tests/unit/test_lights.py"
+COURSE_SCENE_DEGENERATE = "tests/unit/test_course_scene.py::test_degenerate_triangle_under_course"
+SHADOWS = "tests/unit/test_shadows.py"
+TWINS_LIGHTS = "tests/gpu/test_twins_lights.py"
+SHADOWS_GPU = "tests/gpu/test_shadows_gpu.py"
+CONFORMANCE = "tests/gpu/test_conformance.py"
+EXPLAIN = "tests/unit/test_explain.py"
+CACHE = "tests/unit/test_cache.py"
+SCENE = "tests/unit/test_scene.py"
+TRANSFORM = "tests/unit/test_transform.py"
+LIGHT_REF = "tests/unit/test_light_reference.py"
+LIGHT_REF_GPU = "tests/gpu/test_light_reference_gpu.py"
+MTL_VALUES = "tests/unit/test_lights.py::test_mtl_values_unset_defaults_and_channel_order"
+COURSE_DEFAULTS = "tests/unit/test_course_scene.py::test_course_default_light_and_corner_uvs"
+EXPLAIN_RANKING = "tests/unit/test_explain_ranking.py"
+SHADOW_FIT = "tests/unit/test_shadows.py::test_fit_is_the_box_of_the_corners_not_their_mean"
+SHADOW_FIT_RADIUS = "tests/unit/test_shadows.py::test_fit_radius_is_the_half_diagonal_of_the_box"
+COURSE_AVERAGE = "tests/unit/test_course_reference.py::" \
+    "test_gouraud_average_normals_are_the_unit_faces_normals_summed"
+
+
+def _mistake(name: str) -> tuple[str, ...]:
+    """The reference's test of one catalogue mistake (and its pairs)."""
+    return (COURSE_REF, "-k", f"mistake_variant and {name}")
+
+
+@dataclass(frozen=True)
+class Mutant:
+    name: str
+    file: str
+    original: str
+    mutated: str
+    tests: tuple[str, ...]  # pytest arguments: test files, or "-k", "expr"
+    reason: str
+
+    @property
+    def independent(self) -> bool:
+        """Written from the contract and the code without reading the tests (issue 17):
+        the names that start with "I-"; the others are curated with the tests."""
+        return self.name.startswith(INDEPENDENT_PREFIX)
+
+
+INDEPENDENT_PREFIX = "I-"
