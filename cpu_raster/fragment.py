@@ -255,7 +255,7 @@ def window_to_distance(z, a, b):
     return b / (2.0 * np.float64(z) - 1.0 + a)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def light_terms(lk, p):
     """(l, a): light row lk's unit direction of travel at world point p and its attenuation
     (1 for a directional light)."""
@@ -268,7 +268,7 @@ def light_terms(lk, p):
     return l_dir, a
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _one_light(acc, lk, n, unit, nn, p, e, model, ns, highlights, vis):
     """acc + light row lk's (diffuse, specular) terms times its shadow factor ``vis``
     (see :func:`light_sum`)."""
@@ -283,7 +283,7 @@ def _one_light(acc, lk, n, unit, nn, p, e, model, ns, highlights, vis):
     return d, sp
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def light_sum(lights, n_lights, model, n, unit, p, eye, ns, highlights, shadow):
     """(diffuse, specular) rgb: sum_k s_k L_k max(0, -n·l_k) and sum_k s_k L_k spec_k over
     the lights (docs/contract.md §8), at world point p with normal n; ``shadow`` the
