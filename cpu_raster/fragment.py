@@ -23,9 +23,10 @@ updated (an atomic operation) on every call, which tripled the time of this stag
 tried (the lesson of cpu_raster.raster). The one exception is :func:`fragment`, inlined
 at its one call site and handed :func:`borrowed` views of its arrays (views without a
 reference: inlined or not, an array handed to it had its count updated per pixel).
-Helpers that take only scalars and tuples (:func:`light_sum`, :func:`_one_light`,
-:func:`light_terms`) are compiled once and called, which halves the compile time of the
-stage.
+The light helpers (:func:`light_sum`, :func:`_one_light`, :func:`light_terms`) are
+inlined too: compiled once and called, they halved this stage's compile time but made
+the Phong draws 1.5x slower (the light tuple is passed by value per pixel); the compile
+time is the build's (rasterlab.kernel_cache), not the first render's.
 """
 
 from __future__ import annotations
