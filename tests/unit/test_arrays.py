@@ -122,11 +122,14 @@ def test_a_mesh_without_triangles_draws_nothing():
     assert not (frame.depth > 0).any()
 
 
-# trimesh is optional (the "bench" extra): these tests need it
-trimesh = pytest.importorskip("trimesh")
+@pytest.fixture
+def trimesh():
+    """trimesh is optional (the "bench" extra, which CI installs): the tests that take
+    this fixture need it."""
+    return pytest.importorskip("trimesh")
 
 
-def test_from_trimesh_box():
+def test_from_trimesh_box(trimesh):
     box = trimesh.creation.box((2.0, 1.0, 0.5))
     m = Mesh.from_trimesh(box)
     np.testing.assert_array_equal(m.positions, box.vertices)
@@ -138,7 +141,7 @@ def test_from_trimesh_box():
     assert (np.einsum("ij,ij->i", prep.face_normals, centers) > 0).all()
 
 
-def test_from_trimesh_takes_uv_and_the_texture_image():
+def test_from_trimesh_takes_uv_and_the_texture_image(trimesh):
     from PIL import Image as PILImage
 
     box = trimesh.creation.box()
@@ -154,7 +157,7 @@ def test_from_trimesh_takes_uv_and_the_texture_image():
     assert tuple(m.texture_image[0, 0]) == (200, 0, 0)  # row 0 at the top, as the image
 
 
-def test_from_trimesh_refuses_what_is_not_a_trimesh():
+def test_from_trimesh_refuses_what_is_not_a_trimesh(trimesh):
     with pytest.raises(RasterlabError, match="trimesh.Scene"):
         Mesh.from_trimesh(trimesh.Scene([trimesh.creation.box()]))
     with pytest.raises(RasterlabError, match="tm must be a trimesh.Trimesh"):
