@@ -596,9 +596,13 @@ def run(args: argparse.Namespace) -> int:
     else:
         course = scene.render.conventions == "course"
         if course:
+            from cpu_raster.warmup import kernels_cached
+
+            compiling = ("" if kernels_cached(course=True) else
+                         "this run also compiles the course kernels, about 15 s; ")
             print(f"explain: rendering {len(variant_list())} variants of {args.scene} "
-                  "(the first run on a machine also compiles the course kernels, about "
-                  "15 s; rasterlab variants renders them once)", file=sys.stderr, flush=True)
+                  f"({compiling}rasterlab variants renders them once)", file=sys.stderr,
+                  flush=True)
         bar = ProgressBar("explain: variants", len(variant_list()) if course else 1)
         vs = render_variants(scene, bar)
         bar.done()
