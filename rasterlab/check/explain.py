@@ -540,7 +540,8 @@ above it, magenta where only one of the two drew (background {tuple(background o
 # ------------------------------------------------------------------------- command
 
 
-def _top(text: str) -> int:
+def positive_int(text: str) -> int:
+    """An argparse type: an integer >= 1 (``--top``; grade's ``--jobs``)."""
     try:
         n = int(text)
     except ValueError:
@@ -555,7 +556,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("scene", metavar="SCENE.toml", help="the scene it should show")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--out", metavar="DIR", help="write DIR/explain.html and its images")
-    p.add_argument("--top", type=_top, default=DEFAULT_TOP, metavar="N",
+    p.add_argument("--top", type=positive_int, default=DEFAULT_TOP, metavar="N",
                    help=f"how many pictures the ranking shows (default {DEFAULT_TOP})")
     p.add_argument("--variants", metavar="VARIANTS.npz",
                    help="the catalogue rendered once by rasterlab variants")

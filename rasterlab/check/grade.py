@@ -396,17 +396,9 @@ magenta where only one of the two drew.</p>
 # ------------------------------------------------------------------------- command
 
 
-def _jobs(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        n = 0
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
-    return n
-
-
 def add_arguments(p: argparse.ArgumentParser) -> None:
+    from rasterlab.check.explain import positive_int
+
     p.add_argument("submissions", metavar="SUBMISSIONS",
                    help="a folder of images, or of sub-folders holding one image each")
     p.add_argument("scene", metavar="SCENE.toml", help="the scene they should show")
@@ -416,7 +408,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print the rows as one JSON list")
     p.add_argument("--out", metavar="DIR", help="write a gallery DIR/index.html and each "
                    "submission's explain page")
-    p.add_argument("--jobs", type=_jobs, default=os.cpu_count() or 1, metavar="N",
+    p.add_argument("--jobs", type=positive_int, default=os.cpu_count() or 1, metavar="N",
                    help="compare on N processes (default: the machine's CPUs)")
 
 
