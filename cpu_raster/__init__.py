@@ -9,6 +9,6 @@ other backend.
 """
 
 from cpu_raster.backend import CpuBackend
-from cpu_raster.render import draw, render
+from cpu_raster.render import draw, render, render_views
 
-__all__ = ["CpuBackend", "draw", "render"]
+__all__ = ["CpuBackend", "draw", "render", "render_views"]

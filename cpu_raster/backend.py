@@ -26,10 +26,10 @@ class CpuBackend(Backend):
             note()
         (compile_course if course else compile_kernels)()
 
-    def draw(self, prep: Prepared) -> Frame:
+    def draw(self, prep: Prepared, maps: bool = True) -> Frame:
         from cpu_raster.render import draw
 
-        return draw(prep)
+        return draw(prep, maps=maps)
 
     def draw_course(self, prep: CoursePrepared) -> Frame:
         from cpu_raster.course import draw_course

@@ -7,6 +7,8 @@ winning fragments -> Frame.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from cpu_raster.fragment import (
@@ -26,7 +28,7 @@ from rasterlab.enums import Cull, Filter, Interpolation, Shading
 from rasterlab.frame import Frame
 from rasterlab.limits import MAX_SHADOWS
 from rasterlab.prepare import Prepared, shadow_owners
-from rasterlab.scene import Scene
+from rasterlab.scene import Camera, Scene
 from rasterlab.shadow import texel_depth
 
 
@@ -89,12 +91,13 @@ def lighting(prep: Prepared, maps: np.ndarray | None = None) -> Lighting:
 
 def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
           nbands: int | None = None, workers: Workers | None = None,
-          maps: np.ndarray | None = None) -> Frame:
+          maps: np.ndarray | None = None, object_maps: bool = False) -> Frame:
     """The fragment stage: the Frame of the visibility buffer ``ids`` (H, W) int32 and the
     window depth ``zbuf`` (H, W) float32 C-contiguous, which is overwritten: it becomes the
     Frame's depth (each pixel's distance is made from its own window depth, so no other
     buffer is needed). ``nbands``, ``workers``: as in :func:`draw`; ``maps``: the shadow
-    maps (:func:`~cpu_raster.shadow.shadow_maps`), None for none."""
+    maps (:func:`~cpu_raster.shadow.shadow_maps`), None for none; ``object_maps``: also the
+    Frame's object_id and normal (:func:`cpu_raster.maps.draw_maps`)."""
     perspective = prep.interpolation == Interpolation.PERSPECTIVE
     objs = prep.objects
     tex, tex_rows = _flat_textures([o.texture for o in objs])
@@ -127,28 +130,44 @@ def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
     cover = np.empty(ids.shape, np.bool_)
     shade_pixels(ras, geo, mat, lig, Target(color, depth, cover), parts=nbands,
                  workers=workers)
-    return Frame(color=color, depth=depth, coverage=cover)
+    if not object_maps:
+        return Frame(color=color, depth=depth, coverage=cover)
+    from cpu_raster.maps import draw_maps
+
+    object_id, normal = draw_maps(ras, geo, mat, lig, parts=nbands, workers=workers)
+    return Frame(color=color, depth=depth, coverage=cover, object_id=object_id, normal=normal)
 
 
-def draw(prep: Prepared, *, nbands: int | None = None) -> Frame:
+def draw(prep: Prepared, *, nbands: int | None = None, maps: bool = True) -> Frame:
     """Rasterize and shade prepared arrays, on :func:`~cpu_raster.threads.thread_count`
     threads (made once for the draw). ``nbands`` (default: a few per thread) changes only
-    how the work is split, never the bytes."""
+    how the work is split, never the bytes; ``maps``: also the Frame's object_id and
+    normal (docs/contract.md §11)."""
     w, h = prep.width, prep.height
     world = _read_only(prep.world)
     positions = None if prep.positions is None else _read_only(prep.positions)
     corners = None if prep.corner_index is None else _read_only(prep.corner_index)
     with Workers() as workers:
-        maps = shadow_maps(prep, world, positions, corners, workers=workers)
+        smaps = shadow_maps(prep, world, positions, corners, workers=workers)
         setup = setup_triangles(world, _read_only(prep.view_proj), w, h, prep.cull == Cull.BACK,
                                 positions=positions, corners=corners, workers=workers)
         ids, zbuf = rasterize(setup, w, h, nbands, workers=workers)
-        return shade(prep, setup, ids, zbuf, nbands=nbands, workers=workers, maps=maps)
+        return shade(prep, setup, ids, zbuf, nbands=nbands, workers=workers, maps=smaps,
+                     object_maps=maps)
 
 
-def render(scene: Scene) -> Frame:
+def render(scene: Scene, maps: bool = True) -> Frame:
     """Render a scene on the CPU (docs/contract.md §5), under its conventions (a course
-    scene by :mod:`cpu_raster.course`, §7)."""
+    scene by :mod:`cpu_raster.course`, §7); ``maps``: also the Frame's object_id and
+    normal (§11; a course frame has none)."""
     from cpu_raster.backend import CpuBackend
 
-    return CpuBackend().render(scene)
+    return CpuBackend().render(scene, maps)
+
+
+def render_views(scene: Scene, cameras: Sequence[Camera], maps: bool = True) -> list[Frame]:
+    """One Frame per camera (docs/contract.md §11): ``scene`` prepared once, a draw per
+    view (:meth:`rasterlab.backend.Backend.render_views`)."""
+    from cpu_raster.backend import CpuBackend
+
+    return CpuBackend().render_views(scene, cameras, maps)

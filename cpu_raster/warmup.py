@@ -153,8 +153,8 @@ def compile_geometry() -> None:
 
 
 def compile_shading() -> None:
-    """Compile (or load) the shading kernels (Gouraud's vertex stage, the fragment stage),
-    without drawing anything."""
+    """Compile (or load) the shading kernels (Gouraud's vertex stage, the fragment stage,
+    the maps), without drawing anything."""
     from cpu_raster.fragment import corner_terms
     from cpu_raster.raster import empty_setup
     from cpu_raster.render import _read_only, lighting, shade
@@ -166,7 +166,8 @@ def compile_shading() -> None:
                  ro(np.zeros(1, np.int64)), ro(np.ones(1)), False, prep.lights, lig.model,
                  lig.eye, lig.n_shadows)
     shape = (prep.height, prep.width)
-    shade(prep, empty_setup(), np.full(shape, -1, np.int32), np.ones(shape, np.float32))
+    shade(prep, empty_setup(), np.full(shape, -1, np.int32), np.ones(shape, np.float32),
+          object_maps=True)  # and the maps' kernel (cpu_raster.maps)
 
 
 def compile_kernels() -> None:

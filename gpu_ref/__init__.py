@@ -8,7 +8,8 @@
 from rasterlab.errors import GpuUnavailableError
 
 from .backend import GpuBackend
-from .render import GpuRenderer, render
+from .render import GpuRenderer, render, render_views
 from .shaders import ShaderError
 
-__all__ = ["GpuBackend", "GpuRenderer", "GpuUnavailableError", "ShaderError", "render"]
+__all__ = ["GpuBackend", "GpuRenderer", "GpuUnavailableError", "ShaderError", "render",
+           "render_views"]

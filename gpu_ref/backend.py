@@ -29,8 +29,8 @@ class GpuBackend(Backend):
         """The GL_RENDERER string (e.g. "llvmpipe (LLVM 15.0.6, 256 bits)")."""
         return self.renderer.renderer
 
-    def draw(self, prep: Prepared) -> Frame:
-        return self.renderer.draw(prep)
+    def draw(self, prep: Prepared, maps: bool = True) -> Frame:
+        return self.renderer.draw(prep, maps)
 
     def draw_course(self, prep: CoursePrepared) -> Frame:
         with self.renderer.ctx:

@@ -51,6 +51,8 @@ _GL_RENDERBUFFER = 0x8D41
 _GL_COLOR_ATTACHMENT0 = 0x8CE0
 _GL_DEPTH_ATTACHMENT = 0x8D00
 _GL_RGBA8 = 0x8058
+_GL_R32I = 0x8235
+_GL_RGBA32F = 0x8814
 _GL_DEPTH_COMPONENT32F = 0x8CAC
 _GL_FRAMEBUFFER_COMPLETE = 0x8CD5
 _GL_TEXTURE_2D = 0x0DE1
@@ -58,7 +60,8 @@ _GL_TEXTURE_2D = 0x0DE1
 
 @dataclass
 class Target:
-    """An offscreen framebuffer: RGBA8 color, float32 depth (24-bit where 32F failed)."""
+    """An offscreen framebuffer: RGBA8 color, float32 depth (24-bit where 32F failed); with
+    maps, also an R32I object-id attachment (1) and an RGBA32F normal attachment (2)."""
 
     fbo: object
     size: tuple[int, int]
@@ -79,41 +82,51 @@ def _libgl():
     return None
 
 
-def create_target(ctx, width: int, height: int) -> Target:
-    """A single-sample framebuffer of (width, height) with a 32-bit float depth buffer."""
+def create_target(ctx, width: int, height: int, maps: bool = False) -> Target:
+    """A single-sample framebuffer of (width, height) with a 32-bit float depth buffer;
+    ``maps``: with the id and normal attachments drawn too (see :class:`Target`)."""
     gl = _libgl()
+    formats = [_GL_RGBA8] + ([_GL_R32I, _GL_RGBA32F] if maps else [])
     if gl is not None:
-        ids = (ctypes.c_uint * 2)()
+        n = len(formats) + 1
+        ids = (ctypes.c_uint * n)()
         fb = ctypes.c_uint()
-        gl.glGenRenderbuffers(2, ids)
-        gl.glBindRenderbuffer(_GL_RENDERBUFFER, ids[0])
-        gl.glRenderbufferStorage(_GL_RENDERBUFFER, _GL_RGBA8, width, height)
-        gl.glBindRenderbuffer(_GL_RENDERBUFFER, ids[1])
-        gl.glRenderbufferStorage(_GL_RENDERBUFFER, _GL_DEPTH_COMPONENT32F, width, height)
+        gl.glGenRenderbuffers(n, ids)
+        for k, fmt in enumerate([*formats, _GL_DEPTH_COMPONENT32F]):
+            gl.glBindRenderbuffer(_GL_RENDERBUFFER, ids[k])
+            gl.glRenderbufferStorage(_GL_RENDERBUFFER, fmt, width, height)
         gl.glGenFramebuffers(1, ctypes.byref(fb))
         gl.glBindFramebuffer(_GL_FRAMEBUFFER, fb)
-        gl.glFramebufferRenderbuffer(_GL_FRAMEBUFFER, _GL_COLOR_ATTACHMENT0, _GL_RENDERBUFFER,
-                                     ids[0])
+        for k in range(len(formats)):
+            gl.glFramebufferRenderbuffer(_GL_FRAMEBUFFER, _GL_COLOR_ATTACHMENT0 + k,
+                                         _GL_RENDERBUFFER, ids[k])
         gl.glFramebufferRenderbuffer(_GL_FRAMEBUFFER, _GL_DEPTH_ATTACHMENT, _GL_RENDERBUFFER,
-                                     ids[1])
+                                     ids[n - 1])
+        buffers = (ctypes.c_uint * len(formats))(
+            *(_GL_COLOR_ATTACHMENT0 + k for k in range(len(formats))))
+        gl.glDrawBuffers(len(formats), buffers)
         ok = gl.glCheckFramebufferStatus(_GL_FRAMEBUFFER) == _GL_FRAMEBUFFER_COMPLETE
         if ok and ctx.error == "GL_NO_ERROR":
             fbo = ctx.detect_framebuffer(fb.value)
 
             def release() -> None:
                 gl.glDeleteFramebuffers(1, ctypes.byref(fb))
-                gl.glDeleteRenderbuffers(2, ids)
+                gl.glDeleteRenderbuffers(n, ids)
 
             return Target(fbo, (width, height), "32f", release)
         gl.glDeleteFramebuffers(1, ctypes.byref(fb))
-        gl.glDeleteRenderbuffers(2, ids)
-    color = ctx.renderbuffer((width, height), components=4)
+        gl.glDeleteRenderbuffers(n, ids)
+    color = [ctx.renderbuffer((width, height), components=4)]
+    if maps:
+        color += [ctx.renderbuffer((width, height), components=1, dtype="i4"),
+                  ctx.renderbuffer((width, height), components=4, dtype="f4")]
     depth = ctx.depth_renderbuffer((width, height))
-    fbo = ctx.framebuffer(color_attachments=[color], depth_attachment=depth)
+    fbo = ctx.framebuffer(color_attachments=color, depth_attachment=depth)
 
     def release_mgl() -> None:
         fbo.release()
-        color.release()
+        for c in color:
+            c.release()
         depth.release()
 
     return Target(fbo, (width, height), "24", release_mgl)

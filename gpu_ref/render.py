@@ -8,6 +8,7 @@ docs/contract.md §4 asks for, draws every object in order into one z-buffer, an
 from __future__ import annotations
 
 import warnings
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -16,7 +17,7 @@ import numpy as np
 from rasterlab.enums import Cull, Filter, Interpolation, Shading, Wrap
 from rasterlab.frame import Frame, frame_from_buffers
 from rasterlab.prepare import Prepared, face_centers
-from rasterlab.scene import Scene
+from rasterlab.scene import Camera, Scene
 
 from .context import create_context, create_target, renderer_name
 from .shaders import compile_program, variant_defines
@@ -40,17 +41,20 @@ def vertex_data(prep: Prepared) -> np.ndarray:
 class Uploaded:
     """A Prepared on this GPU: the GL objects its draws use.
 
-    vaos:        per shading mode in the scene: (program, vertex array) over the one buffer
+    vaos:        per (shading mode in the scene, maps): (program, vertex array) over the
+                 one buffer, made when first drawn (:meth:`GpuRenderer._vao`)
     textures:    per object: (texture, normal map, specular map) (a white 1x1 for none)
     shadow_vao:  the shadow pass's vertex array (world xyz only), None without shadows
     n_indices:   3 * F, the corners drawn
     owned:       every GL object made for it, released with it
     """
 
-    vaos: dict[Shading, tuple[object, object]]
+    vaos: dict[tuple[Shading, bool], tuple[object, object]]
     textures: list[tuple[object, object, object]]
     shadow_vao: object | None
     n_indices: int
+    vbo: object
+    ibo: object
     owned: list = field(default_factory=list)
 
     def release(self) -> None:
@@ -72,7 +76,7 @@ class GpuRenderer:
         self.shader_dir = shader_dir
         self.max_texture_size = int(self.ctx.info["GL_MAX_TEXTURE_SIZE"])
         self._programs: dict[str, object] = {}
-        self._uploaded: dict[int, tuple[Prepared, Uploaded]] = {}
+        self._uploaded: dict[tuple[int, int, int], tuple[Prepared, Uploaded]] = {}
         self._targets: dict[tuple[int, int], object] = {}
         self._shadow_targets: dict[tuple[int, int], object] = {}
         self._no_shadow = None  # a 1x1 float texture bound where a scene has no shadows
@@ -108,11 +112,12 @@ class GpuRenderer:
         self._programs.clear()
 
     def program(self, interpolation: Interpolation, shading: Shading = Shading.PHONG,
-                n_lights: int = 1, n_shadows: int = 0):
+                n_lights: int = 1, n_shadows: int = 0, maps: bool = False):
         """mesh.vert + mesh.frag compiled for one variant: the interpolation, the shading
         mode of the objects it draws, the scene's number of lights and of shadow maps
-        (constants of the shaders, see mesh.vert)."""
-        key = (Interpolation(interpolation), Shading(shading), int(n_lights), int(n_shadows))
+        (constants of the shaders, see mesh.vert), and whether it writes the maps."""
+        key = (Interpolation(interpolation), Shading(shading), int(n_lights), int(n_shadows),
+               bool(maps))
         if key not in self._programs:
             self._programs[key] = compile_program(
                 self.ctx, variant_defines(*key), self.shader_dir)
@@ -151,9 +156,16 @@ class GpuRenderer:
         return tex
 
     def _upload(self, prep: Prepared) -> Uploaded:
-        key = id(prep)
-        if key in self._uploaded and self._uploaded[key][0] is prep:
-            return self._uploaded[key][1]
+        """``prep``'s geometry and textures on this GPU, uploaded the first time they are
+        seen: kept by the arrays themselves (the corners, normals and objects), so the
+        views of one prepared scene (:func:`rasterlab.views.view_prepared`, which shares
+        them) upload once."""
+        key = (id(prep.world), id(prep.normals), id(prep.objects))
+        if key in self._uploaded:
+            held, res = self._uploaded[key]
+            if held.world is prep.world and held.normals is prep.normals \
+                    and held.objects is prep.objects:
+                return res
         vbo = self.ctx.buffer(vertex_data(prep).tobytes())
         # indexed draws of the corners in order: llvmpipe (Mesa 22.3) dropped a whole
         # non-indexed draw of three triangles whose last one had zero area
@@ -162,17 +174,6 @@ class GpuRenderer:
         # buffer cannot be made: one index, never drawn.)
         n_indices = 3 * len(prep.world)
         ibo = self.ctx.buffer(np.arange(max(n_indices, 1), dtype=np.int32).tobytes())
-        n_lights = len(prep.lights)
-        n_shadows = 0 if prep.shadow_view_proj is None else len(prep.shadow_view_proj)
-        vaos: dict[Shading, tuple[object, object]] = {}  # per shading mode: program, vao
-        for shading in dict.fromkeys(Shading(o.shading) for o in prep.objects):
-            prog = self.program(prep.interpolation, shading, n_lights, n_shadows)
-            vaos[shading] = (prog, self.ctx.vertex_array(
-                prog,
-                [(vbo, "3f 3f 2f 4f 3f 3f", "a_world", "a_normal", "a_uv", "a_tangent",
-                  "a_face_normal", "a_face_center")],
-                index_buffer=ibo, index_element_size=4, skip_errors=True,
-            ))
         uploaded: dict[int, object] = {}  # one GL texture per image array (None: white)
 
         def texture(image: np.ndarray | None, what: str):
@@ -182,7 +183,7 @@ class GpuRenderer:
 
         textures = [(texture(o.texture, "texture"), texture(o.normal_map, "normal map"),
                      texture(o.specular_map, "specular map")) for o in prep.objects]
-        release = [*(vao for _, vao in vaos.values()), vbo, ibo, *uploaded.values()]
+        release = [vbo, ibo, *uploaded.values()]
         shadow_vao = None
         if prep.shadow_view_proj is not None and len(prep.shadow_view_proj):
             # the same buffer, world xyz only (the other 15 floats of a corner skipped)
@@ -190,14 +191,33 @@ class GpuRenderer:
                                                [(vbo, "3f 60x", "a_world")],
                                                index_buffer=ibo, index_element_size=4)
             release.append(shadow_vao)
-        res = Uploaded(vaos, textures, shadow_vao, n_indices, release)
+        res = Uploaded({}, textures, shadow_vao, n_indices, vbo, ibo, release)
+        if key in self._uploaded:  # the ids of arrays that are gone, reused
+            self._uploaded.pop(key)[1].release()
         self._uploaded[key] = (prep, res)
         return res
 
-    def _target(self, w: int, h: int):
-        if (w, h) not in self._targets:
-            self._targets[(w, h)] = create_target(self.ctx, w, h)
-        return self._targets[(w, h)]
+    def _vao(self, prep: Prepared, res: Uploaded, shading: Shading, maps: bool):
+        """(program, vertex array) of the variant that draws ``prep``'s objects of one
+        shading mode, with or without the maps, over its uploaded buffer."""
+        key = (Shading(shading), bool(maps))
+        if key not in res.vaos:
+            n_shadows = 0 if prep.shadow_view_proj is None else len(prep.shadow_view_proj)
+            prog = self.program(prep.interpolation, shading, len(prep.lights), n_shadows, maps)
+            vao = self.ctx.vertex_array(
+                prog,
+                [(res.vbo, "3f 3f 2f 4f 3f 3f", "a_world", "a_normal", "a_uv", "a_tangent",
+                  "a_face_normal", "a_face_center")],
+                index_buffer=res.ibo, index_element_size=4, skip_errors=True,
+            )
+            res.owned.insert(0, vao)  # released before the buffers
+            res.vaos[key] = (prog, vao)
+        return res.vaos[key]
+
+    def _target(self, w: int, h: int, maps: bool = False):
+        if (w, h, maps) not in self._targets:
+            self._targets[(w, h, maps)] = create_target(self.ctx, w, h, maps)
+        return self._targets[(w, h, maps)]
 
     def _shadow_pass(self, prep: Prepared, res: Uploaded):
         """The shadow pass: draw ``prep``'s shadow maps into their target, returned (None
@@ -228,23 +248,25 @@ class GpuRenderer:
                 return np.empty((0, size, size), np.float32)
             return read_shadow_maps(target, n, size)
 
-    def draw(self, prep: Prepared) -> Frame:
+    def draw(self, prep: Prepared, maps: bool = True) -> Frame:
         """Draw prepared arrays and read back a Frame (row 0 at the top): the passes of
-        :meth:`_upload` (once per Prepared), :meth:`_shadow_pass`, :meth:`_forward_pass`
-        and :meth:`_readback`."""
+        :meth:`_upload` (once per geometry), :meth:`_shadow_pass`, :meth:`_forward_pass`
+        and :meth:`_readback`; ``maps``: the object id and normal too (extra render
+        targets, docs/contract.md §11)."""
         with self.ctx:  # this renderer's context, whichever another renderer made current
             res = self._upload(prep)
             shadows = self._shadow_pass(prep, res)
-            fbo = self._forward_pass(prep, res, shadows)
-            return self._readback(prep, fbo)
+            fbo = self._forward_pass(prep, res, shadows, maps)
+            return self._readback(prep, fbo, maps)
 
-    def _forward_pass(self, prep: Prepared, res: Uploaded, shadows) -> object:
+    def _forward_pass(self, prep: Prepared, res: Uploaded, shadows, maps: bool = False
+                      ) -> object:
         """The forward pass: every object, in order, into one z-buffer, with the GL state
         docs/contract.md §4 asks for; returns the framebuffer drawn into."""
         import moderngl
 
         ctx = self.ctx
-        fbo = self._target(prep.width, prep.height).fbo
+        fbo = self._target(prep.width, prep.height, maps).fbo
         fbo.use()
         ctx.viewport = (0, 0, prep.width, prep.height)
         ctx.disable(moderngl.BLEND)
@@ -259,21 +281,26 @@ class GpuRenderer:
         bg = np.asarray(prep.background, np.float64) / 255.0
         fbo.clear(red=bg[0], green=bg[1], blue=bg[2], alpha=0.0, depth=1.0)
         (self._no_shadow if shadows is None else shadows.texture).use(3)
-        for prog, _ in res.vaos.values():  # the scene's uniforms, in each program
+        programs = {s: self._vao(prep, res, s, maps)
+                    for s in dict.fromkeys(Shading(o.shading) for o in prep.objects)}
+        for prog, _ in programs.values():  # the scene's uniforms, in each program
             _set_scene_uniforms(prog, prep)
-        for obj, (tex, nmap, smap) in zip(prep.objects, res.textures, strict=True):
+        for k, (obj, (tex, nmap, smap)) in enumerate(zip(prep.objects, res.textures,
+                                                         strict=True)):
             if obj.count == 0:
                 continue
-            prog, vao = res.vaos[Shading(obj.shading)]
+            prog, vao = programs[Shading(obj.shading)]
             _set_object_uniforms(prog, prep, obj)
+            _set(prog, "u_object", k)
             tex.use(0)
             nmap.use(1)
             smap.use(2)
             vao.render(moderngl.TRIANGLES, vertices=3 * obj.count, first=3 * obj.first)
         return fbo
 
-    def _readback(self, prep: Prepared, fbo) -> Frame:
-        """The readback: color and depth of ``fbo`` as a Frame (row 0 at the top)."""
+    def _readback(self, prep: Prepared, fbo, maps: bool = False) -> Frame:
+        """The readback: color and depth of ``fbo`` (and its maps) as a Frame (row 0 at
+        the top)."""
         rgba = np.frombuffer(fbo.read(components=4, alignment=1), np.uint8)
         rgba = rgba.reshape(prep.height, prep.width, 4)[::-1]
         raw = fbo.read(components=1, attachment=-1, dtype="f4", alignment=1)
@@ -283,8 +310,27 @@ class GpuRenderer:
         if err != "GL_NO_ERROR":
             raise RuntimeError(f"OpenGL error after drawing: {err}")
         drawn = np.ascontiguousarray(rgba[..., 3] > 0)
+        object_id = normal = None
+        if maps:
+            object_id, normal = _read_maps(fbo, prep.width, prep.height, drawn)
         return frame_from_buffers(np.ascontiguousarray(rgba[..., :3]),
-                                  np.ascontiguousarray(zbuf), drawn, prep.proj)
+                                  np.ascontiguousarray(zbuf), drawn, prep.proj,
+                                  object_id, normal)
+
+
+def _read_maps(fbo, width: int, height: int, drawn: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """The id (attachment 1) and normal (attachment 2) of a maps target: (H, W) int32 and
+    (H, W, 3) float32, row 0 at the top, -1 and 0 where nothing was drawn (``drawn``
+    (H, W) bool: the clear does not reach an integer attachment as -1, moderngl clears
+    with floats)."""
+    ids = np.frombuffer(fbo.read(components=1, attachment=1, dtype="i4", alignment=1),
+                        np.int32).reshape(height, width)[::-1]
+    raw = np.frombuffer(fbo.read(components=3, attachment=2, dtype="f4", alignment=1),
+                        np.float32).reshape(height, width, 3)[::-1]
+    object_id = np.where(drawn, ids, np.int32(-1)).astype(np.int32)
+    normal = np.where(drawn[..., None], raw, np.float32(0.0)).astype(np.float32)
+    return object_id, normal
 
 
 def _set_scene_uniforms(prog, prep: Prepared) -> None:
@@ -372,10 +418,20 @@ def _set(prog, name: str, value) -> None:
             u.value = value
 
 
-def render(scene: Scene) -> Frame:
+def render(scene: Scene, maps: bool = True) -> Frame:
     """Render a scene with OpenGL (docs/contract.md §5), under its conventions (a course
-    scene by :mod:`gpu_ref.course`, §7); raises GpuUnavailableError."""
+    scene by :mod:`gpu_ref.course`, §7); ``maps``: also the Frame's object_id and normal
+    (§11); raises GpuUnavailableError."""
     from .backend import GpuBackend
 
     with GpuBackend() as backend:
-        return backend.render(scene)
+        return backend.render(scene, maps)
+
+
+def render_views(scene: Scene, cameras: Sequence[Camera], maps: bool = True) -> list[Frame]:
+    """One Frame per camera (docs/contract.md §11), in one GL context: the geometry
+    uploaded once, a draw per view (:meth:`rasterlab.backend.Backend.render_views`)."""
+    from .backend import GpuBackend
+
+    with GpuBackend() as backend:
+        return backend.render_views(scene, cameras, maps)

@@ -61,14 +61,15 @@ def explain(log: str, files: list[Path]) -> tuple[Path | None, int | None, str]:
 
 
 def variant_defines(interpolation: Interpolation, shading: Shading, n_lights: int,
-                    n_shadows: int) -> dict[str, str]:
+                    n_shadows: int, maps: bool = False) -> dict[str, str]:
     """The #defines of one variant of mesh.vert / mesh.frag (see mesh.vert): INTERP,
-    SHADING, LIGHT_COUNT (1..MAX_LIGHTS) and SHADOW_COUNT (0..MAX_SHADOWS)."""
+    SHADING, LIGHT_COUNT (1..MAX_LIGHTS), SHADOW_COUNT (0..MAX_SHADOWS) and MAPS (1: the
+    object id and normal outputs too)."""
     if not 1 <= n_lights <= MAX_LIGHTS or not 0 <= n_shadows <= MAX_SHADOWS:
         raise ValueError(f"no shader variant for {n_lights} lights and {n_shadows} shadows")
     interp = "smooth" if interpolation == Interpolation.PERSPECTIVE else "noperspective"
     return {"INTERP": interp, "SHADING": str(int(shading)), "LIGHT_COUNT": str(n_lights),
-            "SHADOW_COUNT": str(n_shadows)}
+            "SHADOW_COUNT": str(n_shadows), "MAPS": "1" if maps else "0"}
 
 
 def compile_program(ctx, defines: dict[str, str], folder: Path | None = None,

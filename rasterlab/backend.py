@@ -9,12 +9,13 @@ scene once, whichever its conventions.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 from rasterlab.course import CoursePrepared, load_course_inputs, prepare_course
+from rasterlab.errors import RasterlabError
 from rasterlab.frame import Frame
 from rasterlab.prepare import Prepared, prepare_scene
-from rasterlab.scene import Scene
+from rasterlab.scene import Camera, Scene
 
 #: Either kind of prepared scene: :class:`Prepared` (OpenGL conventions) or
 #: :class:`CoursePrepared` (the labs', docs/contract.md §7).
@@ -44,23 +45,47 @@ class Backend:
         ``course``); ``note()`` is called first when that will take a while. Call it before
         preparing: preparing may use what it readies."""
 
-    def draw(self, prep: Prepared) -> Frame:
-        """Draw a scene under the OpenGL conventions (docs/contract.md §3-4)."""
+    def draw(self, prep: Prepared, maps: bool = True) -> Frame:
+        """Draw a scene under the OpenGL conventions (docs/contract.md §3-4); ``maps``:
+        also the Frame's ``object_id`` and ``normal`` (§11), else they are None."""
         raise NotImplementedError
 
     def draw_course(self, prep: CoursePrepared) -> Frame:
         """Draw a scene under the course conventions (docs/contract.md §7)."""
         raise NotImplementedError
 
-    def draw_prepared(self, prep: AnyPrepared) -> Frame:
-        """:meth:`draw` or :meth:`draw_course`, as ``prep`` is."""
+    def draw_prepared(self, prep: AnyPrepared, maps: bool = True) -> Frame:
+        """:meth:`draw` or :meth:`draw_course`, as ``prep`` is (a course frame has no
+        maps: the labs draw color only)."""
         if isinstance(prep, CoursePrepared):
             return self.draw_course(prep)
-        return self.draw(prep)
+        return self.draw(prep, maps)
 
-    def render(self, scene: Scene) -> Frame:
+    def render(self, scene: Scene, maps: bool = True) -> Frame:
         """Prepare ``scene`` (:func:`prepare_for_drawing`) and draw it."""
-        return self.draw_prepared(prepare_for_drawing(scene)[0])
+        return self.draw_prepared(prepare_for_drawing(scene)[0], maps)
+
+    def render_views(self, scene: Scene, cameras: Sequence[Camera], maps: bool = True,
+                     progress: Callable[[int, int], None] | None = None) -> list[Frame]:
+        """One Frame per camera of ``cameras`` (:func:`rasterlab.views.check_cameras`),
+        in order: ``scene`` is prepared once and each view drawn over it
+        (:func:`rasterlab.views.view_prepared`), so a view costs a draw. ``progress(done,
+        total)`` is called after each view. Under the course conventions (one picture by
+        the labs' formulas) this is a RasterlabError."""
+        from rasterlab.views import check_cameras, view_prepared
+
+        views = check_cameras(cameras)
+        if scene.render.conventions == "course":
+            raise RasterlabError("render_views draws scenes under the OpenGL conventions; "
+                                 "a course scene has one camera (docs/course.md)",
+                                 file=scene.source)
+        prep = prepare_for_drawing(scene)[0]
+        frames = []
+        for k, cam in enumerate(views):
+            frames.append(self.draw(view_prepared(prep, scene, cam), maps))
+            if progress is not None:
+                progress(k + 1, len(views))
+        return frames
 
     def close(self) -> None:
         """Let go of what the backend holds (a GL context, threads)."""

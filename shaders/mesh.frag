@@ -30,6 +30,10 @@ uniform sampler2D u_texture;
 uniform sampler2D u_normal_map;
 uniform sampler2D u_specular_map;
 
+#if MAPS
+uniform int u_object;           // the object's index in the scene (Frame.object_id)
+#endif
+
 INTERP in vec2 v_uv;
 INTERP in vec3 v_world;
 flat in vec3 v_face_normal;
@@ -44,9 +48,17 @@ INTERP in vec3 v_specular;
 #if SHADOW_COUNT > 0
 INTERP in float v_shadow_specular[SHADOW_COUNT];
 #endif
+#if MAPS
+INTERP in vec3 v_normal;        // Gouraud: only for the normal map of the Frame
+#endif
 #endif
 
-out vec4 f_color;
+layout(location = 0) out vec4 f_color;
+#if MAPS
+// the maps beside the color (docs/contract.md §11; twin: cpu_raster.maps.maps_part)
+layout(location = 1) out int f_object;
+layout(location = 2) out vec4 f_normal;  // the unit world-space shading normal, w = 1
+#endif
 
 // Shadow map j's factor at world point p: 1.0 lit (also outside the map), 0.0 in shadow.
 // Twin: cpu_raster.shading.shadow_factor
@@ -112,9 +124,14 @@ void main() {
 #endif
     vec3 diffuse;
     vec3 specular;
+    vec3 lit_normal;  // the normal the pixel is lit with (the Frame's normal)
 #if SHADING == SHADING_FLAT
+    lit_normal = v_face_normal;
     light_sum(v_face_normal, true, v_face_center, vis, diffuse, specular);
 #elif SHADING == SHADING_GOURAUD
+#if MAPS
+    lit_normal = normalize(v_normal);
+#endif
     diffuse = vec3(0.0);
     for (int k = 0; k < LIGHT_COUNT; ++k) {
         diffuse += u_light_radiance[k] * (clamp(v_diffuse[k], 0.0, 1.0) * vis[k]);
@@ -132,11 +149,19 @@ void main() {
     if (u_has_normal_map) {
         vec3 m = decode_normal(texture(u_normal_map, v_uv).rgb);
         vec3 n = perturb_normal(v_normal, v_tangent.xyz, v_tangent.w < 0.0 ? -1.0 : 1.0, m);
+        lit_normal = n;
         light_sum(n, true, v_world, vis, diffuse, specular);
     } else {
+#if MAPS
+        lit_normal = normalize(v_normal);
+#endif
         light_sum(v_normal, false, v_world, vis, diffuse, specular);
     }
 #endif
     // alpha 1 marks coverage (the framebuffer is cleared with alpha 0)
     f_color = vec4(shade_lit(base, diffuse, ks * specular, u_ambient), 1.0);
+#if MAPS
+    f_object = u_object;
+    f_normal = vec4(lit_normal, 1.0);
+#endif
 }

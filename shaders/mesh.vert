@@ -5,6 +5,7 @@
 //   SHADING       SHADING_FLAT, SHADING_GOURAUD or SHADING_PHONG: the objects it draws
 //   LIGHT_COUNT   1..MAX_LIGHTS, the scene's lights
 //   SHADOW_COUNT  0..MAX_SHADOWS, its shadow maps
+//   MAPS          1: also write the object id and the shading normal (mesh.frag), 0: not
 // so that each program carries only its mode's varyings and loops of constant length.
 // MAX_LIGHTS, LIGHT_TYPE_* and SPECULAR_* come from rasterlab (gpu_ref.shaders.assemble).
 
@@ -41,6 +42,9 @@ INTERP out vec3 v_specular;
 #if SHADOW_COUNT > 0
 INTERP out float v_shadow_specular[SHADOW_COUNT];
 #endif
+#if MAPS
+INTERP out vec3 v_normal;
+#endif
 #endif
 
 void main() {
@@ -54,6 +58,9 @@ void main() {
 #elif SHADING == SHADING_FLAT
     v_face_center = a_face_center;
 #else
+#if MAPS
+    v_normal = a_normal;
+#endif
     // Gouraud: per light the signed attenuated diffuse term at the corner (interpolated,
     // clamped in the fragment shader), the sum of the highlights of the lights without a
     // shadow map, and each shadowing light's a spec (shadowed per pixel)

@@ -26,7 +26,10 @@ class Tolerance:
     largest channel difference exceeds ``max_diff`` is at most ``max_bad_fraction``, the
     coverage mismatch is at most ``max_coverage_fraction`` of the pixels, and on every pixel
     both drew the two ``Frame.depth`` differ by at most ``max_depth_diff`` view-space units
-    (``depth_reason`` says why)."""
+    (``depth_reason`` says why). Of the maps (docs/contract.md §11): ``Frame.object_id`` is
+    the same on every pixel both drew, and the two ``Frame.normal`` differ by more than
+    ``max_normal_diff`` (the length of their difference) on at most
+    ``max_normal_bad_fraction`` of those pixels (``normal_reason`` says why)."""
 
     reason: str
     max_diff: int = 2
@@ -41,11 +44,26 @@ class Tolerance:
         "by its depth gradient times a sub-pixel: at most 0.0024 measured (model-bob, at "
         "distance 2.5), 0.005 allowed; a wrong depth formula is off by far more."
     )
+    max_normal_diff: float = 0.01
+    max_normal_bad_fraction: float = 0.001
+    normal_reason: str = (
+        "Frame.normal, made by both from the same corner normals (flat: the same face "
+        "normal, bit for bit); the GPU interpolates in float32 from its unsnapped corners, "
+        "the CPU in float64 from the 1/256-snapped ones: |difference| at most 0.005 off the "
+        "silhouette (about 0.3 degrees; measured on every case), more only on the sliver "
+        "triangles of a silhouette, where the barycentrics swing; 0.01 allowed on all but "
+        "0.1% of the pixels. A normal-mapped pixel also has llvmpipe's 8-bit bilinear "
+        "weights (0.01 at most measured) and, where its uv lands at a texel edge, may read "
+        "the neighbouring texel of the map."
+    )
 
     def as_dict(self) -> dict:
         return {"max_diff": self.max_diff, "max_bad_fraction": self.max_bad_fraction,
                 "max_coverage_fraction": self.max_coverage_fraction, "reason": self.reason,
-                "max_depth_diff": self.max_depth_diff, "depth_reason": self.depth_reason}
+                "max_depth_diff": self.max_depth_diff, "depth_reason": self.depth_reason,
+                "max_normal_diff": self.max_normal_diff,
+                "max_normal_bad_fraction": self.max_normal_bad_fraction,
+                "normal_reason": self.normal_reason}
 
 
 DEFAULT = Tolerance(
@@ -53,6 +71,12 @@ DEFAULT = Tolerance(
     "interpolation and 8-bit fixed-point filter weights in llvmpipe's bilinear sampler "
     "(1 LSB), and texel choice where an interpolated uv lands within ~1e-6 of a texel edge."
 )
+NORMAL_MAP_NEAREST = replace(
+    DEFAULT, max_normal_bad_fraction=0.005,
+    normal_reason=DEFAULT.normal_reason + " With GL_NEAREST every texel edge of the map is "
+    "a jump of the normal (tens of degrees on this map), so a pixel whose uv lands within "
+    "float32 rounding of one reads the other texel on the GPU: 0.10% of the pixels of "
+    "normalmap-nearest, 0.34% of model-african-head measured; 0.5% allowed.")
 EXACT_COVERAGE = Tolerance(
     "Vertices on the 1/256 sub-pixel grid with exact float arithmetic: both backends must "
     "make the same tie decisions (top-left rule) on every pixel.",
@@ -184,7 +208,8 @@ def _mode_cases(tex: Path, nmap: Path) -> list[Case]:
                             rotate=(10.0, 30.0, 0.0))]
         out.append(Case(f"normalmap-{filt}", f"tangent-space normal map, {filt}",
                         _scene(objs, render=RenderSettings(filter=filt),
-                               lights=(Light((0.6, -0.5, -0.6)),), ambient=0.15)))
+                               lights=(Light((0.6, -0.5, -0.6)),), ambient=0.15),
+                        NORMAL_MAP_NEAREST if filt == "nearest" else DEFAULT))
     return out
 
 
@@ -387,7 +412,7 @@ def _model_cases(skipped: list[Skipped] | None = None) -> list[Case]:
         out.append(Case("model-african-head", "african_head and its eyes (two meshes), "
                         "diffuse TGA and tangent-space normal map",
                         _scene(objs, w=400, h=400, camera=cam,
-                               lights=(Light((-0.4, -0.3, -1.0)),))))
+                               lights=(Light((-0.4, -0.3, -1.0)),)), NORMAL_MAP_NEAREST))
     return out
 
 

@@ -75,6 +75,41 @@ def depth_check(cpu, gpu, max_depth_diff: float) -> str:
             f"pixels both drew (allowed {max_depth_diff:g})")
 
 
+def ids_check(cpu, gpu) -> str:
+    """PASS/FAIL line: the two Frames' object_id agree on every pixel both drew, and each
+    is -1 exactly where its own frame drew nothing (docs/contract.md §11)."""
+    both = cpu.coverage & gpu.coverage
+    differ = int((cpu.object_id != gpu.object_id)[both].sum())
+    wrong = [name for name, f in (("cpu", cpu), ("gpu", gpu))
+             if not np.array_equal(f.object_id >= 0, f.coverage)
+             or not bool(np.all(f.object_id >= -1))]
+    verdict = "PASS" if differ == 0 and not wrong else "FAIL"
+    also = f"; -1 not exactly where nothing was drawn on {', '.join(wrong)}" if wrong else ""
+    return (f"{verdict} ids: object_id differs on {differ} of the {int(both.sum())} pixels "
+            f"both drew (allowed 0){also}")
+
+
+def normals_check(cpu, gpu, max_normal_diff: float, max_bad_fraction: float) -> str:
+    """PASS/FAIL line: the fraction of the pixels both drew with the same object where the
+    two Frames' normals differ by more than ``max_normal_diff`` (the length of the
+    difference), against ``max_bad_fraction``; and every drawn normal unit, every other 0."""
+    both = cpu.coverage & gpu.coverage & (cpu.object_id == gpu.object_id)
+    n = int(both.sum())
+    diff = np.linalg.norm(cpu.normal.astype(np.float64) - gpu.normal, axis=-1)[both]
+    bad = float((~(diff <= max_normal_diff)).mean()) if n else 0.0
+    units = []
+    for name, f in (("cpu", cpu), ("gpu", gpu)):
+        length = np.linalg.norm(f.normal.astype(np.float64), axis=-1)
+        if not (np.all(np.abs(length[f.coverage] - 1.0) <= 1e-5)
+                and not f.normal[~f.coverage].any()):
+            units.append(name)
+    verdict = "PASS" if bad <= max_bad_fraction and not units else "FAIL"
+    also = f"; not unit where drawn or not 0 elsewhere on {', '.join(units)}" if units else ""
+    worst = float(diff.max()) if n else 0.0
+    return (f"{verdict} normals: |cpu - gpu| > {max_normal_diff:g} on {bad:.4%} of the {n} "
+            f"pixels both drew (allowed {max_bad_fraction:.2%}; max {worst:.3g}){also}")
+
+
 def run_case(case: Case, cpu: Backend, gpu: Backend, out_dir: Path) -> CaseResult:
     """Render one case on both backends (prepared once) and judge it."""
     tol = case.tolerance
@@ -89,6 +124,10 @@ def run_case(case: Case, cpu: Backend, gpu: Backend, out_dir: Path) -> CaseResul
     passed = metrics.within(max_bad_fraction=tol.max_bad_fraction,
                             max_coverage_fraction=tol.max_coverage_fraction)
     checks: dict[str, str] = {"cpu vs gpu depth": depth_check(mine, ref, tol.max_depth_diff)}
+    if mine.object_id is not None and ref.object_id is not None:  # not a course frame
+        checks["cpu vs gpu ids"] = ids_check(mine, ref)
+        checks["cpu vs gpu normals"] = normals_check(mine, ref, tol.max_normal_diff,
+                                                     tol.max_normal_bad_fraction)
     images = {"cpu": f"{case.name}-cpu.png", "gpu": f"{case.name}-gpu.png",
               "heatmap": f"{case.name}-heat.png"}
     save_png(out_dir / images["cpu"], mine.color)
