@@ -201,7 +201,7 @@ def cold_run(name: str, backend: str) -> dict:
 
     t = time.perf_counter()
     with open_backend(backend) as b:
-        b.draw(prep)
+        b.draw(prep, maps=False)
     return {"seconds": time.perf_counter() - t, "peak_mib": _peak_mib()}
 
 
@@ -284,7 +284,11 @@ def machine() -> dict:
 
 
 def run(pattern: str | None, repeat: int, cold: bool, progress=None,
-        whole: bool = True) -> dict:
+        whole: bool = True, views: bool = True) -> dict:
+    """The rows of the scenes matching ``pattern``; with ``views`` (and a pattern, if any,
+    that "views" matches) also the views table (:mod:`rasterlab.check.bench_views`).
+    The draws of the main table leave the maps out (``maps=False``: color, depth and
+    coverage, as this table has always timed); the views table has them on."""
     import tempfile
 
     from rasterlab.check.backends import open_backend
@@ -297,19 +301,24 @@ def run(pattern: str | None, repeat: int, cold: bool, progress=None,
           tempfile.TemporaryDirectory(prefix="rasterlab-bench-") as tmp):
         env = machine()
         env["gl_renderer"] = gpu.gl_renderer
-        draw = cpu.draw
+        def draw(p):
+            return cpu.draw(p, maps=False)
+
+        def gpu_draw(p):
+            return gpu.draw(p, maps=False)
+
         for s in scenes:
             prep = prepare_scene(s.build())
             n = int(len(prep.world))
             draw(prep)
-            gpu.draw(prep)
+            gpu_draw(prep)
             reps = max(1, repeat if s.size < 4096 else min(repeat, 3))
             cpu_ms, gpu_ms = _interleaved_medians_ms(
-                [lambda p=prep: draw(p), lambda p=prep: gpu.draw(p)], reps)
+                [lambda p=prep: draw(p), lambda p=prep: gpu_draw(p)], reps)
             row = {"scene": s.name, "triangles": n, "pixels": s.size * s.size,
                    "cpu_ms": cpu_ms, "gpu_ms": gpu_ms, "ratio": cpu_ms / gpu_ms}
             if whole and s.from_file is not None:
-                row.update(whole_render(s.from_file(Path(tmp)), draw, gpu.draw))
+                row.update(whole_render(s.from_file(Path(tmp)), draw, gpu_draw))
             if cold:
                 for backend in ("cpu", "gpu"):
                     c = _cold(s.name, backend)
@@ -319,7 +328,12 @@ def run(pattern: str | None, repeat: int, cold: bool, progress=None,
             if progress is not None:
                 progress(row)
             del prep
-    return {"machine": env, "repeat": repeat, "rows": rows, "scaling": scaling(rows)}
+        result = {"machine": env, "repeat": repeat, "rows": rows, "scaling": scaling(rows)}
+        if views and (not pattern or pattern in "views" or fnmatch.fnmatch("views", pattern)):
+            from rasterlab.check import bench_views
+
+            result["views"] = bench_views.run(cpu, gpu, Path(tmp))
+    return result
 
 
 def scaling(rows: list[dict]) -> dict:
@@ -339,11 +353,11 @@ def format_table(result: dict) -> str:
     m = result["machine"]
     lines = [f"machine: {m['cpu']}, {m['cores']} cores ({m['threads']} CPU threads), "
              f"{m['platform']}; GPU backend: {m['gl_renderer']}",
-             f"warm: median of {result['repeat']} renders (3 at 4096x4096) after a first one",
-             "",
-             "| scene | triangles | pixels | CPU ms | llvmpipe ms | CPU/GPU | CPU cold s "
-             "| GPU cold s | CPU peak MiB | GPU peak MiB |",
-             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             f"warm: median of {result['repeat']} renders (3 at 4096x4096) after a first one"]
+    if result["rows"]:
+        lines += ["", "| scene | triangles | pixels | CPU ms | llvmpipe ms | CPU/GPU "
+                  "| CPU cold s | GPU cold s | CPU peak MiB | GPU peak MiB |",
+                  "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     whole_rows = [r for r in result["rows"] if "cpu_e2e_ms" in r]
 
     def f(x, fmt):
@@ -369,6 +383,10 @@ def format_table(result: dict) -> str:
         lines += ["", "| growth | CPU | llvmpipe |", "|---|---:|---:|"]
         for label, v in result["scaling"].items():
             lines.append(f"| {label} | {v['cpu']:.2f}x | {v['gpu']:.2f}x |")
+    if result.get("views"):
+        from rasterlab.check import bench_views
+
+        lines += ["", bench_views.format_table(result["views"])]
     return "\n".join(lines)
 
 
@@ -382,6 +400,9 @@ def main(argv: list[str] | None = None) -> int:
                         help="skip the fresh-process cold renders and peak memory")
     parser.add_argument("--no-whole", action="store_true",
                         help="skip the whole renders from OBJ files (parse + prepare + draw)")
+    parser.add_argument("--no-views", action="store_true",
+                        help="skip the views table (render_views against one render per "
+                             "camera)")
     parser.add_argument("--startup", action="store_true",
                         help="also the start-up table: whole processes cold, warm and on the "
                              "GPU (rasterlab.check.startup)")
@@ -396,7 +417,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{row['scene']}: cpu {row['cpu_ms']:.1f} ms, gpu {row['gpu_ms']:.1f} ms",
               file=sys.stderr, flush=True)
 
-    result = run(args.pattern, args.repeat, not args.no_cold, progress, not args.no_whole)
+    result = run(args.pattern, args.repeat, not args.no_cold, progress, not args.no_whole,
+                 not args.no_views)
     if args.startup:
         from rasterlab.check import startup
 

@@ -159,3 +159,66 @@ def test_in_memory_texture_on_both_backends(renderer):
     for name, f in frames(scene, renderer).items():
         assert (f.color[:4] == (255, 0, 0)).all(), name  # v = 1 (the top): image row 0
         assert (f.color[4:] == (0, 0, 255)).all(), name
+
+
+def box_entry(eye, d, center, half):
+    """The slab method for the rays (eye, d (H, W, 3)) and an axis-aligned box: the Z where
+    each ray enters it (inf where it misses) and the unit normal of the face it enters by."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t1, t2 = (center - half - eye) / d, (center + half - eye) / d
+    near, far = np.minimum(t1, t2), np.maximum(t1, t2)
+    enter = near.max(axis=-1)
+    hit = (enter <= far.min(axis=-1)) & (enter > 0)
+    axis = near.argmax(axis=-1)
+    normal = np.zeros(d.shape)
+    sign = -np.sign(np.take_along_axis(d, axis[..., None], -1))[..., 0]
+    np.put_along_axis(normal, axis[..., None], sign[..., None], -1)
+    return np.where(hit, enter, np.inf), normal
+
+
+def test_maps_of_a_trimesh_box_and_an_array_quad_under_opencv(renderer):
+    """Frame.object_id and Frame.normal (docs/contract.md §11) by hand: a flat trimesh box
+    (object 0) and a Phong array parallelogram in front of part of it (object 1), rays
+    through OpenCV's pixel centers: the nearer hit names the object; the normal is the
+    box face the ray enters by, or the parallelogram's (toward the camera); -1 and 0
+    where neither is hit. Pixels within EDGE of an outline are not judged."""
+    trimesh = pytest.importorskip("trimesh")
+    k = np.array([[150.0, 0.0, 79.0], [0.0, 140.0, 61.0], [0.0, 0.0, 1.0]])
+    half, center = np.array([0.5, 0.4, 0.45]), np.array([-0.25, 0.0, 0.0])
+    box = trimesh.creation.box(extents=2 * half)
+    eye, d = rays(k)
+    # the parallelogram's corners in OpenCV camera space (u 79..123, v 56..93: over the
+    # right part of the box), then in world space: x = Rᵀ (X - t)
+    cam_quad = np.array([[0.0, -0.1, 2.6], [0.0, 0.6, 2.6], [0.8, 0.6, 2.7], [0.8, -0.1, 2.7]])
+    quad = (cam_quad - T) @ R
+    poly = project(k, quad)[:, :2]
+    if cross2(poly[1] - poly[0], poly[2] - poly[0]) > 0:
+        quad = quad[::-1]
+    n = np.cross(quad[1] - quad[0], quad[2] - quad[0])
+    n /= np.linalg.norm(n)
+    assert n @ (eye - quad[0]) > 0  # front-facing: its normal points at the camera
+    scene = Scene(objects=[
+        SceneObject(mesh=Mesh.from_trimesh(box), shading="flat", translate=tuple(center)),
+        SceneObject(mesh=Mesh.from_arrays(quad, [[0, 1, 2], [0, 2, 3]]), shading="phong")],
+        camera=Camera.from_opencv(k, np.c_[R, T], W, H), lights=UNLIT)
+    box_z, box_n = box_entry(eye, d, center, half)
+    box_in, box_out = outline_masks(hull(project(k, box.vertices + center)[:, :2]))
+    quad_in, quad_out = outline_masks(hull(poly))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        quad_z = ((quad[0] - eye) @ n) / (d @ n)
+    quad_z = np.where(quad_out, np.inf, quad_z)
+    front = quad_in & ~box_out
+    assert (quad_z[front] < box_z[front] - 0.1).all() and front.sum() > 300  # it occludes
+    expect_id = np.where(quad_in, 1, np.where(box_in & quad_out, 0, -2))  # -2: not judged
+    expect_id[box_out & quad_out] = -1
+    expect_n = np.where((expect_id == 1)[..., None], n, box_n)
+    judged = expect_id != -2
+    assert (expect_id == 0).sum() > 1000 and (expect_id == 1).sum() > 1000
+    for name, f in frames(scene, renderer).items():
+        assert f.object_id.dtype == np.int32 and f.normal.dtype == np.float32, name
+        wrong = judged & (f.object_id != expect_id)
+        assert not wrong.any(), f"{name}: object_id wrong on {int(wrong.sum())} pixels"
+        drawn = expect_id >= 0
+        err = np.abs(f.normal.astype(np.float64) - expect_n).max(axis=-1)
+        assert err[drawn].max() < 1e-5, f"{name}: normal off by {err[drawn].max():.3g}"
+        assert not f.normal[expect_id == -1].any(), name
