@@ -83,21 +83,30 @@ def _rotate(v: np.ndarray, axis: np.ndarray, angle: float) -> np.ndarray:
     return v * c + np.cross(axis, v) * s + axis * float(axis @ v) * (1.0 - c)
 
 
-def turntable(camera: Camera, frames: int) -> tuple[Camera, ...]:
-    """``frames`` cameras orbiting ``camera``'s target about its up axis (through the
-    target), one full turn in equal steps, the first being ``camera`` itself; the up
-    vector, the lens and the size stay. Seen from above (up toward the viewer) the
-    camera moves counter-clockwise (a positive angle about up)."""
+def turntable(camera: Camera, frames: int,
+              center: Sequence[float] | None = None) -> tuple[Camera, ...]:
+    """``frames`` cameras orbiting ``center`` (default: ``camera``'s target) about the
+    camera's up axis through it, one full turn in equal steps, the first being ``camera``
+    itself: eye and target turn together, so each view looks at the orbited point as the
+    first one does; the up vector, the lens and the size stay. Seen from above (up toward
+    the viewer) the camera moves counter-clockwise (a positive angle about up). An OpenCV
+    camera's target is one unit in front of it: give it the point to orbit."""
     if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames < 1:
         raise RasterlabError(f"turntable: the number of frames must be an integer >= 1, "
                              f"got {frames!r}")
-    target = np.asarray(camera.target, np.float64)
+    pivot = np.asarray(camera.target if center is None else center, np.float64)
+    if pivot.shape != (3,) or not np.all(np.isfinite(pivot)):
+        raise RasterlabError(f"turntable: center must be three finite numbers, got {center!r}")
     up = np.asarray(camera.up, np.float64)
     axis = up / np.linalg.norm(up)
-    eye = np.asarray(camera.eye, np.float64) - target
+    eye = np.asarray(camera.eye, np.float64) - pivot
+    target = np.asarray(camera.target, np.float64) - pivot
     out = []
     for k in range(int(frames)):
-        e = target + _rotate(eye, axis, 2.0 * math.pi * k / frames)
+        angle = 2.0 * math.pi * k / frames
+        e = pivot + _rotate(eye, axis, angle)
+        t = pivot + _rotate(target, axis, angle)
         out.append(camera if k == 0 else dataclasses.replace(
-            camera, eye=tuple(float(x) + 0.0 for x in e)))
+            camera, eye=tuple(float(x) + 0.0 for x in e),
+            target=tuple(float(x) + 0.0 for x in t)))
     return tuple(out)

@@ -111,6 +111,29 @@ def test_turntable_about_a_tilted_up_axis_keeps_the_distance_to_the_axis():
         assert math.isclose(np.linalg.norm(e), 5.0, rel_tol=1e-12)
 
 
+def test_turntable_about_another_center_turns_the_target_too():
+    """An OpenCV camera (its target one unit ahead) orbiting the origin, 5 units ahead of
+    it: every view still looks at the origin, from 5 units away."""
+    w2c = np.diag([1.0, -1.0, -1.0, 1.0])
+    w2c[2, 3] = 5.0
+    cam = Camera.from_opencv(np.array([[40.0, 0, 15.5], [0, 40.0, 11.5], [0, 0, 1]]), w2c,
+                             32, 24)
+    for v in turntable(cam, 6, center=(0.0, 0.0, 0.0)):
+        eye, target = np.array(v.eye), np.array(v.target)
+        assert math.isclose(np.linalg.norm(eye), 5.0, rel_tol=1e-12)
+        forward = target - eye
+        np.testing.assert_allclose(forward / np.linalg.norm(forward), -eye / 5.0, atol=1e-12)
+        assert v.size == (32, 24) and v.fx == 40.0
+    frames = cpu_raster.render_views(small_scene(), turntable(cam, 4, center=(0, 0, 0)))
+    assert all(f.coverage.sum() > 100 for f in frames)
+
+
+@pytest.mark.parametrize("center", [(0.0, 1.0), (0.0, float("nan"), 0.0)])
+def test_turntable_center_must_be_a_point(center):
+    with pytest.raises(RasterlabError, match="center"):
+        turntable(Camera(), 3, center=center)
+
+
 @pytest.mark.parametrize("frames", [0, -2, 2.5, True, "3"])
 def test_turntable_needs_a_positive_integer(frames):
     with pytest.raises(RasterlabError, match="turntable"):
