@@ -413,7 +413,10 @@ def prepare_scene(scene: Scene) -> Prepared:
 def _prepare_scene(scene: Scene, deps: list) -> Prepared:
     """:func:`prepare_scene` without the cache of prepared scenes; appends to ``deps``
     (current, made_from) for each mesh and image read."""
-    w, h = scene.image.width, scene.image.height
+    from rasterlab.views import check_camera
+
+    check_camera(scene.camera, "Scene camera")  # a camera made in code: file ones are
+    w, h = scene.image.width, scene.image.height  # checked by the reader already
     view = look_at(scene.camera.eye, scene.camera.target, scene.camera.up)
     proj = projection(scene.camera, w, h)
     headlight = view_direction(scene.camera)

@@ -36,18 +36,23 @@ def check_cameras(cameras: Sequence[Camera], name: str = "cameras") -> tuple[Cam
                              f"{type(cameras).__name__}")
     out = tuple(cameras)
     for k, cam in enumerate(out):
-        where = f"{name}[{k}]"
-        if not isinstance(cam, Camera):
-            raise RasterlabError(f"{where} must be a Camera, got {type(cam).__name__}")
-        if cam.fov is None and None in (cam.fx, cam.fy, cam.cx, cam.cy):
-            raise RasterlabError(f"{where} has neither a fov nor the intrinsics fx, fy, cx, cy")
-        try:
-            _check_camera(cam, where)
-            if cam.size is not None:
-                _check_size(int(cam.size[0]), int(cam.size[1]), f"{where} size")
-        except _Invalid as e:
-            raise RasterlabError(str(e)) from None
+        check_camera(cam, f"{name}[{k}]")
     return out
+
+
+def check_camera(cam: Camera, where: str) -> None:
+    """One camera of the Python API, as the scene file's reader checks one (see
+    :func:`check_cameras`); errors start with ``where`` ("Scene camera", "cameras[2]")."""
+    if not isinstance(cam, Camera):
+        raise RasterlabError(f"{where} must be a Camera, got {type(cam).__name__}")
+    if cam.fov is None and None in (cam.fx, cam.fy, cam.cx, cam.cy):
+        raise RasterlabError(f"{where} has neither a fov nor the intrinsics fx, fy, cx, cy")
+    try:
+        _check_camera(cam, where)
+        if cam.size is not None:
+            _check_size(int(cam.size[0]), int(cam.size[1]), f"{where} size")
+    except _Invalid as e:
+        raise RasterlabError(str(e)) from None
 
 
 def view_size(scene: Scene, camera: Camera) -> tuple[int, int]:

@@ -10,7 +10,7 @@ from typing import Any
 
 from rasterlab import enums
 from rasterlab.errors import RasterlabError
-from rasterlab.limits import MAX_LIGHTS
+from rasterlab.limits import MAX_LIGHTS, MAX_PIXELS, MAX_SHININESS, MAX_SIDE
 from rasterlab.mesh import Mesh
 
 Vec3 = tuple[float, float, float]
@@ -37,6 +37,11 @@ class Image:
     width: int = 800
     height: int = 600
     background: Color = (0, 0, 0)
+
+    def __post_init__(self) -> None:
+        from rasterlab.scene.checks import image_values
+
+        _store(self, image_values(self, MAX_SIDE, MAX_PIXELS))
 
 
 @dataclass(frozen=True)
@@ -78,6 +83,13 @@ class Camera:
         return cls(**opencv_camera_fields(K, world_to_camera, width, height, near, far))
 
 
+def _store(obj: Any, values: dict[str, Any]) -> None:
+    """Set the checked ``values`` on the frozen dataclass ``obj`` (rasterlab.scene.checks:
+    the stored forms of what the Python API was given)."""
+    for key, value in values.items():
+        object.__setattr__(obj, key, value)
+
+
 @dataclass(frozen=True)
 class Light:
     """One light (docs/contract.md §8): a ``[light]`` table or one of the ``[[light]]``.
@@ -99,6 +111,11 @@ class Light:
     intensity: float = 1.0
     attenuation: Vec3 = (1.0, 0.0, 0.0)
     shadows: bool = False
+
+    def __post_init__(self) -> None:
+        from rasterlab.scene.checks import light_values
+
+        _store(self, light_values(self, LIGHT_TYPES))
 
 
 #: The name ``[[light]]`` code used for :class:`Light`: the same class.
@@ -135,6 +152,11 @@ class SceneObject:
     shininess: float | None = None  # Ns; None: the MTL's Ns, else 32
     specular_map: Path | None = None  # None: the MTL's map_Ks if any
     use_mtl_specular_map: bool = True  # False when the scene said specular_map = "none"
+
+    def __post_init__(self) -> None:
+        from rasterlab.scene.checks import object_values
+
+        _store(self, object_values(self, SHADINGS, NORMALS, MAX_SHININESS))
 
 
 @dataclass(frozen=True)
