@@ -4,6 +4,8 @@
 
     rasterlab --version
     rasterlab [--debug] render [INPUT] [-o OUT.png] [--backend cpu|gpu] [...]
+                        [--depth OUT.npy|OUT.png] [--ids OUT.npy|OUT.png]
+                        [--normals OUT.npy|OUT.png] [--turntable N]
     rasterlab [--debug] diff A.png B.png [--heatmap OUT.png] [--max-diff N]
                                          [--max-bad-fraction F] [--background R,G,B]
                                          [--json]
@@ -33,6 +35,13 @@ Choices made where the contract (docs/contract.md) is silent:
   (mode I;16): 0 where nothing was drawn; drawn pixels mapped linearly from the nearest
   drawn depth (65535, bright) to the farthest (1); all drawn pixels are 65535 when the drawn
   depths are all equal. Both are written atomically (temporary file + ``os.replace``).
+- ``--ids`` and ``--normals`` (``.npy`` or ``.png``, checked like ``--depth``) write the
+  Frame's maps (docs/contract.md §11; the encodings in :mod:`rasterlab.maps_io`); the maps
+  are drawn only when one of them is given. A course scene has no maps: exit 2.
+- ``--turntable N`` (N >= 1): N views orbiting the camera's target, written as an
+  animated GIF (``-o`` default ``turntable.gif``) or as PNG frames in ``-o DIR/``, with a
+  progress bar on stderr; refused with ``--depth``/``--ids``/``--normals`` and for a
+  course scene (exit 2). The details in :mod:`rasterlab.turntable`.
 - ``diff`` passes when ``bad_fraction <= --max-bad-fraction`` (default 0.001, i.e. 0.1% of
   the pixels may differ by more than ``--max-diff``, default 2). ``--background R,G,B``
   (optional) also reports coverage mismatch (not part of pass/fail). ``--json`` prints one
@@ -40,7 +49,9 @@ Choices made where the contract (docs/contract.md) is silent:
   ``a`` and ``b``. ``--heatmap`` is written whether or not the images pass.
 - OBJ warnings are printed once each on stderr as ``rasterlab: warning: ...``.
 - The success line on stdout: ``wrote OUT.png (WxH, cpu, 0.41 s)`` (render time only,
-  loading included, writing not), with ``, depth DEPTH`` when ``--depth`` is given.
+  loading included, writing not), with ``, depth DEPTH``, ``, ids IDS``, ``, normals
+  NORMALS`` for the extra files written; with ``--turntable``: ``wrote spin.gif (12
+  frames, WxH, cpu, 1.20 s)`` or ``wrote DIR/frame_000.png .. frame_011.png (...)``.
 - ``pip install`` compiles the numba kernels ahead (:mod:`rasterlab.kernel_cache`); where
   they are neither shipped for these sources nor in numba's cache, one line
   ``rasterlab: compiling render kernels (once; ...)...`` goes to stderr first, and the
@@ -177,6 +188,14 @@ RENDER_EPILOG = """\
 --depth OUT.npy saves the float32 (H, W) depth: distance along the view axis, 0 where
 nothing was drawn. --depth OUT.png saves a 16-bit grayscale PNG: 0 where nothing was
 drawn, drawn pixels mapped linearly from the nearest (65535, bright) to the farthest (1).
+--ids OUT.npy saves the int32 (H, W) object index (-1 where nothing was drawn); --ids
+OUT.png color-codes it (black where nothing was drawn, each index its own fixed color).
+--normals OUT.npy saves the float32 (H, W, 3) unit world-space normals (0 where nothing
+was drawn); --normals OUT.png encodes them as RGB = round((n * 0.5 + 0.5) * 255), black
+where nothing was drawn. Not for course scenes (they draw color only).
+--turntable N -o spin.gif writes an animated GIF (40 ms a frame, looping forever);
+-o DIR/ writes DIR/frame_000.png ...; a progress bar goes to stderr. Color frames only
+(no --depth, --ids, --normals); not for course scenes.
 Flags override the scene file for every object.
 """
 
@@ -206,8 +225,10 @@ def build_parser() -> argparse.ArgumentParser:
     _add_debug(r, top=False)
     r.add_argument("input", nargs="?", metavar="INPUT",
                    help="scene file (.toml) or mesh (.obj); default: the built-in demo scene")
-    r.add_argument("-o", "--output", default="render.png", metavar="OUT.png",
-                   help="the 8-bit RGB PNG to write (default: render.png)")
+    r.add_argument("-o", "--output", metavar="OUT.png",
+                   help="the 8-bit RGB PNG to write (default: render.png); with --turntable "
+                        "an animated .gif or a folder DIR/ of PNG frames (default: "
+                        "turntable.gif)")
     r.add_argument("--backend", choices=("cpu", "gpu"), default="cpu",
                    help="cpu (default) or gpu (the ModernGL reference, gpu_ref)")
     r.add_argument("--shading", choices=SHADINGS)
@@ -226,6 +247,15 @@ def build_parser() -> argparse.ArgumentParser:
                    help="every directional light casts shadows (shadow maps, "
                         "[render] shadow_map_size texels per side)")
     r.add_argument("--depth", metavar="OUT.npy|OUT.png", help="also save the depth (see below)")
+    r.add_argument("--ids", metavar="OUT.npy|OUT.png",
+                   help="also save the object index of each pixel (see below)")
+    r.add_argument("--normals", metavar="OUT.npy|OUT.png",
+                   help="also save the world-space shading normal of each pixel (see below)")
+    from rasterlab.check.explain import positive_int
+
+    r.add_argument("--turntable", type=positive_int, metavar="N",
+                   help="orbit the camera about its target around the up axis in N frames "
+                        "(see below)")
 
     d = sub.add_parser("diff", help="compare two images", epilog=DIFF_EPILOG,
                        formatter_class=fmt)
@@ -331,14 +361,105 @@ def save_depth(path: Path, depth: np.ndarray, coverage: np.ndarray | None = None
 # --------------------------------------------------------------------------- commands
 
 
-def cmd_render(args: argparse.Namespace) -> int:
+_EXTRA_OUTPUTS = (("depth", "--depth"), ("ids", "--ids"), ("normals", "--normals"))
+_EXTRA_SUFFIXES = (".npy", ".png")  # rasterlab.maps_io.MAP_SUFFIXES, and --depth's
+
+
+def _check_render_outputs(args: argparse.Namespace) -> tuple[Path, dict[str, Path]]:
+    """``render``'s output paths, checked before anything is drawn: ``-o`` (a PNG; with
+    ``--turntable`` a GIF or a folder, rasterlab.turntable) and {"depth" | "ids" |
+    "normals": path} of the extra files asked for ({"frames": folder} for a turntable's
+    folder of PNG frames)."""
+    if args.turntable is not None:
+        from rasterlab.turntable import DEFAULT_OUTPUT, check_folder, is_folder
+
+        given = [flag for name, flag in _EXTRA_OUTPUTS if getattr(args, name)]
+        if given:
+            raise UsageError(f"--turntable draws color frames only: {', '.join(given)} "
+                             "is for a single render")
+        path = args.output if args.output is not None else DEFAULT_OUTPUT
+        if is_folder(path):
+            folder = check_folder(path)
+            return folder, {"frames": folder}
+        if Path(path).suffix.lower() != ".gif":
+            raise UsageError(f"-o {path}: with --turntable the output is an animated .gif "
+                             "or a folder (DIR/) of PNG frames")
+        return _check_output(path, "-o", (".gif",)), {}
+    out = _check_output(args.output if args.output is not None else "render.png", "-o",
+                        (".png",))
+    extras = {name: _check_output(getattr(args, name), flag, _EXTRA_SUFFIXES)
+              for name, flag in _EXTRA_OUTPUTS if getattr(args, name)}
+    return out, extras
+
+
+def _check_conventions(scene, args: argparse.Namespace) -> None:
+    """A course scene draws one color picture: no turntable, no maps (RasterlabError)."""
+    if scene.render.conventions != "course":
+        return
+    if args.turntable is not None:
+        raise RasterlabError("--turntable: a course scene has one camera (docs/course.md); "
+                             "the turntable draws under the OpenGL conventions",
+                             file=scene.source)
+    maps = [flag for name, flag in _EXTRA_OUTPUTS[1:] if getattr(args, name)]
+    if maps:
+        raise RasterlabError(f"{' and '.join(maps)}: the course conventions draw color only "
+                             "(no object ids, no normals)", file=scene.source)
+
+
+def _draw(backend, scene, args: argparse.Namespace):
+    """Prepare ``scene`` (its mesh warnings on stderr) and draw it: one Frame, with the
+    maps when --ids or --normals asks; with --turntable, the list of (H, W, 3) uint8 color
+    frames (rasterlab.turntable.draw_turntable) under a progress bar on stderr."""
     from rasterlab.backend import prepare_for_drawing
-    from rasterlab.check.backends import open_backend
+
+    prep, mesh_warnings = prepare_for_drawing(scene)  # every file read once
+    for warning in mesh_warnings:
+        _say(sys.stderr, f"{PROG}: warning: {warning}")
+    if args.turntable is None:
+        return backend.draw_prepared(prep, maps=bool(args.ids or args.normals))
+    from rasterlab.check.progress import ProgressBar
+    from rasterlab.turntable import LABEL, draw_turntable
+
+    bar = ProgressBar(LABEL, args.turntable)  # render_views prepares it again: from the cache
+    try:
+        return draw_turntable(backend, scene, args.turntable, progress=bar)
+    finally:
+        bar.done()
+
+
+def _write_render(out: Path, extras: dict[str, Path], frame) -> str:
+    """Write a single render's PNG and its extra files; returns the success line's tail
+    (", depth D, ids I, normals N")."""
     from rasterlab.check.compare import save_png
+    from rasterlab.maps_io import save_ids, save_normals
+
+    save_png(out, frame.color)
+    if "depth" in extras:
+        save_depth(extras["depth"], frame.depth, frame.coverage)
+    if "ids" in extras:
+        save_ids(extras["ids"], frame.object_id)
+    if "normals" in extras:
+        save_normals(extras["normals"], frame.normal, frame.coverage)
+    return "".join(f", {name} {path}" for name, path in extras.items())
+
+
+def _write_turntable(out: Path, extras: dict[str, Path], frames: list[np.ndarray]) -> str:
+    """Write the turntable's frames: a GIF at ``out``, or PNG frames in the folder
+    ``extras["frames"]``; returns what the success line names."""
+    from rasterlab.turntable import save_frames, save_gif
+
+    if "frames" not in extras:
+        save_gif(out, frames)
+        return str(out)
+    paths = save_frames(extras["frames"], frames)
+    return str(paths[0]) if len(paths) == 1 else f"{paths[0]} .. {paths[-1].name}"
+
+
+def cmd_render(args: argparse.Namespace) -> int:
+    from rasterlab.check.backends import open_backend
     from rasterlab.scene import apply_overrides, load_scene
 
-    out = _check_output(args.output, "-o", (".png",))
-    depth_path = _check_output(args.depth, "--depth", (".npy", ".png")) if args.depth else None
+    out, extras = _check_render_outputs(args)
     size = parse_size(args.size) if args.size is not None else None
     light = parse_vec3(args.light, "--light") if args.light is not None else None
     specular = parse_specular(args.specular) if args.specular is not None else None
@@ -352,14 +473,12 @@ def cmd_render(args: argparse.Namespace) -> int:
             size=size, interpolation=args.interpolation, filter=args.filter, light=light,
             wrap=args.wrap, cull=args.cull, specular=specular, shadows=args.shadows,
         )
+        _check_conventions(scene, args)
         with open_backend(args.backend) as backend:
             # before preparing: the OBJ reader's fast path compiles with the kernels
             backend.warm_up(course=scene.render.conventions == "course",
                             note=lambda: _say(sys.stderr, COMPILING_NOTE))
-            prep, mesh_warnings = prepare_for_drawing(scene)  # every file read once
-            for warning in mesh_warnings:
-                _say(sys.stderr, f"{PROG}: warning: {warning}")
-            frame = backend.draw_prepared(prep)
+            drawn = _draw(backend, scene, args)
     for w in caught:
         if issubclass(w.category, UserWarning):  # ours: a texture downscaled for the GPU,
             _say(sys.stderr, f"{PROG}: warning: {w.message}")  # a large texture
@@ -367,11 +486,14 @@ def cmd_render(args: argparse.Namespace) -> int:
             warnings.showwarning(w.message, w.category, w.filename, w.lineno)
     seconds = time.perf_counter() - start
 
-    save_png(out, frame.color)
-    if depth_path is not None:
-        save_depth(depth_path, frame.depth, frame.coverage)
-    h, w = frame.color.shape[:2]
-    also = f", depth {depth_path}" if depth_path is not None else ""
+    if args.turntable is not None:
+        h, w = drawn[0].shape[:2]
+        what = _write_turntable(out, extras, drawn)
+        _say(sys.stdout, f"wrote {what} ({len(drawn)} frames, {w}x{h}, {args.backend}, "
+                         f"{seconds:.2f} s)")
+        return 0
+    also = _write_render(out, extras, drawn)
+    h, w = drawn.color.shape[:2]
     _say(sys.stdout, f"wrote {out} ({w}x{h}, {args.backend}, {seconds:.2f} s{also})")
     return 0
 

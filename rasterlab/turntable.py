@@ -1,0 +1,133 @@
+"""``rasterlab render SCENE --turntable N`` (docs/contract.md §11): the camera orbits its
+target about its up axis in N frames (:func:`rasterlab.views.turntable`), drawn over one
+prepared scene (``Backend.render_views``) with a progress bar on stderr, and written as
+an animated GIF or as a folder of PNG frames.
+
+Choices made where the contract is silent:
+
+- ``-o`` defaults to ``turntable.gif``. A name ending in ``.gif`` is an animated GIF:
+  every frame shown :data:`FRAME_MS` ms (25 frames a second), looping forever, one
+  256-color palette for the whole animation (median cut over the frames' pixels, no
+  dithering, so that a still part of the picture does not shimmer). Pillow merges
+  identical consecutive frames into one longer frame (the animation looks the same).
+- ``-o DIR/`` (a name ending in ``/``, or an existing folder) writes the exact 8-bit RGB
+  frames as ``DIR/frame_000.png``, ``frame_001.png``, ...: numbered from 0, zero-padded
+  to the digits of N - 1 and at least 3. The folder is made when missing (its parent must
+  exist); other files in it are left alone, same-named frames are replaced.
+- Any other ``-o`` with ``--turntable`` is a usage error, and so are ``--ids``,
+  ``--normals`` and ``--depth`` (a turntable draws color frames only); a scene under the
+  course conventions (one camera, the labs' formulas) is an error too (exit 2).
+- Every file is written atomically; the frames are written after all were drawn.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from rasterlab.atomic import write_atomic
+from rasterlab.backend import Backend
+from rasterlab.errors import RasterlabError
+from rasterlab.maps_io import save_rgb_png
+from rasterlab.scene import Scene
+
+#: ``-o`` of ``--turntable`` when none is given.
+DEFAULT_OUTPUT = "turntable.gif"
+#: How long each GIF frame is shown, in milliseconds.
+FRAME_MS = 40
+#: The label of the progress bar on stderr.
+LABEL = "turntable"
+_PALETTE_SAMPLE = 1 << 20  # pixels the GIF palette is chosen from, at most
+
+
+def is_folder(path: str) -> bool:
+    """Whether ``-o path`` names a folder of frames: it ends in ``/`` (or the OS's
+    separator) or is an existing directory."""
+    return path.endswith(("/", os.sep)) or Path(path).is_dir()
+
+
+def check_folder(path: str) -> Path:
+    """The folder ``path`` for the frames, checked before drawing: an existing writable
+    directory, or a missing one whose parent is an existing writable directory (it is made
+    by :func:`save_frames`). RasterlabError naming the path otherwise."""
+    folder = Path(path)
+    if folder.exists() and not folder.is_dir():
+        raise RasterlabError("is a file, not a folder for the turntable's frames", file=path)
+    where = folder if folder.is_dir() else folder.parent
+    if not where.is_dir():
+        raise RasterlabError(f"cannot write: no such directory {str(where)!r}", file=path)
+    if not os.access(where, os.W_OK | os.X_OK):
+        raise RasterlabError(f"cannot write: directory {str(where)!r} is not writable",
+                             file=path)
+    return folder
+
+
+def frame_names(count: int) -> list[str]:
+    """``frame_000.png`` ... for ``count`` frames: zero-padded to the digits of count - 1,
+    at least 3."""
+    digits = max(3, len(str(max(count - 1, 0))))
+    return [f"frame_{k:0{digits}d}.png" for k in range(count)]
+
+
+def draw_turntable(backend: Backend, scene: Scene, count: int,
+                   progress: Callable[[int, int], None] | None = None) -> list[np.ndarray]:
+    """The (H, W, 3) uint8 color of each of ``count`` views of ``scene`` orbiting its
+    camera (:func:`rasterlab.views.turntable`), drawn by ``backend`` over one prepared
+    scene without the maps; ``progress(done, total)`` after each (the CLI's progress bar,
+    labelled :data:`LABEL`). A scene under the course conventions is a RasterlabError."""
+    from rasterlab.views import turntable
+
+    if scene.render.conventions == "course":
+        raise RasterlabError("--turntable draws scenes under the OpenGL conventions; a "
+                             "course scene has one camera (docs/course.md)", file=scene.source)
+    frames = backend.render_views(scene, turntable(scene.camera, count), maps=False,
+                                  progress=progress)
+    return [f.color for f in frames]
+
+
+def save_frames(folder: str | os.PathLike, frames: Sequence[np.ndarray]) -> list[Path]:
+    """Each (H, W, 3) uint8 frame as an 8-bit RGB PNG ``folder/frame_NNN.png``
+    (:func:`frame_names`), atomically; the folder is made when missing. Returns the paths."""
+    folder = Path(folder)
+    try:
+        folder.mkdir(exist_ok=True)
+    except OSError as e:
+        raise RasterlabError(f"cannot make the folder: {e.strerror or e}", file=folder) from None
+    names = frame_names(len(frames))
+    return [save_rgb_png(folder / name, frame) for name, frame in zip(names, frames, strict=True)]
+
+
+def gif_palette(frames: Sequence[np.ndarray]):
+    """One 256-color palette image (PIL, mode P) for all ``frames`` ((H, W, 3) uint8):
+    median cut over at most about 2**20 of their pixels (every s-th row and column)."""
+    from PIL import Image
+
+    h, w = frames[0].shape[:2]
+    step = 1
+    while len(frames) * ((h + step - 1) // step) * ((w + step - 1) // step) > _PALETTE_SAMPLE:
+        step += 1
+    sample = np.concatenate([f[::step, ::step].reshape(-1, 3) for f in frames])
+    return Image.fromarray(sample.reshape(-1, 1, 3), mode="RGB").quantize(
+        256, method=Image.Quantize.MEDIANCUT)
+
+
+def save_gif(path: str | os.PathLike, frames: Sequence[np.ndarray]) -> Path:
+    """``frames`` ((H, W, 3) uint8, at least one) as an animated GIF at ``path``, looping
+    forever, :data:`FRAME_MS` ms a frame, one palette (:func:`gif_palette`, no dithering),
+    atomically. Returns the path."""
+    from PIL import Image
+
+    if not frames:
+        raise ValueError("save_gif: no frames")
+    palette = gif_palette(frames)
+    images = [Image.fromarray(np.ascontiguousarray(f), mode="RGB").quantize(
+        palette=palette, dither=Image.Dither.NONE) for f in frames]
+
+    def write(f) -> None:
+        images[0].save(f, format="GIF", save_all=True, append_images=images[1:],
+                       duration=FRAME_MS, loop=0)
+
+    return write_atomic(path, write, "GIF")
