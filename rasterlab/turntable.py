@@ -7,8 +7,8 @@ Choices made where the contract is silent:
 
 - ``-o`` defaults to ``turntable.gif``. A name ending in ``.gif`` is an animated GIF:
   every frame shown :data:`FRAME_MS` ms (25 frames a second), looping forever, one
-  256-color palette for the whole animation (median cut over the frames' pixels, no
-  dithering, so that a still part of the picture does not shimmer). Pillow merges
+  256-color palette for the whole animation (median cut and k-means over a sample of the
+  frames' pixels; no dithering, so that a still part of the picture does not shimmer). Pillow merges
   identical consecutive frames into one longer frame (the animation looks the same).
 - ``-o DIR/`` (a name ending in ``/``, or an existing folder) writes the exact 8-bit RGB
   frames as ``DIR/frame_000.png``, ``frame_001.png``, ...: numbered from 0, zero-padded
@@ -40,7 +40,8 @@ DEFAULT_OUTPUT = "turntable.gif"
 FRAME_MS = 40
 #: The label of the progress bar on stderr.
 LABEL = "turntable"
-_PALETTE_SAMPLE = 1 << 20  # pixels the GIF palette is chosen from, at most
+_PALETTE_SAMPLE = 1 << 16  # pixels the GIF palette is chosen from, at most (k-means: slow)
+_KMEANS = 3  # k-means passes refining the median cut
 
 
 def is_folder(path: str) -> bool:
@@ -102,16 +103,18 @@ def save_frames(folder: str | os.PathLike, frames: Sequence[np.ndarray]) -> list
 
 def gif_palette(frames: Sequence[np.ndarray]):
     """One 256-color palette image (PIL, mode P) for all ``frames`` ((H, W, 3) uint8):
-    median cut over at most about 2**20 of their pixels (every s-th row and column)."""
+    median cut, refined by 3 k-means passes, over at most 2**16 of their pixels (every
+    s-th row and column of every frame)."""
     from PIL import Image
 
     h, w = frames[0].shape[:2]
-    step = 1
-    while len(frames) * ((h + step - 1) // step) * ((w + step - 1) // step) > _PALETTE_SAMPLE:
+    step = max(1, int(np.sqrt(len(frames) * h * w / _PALETTE_SAMPLE)))
+    while step < max(h, w) and \
+            len(frames) * (-(-h // step)) * (-(-w // step)) > _PALETTE_SAMPLE:
         step += 1
     sample = np.concatenate([f[::step, ::step].reshape(-1, 3) for f in frames])
     return Image.fromarray(sample.reshape(-1, 1, 3), mode="RGB").quantize(
-        256, method=Image.Quantize.MEDIANCUT)
+        256, method=Image.Quantize.MEDIANCUT, kmeans=_KMEANS)
 
 
 def save_gif(path: str | os.PathLike, frames: Sequence[np.ndarray]) -> Path:
