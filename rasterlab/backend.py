@@ -9,7 +9,7 @@ scene once, whichever its conventions.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 
 from rasterlab.course import CoursePrepared, load_course_inputs, prepare_course
 from rasterlab.errors import RasterlabError
@@ -72,6 +72,18 @@ class Backend:
         (:func:`rasterlab.views.view_prepared`), so a view costs a draw. ``progress(done,
         total)`` is called after each view. Under the course conventions (one picture by
         the labs' formulas) this is a RasterlabError."""
+        frames: list[Frame] = []
+        for frame in self.iter_views(scene, cameras, maps):  # all checked before a draw
+            frames.append(frame)
+            if progress is not None:
+                progress(len(frames), len(cameras))
+        return frames
+
+    def iter_views(self, scene: Scene, cameras: Sequence[Camera], maps: bool = True
+                   ) -> Iterator[Frame]:
+        """:meth:`render_views` one Frame at a time: the cameras and the scene are
+        checked and the scene prepared before the first is drawn, each Frame drawn when
+        it is asked for (so a caller that keeps only part of each holds no more)."""
         from rasterlab.views import check_cameras, view_prepared
 
         views = check_cameras(cameras)
@@ -80,12 +92,7 @@ class Backend:
                                  "a course scene has one camera (docs/course.md)",
                                  file=scene.source)
         prep = prepare_for_drawing(scene)[0]
-        frames = []
-        for k, cam in enumerate(views):
-            frames.append(self.draw(view_prepared(prep, scene, cam), maps))
-            if progress is not None:
-                progress(k + 1, len(views))
-        return frames
+        return (self.draw(view_prepared(prep, scene, cam), maps) for cam in views)
 
     def close(self) -> None:
         """Let go of what the backend holds (a GL context, threads)."""

@@ -77,16 +77,20 @@ def draw_turntable(backend: Backend, scene: Scene, count: int,
                    progress: Callable[[int, int], None] | None = None) -> list[np.ndarray]:
     """The (H, W, 3) uint8 color of each of ``count`` views of ``scene`` orbiting its
     camera (:func:`rasterlab.views.turntable`), drawn by ``backend`` over one prepared
-    scene without the maps; ``progress(done, total)`` after each (the CLI's progress bar,
+    scene without the maps (``Backend.iter_views``: each Frame's depth and coverage let go
+    as soon as it is drawn); ``progress(done, total)`` after each (the CLI's progress bar,
     labelled :data:`LABEL`). A scene under the course conventions is a RasterlabError."""
     from rasterlab.views import turntable
 
     if scene.render.conventions == "course":
         raise RasterlabError("--turntable draws scenes under the OpenGL conventions; a "
                              "course scene has one camera (docs/course.md)", file=scene.source)
-    frames = backend.render_views(scene, turntable(scene.camera, count), maps=False,
-                                  progress=progress)
-    return [f.color for f in frames]
+    colors = []
+    for frame in backend.iter_views(scene, turntable(scene.camera, count), maps=False):
+        colors.append(frame.color)  # only the color is kept (3 bytes a pixel a frame)
+        if progress is not None:
+            progress(len(colors), count)
+    return colors
 
 
 def save_frames(folder: str | os.PathLike, frames: Sequence[np.ndarray]) -> list[Path]:
