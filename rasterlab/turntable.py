@@ -5,6 +5,8 @@ an animated GIF or as a folder of PNG frames.
 
 Choices made where the contract is silent:
 
+- The orbit is about the camera's target, or, for an OpenCV camera (whose target is one
+  unit in front of it), about the center of the scene's bounding box.
 - ``-o`` defaults to ``turntable.gif``. A name ending in ``.gif`` is an animated GIF:
   every frame shown :data:`FRAME_MS` ms (25 frames a second), looping forever, one
   256-color palette for the whole animation (median cut and k-means over a sample of the
@@ -86,11 +88,27 @@ def draw_turntable(backend: Backend, scene: Scene, count: int,
         raise RasterlabError("--turntable draws scenes under the OpenGL conventions; a "
                              "course scene has one camera (docs/course.md)", file=scene.source)
     colors = []
-    for frame in backend.iter_views(scene, turntable(scene.camera, count), maps=False):
+    cameras = turntable(scene.camera, count, center=orbit_center(scene))
+    for frame in backend.iter_views(scene, cameras, maps=False):
         colors.append(frame.color)  # only the color is kept (3 bytes a pixel a frame)
         if progress is not None:
             progress(len(colors), count)
     return colors
+
+
+def orbit_center(scene: Scene) -> tuple[float, float, float] | None:
+    """The point the turntable orbits: None (the camera's target) for a look-at camera;
+    for an OpenCV camera (one with a ``size``: its target is one unit in front of it) the
+    center of the scene's bounding box, so that the scene stays in view."""
+    if scene.camera.size is None:
+        return None
+    from rasterlab.backend import prepare_for_drawing
+
+    world = prepare_for_drawing(scene)[0].world.reshape(-1, 3)
+    if len(world) == 0:
+        return None
+    lo, hi = world.min(axis=0).astype(np.float64), world.max(axis=0).astype(np.float64)
+    return tuple(float(x) for x in (lo + hi) / 2.0)
 
 
 def save_frames(folder: str | os.PathLike, frames: Sequence[np.ndarray]) -> list[Path]:

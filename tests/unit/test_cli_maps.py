@@ -337,3 +337,28 @@ def test_turntable_of_a_course_scene_exit_2(tmp_path, capsys, course):
     assert rc == 2
     one_error_line(err, str(course), "--turntable", "course")
     assert out == "" and not (tmp_path / "s.gif").exists()
+
+
+def test_turntable_of_an_opencv_camera_orbits_the_scene(tmp_path):
+    """An OpenCV camera's target is one unit in front of it: the turntable orbits the
+    center of the scene's bounding box instead, so every frame shows the box (a camera
+    orbiting the point one unit ahead would look away from it half of the turn)."""
+    box = tmp_path / "box.obj"
+    from rasterlab import shapes
+    from rasterlab.turntable import orbit_center
+
+    shapes.write_obj(box, shapes.box(1.0))
+    w2c = "[[1.0, 0.0, 0.0, 0.0], [0.0, -1.0, 0.0, 0.0], [0.0, 0.0, -1.0, 4.0]]"
+    scene_path = tmp_path / "cv.toml"
+    scene_path.write_text(
+        '[image]\nwidth = 48\nheight = 32\n\n[camera]\nconvention = "opencv"\n'
+        'K = [[40.0, 0.0, 23.5], [0.0, 40.0, 15.5], [0.0, 0.0, 1.0]]\n'
+        f"world_to_camera = {w2c}\n\n[[object]]\nmesh = 'box.obj'\n")
+    scene = load_scene(scene_path)
+    assert scene.camera.size == (48, 32) and scene.camera.target == (0.0, 0.0, 3.0)
+    assert orbit_center(scene) == (0.0, 0.0, 0.0)
+    out = tmp_path / "frames"
+    assert cli.main(["render", str(scene_path), "--turntable", "4", "-o", f"{out}/"]) == 0
+    for name in frame_names(4):
+        rgb = np.asarray(Image.open(out / name).convert("RGB"))
+        assert (rgb.max(axis=2) > 0).sum() > 100, name  # the box (144 px) in every frame
