@@ -46,3 +46,13 @@ def write_atomic(path: str | os.PathLike, write: Callable[[IO[bytes]], None],
             raise RasterlabError(f"cannot write {what}: {e.strerror or e}", file=path) from None
         raise
     return path
+
+
+def check_writable_dir(folder: Path, path: str | os.PathLike[str]) -> None:
+    """That ``folder`` (where ``path`` is to be written) is an existing directory this
+    process may write into; else a RasterlabError naming ``path``."""
+    if not folder.is_dir():
+        raise RasterlabError(f"cannot write: no such directory {str(folder)!r}", file=path)
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise RasterlabError(f"cannot write: directory {str(folder)!r} is not writable",
+                             file=path)

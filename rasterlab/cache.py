@@ -26,10 +26,11 @@ not.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import threading
 from collections import OrderedDict
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import numpy as np
@@ -51,6 +52,21 @@ _prepared: OrderedDict[object, tuple[tuple, object]] = OrderedDict()
 def enabled() -> bool:
     """False when ``RASTERLAB_CACHE=0`` (read at every call, so tests can flip it)."""
     return os.environ.get("RASTERLAB_CACHE", "1").strip() != "0"
+
+
+@contextlib.contextmanager
+def disabled() -> Iterator[None]:
+    """The cache off (``RASTERLAB_CACHE=0``) inside the ``with`` block, as it was after
+    it: what the bench uses to time first renders."""
+    saved = os.environ.get("RASTERLAB_CACHE")
+    os.environ["RASTERLAB_CACHE"] = "0"
+    try:
+        yield
+    finally:
+        if saved is None:
+            del os.environ["RASTERLAB_CACHE"]
+        else:
+            os.environ["RASTERLAB_CACHE"] = saved
 
 
 def clear() -> None:

@@ -63,7 +63,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import re
 import sys
 import time
@@ -76,7 +75,7 @@ from typing import IO, NoReturn
 import numpy as np
 
 from rasterlab import __version__
-from rasterlab.atomic import write_atomic
+from rasterlab.atomic import check_writable_dir, write_atomic
 from rasterlab.errors import GpuUnavailableError, RasterlabError
 from rasterlab.scene import (
     CULLS,
@@ -321,12 +320,7 @@ def _check_output(path: str, flag: str, suffixes: tuple[str, ...]) -> Path:
         raise UsageError(f"{flag} {path}: the file name must end in {want}")
     if p.is_dir():
         raise RasterlabError("is a directory, not a file to write", file=path)
-    parent = p.parent
-    if not parent.is_dir():
-        raise RasterlabError(f"cannot write: no such directory {str(parent)!r}", file=path)
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise RasterlabError(f"cannot write: directory {str(parent)!r} is not writable",
-                             file=path)
+    check_writable_dir(p.parent, path)
     return p
 
 

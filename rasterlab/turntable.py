@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rasterlab.atomic import write_atomic
+from rasterlab.atomic import check_writable_dir, write_atomic
 from rasterlab.backend import Backend
 from rasterlab.errors import RasterlabError
 from rasterlab.maps_io import save_rgb_png
@@ -59,12 +59,7 @@ def check_folder(path: str) -> Path:
     folder = Path(path)
     if folder.exists() and not folder.is_dir():
         raise RasterlabError("is a file, not a folder for the turntable's frames", file=path)
-    where = folder if folder.is_dir() else folder.parent
-    if not where.is_dir():
-        raise RasterlabError(f"cannot write: no such directory {str(where)!r}", file=path)
-    if not os.access(where, os.W_OK | os.X_OK):
-        raise RasterlabError(f"cannot write: directory {str(where)!r} is not writable",
-                             file=path)
+    check_writable_dir(folder if folder.is_dir() else folder.parent, path)
     return folder
 
 

@@ -236,9 +236,7 @@ def whole_render(scene: Scene, cpu_draw, gpu_draw) -> dict:
         return (time.perf_counter() - t) * 1000.0
 
     row: dict = {}
-    saved = os.environ.get("RASTERLAB_CACHE")
-    os.environ["RASTERLAB_CACHE"] = "0"
-    try:
+    with cache.disabled():
         row["cpu_e2e_ms"] = timed(lambda: cpu_draw(prepare_scene(scene)))
         row["gpu_e2e_ms"] = timed(lambda: gpu_draw(prepare_scene(scene)))
         path = _obj_file(scene)
@@ -251,11 +249,6 @@ def whole_render(scene: Scene, cpu_draw, gpu_draw) -> dict:
                 row["trimesh_mb_s"] = None
             else:
                 row["trimesh_mb_s"] = mb / (timed(lambda: trimesh.load(path)) / 1000.0)
-    finally:
-        if saved is None:
-            del os.environ["RASTERLAB_CACHE"]
-        else:
-            os.environ["RASTERLAB_CACHE"] = saved
     cache.clear()
     prepare_scene(scene)  # fills the cache
     row["cpu_again_ms"] = timed(lambda: cpu_draw(prepare_scene(scene)))

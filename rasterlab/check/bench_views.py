@@ -41,16 +41,12 @@ def time_views(backend, scene: Scene, views: int = VIEWS) -> dict:
     (``views_s``) and for as many ``render`` calls, one per camera (``renders_s``), the
     prepared-scene cache off for both so that every render reads and prepares the file as
     a first render of it would."""
-    import os
-
     from rasterlab import cache
     from rasterlab.views import turntable
 
     cams = turntable(scene.camera, views)
     backend.render(scene)  # compiled, uploaded once: neither side pays it below
-    saved = os.environ.get("RASTERLAB_CACHE")
-    os.environ["RASTERLAB_CACHE"] = "0"
-    try:
+    with cache.disabled():
         t = time.perf_counter()
         backend.render_views(scene, cams)
         views_s = time.perf_counter() - t
@@ -58,12 +54,7 @@ def time_views(backend, scene: Scene, views: int = VIEWS) -> dict:
         for cam in cams:
             backend.render(dataclasses.replace(scene, camera=cam))
         renders_s = time.perf_counter() - t
-    finally:
-        if saved is None:
-            del os.environ["RASTERLAB_CACHE"]
-        else:
-            os.environ["RASTERLAB_CACHE"] = saved
-        cache.clear()
+    cache.clear()
     return {"views_s": views_s, "renders_s": renders_s}
 
 

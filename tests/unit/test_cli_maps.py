@@ -22,35 +22,12 @@ from rasterlab.scene import apply_overrides, load_scene
 from rasterlab.turntable import FRAME_MS, frame_names
 from rasterlab.views import turntable
 from tests.helpers import one_error_line
+from tests.unit.test_cli import QUAD_OBJ, QUAD_SCENE
 
 SMALL = ["--size", "32x24"]
 
 # A flat quad filling columns 2-5, rows 1-4 of an 8x8 picture, facing the camera (+z):
 # its normal is (0, 0, 1) (tests/unit/test_cli.py's hand-computed quad).
-QUAD_OBJ = "v 2 3 0\nv 6 3 0\nv 6 7 0\nv 2 7 0\nf 1 2 3 4\n"
-QUAD_SCENE = """\
-[image]
-width = 8
-height = 8
-background = [10, 20, 30]
-
-[camera]
-eye = [0.0, 0.0, 1.0]
-target = [0.0, 0.0, 0.0]
-fx = 1.0
-fy = 1.0
-cx = 0.0
-cy = 8.0
-
-[light]
-direction = [0.6, 0.0, -0.8]
-ambient = 0.1
-
-[[object]]
-mesh = "quad.obj"
-shading = "flat"
-color = [200, 100, 50]
-"""
 QUAD_PIXELS = (slice(1, 5), slice(2, 6))
 
 COURSE_SCENE = """\
