@@ -37,6 +37,10 @@ SHADOW_FIT = "tests/unit/test_shadows.py::test_fit_is_the_box_of_the_corners_not
 SHADOW_FIT_RADIUS = "tests/unit/test_shadows.py::test_fit_radius_is_the_half_diagonal_of_the_box"
 COURSE_AVERAGE = "tests/unit/test_course_reference.py::" \
     "test_gouraud_average_normals_are_the_unit_faces_normals_summed"
+MAPS = "tests/unit/test_maps.py"
+VIEWS = "tests/unit/test_views.py"
+VIEWS_GPU = "tests/gpu/test_views_gpu.py"
+OPENCV_GPU = "tests/gpu/test_opencv_gpu.py"
 
 
 def _mistake(name: str) -> tuple[str, ...]:
