@@ -344,11 +344,11 @@ INDEPENDENT: list[Mutant] = [
            "flat normal of setup row t (after culling and clipping), not of triangle tri[t]"),
     Mutant("I-maps-nm-uv-not-perspective", "cpu_raster/maps.py",
            "s = 1.0 / _at(wsum, di) if perspective else 1.0", "s = 1.0",
-           (MAPS, OPENCV_GPU, VIEWS_GPU),
+           (MAPS, OPENCV_GPU, VIEWS_GPU, CONFORMANCE),
            "normal map sampled at uv/w: the perspective denominator dropped"),
     Mutant("I-maps-nm-handedness-ignored", "cpu_raster/maps.py",
            "handedness = -1.0 if _at(pt[3], di) < 0.0 else 1.0", "handedness = 1.0",
-           (MAPS, OPENCV_GPU, VIEWS_GPU),
+           (MAPS, OPENCV_GPU, VIEWS_GPU, CONFORMANCE),
            "the tangent's w (mirrored uv) ignored: the bitangent never flips in the map"),
     # ............................................................ rasterlab/views.py
     Mutant("I-views-headlight-scene-camera", "rasterlab/views.py",
