@@ -47,12 +47,49 @@ def check_camera(cam: Camera, where: str) -> None:
         raise RasterlabError(f"{where} must be a Camera, got {type(cam).__name__}")
     if cam.fov is None and None in (cam.fx, cam.fy, cam.cx, cam.cy):
         raise RasterlabError(f"{where} has neither a fov nor the intrinsics fx, fy, cx, cy")
+    _check_lens(cam, where)
     try:
         _check_camera(cam, where)
         if cam.size is not None:
             _check_size(int(cam.size[0]), int(cam.size[1]), f"{where} size")
     except _Invalid as e:
         raise RasterlabError(str(e)) from None
+
+
+def _finite(value: object, name: str, n: int | None = None) -> None:
+    """``value`` is n finite real numbers (n None: one), else a RasterlabError."""
+    try:
+        a = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        a = None
+    shape = () if n is None else (n,)
+    if a is None or a.shape != shape or not np.all(np.isfinite(a)) \
+            or isinstance(value, (str, bytes, bool)):
+        what = "a finite number" if n is None else f"{n} finite numbers"
+        raise RasterlabError(f"{name} must be {what}, got {value!r}")
+
+
+def _check_lens(cam: Camera, where: str) -> None:
+    """The single values of a camera, as the scene file's reader checks them: eye,
+    target and up three finite numbers; 0 < fov < 180 degrees, or fx, fy > 0 and cx, cy,
+    skew finite; near > 0 and far finite."""
+    for key in ("eye", "target", "up"):
+        _finite(getattr(cam, key), f"{where} {key}", 3)
+    if cam.fov is not None:
+        _finite(cam.fov, f"{where} fov")
+        if not 0.0 < float(cam.fov) < 180.0:
+            raise RasterlabError(f"{where} fov must be between 0 and 180 degrees, "
+                                 f"got {cam.fov!r}")
+    else:
+        for key in ("fx", "fy", "cx", "cy", "skew"):
+            _finite(getattr(cam, key), f"{where} {key}")
+        if not (cam.fx > 0.0 and cam.fy > 0.0):
+            raise RasterlabError(f"{where} fx and fy must be greater than 0, got "
+                                 f"{cam.fx!r} and {cam.fy!r}")
+    for key in ("near", "far"):
+        _finite(getattr(cam, key), f"{where} {key}")
+    if not cam.near > 0.0:
+        raise RasterlabError(f"{where} near must be greater than 0, got {cam.near!r}")
 
 
 def view_size(scene: Scene, camera: Camera) -> tuple[int, int]:

@@ -407,7 +407,7 @@ CURATED: list[Mutant] = [
            (CONFORMANCE, "-k", "shadow-two-lights"),
            "every light reads the first shadow map on the GPU"),
     Mutant("gpu-non-indexed", "gpu_ref/render.py",
-           "                index_buffer=ibo, index_element_size=4, skip_errors=True,",
+           "                index_buffer=res.ibo, index_element_size=4, skip_errors=True,",
            "                skip_errors=True,",
            ("tests/unit/test_robustness.py::test_corpus_cpu_and_gpu_coverage_agree",),
            "non-indexed draws: llvmpipe drops empty_fields.obj's three-triangle draw"),

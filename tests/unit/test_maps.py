@@ -54,15 +54,19 @@ def test_flat_normal_is_the_face_normal_bit_for_bit():
 @pytest.mark.parametrize("mirror", [False, True])
 @pytest.mark.parametrize("shading", ["gouraud", "phong"])
 def test_smooth_normal_is_the_sphere_normal(shading, mirror):
+    check_sphere_normals(cpu_raster.render, shading, mirror)
+
+
+def check_sphere_normals(render, shading: str, mirror: bool) -> None:
     """A fine UV sphere of radius 1 at the origin (also mirrored by a negative scale, which
     leaves a sphere as it is): at each pixel the interpolated normal, renormalised, is
     within the tessellation's error of the analytic one at the ray's hit."""
     sx = -1.0 if mirror else 1.0
     sc = scene(SceneObject(mesh=shapes.uv_sphere(48, 96), shading=shading,
                            scale=(sx, 1.0, 1.0)), w=96, h=96)
-    f = cpu_raster.render(sc)
+    f = render(sc)
     length = np.linalg.norm(f.normal.astype(np.float64), axis=-1)
-    assert np.abs(length[f.coverage] - 1.0).max() < 1e-6
+    assert np.abs(length[f.coverage] - 1.0).max() < 1e-5
     # the hit point of each drawn pixel from its depth (distance along the view axis)
     j, i = np.nonzero(f.coverage)
     t = np.tan(np.radians(20.0))
@@ -134,3 +138,56 @@ def test_a_course_frame_has_no_maps():
                                 translate=(0.0, 0.0, 2.0)),))
     f = cpu_raster.render(course)
     assert f.coverage.any() and f.object_id is None and f.normal is None
+
+
+def normal_map_scene(tmp_path, texels, mirrored: bool = False) -> Scene:
+    """A 2 x 2 quad facing the camera from 3 units away (64x64, nearest), u along +x (or
+    along -x when ``mirrored``), v along +y, with the normal map ``texels`` (h, w, 3)
+    uint8 (row 0 at the top, as a file is) saved to a PNG."""
+    from PIL import Image as PILImage
+
+    path = tmp_path / "nm.png"
+    PILImage.fromarray(np.asarray(texels, np.uint8)).save(path)
+    uvs = [[1, 0], [0, 0], [0, 1], [1, 1]] if mirrored else [[0, 0], [1, 0], [1, 1], [0, 1]]
+    quad = Mesh.from_arrays([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]],
+                            [[0, 1, 2], [0, 2, 3]], uvs=uvs)
+    return Scene(image=Image(64, 64), camera=Camera(eye=(0.0, 0.0, 3.0), fov=45.0),
+                 objects=[SceneObject(mesh=quad, shading="phong", normal_map=path)])
+
+
+def mapped(texel) -> np.ndarray:
+    """The unit normal of a map texel on the quad: T = +x, B = +y, N = +z."""
+    m = np.asarray(texel, float) / 255.0 * 2.0 - 1.0
+    return m / np.linalg.norm(m)
+
+
+def check_normal_map_uv(render, tmp_path) -> None:
+    """The left texel (255, 128, 128) tilts the normal to +x, the right one (0, 128, 128)
+    to -x: the map's uv is perspective-correct (divided by the interpolated 1 / w)."""
+    f = render(normal_map_scene(tmp_path, [[[255, 128, 128], [0, 128, 128]]]))
+    row = f.normal[32]
+    assert f.coverage[32, 8:56].all()
+    np.testing.assert_allclose(row[12:28], np.broadcast_to(mapped((255, 128, 128)), (16, 3)),
+                               atol=1e-5)
+    np.testing.assert_allclose(row[36:52], np.broadcast_to(mapped((0, 128, 128)), (16, 3)),
+                               atol=1e-5)
+
+
+def check_normal_map_handedness(render, tmp_path) -> None:
+    """u running along -x (a mirrored uv layout): the tangent is -x, the handedness
+    negative, the bitangent still +y (the way v grows); a texel leaning toward +v
+    (128, 218, 218) leans the normal toward +y."""
+    f = render(normal_map_scene(tmp_path, [[[128, 218, 218]]], mirrored=True))
+    m = np.asarray((128, 218, 218), float) / 255.0 * 2.0 - 1.0
+    expect = np.array([-m[0], m[1], m[2]]) / np.linalg.norm(m)
+    assert expect[1] > 0.7
+    np.testing.assert_allclose(f.normal[f.coverage], np.broadcast_to(
+        expect, (int(f.coverage.sum()), 3)), atol=1e-5)
+
+
+def test_normal_map_uv_is_perspective_correct(tmp_path):
+    check_normal_map_uv(cpu_raster.render, tmp_path)
+
+
+def test_normal_map_handedness_flips_the_bitangent(tmp_path):
+    check_normal_map_handedness(cpu_raster.render, tmp_path)

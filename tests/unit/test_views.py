@@ -148,6 +148,18 @@ def test_turntable_needs_a_positive_integer(frames):
     ([Camera(up=(0.0, 0.0, 2.0))], r"cameras\[0\] up .* parallel"),
     ([Camera(near=2.0, far=1.0)], r"cameras\[0\] far"),
     ([Camera(fov=None)], r"cameras\[0\] has neither a fov nor"),
+    ([Camera(size=(64, 0))], r"cameras\[0\] size: image size 64x0 must be at least 1x1"),
+    ([Camera(size=(64, 100000))], r"cameras\[0\] size: image size 64x100000 is too large"),
+    ([Camera(near=-1.0)], r"cameras\[0\] near must be greater than 0"),
+    ([Camera(far=float("inf"))], r"cameras\[0\] far must be a finite number"),
+    ([Camera(eye=(0.0, float("nan"), 3.0))], r"cameras\[0\] eye must be 3 finite numbers"),
+    ([Camera(up=(0.0, 1.0))], r"cameras\[0\] up must be 3 finite numbers"),
+    ([Camera(fov=float("nan"))], r"cameras\[0\] fov must be a finite number"),
+    ([Camera(fov=-5.0)], r"cameras\[0\] fov must be between 0 and 180"),
+    ([Camera(fov=200.0)], r"cameras\[0\] fov must be between 0 and 180"),
+    ([Camera(fov=None, fx=0.0, fy=1.0, cx=0.0, cy=0.0)], r"cameras\[0\] fx and fy must be"),
+    ([Camera(fov=None, fx=1.0, fy=1.0, cx=float("inf"), cy=0.0)],
+     r"cameras\[0\] cx must be a finite number"),
 ])
 def test_bad_cameras_are_refused_naming_the_camera(cams, message):
     with pytest.raises(RasterlabError, match=message):
