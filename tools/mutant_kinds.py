@@ -41,6 +41,7 @@ MAPS = "tests/unit/test_maps.py"
 VIEWS = "tests/unit/test_views.py"
 VIEWS_GPU = "tests/gpu/test_views_gpu.py"
 OPENCV_GPU = "tests/gpu/test_opencv_gpu.py"
+CONF_MAPS = "tests/unit/test_conformance_maps.py"
 
 
 def _mistake(name: str) -> tuple[str, ...]:
