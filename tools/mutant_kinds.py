@@ -42,6 +42,11 @@ VIEWS = "tests/unit/test_views.py"
 VIEWS_GPU = "tests/gpu/test_views_gpu.py"
 OPENCV_GPU = "tests/gpu/test_opencv_gpu.py"
 CONF_MAPS = "tests/unit/test_conformance_maps.py"
+CLI_MAPS = "tests/unit/test_cli_maps.py"
+CLI_MAPS_GPU = "tests/gpu/test_cli_maps_gpu.py"
+DISTRIBUTED = "tests/unit/test_distributed.py"
+API_CHECKS = "tests/unit/test_api_checks.py"
+ROBUSTNESS = "tests/unit/test_robustness.py"
 
 
 def _mistake(name: str) -> tuple[str, ...]:
