@@ -91,3 +91,26 @@ def test_arrays_and_scalars_are_taken_as_the_file_takes_lists():
                                                      specular=(0.25,) * 3, color=(10, 20, 30),
                                                      shininess=8.0)]))
     assert np.array_equal(a.color, b.color)
+
+
+@pytest.mark.parametrize(("kw", "message"), [
+    ({"specular": (0.5, 2.0, 0.5)}, r"SceneObject specular \(ks\) must be 0..1"),
+    ({"scale": (1, 0, 1)}, "SceneObject scale must be non-zero"),
+])
+def test_one_bad_component_is_enough(kw, message):
+    with pytest.raises(RasterlabError, match=message):
+        SceneObject(mesh=BOX, **kw)
+
+
+@pytest.mark.parametrize("value", [1, 0])
+def test_light_shadows_must_be_a_bool(value):
+    with pytest.raises(RasterlabError, match="Light shadows must be True or False"):
+        Light((0, 0, -1), shadows=value)
+
+
+def test_a_near_of_zero_is_refused():
+    from rasterlab.views import check_cameras
+
+    with pytest.raises(RasterlabError, match=r"cameras\[0\] near must be greater than 0, "
+                                             r"got 0.0"):
+        check_cameras([Camera(near=0.0)])

@@ -257,3 +257,14 @@ def test_every_prepared_array_is_read_only(tmp_path):
     assert n >= 2 * 12 + 4
     with pytest.raises(ValueError):
         copy.world[0, 0, 0] = 1.0
+
+
+@pytest.mark.parametrize("before", [None, "1"])
+def test_disabled_turns_the_cache_off_and_back_as_it_was(monkeypatch, before):
+    if before is None:
+        monkeypatch.delenv("RASTERLAB_CACHE", raising=False)
+    else:
+        monkeypatch.setenv("RASTERLAB_CACHE", before)
+    with cache.disabled():
+        assert os.environ["RASTERLAB_CACHE"] == "0" and not cache.enabled()
+    assert os.environ.get("RASTERLAB_CACHE") == before and cache.enabled()

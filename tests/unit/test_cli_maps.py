@@ -339,3 +339,25 @@ def test_turntable_of_an_opencv_camera_orbits_the_scene(tmp_path):
     for name in frame_names(4):
         rgb = np.asarray(Image.open(out / name).convert("RGB"))
         assert (rgb.max(axis=2) > 0).sum() > 100, name  # the box (144 px) in every frame
+
+
+def test_id_colors_use_all_21_bits():
+    """k and k + 2**20 differ only in bit 20 of k + 1 (blue's lowest level bit here)."""
+    np.testing.assert_array_equal(
+        id_colors(np.array([0, 2**20, 2**20 - 1, 2**21 - 2])),
+        [[160, 64, 64], [160, 64, 65], [64, 64, 65], [255, 255, 255]])
+
+
+def test_the_opencv_orbit_center_is_the_middle_of_the_box_not_the_mean():
+    """Two triangles far apart, one bigger: the middle of their bounding box, not the mean
+    of the corners (which the three corners of the near one pull toward them)."""
+    from rasterlab import Camera, Mesh, Scene, SceneObject
+    from rasterlab.turntable import orbit_center
+
+    mesh = Mesh.from_arrays([[0, 0, 0], [1, 0, 0], [0, 1, 0], [3, 0, 0], [3.1, 0, 0],
+                             [3, 0.1, 0]], [[0, 1, 2], [3, 4, 5]])
+    w2c = np.diag([1.0, -1.0, -1.0, 1.0])
+    w2c[2, 3] = 5.0
+    cam = Camera.from_opencv([[50, 0, 32], [0, 50, 24], [0, 0, 1]], w2c, 64, 48)
+    np.testing.assert_allclose(orbit_center(Scene(objects=[SceneObject(mesh=mesh)],
+                                                   camera=cam)), (1.55, 0.5, 0.0))

@@ -216,3 +216,18 @@ def test_importing_the_module_loads_neither_dask_nor_a_backend():
                          text=True, timeout=120, check=True).stdout
     loaded = set(json.loads(out.splitlines()[-1]))
     assert not loaded & {"dask", "distributed", "numba", "moderngl", "cpu_raster", "gpu_ref"}
+
+
+def test_the_default_is_one_chunk_per_worker(client, reference, monkeypatch):
+    """chunks=None: one task per worker the client sees (2 here), each a contiguous half."""
+    scene, cams, want = reference["memory"]
+    submitted = []
+    real = client.submit
+
+    def counting(fn, *args, **kw):
+        submitted.append(len(args[1]))  # the chunk's cameras
+        return real(fn, *args, **kw)
+
+    monkeypatch.setattr(client, "submit", counting)
+    assert_same_frames(render_views_sharded(client, scene, cams), want)
+    assert len(client.nthreads()) == 2 and submitted == [VIEWS // 2, VIEWS // 2]
