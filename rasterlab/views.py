@@ -27,9 +27,8 @@ from rasterlab.transform import look_at, projection, view_direction
 
 def check_cameras(cameras: Sequence[Camera], name: str = "cameras") -> tuple[Camera, ...]:
     """``cameras`` as a tuple of valid :class:`~rasterlab.scene.Camera`: a sequence (not
-    a single camera), each a Camera with eye != target, an up not parallel to the view,
-    far > near, intrinsics or a fov. A bad one is a RasterlabError naming it
-    (``cameras[3]: ...``)."""
+    a single camera), each one as :func:`check_camera` checks it. A bad one is a
+    RasterlabError naming it (``cameras[3]: ...``)."""
     if isinstance(cameras, Camera) or not isinstance(cameras, Sequence) \
             or isinstance(cameras, (str, bytes)):
         raise RasterlabError(f"{name} must be a sequence of Camera, got "
@@ -41,8 +40,10 @@ def check_cameras(cameras: Sequence[Camera], name: str = "cameras") -> tuple[Cam
 
 
 def check_camera(cam: Camera, where: str) -> None:
-    """One camera of the Python API, as the scene file's reader checks one (see
-    :func:`check_cameras`); errors start with ``where`` ("Scene camera", "cameras[2]")."""
+    """One camera of the Python API, as the scene file's reader checks one: its single
+    values (:func:`_check_lens`), a fov or the intrinsics, eye != target, an up not
+    parallel to the view, far > near, a size within the image limits. Errors start with
+    ``where`` ("Scene camera", "cameras[2]")."""
     if not isinstance(cam, Camera):
         raise RasterlabError(f"{where} must be a Camera, got {type(cam).__name__}")
     if cam.fov is None and None in (cam.fx, cam.fy, cam.cx, cam.cy):
