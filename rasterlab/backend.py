@@ -79,11 +79,12 @@ class Backend:
                 progress(len(frames), len(cameras))
         return frames
 
-    def iter_views(self, scene: Scene, cameras: Sequence[Camera], maps: bool = True
-                   ) -> Iterator[Frame]:
+    def iter_views(self, scene: Scene, cameras: Sequence[Camera], maps: bool = True,
+                   prep: Prepared | None = None) -> Iterator[Frame]:
         """:meth:`render_views` one Frame at a time: the cameras and the scene are
         checked and the scene prepared before the first is drawn, each Frame drawn when
-        it is asked for (so a caller that keeps only part of each holds no more)."""
+        it is asked for (so a caller that keeps only part of each holds no more).
+        ``prep``: ``scene`` already prepared (:func:`prepare_for_drawing`), not again."""
         from rasterlab.views import check_cameras, view_prepared
 
         views = check_cameras(cameras)
@@ -91,7 +92,8 @@ class Backend:
             raise RasterlabError("render_views draws scenes under the OpenGL conventions; "
                                  "a course scene has one camera (docs/course.md)",
                                  file=scene.source)
-        prep = prepare_for_drawing(scene)[0]
+        if prep is None:
+            prep = prepare_for_drawing(scene)[0]
         return (self.draw(view_prepared(prep, scene, cam), maps) for cam in views)
 
     def close(self) -> None:

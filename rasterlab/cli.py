@@ -414,9 +414,9 @@ def _draw(backend, scene, args: argparse.Namespace):
     from rasterlab.check.progress import ProgressBar
     from rasterlab.turntable import LABEL, draw_turntable
 
-    bar = ProgressBar(LABEL, args.turntable)  # render_views prepares it again: from the cache
+    bar = ProgressBar(LABEL, args.turntable)
     try:
-        return draw_turntable(backend, scene, args.turntable, progress=bar)
+        return draw_turntable(backend, scene, args.turntable, progress=bar, prep=prep)
     finally:
         bar.done()
 

@@ -31,9 +31,10 @@ from pathlib import Path
 import numpy as np
 
 from rasterlab.atomic import check_writable_dir, write_atomic
-from rasterlab.backend import Backend
+from rasterlab.backend import Backend, prepare_for_drawing
 from rasterlab.errors import RasterlabError
 from rasterlab.maps_io import save_rgb_png
+from rasterlab.prepare import Prepared
 from rasterlab.scene import Scene
 
 #: ``-o`` of ``--turntable`` when none is given.
@@ -71,35 +72,41 @@ def frame_names(count: int) -> list[str]:
 
 
 def draw_turntable(backend: Backend, scene: Scene, count: int,
-                   progress: Callable[[int, int], None] | None = None) -> list[np.ndarray]:
+                   progress: Callable[[int, int], None] | None = None,
+                   prep: Prepared | None = None) -> list[np.ndarray]:
     """The (H, W, 3) uint8 color of each of ``count`` views of ``scene`` orbiting its
     camera (:func:`rasterlab.views.turntable`), drawn by ``backend`` over one prepared
     scene without the maps (``Backend.iter_views``: each Frame's depth and coverage let go
     as soon as it is drawn); ``progress(done, total)`` after each (the CLI's progress bar,
-    labelled :data:`LABEL`). A scene under the course conventions is a RasterlabError."""
+    labelled :data:`LABEL`); ``prep``: ``scene`` already prepared (the CLI's), not again.
+    A scene under the course conventions is a RasterlabError."""
     from rasterlab.views import turntable
 
     if scene.render.conventions == "course":
         raise RasterlabError("--turntable draws scenes under the OpenGL conventions; a "
                              "course scene has one camera (docs/course.md)", file=scene.source)
     colors = []
-    cameras = turntable(scene.camera, count, center=orbit_center(scene))
-    for frame in backend.iter_views(scene, cameras, maps=False):
+    if prep is None:
+        prep = prepare_for_drawing(scene)[0]
+    cameras = turntable(scene.camera, count, center=orbit_center(scene, prep))
+    for frame in backend.iter_views(scene, cameras, maps=False, prep=prep):
         colors.append(frame.color)  # only the color is kept (3 bytes a pixel a frame)
         if progress is not None:
             progress(len(colors), count)
     return colors
 
 
-def orbit_center(scene: Scene) -> tuple[float, float, float] | None:
+def orbit_center(scene: Scene, prep: Prepared | None = None
+                 ) -> tuple[float, float, float] | None:
     """The point the turntable orbits: None (the camera's target) for a look-at camera;
     for an OpenCV camera (one with a ``size``: its target is one unit in front of it) the
-    center of the scene's bounding box, so that the scene stays in view."""
+    center of the scene's bounding box, so that the scene stays in view. ``prep``:
+    ``scene`` already prepared."""
     if scene.camera.size is None:
         return None
-    from rasterlab.backend import prepare_for_drawing
-
-    world = prepare_for_drawing(scene)[0].world.reshape(-1, 3)
+    if prep is None:
+        prep = prepare_for_drawing(scene)[0]
+    world = prep.world.reshape(-1, 3)
     if len(world) == 0:
         return None
     lo, hi = world.min(axis=0).astype(np.float64), world.max(axis=0).astype(np.float64)
