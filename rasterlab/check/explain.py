@@ -7,25 +7,17 @@ and the variants' distinct pictures are ranked by their distance to the student'
 picture: the fraction of pixels off by more than ``MAX_DIFF`` (a lossy file:
 ``LOSSY_MAX_DIFF``) in some channel, then the mean absolute difference.
 
-Trust (docs/explain.md says the same):
-
-- A lossy file (JPEG) is compared with the variants saved the same way: the shortlist of
-  the ``SHORTLIST`` pictures closest by mean difference, and the correct render always,
-  are encoded with the file's own quantisation tables and chroma subsampling and read
-  back, then compared; the rest keep their plain distance (``lossy_compare`` false) and
-  rank after them.
-- The correct render is named whenever it is as close as the best variant within the
-  noise the file can carry (``LOSSY_NOISE`` of the pixels for a lossy file, exact ties
-  for a lossless one); a mistake is never named, as the verdict or as "the closest", then.
-- The verdict is "correct" (the best picture is the correct render's) or "mistake" when at
-  most ``MATCH_BAD_FRACTION`` (lossy: ``LOSSY_MATCH_BAD_FRACTION``) of the pixels are bad,
-  else "unknown", with a ``hint`` (:mod:`rasterlab.check.hints`) when the picture is the
-  correct one changed in a way the catalogue cannot render.
-- Names whose single variant is the correct picture cannot change this scene's picture:
-  they are reported apart (``indistinguishable``), and variants that differ from the
-  verdict's only by such names are not listed as "the same picture".
-- A scene with conventions "opengl" has no catalogue: it is compared with its correct
-  render alone (verdict "correct" or "unknown").
+The verdict is :mod:`rasterlab.check.verdict`'s, by the rules of
+:mod:`rasterlab.check.judge` (docs/explain.md "The verdict"): "correct" when the correct
+render explains the file (no difference that the file's format or a harmless
+implementation choice cannot explain, on the drawn region), "mistake" when a mistake's
+picture does, "unknown" otherwise (with a checked ``hint``, and where the file differs),
+or when a lossy file cannot tell two pictures apart. Names whose single variant is the
+correct picture cannot change this scene's picture: they are reported apart
+(``indistinguishable``), and variants that differ from the verdict's only by such names
+are not listed as "the same picture". A scene with conventions "opengl" has no
+catalogue: it is compared with its correct render alone (verdict "correct" or
+"unknown").
 """
 
 from __future__ import annotations
@@ -56,29 +48,15 @@ from rasterlab.check.catalogue import (
     stage_bits,
     variant_list,
 )
-from rasterlab.check.student import Lossy, Student, student_from_array
+from rasterlab.check.judge import LOSSY_MAX_DIFF, MAX_DIFF, MIN_CORRECT_QUALITY, Fit, Region
+from rasterlab.check.student import Lossy, Student, resolve_lossy, student_from_array
 from rasterlab.check.variants import VariantSet, render_variants
+from rasterlab.check.verdict import TiePixels, decide_lossless, decide_lossy
 from rasterlab.errors import RasterlabError
 
 __all__ = ["MISTAKES", "SUMMARY", "CourseVariants", "Entry", "Explanation", "explain",
            "variant_list"]
 
-MAX_DIFF = 2  # a channel difference above this makes a pixel "bad" (as rasterlab diff)
-#: at most this fraction of bad pixels for a match: a student's correct solution can
-#: differ from ours on a few pixels (barycentrics computed in another algebraic order on
-#: edge pixels)
-MATCH_BAD_FRACTION = 0.005
-#: a lossy file compared with the variants saved the same way: a student's encoder (or
-#: decoder) may round differently from Pillow's on some pixels
-LOSSY_MATCH_BAD_FRACTION = 0.01
-#: how much closer than the correct render a mistake must be in a lossy file to be named
-LOSSY_NOISE = 0.001
-#: a lossy file's pixel is bad above this channel difference from a variant saved the
-#: same way: another encoder than Pillow's (or ±1 in the picture before encoding) moves
-#: 2.8% of a lab-4 JPEG's pixels by more than 2 but only 0.09% by more than 6
-LOSSY_MAX_DIFF = 6
-SHORTLIST = 8  # lossy files: pictures compared through the file's quantisation
-ROW_STEP = 4  # grade: every ROW_STEP-th row bounds each picture's distance from below
 DEFAULT_TOP = 5
 
 
@@ -122,14 +100,23 @@ class Explanation:
     lossy: Lossy | None = None
     indistinguishable: tuple[str, ...] = ()
     hint: str | None = None
-    bound: float = MATCH_BAD_FRACTION
     max_diff: int = MAX_DIFF
-    noise: float = 0.0  # how much closer than the correct render a mistake must be
+    reason: str | None = None  # unknown: "no-match", "too-lossy", "low-quality"
+    rival: Entry | None = None  # "too-lossy": the picture that explains the file as well
+    region: Region | None = None  # where the file differs from the correct render
+    fit: Fit | None = None  # how the verdict's picture (or the nearest) fits the file
+    #: lossy: names this file cannot show (pictures that add them explain it as well)
+    hidden: tuple[str, ...] = ()
     extra: dict[str, Any] = field(default_factory=dict)
 
     @property
     def note(self) -> str | None:
-        return self.lossy.note() if self.lossy is not None else None
+        if self.lossy is None:
+            return None
+        if not self.hidden:
+            return self.lossy.note()
+        return (f"{self.lossy.note()}; too lossy to show {', '.join(self.hidden)} (a "
+                "picture with it explains the file as well): a PNG would")
 
     @property
     def named(self) -> tuple[str, ...]:
@@ -142,8 +129,16 @@ class Explanation:
             return "The picture is the correct render."
         if self.verdict == "mistake":
             return " ".join(f"{m}: {DESCRIPTION[m]} Fix: {FIX[m]}." for m in self.named)
+        if self.reason == "too-lossy":
+            return (f"The file is too lossy to tell {names_text(self.best.mistakes)} from "
+                    f"{names_text(self.rival.mistakes)}: hand in a PNG.")
+        if self.reason == "low-quality":
+            return (f"The file is too lossy to be called correct (quality about "
+                    f"{self.lossy.quality}, below {MIN_CORRECT_QUALITY}): hand in a PNG.")
         closest = names_text(self.best.mistakes)
         text = f"No catalogued mistake makes this picture (the closest is {closest})."
+        if self.region is not None:
+            text += f" It {self.region.text()}."
         return text + (f" Hint: {self.hint}." if self.hint else "")
 
     def to_dict(self) -> dict[str, Any]:
@@ -164,8 +159,12 @@ class Explanation:
                 for e in self.ranking
             ],
             "max_diff": self.max_diff,
-            "match_bad_fraction": self.bound,
-            "noise_fraction": self.noise,
+            "reason": self.reason,
+            "too_lossy_to_tell": ([list(self.best.mistakes), list(self.rival.mistakes)]
+                                  if self.rival is not None else None),
+            "region": self.region.to_dict() if self.region is not None else None,
+            "fit": self.fit.to_dict() if self.fit is not None else None,
+            "cannot_show_in_file": list(self.hidden),
             "seconds": round(self.seconds, 3),
         }
 
@@ -244,18 +243,6 @@ def distance(student: np.ndarray, image: np.ndarray, background,
     return (bad / n if n else 0.0, total / (3 * n) if n else 0.0, int(cov))
 
 
-def lossy_noise(lossy: Lossy, picture: np.ndarray, background, max_diff: int) -> float:
-    """The noise a lossy file can carry: the fraction of bad pixels (above ``max_diff``)
-    between ``picture`` saved like the file and the same picture changed by ±1 (a fixed
-    pseudo-random pattern) before it is saved the same way, i.e. what another encoder's
-    rounding, or a re-save, does to such a picture with these quantisation tables."""
-    rng = np.random.default_rng(20)
-    shaken = np.clip(picture.astype(np.int16) + rng.integers(-1, 2, picture.shape,
-                                                             dtype=np.int16), 0, 255)
-    return distance(lossy.apply(shaken.astype(np.uint8)), lossy.apply(picture), background,
-                    max_diff)[0]
-
-
 def check_size(student: np.ndarray, scene, file=None) -> None:
     """A RasterlabError (naming ``file``) unless ``student`` has the scene's size."""
     w, h = scene.image.width, scene.image.height
@@ -279,107 +266,72 @@ def _order(bits: int) -> tuple:
     return (len(names), [MISTAKES.index(n) for n in names])
 
 
-def _pruned(pixels: np.ndarray, vs: VariantSet, bg, md: int, lossy: bool
-            ) -> tuple[list, list[bool]]:
-    """The distances of the pictures that can be the closest, None for the others.
-
-    Every fourth row gives a lower bound of each picture's bad pixels (a quarter of the
-    work); exact distances are made for the correct render and the closest bounds, then
-    for every picture whose bound is not above the best exact count, until none is left:
-    the pictures left out are strictly farther than the best, so the verdict is the one
-    of the full ranking. A lossy file: the shortlist by the bounds' mean difference."""
-    from cpu_raster.distance import rows_distance
-
-    n = len(vs.pictures)
-    bounds = [rows_distance(pixels, np.asarray(p), bg, md, ROW_STEP) for p in vs.pictures]
-    metrics: list = [None] * n
-    pc = vs.picture_index(0)
-    if lossy:
-        near = sorted(range(n), key=lambda k: bounds[k][1])[:SHORTLIST]
-        return metrics, [k == pc or k in near for k in range(n)]
-    todo = sorted(range(n), key=lambda k: bounds[k][0])[:4] + [pc]
-    while todo:
-        for k in todo:
-            metrics[k] = distance(pixels, vs.pictures[k], bg, md)
-        best = min(m[0] for m in metrics if m is not None) * pixels.shape[0] * pixels.shape[1]
-        todo = [k for k in range(n) if metrics[k] is None and bounds[k][0] <= best + 0.5]
-    return metrics, [False] * n
-
-
 def explain(student: np.ndarray | Student, scene, *, progress=None,
             renderer: CourseVariants | None = None,
-            variants: VariantSet | None = None, full: bool = True) -> Explanation:
-    """Rank every variant of ``scene`` by its distance to ``student`` (a Student, or
-    (H, W, 3) uint8 pixels of a lossless file; row 0 at the top, the scene's size, else a
-    RasterlabError). ``variants``: the catalogue already rendered (or read from
-    VARIANTS.npz); else it is rendered here (with ``renderer`` when given).
-    ``full=False`` (grade): the same verdict, but the ranking holds only the pictures
-    that could be the closest (:func:`_pruned`)."""
+            variants: VariantSet | None = None, full: bool = True,
+            ties: TiePixels | None = None) -> Explanation:
+    """Judge ``student`` (a Student, or (H, W, 3) uint8 pixels of a lossless file; row 0
+    at the top, the scene's size, else a RasterlabError) against every variant of
+    ``scene`` and rank the variants by their distance to it. ``variants``: the catalogue
+    already rendered (or read from VARIANTS.npz); else it is rendered here (with
+    ``renderer`` when given). ``ties``: the scene's tie pixels, shared by a batch.
+    ``full=False`` (grade): the same verdict, the ranking cut to the pictures tried."""
     start = time.perf_counter()
     if not isinstance(student, Student):
         student = student_from_array(student)
-    pixels, lossy = student.pixels, student.lossy
+    pixels = student.pixels
     check_size(pixels, scene, None if student.path == "<array>" else student.path)
     if variants is None:
         variants = render_variants(scene, progress, renderer)
     vs = variants
     bg = vs.background
-    md, bound, noise = MAX_DIFF, MATCH_BAD_FRACTION, 0.0
-    if lossy is not None:
-        md, bound, noise = LOSSY_MAX_DIFF, LOSSY_MATCH_BAD_FRACTION, LOSSY_NOISE
-    pc = vs.picture_index(0)
-    if full:
-        metrics = [distance(pixels, p, bg, md) for p in vs.pictures]
-        shortlist = sorted(range(len(vs.pictures)), key=lambda k: metrics[k][1])[:SHORTLIST]
-    else:
-        metrics, wanted = _pruned(pixels, vs, bg, md, lossy is not None)
-        shortlist = [k for k, w in enumerate(wanted) if w]
-    through = [False] * len(vs.pictures)
-    if lossy is not None:
-        for k in dict.fromkeys([pc, *shortlist]):
-            metrics[k] = distance(pixels, lossy.apply(np.asarray(vs.pictures[k])), bg, md)
-            through[k] = True
-        best_k = min((k for k in range(len(vs.pictures)) if through[k]),
-                     key=lambda k: metrics[k][:2])
-        carried = lossy_noise(lossy, np.asarray(vs.pictures[best_k]), bg, md)
-        noise = max(noise, carried)
-        bound = max(bound, 2.0 * carried)
+    lossy = resolve_lossy(student.lossy, pixels, np.asarray(vs.correct))
+    md = MAX_DIFF if lossy is None else LOSSY_MAX_DIFF
+    n = len(vs.pictures)
+    metrics = [distance(pixels, p, bg, md) for p in vs.pictures]
     members = vs.members()
     for m in members:
         m.sort(key=_order)
-
-    def key(k: int) -> tuple:
-        return (not through[k], metrics[k][0], metrics[k][1], _order(members[k][0]))
-
-    order = sorted((k for k in range(len(vs.pictures)) if metrics[k] is not None), key=key)
-    # the correct render first whenever it is as close within the file's noise (for a
-    # lossless file the sort already puts it first on an exact tie)
-    if lossy is not None and order[0] != pc and through[order[0]] and (
-            metrics[pc][0] <= metrics[order[0]][0] + noise):
-        order.remove(pc)
-        order.insert(0, pc)
+    through = [False] * n
+    if lossy is None:
+        dec = decide_lossless(pixels, vs, metrics, members, ties or TiePixels(scene))
+    else:
+        dec, copies = decide_lossy(pixels, lossy, vs, metrics, members)
+        for k, copy in copies.items():
+            metrics[k] = distance(pixels, copy, bg, md)
+            through[k] = True
+    order = sorted(range(n), key=lambda k: (not through[k], metrics[k][0], metrics[k][1],
+                                            _order(members[k][0])))
+    order.remove(dec.picture)
+    order.insert(0, dec.picture)
+    if not full:
+        order = [k for k in order if k in dec.fits or k == dec.picture]
     indist = indistinguishable(vs)
     hidden = sum(BIT[m] for m in indist)
     ranking: list[Entry] = []
+    first_of: dict[int, Entry] = {}
     for rank, k in enumerate(order):
         bad, mean, cov = metrics[k]
-        ranking += [Entry(b, bad, mean, cov, rank, through[k]) for b in members[k]]
+        entries = [Entry(b, bad, mean, cov, rank, through[k]) for b in members[k]]
+        first_of[k] = entries[0]
+        ranking += entries
     best = ranking[0]
-    # the same picture: not the variants with a name that cannot show in this scene
     same = [e for e in ranking[1:] if e.picture == 0 and not e.bits & hidden]
-    if best.bad_fraction > bound:
-        verdict = "unknown"
-    else:
-        verdict = "correct" if order[0] == pc else "mistake"
     hint = None
-    if verdict == "unknown":
+    if dec.verdict == "unknown" and dec.reason == "no-match":
         from rasterlab.check.hints import hint as find_hint
+        from rasterlab.check.hints import matcher
 
-        hint = find_hint(pixels, np.asarray(vs.correct), bg, lossy, md, bound)
-    return Explanation(verdict, ranking, best, same, vs.width, vs.height,
+        geometry = ties or TiePixels(scene)
+        hint = find_hint(pixels, np.asarray(vs.correct), bg,
+                         matcher(pixels, lossy, bg, geometry.mask(0)), lossy is not None,
+                         geometry.scaled)
+    rival = first_of.get(dec.rival) if dec.rival is not None else None
+    return Explanation(dec.verdict, ranking, best, same, vs.width, vs.height,
                        time.perf_counter() - start,
                        None if student.path == "<array>" else student.path, lossy, indist,
-                       hint, bound, md, noise)
+                       hint, md, dec.reason, rival, dec.region, dec.fits.get(dec.picture),
+                       dec.hidden)
 
 
 # ------------------------------------------------------------------------- output
@@ -413,8 +365,17 @@ def verdict_line(ex: Explanation) -> str:
     if ex.verdict == "mistake":
         what = "; ".join(SUMMARY[m] for m in b.mistakes)
         return f"verdict: mistake: {_names(b.mistakes)}: {what} ({pct}){also}"
+    fmt = f"a {ex.lossy.format} of quality about {ex.lossy.quality}" if ex.lossy else ""
+    if ex.reason == "too-lossy":
+        return (f"verdict: unknown: too lossy to tell {_names(b.mistakes)} from "
+                f"{_names(ex.rival.mistakes)} ({fmt}): hand in a PNG")
+    if ex.reason == "low-quality":
+        return (f"verdict: unknown: too lossy to be called correct ({fmt}, below "
+                f"{MIN_CORRECT_QUALITY}: a defect of a few pixels can drown in its noise); "
+                f"the nearest is {_names(b.mistakes)}: hand in a PNG")
+    where = f"; it {ex.region.text()}" if ex.region is not None else ""
     return (f"verdict: unknown: no variant matches; the closest is {_names(b.mistakes)} "
-            f"({pct}){also}")
+            f"({pct}){also}{where}")
 
 
 def format_text(ex: Explanation, top: int = DEFAULT_TOP) -> str:
@@ -470,6 +431,11 @@ def write_html(out_dir: Path, ex: Explanation, student: np.ndarray, correct: np.
              "heat-correct.png": heatmap(student, correct, max_diff=MAX_DIFF,
                                          background=background),
              "heat-best.png": heatmap(student, best, max_diff=MAX_DIFF, background=background)}
+    if ex.region is not None:  # where the picture differs, enlarged on the page
+        x0, y0, x1, y1 = ex.region.box
+        cut = (slice(max(0, y0 - 8), y1 + 9), slice(max(0, x0 - 8), x1 + 9))
+        files["region-student.png"] = np.ascontiguousarray(student[cut])
+        files["region-correct.png"] = np.ascontiguousarray(correct[cut])
     for name, image in files.items():
         save_png(out_dir / name, image)
     e = html.escape
@@ -495,6 +461,12 @@ def write_html(out_dir: Path, ex: Explanation, student: np.ndarray, correct: np.
         notes.append("<h2>What to mend</h2>" + _catalogue_html(ex.named))
     if ex.verdict == "unknown":
         notes.append(f"<p class=\"desc\">Hint: {e(ex.hint or 'none')}.</p>")
+    if ex.region is not None:
+        notes.append(f"<p class=\"desc\">The picture {e(ex.region.text())}, enlarged:</p>"
+                     '<p class="thumbs"><img src="region-student.png" width="300" '
+                     'style="image-rendering: pixelated" alt="the region, student">'
+                     '<img src="region-correct.png" width="300" '
+                     'style="image-rendering: pixelated" alt="the region, correct"></p>')
     if ex.indistinguishable:
         notes.append("<p class=\"desc\">These mistakes cannot change this scene's picture, "
                      "so explain cannot tell them apart here: "

@@ -140,8 +140,18 @@ def find_submissions(folder: str | os.PathLike) -> list[Submission]:
     for entry in sorted(root.iterdir(), key=lambda p: p.name):
         if entry.name.startswith("."):
             continue
+        if entry.is_symlink() and not entry.exists():
+            found.append(Submission(entry.name, None, "a dangling link (to "
+                                    f"{os.readlink(entry)}): the file it names is missing"))
+            continue
         if entry.is_dir():
-            images = sorted(p for p in entry.iterdir() if _is_image(p))
+            try:
+                inside = list(entry.iterdir())
+            except OSError as e:
+                found.append(Submission(entry.name, None, "cannot read the folder: "
+                                        f"{e.strerror or e}"))
+                continue
+            images = sorted(p for p in inside if _is_image(p))
             if len(images) == 1:
                 found.append(Submission(entry.name, images[0]))
             else:
@@ -200,15 +210,21 @@ def _init_worker(scene_path: str, variants_path: str | None) -> None:
     from rasterlab.scene import load_scene
 
     scene = load_scene(scene_path)
+    from rasterlab.check.verdict import TiePixels
+
     _STATE.update(scene=scene, variants=read_variants(variants_path),
-                  table=grade_table(scene), out=None)
+                  table=grade_table(scene), out=None, ties=TiePixels(scene))
 
 
-def _safe(name: str) -> str:
-    return re.sub(r"[^A-Za-z0-9._-]+", "_", name).strip("._") or "submission"
+def _safe(name: str, index: int) -> str:
+    """A folder name for submission number ``index`` (0-based, in name order): the
+    number first, so that names that differ only in characters the file system or a
+    URL would mangle ("a b.png", "a_b.png") never share a folder."""
+    tail = re.sub(r"[^A-Za-z0-9._-]+", "_", name).strip("._") or "submission"
+    return f"{index + 1:04d}-{tail}"
 
 
-def grade_one(sub: Submission, out: str | None = None) -> Row:
+def grade_one(sub: Submission, out: str | None = None, index: int = 0) -> Row:
     """Explain one submission against the state's catalogue; an "error" row when it
     cannot be read or has another size."""
     from rasterlab.check.explain import MAX_DIFF, explain
@@ -219,33 +235,37 @@ def grade_one(sub: Submission, out: str | None = None) -> Row:
         return Row(sub.name, "error", [], "", "", None, None, 0.0, table.points, sub.message)
     try:
         student = load_student(sub.path)
-        ex = explain(student, scene, variants=vs, full=out is not None)
+        ex = explain(student, scene, variants=vs, full=False, ties=_STATE.get("ties"))
     except RasterlabError as e:
         return Row(sub.name, "error", [], "", "", None, None, 0.0, table.points, str(e))
     correct = np.asarray(vs.correct)
-    reference = student.lossy.apply(correct) if student.lossy is not None else correct
+    reference = ex.lossy.apply(correct) if ex.lossy is not None else correct
     named = list(ex.named)
     row = Row(sub.name, ex.verdict, named, " ".join(DESCRIPTION[m] for m in named),
               " ".join(FIX[m] for m in named), ex.hint,
               round(agreement(student.pixels, reference, vs.background, MAX_DIFF), 6),
               score(ex.verdict, named, table), table.points, ex.note)
     if out is not None:
-        row.page = _write_page(Path(out), sub, row, ex, student.pixels, vs, reference)
+        row.page = _write_page(Path(out), sub, row, ex, student.pixels, vs, reference, index)
     return row
 
 
-def _write_page(out: Path, sub: Submission, row: Row, ex, pixels, vs, reference) -> str:
+def _write_page(out: Path, sub: Submission, row: Row, ex, pixels, vs, reference,
+                index: int) -> str:
     from PIL import Image
 
     from rasterlab.check.compare import heatmap, save_png
     from rasterlab.check.explain import MAX_DIFF, write_html
+    from rasterlab.check.judge import crop_box, drawn_mask
 
-    folder = out / "submissions" / _safe(sub.name)
+    folder = out / "submissions" / _safe(sub.name, index)
     write_html(folder, ex, pixels, np.asarray(vs.correct), np.asarray(vs.image(ex.best.bits)),
                5, sub.name, str(_STATE["scene"].source), vs.background)
     heat = heatmap(pixels, reference, max_diff=MAX_DIFF, background=vs.background)
+    # the thumbnails show the drawn region (either picture's), not the whole image
+    box = crop_box([drawn_mask(pixels, np.asarray(vs.correct), vs.background)], margin=8)
     for name, image in (("thumb.png", pixels), ("thumb-heat.png", heat)):
-        im = Image.fromarray(np.ascontiguousarray(image))
+        im = Image.fromarray(np.ascontiguousarray(image[box]))
         im.thumbnail((THUMB, THUMB))
         save_png(folder / name, np.asarray(im))
     return (folder / "explain.html").relative_to(out).as_posix()
@@ -253,7 +273,7 @@ def _write_page(out: Path, sub: Submission, row: Row, ex, pixels, vs, reference)
 
 def _grade_indexed(args: tuple[int, Submission, str | None]) -> tuple[int, Row]:
     k, sub, out = args
-    return k, grade_one(sub, out)
+    return k, grade_one(sub, out, k)
 
 
 # ------------------------------------------------------------------------- the batch
@@ -262,7 +282,10 @@ def _grade_indexed(args: tuple[int, Submission, str | None]) -> tuple[int, Row]:
 def grade(submissions: list[Submission], scene, variants, jobs: int = 1,
           out: str | None = None, progress=None) -> list[Row]:
     """One row per submission, in their order."""
-    _STATE.update(scene=scene, variants=variants, table=grade_table(scene))
+    from rasterlab.check.verdict import TiePixels
+
+    _STATE.update(scene=scene, variants=variants, table=grade_table(scene),
+                  ties=TiePixels(scene))
     rows: list[Row | None] = [None] * len(submissions)
     tasks = [(k, s, out) for k, s in enumerate(submissions)]
     jobs = max(1, min(jobs, len(submissions)))

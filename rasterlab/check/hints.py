@@ -3,27 +3,55 @@
 When no variant matches a student's picture, :func:`hint` tries the changes a student's
 program (or the way the file was saved) makes to the whole correct picture: red and blue
 swapped (OpenCV writes BGR), grayscale, mirrored left to right, shifted by a few pixels,
-drawn at another scale. Each is tested by making that picture from the correct render
-(passed through the student's file's quantisation when it is lossy) and comparing it
-with the student's; the first that matches gives one sentence, else None. Whole-array
+drawn at another scale. Each is tested by making that picture from the correct render and
+judging it against the student's file by the verdict's own rule (:func:`matcher`:
+:mod:`rasterlab.check.judge`'s lossless rule with the correct render's tie pixels moved
+the same way, or its lossy rule on the picture saved like the file); the first that
+matches gives one sentence, else None. A hint is never given unchecked. Whole-array
 numpy; no loop over pixels.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 
 import numpy as np
 
+from rasterlab.check import judge
 from rasterlab.check.student import Lossy
+
+#: matches(candidate picture, move): does the candidate explain the student's file?
+#: ``move`` maps the correct render's tie pixels (H, W) bool as the candidate was made
+Matcher = Callable[[np.ndarray, Callable[[np.ndarray], np.ndarray]], bool]
 
 MAX_SHIFT = 12  # px: a shift is looked for up to this far in each direction
 MIN_SCALE_CHANGE = 0.03  # a bounding box this much larger or smaller is "another scale"
 
 
-def _bad_fraction(a: np.ndarray, b: np.ndarray, max_diff: int) -> float:
-    d = np.abs(a.astype(np.int16) - b.astype(np.int16)).max(axis=2)
-    return float(np.count_nonzero(d > max_diff)) / d.size
+def matcher(student: np.ndarray, lossy: Lossy | None, background,
+            edges: np.ndarray | None) -> Matcher:
+    """The verdict's rule as a Matcher for ``student`` (H, W, 3) uint8: lossless, the
+    candidate with the correct render's tie pixels ``edges`` moved like it; lossy, the
+    candidate saved like the file."""
+    if lossy is None:
+        def lossless(image: np.ndarray, move) -> bool:
+            moved = None if edges is None else move(edges)
+            return judge.lossless_fit(student, image, background, moved)[0].explains
+        return lossless
+    tables = (np.asarray(lossy.qtables[0], np.float32).reshape(8, 8),
+              np.asarray(lossy.qtables[-1], np.float32).reshape(8, 8))
+    sub = lossy.subsampling if lossy.subsampling >= 0 else 2
+    mine = judge.coefficients(student, tables, sub)
+
+    def lossy_match(image: np.ndarray, move) -> bool:
+        blocks = judge.drawn_block_count(judge.drawn_mask(student, image, background))
+        theirs = judge.coefficients(lossy.apply(image), tables, sub)
+        return judge.lossy_fit(mine, theirs, blocks).explains
+    return lossy_match
+
+
+def _same(m: np.ndarray) -> np.ndarray:
+    return m
 
 
 def _drawn(image: np.ndarray, background: np.ndarray, tol: int) -> np.ndarray:
@@ -71,42 +99,33 @@ def _gray(image: np.ndarray) -> np.ndarray:
     return np.repeat(y.astype(np.uint8)[..., None], 3, axis=2)
 
 
-def hint(student: np.ndarray, correct: np.ndarray, background, lossy: Lossy | None,
-         max_diff: int, bound: float) -> str | None:
+def hint(student: np.ndarray, correct: np.ndarray, background, matches: Matcher,
+         lossy: bool,
+         rescaled: Callable[[float], Iterable[tuple[float, np.ndarray, np.ndarray]]]
+         | None = None) -> str | None:
     """One sentence for what ``student`` (H, W, 3) uint8 shows of ``correct``, or None.
-
-    A candidate matches when at most ``bound`` of its pixels differ by more than
-    ``max_diff`` from the student's (the verdict's own rule)."""
+    ``matches``: the verdict's rule (:func:`matcher`); ``rescaled(s)``: the correct
+    render drawn at scales near ``s``, (factor, picture, its tie pixels) each (none
+    where it cannot be drawn), for the scale hint, which is given only when one of
+    those renders matches."""
     bg = np.asarray(background, np.uint8)
-
-    def saved(image: np.ndarray) -> np.ndarray:
-        return lossy.apply(image) if lossy is not None else image
-
-    def matches(make: Callable[[], np.ndarray]) -> bool:
-        return _bad_fraction(saved(make()), student, max_diff) <= bound
-
     if not np.array_equal(correct[..., 0], correct[..., 2]) and matches(
-            lambda: np.ascontiguousarray(correct[..., ::-1])):
+            np.ascontiguousarray(correct[..., ::-1]), _same):
         return ("red and blue are swapped: the picture was written as BGR (OpenCV's "
                 "cv2.imwrite takes BGR; save with Pillow, or cv2.cvtColor(img, "
                 "cv2.COLOR_RGB2BGR) first)")
-    tol = max_diff if lossy is None else 8
-    chroma = np.abs(student.astype(np.int16) - student[..., 1:2].astype(np.int16)).max(axis=2)
-    correct_chroma = np.abs(correct.astype(np.int16)
-                            - correct[..., 1:2].astype(np.int16)).max(axis=2)
-    if (np.mean(chroma <= tol) > 0.99 and np.mean(correct_chroma > tol) > 0.01
-            and np.abs(_gray(correct).astype(np.int16) - student).mean() < 12):
+    if not np.array_equal(correct[..., 0], correct[..., 1]) and matches(_gray(correct), _same):
         return ("the picture is grayscale but the correct one has color: keep the three "
                 "channels (no convert('L'), no cv2.IMREAD_GRAYSCALE)")
     if not np.array_equal(correct, correct[:, ::-1]) and matches(
-            lambda: np.ascontiguousarray(correct[:, ::-1])):
+            np.ascontiguousarray(correct[:, ::-1]), lambda m: m[:, ::-1]):
         return ("the picture is mirrored left to right: u = ax·x/z + u0 grows to the right "
                 "(is x negated, or are the columns reversed?)")
     if not np.array_equal(correct, correct[::-1, ::-1]) and matches(
-            lambda: np.ascontiguousarray(correct[::-1, ::-1])):
+            np.ascontiguousarray(correct[::-1, ::-1]), lambda m: m[::-1, ::-1]):
         return ("the picture is turned by 180 degrees (flipped both ways): check the "
                 "signs of x and y and the final np.flipud")
-    tol = max_diff if lossy is None else 24
+    tol = judge.MAX_DIFF if not lossy else 24
     drawn_s, drawn_c = _drawn(student, bg, tol), _drawn(correct, bg, tol)
     mine, theirs = _box(drawn_s), _box(drawn_c)
     if mine is None or theirs is None:
@@ -115,8 +134,10 @@ def hint(student: np.ndarray, correct: np.ndarray, background, lossy: Lossy | No
     if 0 < max(abs(dy), abs(dx)) <= MAX_SHIFT:
         for ddy in (dy, dy - 1, dy + 1):
             for ddx in (dx, dx - 1, dx + 1):
-                if (ddy, ddx) != (0, 0) and matches(lambda a=ddy, b=ddx: _shifted(
-                        correct, a, b, bg)):
+                if (ddy, ddx) != (0, 0) and matches(
+                        _shifted(correct, ddy, ddx, bg),
+                        lambda m, a=ddy, b=ddx: _shifted(m[..., None], a, b,
+                                                         np.zeros(1, bool))[..., 0]):
                     where = [f"{abs(ddx)} px {'right' if ddx > 0 else 'left'}"] if ddx else []
                     where += [f"{abs(ddy)} px {'down' if ddy > 0 else 'up'}"] if ddy else []
                     return (f"the picture is the correct one shifted by {' and '.join(where)}:"
@@ -124,11 +145,14 @@ def hint(student: np.ndarray, correct: np.ndarray, background, lossy: Lossy | No
                             "not rounded")
     sy = (mine[1] - mine[0] + 1) / (theirs[1] - theirs[0] + 1)
     sx = (mine[3] - mine[2] + 1) / (theirs[3] - theirs[2] + 1)
-    if (max(abs(sx - 1.0), abs(sy - 1.0)) > MIN_SCALE_CHANGE and abs(sx - sy) < 0.05
-            and _same_shape(student, correct, bg, mine, theirs, tol, max_diff)):
-        return (f"the picture shows the correct model at about {(sx + sy) / 2:.2f} times the "
-                "expected size: check ax, ay (fx, fy), the translation t and the model's "
-                "scale")
+    if (rescaled is not None and max(abs(sx - 1.0), abs(sy - 1.0)) > MIN_SCALE_CHANGE
+            and abs(sx - sy) < 0.05
+            and _same_shape(student, correct, bg, mine, theirs, tol, judge.MAX_DIFF)):
+        for factor, drawn, edges in rescaled((sx + sy) / 2):
+            if matches(drawn, lambda m, e=edges: e):
+                return (f"the picture shows the correct model at {factor:.3g} times the "
+                        "expected size: check ax, ay (fx, fy), the translation t and the "
+                        "model's scale")
     return None
 
 

@@ -27,6 +27,18 @@ _STD_LUMA = np.array([
     14, 13, 16, 24, 40, 57, 69, 56, 14, 17, 22, 29, 51, 87, 80, 62,
     18, 22, 37, 56, 68, 109, 103, 77, 24, 35, 55, 64, 81, 104, 113, 92,
     49, 64, 78, 87, 103, 121, 120, 101, 72, 92, 95, 98, 112, 100, 103, 99], np.float64)
+#: and the chrominance one.
+_STD_CHROMA = np.array([
+    17, 18, 24, 47, 99, 99, 99, 99, 18, 21, 26, 66, 99, 99, 99, 99,
+    24, 26, 56, 99, 99, 99, 99, 99, 47, 66, 99, 99, 99, 99, 99, 99] + [99] * 32, np.float64)
+#: qualities tried for a lossy WebP, which does not record its own
+WEBP_QUALITIES = (50, 60, 70, 75, 80, 85, 90, 95, 100)
+
+
+def scaled_table(table: np.ndarray, quality: int) -> tuple[int, ...]:
+    """libjpeg's scaling of a standard table (64,) to ``quality`` 1..100."""
+    scale = 5000.0 / quality if quality < 50 else 200.0 - 2.0 * quality
+    return tuple(int(x) for x in np.clip(np.floor((table * scale + 50.0) / 100.0), 1, 255))
 
 
 @dataclass(frozen=True)
@@ -41,8 +53,15 @@ class Lossy:
     quality: int
 
     def apply(self, image: np.ndarray) -> np.ndarray:
-        """``image`` (H, W, 3) uint8 saved as this file was saved and read back."""
+        """``image`` (H, W, 3) uint8 saved as this file was saved and read back (a WebP:
+        at its estimated quality)."""
         buf = io.BytesIO()
+        if self.format == "WebP":
+            Image.fromarray(np.ascontiguousarray(image)).save(buf, "WEBP",
+                                                              quality=self.quality)
+            buf.seek(0)
+            with Image.open(buf) as im:
+                return np.asarray(im.convert("RGB"), np.uint8)
         kwargs = {"qtables": [list(t) for t in self.qtables]}
         if self.subsampling >= 0:
             kwargs["subsampling"] = self.subsampling
@@ -86,7 +105,41 @@ def estimate_quality(luma: np.ndarray) -> int:
     return best
 
 
-def _lossy_of(img: Image.Image) -> Lossy | None:
+def webp_lossy(quality: int) -> Lossy:
+    """A lossy WebP of ``quality``: saved again by Pillow at that quality; its noise is
+    judged on the scale of a JPEG of the same quality (libjpeg's tables, 4:2:0, as
+    WebP's chroma)."""
+    return Lossy("WebP", (scaled_table(_STD_LUMA, quality), scaled_table(_STD_CHROMA,
+                                                                          quality)),
+                 2, quality)
+
+
+def _is_lossy_webp(path) -> bool:
+    with open(path, "rb") as f:
+        head = f.read(4096)
+    return head[:4] == b"RIFF" and head[8:12] == b"WEBP" and b"VP8 " in head
+
+
+def resolve_lossy(lossy: Lossy | None, pixels: np.ndarray, correct: np.ndarray
+                  ) -> Lossy | None:
+    """A lossy WebP's quality (-1 when read) estimated as the one whose copy of the
+    correct render is nearest the file (mean difference); others as they are."""
+    if lossy is None or lossy.format != "WebP" or lossy.quality > 0:
+        return lossy
+    drawn = (correct != correct[:1, :1]).any(axis=2)  # the corner: the background
+    rows, cols = np.nonzero(drawn.any(axis=1))[0], np.nonzero(drawn.any(axis=0))[0]
+    box = (slice(int(rows[0]) // 16 * 16, int(rows[-1]) + 17),
+           slice(int(cols[0]) // 16 * 16, int(cols[-1]) + 17)) if len(rows) else (
+        slice(None), slice(None))
+    part, mine = np.ascontiguousarray(correct[box]), pixels[box].astype(np.int16)
+    best = min(WEBP_QUALITIES, key=lambda q: float(np.abs(
+        webp_lossy(q).apply(part).astype(np.int16) - mine).mean()))
+    return webp_lossy(best)
+
+
+def _lossy_of(img: Image.Image, path) -> Lossy | None:
+    if img.format == "WEBP":
+        return Lossy("WebP", (), 2, -1) if _is_lossy_webp(path) else None
     if img.format != "JPEG" or not getattr(img, "quantization", None):
         return None
     from PIL import JpegImagePlugin
@@ -109,7 +162,7 @@ def load_student(path: str | os.PathLike) -> Student:
     lossy = None
     try:
         with Image.open(path) as img:
-            lossy = _lossy_of(img)
+            lossy = _lossy_of(img, path)
     except (OSError, ValueError, SyntaxError) as e:  # load_rgb read it: not expected
         raise RasterlabError(f"cannot read image: {e}", file=path) from None
     return Student(str(path), pixels, lossy)

@@ -2,7 +2,8 @@
 on crafted images where each choice changes the answer: a pixel is bad when its largest
 channel difference exceeds MAX_DIFF = 2 (as rasterlab.check.compare.compare_images, which
 the expected numbers are also checked against); variants rank by bad fraction first, then
-mean absolute difference; a match has at most 0.5% bad pixels (at the bound included).
+mean absolute difference; a match allows bad pixels on the triangles' edges and a
+handful (UNEXPLAINED_MIN) elsewhere, never a 2x2 block of them.
 
 The variants' pictures come from a stand-in renderer (explain's ``renderer`` argument), so
 these tests hold whatever the course kernels draw."""
@@ -17,13 +18,13 @@ from rasterlab.check.compare import compare_images
 from rasterlab.check.explain import explain
 from rasterlab.course import BIT
 
-W, H = 20, 20  # 400 pixels: one bad pixel is 0.25%, the match bound 0.5% is 2 pixels
+W, H = 20, 20  # 400 pixels: one bad pixel is 0.25%
 BACKGROUND = (0, 0, 0)
 
 
 @pytest.fixture
 def scene(tmp_path):
-    (tmp_path / "m.obj").write_text("v 0 0 1\nv 1 0 1\nv 0 1 1\nf 1 2 3\n")
+    (tmp_path / "m.obj").write_text("v 0 0 1\nv 1 0 1\nv 0 1 1\nf 1 3 2\n")  # drawn: n_z < 0
     path = tmp_path / "s.toml"
     path.write_text(f"[image]\nwidth = {W}\nheight = {H}\nbackground = {list(BACKGROUND)}\n"
                     "[camera]\nfx = 10.0\nfy = 10.0\ncx = 5.0\ncy = 5.0\n"
@@ -119,17 +120,44 @@ def test_ranking_takes_the_mean_where_the_bad_fractions_tie(scene):
     assert entry(ex, pair).mean_abs == 3 / 1200 and entry(ex, single).mean_abs == 30 / 1200
 
 
-@pytest.mark.parametrize("bad,verdict", [(0, "correct"), (1, "correct"), (2, "correct"),
-                                         (3, "unknown"), (20, "unknown")])
-def test_match_bound_is_half_a_percent(scene, bad, verdict):
-    """The correct render's picture with ``bad`` pixels off by 3: a match up to 2 of 400
-    pixels (0.5%, the bound included), none from 3 (0.75%)."""
+@pytest.mark.parametrize("bad,verdict", [(0, "correct"), (1, "correct"), (4, "correct"),
+                                         (5, "unknown"), (20, "unknown")])
+def test_a_match_allows_a_handful_of_pixels_off_the_edges(scene, bad, verdict):
+    """The correct render's picture with ``bad`` pixels of its top row (no triangle edge
+    there) off by 3: a match up to UNEXPLAINED_MIN = 4 such pixels (the drawn region is
+    400 pixels, so its 1e-4 is less), none from 5."""
     correct = base_image()
     student = correct.copy()
-    student.reshape(-1, 3)[:bad, 2] += 3
+    student[0, :bad, 2] += 3
     ex = explain(student, scene, renderer=Pictures({0: correct}, 255 - correct))
     assert ex.best.bits == 0 and ex.best.bad_fraction == bad / 400
     assert ex.verdict == verdict
+
+
+def test_a_region_is_never_harmless(scene):
+    """Four pixels off by 3 in a 2x2 block (a hole, a patch: wider than an edge line) are
+    no match, though four in a row are."""
+    correct = base_image()
+    student = correct.copy()
+    student[0:2, 0:2, 1] += 3
+    ex = explain(student, scene, renderer=Pictures({0: correct}, 255 - correct))
+    assert ex.verdict == "unknown" and ex.region is not None and ex.region.pixels == 4
+    assert (ex.region.x, ex.region.y) in ((0, 0), (1, 1), (0, 1), (1, 0))
+
+
+def test_tie_pixels_on_the_edges_are_harmless(scene):
+    """The triangle's bottom edge v = 5 (u 5..15) is image row H - 1 - 5: every pixel
+    on it may differ by any amount (a ``>`` for the labs' ``>=`` decides them otherwise),
+    the pixels beside it may not."""
+    correct = base_image()
+    on = correct.copy()
+    on[H - 1 - 5, 5:16] = 0
+    ex = explain(on, scene, renderer=Pictures({0: correct}, 255 - correct))
+    assert ex.verdict == "correct", ex.fit
+    beside = correct.copy()
+    beside[H - 1 - 7, 6:12] = 0  # inside, two rows above the edge
+    ex = explain(beside, scene, renderer=Pictures({0: correct}, 255 - correct))
+    assert ex.verdict == "unknown"
 
 
 def test_same_picture_lists_the_other_variants_of_the_best_picture(scene):

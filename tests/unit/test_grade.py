@@ -126,8 +126,11 @@ def test_grade_a_class_with_bad_files(lab, tmp_path, capsys, jobs):
     index = (tmp_path / "gallery" / "index.html").read_text(encoding="utf-8")
     for verdict in ("correct", "mistake", "unknown", "error"):
         assert f"<h2>{verdict} (" in index
-    assert (tmp_path / "gallery" / "submissions" / "i-alice" / "explain.html").is_file()
-    assert (tmp_path / "gallery" / "submissions" / "c-light.png" / "thumb-heat.png").is_file()
+    pages = {p.name for p in (tmp_path / "gallery" / "submissions").iterdir()}
+    graded = [(k, n) for k, n in enumerate(sorted(want)) if want[n][0] != "error"]
+    assert pages == {f"{k + 1:04d}-{n}" for k, n in graded}
+    alice = tmp_path / "gallery" / "submissions" / "0009-i-alice"
+    assert (alice / "explain.html").is_file() and (alice / "thumb-heat.png").is_file()
 
 
 def test_grade_without_variants_and_table_output(lab, tmp_path, capsys):
@@ -235,3 +238,49 @@ def test_render_ignores_grade_table(lab, tmp_path, capsys):
     assert main(["render", str(path), "-o", str(tmp_path / "r.png")]) == 0
     assert "warning" not in capsys.readouterr().err
     assert os.path.getsize(tmp_path / "r.png") > 0
+
+
+def test_gallery_names_never_collide_and_links_are_rows(lab, tmp_path, capsys):
+    """Names that one folder name would merge ("a b.png", "a_b.png"; "Żółć.png",
+    "ółć.png") get pages of their own, each with its own picture, shown as given; a
+    dangling link is an error row; --out changes no verdict; the thumbnails show the
+    drawn region, not the whole image."""
+    path, scene, vs, npz = lab
+    folder = tmp_path / "class"
+    c = np.asarray(vs.correct)
+    flipped = np.asarray(vs.image(BIT["no-final-flip"]))
+    _save(folder / "a b.png", c)
+    _save(folder / "a_b.png", flipped)
+    _save(folder / "Żółć.png", flipped)
+    _save(folder / "ółć.png", c)
+    os.symlink(folder / "gone.png", folder / "link.png")
+    assert main(["grade", str(folder), str(path), "--variants", str(npz), "--json",
+                 "--jobs", "1"]) == 0
+    plain = json.loads(capsys.readouterr().out)
+    assert main(["grade", str(folder), str(path), "--variants", str(npz), "--json",
+                 "--jobs", "1", "--out", str(tmp_path / "g")]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert [(r["name"], r["verdict"], r["score"]) for r in rows] == [
+        (r["name"], r["verdict"], r["score"]) for r in plain]
+    by = {r["name"]: r for r in rows}
+    assert set(by) == {"a b.png", "a_b.png", "Żółć.png", "ółć.png", "link.png"}
+    assert by["link.png"]["verdict"] == "error" and "dangling" in by["link.png"]["message"]
+    assert by["a b.png"]["verdict"] == by["ółć.png"]["verdict"] == "correct"
+    assert by["a_b.png"]["mistakes"] == by["Żółć.png"]["mistakes"] == ["no-final-flip"]
+    folders = sorted((tmp_path / "g" / "submissions").iterdir())
+    assert len(folders) == 4
+    thumbs = [np.asarray(Image.open(f / "thumb.png").convert("RGB")) for f in folders]
+    assert len({t.tobytes() for t in thumbs}) == 2  # two pictures, each on its own page
+    index = (tmp_path / "g" / "index.html").read_text(encoding="utf-8")
+    for name in ("a b.png", "a_b.png", "Żółć.png", "ółć.png", "link.png"):
+        assert f">{name}<" in index
+    # each row's thumbnail is its own submission's picture
+    for f in folders:
+        page = (f / "explain.html").read_text(encoding="utf-8")
+        name = page.split("<code>", 1)[1].split("</code>", 1)[0]
+        mine = np.asarray(Image.open(folder / name).convert("RGB"))
+        drawn = (mine != np.asarray(vs.background, np.uint8)).any(axis=2)
+        rows_, cols_ = np.nonzero(drawn.any(axis=1))[0], np.nonzero(drawn.any(axis=0))[0]
+        crop = mine[max(0, rows_[0] - 24):rows_[-1] + 25, max(0, cols_[0] - 24):cols_[-1] + 25]
+        thumb = np.asarray(Image.open(f / "thumb.png").convert("RGB"))
+        assert thumb.shape[0] <= crop.shape[0] + 32 and thumb.shape[1] <= crop.shape[1] + 32

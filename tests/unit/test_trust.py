@@ -18,7 +18,7 @@ from PIL import Image
 from rasterlab import load_scene
 from rasterlab.check.catalogue import BIT, DESCRIPTION, FIX, MISTAKES, mistake_names
 from rasterlab.check.course_standins import write_standin
-from rasterlab.check.explain import LOSSY_MAX_DIFF, LOSSY_NOISE, explain
+from rasterlab.check.explain import explain
 from rasterlab.check.student import load_student
 from rasterlab.check.variants import render_variants
 from rasterlab.cli import main
@@ -93,11 +93,6 @@ def _saved_like(image: np.ndarray, quality: int) -> np.ndarray:
     return np.asarray(Image.open(io.BytesIO(buf.getvalue())).convert("RGB"))
 
 
-def _differs(a: np.ndarray, b: np.ndarray) -> float:
-    d = np.abs(a.astype(np.int16) - b.astype(np.int16)).max(axis=2)
-    return float(np.mean(d > LOSSY_MAX_DIFF))
-
-
 @pytest.mark.parametrize("quality", QUALITIES)
 def test_a_jpeg_of_the_correct_render_is_correct(course, tmp_path, quality):
     _, scene, vs = course["lab4"]
@@ -113,10 +108,10 @@ def test_a_jpeg_of_the_correct_render_is_correct(course, tmp_path, quality):
 @pytest.mark.parametrize("quality", QUALITIES)
 def test_a_jpeg_of_each_mistake_is_named(course, tmp_path, quality):
     """Every single mistake that changes the picture, saved as a JPEG, is named (among
-    the variants of its very picture); the only exception the contract allows: its
-    JPEG is as close to the correct render's JPEG as the noise bound, then "correct"."""
+    the variants of its very picture) or "unknown" (too lossy to tell it from another
+    picture), never another mistake; "correct" only with a note naming it as what the
+    file cannot show (its picture differs by less than one quantisation step)."""
     _, scene, vs = course["lab4"]
-    correct_jpeg = _saved_like(np.asarray(vs.correct), quality)
     named = 0
     for m in MISTAKES:
         image = np.asarray(vs.image(BIT[m]))
@@ -125,20 +120,26 @@ def test_a_jpeg_of_each_mistake_is_named(course, tmp_path, quality):
         ex = explain(load_student(jpeg(image, tmp_path / "m.jpg", quality)), scene,
                      variants=vs)
         first = {ex.best.bits} | {e.bits for e in ex.ranking if e.picture == 0}
-        if ex.verdict == "correct":
-            assert _differs(_saved_like(image, quality), correct_jpeg) <= ex.noise, m
-            assert ex.noise >= LOSSY_NOISE
+        if ex.verdict == "correct":  # the contract: the correct render wins within the
+            # noise; it says which name the file cannot show
+            assert m in ex.hidden and m in ex.note, (m, ex.hidden)
             continue
-        assert ex.verdict == "mistake", (m, ex.verdict, ex.best.mistakes)
+        assert ex.verdict in ("mistake", "unknown"), (m, ex.verdict, ex.best.mistakes)
+        if ex.verdict == "unknown":
+            assert ex.reason == "too-lossy" and BIT[m] in {ex.best.bits, ex.rival.bits} | {
+                e.bits for e in ex.ranking if e.picture in (0, ex.rival.picture)}, m
+            continue
         assert BIT[m] in first, (m, [mistake_names(b) for b in first])
         named += 1
-    assert named >= 12, named
+    assert named >= 12, named  # the rest: too lossy to tell, on 160 x 150 pixels
 
 
 @pytest.mark.parametrize("quality", (75, 90))
 def test_another_encoders_rounding_is_noise(course, tmp_path, quality):
     """±1 on every channel before the JPEG (as a re-save, or an encoder that rounds
-    otherwise, does): the correct render is still correct, a mistake still named."""
+    otherwise, does): the correct render is still correct, a mistake still named, or
+    "too lossy to tell" it from a picture that differs by less than that noise; never
+    another picture."""
     _, scene, vs = course["lab4"]
     rng = np.random.default_rng(quality)
     for bits in (0, BIT["texture-not-flipped"], BIT["no-final-flip"] | BIT["no-clamp"]):
@@ -148,7 +149,11 @@ def test_another_encoders_rounding_is_noise(course, tmp_path, quality):
         ex = explain(load_student(jpeg(noisy, tmp_path / "n.jpg", quality)), scene,
                      variants=vs)
         first = {e.bits for e in ex.ranking if e.picture == 0}
-        assert ex.verdict == ("correct" if bits == 0 else "mistake"), (bits, ex.verdict)
+        if ex.verdict == "unknown":  # a 160 x 150 picture: the noise may hide a mistake
+            assert ex.reason == "too-lossy", (bits, ex.reason)
+            first |= {e.bits for e in ex.ranking if e.picture == ex.rival.picture}
+        else:
+            assert ex.verdict == ("correct" if bits == 0 else "mistake"), (bits, ex.verdict)
         assert bits in first, [mistake_names(b) for b in first]
 
 
@@ -170,13 +175,11 @@ def _transforms(correct: np.ndarray, background) -> dict[str, np.ndarray]:
     left = np.empty_like(correct)
     left[:] = bg
     left[:, :-2] = correct[:, 2:]
-    big = np.asarray(Image.fromarray(correct).resize((176, 165), Image.NEAREST))
     return {"red and blue are swapped": correct[..., ::-1],
             "grayscale": np.asarray(Image.fromarray(correct).convert("L").convert("RGB")),
             "mirrored left to right": correct[:, ::-1],
             "shifted by 3 px right and 3 px down": shifted,
-            "shifted by 2 px left": left,
-            "expected size": big[8:158, 8:168]}
+            "shifted by 2 px left": left}
 
 
 @pytest.mark.parametrize("quality", (None, 75, 90))
@@ -190,6 +193,24 @@ def test_pictures_outside_the_catalogue_are_unknown_with_a_hint(course, tmp_path
         assert ex.verdict == "unknown", (words, ex.best.mistakes)
         assert ex.hint is not None and words in ex.hint, (words, ex.hint)
         assert ex.to_dict()["hint"] == ex.hint
+
+
+def test_the_scale_hint_is_checked_against_a_render_at_that_scale(course, tmp_path):
+    """Drawn with fx, fy 1.1 times the scene's (a student's ax, ay), the picture gets the
+    scale hint; the correct picture merely resized (which no renderer draws) gets none:
+    a hint is given only when the picture it names matches."""
+    path, scene, vs = course["lab4"]
+    text = path.read_text(encoding="utf-8").replace("fx = 220.0", "fx = 242.0").replace(
+        "fy = 220.0", "fy = 242.0")
+    bigger = path.with_name("lab4-bigger.toml")
+    bigger.write_text(text, encoding="utf-8")
+    assert main(["render", str(bigger), "-o", str(tmp_path / "big.png")]) == 0
+    ex = explain(load_student(tmp_path / "big.png"), scene, variants=vs)
+    assert ex.verdict == "unknown" and ex.hint and "1.1 times" in ex.hint, ex.hint
+    correct = np.asarray(vs.correct)
+    resized = np.asarray(Image.fromarray(correct).resize((176, 165), Image.NEAREST))
+    ex = explain(np.ascontiguousarray(resized[8:158, 8:168]), scene, variants=vs)
+    assert ex.verdict == "unknown" and (ex.hint is None or "size" not in ex.hint), ex.hint
 
 
 def test_no_hint_for_a_picture_that_is_none_of_them(course):

@@ -1,0 +1,188 @@
+"""explain's verdict: which picture of the catalogue explains the student's file, by the
+rules of :mod:`rasterlab.check.judge` (docs/explain.md "The verdict").
+
+- Lossless files: the pictures with the fewest bad pixels are tried with the lossless
+  rule (each with its own tie pixels); the first that explains the file is the verdict's.
+- Lossy files: every picture that could be the one the file was saved from (its plain
+  mean difference within twice the file's own loss of the nearest one; at most
+  ``LOSSY_CANDIDATES``, the correct render always) is saved like the file and tried
+  with the lossy rule. The nearest that explains the file is the verdict's only when it
+  is told apart from every other picture that also explains it; else "unknown: too
+  lossy to tell A from B". A lossy file below ``MIN_CORRECT_QUALITY`` is never called
+  correct.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from rasterlab.check import judge
+from rasterlab.check.catalogue import PREPARE_MISTAKES, mistake_names, stage_bits
+
+LOSSLESS_CANDIDATES = 8  # pictures tried with the lossless rule, fewest bad pixels first
+LOSSY_CANDIDATES = 12  # pictures saved like a lossy file and tried
+WEBP_CANDIDATES = 8  # the same for a WebP (its encoder is four times slower)
+
+
+@dataclass
+class Decision:
+    """verdict: "correct" | "mistake" | "unknown"; picture: the picture the verdict names,
+    or the nearest one for "unknown"; reason (unknown only): "no-match", "too-lossy"
+    (``rival`` explains it as well) or "low-quality"; region: where the file differs from
+    the correct render (None when it is explained); fits: picture -> Fit of the pictures
+    tried."""
+
+    verdict: str
+    picture: int
+    reason: str | None = None
+    rival: int | None = None
+    region: judge.Region | None = None
+    fits: dict[int, judge.Fit] = field(default_factory=dict)
+    hidden: tuple[str, ...] = ()  # names this lossy file cannot show (the pictures
+    # that add them explain it as well)
+
+
+class TiePixels:
+    """The tie pixels of each variant of a course scene (:func:`judge.edge_mask`), made
+    when first asked; None for a scene under "opengl" (no catalogue, no edge rule)."""
+
+    def __init__(self, scene) -> None:
+        self.scene = scene
+        self._inputs: Any = None
+        self._preps: dict[int, Any] = {}
+
+    def mask(self, bits: int) -> np.ndarray | None:
+        if self.scene.render.conventions != "course":
+            return None
+        from rasterlab.course import load_course_inputs, prepare_course
+
+        if self._inputs is None:
+            self._inputs = load_course_inputs(self.scene)
+        key = stage_bits(bits, PREPARE_MISTAKES)
+        if key not in self._preps:
+            self._preps[key] = prepare_course(self._inputs, key)
+        return judge.edge_mask(self._preps[key], bits)
+
+    def scaled(self, estimate: float) -> Iterator[tuple[float, np.ndarray, np.ndarray]]:
+        """The correct render with fx, fy (the labs' ax, ay) scaled about the principal
+        point by the factors near ``estimate`` a student's constants give (``estimate``
+        to 2 and 3 digits, and fx times it rounded to 1, 10 and 100): (factor, picture
+        (H, W, 3) uint8, its tie pixels (H, W) bool) each. None under "opengl" or for
+        a wireframe or points scene."""
+        if self.mask(0) is None or self._preps[0].mode != 0:
+            return
+        from dataclasses import replace
+
+        from cpu_raster import course as kernels
+        from rasterlab.course import face_normals
+
+        base = self._preps[0]
+        factors = [round(estimate, 2), round(estimate, 3)]
+        factors += [round(base.fx * estimate, -k) / base.fx for k in (0, 1, 2)]
+        for factor in dict.fromkeys(f for f in factors if f > 0):
+            prep = replace(base, fx=base.fx * factor, fy=base.fy * factor)
+            vis = kernels.rasterize(prep, 0)
+            image = kernels.finish(kernels.shade(prep, vis, 0, face_normals(prep)), 0,
+                                   prep.background)
+            yield factor, image, judge.edge_mask(prep, 0)
+
+
+def _first_bits(members: list[list[int]], k: int) -> int:
+    return min(members[k], key=lambda b: (len(mistake_names(b)), b))
+
+
+def decide_lossless(pixels: np.ndarray, vs, metrics: list, members: list[list[int]],
+                    ties: TiePixels) -> Decision:
+    """The lossless verdict (module docstring). ``metrics[k]``: (bad fraction, mean abs,
+    coverage) of picture k against the file (bad above judge.MAX_DIFF)."""
+    pc = vs.picture_index(0)
+    order = sorted(range(len(vs.pictures)),
+                   key=lambda k: (metrics[k][0], metrics[k][1], k != pc))
+    fits: dict[int, judge.Fit] = {}
+    for k in order[:LOSSLESS_CANDIDATES]:
+        picture = np.asarray(vs.pictures[k])
+        fit, _ = judge.lossless_fit(pixels, picture, vs.background,
+                                    ties.mask(_first_bits(members, k)))
+        fits[k] = fit
+        if fit.explains:
+            return Decision("correct" if k == pc else "mistake", k, fits=fits)
+    _, unexplained = judge.lossless_fit(pixels, np.asarray(vs.pictures[pc]), vs.background,
+                                        ties.mask(0))
+    return Decision("unknown", order[0], "no-match", None, judge.largest_region(unexplained),
+                    fits)
+
+
+def _tables(lossy) -> tuple[np.ndarray, np.ndarray]:
+    luma = np.asarray(lossy.qtables[0], np.float32).reshape(8, 8)
+    chroma = np.asarray(lossy.qtables[1] if len(lossy.qtables) > 1 else lossy.qtables[0],
+                        np.float32).reshape(8, 8)
+    return luma, chroma
+
+
+def decide_lossy(pixels: np.ndarray, lossy, vs, metrics: list, members: list[list[int]]
+                 ) -> tuple[Decision, dict]:
+    """The lossy verdict (module docstring). -> (Decision, picture -> its copy saved like
+    the file, for the pictures tried)."""
+    pc = vs.picture_index(0)
+    tables = _tables(lossy)
+    sub = lossy.subsampling if lossy.subsampling >= 0 else 2
+    copies = {pc: lossy.apply(np.asarray(vs.pictures[pc]))}
+    correct = np.asarray(vs.pictures[pc])
+    own_loss = float(np.abs(copies[pc].astype(np.int16) - correct.astype(np.int16)).mean())
+    nearest = min(m[1] for m in metrics)
+    near = sorted((k for k in range(len(vs.pictures))
+                   if metrics[k][1] <= nearest + 2.0 * own_loss + 0.5),
+                  key=lambda k: metrics[k][1])[:LOSSY_CANDIDATES if lossy.format == "JPEG"
+                                                else WEBP_CANDIDATES]
+    candidates = list(dict.fromkeys([pc, *near]))
+    for k in candidates:
+        if k not in copies:
+            copies[k] = lossy.apply(np.asarray(vs.pictures[k]))
+    bg = np.asarray(vs.background, np.uint8).reshape(1, 1, 3)
+    box = judge.crop_box([judge.channel_diff(pixels, np.broadcast_to(bg, pixels.shape))
+                          > judge.LOSSY_MAX_DIFF]
+                         + [judge.sparse_drawn(np.asarray(vs.pictures[k]), bg)
+                            for k in candidates])
+    student_coefs = judge.coefficients(pixels[box], tables, sub)
+    blocks = judge.drawn_block_count(judge.drawn_mask(pixels, correct, vs.background))
+    coefs, fits = {}, {}
+    for k in candidates:
+        coefs[k] = judge.coefficients(copies[k][box], tables, sub)
+        fits[k] = judge.lossy_fit(student_coefs, coefs[k], blocks)
+    explaining = sorted((k for k in candidates if fits[k].explains),
+                        key=lambda k: (fits[k].energy, k != pc))
+    if not explaining:
+        best = min(candidates, key=lambda k: fits[k].energy)
+        off = judge.channel_diff(pixels, copies[pc]) > judge.LOSSY_MAX_DIFF
+        return Decision("unknown", best, "no-match", None, judge.largest_region(off),
+                        fits), copies
+    best = explaining[0]
+    tied = [best] + [o for o in explaining[1:]
+                     if not judge.told_apart(student_coefs, coefs[best], coefs[o])]
+    common = _common(tied, members)
+    if common is None:
+        return Decision("unknown", best, "too-lossy", tied[1], None, fits), copies
+    hidden = sorted({n for k in tied if k != common for n in
+                     set(mistake_names(_first_bits(members, k)))
+                     - set(mistake_names(_first_bits(members, common)))})
+    if common == pc:
+        if lossy.quality < judge.MIN_CORRECT_QUALITY:
+            return Decision("unknown", common, "low-quality", None, None, fits,
+                            tuple(hidden)), copies
+        return Decision("correct", common, fits=fits, hidden=tuple(hidden)), copies
+    return Decision("mistake", common, fits=fits, hidden=tuple(hidden)), copies
+
+
+def _common(tied: list[int], members: list[list[int]]) -> int | None:
+    """Of pictures that a lossy file cannot tell apart, the one whose mistakes every
+    other one also has (the correct render has none): what they all agree on. None when
+    there is no such picture (then the file is too lossy to tell them apart)."""
+    for k in sorted(tied, key=lambda k: len(mistake_names(_first_bits(members, k)))):
+        mine = _first_bits(members, k)
+        if all(any(b & mine == mine for b in members[o]) for o in tied):
+            return k
+    return None
