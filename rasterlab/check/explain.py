@@ -293,10 +293,11 @@ def explain(student: np.ndarray | Student, scene, *, progress=None,
     for m in members:
         m.sort(key=_order)
     through = [False] * n
+    ties = ties or TiePixels(scene)
     if lossy is None:
-        dec = decide_lossless(pixels, vs, metrics, members, ties or TiePixels(scene))
+        dec = decide_lossless(pixels, vs, metrics, members, ties)
     else:
-        dec, copies = decide_lossy(pixels, lossy, vs, metrics, members)
+        dec, copies = decide_lossy(pixels, lossy, vs, metrics, members, ties)
         for k, copy in copies.items():
             metrics[k] = distance(pixels, copy, bg, md)
             through[k] = True
@@ -322,10 +323,9 @@ def explain(student: np.ndarray | Student, scene, *, progress=None,
         from rasterlab.check.hints import hint as find_hint
         from rasterlab.check.hints import matcher
 
-        geometry = ties or TiePixels(scene)
         hint = find_hint(pixels, np.asarray(vs.correct), bg,
-                         matcher(pixels, lossy, bg, geometry.mask(0)), lossy is not None,
-                         geometry.scaled)
+                         matcher(pixels, lossy, bg, ties.mask(0)), lossy is not None,
+                         ties.scaled)
     rival = first_of.get(dec.rival) if dec.rival is not None else None
     return Explanation(dec.verdict, ranking, best, same, vs.width, vs.height,
                        time.perf_counter() - start,

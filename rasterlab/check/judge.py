@@ -90,13 +90,19 @@ def _dct_matrix() -> np.ndarray:
 def drawn_mask(a: np.ndarray, b: np.ndarray, background) -> np.ndarray:
     """(H, W) bool: the pixels drawn in either (H, W, 3) uint8 picture (off the
     background in some channel)."""
-    bg = np.asarray(background, np.uint8).reshape(1, 1, 3)
-    return (a != bg).any(axis=2) | (b != bg).any(axis=2)
+    return drawn(a, background) | drawn(b, background)
+
+
+def drawn(a: np.ndarray, background) -> np.ndarray:
+    """(H, W) bool: the pixels of one (H, W, 3) uint8 picture off the background."""
+    bg = [int(c) for c in np.asarray(background).reshape(3)]
+    return (a[..., 0] != bg[0]) | (a[..., 1] != bg[1]) | (a[..., 2] != bg[2])
 
 
 def channel_diff(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """(H, W) int16: the largest channel difference of two (H, W, 3) uint8 pictures."""
-    return np.abs(a.astype(np.int16) - b.astype(np.int16)).max(axis=2)
+    """(H, W) uint8: the largest channel difference of two (H, W, 3) uint8 pictures."""
+    d = np.maximum(a, b) - np.minimum(a, b)
+    return np.maximum(np.maximum(d[..., 0], d[..., 1]), d[..., 2])
 
 
 # ------------------------------------------------------------------------- edges
@@ -263,13 +269,29 @@ def lossless_fit(student: np.ndarray, picture: np.ndarray, background,
     (H, W) bool)."""
     bad = channel_diff(student, picture) > MAX_DIFF
     unexplained = bad if edges is None else bad & ~edges
-    drawn = int(np.count_nonzero(drawn_mask(student, picture, background)))
+    n_drawn = int(np.count_nonzero(drawn_mask(student, picture, background)))
     n = int(np.count_nonzero(unexplained))
-    allowed = max(UNEXPLAINED_MIN, int(math.ceil(UNEXPLAINED_FRACTION * drawn)))
+    allowed = max(UNEXPLAINED_MIN, int(math.ceil(UNEXPLAINED_FRACTION * n_drawn)))
     block = bool((unexplained[:-1, :-1] & unexplained[1:, :-1] & unexplained[:-1, 1:]
                   & unexplained[1:, 1:]).any()) if n >= 4 else False
     fit = Fit(n <= allowed and not block, int(np.count_nonzero(bad)), n, allowed,
-              float(block), float(np.count_nonzero(bad)), drawn)
+              float(block), float(np.count_nonzero(bad)), n_drawn)
+    return fit, unexplained
+
+
+def lossless_fit_in(student: np.ndarray, picture: np.ndarray, background,
+                    edges: np.ndarray | None, box: tuple[slice, slice], bad_total: int
+                    ) -> tuple[Fit, np.ndarray]:
+    """:func:`lossless_fit` on the crop ``box`` when every one of the ``bad_total`` bad
+    pixels of the whole pictures lies in it and the box holds all that either draws
+    (the caller's box), else on the whole pictures. The unexplained pixels come back at
+    the whole image's size."""
+    fit, part = lossless_fit(student[box], picture[box], background,
+                             None if edges is None else edges[box])
+    if fit.bad != bad_total:
+        return lossless_fit(student, picture, background, edges)
+    unexplained = np.zeros(student.shape[:2], bool)
+    unexplained[box] = part
     return fit, unexplained
 
 

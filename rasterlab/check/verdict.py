@@ -21,7 +21,14 @@ from typing import Any
 import numpy as np
 
 from rasterlab.check import judge
-from rasterlab.check.catalogue import PREPARE_MISTAKES, mistake_names, stage_bits
+from rasterlab.check.catalogue import (
+    BIT,
+    PREPARE_MISTAKES,
+    SHADE_MISTAKES,
+    mistake_bits,
+    mistake_names,
+    stage_bits,
+)
 
 LOSSLESS_CANDIDATES = 8  # pictures tried with the lossless rule, fewest bad pixels first
 LOSSY_CANDIDATES = 12  # pictures saved like a lossy file and tried
@@ -54,9 +61,10 @@ class TiePixels:
         self.scene = scene
         self._inputs: Any = None
         self._preps: dict[int, Any] = {}
+        self._masks: dict[int, np.ndarray] = {}
 
     def mask(self, bits: int) -> np.ndarray | None:
-        if self.scene.render.conventions != "course":
+        if self.scene is None or self.scene.render.conventions != "course":
             return None
         from rasterlab.course import load_course_inputs, prepare_course
 
@@ -65,7 +73,13 @@ class TiePixels:
         key = stage_bits(bits, PREPARE_MISTAKES)
         if key not in self._preps:
             self._preps[key] = prepare_course(self._inputs, key)
-        return judge.edge_mask(self._preps[key], bits)
+        # the edges depend on the geometry, the faces filled, the sampling and the
+        # output: not on the shading or the depth test
+        shape = bits & ~(mistake_bits(SHADE_MISTAKES) | BIT["no-zbuffer"]
+                         | BIT["zbuffer-reversed"])
+        if shape not in self._masks:
+            self._masks[shape] = judge.edge_mask(self._preps[key], shape)
+        return self._masks[shape]
 
     def scaled(self, estimate: float) -> Iterator[tuple[float, np.ndarray, np.ndarray]]:
         """The correct render with fx, fy (the labs' ax, ay) scaled about the principal
@@ -102,16 +116,22 @@ def decide_lossless(pixels: np.ndarray, vs, metrics: list, members: list[list[in
     pc = vs.picture_index(0)
     order = sorted(range(len(vs.pictures)),
                    key=lambda k: (metrics[k][0], metrics[k][1], k != pc))
+    n = pixels.shape[0] * pixels.shape[1]
+    correct = np.asarray(vs.pictures[pc])
+    # everything the student or the correct render draws: a candidate whose bad pixels
+    # all lie in it is judged there (lossless_fit_in checks, else the whole image)
+    box = judge.crop_box([judge.drawn(pixels, vs.background),
+                          judge.drawn(correct, vs.background)], margin=2)
     fits: dict[int, judge.Fit] = {}
     for k in order[:LOSSLESS_CANDIDATES]:
-        picture = np.asarray(vs.pictures[k])
-        fit, _ = judge.lossless_fit(pixels, picture, vs.background,
-                                    ties.mask(_first_bits(members, k)))
+        fit, _ = judge.lossless_fit_in(pixels, np.asarray(vs.pictures[k]), vs.background,
+                                       ties.mask(_first_bits(members, k)), box,
+                                       int(round(metrics[k][0] * n)))
         fits[k] = fit
         if fit.explains:
             return Decision("correct" if k == pc else "mistake", k, fits=fits)
-    _, unexplained = judge.lossless_fit(pixels, np.asarray(vs.pictures[pc]), vs.background,
-                                        ties.mask(0))
+    _, unexplained = judge.lossless_fit_in(pixels, correct, vs.background, ties.mask(0), box,
+                                           int(round(metrics[pc][0] * n)))
     return Decision("unknown", order[0], "no-match", None, judge.largest_region(unexplained),
                     fits)
 
@@ -123,15 +143,30 @@ def _tables(lossy) -> tuple[np.ndarray, np.ndarray]:
     return luma, chroma
 
 
-def decide_lossy(pixels: np.ndarray, lossy, vs, metrics: list, members: list[list[int]]
-                 ) -> tuple[Decision, dict]:
+def _with_ties(picture: np.ndarray, pixels: np.ndarray, edges: np.ndarray | None
+               ) -> np.ndarray:
+    """``picture`` with its tie pixels taken from the student's file: a tie pixel may be
+    anything (the lossless rule), so the copy saved like the file carries the student's
+    choice there."""
+    if edges is None or not edges.any():
+        return picture
+    out = np.array(picture)
+    out[edges] = pixels[edges]
+    return out
+
+
+def decide_lossy(pixels: np.ndarray, lossy, vs, metrics: list, members: list[list[int]],
+                 ties: TiePixels) -> tuple[Decision, dict]:
     """The lossy verdict (module docstring). -> (Decision, picture -> its copy saved like
-    the file, for the pictures tried)."""
+    the file, for the pictures tried). Each picture is saved with its tie pixels taken
+    from the file (:func:`_with_ties`)."""
     pc = vs.picture_index(0)
     tables = _tables(lossy)
     sub = lossy.subsampling if lossy.subsampling >= 0 else 2
-    copies = {pc: lossy.apply(np.asarray(vs.pictures[pc]))}
     correct = np.asarray(vs.pictures[pc])
+    if lossy.format != "JPEG":  # WebP's encoder chooses its modes per macroblock: a
+        ties = TiePixels(None)  # changed pixel changes more than its own block
+    copies = {pc: lossy.apply(_with_ties(correct, pixels, ties.mask(0)))}
     own_loss = float(np.abs(copies[pc].astype(np.int16) - correct.astype(np.int16)).mean())
     nearest = min(m[1] for m in metrics)
     near = sorted((k for k in range(len(vs.pictures))
@@ -141,7 +176,8 @@ def decide_lossy(pixels: np.ndarray, lossy, vs, metrics: list, members: list[lis
     candidates = list(dict.fromkeys([pc, *near]))
     for k in candidates:
         if k not in copies:
-            copies[k] = lossy.apply(np.asarray(vs.pictures[k]))
+            copies[k] = lossy.apply(_with_ties(np.asarray(vs.pictures[k]), pixels,
+                                               ties.mask(_first_bits(members, k))))
     bg = np.asarray(vs.background, np.uint8).reshape(1, 1, 3)
     box = judge.crop_box([judge.channel_diff(pixels, np.broadcast_to(bg, pixels.shape))
                           > judge.LOSSY_MAX_DIFF]
