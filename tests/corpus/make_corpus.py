@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from tests.corpus import encoders
-from tests.corpus.student_lab import drawn_mask, read_scene, render
+from tests.corpus.student_lab import drawn_mask, read_obj, read_scene, read_texture, render
 
 REPO = Path(__file__).resolve().parents[2]
 EXAMPLES = REPO / "examples" / "course"
@@ -32,12 +32,16 @@ SHARED_MODELS = REPO.parent / "shared" / "models"
 MIN_CHANGED = 150  # a defect of the corpus changes at least this many pixels
 
 # which variants each scene gets (None: all that apply); the corpus is kept to about
-# 500 files and 90 s on two cores: lab 4 and lab 2 get every defect, the others a few
+# 500 files and 90 s on two cores: lab 4 gets every defect, lab 2 all but two of the
+# global ones (f-times-1.02, light-tilted), the others a few
 DEFECTS_OF: dict[str, set[str] | None] = {
     "lab4-gouraud-texture": None,
-    "lab2-flat": None,
+    "lab2-flat": {"holes-every-40th-face", "hole-region", "dark-patch", "dark-patch-small",
+                  "bright-patch", "wrong-texture-region", "cx-plus-2", "wound-region",
+                  "no-zbuffer", "cull-inverted", "light-sign", "no-final-flip",
+                  "pixel-centers"},
     "lab3-rotated": {"dark-patch-small", "wound-region", "no-zbuffer"},
-    "corpus-phong-texture": {"wrong-texture-region", "abs-intensity", "hole-region",
+    "corpus-phong-texture": {"wrong-texture-region", "abs-intensity",
                              "flat-instead-of-gouraud"},
     "corpus-african-head": {"dark-patch-small", "holes-every-40th-face",
                             "wrong-texture-region", "texture-row-plus-1", "no-zbuffer",
@@ -246,12 +250,14 @@ def defects(cov: np.ndarray, textured: bool, shading: str) -> list[Variant]:
 # ---------------------------------------------------------------------------- writing
 
 
-def _changed(a: np.ndarray, b: np.ndarray) -> int:
-    return int(np.any(a != b, axis=2).sum())
+def changed_pixels(a: np.ndarray, b: np.ndarray, above: int = 0) -> int:
+    """Pixels whose largest channel difference exceeds `above`."""
+    return int((np.abs(a.astype(np.int16) - b.astype(np.int16)).max(axis=2) > above).sum())
 
 
 def _write(pixels: np.ndarray, out_dir: Path, scene: Path, variant: Variant,
-           formats: tuple[str, ...], changed: int, drawn: int) -> list[dict[str, Any]]:
+           formats: tuple[str, ...], changed: tuple[int, int, int],
+           drawn: int) -> list[dict[str, Any]]:
     rows = []
     folder = out_dir / scene.stem
     folder.mkdir(parents=True, exist_ok=True)
@@ -269,7 +275,9 @@ def _write(pixels: np.ndarray, out_dir: Path, scene: Path, variant: Variant,
             "format": name,
             "quality": fmt.quality,
             "lossy": fmt.lossy,
-            "changed_pixels": changed,
+            "changed_pixels": changed[0],
+            "changed_pixels_above_2": changed[1],
+            "changed_pixels_above_6": changed[2],
             "drawn_pixels": drawn,
             "options": {k: list(v) if isinstance(v, tuple) else v
                         for k, v in variant.options.items()},
@@ -285,14 +293,21 @@ def _job(args: tuple[Path, Path, Variant, tuple[str, ...]]) -> tuple[list[dict[s
     t = time.perf_counter()
     ref = _REFS[str(scene)] if str(scene) in _REFS else render(scene)
     pixels = render(scene, **variant.options)
-    changed = _changed(pixels, ref)
+    changed = tuple(changed_pixels(pixels, ref, above) for above in (0, 2, 6))
     drawn = int(drawn_mask(ref, read_scene(scene).background).sum())
     rows = _write(pixels, out_dir, scene, variant, formats, changed, drawn)
     return rows, time.perf_counter() - t
 
 
-def _render_ref(scene: Path) -> np.ndarray:
-    return render(scene)
+def _correct_job(args: tuple[Path, Path]) -> tuple[list[dict[str, Any]], np.ndarray, float]:
+    """The correct render of a scene, saved in every format."""
+    out_dir, scene = args
+    t = time.perf_counter()
+    ref = render(scene)
+    drawn = int(drawn_mask(ref, read_scene(scene).background).sum())
+    rows = _write(ref, out_dir, scene, Variant("correct", "correct", ()), encoders.ALL_FORMATS,
+                  (0, 0, 0), drawn)
+    return rows, ref, time.perf_counter() - t
 
 
 def build_corpus(out_dir: Path, jobs: int | None = None) -> list[dict[str, Any]]:
@@ -301,26 +316,31 @@ def build_corpus(out_dir: Path, jobs: int | None = None) -> list[dict[str, Any]]
     Each dict: ``file`` and ``scene`` (paths), ``truth`` ("correct", "catalogue",
     "outside"), ``names`` (the catalogue names, or the defect's name; [] for correct),
     ``variant``, ``format``, ``quality`` (None for lossless and custom tables), ``lossy``,
-    ``changed_pixels`` (pixels the variant changes against the correct render),
-    ``drawn_pixels`` (of the correct render) and ``options`` (student_lab's switches).
+    ``changed_pixels`` (pixels the variant changes against the correct render, any
+    channel), ``changed_pixels_above_2`` and ``_above_6`` (by more than 2 or 6 levels:
+    the grader's thresholds for lossless and lossy files), ``drawn_pixels`` (of the
+    correct render: not the background color) and ``options`` (student_lab's switches).
     """
     out_dir = Path(out_dir)
     scenes = write_scenes(out_dir)
     jobs = jobs or min(2, os.cpu_count() or 1)
     ctx = multiprocessing.get_context("fork" if sys.platform != "win32" else "spawn")
+    for scene in scenes:  # read once here: the processes forked below inherit them
+        for obj in read_scene(scene).objects:
+            read_obj(obj["mesh"])
+            if obj.get("texture") is not None:
+                read_texture(obj["texture"])
     with ctx.Pool(jobs) as pool:
-        refs = pool.map(_render_ref, scenes)
-    for scene, ref in zip(scenes, refs, strict=True):
-        _REFS[str(scene)] = ref
+        first = pool.map(_correct_job, [(out_dir, s) for s in scenes], chunksize=1)
     tasks = []
-    for scene, ref in zip(scenes, refs, strict=True):
+    manifest: list[dict[str, Any]] = []
+    for scene, (rows, ref, cost) in zip(scenes, first, strict=True):
+        manifest += rows
+        _REFS[str(scene)] = ref
         sc = read_scene(scene)
         cov = drawn_mask(ref, sc.background)
         textured = any(o.get("texture") is not None for o in sc.objects)
         shading = sc.objects[0].get("shading", "phong")
-        cost = ref.shape[0] * ref.shape[1]
-        tasks.append((cost, (out_dir, scene, Variant("correct", "correct", ()),
-                             encoders.ALL_FORMATS)))
         if scene.stem in HARMLESS_OF:
             for v in HARMLESS:
                 tasks.append((cost, (out_dir, scene, v, encoders.HARMLESS_FORMATS)))
@@ -328,11 +348,10 @@ def build_corpus(out_dir: Path, jobs: int | None = None) -> list[dict[str, Any]]
         for v in defects(cov, textured, shading):
             if wanted is None or v.name in wanted:
                 tasks.append((cost, (out_dir, scene, v, encoders.DEFECT_FORMATS)))
-    # the largest pictures first, so that the processes end together
+    # the slowest scenes first, so that the processes end together
     tasks.sort(key=lambda t: -t[0])
     with ctx.Pool(jobs) as pool:
         results = pool.map(_job, [t for _, t in tasks], chunksize=1)
-    manifest: list[dict[str, Any]] = []
     for rows, _ in results:
         manifest += [r for r in rows
                      if r["truth"] == "correct" or r["changed_pixels"] >= MIN_CHANGED]

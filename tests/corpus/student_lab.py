@@ -377,14 +377,18 @@ def _draw_object(img: np.ndarray, zbuf: np.ndarray, sc: Scene,  # noqa: C901
     patch = opt.patch_box
     xs_all = np.arange(W, dtype=dt) + half
     ys_all = np.arange(H, dtype=dt) + half
-    ux, vy, zz = pu[fv], pv[fv], z[fv]
+    order = np.nonzero(drawn)[0]  # the drawn faces, in file order
+    fo = fv[order]
+    ux, vy, zz = pu[fo], pv[fo], z[fo]
+    flat_l, corner_l, wrong_l = flat_i[order], corner_i[order], wrong[order]
+    corner_nl = corner_n[order]
+    uv_l = uv[order] if tex_path is not None else None
     if not opt.float32:  # plain Python floats are faster per triangle (same float64 values)
         ux, vy, zz = ux.tolist(), vy.tolist(), zz.tolist()
-        flat_l, corner_l = flat_i.tolist(), corner_i.tolist()
-    else:
-        flat_l, corner_l = flat_i, corner_i
+        flat_l, corner_l = flat_l.tolist(), corner_l.tolist()
+        uv_l = uv_l.tolist() if uv_l is not None else None
 
-    for f in np.nonzero(drawn)[0]:
+    for f in range(len(order)):
         x0, x1, x2 = ux[f]
         y0, y1, y2 = vy[f]
         xmin = max(math.floor(min(x0, x1, x2)), 0)
@@ -409,10 +413,8 @@ def _draw_object(img: np.ndarray, zbuf: np.ndarray, sc: Scene,  # noqa: C901
             l0 = ((X - x2) * (y1 - y2) - (x1 - x2) * (Y - y2)) / den
             l1 = ((x0 - x2) * (Y - y2) - (X - x2) * (y0 - y2)) / den
             l2 = one - l0 - l1
-        if strict:
-            inside = (l0 > zero) & (l1 > zero) & (l2 > zero)
-        else:
-            inside = (l0 >= zero) & (l1 >= zero) & (l2 >= zero)
+        low = np.minimum(np.minimum(l0, l1), l2)  # all three >= 0 <=> the smallest is
+        inside = low > zero if strict else low >= zero
         z0, z1, z2 = zz[f]
         zpix = l0 * z0 + l1 * z1 + l2 * z2
         zsub = zbuf[ymin:ymax + 1, xmin:xmax + 1]
@@ -432,23 +434,25 @@ def _draw_object(img: np.ndarray, zbuf: np.ndarray, sc: Scene,  # noqa: C901
             i0, i1, i2 = corner_l[f]
             inten = sign * (a * i0 + b * i1 + c * i2)
         else:  # phong
-            n0, n1, n2 = corner_n[f]
+            n0, n1, n2 = corner_nl[f]
             n = a[:, None] * n0 + b[:, None] * n1 + c[:, None] * n2
             inten = sign * _cos(n, light)
         if opt.abs_intensity:
             inten = np.abs(inten)
         if tex_path is not None:
-            (u0, v0), (u1, v1), (u2, v2) = uv[f]
+            (u0, v0), (u1, v1), (u2, v2) = uv_l[f]
             uu = a * u0 + b * u1 + c * u2
             vv_ = a * v0 + b * v1 + c * v2
-            row = (th * vv_).astype(np.int64) + opt.tex_row_offset
+            row = (th * vv_).astype(np.int64)
+            if opt.tex_row_offset:
+                row += opt.tex_row_offset
             col = (tw * uu).astype(np.int64)
             row = np.minimum(np.maximum(row, 0), th - 1)  # clamped to the image
             col = np.minimum(np.maximum(col, 0), tw - 1)
-            texel = (alt_tex if wrong[f] else tex)[row, col]
+            texel = (alt_tex if wrong_l[f] else tex)[row, col]
             value = texel * inten[:, None] * color / d255
         else:
-            value = inten[:, None] * (wrong_color if wrong[f] else color)
+            value = inten[:, None] * (wrong_color if wrong_l[f] else color)
         if patch is not None:
             rr, cc = np.nonzero(m)
             rows = (H - 1) - (rr + ymin)
