@@ -367,7 +367,6 @@ def _formats() -> dict[str, Format]:
         Format("jpeg-q90-optimize", "jpg", True, 90, _save("JPEG", quality=90, optimize=True)),
         Format("jpeg-q75-444", "jpg", True, 75, _save("JPEG", quality=75, subsampling=0)),
         Format("jpeg-q90-444", "jpg", True, 90, _save("JPEG", quality=90, subsampling=0)),
-        Format("jpeg-q90-420", "jpg", True, 90, _save("JPEG", quality=90, subsampling=2)),
         Format("jpeg-q98-420-progressive", "jpg", True, 98,
                _save("JPEG", quality=98, subsampling=2, progressive=True, optimize=True)),
         Format("jpeg-custom-ramp", "jpg", True, None, _save("JPEG", qtables=_ramp_tables(2))),
@@ -395,9 +394,10 @@ HARMLESS_FORMATS = ("png", "jpeg-q90", "numpy-jpeg-q85")
 
 
 def encode(pixels: np.ndarray, name: str, path: Path) -> Path:
-    """Write the picture in format `name` to `path` (its extension is the format's)."""
+    """Write the picture in format `name` to `path` + the format's extension."""
     fmt = FORMATS[name]
-    path = Path(path).with_suffix("." + fmt.ext)
+    path = Path(path)
+    path = path.parent / f"{path.name}.{fmt.ext}"
     fmt.save(pixels, path)
     return path
 

@@ -5,7 +5,8 @@ picture saved the ways students save them (``encoders``).
 
     python -m tests.corpus.make_corpus OUT_DIR
 
-writes the scenes, the course model stand-in, the pictures and OUT_DIR/manifest.json.
+writes the scenes, the course model stand-in, the pictures, OUT_DIR/manifest.json and
+OUT_DIR/summary.md (the pixels each variant changes).
 ``build_corpus(out_dir)`` does the same and returns the manifest (one dict per file).
 """
 
@@ -41,14 +42,22 @@ DEFECTS_OF: dict[str, set[str] | None] = {
                   "no-zbuffer", "cull-inverted", "light-sign", "no-final-flip",
                   "pixel-centers"},
     "lab3-rotated": {"dark-patch-small", "wound-region", "no-zbuffer"},
+    "corpus-lab4-small": {"dark-patch", "dark-patch-small", "hole-region",
+                          "wrong-texture-region", "wound-region"},
     "corpus-phong-texture": {"wrong-texture-region", "abs-intensity",
                              "flat-instead-of-gouraud"},
     "corpus-african-head": {"dark-patch-small", "holes-every-40th-face",
                             "wrong-texture-region", "texture-row-plus-1", "no-zbuffer",
                             "texture-not-flipped"},
 }
-HARMLESS_OF = {"lab4-gouraud-texture", "lab2-flat", "corpus-phong-texture",
-               "corpus-african-head"}
+# which harmless choices each scene gets (strict edges and the other barycentric formula
+# change no pixel of lab 4 and the Phong scene: there they are left out)
+HARMLESS_OF: dict[str, set[str]] = {
+    "lab4-gouraud-texture": {"float32", "round-color"},
+    "lab2-flat": {"strict-edges", "float32", "round-color", "alt-barycentric"},
+    "corpus-phong-texture": {"float32", "round-color"},
+    "corpus-african-head": {"strict-edges", "float32", "round-color", "alt-barycentric"},
+}
 
 
 # ---------------------------------------------------------------------------- scenes
@@ -119,6 +128,16 @@ def write_scenes(out_dir: Path) -> list[Path]:
         path.write_text((EXAMPLES / f"{stem}.toml").read_text(encoding="utf-8"),
                         encoding="utf-8")
         scenes.append(path)
+    # lab 4 with half the focal length: the model covers about 6% of the picture, so a
+    # defect of 5% of the model is 0.3% of the image
+    lab4 = (EXAMPLES / "lab4-gouraud-texture.toml").read_text(encoding="utf-8")
+    small = lab4.replace("fx = 1200.0", "fx = 600.0").replace("fy = 1200.0", "fy = 600.0")
+    if small == lab4:
+        raise ValueError("examples/course/lab4-gouraud-texture.toml: no fx = 1200.0 to halve")
+    path = out_dir / "corpus-lab4-small.toml"
+    path.write_text("# The corpus's lab 4 at half the focal length (ax = ay = 600): a small "
+                    "model.\n" + small, encoding="utf-8")
+    scenes.append(path)
     path = out_dir / "corpus-phong-texture.toml"
     path.write_text(PHONG_SCENE, encoding="utf-8")
     scenes.append(path)
@@ -310,8 +329,11 @@ def _correct_job(args: tuple[Path, Path]) -> tuple[list[dict[str, Any]], np.ndar
     return rows, ref, time.perf_counter() - t
 
 
-def build_corpus(out_dir: Path, jobs: int | None = None) -> list[dict[str, Any]]:
+def build_corpus(out_dir: Path, jobs: int | None = None,
+                 only: set[str] | None = None) -> list[dict[str, Any]]:
     """Write the corpus into out_dir; one manifest dict per file written.
+
+    `only`: only the scenes of these stems (default: all); `jobs`: processes (2).
 
     Each dict: ``file`` and ``scene`` (paths), ``truth`` ("correct", "catalogue",
     "outside"), ``names`` (the catalogue names, or the defect's name; [] for correct),
@@ -322,7 +344,7 @@ def build_corpus(out_dir: Path, jobs: int | None = None) -> list[dict[str, Any]]
     correct render: not the background color) and ``options`` (student_lab's switches).
     """
     out_dir = Path(out_dir)
-    scenes = write_scenes(out_dir)
+    scenes = [s for s in write_scenes(out_dir) if only is None or s.stem in only]
     jobs = jobs or min(2, os.cpu_count() or 1)
     ctx = multiprocessing.get_context("fork" if sys.platform != "win32" else "spawn")
     for scene in scenes:  # read once here: the processes forked below inherit them
@@ -341,8 +363,8 @@ def build_corpus(out_dir: Path, jobs: int | None = None) -> list[dict[str, Any]]
         cov = drawn_mask(ref, sc.background)
         textured = any(o.get("texture") is not None for o in sc.objects)
         shading = sc.objects[0].get("shading", "phong")
-        if scene.stem in HARMLESS_OF:
-            for v in HARMLESS:
+        for v in HARMLESS:
+            if v.name in HARMLESS_OF.get(scene.stem, set()):
                 tasks.append((cost, (out_dir, scene, v, encoders.HARMLESS_FORMATS)))
         wanted = DEFECTS_OF.get(scene.stem)
         for v in defects(cov, textured, shading):
@@ -375,6 +397,23 @@ def relative_manifest(manifest: list[dict[str, Any]], root: Path) -> list[dict[s
     return out
 
 
+def summary_table(manifest: list[dict[str, Any]]) -> str:
+    """A markdown table: per scene and variant, its truth and the pixels it changes."""
+    seen: dict[tuple[str, str], dict[str, Any]] = {}
+    count: dict[tuple[str, str], int] = {}
+    for r in manifest:
+        key = (Path(r["scene"]).stem, r["variant"])
+        seen.setdefault(key, r)
+        count[key] = count.get(key, 0) + 1
+    lines = ["| scene | variant | truth | changed | > 2 | > 6 | drawn | files |",
+             "|---|---|---|---:|---:|---:|---:|---:|"]
+    for (scene, variant), r in seen.items():
+        lines.append(f"| {scene} | {variant} | {r['truth']} | {r['changed_pixels']:,} | "
+                     f"{r['changed_pixels_above_2']:,} | {r['changed_pixels_above_6']:,} | "
+                     f"{r['drawn_pixels']:,} | {count[(scene, variant)]} |")
+    return "\n".join(lines) + "\n"
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if len(argv) != 1:
@@ -385,6 +424,7 @@ def main(argv: list[str] | None = None) -> int:
     manifest = build_corpus(out_dir)
     (out_dir / "manifest.json").write_text(
         json.dumps(relative_manifest(manifest, out_dir), indent=1), encoding="utf-8")
+    (out_dir / "summary.md").write_text(summary_table(manifest), encoding="utf-8")
     dt = time.perf_counter() - t
     print(f"{len(manifest)} files in {out_dir} ({dt:.1f} s); manifest.json written")
     return 0
