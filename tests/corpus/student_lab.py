@@ -388,6 +388,7 @@ def _draw_object(img: np.ndarray, zbuf: np.ndarray, sc: Scene,  # noqa: C901
         flat_l, corner_l = flat_l.tolist(), corner_l.tolist()
         uv_l = uv_l.tolist() if uv_l is not None else None
 
+    flat_plain = shading == "flat" and tex_path is None and patch is None
     for f in range(len(order)):
         x0, x1, x2 = ux[f]
         y0, y1, y2 = vy[f]
@@ -410,8 +411,9 @@ def _draw_object(img: np.ndarray, zbuf: np.ndarray, sc: Scene,  # noqa: C901
             den = (x0 - x2) * (y1 - y2) - (x1 - x2) * (y0 - y2)
             if den == 0:
                 continue
-            l0 = ((X - x2) * (y1 - y2) - (x1 - x2) * (Y - y2)) / den
-            l1 = ((x0 - x2) * (Y - y2) - (X - x2) * (y0 - y2)) / den
+            dx, dy = X - x2, Y - y2  # (x - x2) and (y - y2), each used twice
+            l0 = (dx * (y1 - y2) - (x1 - x2) * dy) / den
+            l1 = ((x0 - x2) * dy - dx * (y0 - y2)) / den
             l2 = one - l0 - l1
         low = np.minimum(np.minimum(l0, l1), l2)  # all three >= 0 <=> the smallest is
         inside = low > zero if strict else low >= zero
@@ -427,6 +429,15 @@ def _draw_object(img: np.ndarray, zbuf: np.ndarray, sc: Scene,  # noqa: C901
         if not m.any():
             continue
         zsub[m] = zpix[m]
+        if flat_plain:  # one color for the whole face: the same value at every pixel
+            value = flat_l[f] * (wrong_color if wrong_l[f] else color)
+            if opt.abs_intensity:
+                value = np.abs(value)
+            if opt.round_color:
+                value = np.round(value)
+            img[ymin:ymax + 1, xmin:xmax + 1][m] = np.fmin(np.fmax(value, zero),
+                                                           d255).astype(np.uint8)
+            continue
         a, b, c = l0[m], l1[m], l2[m]
         if shading == "flat":
             inten = np.full(a.shape, flat_l[f], dt)
