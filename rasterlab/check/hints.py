@@ -65,9 +65,11 @@ def _phase_shift(student: np.ndarray, correct: np.ndarray, bg: np.ndarray
 
 
 def _gray(image: np.ndarray) -> np.ndarray:
-    """Pillow's convert("L") (ITU-R 601 luma), repeated into three channels."""
+    """Pillow's convert("L") (ITU-R 601 luma, 0.299 R + 0.587 G + 0.114 B), repeated into
+    three channels: Pillow's own fixed-point arithmetic, so the same bytes as
+    ``Image.fromarray(image).convert("L")`` for every color."""
     im = image.astype(np.int32)
-    y = (im[..., 0] * 299 + im[..., 1] * 587 + im[..., 2] * 114 + 500) // 1000
+    y = (im[..., 0] * 19595 + im[..., 1] * 38470 + im[..., 2] * 7471 + 0x8000) >> 16
     return np.repeat(y.astype(np.uint8)[..., None], 3, axis=2)
 
 
@@ -95,7 +97,7 @@ def hint(student: np.ndarray, correct: np.ndarray, background, lossy: Lossy | No
     correct_chroma = np.abs(correct.astype(np.int16)
                             - correct[..., 1:2].astype(np.int16)).max(axis=2)
     if (np.mean(chroma <= tol) > 0.99 and np.mean(correct_chroma > tol) > 0.01
-            and np.abs(_gray(correct).astype(np.int16) - student).mean() < 12):
+            and matches(lambda: _gray(correct))):
         return ("the picture is grayscale but the correct one has color: keep the three "
                 "channels (no convert('L'), no cv2.IMREAD_GRAYSCALE)")
     if not np.array_equal(correct, correct[:, ::-1]) and matches(
