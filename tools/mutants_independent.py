@@ -643,4 +643,43 @@ INDEPENDENT: list[Mutant] = [
            (CLI_MAPS, ROBUSTNESS, "-k", "output or no_such or turntable or bad_map"),
            "check_writable_dir takes a file for the folder: -o FILE/out.png passes the check "
            "and fails only at the write, after drawing"),
+    # ---- issue 28: survivors of the independent mutants, now held by their own tests
+    # ............................................................ rasterlab/check/hints.py
+    Mutant("I-hints-gray-red-blue-swapped", "rasterlab/check/hints.py",
+           "im[..., 0] * 19595 + im[..., 1] * 38470 + im[..., 2] * 7471",
+           "im[..., 0] * 7471 + im[..., 1] * 38470 + im[..., 2] * 19595",
+           ("tests/unit/test_hints_luma.py",),
+           "the grayscale hint's luma with the weights of red and blue exchanged"),
+    # ............................................................ rasterlab/check/gradescope.py
+    Mutant("I-gradescope-mistake-passed", "rasterlab/check/gradescope.py",
+           '"status": "passed" if ex.verdict == "correct" else "failed"',
+           '"status": "passed" if ex.verdict != "unknown" else "failed"',
+           ("tests/unit/test_gradescope_status.py",),
+           "Gradescope's status is \"passed\" for a mistake"),
+    # ............................................................ rasterlab/check/variants.py
+    Mutant("I-variants-digest-sizes", "rasterlab/check/variants.py",
+           '{"name": p.name, "sha256": _sha(p)}',
+           '{"name": p.name, "sha256": str(p.stat().st_size)}',
+           ("tests/unit/test_variants_digest.py",),
+           "VARIANTS.npz's digest over the files' sizes: a same-size edit keeps it fresh"),
+    # ............................................................ rasterlab/check/grade.py
+    Mutant("I-grade-agreement-blank-zero", "rasterlab/check/grade.py",
+           "return close / drawn if drawn else 1.0", "return close / drawn if drawn else 0.0",
+           ("tests/unit/test_grade_agreement.py",),
+           "two blank pictures agree 0 (nothing drawn, nothing disagrees: 1)"),
+    # ............................................................ rasterlab/mtl.py
+    Mutant("I-mtl-missing-map-ks-kept", "rasterlab/mtl.py",
+           '_map("specular map", keep_missing=False)', '_map("specular map", keep_missing=True)',
+           ("tests/unit/test_mtl_rules.py",),
+           "a map_Ks naming a missing file is kept: the render fails on it"),
+    Mutant("I-mtl-duplicate-last-wins", "rasterlab/mtl.py",
+           '"used")\n            return\n', '"used")\n',
+           ("tests/unit/test_mtl_rules.py",),
+           "a material defined twice in one MTL: the last definition wins, not the first"),
+    # ............................................................ rasterlab/arrays.py
+    Mutant("I-arrays-coordinate-unbounded", "rasterlab/arrays.py",
+           "bad = ~np.isfinite(out) | (np.abs(out) > MAX_COORDINATE)",
+           "bad = ~np.isfinite(out)",
+           ("tests/unit/test_arrays_limits.py",),
+           "Mesh.from_arrays accepts coordinates beyond MAX_COORDINATE"),
 ]
