@@ -93,9 +93,11 @@ def _phase_shift(student: np.ndarray, correct: np.ndarray, bg: np.ndarray
 
 
 def _gray(image: np.ndarray) -> np.ndarray:
-    """Pillow's convert("L") (ITU-R 601 luma), repeated into three channels."""
+    """Pillow's convert("L") (ITU-R 601 luma, 0.299 R + 0.587 G + 0.114 B), repeated into
+    three channels: Pillow's own fixed-point arithmetic, so the same bytes as
+    ``Image.fromarray(image).convert("L")`` for every color."""
     im = image.astype(np.int32)
-    y = (im[..., 0] * 299 + im[..., 1] * 587 + im[..., 2] * 114 + 500) // 1000
+    y = (im[..., 0] * 19595 + im[..., 1] * 38470 + im[..., 2] * 7471 + 0x8000) >> 16
     return np.repeat(y.astype(np.uint8)[..., None], 3, axis=2)
 
 
