@@ -47,6 +47,12 @@ CLI_MAPS_GPU = "tests/gpu/test_cli_maps_gpu.py"
 DISTRIBUTED = "tests/unit/test_distributed.py"
 API_CHECKS = "tests/unit/test_api_checks.py"
 ROBUSTNESS = "tests/unit/test_robustness.py"
+# the grader (issue 25): its unit tests, and the acceptance corpus (slow: set
+# RASTERLAB_CORPUS_DIR to a corpus written by `python -m tests.corpus.make_corpus DIR`)
+TRUST = "tests/unit/test_trust.py"
+GRADE = "tests/unit/test_grade.py"
+HINTS_LUMA = "tests/unit/test_hints_luma.py"
+CORPUS_VERDICTS = "tests/corpus/test_corpus_verdicts.py"
 
 
 def _mistake(name: str) -> tuple[str, ...]:

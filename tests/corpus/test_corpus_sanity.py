@@ -16,8 +16,6 @@ RASTERLAB_CORPUS_DIR=DIR uses a corpus already written by
 from __future__ import annotations
 
 import io
-import json
-import os
 from collections import defaultdict
 from pathlib import Path
 from typing import Any
@@ -28,28 +26,10 @@ from PIL import Image, JpegImagePlugin
 
 from tests.corpus import encoders
 from tests.corpus.agreement import compare_scene, is_ties_and_pm1
-from tests.corpus.make_corpus import HARMLESS, MIN_CHANGED, SHARED_MODELS, build_corpus
+from tests.corpus.make_corpus import HARMLESS, MIN_CHANGED
 from tests.corpus.student_lab import read_scene
 
 KEYS = {"file", "scene", "truth", "names", "format", "quality", "changed_pixels", "lossy"}
-
-
-@pytest.fixture(scope="module")
-def corpus(tmp_path_factory: pytest.TempPathFactory) -> list[dict[str, Any]]:
-    given = os.environ.get("RASTERLAB_CORPUS_DIR")
-    if given:
-        root = Path(given)
-        rows = json.loads((root / "manifest.json").read_text(encoding="utf-8"))
-        for r in rows:
-            r["file"] = str(root / r["file"])
-            r["scene"] = str(root / r["scene"])
-        return rows
-    out = tmp_path_factory.mktemp("corpus")
-    if os.environ.get("RASTERLAB_CORPUS_FULL"):
-        return build_corpus(out)
-    head = (SHARED_MODELS / "african_head" / "african_head.obj").is_file()
-    return build_corpus(out, only={"lab2-flat",
-                                   "corpus-african-head" if head else "corpus-phong-texture"})
 
 
 def _pixels(path: str | Path) -> np.ndarray:
