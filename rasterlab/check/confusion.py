@@ -51,7 +51,7 @@ def measure(scene_path: Path, quality: int) -> dict:
     pc = vs.picture_index(0)
     result = {"scene": str(scene_path), "variants": len(vs.bits),
               "pictures": len(vs.pictures), "render_s": render_s, "png_named": 0,
-              "jpeg_named": 0, "jpeg_correct_within_noise": 0, "misses": [],
+              "jpeg_named": 0, "jpeg_correct_within_noise": 0, "jpeg_unknown": 0, "misses": [],
               "png_s": 0.0, "jpeg_s": 0.0}
     indist = None
     for bits in vs.bits.tolist():
@@ -69,7 +69,13 @@ def measure(scene_path: Path, quality: int) -> dict:
                 result[f"{kind}_named"] += 1
             elif kind == "jpeg" and ex.verdict == "correct":
                 result["jpeg_correct_within_noise"] += 1
-                result["misses"].append((names_text(mistake_names(bits)), "correct"))
+                result["misses"].append((names_text(mistake_names(bits)),
+                                         "correct, the file cannot show: "
+                                         + ", ".join(ex.hidden)))
+            elif kind == "jpeg" and ex.verdict == "unknown":
+                result["jpeg_unknown"] += 1
+                result["misses"].append((f"jpeg {names_text(mistake_names(bits))}",
+                                         f"unknown ({ex.reason})"))
             else:
                 got = f"{ex.verdict}: {names_text(ex.best.mistakes)}"
                 result["misses"].append((f"{kind} {names_text(mistake_names(bits))}", got))
@@ -92,8 +98,9 @@ def format_result(r: dict, quality: int, markdown: bool) -> str:
              f"- fed back as PNG: {r['png_named']}/{n} named "
              f"({r['png_s'] / n:.2f} s each)",
              f"- fed back as JPEG quality {quality}: {r['jpeg_named']}/{n} named, "
-             f"{r['jpeg_correct_within_noise']} called correct (the correct render's JPEG "
-             f"as close within the noise), {n - r['jpeg_named'] - r['jpeg_correct_within_noise']}"
+             f"{r['jpeg_correct_within_noise']} called correct (the file too lossy to show "
+             f"the mistake), {r['jpeg_unknown']} unknown (too lossy to tell), "
+             f"{n - r['jpeg_named'] - r['jpeg_correct_within_noise'] - r['jpeg_unknown']}"
              f" other ({r['jpeg_s'] / n:.2f} s each)",
              "- cannot change this scene's picture (reported apart): "
              + (", ".join(r["indistinguishable"]) or "none"),

@@ -286,3 +286,35 @@ def test_grades_pruned_ranking_gives_the_full_verdict(course, tmp_path):
             assert ({e.bits for e in a.ranking if e.picture == 0}
                     == {e.bits for e in b.ranking if e.picture == 0}), m
             assert len(b.ranking) <= len(a.ranking)
+
+
+def test_a_patch_says_where_it_is_and_the_page_shows_it(course, tmp_path, capsys):
+    """A 4 x 4 patch at half brightness on the drawn model (16 pixels, far under 0.5% of
+    the image): "unknown", the region's size and center in the verdict line and the JSON,
+    and the HTML page shows that region of both pictures."""
+    path, scene, vs = course["lab4"]
+    correct = np.asarray(vs.correct)
+    drawn = (correct != np.asarray(vs.background, np.uint8)).any(axis=2)
+    ys, xs = np.nonzero(drawn)
+    y, x = int(np.median(ys)), int(np.median(xs))
+    student = correct.copy()
+    student[y - 2:y + 2, x - 2:x + 2] //= 2
+    assert (np.abs(student.astype(int) - correct).max(axis=2) > 2).sum() >= 12
+    file = tmp_path / "patch.png"
+    Image.fromarray(student).save(file)
+    from rasterlab.check.variants import save_variants
+
+    npz = save_variants(vs, tmp_path / "v.npz")
+    code = main(["explain", str(file), str(path), "--json", "--variants", str(npz),
+                 "--out", str(tmp_path / "page")])
+    record = json.loads(capsys.readouterr().out)
+    assert code == 1 and record["verdict"] == "unknown" and record["reason"] == "no-match"
+    region = record["region"]
+    assert 12 <= region["pixels"] <= 16
+    assert abs(region["x"] - x) <= 2 and abs(region["y"] - y) <= 2
+    page = (tmp_path / "page" / "explain.html").read_text(encoding="utf-8")
+    assert "region-student.png" in page and (tmp_path / "page" / "region-student.png").is_file()
+    for tint in (95, 50):  # as a JPEG: never correct, at any quality
+        jpeg(student, tmp_path / "patch.jpg", tint)
+        ex = explain(load_student(tmp_path / "patch.jpg"), scene, variants=vs)
+        assert ex.verdict == "unknown", (tint, ex.verdict, ex.best.mistakes)
