@@ -42,10 +42,21 @@ def matcher(student: np.ndarray, lossy: Lossy | None, background,
               np.asarray(lossy.qtables[-1], np.float32).reshape(8, 8))
     sub = lossy.subsampling if lossy.subsampling >= 0 else 2
     mine = judge.coefficients(student, tables, sub)
+    spread: list[float] = []
+
+    def mean_abs(a: np.ndarray, b: np.ndarray) -> float:
+        return float(np.abs(a.astype(np.int16) - b.astype(np.int16)).mean())
 
     def lossy_match(image: np.ndarray, move) -> bool:
+        saved = lossy.apply(image)
+        if not spread:  # the file's own loss, from the first candidate saved
+            spread.append(mean_abs(saved, image))
+        # a copy the file was made from is as near it as the format's own loss (cheap:
+        # the rule below saves and transforms the whole picture)
+        if mean_abs(saved, student) > 2.0 * spread[0] + 1.0:
+            return False
         blocks = judge.drawn_block_count(judge.drawn_mask(student, image, background))
-        theirs = judge.coefficients(lossy.apply(image), tables, sub)
+        theirs = judge.coefficients(saved, tables, sub)
         return judge.lossy_fit(mine, theirs, blocks).explains
     return lossy_match
 

@@ -143,52 +143,116 @@ def _tables(lossy) -> tuple[np.ndarray, np.ndarray]:
     return luma, chroma
 
 
+#: a tie pixel is taken from a lossy file only where the file is this far from the picture
+#: there (a crack of background, another face's color); the copy with them is used only
+#: when it is nearer the file than the plain one (:class:`_Copies`)
+TIE_FROM_FILE = 32
+
+
 def _with_ties(picture: np.ndarray, pixels: np.ndarray, edges: np.ndarray | None
                ) -> np.ndarray:
-    """``picture`` with its tie pixels taken from the student's file: a tie pixel may be
-    anything (the lossless rule), so the copy saved like the file carries the student's
-    choice there."""
+    """``picture`` with its tie pixels taken from the student's file where the file
+    differs there by more than TIE_FROM_FILE: a tie pixel may be anything (the lossless
+    rule), so the copy saved like the file carries the student's choice there."""
     if edges is None or not edges.any():
         return picture
+    far = edges & (judge.channel_diff(picture, pixels) > TIE_FROM_FILE)
+    if not far.any():
+        return picture
     out = np.array(picture)
-    out[edges] = pixels[edges]
+    out[far] = pixels[far]
     return out
+
+
+class _Copies:
+    """The pictures saved like the file, on crops: a picture's copy is made on the box
+    around what it and the student draw (aligned to the JPEG's 16 x 16 blocks, so the
+    blocks are the file's; outside it both are the background, which the format keeps
+    exactly), with its tie pixels taken from the file. Coefficients are cached by box."""
+
+    def __init__(self, pixels, lossy, vs, members, ties) -> None:
+        self.pixels, self.lossy, self.vs, self.members = pixels, lossy, vs, members
+        self.ties = ties if lossy.format == "JPEG" else TiePixels(None)  # WebP chooses
+        # its modes per macroblock: a changed pixel changes more than its own block
+        self.tables = _tables(lossy)
+        self.sub = lossy.subsampling if lossy.subsampling >= 0 else 2
+        self.bg = np.asarray(vs.background, np.uint8).reshape(1, 1, 3)
+        self.student_drawn = judge.channel_diff(
+            pixels, np.broadcast_to(self.bg, pixels.shape)) > judge.LOSSY_MAX_DIFF
+        self._copy: dict[tuple, np.ndarray] = {}
+        self._coefs: dict[tuple, list[np.ndarray]] = {}
+
+    def box(self, *ks: int) -> tuple[slice, slice]:
+        if self.lossy.format != "JPEG":  # WebP adapts its quantiser to the whole image
+            return slice(0, self.pixels.shape[0]), slice(0, self.pixels.shape[1])
+        return judge.crop_box([self.student_drawn] + [
+            judge.sparse_drawn(np.asarray(self.vs.pictures[k]), self.bg) for k in ks])
+
+    def copy(self, k: int, box) -> np.ndarray:
+        """Picture k saved like the file on ``box``: as it is, or with its tie pixels
+        taken from the file (:func:`_with_ties`), whichever is nearer the file."""
+        key = (k, box[0].start, box[0].stop, box[1].start, box[1].stop)
+        if key not in self._copy:
+            plain = np.ascontiguousarray(np.asarray(self.vs.pictures[k])[box])
+            copies = [self.lossy.apply(plain)]
+            edges = self.ties.mask(_first_bits(self.members, k))
+            tied = _with_ties(plain, self.pixels[box], None if edges is None else edges[box])
+            if tied is not plain:
+                copies.append(self.lossy.apply(tied))
+            mine = self.coefs(None, box)
+            fits = [judge.coefficients(c, self.tables, self.sub) for c in copies]
+            energy = [sum(float(np.square(a - b, dtype=np.float64).sum())
+                          for a, b in zip(mine, f, strict=True)) for f in fits]
+            best = int(np.argmin(energy))
+            self._copy[key] = copies[best]
+            self._coefs[key] = fits[best]
+        return self._copy[key]
+
+    def coefs(self, k: int | None, box) -> list[np.ndarray]:
+        """The coefficients of picture k's copy on ``box`` (k None: the student's)."""
+        key = (k, box[0].start, box[0].stop, box[1].start, box[1].stop)
+        if key not in self._coefs:
+            if k is not None:
+                self.copy(k, box)
+            else:
+                self._coefs[key] = judge.coefficients(
+                    np.ascontiguousarray(self.pixels[box]), self.tables, self.sub)
+        return self._coefs[key]
+
+    def full(self, k: int) -> np.ndarray:
+        """Picture k's copy at the image's size (the background outside its box)."""
+        box = self.box(k)
+        out = np.empty_like(self.pixels)
+        out[:] = self.bg
+        out[box] = self.copy(k, box)
+        return out
 
 
 def decide_lossy(pixels: np.ndarray, lossy, vs, metrics: list, members: list[list[int]],
                  ties: TiePixels) -> tuple[Decision, dict]:
     """The lossy verdict (module docstring). -> (Decision, picture -> its copy saved like
     the file, for the pictures tried). Each picture is saved with its tie pixels taken
-    from the file (:func:`_with_ties`)."""
+    from the file (:func:`_with_ties`), on a crop (:class:`_Copies`)."""
     pc = vs.picture_index(0)
-    tables = _tables(lossy)
-    sub = lossy.subsampling if lossy.subsampling >= 0 else 2
     correct = np.asarray(vs.pictures[pc])
-    if lossy.format != "JPEG":  # WebP's encoder chooses its modes per macroblock: a
-        ties = TiePixels(None)  # changed pixel changes more than its own block
-    copies = {pc: lossy.apply(_with_ties(correct, pixels, ties.mask(0)))}
-    own_loss = float(np.abs(copies[pc].astype(np.int16) - correct.astype(np.int16)).mean())
+    saved = _Copies(pixels, lossy, vs, members, ties)
+    box_c = saved.box(pc)
+    own_loss = float(np.abs(saved.copy(pc, box_c).astype(np.int16)
+                            - correct[box_c].astype(np.int16)).mean())
+    own_loss *= (box_c[0].stop - box_c[0].start) * (box_c[1].stop - box_c[1].start) / (
+        pixels.shape[0] * pixels.shape[1])  # the mean over the whole image
     nearest = min(m[1] for m in metrics)
     near = sorted((k for k in range(len(vs.pictures))
                    if metrics[k][1] <= nearest + 2.0 * own_loss + 0.5),
                   key=lambda k: metrics[k][1])[:LOSSY_CANDIDATES if lossy.format == "JPEG"
                                                 else WEBP_CANDIDATES]
     candidates = list(dict.fromkeys([pc, *near]))
-    for k in candidates:
-        if k not in copies:
-            copies[k] = lossy.apply(_with_ties(np.asarray(vs.pictures[k]), pixels,
-                                               ties.mask(_first_bits(members, k))))
-    bg = np.asarray(vs.background, np.uint8).reshape(1, 1, 3)
-    box = judge.crop_box([judge.channel_diff(pixels, np.broadcast_to(bg, pixels.shape))
-                          > judge.LOSSY_MAX_DIFF]
-                         + [judge.sparse_drawn(np.asarray(vs.pictures[k]), bg)
-                            for k in candidates])
-    student_coefs = judge.coefficients(pixels[box], tables, sub)
     blocks = judge.drawn_block_count(judge.drawn_mask(pixels, correct, vs.background))
-    coefs, fits = {}, {}
+    fits = {}
     for k in candidates:
-        coefs[k] = judge.coefficients(copies[k][box], tables, sub)
-        fits[k] = judge.lossy_fit(student_coefs, coefs[k], blocks)
+        box = saved.box(k)
+        fits[k] = judge.lossy_fit(saved.coefs(None, box), saved.coefs(k, box), blocks)
+    copies = {k: saved.full(k) for k in candidates}
     explaining = sorted((k for k in candidates if fits[k].explains),
                         key=lambda k: (fits[k].energy, k != pc))
     if not explaining:
@@ -197,8 +261,12 @@ def decide_lossy(pixels: np.ndarray, lossy, vs, metrics: list, members: list[lis
         return Decision("unknown", best, "no-match", None, judge.largest_region(off),
                         fits), copies
     best = explaining[0]
-    tied = [best] + [o for o in explaining[1:]
-                     if not judge.told_apart(student_coefs, coefs[best], coefs[o])]
+    tied = [best]
+    for o in explaining[1:]:
+        box = saved.box(best, o)
+        if not judge.told_apart(saved.coefs(None, box), saved.coefs(best, box),
+                                saved.coefs(o, box)):
+            tied.append(o)
     common = _common(tied, members)
     if common is None:
         return Decision("unknown", best, "too-lossy", tied[1], None, fits), copies
