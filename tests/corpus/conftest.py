@@ -27,5 +27,7 @@ def corpus(tmp_path_factory: pytest.TempPathFactory) -> list[dict[str, Any]]:
     if os.environ.get("RASTERLAB_CORPUS_FULL"):
         return build_corpus(out)
     head = (SHARED_MODELS / "african_head" / "african_head.obj").is_file()
-    return build_corpus(out, only={"lab2-flat",
+    # lab 2 (ties are most frequent there), the small lab 4 (the model covers 6% of the
+    # image: a defect of 0.3% of the image is 5% of the model) and a real model
+    return build_corpus(out, only={"lab2-flat", "corpus-lab4-small",
                                    "corpus-african-head" if head else "corpus-phong-texture"})
