@@ -89,15 +89,13 @@ def lighting(prep: Prepared, maps: np.ndarray | None = None) -> Lighting:
                     texel_depth(int(prep.shadow_map_size)))
 
 
-def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
-          nbands: int | None = None, workers: Workers | None = None,
-          maps: np.ndarray | None = None, object_maps: bool = False) -> Frame:
-    """The fragment stage: the Frame of the visibility buffer ``ids`` (H, W) int32 and the
-    window depth ``zbuf`` (H, W) float32 C-contiguous, which is overwritten: it becomes the
-    Frame's depth (each pixel's distance is made from its own window depth, so no other
-    buffer is needed). ``nbands``, ``workers``: as in :func:`draw`; ``maps``: the shadow
-    maps (:func:`~cpu_raster.shadow.shadow_maps`), None for none; ``object_maps``: also the
-    Frame's object_id and normal (:func:`cpu_raster.maps.draw_maps`)."""
+def bundles(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
+            workers: Workers | None = None, maps: np.ndarray | None = None,
+            ) -> tuple[Raster, Geometry, Materials, Lighting]:
+    """The fragment stage's inputs (:mod:`cpu_raster.fragment`'s bundles) for the
+    visibility buffer ``ids`` (H, W) int32 and window depth ``zbuf`` (H, W) float32, with
+    Gouraud's corner terms computed when an object is Gouraud-shaded; arguments as in
+    :func:`shade`. Every array is read-only (see :func:`_read_only`)."""
     perspective = prep.interpolation == Interpolation.PERSPECTIVE
     objs = prep.objects
     tex, tex_rows = _flat_textures([o.texture for o in objs])
@@ -125,6 +123,19 @@ def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
                  setup.n_main, setup.tri, setup.bary if perspective else setup.bary_np,
                  perspective, float(prep.proj[2, 2]), float(prep.proj[2, 3]))
     geo = geo_in._replace(corner_light=_read_only(corner_light))
+    return ras, geo, mat, lig
+
+
+def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
+          nbands: int | None = None, workers: Workers | None = None,
+          maps: np.ndarray | None = None, object_maps: bool = False) -> Frame:
+    """The fragment stage: the Frame of the visibility buffer ``ids`` (H, W) int32 and the
+    window depth ``zbuf`` (H, W) float32 C-contiguous, which is overwritten: it becomes the
+    Frame's depth (each pixel's distance is made from its own window depth, so no other
+    buffer is needed). ``nbands``, ``workers``: as in :func:`draw`; ``maps``: the shadow
+    maps (:func:`~cpu_raster.shadow.shadow_maps`), None for none; ``object_maps``: also the
+    Frame's object_id and normal (:func:`cpu_raster.maps.draw_maps`)."""
+    ras, geo, mat, lig = bundles(prep, setup, ids, zbuf, workers=workers, maps=maps)
     color = np.empty(ids.shape + (3,), np.uint8)  # every pixel is written by shade_pixels
     depth = zbuf  # written in place, pixel by pixel
     cover = np.empty(ids.shape, np.bool_)

@@ -9,34 +9,12 @@ this process loads the shading kernel from the cache the other one wrote.
 
 from __future__ import annotations
 
-import contextlib
-import hashlib
 import os
 import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
-
-KERNEL_INDEX_GLOB = "fragment.shade_part-*.nbi"
-COURSE_INDEX_GLOB = "course._shade-*.nbi"
-
-
-def _numba_cache_dirs(source: Path) -> list[Path]:
-    """Where numba keeps the cache of functions defined in ``source`` (its locator order)."""
-    subdir = source.parent
-    subpath = f"{subdir.name}_{hashlib.sha1(str(subdir).encode()).hexdigest()}"
-    user_dir = os.environ.get("NUMBA_CACHE_DIR")
-    if user_dir:
-        return [Path(user_dir) / subpath]
-    dirs = [subdir / "__pycache__"]
-    try:
-        from numba.misc.appdirs import AppDirs
-
-        dirs.append(Path(AppDirs(appname="numba", appauthor=False).user_cache_dir) / subpath)
-    except ImportError:  # pragma: no cover - a numba without appdirs
-        pass
-    return dirs
 
 
 def shipped_kernels_fresh() -> bool:
@@ -64,29 +42,18 @@ def _stamp_text() -> str:
 
 
 def kernels_cached(course: bool = False) -> bool:
-    """Whether the render kernels need not be compiled: the build's shipped kernels are
-    fresh, or numba has the shading kernel on disk, newer than its source. A heuristic: it
-    looks for ``shade_part``'s index file (``course=True``: the course kernels',
-    ``cpu_raster.course._shade``)."""
-    if shipped_kernels_fresh():
-        return True
-    if course:
-        from cpu_raster import course as module
-    else:
-        from cpu_raster import fragment as module
-    pattern = COURSE_INDEX_GLOB if course else KERNEL_INDEX_GLOB
+    """Whether the render kernels need not be compiled: the shading kernel
+    (``fragment.shade_part``; ``course=True``: the course kernels', ``course._shade``) is
+    held, fresh, by the shipped folder or numba's cache, for this CPU or as the shipped
+    generic kernel (:func:`rasterlab.kernel_cache.holds`: what the caches' index files
+    hold, not their dates). A heuristic: it looks at that one kernel."""
+    from rasterlab.kernel_cache import holds
 
-    source = Path(os.path.abspath(module.__file__))
-    try:
-        source_mtime = source.stat().st_mtime
-    except OSError:
-        return False
-    for directory in _numba_cache_dirs(source):
-        with contextlib.suppress(OSError):
-            for index in directory.glob(pattern):
-                if index.stat().st_mtime >= source_mtime:
-                    return True
-    return False
+    if course:
+        from cpu_raster.course import _shade as kernel
+    else:
+        from cpu_raster.fragment import shade_part as kernel
+    return holds(kernel)
 
 
 def compile_course() -> None:
@@ -152,26 +119,50 @@ def compile_geometry() -> None:
     rasterize(setup, prep.width, prep.height)
 
 
-def compile_shading() -> None:
-    """Compile (or load) the shading kernels (Gouraud's vertex stage, the fragment stage,
-    the maps), without drawing anything."""
-    from cpu_raster.fragment import corner_terms
+def _bundles(shading: str | None = None):
+    """The fragment stage's bundles (:func:`cpu_raster.render.bundles`) of
+    :func:`_tiny_prepared` with nothing drawn, its quad's shading replaced by ``shading``
+    (a Gouraud quad also compiles Gouraud's corner terms; the bundles' types do not
+    depend on the shading), and the Target to shade into."""
+    from dataclasses import replace
+
+    from cpu_raster.fragment import Target
     from cpu_raster.raster import empty_setup
-    from cpu_raster.render import _read_only, lighting, shade
+    from cpu_raster.render import bundles
+    from rasterlab.enums import Shading
 
     prep = _tiny_prepared()
-    lig = lighting(prep)
-    ro = _read_only  # as render.shade passes them (one compiled version)
-    corner_terms(ro(prep.normals), ro(prep.world), ro(prep.tri_object),
-                 ro(np.zeros(1, np.int64)), ro(np.ones(1)), False, prep.lights, lig.model,
-                 lig.eye, lig.n_shadows)
+    if shading is not None:
+        prep = replace(prep, objects=tuple(replace(o, shading=Shading[shading.upper()])
+                                           for o in prep.objects))
     shape = (prep.height, prep.width)
-    shade(prep, empty_setup(), np.full(shape, -1, np.int32), np.ones(shape, np.float32),
-          object_maps=True)  # and the maps' kernel (cpu_raster.maps)
+    zbuf = np.ones(shape, np.float32)
+    out = Target(np.empty(shape + (3,), np.uint8), zbuf, np.empty(shape, np.bool_))
+    return bundles(prep, empty_setup(), np.full(shape, -1, np.int32), zbuf), out
+
+
+def compile_shading() -> None:
+    """Compile (or load) the fragment kernel (``fragment.shade_part``), alone: the build's
+    longest compile, given a process of its own (:func:`compile_kernels`)."""
+    from cpu_raster.fragment import shade_pixels
+
+    (ras, geo, mat, lig), out = _bundles("phong")
+    shade_pixels(ras, geo, mat, lig, out)
+
+
+def compile_shading_extras() -> None:
+    """Compile (or load) the shading kernels beside the fragment kernel: Gouraud's vertex
+    stage and the maps' kernel (:mod:`cpu_raster.maps`)."""
+    from cpu_raster.maps import draw_maps
+
+    (ras, geo, mat, lig), _ = _bundles()
+    draw_maps(ras, geo, mat, lig)
 
 
 def compile_kernels() -> None:
-    """Compile every render kernel: the shading kernel in a second process, the rest here.
+    """Compile every render kernel: the fragment kernel in a second process, the rest here
+    meanwhile (the geometry kernels and the OBJ reader, the clipper's, Gouraud's vertex
+    stage and the maps'; about 40% of the compile time against the fragment kernel's 60%).
 
     Falls back to compiling everything here if the second process cannot run.
     """
@@ -185,6 +176,8 @@ def compile_kernels() -> None:
     except OSError:
         helper = None
     compile_geometry()
+    compile_clipper()
+    compile_shading_extras()
     if helper is not None:
         helper.wait()
     compile_shading()  # loads what the helper cached, or compiles it here
@@ -200,24 +193,44 @@ def _render_demo() -> None:
     render(load_scene(demo_scene_path()))
 
 
-def _render_clipped() -> None:
-    """A quad that crosses the near plane: the clipper's kernels."""
-    from cpu_raster.render import render
+def _clipped_scene():
+    """A 16x16 scene whose quad crosses the near plane: the clipper's kernels."""
     from rasterlab import shapes
     from rasterlab.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
 
     quad = SceneObject(mesh=shapes.grid_plane(1, 1), scale=(8.0, 8.0, 8.0),
                        rotate=(-80.0, 0.0, 0.0))
-    render(Scene(Image(16, 16), Camera(eye=(0.0, 0.2, 0.0), target=(0.0, 0.2, -1.0),
+    return Scene(Image(16, 16), Camera(eye=(0.0, 0.2, 0.0), target=(0.0, 0.2, -1.0),
                                        near=0.5), (Light(),), RenderSettings(cull="none"),
-                 (quad,)))
+                 (quad,))
+
+
+def compile_clipper() -> None:
+    """Compile (or load) the clipper's kernels: the setup and rasterization of
+    :func:`_clipped_scene`, as draw() passes its arrays (no shading)."""
+    from cpu_raster.raster import rasterize, setup_triangles
+    from cpu_raster.render import _read_only
+    from rasterlab.prepare import prepare_scene
+
+    prep = prepare_scene(_clipped_scene())
+    setup = setup_triangles(_read_only(prep.world), _read_only(prep.view_proj), prep.width,
+                            prep.height, False, positions=_read_only(prep.positions),
+                            corners=_read_only(prep.corner_index))
+    rasterize(setup, prep.width, prep.height)
+
+
+def _render_clipped() -> None:
+    """:func:`_clipped_scene` drawn whole: the shading of sub-triangles' arrays."""
+    from cpu_raster.render import render
+
+    render(_clipped_scene())
 
 
 def compile_all() -> None:
-    """Every kernel the render, course and explain paths call, with the argument types
-    they pass, compiled (or loaded): what the build step ships
-    (:mod:`rasterlab.kernel_cache`). Writes the shipped folders' ``STAMP`` files when
-    building."""
+    """Every kernel the render path calls, with the argument types it passes, compiled
+    (or loaded): what the build step ships (:mod:`rasterlab.kernel_cache`). The course
+    mode's and explain's kernels are not among them: they compile on first use (the CLI
+    and explain say so). Writes the shipped folders' ``STAMP`` files when building."""
     from rasterlab import kernel_cache
 
     if kernel_cache.building() and not shipped_kernels_fresh():
@@ -230,7 +243,6 @@ def compile_all() -> None:
             shutil.rmtree(Path(module.__file__).resolve().parent / kernel_cache.KERNELS_DIR,
                           ignore_errors=True)
     compile_kernels()
-    compile_course()
     _render_demo()
     _render_clipped()
     if kernel_cache.building():

@@ -55,7 +55,9 @@ Choices made where the contract (docs/contract.md) is silent:
 - ``pip install`` compiles the numba kernels ahead (:mod:`rasterlab.kernel_cache`); where
   they are neither shipped for these sources nor in numba's cache, one line
   ``rasterlab: compiling render kernels (once; ...)...`` goes to stderr first, and the
-  kernels are compiled on two processes (:mod:`cpu_raster.warmup`).
+  kernels are compiled on two processes (:mod:`cpu_raster.warmup`). The course mode's
+  kernels are not compiled by the install: a course scene's first render says
+  ``rasterlab: compiling the course kernels (once, ...)...`` and compiles them.
 """
 
 from __future__ import annotations
@@ -92,7 +94,9 @@ PROG = "rasterlab"
 DEFAULT_MAX_DIFF = 2
 DEFAULT_MAX_BAD_FRACTION = 0.001
 COMPILING_NOTE = (f"{PROG}: compiling render kernels (once; pip install compiles them ahead, "
-                  "but not for these sources, this numba or this CPU; 10-40 s)...")
+                  "but not for these sources or this numba; 10-40 s)...")
+COURSE_COMPILING_NOTE = (f"{PROG}: compiling the course kernels (once, on their first use; "
+                         "about 10 s)...")
 
 
 class UsageError(Exception):
@@ -470,8 +474,9 @@ def cmd_render(args: argparse.Namespace) -> int:
         _check_conventions(scene, args)
         with open_backend(args.backend) as backend:
             # before preparing: the OBJ reader's fast path compiles with the kernels
-            backend.warm_up(course=scene.render.conventions == "course",
-                            note=lambda: _say(sys.stderr, COMPILING_NOTE))
+            course = scene.render.conventions == "course"
+            note = COURSE_COMPILING_NOTE if course else COMPILING_NOTE
+            backend.warm_up(course=course, note=lambda: _say(sys.stderr, note))
             drawn = _draw(backend, scene, args)
     for w in caught:
         if issubclass(w.category, UserWarning):  # ours: a texture downscaled for the GPU,

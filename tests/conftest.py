@@ -59,3 +59,6 @@ def _point_numba_cache() -> None:
 
 
 _point_numba_cache()
+# no test process compiles this CPU's kernels in the background when it ends
+# (rasterlab.kernel_cache.NO_HOST_ENV); tests/unit/test_kernel_cache.py starts it itself
+os.environ.setdefault("RASTERLAB_NO_HOST_KERNELS", "1")

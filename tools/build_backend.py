@@ -5,8 +5,11 @@ Before setuptools packs the files, ``python -m cpu_raster.warmup`` runs on the c
 with ``RASTERLAB_BUILD_KERNELS=1``: it draws small scenes that meet every numba kernel and
 writes their machine code into ``cpu_raster/shipped-kernels`` and ``rasterlab/shipped-kernels``
 (see rasterlab/kernel_cache.py), which the wheel ships as package data and an editable
-install uses in place. A build that cannot compile (no numba in the build environment, a
-compiler error) still installs: the kernels then compile on first use, as numba does.
+install uses in place. They are compiled for numba's ``generic`` CPU (``NUMBA_CPU_NAME``),
+so that they run on any CPU of the platform: a wheel built here starts as fast elsewhere,
+and each machine compiles its own CPU's version later, after a render that used them. A
+build that cannot compile (no numba in the build environment, a compiler error) still
+installs: the kernels then compile on first use, as numba does.
 ``RASTERLAB_NO_PREBUILD=1`` skips the step.
 """
 
@@ -32,6 +35,8 @@ def compile_kernels() -> None:
     env = dict(os.environ)
     env["RASTERLAB_BUILD_KERNELS"] = "1"
     env.pop("RASTERLAB_NO_SHIPPED_KERNELS", None)
+    env["NUMBA_CPU_NAME"] = "generic"  # kernels for any CPU (rasterlab.kernel_cache)
+    env.pop("NUMBA_CPU_FEATURES", None)
     env["PYTHONPATH"] = str(ROOT) + (os.pathsep + env["PYTHONPATH"]
                                      if env.get("PYTHONPATH") else "")
     start = time.perf_counter()

@@ -45,6 +45,7 @@ CONF_MAPS = "tests/unit/test_conformance_maps.py"
 CLI_MAPS = "tests/unit/test_cli_maps.py"
 CLI_MAPS_GPU = "tests/gpu/test_cli_maps_gpu.py"
 DISTRIBUTED = "tests/unit/test_distributed.py"
+KERNEL_CACHE = "tests/unit/test_kernel_cache.py"
 API_CHECKS = "tests/unit/test_api_checks.py"
 ROBUSTNESS = "tests/unit/test_robustness.py"
 

@@ -163,18 +163,6 @@ def test_compiling_note_only_when_kernels_are_not_cached(tmp_path, capsys, monke
     assert rc == 0 and err == ""
 
 
-def test_kernels_cached_looks_in_numba_cache_dir(tmp_path, monkeypatch):
-    from cpu_raster import fragment, warmup
-
-    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
-    monkeypatch.setenv("RASTERLAB_NO_SHIPPED_KERNELS", "1")  # numba's own cache, alone
-    assert warmup.kernels_cached() is False
-    (cache,) = warmup._numba_cache_dirs(Path(os.path.abspath(fragment.__file__)))
-    cache.mkdir(parents=True)
-    (cache / "fragment.shade_part-117.py311.nbi").write_bytes(b"")
-    assert warmup.kernels_cached() is True
-
-
 # --------------------------------------------------------------------------- errors
 
 

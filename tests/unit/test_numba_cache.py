@@ -21,9 +21,11 @@ def test_cache_dir_is_keyed_by_the_source_hash():
 
 
 def test_kernels_cached_looks_in_the_keyed_folder():
-    from cpu_raster import fragment, warmup
+    """warmup.kernels_cached reads the shading kernel's own cache (kernel_cache.holds),
+    which numba keeps in the keyed folder."""
+    from cpu_raster import fragment
 
-    (cache,) = warmup._numba_cache_dirs(Path(os.path.abspath(fragment.__file__)))
+    cache = Path(fragment.shade_part._cache._cache_file._cache_path)
     assert cache.parent == Path(os.environ["NUMBA_CACHE_DIR"])
 
 

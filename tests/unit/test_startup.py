@@ -3,9 +3,11 @@ build (rasterlab.kernel_cache).
 
 - A second render of a scene in one process compiles nothing (numba's compile events).
 - A fresh process with an empty ``NUMBA_CACHE_DIR`` and the build's kernels compiles
-  nothing for the demo, the one-light sphere, a course scene and explain's distance; this
-  needs the kernels of ``pip install`` (skipped in a checkout whose sources changed since,
-  and a failure with ``RASTERLAB_REQUIRE_SHIPPED_KERNELS=1``, as CI sets).
+  nothing for the demo and the one-light sphere, on this CPU and on another one (the
+  build's kernels are generic); a course scene and explain's distance compile their own
+  kernels only. This needs the kernels of ``pip install`` (skipped in a checkout whose
+  sources changed since, and a failure with ``RASTERLAB_REQUIRE_SHIPPED_KERNELS=1``, as
+  CI sets).
 - A scene loads (or compiles) only the kernels it needs: no clipper, shadow, Gouraud
   vertex stage, course or OBJ kernel for a one-light Phong quad built in memory.
 - The shipped cache leans on numba internals; their shape is checked here.
@@ -98,14 +100,22 @@ event.register("numba:compile", rec)
 from rasterlab.cli import main
 assert main(["render", "-o", "demo.png"]) == 0
 assert main(["render", {sphere!r}, "-o", "sphere.png"]) == 0
+rendered = list(rec.names)
 assert main(["render", {course!r}, "-o", "course.png"]) == 0
 from cpu_raster.warmup import compile_course
 compile_course()  # explain's and grade's distances and the course kernels' other modes
-print(json.dumps(rec.names))
+from rasterlab import kernel_cache
+print(json.dumps({{"render": rendered, "course": rec.names[len(rendered):],
+                  "generic": len(kernel_cache.generic_loaded)}}))
 """
 
 
-def test_fresh_process_compiles_nothing_with_shipped_kernels(tmp_path):
+@pytest.mark.parametrize("cpu", [None, "nehalem"], ids=["this-cpu", "another-cpu"])
+def test_fresh_process_compiles_nothing_with_shipped_kernels(tmp_path, cpu):
+    """The demo and a one-light sphere in a fresh process with an empty numba cache: the
+    build's kernels, nothing compiled, on this CPU and on another one (``NUMBA_CPU_NAME``:
+    a wheel installed elsewhere, which loads the generic kernels). A course scene and
+    explain's distances compile their own kernels only (the install leaves them out)."""
     from cpu_raster.warmup import shipped_kernels_fresh
 
     if not shipped_kernels_fresh():
@@ -126,12 +136,19 @@ def test_fresh_process_compiles_nothing_with_shipped_kernels(tmp_path):
     env = dict(os.environ)
     env["NUMBA_CACHE_DIR"] = str(tmp_path / "empty-cache")
     env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
+    env.pop("NUMBA_CPU_FEATURES", None)
+    env.pop("NUMBA_CPU_NAME", None)
+    if cpu is not None:
+        env["NUMBA_CPU_NAME"] = cpu
     code = FRESH.format(tests=str(ROOT / "tests"), sphere=str(sphere), course=str(course))
     proc = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env,
                           capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-2000:]
-    compiled = json.loads(proc.stdout.strip().splitlines()[-1])
-    assert compiled == [], f"compiled with the build's kernels present: {compiled}"
+    out = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert out["render"] == [], f"compiled with the build's kernels present: {out['render']}"
+    assert out["generic"] > 0  # the build's kernels are generic: any CPU runs them
+    own = ("cpu_raster.course.", "cpu_raster.distance.")
+    assert out["course"] and all(n.startswith(own) for n in out["course"]), out["course"]
 
 
 USED = """
@@ -188,10 +205,24 @@ def test_numba_internals_the_shipped_cache_uses():
     assert callable(IndexDataCacheFile.load) and callable(IndexDataCacheFile.save)
 
 
-def test_shipped_cache_round_trip(tmp_path, monkeypatch):
+@pytest.fixture()
+def numba_config(monkeypatch):
+    """``monkeypatch`` for numba's environment variables: when the test ends they are put
+    back and numba's configuration (``config.CACHE_DIR``) is read from them again, so no
+    later test compiles into this test's folder."""
+    from numba.core import config
+
+    yield monkeypatch
+    monkeypatch.undo()
+    config.reload_config()
+
+
+def test_shipped_cache_round_trip(tmp_path, numba_config):
     """A kernel compiled while building is saved in the shipped folder and loaded from it
     by a new cache object, without numba's own cache (which stays empty)."""
     from numba import njit
+
+    monkeypatch = numba_config
 
     src = tmp_path / "kern.py"
     src.write_text("def twice(x):\n    return 2 * x\n")
@@ -215,18 +246,6 @@ def test_shipped_cache_round_trip(tmp_path, monkeypatch):
     recorded = compiled_by(lambda: fresh(4))
     assert fresh(4) == 8
     assert recorded == []  # loaded from the shipped folder, not compiled
-
-
-def test_kernels_cached_when_the_shipped_kernels_are_fresh(tmp_path, monkeypatch):
-    """The CLI's compiling note: not shown when the build's kernels are fresh, whatever
-    numba's own cache holds; shown for an empty cache once the shipped ones are off."""
-    from cpu_raster import warmup
-
-    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
-    monkeypatch.setattr(warmup, "shipped_kernels_fresh", lambda: True)
-    assert warmup.kernels_cached() is True and warmup.kernels_cached(course=True) is True
-    monkeypatch.setattr(warmup, "shipped_kernels_fresh", lambda: False)
-    assert warmup.kernels_cached() is False
 
 
 def test_shipped_kernels_fresh_reads_the_stamp(tmp_path, monkeypatch):

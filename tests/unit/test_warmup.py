@@ -1,27 +1,10 @@
-"""The first-run compilation of the course kernels: the CLI says so once, and the check for
-a warm cache looks where numba keeps it."""
+"""The first-run compilation of the course kernels (not compiled by the install): the CLI
+says so once."""
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
-
 from rasterlab import cli
 from rasterlab.check.course_standins import write_standin
-
-
-def test_course_kernels_cached_looks_in_numba_cache_dir(tmp_path, monkeypatch):
-    from cpu_raster import course, warmup
-
-    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
-    monkeypatch.setenv("RASTERLAB_NO_SHIPPED_KERNELS", "1")  # numba's own cache, alone
-    assert warmup.kernels_cached(course=True) is False
-    (cache,) = warmup._numba_cache_dirs(Path(os.path.abspath(course.__file__)))
-    cache.mkdir(parents=True)
-    (cache / "fragment.shade_part-1.py311.nbi").write_bytes(b"")  # the other kernels'
-    assert warmup.kernels_cached(course=True) is False
-    (cache / "course._shade-218.py311.nbi").write_bytes(b"")
-    assert warmup.kernels_cached(course=True) is True
 
 
 def test_course_render_says_it_compiles_only_when_not_cached(tmp_path, capsys, monkeypatch):
@@ -39,7 +22,7 @@ def test_course_render_says_it_compiles_only_when_not_cached(tmp_path, capsys, m
     monkeypatch.setattr(warmup, "kernels_cached", lambda course=False: not course)
     monkeypatch.setattr(warmup, "compile_course", lambda: compiled.append(True))
     assert cli.main(["render", str(scene), "-o", str(tmp_path / "a.png")]) == 0
-    assert capsys.readouterr().err.splitlines() == [cli.COMPILING_NOTE]
+    assert capsys.readouterr().err.splitlines() == [cli.COURSE_COMPILING_NOTE]
     assert compiled == [True]
     monkeypatch.setattr(warmup, "kernels_cached", lambda course=False: True)
     assert cli.main(["render", str(scene), "-o", str(tmp_path / "b.png")]) == 0
