@@ -240,11 +240,17 @@ class Uniforms(NamedTuple):
 
 class Target(NamedTuple):
     """The outputs: color (H, W, 3) uint8; depth (H, W) float32 view distance, 0 where
-    nothing was drawn (may be ``Raster.zbuf`` itself); cover (H, W) bool."""
+    nothing was drawn (may be ``Raster.zbuf`` itself); cover (H, W) bool; where ``maps``
+    (docs/contract.md §11), object_id (H, W) int32, the object drawn or -1, and normal
+    (H, W, 3) float32, the unit world-space normal the pixel is lit with or 0 (else
+    placeholders of shape (1, 1) and (1, 1, 3), never written)."""
 
     color: np.ndarray
     depth: np.ndarray
     cover: np.ndarray
+    object_id: np.ndarray
+    normal: np.ndarray
+    maps: bool
 
 
 @njit(cache=True, error_model="numpy")
@@ -319,80 +325,6 @@ def light_sum(lights, n_lights, model, n, unit, p, eye, ns, highlights, shadow):
         if n_lights > 7:
             acc = _one_light(acc, lights[7], n, unit, nn, p, e, model, ns, highlights, shadow[7])
     return acc
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _row16(rows, j):
-    """Row j of a (L, LIGHT_FIELDS = 16) float64 array of light rows as a 16-tuple."""
-    return (rows[j, 0], rows[j, 1], rows[j, 2], rows[j, 3], rows[j, 4], rows[j, 5],
-            rows[j, 6], rows[j, 7], rows[j, 8], rows[j, 9], rows[j, 10], rows[j, 11],
-            rows[j, 12], rows[j, 13], rows[j, 14], rows[j, 15])
-
-
-@njit(cache=True, error_model="numpy", nogil=True)
-def _corner_terms_part(part, parts, normals, world, tri_object, shading, ns, highlights, rows,
-                       model, eye, out):
-    """:func:`corner_terms` for the triangles of part ``part`` of ``parts`` (contiguous
-    ranges), into ``out``."""
-    f = normals.shape[0]
-    n_lights = rows.shape[0]
-    for t in range(f * part // parts, f * (part + 1) // parts):
-        k = tri_object[t]
-        if shading[k] != Shading.GOURAUD:
-            continue
-        for v in range(3):
-            n = normalize3((np.float64(normals[t, v, 0]), np.float64(normals[t, v, 1]),
-                            np.float64(normals[t, v, 2])))
-            p = (np.float64(world[t, v, 0]), np.float64(world[t, v, 1]),
-                 np.float64(world[t, v, 2]))
-            e = normalize3((eye[0] - p[0], eye[1] - p[1], eye[2] - p[2]))
-            sr = sg = sb = 0.0
-            for j in range(n_lights):
-                lk = _row16(rows, j)
-                l_dir, a = light_terms(lk, p)
-                out[t, v, j] = lambert(n, l_dir) * a
-                if highlights:
-                    h = specular_term(model, n, l_dir, e, ns[k]) * a
-                    if lk[L_SHADOW] >= 0.0:  # a shadow map's light
-                        out[t, v, n_lights + 3 + np.int64(lk[L_SHADOW])] = h
-                    else:
-                        sr += lk[L_R] * h
-                        sg += lk[L_G] * h
-                        sb += lk[L_B] * h
-            if highlights:
-                out[t, v, n_lights] = sr
-                out[t, v, n_lights + 1] = sg
-                out[t, v, n_lights + 2] = sb
-
-
-CORNER_PARTS_PER_THREAD = 4
-
-
-def corner_terms(normals: np.ndarray, world: np.ndarray, tri_object: np.ndarray,
-                 shading: np.ndarray, ns: np.ndarray, highlights: bool, rows: np.ndarray,
-                 model: int, eye: tuple, n_shadows: int, *,
-                 workers: Workers | None = None) -> np.ndarray:
-    """The Gouraud vertex stage: at every corner of a Gouraud-shaded object's triangles,
-    per light the signed diffuse term a_k lambert(normalize(n_i), l_k) (a_k the point
-    attenuation, 1 for directional lights), then, where ``highlights``, the rgb sum
-    sum_k L_k a_k spec_k over the lights without a shadow map, then a_k spec_k of each
-    shadowing light in shadow-map order (its radiance and shadow factor are applied per
-    pixel). Other objects' corners are 0. On the threads of ``workers`` (or new ones),
-    the same bytes for any number.
-
-    normals, world: (F, 3, 3) float32; tri_object (F,); shading, ns (K,) per object;
-    rows: (L, LIGHT_FIELDS) float64 the light rows (:attr:`Prepared.lights`);
-    n_shadows: the number of shadow maps -> (F, 3, L + (3 + n_shadows) · highlights)
-    float32.
-    """
-    f = normals.shape[0]
-    c = rows.shape[0] + (3 + n_shadows if highlights else 0)
-    out = np.zeros((f, 3, c), np.float32)
-    rows = np.ascontiguousarray(rows, np.float64)
-    run_parts(_corner_terms_part, parts_for(thread_count(), CORNER_PARTS_PER_THREAD), normals,
-              world, tri_object, shading, ns, bool(highlights), rows, int(model),
-              tuple(float(x) for x in eye), out, workers=workers)
-    return out
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -595,6 +527,10 @@ def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, gp, vis):
     shadow factors, 1.0 on entry for every light without a map (no entry of it but those
     of the maps' lights is ever written).
 
+    Returns (color, n, unit): n the normal it lit with (flat: the face's; Phong: the
+    interpolated one, normal-mapped or not; Gouraud: none, zeros), ``unit`` whether n is
+    unit already (else only its direction counts).
+
     Inlined at its one call site (a call would pass the tuple of light rows, and more,
     at every pixel), and its arrays are :func:`borrowed` views: given the arrays
     themselves, inlined or called, it updated their reference counts (atomic operations,
@@ -623,13 +559,10 @@ def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, gp, vis):
                  sm[j, 14], sm[j, 15])
             vis[k] = shadow_factor(smaps, j, m, pw, u.shadow_size, bias)
         shadow = (vis[0], vis[1], vis[2], vis[3], vis[4], vis[5], vis[6], vis[7])
-    if obj.shading == Shading.FLAT:
-        if n_shadows == 0:  # the run's sums: the same at every pixel of the face
-            diffuse, specular = pl.flat
-        else:
-            diffuse, specular = light_sum(u.lights, n_lights, u.model, pl.face_normal, True,
-                                          pl.face_center, u.eye, obj.ns, obj.highlights,
-                                          shadow)
+    n = pl.face_normal
+    unit = True
+    if obj.shading == Shading.FLAT and n_shadows == 0:
+        diffuse, specular = pl.flat  # the run's sums: the same at every pixel of the face
     elif obj.shading == Shading.GOURAUD:  # per light: clamp the interpolated diffuse term
         dr = dg = db = 0.0
         for k in range(n_lights):
@@ -649,20 +582,22 @@ def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, gp, vis):
                 specular = (specular[0] + radiance[k, R_R] * h,
                             specular[1] + radiance[k, R_G] * h,
                             specular[2] + radiance[k, R_B] * h)
-    else:
-        n = (_at(pl.normal[0], di), _at(pl.normal[1], di), _at(pl.normal[2], di))
-        p = _at3(pl.position, di, s)
-        unit = False
-        if obj.nm[1] > 0:
-            m = decode_normal(nm_texel)
-            t = (_at(pl.tangent[0], di), _at(pl.tangent[1], di), _at(pl.tangent[2], di))
-            handedness = -1.0 if _at(pl.tangent[3], di) < 0.0 else 1.0
-            n = perturb_normal(n, t, handedness, m)
-            unit = True
+    else:  # one call of the light sum for flat (with shadows) and Phong: half the code
+        p = pl.face_center
+        if obj.shading != Shading.FLAT:
+            n = (_at(pl.normal[0], di), _at(pl.normal[1], di), _at(pl.normal[2], di))
+            p = _at3(pl.position, di, s)
+            unit = False
+            if obj.nm[1] > 0:
+                m = decode_normal(nm_texel)
+                t = (_at(pl.tangent[0], di), _at(pl.tangent[1], di), _at(pl.tangent[2], di))
+                handedness = -1.0 if _at(pl.tangent[3], di) < 0.0 else 1.0
+                n = perturb_normal(n, t, handedness, m)
+                unit = True
         diffuse, specular = light_sum(u.lights, n_lights, u.model, n, unit, p, u.eye, obj.ns,
                                       obj.highlights, shadow)
     specular = (ks[0] * specular[0], ks[1] * specular[1], ks[2] * specular[2])
-    return shade_lit(base, diffuse, specular, obj.ambient)
+    return shade_lit(base, diffuse, specular, obj.ambient), n, unit
 
 
 @njit(cache=True, error_model="numpy", fastmath=True)
@@ -676,7 +611,7 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
     ids, zbuf, x, y, invw, area, flip, n_main, tri, bary, perspective, proj_zz, proj_zw = ras
     tri_object, normals, face_normals, uvs, tangents, world, corner_light = geo
     texels, nm_texels, spec_texels = mat.texels, mat.nm_texels, mat.spec_texels
-    color, depth, cover = out
+    color, depth, cover, object_id, normal, maps = out
     bg = lig.background
     lights, n_lights, model, eye = lig.lights, lig.n_lights, lig.model, lig.eye
     wrap, bilinear = lig.wrap, lig.bilinear
@@ -710,6 +645,9 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
             color[j, i, 2] = bg[2]
             depth[j, i] = 0.0
             cover[j, i] = False
+            if maps:
+                object_id[j, i] = -1
+                normal[j, i, 0] = normal[j, i, 1] = normal[j, i, 2] = 0.0
             continue
         cover[j, i] = True
         if t != last:  # a new run
@@ -738,7 +676,8 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
                 wsum,
                 _planes2(uvs, o, p, q) if obj.tex[1] > 0 or has_nm or obj.spec[1] > 0
                 else (_ZERO, _ZERO),
-                _planes3(normals, o, p, q) if mode == Shading.PHONG else _ZERO3,
+                _planes3(normals, o, p, q)
+                if mode == Shading.PHONG or (maps and mode == Shading.GOURAUD) else _ZERO3,
                 _planes4(tangents, o, p, q) if mode == Shading.PHONG and has_nm else _ZERO4,
                 _planes3(world, o, p, q) if (mode == Shading.PHONG and needs_p) or n_shadows > 0
                 else _ZERO3,
@@ -762,12 +701,20 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
         if obj.spec[1] > 0:
             spec_texel = sample(spec_texels, obj.spec[0], obj.spec[1], obj.spec[2], u, v,
                                 wrap, bilinear)
-        c = fragment(uni, obj, pl, di, s, (texel, nm_texel, spec_texel), b_radiance, b_smaps,
-                     b_sm, b_slight, b_gp, b_vis)
+        c, n, unit = fragment(uni, obj, pl, di, s, (texel, nm_texel, spec_texel), b_radiance,
+                              b_smaps, b_sm, b_slight, b_gp, b_vis)
         # float -> unorm8 as GL converts: round(c * 255); c is in [0, 1]
         color[j, i, 0] = np.uint8(np.int32(c[0] * 255.0 + 0.5))
         color[j, i, 1] = np.uint8(np.int32(c[1] * 255.0 + 0.5))
         color[j, i, 2] = np.uint8(np.int32(c[2] * 255.0 + 0.5))
+        if maps:  # the maps: the object, and the normal renormalised (GLSL's normalize)
+            object_id[j, i] = obj.index
+            if obj.shading == Shading.GOURAUD:
+                n = (_at(pl.normal[0], di), _at(pl.normal[1], di), _at(pl.normal[2], di))
+                unit = False
+            if not unit:
+                n = normalize3(n)
+            normal[j, i, 0], normal[j, i, 1], normal[j, i, 2] = n
 
 
 SHADE_PARTS_PER_THREAD = 8  # parts of the picture per thread (see threads.run_parts)

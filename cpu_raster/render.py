@@ -18,9 +18,9 @@ from cpu_raster.fragment import (
     Materials,
     Raster,
     Target,
-    corner_terms,
     shade_pixels,
 )
+from cpu_raster.gouraud import corner_terms
 from cpu_raster.raster import Setup, rasterize, setup_triangles
 from cpu_raster.shadow import shadow_maps
 from cpu_raster.threads import Workers
@@ -134,18 +134,19 @@ def shade(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
     Frame's depth (each pixel's distance is made from its own window depth, so no other
     buffer is needed). ``nbands``, ``workers``: as in :func:`draw`; ``maps``: the shadow
     maps (:func:`~cpu_raster.shadow.shadow_maps`), None for none; ``object_maps``: also the
-    Frame's object_id and normal (:func:`cpu_raster.maps.draw_maps`)."""
+    Frame's object_id and normal, written by the same kernel beside the color
+    (:class:`~cpu_raster.fragment.Target`; the color's bytes are the same either way)."""
     ras, geo, mat, lig = bundles(prep, setup, ids, zbuf, workers=workers, maps=maps)
     color = np.empty(ids.shape + (3,), np.uint8)  # every pixel is written by shade_pixels
     depth = zbuf  # written in place, pixel by pixel
     cover = np.empty(ids.shape, np.bool_)
-    shade_pixels(ras, geo, mat, lig, Target(color, depth, cover), parts=nbands,
-                 workers=workers)
+    map_shape = ids.shape if object_maps else (1, 1)  # placeholders: one compiled kernel
+    object_id = np.empty(map_shape, np.int32)
+    normal = np.empty(map_shape + (3,), np.float32)
+    shade_pixels(ras, geo, mat, lig, Target(color, depth, cover, object_id, normal,
+                                            bool(object_maps)), parts=nbands, workers=workers)
     if not object_maps:
         return Frame(color=color, depth=depth, coverage=cover)
-    from cpu_raster.maps import draw_maps
-
-    object_id, normal = draw_maps(ras, geo, mat, lig, parts=nbands, workers=workers)
     return Frame(color=color, depth=depth, coverage=cover, object_id=object_id, normal=normal)
 
 

@@ -123,7 +123,7 @@ def _bundles(shading: str | None = None):
     """The fragment stage's bundles (:func:`cpu_raster.render.bundles`) of
     :func:`_tiny_prepared` with nothing drawn, its quad's shading replaced by ``shading``
     (a Gouraud quad also compiles Gouraud's corner terms; the bundles' types do not
-    depend on the shading), and the Target to shade into."""
+    depend on the shading), and the Target to shade into (with the maps)."""
     from dataclasses import replace
 
     from cpu_raster.fragment import Target
@@ -137,13 +137,15 @@ def _bundles(shading: str | None = None):
                                            for o in prep.objects))
     shape = (prep.height, prep.width)
     zbuf = np.ones(shape, np.float32)
-    out = Target(np.empty(shape + (3,), np.uint8), zbuf, np.empty(shape, np.bool_))
+    out = Target(np.empty(shape + (3,), np.uint8), zbuf, np.empty(shape, np.bool_),
+                 np.empty(shape, np.int32), np.empty(shape + (3,), np.float32), True)
     return bundles(prep, empty_setup(), np.full(shape, -1, np.int32), zbuf), out
 
 
 def compile_shading() -> None:
-    """Compile (or load) the fragment kernel (``fragment.shade_part``), alone: the build's
-    longest compile, given a process of its own (:func:`compile_kernels`)."""
+    """Compile (or load) the fragment kernel (``fragment.shade_part``, the maps' too),
+    alone: the build's longest compile, given a process of its own
+    (:func:`compile_kernels`)."""
     from cpu_raster.fragment import shade_pixels
 
     (ras, geo, mat, lig), out = _bundles("phong")
@@ -151,18 +153,14 @@ def compile_shading() -> None:
 
 
 def compile_shading_extras() -> None:
-    """Compile (or load) the shading kernels beside the fragment kernel: Gouraud's vertex
-    stage and the maps' kernel (:mod:`cpu_raster.maps`)."""
-    from cpu_raster.maps import draw_maps
-
-    (ras, geo, mat, lig), _ = _bundles()
-    draw_maps(ras, geo, mat, lig)
+    """Compile (or load) Gouraud's vertex stage (:mod:`cpu_raster.gouraud`)."""
+    _bundles()
 
 
 def compile_kernels() -> None:
     """Compile every render kernel: the fragment kernel in a second process, the rest here
-    meanwhile (the geometry kernels and the OBJ reader, the clipper's, Gouraud's vertex
-    stage and the maps'; about 40% of the compile time against the fragment kernel's 60%).
+    meanwhile (the geometry kernels and the OBJ reader, the clipper's and Gouraud's vertex
+    stage: about 40% of the compile time against the fragment kernel's 60%).
 
     Falls back to compiling everything here if the second process cannot run.
     """

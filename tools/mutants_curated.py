@@ -23,6 +23,7 @@ from mutant_kinds import (
     LIGHT_REF,
     LIGHT_REF_GPU,
     LIGHTS,
+    MAPS,
     OBJ,
     SHADING,
     SHADOW_FIT,
@@ -335,7 +336,7 @@ CURATED: list[Mutant] = [
            "    if n_lights > 1:\n        acc = _one_light(acc, lights[1]",
            "    if n_lights > 2:\n        acc = _one_light(acc, lights[1]",
            (LIGHTS,), "Phong and flat light only the first of two lights"),
-    Mutant("light-gouraud-specular-radiance", "cpu_raster/fragment.py",
+    Mutant("light-gouraud-specular-radiance", "cpu_raster/gouraud.py",
            "                        sr += lk[L_R] * h", "                        sr += h",
            (LIGHTS,), "Gouraud's red highlight ignores the light's color"),
     Mutant("glsl-blinn-half-vector", "shaders/lighting.glsl",
@@ -354,7 +355,7 @@ CURATED: list[Mutant] = [
            "np.float64(world[o, 2, 0])) / 2.0)),",
            (CONFORMANCE, "-k", "specular-flat-perspective-blinn"),
            "flat shading lights a face at the wrong point (x of its center)"),
-    Mutant("fragment-corner-terms-parts", "cpu_raster/fragment.py",
+    Mutant("fragment-corner-terms-parts", "cpu_raster/gouraud.py",
            "    for t in range(f * part // parts, f * (part + 1) // parts):\n        k = "
            "tri_object[t]",
            "    for t in range(f * part // parts, f * (part + 1) // parts - 1):\n        k = "
@@ -394,11 +395,10 @@ CURATED: list[Mutant] = [
            (SHADOWS, "-k", "gouraud_highlight"),
            "a shadowing light's Gouraud highlight shows in its own shadow"),
     Mutant("shadow-flat-unshadowed", "cpu_raster/fragment.py",
-           "pl.face_center, u.eye, obj.ns, obj.highlights,\n"
-           "                                          shadow)",
-           "pl.face_center, u.eye, obj.ns, obj.highlights,\n"
-           "                                          LIT)",
-           (SHADOWS, "-k", "under_the_sphere"), "flat objects ignore their shadows"),
+           "    if obj.shading == Shading.FLAT and n_shadows == 0:\n",
+           "    if obj.shading == Shading.FLAT:\n",
+           (SHADOWS, "-k", "under_the_sphere"), "flat objects take the run's sums, made "
+           "without the shadow maps"),
     Mutant("glsl-shadow-visible-sign", "shaders/lighting.glsl",
            "return depth - bias > stored ? 0.0 : 1.0;",
            "return depth + bias > stored ? 0.0 : 1.0;",
@@ -585,4 +585,13 @@ CURATED: list[Mutant] = [
            "if k[1] in magics and k[2] == key[2]:", "if k[2] == key[2]:",
            (KERNEL_CACHE,), "the compiling note is left out where only another CPU's "
            "kernels are cached"),
+    # ------------------------------------ the maps in the color kernel (cpu_raster/fragment.py)
+    Mutant("maps-gouraud-normal-planes", "cpu_raster/fragment.py",
+           "if mode == Shading.PHONG or (maps and mode == Shading.GOURAUD) else _ZERO3,",
+           "if mode == Shading.PHONG else _ZERO3,",
+           (MAPS,), "a Gouraud object's normal map is made without its normals' planes"),
+    Mutant("maps-gouraud-not-renormalised", "cpu_raster/fragment.py",
+           "                unit = False\n            if not unit:\n",
+           "            if not unit:\n",
+           (MAPS,), "a Gouraud object's map normals are the interpolated ones, not unit"),
 ]

@@ -228,7 +228,7 @@ INDEPENDENT: list[Mutant] = [
            "* s * vis[k]", "* s * vis[j]",
            (SHADOWS, LIGHTS, LIGHT_REF),
            "a Gouraud shadowing highlight takes the shadow of light j, not of map j's light"),
-    Mutant("I-cpu-gouraud-first-map-unshadowed", "cpu_raster/fragment.py",
+    Mutant("I-cpu-gouraud-first-map-unshadowed", "cpu_raster/gouraud.py",
            "if lk[L_SHADOW] >= 0.0:", "if lk[L_SHADOW] > 0.0:",
            (SHADOWS, LIGHTS, LIGHT_REF),
            "the highlight of shadow map 0's light is summed unshadowed (Gouraud)"),
@@ -324,38 +324,23 @@ INDEPENDENT: list[Mutant] = [
     # ---- issue 21: maps and views (Frame.object_id / Frame.normal, render_views,
     # turntable, the conformance ids and normals checks), written from docs/contract.md §11
     # and the code, without reading the tests
-    # ............................................................ cpu_raster/maps.py
-    Mutant("I-maps-id-is-triangle", "cpu_raster/maps.py",
-           "object_id[j, i] = k", "object_id[j, i] = o",
+    # ........................................ the maps in cpu_raster/fragment.py's kernel
+    # (written for cpu_raster/maps.py, a pass of its own until issue 26 folded the maps
+    # into the color kernel; the run-reset, uv-perspective and handedness mutants went
+    # with it: that code is now the color's own, which other mutants change)
+    Mutant("I-maps-id-is-triangle", "cpu_raster/fragment.py",
+           "object_id[j, i] = obj.index", "object_id[j, i] = o",
            (MAPS, OPENCV_GPU, VIEWS_GPU),
            "object_id holds the pixel's triangle, not its object"),
-    Mutant("I-maps-smooth-not-normalised", "cpu_raster/maps.py",
-           "n = normalize3(n)", "n = (n[0], n[1], n[2])",
+    Mutant("I-maps-smooth-not-normalised", "cpu_raster/fragment.py",
+           "            if not unit:\n                n = normalize3(n)\n",
+           "            if not unit:\n                n = (n[0], n[1], n[2])\n",
            (MAPS, OPENCV_GPU, VIEWS_GPU),
            "Gouraud/Phong normal: the interpolated corner normals, not renormalised"),
-    Mutant("I-maps-run-not-reset-per-row", "cpu_raster/maps.py",
-           "    band = part\n    while band * MAPS_BAND_ROWS < height:\n"
-           "        for j in range(band * MAPS_BAND_ROWS, min(band * MAPS_BAND_ROWS + "
-           "MAPS_BAND_ROWS,\n                                                   height)):\n"
-           "            last = -1\n",
-           "    band = part\n    last = -1\n    while band * MAPS_BAND_ROWS < height:\n"
-           "        for j in range(band * MAPS_BAND_ROWS, min(band * MAPS_BAND_ROWS + "
-           "MAPS_BAND_ROWS,\n                                                   height)):\n",
-           (MAPS, OPENCV_GPU, VIEWS_GPU),
-           "the run's triangle is not forgotten at a new row: a row that starts with the "
-           "previous row's last triangle keeps the row's zeroed planes (id 0, normal 0)"),
-    Mutant("I-maps-face-normal-setup-index", "cpu_raster/maps.py",
+    Mutant("I-maps-face-normal-setup-index", "cpu_raster/fragment.py",
            "face_n = _row3(face_normals, o)", "face_n = _row3(face_normals, t)",
            (MAPS, OPENCV_GPU, VIEWS_GPU),
            "flat normal of setup row t (after culling and clipping), not of triangle tri[t]"),
-    Mutant("I-maps-nm-uv-not-perspective", "cpu_raster/maps.py",
-           "s = 1.0 / _at(wsum, di) if perspective else 1.0", "s = 1.0",
-           (MAPS,),
-           "normal map sampled at uv/w: the perspective denominator dropped"),
-    Mutant("I-maps-nm-handedness-ignored", "cpu_raster/maps.py",
-           "handedness = -1.0 if _at(pt[3], di) < 0.0 else 1.0", "handedness = 1.0",
-           (MAPS,),
-           "the tangent's w (mirrored uv) ignored: the bitangent never flips in the map"),
     # ............................................................ rasterlab/views.py
     Mutant("I-views-headlight-scene-camera", "rasterlab/views.py",
            "lights = light_rows(scene.lights, view_direction(camera))",

@@ -1,4 +1,5 @@
-"""Frame.object_id and Frame.normal on the CPU (docs/contract.md §11, cpu_raster.maps):
+"""Frame.object_id and Frame.normal on the CPU (docs/contract.md §11, written by the color
+kernel, cpu_raster.fragment):
 which object each pixel shows and the unit world-space normal it was lit with, by hand."""
 
 from __future__ import annotations

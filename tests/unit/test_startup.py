@@ -154,16 +154,16 @@ def test_fresh_process_compiles_nothing_with_shipped_kernels(tmp_path, cpu):
 USED = """
 import json
 from numba.core.dispatcher import Dispatcher
-import cpu_raster.clip, cpu_raster.course, cpu_raster.fragment, cpu_raster.raster
-import cpu_raster.shading, rasterlab.obj_fast
+import cpu_raster.clip, cpu_raster.course, cpu_raster.fragment, cpu_raster.gouraud
+import cpu_raster.raster, cpu_raster.shading, rasterlab.obj_fast
 from cpu_raster.render import render
 from rasterlab import shapes
 from rasterlab.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
 obj = SceneObject(mesh=shapes.uv_sphere(12, 24), shading="phong")
 render(Scene(Image(48, 36), Camera(eye=(0.0, 0.0, 3.0)), (Light(),), RenderSettings(), (obj,)))
 used = []
-for m in (cpu_raster.clip, cpu_raster.course, cpu_raster.fragment, cpu_raster.raster,
-          cpu_raster.shading, rasterlab.obj_fast):
+for m in (cpu_raster.clip, cpu_raster.course, cpu_raster.fragment, cpu_raster.gouraud,
+          cpu_raster.raster, cpu_raster.shading, rasterlab.obj_fast):
     for name, f in vars(m).items():
         if isinstance(f, Dispatcher) and f.py_func.__module__ == m.__name__ and f.overloads:
             used.append(m.__name__ + "." + name)
@@ -184,7 +184,7 @@ def test_a_scene_loads_only_the_kernels_it_needs(tmp_path):
     assert "cpu_raster.fragment.shade_part" in used  # the probe sees what ran
     unneeded = {u for u in used if u.startswith(("cpu_raster.clip.", "cpu_raster.course.",
                                                  "rasterlab.obj_fast."))}
-    unneeded |= used & {"cpu_raster.fragment._corner_terms_part"}
+    unneeded |= used & {"cpu_raster.gouraud._corner_terms_part"}
     assert unneeded == set()
 
 
