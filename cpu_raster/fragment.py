@@ -11,7 +11,8 @@ The kernels take five bundles (numba-compatible NamedTuples), made by
 - :class:`Geometry`: the per-triangle attributes of the Prepared arrays;
 - :class:`Materials`: per-object state (shading, color, textures as flat texel buffers);
 - :class:`Lighting`: the constants of the light and the sampler;
-- :class:`Target`: the outputs.
+- :class:`Target`: the outputs (color, depth, coverage, and, when asked, the maps of
+  docs/contract.md §11, written in the same runs of pixels as the color).
 
 A row is shaded in runs of pixels won by one triangle: when the triangle changes,
 :func:`run_weights` and the ``_planes*`` helpers set up the run's attribute planes (the

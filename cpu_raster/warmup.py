@@ -2,9 +2,11 @@
 
 numba compiles each kernel the first time it is called and keeps the machine code in its
 cache (``cache=True``), so only the first render on a machine pays for compilation. That
-first compilation is split in two here: a second process compiles the shading kernel
-while this one compiles the geometry kernels (setup, clipping, rasterization), and then
-this process loads the shading kernel from the cache the other one wrote.
+first compilation is split in two here: a second process compiles the fragment kernel
+while this one compiles the others (the OBJ reader, setup, clipping, rasterization,
+Gouraud's vertex stage), and then this process loads the fragment kernel from the cache
+the other one wrote. The build (tools/build_backend.py) runs :func:`compile_all`; the
+course mode's kernels (:func:`compile_course`) compile on their first use instead.
 """
 
 from __future__ import annotations
