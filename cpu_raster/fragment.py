@@ -451,7 +451,6 @@ class Planes(NamedTuple):
     normal: tuple  # three planes, x y z
     tangent: tuple  # four planes, x y z and handedness
     position: tuple  # three planes, world x y z (point lights, highlights, shadows)
-    flat: tuple  # flat without shadows: the face's (diffuse, specular) light sums, constants
     face_normal: tuple  # the unit face normal (mesh.vert's flat v_face_normal)
     face_center: tuple  # the face center (flat v_face_center, see :func:`_face_center`)
 
@@ -464,8 +463,7 @@ _ZERO4 = (_ZERO, _ZERO, _ZERO, _ZERO)
 @njit(cache=True, error_model="numpy", inline="always")
 def no_planes():
     """A placeholder :class:`Planes` (of the same numba type as a run's)."""
-    return Planes(_ZERO, (_ZERO, _ZERO), _ZERO3, _ZERO4, _ZERO3, (_BLACK, _BLACK), _BLACK,
-                  _BLACK)
+    return Planes(_ZERO, (_ZERO, _ZERO), _ZERO3, _ZERO4, _ZERO3, _BLACK, _BLACK)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -514,7 +512,7 @@ def _at3(planes, di, s):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, gp, vis):
+def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, gp, vis, flat):
     """One pixel's color in 0..1, di pixels into its run: the twin of mesh.frag's main().
 
     u: the :class:`Uniforms`; obj: the :class:`ObjectState`; pl: the run's
@@ -528,7 +526,11 @@ def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, gp, vis):
     shadow factors, 1.0 on entry for every light without a map (no entry of it but those
     of the maps' lights is ever written).
 
-    Returns (color, n, unit): n the normal it lit with (flat: the face's; Phong: the
+    flat: (valid, sums): a flat object's (diffuse, specular) sums without shadows, made at
+    the run's first pixel (the same at every pixel of the face; valid False there).
+
+    Returns (color, n, unit, sums): sums the (diffuse, specular) light sums; n the normal
+    it lit with (flat: the face's; Phong: the
     interpolated one, normal-mapped or not; Gouraud: none, zeros), ``unit`` whether n is
     unit already (else only its direction counts).
 
@@ -562,8 +564,8 @@ def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, gp, vis):
         shadow = (vis[0], vis[1], vis[2], vis[3], vis[4], vis[5], vis[6], vis[7])
     n = pl.face_normal
     unit = True
-    if obj.shading == Shading.FLAT and n_shadows == 0:
-        diffuse, specular = pl.flat  # the run's sums: the same at every pixel of the face
+    if obj.shading == Shading.FLAT and n_shadows == 0 and flat[0]:
+        diffuse, specular = flat[1]  # the run's sums: the same at every pixel of the face
     elif obj.shading == Shading.GOURAUD:  # per light: clamp the interpolated diffuse term
         dr = dg = db = 0.0
         for k in range(n_lights):
@@ -583,7 +585,7 @@ def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, gp, vis):
                 specular = (specular[0] + radiance[k, R_R] * h,
                             specular[1] + radiance[k, R_G] * h,
                             specular[2] + radiance[k, R_B] * h)
-    else:  # one call of the light sum for flat (with shadows) and Phong: half the code
+    else:  # one call of the light sum for flat and Phong: a third of the code
         p = pl.face_center
         if obj.shading != Shading.FLAT:
             n = (_at(pl.normal[0], di), _at(pl.normal[1], di), _at(pl.normal[2], di))
@@ -597,8 +599,9 @@ def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, gp, vis):
                 unit = True
         diffuse, specular = light_sum(u.lights, n_lights, u.model, n, unit, p, u.eye, obj.ns,
                                       obj.highlights, shadow)
+    sums = (diffuse, specular)
     specular = (ks[0] * specular[0], ks[1] * specular[1], ks[2] * specular[2])
-    return shade_lit(base, diffuse, specular, obj.ambient), n, unit
+    return shade_lit(base, diffuse, specular, obj.ambient), n, unit, sums
 
 
 @njit(cache=True, error_model="numpy", fastmath=True)
@@ -638,6 +641,7 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
     i0 = 0  # the run's first pixel
     obj = object_state(mat, 0)
     pl = no_planes()
+    flat = (False, (_BLACK, _BLACK))
     for i in range(width):
         t = ids[j, i]
         if t < 0:
@@ -664,13 +668,10 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
             mode = obj.shading
             has_nm = obj.nm[1] > 0
             needs_p = obj.highlights or any_point
-            flat = (_BLACK, _BLACK)
+            flat = (False, (_BLACK, _BLACK))  # a flat run's sums: made at its first pixel
             face_n = _row3(face_normals, o)
             face_c = _face_center(world, o)
-            if mode == Shading.FLAT and n_shadows == 0:
-                flat = light_sum(lights, n_lights, model, face_n, True, face_c, eye, obj.ns,
-                                 obj.highlights, LIT)
-            elif mode == Shading.GOURAUD:
+            if mode == Shading.GOURAUD:
                 for c in range(corner_light.shape[2]):
                     gp[c, 0], gp[c, 1] = _corner_plane(p, q, corner_light, o, c)
             pl = Planes(
@@ -682,7 +683,7 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
                 _planes4(tangents, o, p, q) if mode == Shading.PHONG and has_nm else _ZERO4,
                 _planes3(world, o, p, q) if (mode == Shading.PHONG and needs_p) or n_shadows > 0
                 else _ZERO3,
-                flat, face_n, face_c)
+                face_n, face_c)
         di = np.float64(i - i0)
         if perspective:
             # s = 1 / (interpolated 1 / w) = w = -z_eye: the distance along the view axis
@@ -702,8 +703,9 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
         if obj.spec[1] > 0:
             spec_texel = sample(spec_texels, obj.spec[0], obj.spec[1], obj.spec[2], u, v,
                                 wrap, bilinear)
-        c, n, unit = fragment(uni, obj, pl, di, s, (texel, nm_texel, spec_texel), b_radiance,
-                              b_smaps, b_sm, b_slight, b_gp, b_vis)
+        c, n, unit, sums = fragment(uni, obj, pl, di, s, (texel, nm_texel, spec_texel),
+                                    b_radiance, b_smaps, b_sm, b_slight, b_gp, b_vis, flat)
+        flat = (True, sums)
         # float -> unorm8 as GL converts: round(c * 255); c is in [0, 1]
         color[j, i, 0] = np.uint8(np.int32(c[0] * 255.0 + 0.5))
         color[j, i, 1] = np.uint8(np.int32(c[1] * 255.0 + 0.5))

@@ -395,10 +395,14 @@ CURATED: list[Mutant] = [
            (SHADOWS, "-k", "gouraud_highlight"),
            "a shadowing light's Gouraud highlight shows in its own shadow"),
     Mutant("shadow-flat-unshadowed", "cpu_raster/fragment.py",
-           "    if obj.shading == Shading.FLAT and n_shadows == 0:\n",
-           "    if obj.shading == Shading.FLAT:\n",
-           (SHADOWS, "-k", "under_the_sphere"), "flat objects take the run's sums, made "
-           "without the shadow maps"),
+           "    if obj.shading == Shading.FLAT and n_shadows == 0 and flat[0]:\n",
+           "    if obj.shading == Shading.FLAT and flat[0]:\n",
+           (SHADOWS, LIGHT_REF), "flat objects keep the shadow of their run's first "
+           "pixel"),
+    Mutant("fragment-flat-sums-not-reset", "cpu_raster/fragment.py",
+           "            flat = (False, (_BLACK, _BLACK))  # a flat run's sums",
+           "            flat = (flat[0], flat[1])  # a flat run's sums",
+           (SHADING, LIGHTS), "a flat run takes the light sums of the run before it"),
     Mutant("glsl-shadow-visible-sign", "shaders/lighting.glsl",
            "return depth - bias > stored ? 0.0 : 1.0;",
            "return depth + bias > stored ? 0.0 : 1.0;",
