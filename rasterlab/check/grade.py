@@ -458,6 +458,9 @@ def run(args: argparse.Namespace) -> int:
     if args.variants:
         vs = load_variants(args.variants, scene, args.scene)
     else:
+        from rasterlab.check.variants import say_if_compiling
+
+        say_if_compiling(scene, "grade")
         n = len(variant_list()) if scene.render.conventions == "course" else 1
         bar = ProgressBar("grade: variants", n)
         vs = render_variants(scene, bar)

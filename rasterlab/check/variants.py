@@ -151,6 +151,19 @@ def from_images(scene, images: Iterator[tuple[int, np.ndarray]],
                       digest if digest is not None else scene_digest(scene))
 
 
+def say_if_compiling(scene, who: str) -> None:
+    """One line on stderr when rendering ``scene``'s variants will first compile the
+    course kernels (a course scene, and the kernels not in the install's or numba's
+    cache: pip install leaves them to their first use)."""
+    if scene.render.conventions != "course":
+        return
+    from cpu_raster.warmup import kernels_cached
+
+    if not kernels_cached(course=True):
+        print(f"{who}: compiling the course kernels (once, on their first use; about 10 s)",
+              file=sys.stderr, flush=True)
+
+
 def render_variants(scene, progress: Progress | None = None, renderer=None) -> VariantSet:
     """Render every variant of ``scene`` (``renderer``: a CourseVariants-like object
     with ``each(bit_sets)``, made here when None)."""
@@ -296,6 +309,7 @@ def run(args: argparse.Namespace) -> int:
         raise RasterlabError(f"cannot write: no such directory {str(out.parent)!r}", file=out)
     scene = load_scene(args.scene)
     start = time.perf_counter()
+    say_if_compiling(scene, "variants")
     bar = ProgressBar("variants", len(variant_list()) if scene.render.conventions ==
                       "course" else 1)
     vs = render_variants(scene, bar)
