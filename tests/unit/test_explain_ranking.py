@@ -175,3 +175,55 @@ def test_same_picture_lists_the_other_variants_of_the_best_picture(scene):
     assert ex.best.bits == single and ex.best.bad_fraction == 0.0
     assert [e.bits for e in ex.same_picture] == [pair]
     assert ex.verdict == "mistake"
+
+
+def test_only_the_edges_of_filled_triangles_are_ties(tmp_path):
+    """A back face (culled, never filled) whose edge runs through the drawn triangle on
+    column u = 7: the pixels on it are not ties of the picture (nothing there is decided
+    by an edge test), so a line of differing pixels along it is no match, while the same
+    line on the drawn triangle's own edge is."""
+    from rasterlab.course import face_normals, prepare_course
+
+    obj = tmp_path / "two.obj"
+    # the drawn triangle of the fixture, and one through x = 0.2 (u = 10 x + 5 = 7)
+    text = "v 0 0 1\nv 1 0 1\nv 0 1 1\nv 0.2 -0.5 1\nv 0.2 1.5 1\nv 1.2 0.5 1\nf 1 3 2\n"
+    obj.write_text(text + "f 4 5 6\n")
+    path = tmp_path / "two.toml"
+    path.write_text(f"[image]\nwidth = {W}\nheight = {H}\n[camera]\nfx = 10.0\n"
+                    "fy = 10.0\ncx = 5.0\ncy = 5.0\n[render]\nconventions = \"course\"\n"
+                    "[[object]]\nmesh = \"two.obj\"\n", encoding="utf-8")
+    scene = load_scene(path)
+    if face_normals(prepare_course(scene))[1, 2] < 0:  # make the second one a back face
+        obj.write_text(text + "f 4 6 5\n")
+        scene = load_scene(path)
+    assert face_normals(prepare_course(scene))[1, 2] > 0 > face_normals(
+        prepare_course(scene))[0, 2]
+    correct = base_image()
+    on_back_edge = correct.copy()
+    on_back_edge[H - 1 - 12:H - 1 - 6, 7] = 0  # u = 7, v = 7..12: inside the drawn one
+    ex = explain(on_back_edge, scene, renderer=Pictures({0: correct}, 255 - correct))
+    assert ex.verdict == "unknown", ex.fit
+    on_own_edge = correct.copy()
+    on_own_edge[H - 1 - 12:H - 1 - 6, 5] = 0  # u = 5: the drawn triangle's left edge
+    ex = explain(on_own_edge, scene, renderer=Pictures({0: correct}, 255 - correct))
+    assert ex.verdict == "correct", ex.fit
+
+
+def test_the_allowance_off_the_edges_is_a_hundredth_of_a_percent(tmp_path):
+    """200 x 200 drawn pixels: 0.01% of them is 4 (so UNEXPLAINED_MIN decides), and 20
+    scattered pixels off by 3 (no two adjacent, far from the one triangle) are no match;
+    a 1% allowance would call them correct."""
+    (tmp_path / "m.obj").write_text("v 0 0 1\nv 1 0 1\nv 0 1 1\nf 1 3 2\n")
+    path = tmp_path / "big.toml"
+    path.write_text("[image]\nwidth = 200\nheight = 200\n[camera]\nfx = 10.0\nfy = 10.0\n"
+                    "cx = 5.0\ncy = 5.0\n[render]\nconventions = \"course\"\n[[object]]\n"
+                    "mesh = \"m.obj\"\n", encoding="utf-8")
+    scene = load_scene(path)
+    rng = np.random.default_rng(8)
+    correct = rng.integers(10, 240, (200, 200, 3), dtype=np.uint8)
+    student = correct.copy()
+    student[0:40:2, 100:140:2][np.eye(20, dtype=bool)] += 3  # 20 pixels on a diagonal
+    assert (np.abs(student.astype(int) - correct).max(axis=2) > 2).sum() == 20
+    ex = explain(student, scene, renderer=Pictures({0: correct}, 255 - correct))
+    assert ex.verdict == "unknown", ex.fit
+    assert ex.best.bits == 0
