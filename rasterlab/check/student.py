@@ -122,8 +122,9 @@ def _is_lossy_webp(path) -> bool:
 
 def resolve_lossy(lossy: Lossy | None, pixels: np.ndarray, correct: np.ndarray
                   ) -> Lossy | None:
-    """A lossy WebP's quality (-1 when read) estimated as the one whose copy of the
-    correct render is nearest the file (mean difference); others as they are."""
+    """A lossy WebP's quality (-1 when read) estimated as the one of WEBP_QUALITIES
+    whose copy of the correct render is nearest the file (mean difference); others as
+    they are."""
     if lossy is None or lossy.format != "WebP" or lossy.quality > 0:
         return lossy
     drawn = (correct != correct[:1, :1]).any(axis=2)  # the corner: the background
@@ -132,8 +133,13 @@ def resolve_lossy(lossy: Lossy | None, pixels: np.ndarray, correct: np.ndarray
            slice(int(cols[0]) // 16 * 16, int(cols[-1]) + 17)) if len(rows) else (
         slice(None), slice(None))
     part, mine = np.ascontiguousarray(correct[box]), pixels[box].astype(np.int16)
-    best = min(WEBP_QUALITIES, key=lambda q: float(np.abs(
+    # WebP adapts its quantiser to the whole picture: the crop ranks the qualities
+    # cheaply, the whole picture decides among the three nearest
+    ranked = sorted(WEBP_QUALITIES, key=lambda q: float(np.abs(
         webp_lossy(q).apply(part).astype(np.int16) - mine).mean()))
+    whole = pixels.astype(np.int16)
+    best = min(ranked[:3], key=lambda q: float(np.abs(
+        webp_lossy(q).apply(correct).astype(np.int16) - whole).mean()))
     return webp_lossy(best)
 
 
