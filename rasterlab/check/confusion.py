@@ -51,7 +51,8 @@ def measure(scene_path: Path, quality: int) -> dict:
     pc = vs.picture_index(0)
     result = {"scene": str(scene_path), "variants": len(vs.bits),
               "pictures": len(vs.pictures), "render_s": render_s, "png_named": 0,
-              "jpeg_named": 0, "jpeg_correct_within_noise": 0, "jpeg_unknown": 0, "misses": [],
+              "jpeg_named": 0, "jpeg_correct_within_noise": 0, "jpeg_unknown": 0,
+              "jpeg_named_part": 0, "misses": [],
               "png_s": 0.0, "jpeg_s": 0.0}
     indist = None
     for bits in vs.bits.tolist():
@@ -67,6 +68,13 @@ def measure(scene_path: Path, quality: int) -> dict:
             ok = ex.verdict == want and (want == "correct" or bits in group)
             if ok:
                 result[f"{kind}_named"] += 1
+            elif (kind == "jpeg" and ex.verdict == "mistake" and ex.best.bits & bits
+                  == ex.best.bits and set(mistake_names(bits & ~ex.best.bits))
+                  <= set(ex.hidden)):  # what it names, it made; the rest cannot show
+                result["jpeg_named_part"] += 1
+                result["misses"].append((f"jpeg {names_text(mistake_names(bits))}",
+                                         f"named {names_text(ex.best.mistakes)}, the file "
+                                         "cannot show: " + ", ".join(ex.hidden)))
             elif kind == "jpeg" and ex.verdict == "correct":
                 result["jpeg_correct_within_noise"] += 1
                 result["misses"].append((names_text(mistake_names(bits)),
@@ -92,16 +100,18 @@ def measure(scene_path: Path, quality: int) -> dict:
 
 def format_result(r: dict, quality: int, markdown: bool) -> str:
     n = r["variants"]
+    other = n - sum(r[k] for k in ("jpeg_named", "jpeg_named_part",
+                                   "jpeg_correct_within_noise", "jpeg_unknown"))
     lines = [f"{'### ' if markdown else ''}{r['scene']}", "",
              f"- {n} variants, {r['pictures']} distinct pictures (rendered in "
              f"{r['render_s']:.1f} s)",
              f"- fed back as PNG: {r['png_named']}/{n} named "
              f"({r['png_s'] / n:.2f} s each)",
              f"- fed back as JPEG quality {quality}: {r['jpeg_named']}/{n} named, "
+             f"{r['jpeg_named_part']} named but for a mistake the file cannot show, "
              f"{r['jpeg_correct_within_noise']} called correct (the file too lossy to show "
              f"the mistake), {r['jpeg_unknown']} unknown (too lossy to tell), "
-             f"{n - r['jpeg_named'] - r['jpeg_correct_within_noise'] - r['jpeg_unknown']}"
-             f" other ({r['jpeg_s'] / n:.2f} s each)",
+             f"{other} other ({r['jpeg_s'] / n:.2f} s each)",
              "- cannot change this scene's picture (reported apart): "
              + (", ".join(r["indistinguishable"]) or "none"),
              f"- variants sharing one picture (named together), {len(r['groups'])} groups:"]
