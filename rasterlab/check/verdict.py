@@ -7,9 +7,10 @@ rules of :mod:`rasterlab.check.judge` (docs/explain.md "The verdict").
   mean difference within twice the file's own loss of the nearest one; at most
   ``LOSSY_CANDIDATES``, the correct render always) is saved like the file and tried
   with the lossy rule. The nearest that explains the file is the verdict's only when it
-  is told apart from every other picture that also explains it; else "unknown: too
-  lossy to tell A from B". A lossy file below ``MIN_CORRECT_QUALITY`` is never called
-  correct.
+  is told apart from every other picture tried (one that misses the rule by a block
+  but cannot be told from it explains the file as well); else the one whose mistakes all
+  the tied pictures have, or "unknown: too lossy to tell A from B". A lossy file below
+  ``MIN_CORRECT_QUALITY`` is never called correct.
 """
 
 from __future__ import annotations
@@ -262,7 +263,9 @@ def decide_lossy(pixels: np.ndarray, lossy, vs, metrics: list, members: list[lis
                         fits), copies
     best = explaining[0]
     tied = [best]
-    for o in explaining[1:]:
+    # every other picture tried, explaining or not: one that misses the rule by a block
+    # but cannot be told from the best is as good an explanation
+    for o in sorted((k for k in candidates if k != best), key=lambda k: fits[k].energy):
         box = saved.box(best, o)
         if not judge.told_apart(saved.coefs(None, box), saved.coefs(best, box),
                                 saved.coefs(o, box)):
