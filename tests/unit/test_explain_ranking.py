@@ -227,3 +227,37 @@ def test_the_allowance_off_the_edges_is_a_hundredth_of_a_percent(tmp_path):
     ex = explain(student, scene, renderer=Pictures({0: correct}, 255 - correct))
     assert ex.verdict == "unknown", ex.fit
     assert ex.best.bits == 0
+
+
+def test_two_levels_is_harmless_three_is_not(scene):
+    """Every pixel of the picture off by exactly 2 in one channel (truncation for
+    rounding, ±1 twice): correct; off by 3 on more than the allowance: no match."""
+    correct = base_image()
+    ex = explain(correct + 2, scene, renderer=Pictures({0: correct}, 255 - correct))
+    assert ex.verdict == "correct", ex.fit
+    student = correct.copy()
+    student[0, :6, 0] += 3
+    ex = explain(student, scene, renderer=Pictures({0: correct}, 255 - correct))
+    assert ex.verdict == "unknown"
+
+
+def test_the_drawn_region_is_what_either_picture_draws(tmp_path):
+    """The correct render draws the left half of 200 x 400 pixels, the student's picture
+    also the right half (one level off the background, within the ±2 allowed): the drawn
+    region is both halves (80,000 pixels, an allowance of 8), not their overlap (40,000,
+    an allowance of 4), so 6 scattered pixels off the edges are still a match."""
+    (tmp_path / "m.obj").write_text("v 0 0 1\nv 1 0 1\nv 0 1 1\nf 1 3 2\n")
+    path = tmp_path / "wide.toml"
+    path.write_text("[image]\nwidth = 400\nheight = 200\n[camera]\nfx = 10.0\nfy = 10.0\n"
+                    "cx = 5.0\ncy = 5.0\n[render]\nconventions = \"course\"\n[[object]]\n"
+                    "mesh = \"m.obj\"\n", encoding="utf-8")
+    scene = load_scene(path)
+    rng = np.random.default_rng(9)
+    correct = np.zeros((200, 400, 3), np.uint8)
+    correct[:, :200] = rng.integers(10, 240, (200, 200, 3), dtype=np.uint8)
+    student = correct.copy()
+    student[:, 200:] = 1
+    student[100:112:2, 100:112:2][np.eye(6, dtype=bool)] += 3
+    ex = explain(student, scene, renderer=Pictures({0: correct}, 255 - correct))
+    assert ex.fit.drawn == 80000 and ex.fit.allowed == 8
+    assert ex.verdict == "correct", ex.fit
