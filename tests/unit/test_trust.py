@@ -318,3 +318,24 @@ def test_a_patch_says_where_it_is_and_the_page_shows_it(course, tmp_path, capsys
         jpeg(student, tmp_path / "patch.jpg", tint)
         ex = explain(load_student(tmp_path / "patch.jpg"), scene, variants=vs)
         assert ex.verdict == "unknown", (tint, ex.verdict, ex.best.mistakes)
+
+
+def test_a_mistakes_own_tie_pixels_are_harmless(course):
+    """A student with no final flip whose edge ties went the other way: the differing
+    pixels lie on the edges of the upside-down picture (the correct render's tie pixels
+    flipped, as the mistake flips everything), not on the correct render's own: still
+    no-final-flip, not "unknown"."""
+    from rasterlab.check.verdict import TiePixels
+
+    _, scene, vs = course["lab4"]
+    flipped_ties = TiePixels(scene).mask(0)[::-1]
+    own = TiePixels(scene).mask(0)
+    picture = np.asarray(vs.image(BIT["no-final-flip"]))
+    student = picture.copy()
+    ys, xs = np.nonzero(flipped_ties & ~own)
+    pick = [(y, x) for y, x in zip(ys, xs, strict=True) if y % 3 == 0 and x % 3 == 0][:40]
+    assert len(pick) >= 10
+    for y, x in pick:
+        student[y, x] = 255 - student[y, x]
+    ex = explain(student, scene, variants=vs)
+    assert ex.verdict == "mistake" and ex.best.mistakes == ("no-final-flip",), ex.fit
