@@ -209,16 +209,21 @@ def test_only_the_edges_of_filled_triangles_are_ties(tmp_path):
     assert ex.verdict == "correct", ex.fit
 
 
+def _one_triangle(folder, width: int, height: int):
+    """The fixture's one drawn triangle in a scene of another size."""
+    (folder / "m.obj").write_text("v 0 0 1\nv 1 0 1\nv 0 1 1\nf 1 3 2\n")
+    path = folder / "s.toml"
+    path.write_text(f"[image]\nwidth = {width}\nheight = {height}\n[camera]\nfx = 10.0\n"
+                    "fy = 10.0\ncx = 5.0\ncy = 5.0\n[render]\nconventions = \"course\"\n"
+                    "[[object]]\nmesh = \"m.obj\"\n", encoding="utf-8")
+    return load_scene(path)
+
+
 def test_the_allowance_off_the_edges_is_a_hundredth_of_a_percent(tmp_path):
     """200 x 200 drawn pixels: 0.01% of them is 4 (so UNEXPLAINED_MIN decides), and 20
     scattered pixels off by 3 (no two adjacent, far from the one triangle) are no match;
     a 1% allowance would call them correct."""
-    (tmp_path / "m.obj").write_text("v 0 0 1\nv 1 0 1\nv 0 1 1\nf 1 3 2\n")
-    path = tmp_path / "big.toml"
-    path.write_text("[image]\nwidth = 200\nheight = 200\n[camera]\nfx = 10.0\nfy = 10.0\n"
-                    "cx = 5.0\ncy = 5.0\n[render]\nconventions = \"course\"\n[[object]]\n"
-                    "mesh = \"m.obj\"\n", encoding="utf-8")
-    scene = load_scene(path)
+    scene = _one_triangle(tmp_path, 200, 200)
     rng = np.random.default_rng(8)
     correct = rng.integers(10, 240, (200, 200, 3), dtype=np.uint8)
     student = correct.copy()
@@ -246,12 +251,7 @@ def test_the_drawn_region_is_what_either_picture_draws(tmp_path):
     also the right half (one level off the background, within the ±2 allowed): the drawn
     region is both halves (80,000 pixels, an allowance of 8), not their overlap (40,000,
     an allowance of 4), so 6 scattered pixels off the edges are still a match."""
-    (tmp_path / "m.obj").write_text("v 0 0 1\nv 1 0 1\nv 0 1 1\nf 1 3 2\n")
-    path = tmp_path / "wide.toml"
-    path.write_text("[image]\nwidth = 400\nheight = 200\n[camera]\nfx = 10.0\nfy = 10.0\n"
-                    "cx = 5.0\ncy = 5.0\n[render]\nconventions = \"course\"\n[[object]]\n"
-                    "mesh = \"m.obj\"\n", encoding="utf-8")
-    scene = load_scene(path)
+    scene = _one_triangle(tmp_path, 400, 200)
     rng = np.random.default_rng(9)
     correct = np.zeros((200, 400, 3), np.uint8)
     correct[:, :200] = rng.integers(10, 240, (200, 200, 3), dtype=np.uint8)
