@@ -7,6 +7,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -284,3 +285,37 @@ def test_gallery_names_never_collide_and_links_are_rows(lab, tmp_path, capsys):
         crop = mine[max(0, rows_[0] - 24):rows_[-1] + 25, max(0, cols_[0] - 24):cols_[-1] + 25]
         thumb = np.asarray(Image.open(f / "thumb.png").convert("RGB"))
         assert thumb.shape[0] <= crop.shape[0] + 32 and thumb.shape[1] <= crop.shape[1] + 32
+
+
+def test_thumbnails_show_the_drawn_region(lab, tmp_path, capsys):
+    """The model drawn small in a large image (fx half the class scene's, 400 x
+    300 pixels): the gallery's thumbnail and heat map are cut to what the pictures draw
+    (with a margin), so they are smaller than the whole image's thumbnail would be, and
+    the thumbnail is the drawn region's pixels."""
+    path, *_ = lab
+    text = path.read_text(encoding="utf-8")
+    for key, value in (("width", "400"), ("height", "300"), ("fx", "65.0"),
+                       ("fy", "65.0"), ("cx", "200.0"), ("cy", "150.0")):
+        text = re.sub(rf"(?m)^{key} = .*$", f"{key} = {value}", text)
+    small = path.with_name("small.toml")
+    small.write_text(text, encoding="utf-8")
+    scene = load_scene(small)
+    from rasterlab.check.variants import render_variants as render_all
+
+    correct = np.asarray(render_all(scene).correct)
+    folder = tmp_path / "class"
+    _save(folder / "a.png", correct)
+    assert main(["grade", str(folder), str(small), "--jobs", "1", "--out",
+                 str(tmp_path / "g")]) == 0
+    capsys.readouterr()
+    page = tmp_path / "g" / "submissions" / "0001-a.png"
+    thumb = np.asarray(Image.open(page / "thumb.png").convert("RGB"))
+    heat = np.asarray(Image.open(page / "thumb-heat.png").convert("RGB"))
+    drawn = (correct != np.asarray(scene.image.background, np.uint8)).any(axis=2)
+    rows, cols = np.nonzero(drawn.any(axis=1))[0], np.nonzero(drawn.any(axis=0))[0]
+    box_h, box_w = rows[-1] - rows[0] + 1, cols[-1] - cols[0] + 1
+    assert box_w < 100 and box_h < 100  # the model is small in its 400 x 300 picture
+    for image in (thumb, heat):
+        assert image.shape[1] <= box_w + 48 and image.shape[0] <= box_h + 48, image.shape
+    # what the thumbnail shows is the model, not mostly background
+    assert (thumb != np.asarray(scene.image.background, np.uint8)).any(axis=2).mean() > 0.1

@@ -339,3 +339,19 @@ def test_a_mistakes_own_tie_pixels_are_harmless(course):
         student[y, x] = 255 - student[y, x]
     ex = explain(student, scene, variants=vs)
     assert ex.verdict == "mistake" and ex.best.mistakes == ("no-final-flip",), ex.fit
+
+
+@pytest.mark.parametrize("quality", (75, 90))
+def test_another_encoders_jpeg_with_its_own_chroma_is_correct(course, tmp_path, quality):
+    """A JPEG of the correct render from another encoder (tests/corpus's numpy one: float
+    DCT, its own chroma averaging, 4:2:0 and 4:4:4): its chroma noise is measured in
+    units of the chroma table's steps, as the file quantised it, and the picture is
+    correct."""
+    from tests.corpus.encoders import numpy_jpeg
+
+    _, scene, vs = course["lab4"]
+    for sampling in ("4:2:0", "4:4:4"):
+        path = tmp_path / f"n{quality}.jpg"
+        path.write_bytes(numpy_jpeg(np.asarray(vs.correct), quality, sampling))
+        ex = explain(load_student(path), scene, variants=vs)
+        assert ex.verdict == "correct", (sampling, ex.verdict, ex.reason, ex.fit)
