@@ -355,3 +355,31 @@ def test_another_encoders_jpeg_with_its_own_chroma_is_correct(course, tmp_path, 
         path.write_bytes(numpy_jpeg(np.asarray(vs.correct), quality, sampling))
         ex = explain(load_student(path), scene, variants=vs)
         assert ex.verdict == "correct", (sampling, ex.verdict, ex.reason, ex.fit)
+
+
+def test_below_quality_75_correct_work_is_too_lossy_to_be_called_correct(course, tmp_path):
+    """A JPEG of the correct render at quality 70: "unknown: too lossy to be called
+    correct" (a defect of a few pixels can drown in its noise); at 75: correct."""
+    _, scene, vs = course["lab4"]
+    for quality, verdict in ((70, "unknown"), (74, "unknown"), (75, "correct")):
+        path = jpeg(np.asarray(vs.correct), tmp_path / f"q{quality}.jpg", quality)
+        ex = explain(load_student(path), scene, variants=vs)
+        assert ex.verdict == verdict, (quality, ex.verdict, ex.reason)
+        if verdict == "unknown":
+            assert ex.reason == "low-quality" and "too lossy" in ex.feedback()
+
+
+@pytest.mark.parametrize("quality", (80, 90))
+def test_a_lossy_webp_of_the_correct_render_is_correct(course, tmp_path, quality):
+    """A lossy WebP records no quality: the one whose copy of the correct render is
+    nearest the file is found (Pillow's own file: exactly its quality), and the picture is
+    correct; a lossless WebP is judged as lossless."""
+    _, scene, vs = course["lab4"]
+    path = tmp_path / "c.webp"
+    Image.fromarray(np.asarray(vs.correct)).save(path, quality=quality)
+    ex = explain(load_student(path), scene, variants=vs)
+    assert ex.verdict == "correct" and ex.lossy.format == "WebP", (ex.verdict, ex.reason)
+    assert ex.lossy.quality == quality
+    Image.fromarray(np.asarray(vs.correct)).save(path, lossless=True)
+    ex = explain(load_student(path), scene, variants=vs)
+    assert ex.verdict == "correct" and ex.lossy is None
