@@ -21,11 +21,12 @@ explain, judged on the drawn region (the pixels drawn in either picture):
   difference is measured in units of (its step + ``COEF_FLOOR``); a variant explains
   the file when no block is off by more than ``LOSSY_HARD`` units and at most
   ``LOSSY_SOFT_BLOCKS`` (or ``LOSSY_SOFT_FRACTION`` of the drawn blocks) by more than
-  ``LOSSY_SOFT``. Two variants that both explain it are told apart when the file is
-  nearer the one by a part of their separation, and by more than its noise can
-  move it (:func:`told_apart`).
+  ``LOSSY_SOFT``. The nearest variant that explains it is told apart from another one
+  when the file is nearer it by a part of their separation, and by more than its noise
+  can move it (:func:`told_apart`).
 
-Pure numpy over whole arrays; no loop over pixels or triangles.
+Numpy over whole arrays: no loop over pixels or triangles (the region search walks the
+8x8 blocks that hold differing pixels).
 """
 
 from __future__ import annotations
