@@ -38,9 +38,7 @@ def matcher(student: np.ndarray, lossy: Lossy | None, background,
             moved = None if edges is None else move(edges)
             return judge.lossless_fit(student, image, background, moved)[0].explains
         return lossless
-    tables = (np.asarray(lossy.qtables[0], np.float32).reshape(8, 8),
-              np.asarray(lossy.qtables[-1], np.float32).reshape(8, 8))
-    sub = lossy.subsampling if lossy.subsampling >= 0 else 2
+    tables, sub = lossy.tables(), lossy.chroma_subsampling()
     mine = judge.coefficients(student, tables, sub)
     spread: list[float] = []
 

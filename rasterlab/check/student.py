@@ -73,6 +73,17 @@ class Lossy:
                 im = im.convert("RGB")
             return np.asarray(im, np.uint8)
 
+    def tables(self) -> tuple[np.ndarray, np.ndarray]:
+        """The (luma, chroma) quantisation steps, each (8, 8) float32 (one table: both;
+        the chroma table is the second, Cb's)."""
+        chroma = self.qtables[1] if len(self.qtables) > 1 else self.qtables[0]
+        return (np.asarray(self.qtables[0], np.float32).reshape(8, 8),
+                np.asarray(chroma, np.float32).reshape(8, 8))
+
+    def chroma_subsampling(self) -> int:
+        """0 4:4:4, 1 4:2:2, 2 4:2:0 (an unknown layout: Pillow's default, 4:2:0)."""
+        return self.subsampling if self.subsampling >= 0 else 2
+
     def to_dict(self) -> dict:
         return {"format": self.format, "quality": self.quality,
                 "subsampling": ("4:4:4", "4:2:2", "4:2:0")[self.subsampling]
@@ -97,9 +108,7 @@ def estimate_quality(luma: np.ndarray) -> int:
     """The libjpeg quality whose scaled standard table is closest to ``luma`` (64,)."""
     best, best_err = 50, np.inf
     for q in range(1, 101):
-        scale = 5000.0 / q if q < 50 else 200.0 - 2.0 * q
-        table = np.clip(np.floor((_STD_LUMA * scale + 50.0) / 100.0), 1, 255)
-        err = float(np.abs(table - luma).sum())
+        err = float(np.abs(np.asarray(scaled_table(_STD_LUMA, q)) - luma).sum())
         if err < best_err:
             best, best_err = q, err
     return best

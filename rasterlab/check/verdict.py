@@ -137,13 +137,6 @@ def decide_lossless(pixels: np.ndarray, vs, metrics: list, members: list[list[in
                     fits)
 
 
-def _tables(lossy) -> tuple[np.ndarray, np.ndarray]:
-    luma = np.asarray(lossy.qtables[0], np.float32).reshape(8, 8)
-    chroma = np.asarray(lossy.qtables[1] if len(lossy.qtables) > 1 else lossy.qtables[0],
-                        np.float32).reshape(8, 8)
-    return luma, chroma
-
-
 #: a tie pixel is taken from a lossy file only where the file is this far from the picture
 #: there (a crack of background, another face's color); the copy with them is used only
 #: when it is nearer the file than the plain one (:class:`_Copies`)
@@ -175,8 +168,8 @@ class _Copies:
         self.pixels, self.lossy, self.vs, self.members = pixels, lossy, vs, members
         self.ties = ties if lossy.format == "JPEG" else TiePixels(None)  # WebP chooses
         # its modes per macroblock: a changed pixel changes more than its own block
-        self.tables = _tables(lossy)
-        self.sub = lossy.subsampling if lossy.subsampling >= 0 else 2
+        self.tables = lossy.tables()
+        self.sub = lossy.chroma_subsampling()
         self.bg = np.asarray(vs.background, np.uint8).reshape(1, 1, 3)
         self.student_drawn = judge.channel_diff(
             pixels, np.broadcast_to(self.bg, pixels.shape)) > judge.LOSSY_MAX_DIFF
