@@ -35,9 +35,9 @@ from PIL import Image
 if __name__ == "__main__" and __package__ in (None, ""):  # python assets/make_demo.py
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the checkout's core
 
+from rasterlab.io.obj import load_obj  # noqa: E402
 from rasterlab.mesh import Mesh, corner_tangents  # noqa: E402 - after the path above
-from rasterlab.obj import load_obj  # noqa: E402
-from rasterlab.shapes import _mesh, write_obj  # noqa: E402
+from rasterlab.shapes import indexed_mesh, write_obj  # noqa: E402
 
 try:  # Python 3.11+; on 3.10 the TOML read-back check is skipped
     import tomllib
@@ -313,7 +313,7 @@ def _corners_mesh(positions, uvs, normals, faces, normal_is_position: bool = Fal
     0-based (or (position, uv) with ``normal_is_position``)."""
     f = np.array(faces, dtype=np.int64)
     nrm = f[:, :, 0] if normal_is_position else f[:, :, 2]
-    return _mesh(positions, uvs, normals, f[:, :, 0], f[:, :, 1], nrm)
+    return indexed_mesh(positions, uvs, normals, f[:, :, 0], f[:, :, 1], nrm)
 
 
 # --------------------------------------------------------------------------------------------

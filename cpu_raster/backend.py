@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from rasterlab.backend import Backend
-from rasterlab.course import CoursePrepared
+from rasterlab.course.conventions import CoursePrepared
 from rasterlab.frame import Frame
 from rasterlab.prepare import Prepared
 

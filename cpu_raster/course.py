@@ -1,7 +1,7 @@
 """The course mode on the CPU (docs/contract.md §7): the labs' pictures, pixel for pixel.
 
 Stages, each a switch of the mistakes it can make (a bit set of
-:data:`rasterlab.course.MISTAKES`, so that ``rasterlab explain`` turns them on one at a
+:data:`rasterlab.course.conventions.MISTAKES`, so that ``rasterlab explain`` turns them on one at a
 time and in pairs and re-uses the stages a mistake does not change):
 
 1. :func:`rasterize` (fill): every integer pixel (x, y) of each triangle's bounding box,
@@ -9,7 +9,7 @@ time and in pairs and re-uses the stages a mistake does not change):
    interpolated camera z (initial +inf, drawn where z < zbuf), triangles in file order.
    The result is a visibility buffer: the winning triangle and its (l0, l1) per pixel.
    Mistakes: ``pixel-centers``, ``no-zbuffer``, ``zbuffer-reversed`` (here) and the
-   culling ones (in :func:`rasterlab.course.drawn_faces`).
+   culling ones (in :func:`rasterlab.course.conventions.drawn_faces`).
 2. :func:`shade`: flat / Gouraud / Phong by the lecture's formulas, texel
    tex[int(h v), int(w u)] of the flipped texture, clamped, ``np.clip(..).astype(uint8)``.
    Mistakes: ``light-sign``, ``no-clamp``, ``unnormalized-normals``,
@@ -32,19 +32,13 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from rasterlab.course import (
-    BIT,
-    CoursePrepared,
-    drawn_faces,
-    face_normals,
-    mistake_bits,
-    project,
-)
+from rasterlab.course.catalogue import BIT, mistake_bits
+from rasterlab.course.conventions import CoursePrepared, drawn_faces, face_normals, project
 from rasterlab.enums import Mode, Shading
 from rasterlab.frame import Frame
 from rasterlab.kernel_cache import ship
 
-# the kernels' switches (the bits of rasterlab.course.BIT, as plain ints for numba)
+# the kernels' switches (the bits of rasterlab.course.conventions.BIT, as plain ints for numba)
 TEXTURE_NOT_FLIPPED = BIT["texture-not-flipped"]
 UV_SWAPPED = BIT["uv-swapped"]
 LIGHT_SIGN = BIT["light-sign"]
@@ -437,8 +431,8 @@ def draw_points(prep: CoursePrepared) -> np.ndarray:
 def draw_course(prep: CoursePrepared, mistakes: int | tuple[str, ...] = 0) -> Frame:
     """The course picture of prepared arrays (any mode) with the mistakes of ``mistakes``
     (a bit set, or catalogue names) in the raster, shading and output stages (the prepare
-    stage's are applied by :func:`rasterlab.course.prepare_course`). -> Frame, row 0 at the
-    top; depth: the camera z of the pixel's triangle (0 where none, and in the line and
+    stage's are applied by :func:`rasterlab.course.conventions.prepare_course`). -> Frame,
+    row 0 at the top; depth: the camera z of the pixel's triangle (0 where none, and in the line and
     point modes)."""
     bits = mistakes if isinstance(mistakes, int) else mistake_bits(mistakes)
     if prep.mode == Mode.FILL:
@@ -479,7 +473,7 @@ def image_distance(a, b, background, max_diff):
     """The metrics explain ranks by, in one pass over two (H, W, 3) uint8 images: the
     number of pixels whose largest channel difference exceeds ``max_diff``, the sum of
     all absolute channel differences, and the pixels that are ``background`` (3,) uint8
-    in one image and not in the other (rasterlab.check.compare's definitions).
+    in one image and not in the other (rasterlab.diff.compare's definitions).
     -> (bad_pixels, abs_sum, coverage_mismatch) int64."""
     h, w = a.shape[0], a.shape[1]
     bad = 0

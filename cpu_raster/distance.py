@@ -1,9 +1,9 @@
-"""The distance explain and grade rank pictures by, compiled (rasterlab.check.explain).
+"""The distance explain and grade rank pictures by, compiled (rasterlab.grading.explain).
 
 :func:`image_distance` gives, for two (H, W, 3) uint8 pictures, the number of bad pixels
 (largest channel difference above ``max_diff``), the sum of all absolute channel
 differences and the coverage mismatch against a background color: the definitions of
-:func:`rasterlab.check.compare.compare_images`, the same numbers as
+:func:`rasterlab.diff.compare.compare_images`, the same numbers as
 :func:`cpu_raster.course.image_distance`. It walks the bytes of each row without branches, which
 the compiler vectorises: about 2 ms for 1000 x 1000 pixels on one core (eight times
 faster than the per-pixel loop with early exits), so explain can compare a student's

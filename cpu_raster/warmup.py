@@ -65,7 +65,7 @@ def compile_course() -> None:
 
     from cpu_raster.course import draw_course, image_distance
     from rasterlab import shapes
-    from rasterlab.course import load_course_inputs, prepare_course
+    from rasterlab.course.conventions import load_course_inputs, prepare_course
     from rasterlab.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
 
     mesh = shapes.grid_plane(1, 1, (1.0, 1.0))
@@ -108,7 +108,7 @@ def _tiny_prepared():
 def compile_geometry() -> None:
     """Compile (or load) the setup and rasterization kernels, and the OBJ fast path."""
     from cpu_raster.raster import rasterize, setup_triangles
-    from rasterlab.obj_fast import scan_bytes
+    from rasterlab.io.obj_fast import scan_bytes
 
     scan_bytes(b"v 0 0 0\nf 1 1 1\n")
 
@@ -237,7 +237,7 @@ def compile_all() -> None:
         import shutil
 
         from cpu_raster import fragment
-        from rasterlab import obj_fast
+        from rasterlab.io import obj_fast
 
         for module in (fragment, obj_fast):  # what an older build left
             shutil.rmtree(Path(module.__file__).resolve().parent / kernel_cache.KERNELS_DIR,
@@ -247,7 +247,7 @@ def compile_all() -> None:
     _render_clipped()
     if kernel_cache.building():
         from cpu_raster import fragment
-        from rasterlab import obj_fast
+        from rasterlab.io import obj_fast
 
         for module in (fragment, obj_fast):
             folder = Path(module.__file__).resolve().parent / kernel_cache.KERNELS_DIR

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from rasterlab.backend import Backend
-from rasterlab.course import CoursePrepared
+from rasterlab.course.conventions import CoursePrepared
 from rasterlab.frame import Frame
 from rasterlab.prepare import Prepared
 

@@ -1,8 +1,8 @@
 """The course mode on OpenGL (docs/contract.md §7): the labs' pictures from the very arrays
-the CPU draws (:func:`rasterlab.course.prepare_course`).
+the CPU draws (:func:`rasterlab.course.conventions.prepare_course`).
 
 - fill: the camera-space corners of the faces the labs draw (near and culling decided in
-  numpy by the same per-face sign, :func:`rasterlab.course.drawn_faces`; GL culling is
+  numpy by the same per-face sign, :func:`rasterlab.course.conventions.drawn_faces`; GL culling is
   off) through a projection made in numpy that is the labs' u = fx x/z + cx,
   v = fy y/z + cy shifted by half a pixel, so GL's pixel centers are the labs' integer
   pixels and GL's bottom-up rows are the labs' v; ``noperspective`` attributes; the
@@ -12,7 +12,7 @@ the CPU draws (:func:`rasterlab.course.prepare_course`).
   (int(u), int(v)), in file order, no depth test.
 
 What it cannot do exactly is the tolerance of its conformance cases
-(:mod:`rasterlab.check.cases`): GL's top-left rule and 1/256-pixel snapping instead of
+(:mod:`rasterlab.conformance.cases`): GL's top-left rule and 1/256-pixel snapping instead of
 inclusive edges at exact positions, float32 instead of float64, GL's diamond-exit lines
 instead of Bresenham.
 """
@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rasterlab.course import CoursePrepared, drawn_faces, face_normals, project
+from rasterlab.course.conventions import CoursePrepared, drawn_faces, face_normals, project
 from rasterlab.enums import Mode, glsl_defines
 from rasterlab.frame import Frame
 

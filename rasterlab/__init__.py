@@ -14,7 +14,7 @@ A scene built in memory (docs/contract.md §11, docs/cameras.md):
 >>> frame = render(Scene(objects=[SceneObject(mesh=mesh)], camera=cam))
 
 The checking tools (compare, report, conformance cases, bench, explain) are in
-:mod:`rasterlab.check`; the command line is :mod:`rasterlab.cli`.
+:mod:`rasterlab.diff`; the command line is :mod:`rasterlab.cli`.
 """
 
 __version__ = "0.1.0"  # the package version (pyproject.toml reads it from here)

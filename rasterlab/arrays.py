@@ -5,7 +5,7 @@
 A bad array (its shape, its dtype, a NaN or infinity, an index out of range) raises
 :class:`~rasterlab.errors.RasterlabError` naming the argument, never a TypeError,
 ValueError or IndexError. trimesh is optional (the ``bench`` extra): nothing here imports
-it; :func:`mesh_from_trimesh` reads a Trimesh's attributes.
+it; :func:`trimesh_fields` reads a Trimesh's attributes.
 """
 
 from __future__ import annotations
@@ -16,7 +16,6 @@ import numpy as np
 
 from rasterlab.errors import RasterlabError
 from rasterlab.limits import MAX_COORDINATE, MAX_PIXELS, MAX_SIDE
-from rasterlab.mesh import Mesh
 
 
 def _array(value: Any, name: str) -> np.ndarray:
@@ -90,9 +89,10 @@ def texture_array(value: Any, name: str = "texture") -> np.ndarray:
     return out
 
 
-def mesh_from_arrays(positions: Any, faces: Any, uvs: Any = None, normals: Any = None,
-                     texture: Any = None) -> Mesh:
-    """The :class:`Mesh` of ``positions`` (n, 3) float and triangles ``faces`` (m, 3) int
+def mesh_fields(positions: Any, faces: Any, uvs: Any = None, normals: Any = None,
+                texture: Any = None) -> dict[str, Any]:
+    """The fields of the :class:`~rasterlab.mesh.Mesh` (keyword arguments) of
+    ``positions`` (n, 3) float and triangles ``faces`` (m, 3) int
     (0-based, counter-clockwise seen from the front); optional per-vertex ``uvs`` (n, 2)
     (v up) and ``normals`` (n, 3) (any nonzero length; normalised when drawn), indexed by
     ``faces`` like the positions; optional ``texture``, an image in memory
@@ -116,7 +116,7 @@ def mesh_from_arrays(positions: Any, faces: Any, uvs: Any = None, normals: Any =
         if uvs is None:
             raise RasterlabError("texture: a texture needs uvs (texture coordinates)")
         image = texture_array(texture, "texture")
-    return Mesh(positions=pos, uvs=uv, normals=nrm, face_pos=face,
+    return dict(positions=pos, uvs=uv, normals=nrm, face_pos=face,
                 face_uv=face if uvs is not None else none,
                 face_nrm=face if normals is not None else none,
                 face_mat=np.full(len(face), -1, np.int32), texture_image=image)
@@ -135,8 +135,9 @@ def _trimesh_texture(visual: Any) -> tuple[Any, Any]:
     return uv, (image if uv is not None else None)
 
 
-def mesh_from_trimesh(tm: Any) -> Mesh:
-    """The :class:`Mesh` of a ``trimesh.Trimesh``: its vertices and faces, and, when its
+def trimesh_fields(tm: Any) -> dict[str, Any]:
+    """The Mesh fields (:func:`mesh_fields`) of a ``trimesh.Trimesh``: its vertices and
+    faces, and, when its
     visual is a texture (``visual.kind == "texture"``), its per-vertex uv and the
     material's image (the texture). Normals are not taken: rasterlab averages them (as
     for an OBJ without ``vn``); use ``shading="flat"`` for hard edges. A trimesh.Scene
@@ -149,4 +150,4 @@ def mesh_from_trimesh(tm: Any) -> Mesh:
         raise RasterlabError(f"tm must be a trimesh.Trimesh (with vertices and faces), got "
                              f"{kind}")
     uv, image = _trimesh_texture(getattr(tm, "visual", None))
-    return mesh_from_arrays(tm.vertices, tm.faces, uvs=uv, texture=image)
+    return mesh_fields(tm.vertices, tm.faces, uvs=uv, texture=image)

@@ -2,7 +2,7 @@
 prepared scene under either conventions, and is closed when done.
 
 ``cpu_raster.CpuBackend`` and ``gpu_ref.GpuBackend`` are the two; the CLI, the conformance
-suite and the bench take one by name (:func:`rasterlab.check.backends.open_backend`) and
+suite and the bench take one by name (:func:`rasterlab.backends.open_backend`) and
 never choose a draw function by hand. :func:`prepare_for_drawing` reads and prepares a
 scene once, whichever its conventions.
 """
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterator, Sequence
 
-from rasterlab.course import CoursePrepared, load_course_inputs, prepare_course
+from rasterlab.course.conventions import CoursePrepared, load_course_inputs, prepare_course
 from rasterlab.errors import RasterlabError
 from rasterlab.frame import Frame
 from rasterlab.prepare import Prepared, prepare_scene
@@ -67,9 +67,10 @@ class Backend:
 
     def render_views(self, scene: Scene, cameras: Sequence[Camera], maps: bool = True,
                      progress: Callable[[int, int], None] | None = None) -> list[Frame]:
-        """One Frame per camera of ``cameras`` (:func:`rasterlab.views.check_cameras`),
-        in order: ``scene`` is prepared once and each view drawn over it
-        (:func:`rasterlab.views.view_prepared`), so a view costs a draw. ``progress(done,
+        """One Frame per camera of ``cameras``
+        (:func:`rasterlab.scene.camera_checks.check_cameras`), in order: ``scene`` is
+        prepared once and each view drawn over it (:func:`rasterlab.views.view_prepared`),
+        so a view costs a draw. ``progress(done,
         total)`` is called after each view. Under the course conventions (one picture by
         the labs' formulas) this is a RasterlabError."""
         frames: list[Frame] = []
@@ -85,7 +86,8 @@ class Backend:
         checked and the scene prepared before the first is drawn, each Frame drawn when
         it is asked for (so a caller that keeps only part of each holds no more).
         ``prep``: ``scene`` already prepared (:func:`prepare_for_drawing`), not again."""
-        from rasterlab.views import check_cameras, view_prepared
+        from rasterlab.scene.camera_checks import check_cameras
+        from rasterlab.views import view_prepared
 
         views = check_cameras(cameras)
         if scene.render.conventions == "course":

@@ -92,8 +92,8 @@ def _frozen(a: np.ndarray) -> np.ndarray:
 
 
 def load_mesh(path: str | os.PathLike[str], parser: str = "auto") -> Mesh:
-    """:func:`rasterlab.obj.load_obj` through the cache."""
-    from rasterlab import obj as objlib
+    """:func:`rasterlab.io.obj.load_obj` through the cache."""
+    from rasterlab.io import obj as objlib
 
     if not enabled():
         return objlib.load_obj(path, parser=parser)

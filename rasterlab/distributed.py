@@ -9,7 +9,7 @@ thread count nor the process).
 
 dask is an optional dependency (``pip install 'rasterlab[dask]'``): it is imported only
 inside :func:`render_views_sharded`, and this module imports no backend at module level
-(a worker imports the one it is asked for, through :mod:`rasterlab.check.backends`).
+(a worker imports the one it is asked for, through :mod:`rasterlab.backends`).
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from rasterlab.scene import Camera, Scene
 #: What to install when dask is missing (the ``dask`` extra of pyproject.toml).
 INSTALL_HINT = "pip install 'rasterlab[dask]'"
 
-#: The backends a chunk can be drawn with (rasterlab.check.backends.BACKENDS).
+#: The backends a chunk can be drawn with (rasterlab.backends.BACKENDS).
 SHARD_BACKENDS = ("cpu", "gpu")
 
 
@@ -33,7 +33,7 @@ def render_chunk(scene: Scene, cameras: Sequence[Camera], backend: str = "cpu",
     """The worker's task: one Frame per camera of ``cameras``, drawn by ``backend``
     ("cpu": what ``cpu_raster.render_views`` does; "gpu": ``gpu_ref.render_views``, one GL
     context for the chunk). A top-level function, so that dask pickles it by name."""
-    from rasterlab.check.backends import open_backend
+    from rasterlab.backends import open_backend
 
     with open_backend(backend) as drawer:
         return drawer.render_views(scene, cameras, maps)
@@ -91,7 +91,7 @@ def render_views_sharded(client: Any, scene: Scene, cameras: Sequence[Camera], *
     :class:`~rasterlab.mesh.Mesh` objects). A worker's RasterlabError (an unreadable
     file) is raised here by ``gather``. No dask: a RasterlabError with the install hint.
     """
-    from rasterlab.views import check_cameras
+    from rasterlab.scene.camera_checks import check_cameras
 
     cams = check_cameras(cameras)
     _check_arguments(scene, backend, chunks)

@@ -15,7 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from rasterlab.mtl import Material
+from rasterlab.arrays import mesh_fields, trimesh_fields
+from rasterlab.io.mtl import Material
 from rasterlab.threads import thread_count
 
 
@@ -59,18 +60,14 @@ class Mesh:
         indices into positions, counter-clockwise front), optional per-vertex ``uvs``
         (n, 2) and ``normals`` (n, 3), and an optional ``texture`` image (h, w, 3) uint8
         (row 0 at the top) or PIL image, drawn with the uvs. A bad array raises
-        RasterlabError naming it (:func:`rasterlab.arrays.mesh_from_arrays`)."""
-        from rasterlab.arrays import mesh_from_arrays
-
-        return mesh_from_arrays(positions, faces, uvs, normals, texture)
+        RasterlabError naming it (:func:`rasterlab.arrays.mesh_fields`)."""
+        return cls(**mesh_fields(positions, faces, uvs, normals, texture))
 
     @classmethod
     def from_trimesh(cls, tm: Any) -> Mesh:
         """A mesh from a ``trimesh.Trimesh``, with its uvs and texture image when it has
-        them (:func:`rasterlab.arrays.mesh_from_trimesh`; trimesh itself is optional)."""
-        from rasterlab.arrays import mesh_from_trimesh
-
-        return mesh_from_trimesh(tm)
+        them (:func:`rasterlab.arrays.trimesh_fields`; trimesh itself is optional)."""
+        return cls(**trimesh_fields(tm))
 
     @property
     def has_uvs(self) -> bool:

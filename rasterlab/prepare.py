@@ -26,6 +26,7 @@ from rasterlab.enums import Cull, Filter, Interpolation, LightType, Shading, Spe
 from rasterlab.errors import RasterlabError
 from rasterlab.mesh import Mesh
 from rasterlab.scene import Light, Scene, SceneObject
+from rasterlab.scene.camera_checks import check_camera
 from rasterlab.shadow import shadow_matrices
 from rasterlab.threads import thread_count
 from rasterlab.transform import look_at, model_matrix, normal_matrix, projection, view_direction
@@ -390,14 +391,14 @@ def prepare_object(obj: SceneObject, mesh: Mesh, first: int, name: str,
 def prepare_scene(scene: Scene) -> Prepared:
     """Load every object of ``scene`` and compute the arrays both backends draw. (A scene
     with ``[render] conventions = "course"`` is prepared by
-    :func:`rasterlab.course.prepare_course` instead.)
+    :func:`rasterlab.course.conventions.prepare_course` instead.)
 
     A scene whose meshes are all files is kept in :mod:`rasterlab.cache` with what it was
     made from: preparing it again while those files are unchanged returns the same
     (read-only) arrays."""
     if scene.render.conventions == "course":
         raise ValueError("prepare_scene: a course scene is prepared by "
-                         "rasterlab.course.prepare_course (docs/course.md)")
+                         "rasterlab.course.conventions.prepare_course (docs/course.md)")
     from_files = all(not isinstance(o.mesh, Mesh) for o in scene.objects)
     if from_files:
         hit = cache.get_prepared(scene)
@@ -413,8 +414,6 @@ def prepare_scene(scene: Scene) -> Prepared:
 def _prepare_scene(scene: Scene, deps: list) -> Prepared:
     """:func:`prepare_scene` without the cache of prepared scenes; appends to ``deps``
     (current, made_from) for each mesh and image read."""
-    from rasterlab.views import check_camera
-
     check_camera(scene.camera, "Scene camera")  # a camera made in code: file ones are
     w, h = scene.image.width, scene.image.height  # checked by the reader already
     view = look_at(scene.camera.eye, scene.camera.target, scene.camera.up)
@@ -476,11 +475,11 @@ def _prepare_scene(scene: Scene, deps: list) -> Prepared:
         positions=positions, corner_index=corner_index,
         specular_model=member(Specular, scene.render.specular),
         shadow_map_size=int(scene.render.shadow_map_size),
-        shadow_view_proj=_shadow_view_proj(world, lights),
+        shadow_view_proj=shadow_view_proj(world, lights),
     )
 
 
-def _shadow_view_proj(world: np.ndarray, lights: np.ndarray) -> np.ndarray:
+def shadow_view_proj(world: np.ndarray, lights: np.ndarray) -> np.ndarray:
     """:func:`rasterlab.shadow.shadow_matrices` of the shadowing lights among the light
     rows (L, LIGHT_FIELDS): (N, 4, 4) float32; without one, the (0, 4, 4) result without
     fitting the scene's bounds to the corners (F, 3, 3) (250 ms for 1M triangles)."""

@@ -11,7 +11,9 @@ import numpy as np
 from rasterlab.mesh import Mesh
 
 
-def _mesh(pos, uv, nrm, face_pos, face_uv=None, face_nrm=None) -> Mesh:
+def indexed_mesh(pos, uv, nrm, face_pos, face_uv=None, face_nrm=None) -> Mesh:
+    """A Mesh of positions, uvs and normals with the OBJ's own index triples per face
+    corner (``face_uv`` / ``face_nrm`` None: no uv / normal), no material."""
     f = np.asarray(face_pos, np.int32)
     none = np.full(f.shape, -1, np.int32)
     return Mesh(
@@ -42,7 +44,7 @@ def uv_sphere(rings: int, segments: int, radius: float = 1.0) -> Mesh:
     # is left out on its pole's band (the caps stay closed)
     tri = np.concatenate([np.stack([a, c, d], -1)[:-1], np.stack([a, d, b], -1)[1:]], 0)
     tri = tri.reshape(-1, 3)
-    return _mesh(n * radius, uv, n, tri, tri, tri)
+    return indexed_mesh(n * radius, uv, n, tri, tri, tri)
 
 
 def sphere_with_triangles(n_triangles: int, radius: float = 1.0) -> Mesh:
@@ -63,7 +65,7 @@ def grid_plane(nx: int, ny: int, size: tuple[float, float] = (2.0, 2.0),
     a, b, c, d = idx[:-1, :-1], idx[:-1, 1:], idx[1:, :-1], idx[1:, 1:]
     tri = np.concatenate([np.stack([a, b, d], -1), np.stack([a, d, c], -1)], 0).reshape(-1, 3)
     nrm = np.array([[0.0, 0.0, 1.0]])
-    return _mesh(pos, uv * uv_repeat, nrm, tri, tri, np.zeros_like(tri))
+    return indexed_mesh(pos, uv * uv_repeat, nrm, tri, tri, np.zeros_like(tri))
 
 
 def box(size: float = 1.0) -> Mesh:
@@ -84,7 +86,7 @@ def box(size: float = 1.0) -> Mesh:
             uv.append(((su + 1) / 2, (sv + 1) / 2))
         tri += [(base, base + 1, base + 2), (base, base + 2, base + 3)]
         nrm_idx += [(k, k, k)] * 2
-    return _mesh(pos, uv, [f[0] for f in faces], tri, tri, nrm_idx)
+    return indexed_mesh(pos, uv, [f[0] for f in faces], tri, tri, nrm_idx)
 
 
 def lattice_tiling(width: int, height: int, cell: int = 8, seed: int = 0):
@@ -126,7 +128,7 @@ def pixel_plane_mesh(pixels: np.ndarray, tris: np.ndarray, width: int, height: i
     the plane z = 0 for :func:`pixel_camera`, wound counter-clockwise on screen... as given:
     the winding is whatever ``tris`` says (use cull "none" for mixed windings)."""
     pos = np.c_[pixels[:, 0], -pixels[:, 1], np.zeros(len(pixels))]
-    return _mesh(pos, np.zeros((0, 2)), np.zeros((0, 3)), tris)
+    return indexed_mesh(pos, np.zeros((0, 2)), np.zeros((0, 3)), tris)
 
 
 def write_obj(path, mesh: Mesh, fmt: str = "%.9g", *, header: str | None = None,

@@ -33,7 +33,7 @@ import numpy as np
 from rasterlab.atomic import check_writable_dir, write_atomic
 from rasterlab.backend import Backend, prepare_for_drawing
 from rasterlab.errors import RasterlabError
-from rasterlab.maps_io import save_rgb_png
+from rasterlab.io.maps import save_rgb_png
 from rasterlab.prepare import Prepared
 from rasterlab.scene import Scene
 

@@ -19,7 +19,7 @@ from PIL import Image as PILImage
 from cpu_raster.raster import rasterize, setup_triangles
 from cpu_raster.render import draw
 from rasterlab import shapes
-from rasterlab.check.compare import assert_images_close
+from rasterlab.diff.image_check import assert_images_close
 from rasterlab.enums import Cull
 from rasterlab.mesh import Mesh
 from rasterlab.prepare import Prepared, prepare_scene
@@ -31,7 +31,7 @@ from rasterlab.scene import (
     Scene,
     SceneObject,
 )
-from rasterlab.shapes import _mesh
+from rasterlab.shapes import indexed_mesh
 
 FAILURE_DIR = Path(__file__).resolve().parent.parent / "image-failures"
 
@@ -65,8 +65,8 @@ def triangles_mesh(corners: np.ndarray, uvs: np.ndarray | None = None) -> Mesh:
     c = np.asarray(corners, np.float64).reshape(-1, 3, 3)
     f = np.arange(3 * len(c), dtype=np.int32).reshape(-1, 3)
     if uvs is None:
-        return _mesh(c.reshape(-1, 3), np.zeros((0, 2)), np.zeros((0, 3)), f)
-    return _mesh(
+        return indexed_mesh(c.reshape(-1, 3), np.zeros((0, 2)), np.zeros((0, 3)), f)
+    return indexed_mesh(
         c.reshape(-1, 3), np.asarray(uvs, np.float64).reshape(-1, 2), np.zeros((0, 3)), f, f
     )
 
@@ -79,7 +79,7 @@ def quad_mesh(p00, p10, p11, p01, uv00=(0.0, 0.0), uv11=(1.0, 1.0)) -> Mesh:
     pos = [p00, p10, p11, p01]
     uv = [(u0, v0), (u1, v0), (u1, v1), (u0, v1)]
     f = [[0, 1, 2], [0, 2, 3]]
-    return _mesh(pos, uv, np.zeros((0, 3)), f, f)
+    return indexed_mesh(pos, uv, np.zeros((0, 3)), f, f)
 
 
 def make_scene(

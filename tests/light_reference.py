@@ -56,7 +56,7 @@ from hypothesis import strategies as st
 from PIL import Image as PILImage
 
 from rasterlab import shapes
-from rasterlab.check.compare import assert_images_close
+from rasterlab.diff.image_check import assert_images_close
 from rasterlab.prepare import LIGHT_RADIANCE, prepare_scene
 from rasterlab.scene import Camera, Image, LightSource, RenderSettings, Scene, SceneObject
 
@@ -493,7 +493,7 @@ def check_against_reference(color: np.ndarray, coverage: np.ndarray, ref: Refere
     """Assert that a backend's picture matches the reference on :func:`compared_pixels`
     within MAX_LSB on all but OUTLIERS of them; on failure save actual, expected and a
     heat map of the compared pixels (the others blacked out in both) through
-    rasterlab.check.compare (into $RASTERLAB_FAILURE_DIR or ./image-failures).
+    rasterlab.diff.compare (into $RASTERLAB_FAILURE_DIR or ./image-failures).
     Returns (compared pixels, pixels above MAX_LSB, largest difference)."""
     ok = compared_pixels(ref, coverage)
     n = int(ok.sum())

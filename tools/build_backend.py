@@ -3,7 +3,7 @@
 ``pip install .`` and ``pip install -e .`` call :func:`build_wheel` / :func:`build_editable`.
 Before setuptools packs the files, ``python -m cpu_raster.warmup`` runs on the checkout
 with ``RASTERLAB_BUILD_KERNELS=1``: it draws small scenes that meet every numba kernel and
-writes their machine code into ``cpu_raster/shipped-kernels`` and ``rasterlab/shipped-kernels``
+writes their machine code into ``cpu_raster/shipped-kernels`` and ``rasterlab/io/shipped-kernels``
 (see rasterlab/kernel_cache.py), which the wheel ships as package data and an editable
 install uses in place. They are compiled for numba's ``generic`` CPU (``NUMBA_CPU_NAME``),
 so that they run on any CPU of the platform: a wheel built here starts as fast elsewhere,

@@ -46,9 +46,9 @@ def main() -> int:
     p.add_argument("--size", type=int, default=1000)
     args = p.parse_args()
     sys.path.insert(0, str(ROOT))  # this checkout's rasterlab, not an installed one
-    from rasterlab.check.catalogue import BIT
-    from rasterlab.check.course_standins import write_standin
-    from rasterlab.check.variants import read_variants
+    from rasterlab.course.catalogue import BIT
+    from rasterlab.course.standins import write_standin
+    from rasterlab.grading.variants import read_variants
 
     with tempfile.TemporaryDirectory(prefix="rasterlab-timing-") as tmp:
         folder = Path(tmp)

@@ -56,7 +56,7 @@ HINTS_LUMA = "tests/unit/test_hints_luma.py"
 CORPUS_VERDICTS = "tests/corpus/test_corpus_verdicts.py"
 
 
-def _mistake(name: str) -> tuple[str, ...]:
+def mistake_test(name: str) -> tuple[str, ...]:
     """The reference's test of one catalogue mistake (and its pairs)."""
     return (COURSE_REF, "-k", f"mistake_variant and {name}")
 

@@ -31,13 +31,13 @@ from rasterlab.scene.model import (
 )
 from rasterlab.scene.overrides import Overrides, apply_overrides
 from rasterlab.scene.reader import key_line, load_scene
-from rasterlab.scene.values import _check_size, _Invalid, _show
+from rasterlab.scene.values import Invalid, check_size, show
 
 __all__ = [
     "CONVENTIONS", "CULLS", "FILTERS", "INTERPOLATIONS", "LIGHT_TYPES", "MAX_LIGHTS",
     "MAX_PIXELS", "MAX_SHADOWS", "MAX_SHADOW_MAP", "MAX_SIDE", "MODES", "NORMALS",
     "PROJECTIONS", "SHADINGS", "SPECULARS", "WRAPS", "Camera", "Color", "Image", "Light",
     "LightSource", "Overrides", "RenderSettings", "Scene", "SceneObject", "Vec3",
-    "_Invalid", "_check_size", "_show", "apply_overrides", "default_camera", "key_line",
+    "Invalid", "check_size", "show", "apply_overrides", "default_camera", "key_line",
     "load_scene",
 ]

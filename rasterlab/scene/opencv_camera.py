@@ -19,7 +19,7 @@ from typing import Any
 from rasterlab import opencv
 from rasterlab.errors import RasterlabError
 from rasterlab.scene.model import Camera, Image
-from rasterlab.scene.values import _enum, _Invalid, _is_number, _num, _show, _Table
+from rasterlab.scene.values import Invalid, _enum, _is_number, _num, _Table, show
 
 CONVENTIONS = ("opengl", "opencv")
 #: The keys of an OpenGL ``[camera]`` that an OpenCV one does not take.
@@ -39,7 +39,7 @@ def check_opengl_keys(t: _Table) -> None:
     """An OpenGL ``[camera]`` (no convention, or "opengl") has no K or world_to_camera."""
     for key in OPENCV_ONLY:
         if t.has(key):
-            raise _Invalid(f'{t.name(key)} is a key of [camera] convention = "opencv"',
+            raise Invalid(f'{t.name(key)} is a key of [camera] convention = "opencv"',
                            t.at(key))
 
 
@@ -49,7 +49,7 @@ def _rows(v: Any, name: str, rows: tuple[int, ...], columns: int) -> list[list[f
         isinstance(r, list) and len(r) == columns and all(_is_number(x) for x in r) for r in v)
     if not ok:
         count = " or ".join(str(r) for r in rows)
-        raise _Invalid(f"{name} must be {count} rows of {columns} numbers, got {_show(v)}",
+        raise Invalid(f"{name} must be {count} rows of {columns} numbers, got {show(v)}",
                        getattr(name, "at", None))
     return [[float(x) for x in r] for r in v]
 
@@ -60,11 +60,11 @@ def read_opencv_camera(t: _Table, image: Image) -> Camera:
     OpenGL keys (eye, fov, fx, ...) are refused."""
     for key in _OPENGL_ONLY:
         if t.has(key):
-            raise _Invalid(f'{t.name(key)} has no meaning with [camera] convention = '
+            raise Invalid(f'{t.name(key)} has no meaning with [camera] convention = '
                            '"opencv" (give K and world_to_camera)', t.at(key))
     for key in OPENCV_ONLY:
         if not t.has(key):
-            raise _Invalid(f'[camera] convention = "opencv" needs {key}', t.at())
+            raise Invalid(f'[camera] convention = "opencv" needs {key}', t.at())
     k = _rows(t.get("K"), t.name("K"), (3,), 3)
     m = _rows(t.get("world_to_camera"), t.name("world_to_camera"), (4, 3), 4)
     near = _num(t.get("near"), t.name("near")) if t.has("near") else 0.01
@@ -74,10 +74,10 @@ def read_opencv_camera(t: _Table, image: Image) -> Camera:
         try:
             check()
         except RasterlabError as e:
-            raise _Invalid(f"[camera] {e.reason}", t.at(key)) from None
+            raise Invalid(f"[camera] {e.reason}", t.at(key)) from None
     try:
         fields = opencv.opencv_camera_fields(k, m, image.width, image.height, near, far)
     except RasterlabError as e:
         key = "far" if e.reason.startswith("far") else "near"
-        raise _Invalid(f"[camera] {e.reason}", t.at(key)) from None
+        raise Invalid(f"[camera] {e.reason}", t.at(key)) from None
     return Camera(**fields)

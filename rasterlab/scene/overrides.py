@@ -24,17 +24,17 @@ from rasterlab.scene.model import (
 )
 from rasterlab.scene.reader import _COURSE
 from rasterlab.scene.values import (
-    _check_size,
+    Invalid,
     _enum,
     _file,
     _int,
-    _Invalid,
     _nonzero_direction,
     _norm,
     _num,
-    _show,
     _sub,
     _vec,
+    check_size,
+    show,
 )
 
 
@@ -80,7 +80,7 @@ class Overrides:
                 lights = _with_shadows(lights)
             obj_vals = {**self._object_values(), **_override_material(self.specular)}
             render_vals = self._render_values()
-        except _Invalid as e:
+        except Invalid as e:
             raise RasterlabError(str(e)) from None
         objects = tuple(dataclasses.replace(o, **obj_vals) for o in scene.objects)
         render = dataclasses.replace(scene.render, **render_vals)
@@ -92,12 +92,12 @@ class Overrides:
         for flag, value in (("--interpolation", self.interpolation),
                             ("--filter", self.filter), ("--wrap", self.wrap)):
             if value is not None:
-                raise _Invalid(f"{flag} has no meaning under {_COURSE} (the labs "
+                raise Invalid(f"{flag} has no meaning under {_COURSE} (the labs "
                                "interpolate in screen space and read the nearest texel)")
         if self.normal_map not in (None, "none"):
-            raise _Invalid(f"--normal-map has no meaning under {_COURSE}")
+            raise Invalid(f"--normal-map has no meaning under {_COURSE}")
         if self.shadows:
-            raise _Invalid(f"--shadows has no meaning under {_COURSE} (the labs draw no "
+            raise Invalid(f"--shadows has no meaning under {_COURSE} (the labs draw no "
                            "shadows)")
 
     def _object_values(self) -> dict[str, Any]:
@@ -133,9 +133,9 @@ class Overrides:
             return image, camera
         size = self.size
         if not isinstance(size, (tuple, list)) or len(size) != 2:
-            raise _Invalid(f"--size must be (width, height), got {_show(size)}")
+            raise Invalid(f"--size must be (width, height), got {show(size)}")
         w, h = _int(size[0], "--size width"), _int(size[1], "--size height")
-        _check_size(w, h, "--size")
+        check_size(w, h, "--size")
         image = dataclasses.replace(image, width=w, height=h)
         if camera.size is not None:  # the intrinsics stay in pixels, as for fx, fy, cx, cy
             camera = dataclasses.replace(camera, size=(w, h))
@@ -171,10 +171,10 @@ def _with_shadows(lights: tuple[Light, ...]) -> tuple[Light, ...]:
     """``--shadows``: every directional light of ``lights`` casts shadows."""
     directional = sum(src.type == "directional" for src in lights)
     if directional == 0:
-        raise _Invalid("--shadows: the scene has no directional light (only directional "
+        raise Invalid("--shadows: the scene has no directional light (only directional "
                        "lights cast shadows)")
     if directional > MAX_SHADOWS:
-        raise _Invalid(f"--shadows: {directional} directional lights, but at most "
+        raise Invalid(f"--shadows: {directional} directional lights, but at most "
                        f"{MAX_SHADOWS} can cast shadows")
     return tuple(dataclasses.replace(src, shadows=True) if src.type == "directional" else src
                  for src in lights)
@@ -186,11 +186,11 @@ def _override_material(specular: tuple[float, float | None] | None) -> dict[str,
         return {}
     ks = _num(specular[0], "--specular")
     if not 0.0 <= ks <= 1.0:
-        raise _Invalid(f"--specular: ks must be 0..1, got {ks:g}")
+        raise Invalid(f"--specular: ks must be 0..1, got {ks:g}")
     vals: dict[str, Any] = {"specular": (ks, ks, ks)}
     if specular[1] is not None:
         ns = _num(specular[1], "--specular")
         if not 0.0 <= ns <= MAX_SHININESS:
-            raise _Invalid(f"--specular: the shininess must be 0..{MAX_SHININESS:g}, got {ns:g}")
+            raise Invalid(f"--specular: the shininess must be 0..{MAX_SHININESS:g}, got {ns:g}")
         vals["shininess"] = ns
     return vals

@@ -53,21 +53,20 @@ from rasterlab.scene.opencv_camera import (
 )
 from rasterlab.scene.values import (
     _MISSING,
-    _check_size,
+    Invalid,
     _color,
-    _cross,
     _enum,
     _file,
     _int,
-    _Invalid,
     _is_number,
     _nonzero_direction,
     _norm,
     _num,
-    _show,
-    _sub,
     _Table,
     _vec,
+    check_camera_fields,
+    check_size,
+    show,
 )
 
 _HEADER_RE = re.compile(r"\s*(\[\[?)\s*([A-Za-z0-9_-]+)\s*\]\]?\s*(#.*)?$")
@@ -102,9 +101,8 @@ def key_line(text: str, table: str | None, index: int | None, key: str | None) -
     return None
 
 
-
 _TOP = ("image", "camera", "light", "render", "object", "grade")  # [grade]: read by
-# rasterlab.check.grade (rasterlab grade), ignored by render
+# rasterlab.grading.grade (rasterlab grade), ignored by render
 _IMAGE_KEYS = ("width", "height", "background")
 _CAMERA_KEYS = ("eye", "target", "up", "fov", "fx", "fy", "cx", "cy", "near", "far",
                 "projection", "convention", "K", "world_to_camera")
@@ -136,35 +134,18 @@ def _read_image(data: Any) -> Image:
     height = d.height if not t.has("height") else _int(t.get("height"), t.name("height"))
     for key, value in (("width", width), ("height", height)):
         if value < 1:
-            raise _Invalid(f"{t.name(key)} must be at least 1, got {value}", t.at(key))
-    _check_size(width, height, "[image]")
+            raise Invalid(f"{t.name(key)} must be at least 1, got {value}", t.at(key))
+    check_size(width, height, "[image]")
     bg = d.background
     if t.has("background"):
         bg = _color(t.get("background"), t.name("background"))
     return Image(width=width, height=height, background=bg)
 
 
-def _check_camera(cam: Camera, where: str) -> None:
-    """The checks that involve several camera fields."""
-    forward = _sub(cam.target, cam.eye)
-    if _norm(forward) == 0.0:
-        raise _Invalid(f"{where} eye and target must differ, both are {_show(cam.eye)}")
-    up_len = _norm(cam.up)
-    if up_len == 0.0:
-        raise _Invalid(f"{where} up must not be the zero vector")
-    if _norm(_cross(forward, cam.up)) <= 1e-9 * _norm(forward) * up_len:
-        raise _Invalid(
-            f"{where} up {_show(cam.up)} is parallel to the viewing direction "
-            f"target - eye {_show(forward)}"
-        )
-    if not cam.far > cam.near:
-        raise _Invalid(f"{where} far ({cam.far:g}) must be greater than near ({cam.near:g})")
-
-
 def _read_camera(t: _Table) -> Camera:
     """``[camera]`` under the OpenGL conventions (docs/contract.md §3)."""
     if t.has("projection"):
-        raise _Invalid(f"{t.name('projection')} is a key of {_COURSE_ONLY}", t.at('projection'))
+        raise Invalid(f"{t.name('projection')} is a key of {_COURSE_ONLY}", t.at('projection'))
     check_opengl_keys(t)
     d = Camera()
     vals: dict[str, Any] = {}
@@ -173,35 +154,35 @@ def _read_camera(t: _Table) -> Camera:
     for key in ("near", "far"):
         vals[key] = _num(t.get(key), t.name(key)) if t.has(key) else getattr(d, key)
     if not vals["near"] > 0.0:
-        raise _Invalid(f"{t.name('near')} must be greater than 0, got {vals['near']:g}",
+        raise Invalid(f"{t.name('near')} must be greater than 0, got {vals['near']:g}",
                        t.at('near'))
 
     intrinsics = ("fx", "fy", "cx", "cy")
     given = [k for k in intrinsics if t.has(k)]
     if given:
         if t.has("fov"):
-            raise _Invalid("[camera] give either fov or fx, fy, cx, cy, not both")
+            raise Invalid("[camera] give either fov or fx, fy, cx, cy, not both")
         missing = [k for k in intrinsics if k not in given]
         if missing:
-            raise _Invalid(
+            raise Invalid(
                 f"[camera] fx, fy, cx, cy must be given together (missing {', '.join(missing)})"
             )
         for key in intrinsics:
             vals[key] = _num(t.get(key), t.name(key))
         for key in ("fx", "fy"):
             if not vals[key] > 0.0:
-                raise _Invalid(f"{t.name(key)} must be greater than 0, got {vals[key]:g}",
+                raise Invalid(f"{t.name(key)} must be greater than 0, got {vals[key]:g}",
                                t.at(key))
         vals["fov"] = None
     else:
         fov = _num(t.get("fov"), t.name("fov")) if t.has("fov") else d.fov
         assert fov is not None
         if not 0.0 < fov < 180.0:
-            raise _Invalid(f"{t.name('fov')} must be between 0 and 180 degrees, got {fov:g}",
+            raise Invalid(f"{t.name('fov')} must be between 0 and 180 degrees, got {fov:g}",
                            t.at('fov'))
         vals["fov"] = fov
     cam = Camera(**vals)
-    _check_camera(cam, "[camera]")
+    check_camera_fields(cam, "[camera]")
     return cam
 
 
@@ -212,7 +193,7 @@ _COURSE_ONLY = f'{_COURSE} (docs/contract.md section 7)'
 def _not_in_course(t: _Table, keys: tuple[str, ...], why: str) -> None:
     for key in keys:
         if t.has(key):
-            raise _Invalid(f"{t.name(key)} has no meaning under {_COURSE}: {why}", t.at(key))
+            raise Invalid(f"{t.name(key)} has no meaning under {_COURSE}: {why}", t.at(key))
 
 
 def _read_course_camera(t: _Table) -> Camera:
@@ -226,19 +207,19 @@ def _read_course_camera(t: _Table) -> Camera:
                    "and give fx, fy, cx, cy (the labs' ax, ay, u0, v0)")
     missing = [k for k in ("fx", "fy", "cx", "cy") if not t.has(k)]
     if missing:
-        raise _Invalid(f"[camera] under {_COURSE} needs fx, fy, cx, cy (the labs' ax, ay, "
+        raise Invalid(f"[camera] under {_COURSE} needs fx, fy, cx, cy (the labs' ax, ay, "
                        f"u0, v0; missing {', '.join(missing)})")
     vals: dict[str, Any] = {k: _num(t.get(k), t.name(k)) for k in ("fx", "fy", "cx", "cy")}
     for key in ("fx", "fy"):
         if vals[key] == 0.0:
-            raise _Invalid(f"{t.name(key)} must not be 0", t.at(key))
+            raise Invalid(f"{t.name(key)} must not be 0", t.at(key))
     d = Camera()
     for key in ("near", "far"):
         vals[key] = _num(t.get(key), t.name(key)) if t.has(key) else getattr(d, key)
     if not vals["near"] >= 0.0:
-        raise _Invalid(f"{t.name('near')} must be at least 0, got {vals['near']:g}", t.at('near'))
+        raise Invalid(f"{t.name('near')} must be at least 0, got {vals['near']:g}", t.at('near'))
     if not vals["far"] > vals["near"]:
-        raise _Invalid(f"{t.name('far')} ({vals['far']:g}) must be greater than near "
+        raise Invalid(f"{t.name('far')} ({vals['far']:g}) must be greater than near "
                        f"({vals['near']:g})", t.at('far'))
     if t.has("projection"):
         vals["projection"] = _enum(t.get("projection"), t.name("projection"), PROJECTIONS)
@@ -249,12 +230,12 @@ def _read_course_light(t: _Table) -> Light:
     """The labs' one light (docs/contract.md §7): ``[light] direction`` only, the labs' l in
     camera space (None: [0, 0, 1])."""
     if t.get("shadows") is True:
-        raise _Invalid(f"[light] shadows = true has no meaning under {_COURSE} (the labs "
+        raise Invalid(f"[light] shadows = true has no meaning under {_COURSE} (the labs "
                        "draw no shadows)", t.at("shadows"))
     _not_in_course(t, ("ambient",), "the labs' light has no ambient term")
     extra = [k for k in _LIGHT_KEYS if k != "direction" and t.has(k)]
     if extra:
-        raise _Invalid(f"[light] {extra[0]} has no meaning under {_COURSE}: the labs have "
+        raise Invalid(f"[light] {extra[0]} has no meaning under {_COURSE}: the labs have "
                        "one light, [light] direction (docs/course.md)", t.at(extra[0]))
     direction = None
     if t.has("direction"):
@@ -272,21 +253,21 @@ def _read_light(t: _Table) -> Light:
     if t.has("intensity"):
         vals["intensity"] = _num(t.get("intensity"), t.name("intensity"))
         if vals["intensity"] < 0.0:
-            raise _Invalid(f"{t.name('intensity')} must be >= 0, got {vals['intensity']:g}",
+            raise Invalid(f"{t.name('intensity')} must be >= 0, got {vals['intensity']:g}",
                            t.at('intensity'))
     if t.has("shadows"):
         v = t.get("shadows")
         if not isinstance(v, bool):
-            raise _Invalid(f"{t.name('shadows')} must be true or false, got {_show(v)}",
+            raise Invalid(f"{t.name('shadows')} must be true or false, got {show(v)}",
                            t.at('shadows'))
         if v and kind != "directional":
-            raise _Invalid(f"{t.name('shadows')}: only directional lights cast shadows here",
+            raise Invalid(f"{t.name('shadows')}: only directional lights cast shadows here",
                            t.at('shadows'))
         vals["shadows"] = v
     if t.has("ambient"):
         vals["ambient"] = _num(t.get("ambient"), t.name("ambient"))
         if not 0.0 <= vals["ambient"] <= 1.0:
-            raise _Invalid(f"{t.name('ambient')} must be 0..1, got {vals['ambient']:g}",
+            raise Invalid(f"{t.name('ambient')} must be 0..1, got {vals['ambient']:g}",
                            t.at('ambient'))
     return Light(**vals)
 
@@ -297,22 +278,22 @@ def _read_light_place(t: _Table, kind: str) -> dict[str, Any]:
     vals: dict[str, Any] = {"type": kind}
     if t.has("direction"):
         if kind != "directional":
-            raise _Invalid(f"{t.name('direction')}: a point light has a position, not a "
+            raise Invalid(f"{t.name('direction')}: a point light has a position, not a "
                            "direction", t.at("direction"))
         vals["direction"] = _vec(t.get("direction"), t.name("direction"))
         _nonzero_direction(vals["direction"], t.name("direction"))
     for key in ("position", "attenuation"):
         if t.has(key):
             if kind != "point":
-                raise _Invalid(f"{t.name(key)}: only a point light has a {key}", t.at(key))
+                raise Invalid(f"{t.name(key)}: only a point light has a {key}", t.at(key))
             vals[key] = _vec(t.get(key), t.name(key))
     if kind == "point" and not t.has("position"):
-        raise _Invalid(f"{t.where} a point light needs a position", t.at())
+        raise Invalid(f"{t.where} a point light needs a position", t.at())
     if "attenuation" in vals:
         att = vals["attenuation"]
         if min(att) < 0.0 or att[0] + att[1] + att[2] <= 0.0:
-            raise _Invalid(f"{t.name('attenuation')} must be >= 0 and not all 0, "
-                           f"got {_show(att)}", t.at('attenuation'))
+            raise Invalid(f"{t.name('attenuation')} must be >= 0 and not all 0, "
+                           f"got {show(att)}", t.at('attenuation'))
     return vals
 
 
@@ -321,7 +302,7 @@ def _read_lights(data: Any, rules: _Rules) -> tuple[Light, ...]:
     if isinstance(data, dict):
         return (rules.light(_Table(data, "[light]", _LIGHT_KEYS)),)
     if not isinstance(data, list) or not all(isinstance(x, dict) for x in data):
-        raise _Invalid(f"light must be a [light] table or [[light]] tables, got {_show(data)}",
+        raise Invalid(f"light must be a [light] table or [[light]] tables, got {show(data)}",
                        (None, None, "light"))
     return rules.light_tables(data)
 
@@ -329,9 +310,9 @@ def _read_lights(data: Any, rules: _Rules) -> tuple[Light, ...]:
 def _no_course_light_tables(data: list) -> tuple[Light, ...]:
     """``[[light]]`` under the course conventions: an error."""
     if any(x.get("shadows") is True for x in data):
-        raise _Invalid(f"[[light]] shadows = true has no meaning under {_COURSE} (the "
+        raise Invalid(f"[[light]] shadows = true has no meaning under {_COURSE} (the "
                        "labs draw no shadows)", ("light", 1, None))
-    raise _Invalid(f"[[light]] tables have no meaning under {_COURSE}: the labs have one "
+    raise Invalid(f"[[light]] tables have no meaning under {_COURSE}: the labs have one "
                    "light, [light] direction (docs/course.md)", ("light", 1, None))
 
 
@@ -339,17 +320,17 @@ def _read_light_tables(data: list) -> tuple[Light, ...]:
     """``[[light]]`` tables: 1 to MAX_LIGHTS; their ambient terms add up to at most 1; at
     most MAX_SHADOWS cast shadows."""
     if not 1 <= len(data) <= MAX_LIGHTS:
-        raise _Invalid(f"[[light]]: 1 to {MAX_LIGHTS} lights, got {len(data)}",
+        raise Invalid(f"[[light]]: 1 to {MAX_LIGHTS} lights, got {len(data)}",
                        (None, None, "light"))
     lights = tuple(_read_light(_Table(x, f"[[light]] #{i}", _LIGHT_KEYS))
                    for i, x in enumerate(data, start=1))
     ambient = sum(x.ambient for x in lights)
     if ambient > 1.0:
-        raise _Invalid(f"[[light]] ambient terms add up to {ambient:g}, more than 1",
+        raise Invalid(f"[[light]] ambient terms add up to {ambient:g}, more than 1",
                        (None, None, "light"))
     shadowing = sum(x.shadows for x in lights)
     if shadowing > MAX_SHADOWS:
-        raise _Invalid(f"[[light]]: at most {MAX_SHADOWS} lights cast shadows, got {shadowing}",
+        raise Invalid(f"[[light]]: at most {MAX_SHADOWS} lights cast shadows, got {shadowing}",
                        (None, None, "light"))
     return lights
 
@@ -363,7 +344,7 @@ def _read_material(t: _Table, base: Path) -> dict[str, Any]:
         if _is_number(v):
             ks = _num(v, t.name("specular"))
             if not 0.0 <= ks <= 1.0:
-                raise _Invalid(f"{t.name('specular')} must be 0..1, got {ks:g}", t.at('specular'))
+                raise Invalid(f"{t.name('specular')} must be 0..1, got {ks:g}", t.at('specular'))
             vals["specular"] = (ks, ks, ks)
         else:
             c = _color(v, t.name("specular"))
@@ -371,7 +352,7 @@ def _read_material(t: _Table, base: Path) -> dict[str, Any]:
     if t.has("shininess"):
         ns = _num(t.get("shininess"), t.name("shininess"))
         if not 0.0 <= ns <= MAX_SHININESS:
-            raise _Invalid(f"{t.name('shininess')} must be 0..{MAX_SHININESS:g}, got {ns:g}",
+            raise Invalid(f"{t.name('shininess')} must be 0..{MAX_SHININESS:g}, got {ns:g}",
                            t.at('shininess'))
         vals["shininess"] = ns
     if t.has("specular_map"):
@@ -392,7 +373,7 @@ def _read_render(data: Any) -> RenderSettings:
     if t.has("shadow_map_size"):
         size = _int(t.get("shadow_map_size"), t.name("shadow_map_size"))
         if not MIN_SHADOW_MAP <= size <= MAX_SHADOW_MAP:
-            raise _Invalid(f"{t.name('shadow_map_size')} must be "
+            raise Invalid(f"{t.name('shadow_map_size')} must be "
                            f"{MIN_SHADOW_MAP}..{MAX_SHADOW_MAP}, got {size}",
                            t.at('shadow_map_size'))
         vals["shadow_map_size"] = size
@@ -401,7 +382,7 @@ def _read_render(data: Any) -> RenderSettings:
                        "the labs interpolate in screen space and read the nearest texel "
                        "tex[int(h v), int(w u)], clamped to the image")
     elif vals.get("mode", "fill") != "fill":
-        raise _Invalid(f"{t.name('mode')} = {_show(vals['mode'])} is a mode of {_COURSE_ONLY}",
+        raise Invalid(f"{t.name('mode')} = {show(vals['mode'])} is a mode of {_COURSE_ONLY}",
                        t.at('mode'))
     return RenderSettings(**vals)
 
@@ -417,7 +398,7 @@ def _check_course_object(t: _Table) -> None:
 def _read_object(t: _Table, base: Path) -> SceneObject:
     """One ``[[object]]``; paths relative to ``base``."""
     if not t.has("mesh"):
-        raise _Invalid(f"{t.where} is missing the required key 'mesh'", t.at())
+        raise Invalid(f"{t.where} is missing the required key 'mesh'", t.at())
     vals: dict[str, Any] = {"mesh": _file(t.get("mesh"), t.name("mesh"), base)}
     if t.has("shading"):
         vals["shading"] = _enum(t.get("shading"), t.name("shading"), SHADINGS)
@@ -443,14 +424,14 @@ def _read_placement(t: _Table) -> dict[str, Any]:
     if t.has("translate"):
         vals["translate"] = _vec(t.get("translate"), t.name("translate"))
     if t.has("rotate") and t.has("quaternion"):
-        raise _Invalid(f"{t.where} give either rotate or quaternion, not both", t.at())
+        raise Invalid(f"{t.where} give either rotate or quaternion, not both", t.at())
     if t.has("rotate"):
         vals["rotate"] = _vec(t.get("rotate"), t.name("rotate"))
     if t.has("quaternion"):
         q = _vec(t.get("quaternion"), t.name("quaternion"), 4)
         n = _norm(q)
         if n == 0.0 or not math.isfinite(n):
-            raise _Invalid(f"{t.name('quaternion')} must have a non-zero norm, got {_show(q)}",
+            raise Invalid(f"{t.name('quaternion')} must have a non-zero norm, got {show(q)}",
                            t.at('quaternion'))
         vals["quaternion"] = tuple(x / n for x in q)
     if t.has("scale"):
@@ -461,11 +442,11 @@ def _read_placement(t: _Table) -> dict[str, Any]:
         elif isinstance(s, list):
             scale = _vec(s, t.name("scale"))
         else:
-            raise _Invalid(
-                f"{t.name('scale')} must be a number or a list of 3 numbers, got {_show(s)}",
+            raise Invalid(
+                f"{t.name('scale')} must be a number or a list of 3 numbers, got {show(s)}",
                 t.at('scale'))
         if any(x == 0.0 for x in scale):
-            raise _Invalid(f"{t.name('scale')} must be non-zero, got {_show(s)}", t.at('scale'))
+            raise Invalid(f"{t.name('scale')} must be non-zero, got {show(s)}", t.at('scale'))
         vals["scale"] = scale
     return vals
 
@@ -521,7 +502,7 @@ def _load_toml(path: Path) -> Scene:
             if key not in _TOP:
                 hint = difflib.get_close_matches(key, _TOP, n=1)
                 also = f"; did you mean '{hint[0]}'?" if hint else ""
-                raise _Invalid(f"unknown table or key '{key}' (known: {', '.join(_TOP)}){also}",
+                raise Invalid(f"unknown table or key '{key}' (known: {', '.join(_TOP)}){also}",
                                (None, None, key))
         image = _read_image(data.get("image", {}))
         render = _read_render(data.get("render", {}))
@@ -534,16 +515,16 @@ def _load_toml(path: Path) -> Scene:
         lights = _read_lights(data.get("light", {}), rules)
         objs = data.get("object", [])
         if isinstance(objs, dict):
-            raise _Invalid("objects are written [[object]] (an array of tables), not [object]")
+            raise Invalid("objects are written [[object]] (an array of tables), not [object]")
         if not isinstance(objs, list) or not all(isinstance(o, dict) for o in objs):
-            raise _Invalid(f"object must be [[object]] tables, got {_show(objs)}")
+            raise Invalid(f"object must be [[object]] tables, got {show(objs)}")
         if not objs:
-            raise _Invalid("the scene needs at least one [[object]] (with a mesh)")
+            raise Invalid("the scene needs at least one [[object]] (with a mesh)")
         tables = [_Table(o, f"[[object]] #{i}", _OBJECT_KEYS) for i, o in enumerate(objs, 1)]
         for t in tables:
             rules.check_object(t)
         objects = tuple(_read_object(t, base) for t in tables)
-    except _Invalid as e:
+    except Invalid as e:
         line = key_line(text, *e.at) if e.at is not None else None
         raise RasterlabError(str(e), file=path, line=line) from None
     return Scene(image, camera, lights, render, objects, source=path)

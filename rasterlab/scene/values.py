@@ -1,6 +1,6 @@
 """The checks of a scene's values, shared by the TOML reader and the command-line
 overrides. ``name`` is how a value is called in messages: "[camera] fov", "--light"; a
-check raises :class:`_Invalid`, which its caller turns into a RasterlabError naming the
+check raises :class:`Invalid`, which its caller turns into a RasterlabError naming the
 file and line (or the flag)."""
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from rasterlab.scene.model import Color
 _MISSING = object()
 
 
-class _Invalid(Exception):
+class Invalid(Exception):
     """A bad value; turned into a RasterlabError with the right file (and line) by the
     caller. ``at`` is where in the file: (table, index, key) as
     :func:`rasterlab.scene.reader.key_line` takes it, None where unknown (a flag)."""
@@ -40,7 +40,7 @@ def _at(name: str) -> tuple[str | None, int | None, str | None] | None:
     return getattr(name, "at", None)
 
 
-def _show(v: Any) -> str:
+def show(v: Any) -> str:
     """A value as the user wrote it (TOML-ish), for messages."""
     if isinstance(v, bool):
         return "true" if v else "false"
@@ -49,7 +49,7 @@ def _show(v: Any) -> str:
     if isinstance(v, dict):
         return "a table"
     if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_show(x) for x in v) + "]"
+        return "[" + ", ".join(show(x) for x in v) + "]"
     return str(v)
 
 
@@ -59,25 +59,25 @@ def _is_number(v: Any) -> bool:
 
 def _int(v: Any, name: str) -> int:
     if not isinstance(v, int) or isinstance(v, bool):
-        raise _Invalid(f"{name} must be an integer, got {_show(v)}", _at(name))
+        raise Invalid(f"{name} must be an integer, got {show(v)}", _at(name))
     return int(v)
 
 
 def _num(v: Any, name: str) -> float:
     if not _is_number(v):
-        raise _Invalid(f"{name} must be a number, got {_show(v)}", _at(name))
+        raise Invalid(f"{name} must be a number, got {show(v)}", _at(name))
     f = float(v)
     if not math.isfinite(f):
-        raise _Invalid(f"{name} must be a finite number, got {_show(v)}", _at(name))
+        raise Invalid(f"{name} must be a finite number, got {show(v)}", _at(name))
     return f
 
 
 def _vec(v: Any, name: str, n: int = 3) -> tuple[float, ...]:
     if not isinstance(v, (list, tuple)) or len(v) != n or not all(_is_number(x) for x in v):
-        raise _Invalid(f"{name} must be a list of {n} numbers, got {_show(v)}", _at(name))
+        raise Invalid(f"{name} must be a list of {n} numbers, got {show(v)}", _at(name))
     out = tuple(float(x) for x in v)
     if not all(math.isfinite(x) for x in out):
-        raise _Invalid(f"{name} must hold finite numbers, got {_show(v)}", _at(name))
+        raise Invalid(f"{name} must hold finite numbers, got {show(v)}", _at(name))
     return out
 
 
@@ -85,15 +85,15 @@ def _color(v: Any, name: str) -> Color:
     ok = isinstance(v, (list, tuple)) and len(v) == 3
     ok = ok and all(isinstance(x, int) and not isinstance(x, bool) for x in v)
     if not ok:
-        raise _Invalid(f"{name} must be a list of 3 integers 0..255, got {_show(v)}", _at(name))
+        raise Invalid(f"{name} must be a list of 3 integers 0..255, got {show(v)}", _at(name))
     if not all(0 <= x <= 255 for x in v):
-        raise _Invalid(f"{name} components must be 0..255, got {_show(v)}", _at(name))
+        raise Invalid(f"{name} components must be 0..255, got {show(v)}", _at(name))
     return (int(v[0]), int(v[1]), int(v[2]))
 
 
 def _enum(v: Any, name: str, choices: tuple[str, ...]) -> str:
     if not isinstance(v, str) or v not in choices:
-        raise _Invalid(f"{name} must be one of {', '.join(map(repr, choices))}, got {_show(v)}",
+        raise Invalid(f"{name} must be one of {', '.join(map(repr, choices))}, got {show(v)}",
                        _at(name))
     return v
 
@@ -103,21 +103,21 @@ def _file(v: Any, name: str, base: Path) -> Path:
     if isinstance(v, os.PathLike):
         v = os.fspath(v)
     if not isinstance(v, str) or not v:
-        raise _Invalid(f"{name} must be a file path (a string), got {_show(v)}", _at(name))
+        raise Invalid(f"{name} must be a file path (a string), got {show(v)}", _at(name))
     p = Path(v).expanduser()
     p = (p if p.is_absolute() else base / p).resolve()
     if p.is_dir():
-        raise _Invalid(f"{name}: is a directory, not a file: {p}", _at(name))
+        raise Invalid(f"{name}: is a directory, not a file: {p}", _at(name))
     if not p.is_file():
-        raise _Invalid(f"{name}: no such file: {p}", _at(name))
+        raise Invalid(f"{name}: no such file: {p}", _at(name))
     return p
 
 
-def _check_size(width: int, height: int, name: str) -> None:
+def check_size(width: int, height: int, name: str) -> None:
     if width < 1 or height < 1:
-        raise _Invalid(f"{name}: image size {width}x{height} must be at least 1x1")
+        raise Invalid(f"{name}: image size {width}x{height} must be at least 1x1")
     if width > MAX_SIDE or height > MAX_SIDE or width * height > MAX_PIXELS:
-        raise _Invalid(
+        raise Invalid(
             f"{name}: image size {width}x{height} is too large "
             f"(max {MAX_SIDE} per side and {MAX_PIXELS} pixels in all)"
         )
@@ -125,7 +125,7 @@ def _check_size(width: int, height: int, name: str) -> None:
 
 def _nonzero_direction(v: tuple[float, ...], name: str) -> None:
     if math.sqrt(sum(x * x for x in v)) == 0.0:
-        raise _Invalid(f"{name} must not be the zero vector", _at(name))
+        raise Invalid(f"{name} must not be the zero vector", _at(name))
 
 
 def _sub(a: tuple[float, ...], b: tuple[float, ...]) -> tuple[float, ...]:
@@ -149,7 +149,7 @@ class _Table:
         self.table = m.group(1) if m else None
         self.index = int(m.group(2)) if m and m.group(2) else None
         if not isinstance(data, dict):
-            raise _Invalid(f"{where} must be a table, got {_show(data)}", self.at())
+            raise Invalid(f"{where} must be a table, got {show(data)}", self.at())
         self.data = data
         self.where = where
         self.known = known
@@ -157,7 +157,7 @@ class _Table:
             if key not in known:
                 hint = difflib.get_close_matches(key, known, n=1)
                 also = f"; did you mean '{hint[0]}'?" if hint else ""
-                raise _Invalid(f"{where} unknown key '{key}' (known: {', '.join(known)}){also}",
+                raise Invalid(f"{where} unknown key '{key}' (known: {', '.join(known)}){also}",
                                self.at(key))
 
     def at(self, key: str | None = None) -> tuple[str | None, int | None, str | None]:
@@ -174,3 +174,21 @@ class _Table:
 
     def has(self, key: str) -> bool:
         return key in self.data
+
+
+def check_camera_fields(cam, where: str) -> None:
+    """The checks of a :class:`~rasterlab.scene.model.Camera` that involve several of its
+    fields: eye != target, an up not parallel to the view (Invalid, naming ``where``)."""
+    forward = _sub(cam.target, cam.eye)
+    if _norm(forward) == 0.0:
+        raise Invalid(f"{where} eye and target must differ, both are {show(cam.eye)}")
+    up_len = _norm(cam.up)
+    if up_len == 0.0:
+        raise Invalid(f"{where} up must not be the zero vector")
+    if _norm(_cross(forward, cam.up)) <= 1e-9 * _norm(forward) * up_len:
+        raise Invalid(
+            f"{where} up {show(cam.up)} is parallel to the viewing direction "
+            f"target - eye {show(forward)}"
+        )
+    if not cam.far > cam.near:
+        raise Invalid(f"{where} far ({cam.far:g}) must be greater than near ({cam.near:g})")

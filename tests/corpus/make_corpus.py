@@ -118,7 +118,7 @@ translate = [0.0, 0.0, 3.2]
 
 def write_scenes(out_dir: Path) -> list[Path]:
     """The course scenes of the corpus, written into out_dir with the model stand-in."""
-    from rasterlab.check.course_standins import write_standin
+    from rasterlab.course.standins import write_standin
 
     out_dir.mkdir(parents=True, exist_ok=True)
     write_standin(out_dir)

@@ -29,7 +29,7 @@ def results(corpus: list[dict[str, Any]]):
 
 
 def _report(results, wrong) -> str:
-    from rasterlab.check.explain import verdict_line
+    from rasterlab.grading.explain import verdict_line
 
     text = table(results) + "\n\n" + "\n".join(
         f"- {kind}: {row['file']}: {verdict_line(ex)}" for row, ex, kind in wrong)

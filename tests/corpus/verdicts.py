@@ -27,7 +27,7 @@ KINDS = ("right", "unknown", "false-correct", "wrong-name", "missed")
 
 def classify(row: dict[str, Any], ex) -> str:
     """The kind of one verdict ``ex`` (an Explanation) on the corpus file ``row``."""
-    from rasterlab.check.catalogue import BIT
+    from rasterlab.course.catalogue import BIT
 
     same = {ex.best.bits} | {e.bits for e in ex.ranking if e.picture == 0}
     truth = row["truth"]
@@ -46,10 +46,10 @@ def judge(rows: list[dict[str, Any]]) -> list[tuple[dict[str, Any], Any, str, fl
     """(row, Explanation, kind, seconds) for every corpus row; the catalogue of each
     scene is rendered once and its tie pixels shared, as grade does."""
     from rasterlab import load_scene
-    from rasterlab.check.explain import explain
-    from rasterlab.check.student import load_student
-    from rasterlab.check.variants import render_variants
-    from rasterlab.check.verdict import TiePixels
+    from rasterlab.grading.explain import explain
+    from rasterlab.grading.student import load_student
+    from rasterlab.grading.variants import render_variants
+    from rasterlab.grading.verdict import TiePixels
 
     scenes: dict[str, tuple] = {}
     out = []
@@ -100,7 +100,7 @@ def main(argv: list[str]) -> int:
           f"per file: median {seconds[len(seconds) // 2]:.2f} s, max {seconds[-1]:.2f} s")
     for row, ex, kind, _ in results:
         if kind not in ("right", "unknown"):
-            from rasterlab.check.explain import verdict_line
+            from rasterlab.grading.explain import verdict_line
 
             print(f"{kind}: {row['file']}: {verdict_line(ex)}")
     return 0

@@ -14,7 +14,7 @@ import numpy as np
 from PIL import Image
 
 from rasterlab import cli
-from rasterlab.maps_io import id_colors
+from rasterlab.io.maps import id_colors
 from rasterlab.scene import apply_overrides, load_scene
 from rasterlab.views import turntable
 

@@ -1,4 +1,4 @@
-"""The conformance suite (rasterlab.check.cases) under pytest: every case on both backends,
+"""The conformance suite (rasterlab.conformance.cases) under pytest: every case on both backends,
 judged by the same rule as ``rasterlab conformance``. On failure the case's cpu, gpu and
 heat-map images are written to ``RASTERLAB_FAILURE_DIR`` (default ./image-failures)."""
 
@@ -11,8 +11,8 @@ import pytest
 
 from cpu_raster import CpuBackend
 from gpu_ref import GpuBackend
-from rasterlab.check.cases import all_cases
-from rasterlab.check.conformance import run_case
+from rasterlab.conformance.cases import all_cases
+from rasterlab.conformance.runner import run_case
 from rasterlab.paths import models_dir
 
 

@@ -1,16 +1,17 @@
 """gpu_ref.render and ``rasterlab render --backend gpu`` on course scenes (docs/contract.md
 §7): the same picture as the CPU within the course conformance tolerance (the cases of
-rasterlab.check.cases hold each mode to its own)."""
+rasterlab.conformance.cases hold each mode to its own)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from rasterlab import load_scene
-from rasterlab.check.cases import COURSE_FILL, COURSE_POINTS
-from rasterlab.check.compare import compare_images, load_rgb
-from rasterlab.check.course_standins import write_standin
 from rasterlab.cli import main
+from rasterlab.conformance.cases import COURSE_FILL, COURSE_POINTS
+from rasterlab.course.standins import write_standin
+from rasterlab.diff.compare import compare_images
+from rasterlab.io.images import load_rgb
 
 SCENE = """
 [image]

@@ -52,7 +52,7 @@ def gpu_draw(renderer, prep):
 
 
 def assert_frames_match(gpu, cpu, name: str) -> None:
-    from rasterlab.check.compare import assert_images_close
+    from rasterlab.diff.image_check import assert_images_close
 
     n = gpu.coverage.size
     assert_images_close(

@@ -23,7 +23,7 @@ import numpy as np
 
 from cpu_raster import shading
 from cpu_raster.shadow import shadow_maps
-from rasterlab.check.cases_lights import shadow_cases
+from rasterlab.conformance.cases.lights import shadow_cases
 from rasterlab.prepare import prepare_scene
 from rasterlab.shadow import SHADOW_MAX_SLOPE, texel_depth
 from tests.gpu.test_twins import (

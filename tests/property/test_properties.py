@@ -28,7 +28,7 @@ from hypothesis import strategies as st
 
 from cpu_raster.render import draw
 from rasterlab import shapes
-from rasterlab.check.cases import pixel_camera
+from rasterlab.conformance.cases import pixel_camera
 from rasterlab.errors import GpuUnavailableError
 from rasterlab.mesh import Mesh
 from rasterlab.prepare import Prepared, prepare_scene

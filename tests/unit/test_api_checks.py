@@ -109,7 +109,7 @@ def test_light_shadows_must_be_a_bool(value):
 
 
 def test_a_camera_near_of_zero_is_refused():
-    from rasterlab.views import check_cameras
+    from rasterlab.scene.camera_checks import check_cameras
 
     with pytest.raises(RasterlabError, match=r"cameras\[0\] near must be greater than 0, "
                                              r"got 0.0"):

@@ -12,8 +12,8 @@ import pytest
 
 from rasterlab import Mesh
 from rasterlab.errors import RasterlabError
+from rasterlab.io.obj import parse_obj_bytes
 from rasterlab.limits import MAX_COORDINATE
-from rasterlab.obj import parse_obj_bytes
 
 POSITIONS = np.array([[-1.0, -1.0, 0.0], [1.0, -1.0, 0.0], [0.0, 1.0, 0.0]])
 FACES = np.array([[0, 1, 2]])

@@ -106,7 +106,7 @@ def test_errors_are_not_cached(tmp_path):
 
 
 def test_prepare_scene_twice_reads_the_mesh_once(tmp_path, monkeypatch):
-    from rasterlab import obj as objlib
+    from rasterlab.io import obj as objlib
     from rasterlab.prepare import prepare_scene
     from rasterlab.scene import load_scene
 
@@ -166,7 +166,7 @@ def test_prepared_scene_not_kept_for_in_memory_meshes_or_when_off(tmp_path, monk
 
 
 def _counting_loader(monkeypatch):
-    from rasterlab import obj as objlib
+    from rasterlab.io import obj as objlib
 
     reads: list[str] = []
     real = objlib.load_obj_and_sources

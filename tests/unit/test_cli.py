@@ -508,9 +508,9 @@ def test_diff_bad_flags_exit_2(images, capsys, flags):
 @pytest.mark.parametrize("command", ["conformance", "bench"])
 def test_conformance_and_bench_get_the_rest_of_argv(command, capsys, monkeypatch):
     seen = []
-    fake = type(sys)(f"rasterlab.check.{command}")
+    fake = type(sys)(f"rasterlab.diff.{command}")
     fake.main = lambda argv: seen.append(argv) or 7
-    monkeypatch.setitem(sys.modules, f"rasterlab.check.{command}", fake)
+    monkeypatch.setitem(sys.modules, f"rasterlab.diff.{command}", fake)
     assert cli.main([command, "--out", "DIR", "-k", "pat", "--json", "-h"]) == 7
     assert seen == [["--out", "DIR", "-k", "pat", "--json", "-h"]]
     assert cli.main(["--debug", command, "x"]) == 7
@@ -519,7 +519,7 @@ def test_conformance_and_bench_get_the_rest_of_argv(command, capsys, monkeypatch
 
 @pytest.mark.parametrize("command", ["conformance", "bench"])
 def test_conformance_and_bench_reach_their_real_modules(command, capsys):
-    # no stand-in module here: the real rasterlab.check.<command> parses --help
+    # no stand-in module here: the real rasterlab.diff.<command> parses --help
     with pytest.raises(SystemExit) as exit_info:
         cli.main([command, "--help"])
     assert exit_info.value.code == 0

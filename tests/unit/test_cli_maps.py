@@ -17,7 +17,7 @@ from PIL import Image, ImageSequence
 
 from cpu_raster.render import render
 from rasterlab import cli
-from rasterlab.maps_io import id_colors, ids_to_rgb, normals_to_rgb
+from rasterlab.io.maps import id_colors, ids_to_rgb, normals_to_rgb
 from rasterlab.scene import apply_overrides, load_scene
 from rasterlab.turntable import FRAME_MS, frame_names
 from rasterlab.views import turntable
@@ -103,7 +103,7 @@ def test_id_colors_distinct_stable_and_never_black():
     assert colors[1:].min() >= 64  # every id is clearly visible on black
     packed = colors[1:].astype(np.int64) @ np.array([65536, 256, 1])
     assert len(np.unique(packed)) == 5000
-    # stable: fixed values, documented in rasterlab.maps_io
+    # stable: fixed values, documented in rasterlab.io.maps
     assert id_colors(np.array([0, 1, 2, 3])).tolist() == [
         [160, 64, 64], [64, 160, 64], [160, 160, 64], [64, 64, 160]]
     assert ids_to_rgb(np.array([[2, -1]], np.int32)).tolist() == [[[160, 160, 64], [0, 0, 0]]]

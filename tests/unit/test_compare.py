@@ -1,4 +1,4 @@
-"""Tests for rasterlab.check.compare: metrics, heat maps, the pytest helper, PNG I/O."""
+"""Tests for rasterlab.diff.compare: metrics, heat maps, the pytest helper, PNG I/O."""
 
 from __future__ import annotations
 
@@ -10,21 +10,20 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from rasterlab.check import compare
-from rasterlab.check.compare import (
+from rasterlab.diff import compare
+from rasterlab.diff.compare import (
     HEAT_COVERAGE,
     HEAT_EQUAL,
     HEAT_HIGH,
     HEAT_WITHIN,
     Metrics,
-    assert_images_close,
     compare_images,
     heatmap,
-    load_rgb,
-    save_png,
     side_by_side,
 )
+from rasterlab.diff.image_check import assert_images_close
 from rasterlab.errors import RasterlabError
+from rasterlab.io.images import load_rgb, save_png
 
 
 def _img(h: int = 4, w: int = 4, value: int = 100) -> np.ndarray:

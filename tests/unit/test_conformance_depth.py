@@ -1,12 +1,12 @@
-"""The depth comparison of the conformance runner (rasterlab.check.conformance.depth_check):
+"""The depth comparison of the conformance runner (rasterlab.conformance.runner.depth_check):
 it compares Frame.depth on the pixels both backends drew against the case's tolerance."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from rasterlab.check.cases import DEFAULT, EXACT_COVERAGE
-from rasterlab.check.conformance import depth_check
+from rasterlab.conformance.cases import DEFAULT, EXACT_COVERAGE
+from rasterlab.conformance.runner import depth_check
 from rasterlab.frame import Frame
 
 

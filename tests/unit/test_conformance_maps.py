@@ -1,4 +1,4 @@
-"""The conformance suite's checks of the maps (rasterlab.check.conformance: ids_check and
+"""The conformance suite's checks of the maps (rasterlab.conformance.runner: ids_check and
 normals_check, docs/conformance.md) on hand-made Frames: each passes the agreeing pair and
 fails each kind of disagreement, with the count in its line."""
 
@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rasterlab.check.conformance import ids_check, normals_check
+from rasterlab.conformance.runner import ids_check, normals_check
 from rasterlab.frame import Frame
 
 

@@ -9,10 +9,10 @@ from pathlib import Path
 
 import pytest
 
-import rasterlab.check.cases as cases_module
-from rasterlab.check import conformance
-from rasterlab.check.cases import Skipped, _course_cases, _model_cases
-from rasterlab.check.cases_lights import shadow_cases
+import rasterlab.conformance.cases as cases_module
+from rasterlab.conformance import runner as conformance
+from rasterlab.conformance.cases import Skipped, _course_cases, _model_cases
+from rasterlab.conformance.cases.lights import shadow_cases
 from rasterlab.paths import models_dir
 
 MODEL_CASES = {

@@ -12,8 +12,8 @@ import pytest
 
 from cpu_raster import render
 from rasterlab import load_scene
-from rasterlab.check.course_standins import write_standin
 from rasterlab.cli import main
+from rasterlab.course.standins import write_standin
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "course"
 SCENES = ("lab1-points", "lab1-wireframe", "lab2-flat", "lab3-rotated",
@@ -62,7 +62,7 @@ def test_scene_renders_the_standin_whole_and_central(folder, name):
 
 def test_standin_has_the_course_models_facts(folder):
     """Counts of v, vt, vn, f; each corner's three indices differ somewhere; the box."""
-    from rasterlab.check.course_standins import COURSE_MODEL
+    from rasterlab.course.standins import COURSE_MODEL
 
     text = (folder / "model_1.obj").read_text()
     lines = [ln.split() for ln in text.splitlines() if ln and not ln.startswith("#")]

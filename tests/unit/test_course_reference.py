@@ -23,8 +23,8 @@ from PIL import Image
 
 from cpu_raster import render
 from rasterlab import load_scene
-from rasterlab.check import assert_images_close
-from rasterlab.check.course_standins import standin_arrays, write_standin
+from rasterlab.course.standins import standin_arrays, write_standin
+from rasterlab.diff import assert_images_close
 from rasterlab.paths import models_dir
 
 REQUIRE_MODELS = os.environ.get("RASTERLAB_REQUIRE_MODELS") == "1"
@@ -566,8 +566,9 @@ def variant(folder: Path, model: Path, s: dict, names: tuple[str, ...]) -> np.nd
     project makes it (the renderer of one variant and explain's shared stages), which must
     be the same bytes."""
     from cpu_raster.course import draw_course
-    from rasterlab.check.explain import CourseVariants
-    from rasterlab.course import mistake_bits, prepare_course
+    from rasterlab.course.catalogue import mistake_bits
+    from rasterlab.course.conventions import prepare_course
+    from rasterlab.grading.explain import CourseVariants
 
     folder.mkdir(exist_ok=True)
     scene = load_scene(write_scene(folder, model, s))
@@ -612,7 +613,7 @@ PAIRS = [("cull-inverted", "no-culling"), ("no-zbuffer", "zbuffer-reversed"),
 
 
 def test_the_mistakes_here_are_explains_catalogue():
-    from rasterlab.course import MISTAKES
+    from rasterlab.course.catalogue import MISTAKES
 
     assert sorted(SHOWS) == sorted(MISTAKES)
 

@@ -9,7 +9,7 @@ import pytest
 
 from rasterlab import load_scene
 from rasterlab.cli import main
-from rasterlab.course import lab_rotation
+from rasterlab.course.conventions import lab_rotation
 from rasterlab.errors import RasterlabError
 from rasterlab.scene import apply_overrides
 
@@ -151,7 +151,7 @@ def test_course_default_light_and_corner_uvs(tmp_path):
     direction the labs' l = [0, 0, 1] (camera space, as given); each corner's uv is its
     own vt, the first vt of the file included (vt 1 is uv index 0), and (0, 0) for a
     corner without vt."""
-    from rasterlab.course import prepare_course
+    from rasterlab.course.conventions import prepare_course
 
     (tmp_path / "m.obj").write_text("v 0 0 1\nv 1 0 1\nv 0 1 1\nv 1 1 1\n"
                                     "vt 0.25 0.75\nvt 0.5 0.125\n"

@@ -24,10 +24,10 @@ import numpy as np
 import pytest
 
 from cpu_raster.render import draw
-from rasterlab.obj import Mesh
+from rasterlab.io.obj import Mesh
 from rasterlab.prepare import prepare_scene
 from rasterlab.scene import Camera, Light, RenderSettings, Scene, SceneObject
-from rasterlab.shapes import _mesh, uv_sphere
+from rasterlab.shapes import indexed_mesh, uv_sphere
 from tests.helpers import make_scene, quad_mesh, save_on_failure, texture_file, unlit, visibility
 
 # ------------------------------------------------------------------ a floor, clipped or not
@@ -346,7 +346,7 @@ def nm_quad(layout: str, x0: float, x1: float) -> Mesh:
     y0, y1 = NM_SIZE - 28.0, NM_SIZE - 4.0  # world y of rows 28 and 4 (exact camera)
     pos = [(x0, y0, 0.0), (x1, y0, 0.0), (x1, y1, 0.0), (x0, y1, 0.0)]
     f = [[0, 1, 2], [0, 2, 3]]
-    return _mesh(pos, UV_LAYOUTS[layout], [(0.0, 0.0, 1.0)], f, f, [[0, 0, 0], [0, 0, 0]])
+    return indexed_mesh(pos, UV_LAYOUTS[layout], [(0.0, 0.0, 1.0)], f, f, [[0, 0, 0], [0, 0, 0]])
 
 
 def nm_expected_normal(layout: str) -> np.ndarray:
@@ -384,7 +384,7 @@ def nm_scene(tmp_path, layouts: list[str]) -> Scene:
     pos = np.concatenate([q.positions for q in quads])
     uv = np.concatenate([q.uvs for q in quads])
     f = np.concatenate([q.face_pos + 4 * k for k, q in enumerate(quads)])
-    mesh = _mesh(pos, uv, [(0.0, 0.0, 1.0)], f, f, np.zeros_like(f))
+    mesh = indexed_mesh(pos, uv, [(0.0, 0.0, 1.0)], f, f, np.zeros_like(f))
     obj = SceneObject(mesh=mesh, shading="phong", normal_map=nmap)
     return make_scene([obj], NM_SIZE, NM_SIZE, light=Light(direction=NM_LIGHT),
                       render=RenderSettings(cull="none"))

@@ -16,10 +16,10 @@ import numpy as np
 import pytest
 
 from rasterlab import load_scene
-from rasterlab.check.catalogue import BIT, MISTAKES, mistake_names
-from rasterlab.check.course_standins import standin_arrays, write_standin
-from rasterlab.check.explain import CourseVariants, explain, variant_list
 from rasterlab.cli import main
+from rasterlab.course.catalogue import BIT, MISTAKES, mistake_names
+from rasterlab.course.standins import standin_arrays, write_standin
+from rasterlab.grading.explain import CourseVariants, explain, variant_list
 from rasterlab.paths import models_dir
 
 REQUIRE_MODELS = os.environ.get("RASTERLAB_REQUIRE_MODELS") == "1"
@@ -221,7 +221,7 @@ def test_cli_json_html_and_exit_codes(tmp_path, capsys):
     scene_path = standin_scene(tmp_path)
     scene = load_scene(scene_path)
     renderer = CourseVariants(scene)
-    from rasterlab.check.compare import save_png
+    from rasterlab.io.images import save_png
 
     good = save_png(tmp_path / "good.png", renderer.image(0))
     bad = save_png(tmp_path / "bad.png", renderer.image(BIT["light-sign"] | BIT["uv-swapped"]))
@@ -251,7 +251,7 @@ def test_cli_json_html_and_exit_codes(tmp_path, capsys):
 
 def test_cli_other_size_is_one_line_error(tmp_path, capsys):
     scene_path = standin_scene(tmp_path)
-    from rasterlab.check.compare import save_png
+    from rasterlab.io.images import save_png
 
     small = save_png(tmp_path / "small.png", np.zeros((10, 12, 3), np.uint8))
     code, out, err = _run(capsys, "explain", str(small), str(scene_path))
@@ -275,7 +275,7 @@ def test_cli_bad_inputs(tmp_path, capsys):
 def test_wireframe_scene_and_opengl_scene(tmp_path, capsys):
     """A lab-1 wireframe: only the prepare and output mistakes can show, the rest are
     named as the same picture. An OpenGL scene has no catalogue: correct or unknown."""
-    from rasterlab.check.compare import save_png
+    from rasterlab.io.images import save_png
 
     write_standin(tmp_path)
     wire = tmp_path / "wire.toml"

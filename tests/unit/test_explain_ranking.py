@@ -1,6 +1,6 @@
-"""The numbers ``rasterlab explain`` ranks by (docs/explain.md, rasterlab/check/explain.py),
+"""The numbers ``rasterlab explain`` ranks by (docs/explain.md, rasterlab/grading/explain.py),
 on crafted images where each choice changes the answer: a pixel is bad when its largest
-channel difference exceeds MAX_DIFF = 2 (as rasterlab.check.compare.compare_images, which
+channel difference exceeds MAX_DIFF = 2 (as rasterlab.diff.compare.compare_images, which
 the expected numbers are also checked against); variants rank by bad fraction first, then
 mean absolute difference; a match allows bad pixels on the triangles' edges and a
 handful (UNEXPLAINED_MIN) elsewhere, never a 2x2 block of them.
@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 
 from rasterlab import load_scene
-from rasterlab.check.compare import compare_images
-from rasterlab.check.explain import explain
-from rasterlab.course import BIT
+from rasterlab.course.catalogue import BIT
+from rasterlab.diff.compare import compare_images
+from rasterlab.grading.explain import explain
 
 W, H = 20, 20  # 400 pixels: one bad pixel is 0.25%
 BACKGROUND = (0, 0, 0)
@@ -182,7 +182,7 @@ def test_only_the_edges_of_filled_triangles_are_ties(tmp_path):
     column u = 7: the pixels on it are not ties of the picture (nothing there is decided
     by an edge test), so a line of differing pixels along it is no match, while the same
     line on the drawn triangle's own edge is."""
-    from rasterlab.course import face_normals, prepare_course
+    from rasterlab.course.conventions import face_normals, prepare_course
 
     obj = tmp_path / "two.obj"
     # the drawn triangle of the fixture, and one through x = 0.2 (u = 10 x + 5 = 7)

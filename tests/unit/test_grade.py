@@ -15,12 +15,12 @@ import pytest
 from PIL import Image
 
 from rasterlab import load_scene
-from rasterlab.check.catalogue import BIT
-from rasterlab.check.course_standins import write_standin
-from rasterlab.check.grade import GradeTable, grade_table, score
-from rasterlab.check.variants import load_variants, render_variants, save_variants
 from rasterlab.cli import main
+from rasterlab.course.catalogue import BIT
+from rasterlab.course.standins import write_standin
 from rasterlab.errors import RasterlabError
+from rasterlab.grading.grade import GradeTable, grade_table, score
+from rasterlab.grading.variants import load_variants, render_variants, save_variants
 
 SCENE = """
 [image]
@@ -300,7 +300,7 @@ def test_thumbnails_show_the_drawn_region(lab, tmp_path, capsys):
     small = path.with_name("small.toml")
     small.write_text(text, encoding="utf-8")
     scene = load_scene(small)
-    from rasterlab.check.variants import render_variants as render_all
+    from rasterlab.grading.variants import render_variants as render_all
 
     correct = np.asarray(render_all(scene).correct)
     folder = tmp_path / "class"

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from rasterlab.check.grade import agreement
 from rasterlab.cli import main
+from rasterlab.grading.grade import agreement
 
 BG = (10, 20, 30)
 

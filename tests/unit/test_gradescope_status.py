@@ -14,10 +14,10 @@ import pytest
 from PIL import Image
 
 from rasterlab import load_scene
-from rasterlab.check.catalogue import BIT
-from rasterlab.check.course_standins import write_standin
-from rasterlab.check.variants import render_variants, save_variants
 from rasterlab.cli import main
+from rasterlab.course.catalogue import BIT
+from rasterlab.course.standins import write_standin
+from rasterlab.grading.variants import render_variants, save_variants
 
 SCENE = """
 [image]

@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from rasterlab.check.hints import hint, matcher
-from rasterlab.check.student import load_student
+from rasterlab.grading.hints import hint, matcher
+from rasterlab.grading.student import load_student
 
 MAX_DIFF, BOUND = 2, 0.005  # a channel off by more than 2 is bad; 0.5%: far beyond the rule
 
@@ -101,7 +101,7 @@ def test_a_gray_correct_render_gives_no_grayscale_hint():
 def test_every_color_of_the_hints_gray_is_pillows():
     # the hint's gray picture, made from the correct render, is the very picture Pillow's
     # convert("L") gives: all 2^24 colors, as one 4096 x 4096 picture
-    from rasterlab.check.hints import _gray
+    from rasterlab.grading.hints import _gray
 
     r = np.arange(256, dtype=np.uint8)
     every = np.stack(np.meshgrid(r, r, r, indexing="ij"), axis=-1).reshape(4096, 4096, 3)

@@ -1,13 +1,21 @@
 """The layering of the packages (CONTRIBUTING.md "Layout"), held by parsing every module's imports.
 
-- ``rasterlab`` (the core) imports neither backend, nor numba, nor moderngl; the one
-  exception is ``rasterlab/obj_fast.py``, the compiled OBJ fast path, which imports numba
-  and which the core imports only inside ``rasterlab.obj.parse_obj_bytes`` (lazily);
-- ``cpu_raster`` does not import ``gpu_ref`` (nor moderngl); ``gpu_ref`` does not import
-  ``cpu_raster`` (nor numba);
-- only ``rasterlab.check`` and ``rasterlab.cli`` import both backends, and only inside
-  functions (lazily), so that importing them, ``rasterlab --help`` and ``rasterlab diff``
-  load no numba and no moderngl.
+Four layers, each importing only its own and those below it:
+
+1. the core: ``rasterlab`` but the tools and the top (scene, io, course, mesh, prepare,
+   views, ...). It imports neither backend, nor numba, nor moderngl; the numba modules
+   of the core are the compiled OBJ reader (``rasterlab/io/obj_fast.py`` and
+   ``obj_bytes.py``, imported only inside ``rasterlab.io.obj``) and the kernel cache;
+2. the backends: ``cpu_raster`` (no moderngl, no gpu_ref) and ``gpu_ref`` (no numba, no
+   cpu_raster), on the core;
+3. the tools: ``rasterlab.diff``, ``rasterlab.conformance``, ``rasterlab.grading``,
+   ``rasterlab.bench`` and ``rasterlab.backends``, which import the backends only inside
+   functions, so that importing them loads neither numba nor moderngl;
+4. the top: ``rasterlab.cli``, ``rasterlab.commands`` and ``rasterlab.distributed``.
+
+No import circles at all: the strongly connected components of the graph of every import
+(module level and inside functions) are single modules. No private name (``_x``) is
+imported from a module of another package.
 """
 
 from __future__ import annotations
@@ -55,25 +63,163 @@ def _imports(path: Path) -> list[tuple[str, bool]]:
 
 
 def test_every_package_has_modules():
-    for package in ("rasterlab", "rasterlab/check", "cpu_raster", "gpu_ref"):
+    for package in ("rasterlab", "rasterlab/io", "rasterlab/scene", "rasterlab/course",
+                    "rasterlab/diff", "rasterlab/conformance", "rasterlab/grading",
+                    "rasterlab/bench", "rasterlab/commands", "cpu_raster", "gpu_ref"):
         assert _modules(package), package
 
 
 # the core's numba modules: the compiled OBJ fast path, and the cache of the kernels
 # compiled at install time, which every kernel module imports (CONTRIBUTING.md "Layout")
-NUMBA_MODULES = ("rasterlab/obj_fast.py", "rasterlab/kernel_cache.py")
+NUMBA_MODULES = ("rasterlab/io/obj_fast.py", "rasterlab/io/obj_bytes.py",
+                 "rasterlab/kernel_cache.py")
+
+
+TOOLS = ("rasterlab/diff/", "rasterlab/conformance/", "rasterlab/grading/", "rasterlab/bench/",
+         "rasterlab/backends.py")
+TOP = ("rasterlab/cli.py", "rasterlab/commands/", "rasterlab/distributed.py",
+       "rasterlab/__main__.py")
+
+
+def layer(rel: str) -> int:
+    """The layer of a module path (1 core, 2 backends, 3 tools, 4 top), see above."""
+    if rel.startswith(BACKENDS):
+        return 2
+    if rel.startswith(TOOLS):
+        return 3
+    if rel.startswith(TOP):
+        return 4
+    return 1
+
+
+def _module_paths() -> dict[str, Path]:
+    """Every module of the three packages by dotted name."""
+    out = {}
+    for package in ("rasterlab", *BACKENDS):
+        for p in _modules(package):
+            parts = list(p.relative_to(REPO).with_suffix("").parts)
+            if parts[-1] == "__init__":
+                parts = parts[:-1]
+            out[".".join(parts)] = p
+    return out
+
+
+def _import_graph() -> dict[str, set[str]]:
+    """module -> the modules of the tree it imports anywhere (module level or inside a
+    function; ``from pkg import mod`` counts as an import of ``pkg.mod``)."""
+    paths = _module_paths()
+
+    def resolve(name: str) -> str | None:
+        while name and name not in paths:
+            name = name.rpartition(".")[0]
+        return name or None
+
+    graph: dict[str, set[str]] = {m: set() for m in paths}
+    for mod, path in paths.items():
+        tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+        is_pkg = path.name == "__init__.py"
+        for node in ast.walk(tree):
+            targets = []
+            if isinstance(node, ast.Import):
+                targets = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                base = node.module or ""
+                if node.level:
+                    parts = mod.split(".") if is_pkg else mod.split(".")[:-1]
+                    parts = parts[: len(parts) - node.level + 1]
+                    base = ".".join(parts + ([node.module] if node.module else []))
+                targets = [f"{base}.{a.name}" for a in node.names]
+            for t in targets:
+                r = resolve(t)
+                if r is not None and r != mod:
+                    graph[mod].add(r)
+    return graph
+
+
+def strongly_connected(graph: dict[str, set[str]]) -> list[list[str]]:
+    """Tarjan's strongly connected components of more than one module."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on: set[str] = set()
+    out: list[list[str]] = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in sorted(graph[v]):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                out.append(sorted(comp))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def test_no_import_circles():
+    assert strongly_connected(_import_graph()) == []
+
+
+def test_the_circle_finder_finds_a_circle():
+    """The finder itself: a -> b -> c -> a is one component, d alone is none."""
+    graph = {"a": {"b"}, "b": {"c"}, "c": {"a", "d"}, "d": set()}
+    assert strongly_connected(graph) == [["a", "b", "c"]]
+
+
+def test_each_layer_imports_only_its_own_and_below():
+    paths = _module_paths()
+    wrong = []
+    for mod, targets in _import_graph().items():
+        rel = paths[mod].relative_to(REPO).as_posix()
+        for t in targets:
+            trel = paths[t].relative_to(REPO).as_posix()
+            if layer(trel) > layer(rel):
+                wrong.append(f"{rel} imports {trel}")
+    assert wrong == []
 
 
 @pytest.mark.parametrize("path", _modules("rasterlab"), ids=lambda p: str(p.relative_to(REPO)))
 def test_core_and_tools_import_rules(path: Path):
     rel = path.relative_to(REPO).as_posix()
-    is_tool = rel.startswith("rasterlab/check/") or rel == "rasterlab/cli.py"
     for name, at_top in _imports(path):
         if rel in NUMBA_MODULES and name in ("numba", "llvmlite"):
             continue
         if name in BACKENDS or name in HEAVY:
-            assert is_tool, f"{rel}: the core imports {name}"
+            assert layer(rel) >= 3, f"{rel}: the core imports {name}"
             assert not at_top, f"{rel}: imports {name} at module level (must be lazy)"
+
+
+def test_no_private_name_crosses_a_package():
+    """``from a.b import _x`` only where ``a`` is the importer's own package."""
+    found = []
+    for package in ("rasterlab", *BACKENDS, "assets", "tools"):
+        for path in (REPO / package).rglob("*.py"):
+            own = ".".join(path.relative_to(REPO).parent.parts)
+            tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+            for node in ast.walk(tree):
+                if not (isinstance(node, ast.ImportFrom) and node.module and not node.level):
+                    continue
+                is_pkg = (REPO / Path(*node.module.split("."))).is_dir()
+                source = node.module if is_pkg else node.module.rpartition(".")[0]
+                for a in node.names:
+                    if a.name.startswith("_") and not a.name.startswith("__") and source != own:
+                        found.append(f"{path.relative_to(REPO)}: {node.module}.{a.name}")
+    assert found == []
 
 
 def _imports_of_module(path: Path, module: str) -> list[bool]:
@@ -96,12 +242,15 @@ def _imports_of_module(path: Path, module: str) -> list[bool]:
 
 @pytest.mark.parametrize("path", _modules("rasterlab"), ids=lambda p: str(p.relative_to(REPO)))
 def test_the_numba_module_is_imported_only_lazily(path: Path):
-    """rasterlab.obj_fast (numba) is imported only inside functions, and only by obj.py."""
+    """rasterlab.io.obj_fast (numba) is imported only inside functions, and only by obj.py."""
     rel = path.relative_to(REPO).as_posix()
-    found = _imports_of_module(path, "rasterlab.obj_fast")
-    assert not any(found), f"{rel}: imports rasterlab.obj_fast at module level"
+    found = _imports_of_module(path, "rasterlab.io.obj_fast")
+    assert not any(found), f"{rel}: imports rasterlab.io.obj_fast at module level"
     if found:
-        assert rel == "rasterlab/obj.py", f"{rel}: only rasterlab/obj.py imports obj_fast"
+        assert rel == "rasterlab/io/obj.py", f"{rel}: only rasterlab/io/obj.py imports obj_fast"
+    bytes_found = _imports_of_module(path, "rasterlab.io.obj_bytes")
+    if bytes_found:
+        assert rel == "rasterlab/io/obj_fast.py", f"{rel}: only obj_fast imports obj_bytes"
 
 
 @pytest.mark.parametrize("path", _modules("rasterlab"), ids=lambda p: str(p.relative_to(REPO)))
@@ -134,7 +283,8 @@ def _loaded_after(code: str) -> set[str]:
 
 
 @pytest.mark.parametrize("code", [
-    "import rasterlab, rasterlab.check, rasterlab.cli, rasterlab.prepare, rasterlab.obj",
+    "import rasterlab, rasterlab.diff, rasterlab.cli, rasterlab.prepare, rasterlab.io.obj,"
+    " rasterlab.grading.explain, rasterlab.conformance.cases, rasterlab.bench.renders",
     "from rasterlab import cli\ntry:\n    cli.main(['--help'])\nexcept SystemExit:\n    pass",
     "from rasterlab import cli\ntry:\n    cli.main(['render', '--help'])\nexcept SystemExit:\n"
     "    pass",
@@ -161,7 +311,7 @@ def test_small_obj_loads_no_numba():
     """A small OBJ read with the default parser ("auto") in a process without numba: the
     general parser, no numba import (it pays only from obj.FAST_MIN_BYTES on)."""
     path = REPO / "tests" / "data" / "obj" / "crlf.obj"
-    loaded = _loaded_after(f"from rasterlab.obj import load_obj\nload_obj({str(path)!r})")
+    loaded = _loaded_after(f"from rasterlab.io.obj import load_obj\nload_obj({str(path)!r})")
     assert "numba" not in loaded
 
 
@@ -189,8 +339,8 @@ def _full_imports(path: Path) -> set[str]:
 
 @pytest.mark.parametrize(("module", "forbidden"), [
     ("rasterlab/transform.py", "rasterlab.scene"),   # matrices know no scene types
-    ("rasterlab/mesh.py", "rasterlab.obj"),          # Material lives in rasterlab.mtl
-    ("rasterlab/mtl.py", "rasterlab.obj"),
+    ("rasterlab/mesh.py", "rasterlab.io.obj"),          # Material lives in rasterlab.io.mtl
+    ("rasterlab/io/mtl.py", "rasterlab.io.obj"),
     ("rasterlab/limits.py", "rasterlab"),            # the limits depend on nothing
 ])
 def test_rooms_do_not_lean_on_each_other(module, forbidden):
@@ -198,14 +348,13 @@ def test_rooms_do_not_lean_on_each_other(module, forbidden):
     assert not any(n == forbidden or n.startswith(forbidden + ".") for n in imported), imported
 
 
-def test_no_module_but_the_numba_kernels_is_over_700_lines():
-    kernels = {"cpu_raster/fragment.py", "rasterlab/obj_fast.py"}
+def test_no_module_is_over_700_lines():
     long = {}
     for package in ("rasterlab", "cpu_raster", "gpu_ref", "assets", "tools"):
         for path in (REPO / package).rglob("*.py"):
             rel = path.relative_to(REPO).as_posix()
             n = len(path.read_text(encoding="utf-8").splitlines())
-            if n > 700 and rel not in kernels:
+            if n > 700:
                 long[rel] = n
     assert not long, long
 

@@ -12,7 +12,7 @@ import pytest
 from cpu_raster.render import render
 from rasterlab import shapes
 from rasterlab.errors import RasterlabError
-from rasterlab.obj import load_obj
+from rasterlab.io.obj import load_obj
 from rasterlab.prepare import LIGHT_DIRECTION, LIGHT_RADIANCE, prepare_scene
 from rasterlab.scene import (
     Camera,

@@ -1,4 +1,4 @@
-"""Two rules of the MTL reader (docs/bad-input.md, rasterlab/mtl.py, docs/conventions.md
+"""Two rules of the MTL reader (docs/bad-input.md, rasterlab/io/mtl.py, docs/conventions.md
 "MTL"):
 
 - a material defined twice is a warning and the FIRST definition wins: in one file, and
@@ -17,8 +17,8 @@ import pytest
 from PIL import Image
 
 from rasterlab.cli import main
-from rasterlab.mtl import parse_mtl
-from rasterlab.obj import load_obj
+from rasterlab.io.mtl import parse_mtl
+from rasterlab.io.obj import load_obj
 
 QUAD = """v -1 -1 0
 v 1 -1 0

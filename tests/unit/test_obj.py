@@ -1,4 +1,4 @@
-"""rasterlab.obj: OBJ / MTL reading, on small files written here and on the real models."""
+"""rasterlab.io.obj: OBJ / MTL reading, on small files written here and on the real models."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from rasterlab.errors import RasterlabError
+from rasterlab.io.obj import Material, load_obj, parse_obj_text
 from rasterlab.mesh import Mesh
-from rasterlab.obj import Material, load_obj, parse_obj_text
 from rasterlab.paths import models_dir
 
 TRI = "v 0 0 0\nv 1 0 0\nv 0 1 0\n"

@@ -1,6 +1,6 @@
 """The OBJ corpus in tests/data/obj (odd files that load, broken files that must fail with a
 RasterlabError naming the line), and property tests: no input text or bytes makes the loader
-raise anything but RasterlabError, and the compiled fast path (rasterlab/obj_fast.py) gives
+raise anything but RasterlabError, and the compiled fast path (rasterlab/io/obj_fast.py) gives
 exactly the general parser's mesh or error on every corpus file, on generated files with
 every index form and number form, and on random text.
 """
@@ -15,10 +15,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from rasterlab import obj_fast
 from rasterlab.errors import RasterlabError
+from rasterlab.io import obj_fast
+from rasterlab.io.obj import load_obj, parse_obj_bytes, parse_obj_text
 from rasterlab.mesh import Mesh
-from rasterlab.obj import load_obj, parse_obj_bytes, parse_obj_text
 
 try:
     import tomllib

@@ -151,7 +151,7 @@ def test_bad_thread_count_is_a_user_error(monkeypatch, value):
         thread_count()
     # the core's numpy work and the OBJ fast path read the same variable the same way
     from rasterlab import mesh as meshlib
-    from rasterlab import obj_fast
+    from rasterlab.io import obj_fast
 
     with pytest.raises(RasterlabError, match=THREADS_ENV):
         meshlib.face_normals_indexed(np.zeros((3, 3)), np.zeros((1, 3), np.int64))

@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rasterlab.check.compare import load_rgb, save_png
-from rasterlab.pytest_plugin import baseline_file_name
+from rasterlab.diff.pytest_plugin import baseline_file_name
+from rasterlab.io.images import load_rgb, save_png
 
 pytest_plugins = ["pytester"]
 
@@ -48,11 +48,11 @@ def square(level: int) -> np.ndarray:
 
 
 def plugin_args() -> list[str]:
-    """``-p rasterlab.pytest_plugin`` unless the installed entry point loads it already
+    """``-p rasterlab.diff.pytest_plugin`` unless the installed entry point loads it already
     (naming it twice would register it twice)."""
-    if any(ep.value == "rasterlab.pytest_plugin" for ep in entry_points(group="pytest11")):
+    if any(ep.value == "rasterlab.diff.pytest_plugin" for ep in entry_points(group="pytest11")):
         return []
-    return ["-p", "rasterlab.pytest_plugin"]
+    return ["-p", "rasterlab.diff.pytest_plugin"]
 
 
 def run(pytester: pytest.Pytester, *args: str) -> pytest.RunResult:
@@ -162,7 +162,7 @@ def test_tolerance_keywords(pytester: pytest.Pytester, tmp_path: Path,
     save_png(pytester.path / "base.png", base)
     pytester.makepyfile(test_tol="""
         import numpy as np
-        from rasterlab.check.compare import load_rgb
+        from rasterlab.diff.compare import load_rgb
 
         def image(n, by):
             a = np.array(load_rgb("base.png"))
@@ -265,7 +265,7 @@ def test_assert_images_close_fails_shortly_under_pytest(pytester: pytest.Pyteste
     monkeypatch.setenv("RASTERLAB_FAILURE_DIR", str(tmp_path))
     pytester.makepyfile(test_close="""
         import numpy as np
-        from rasterlab.check import assert_images_close
+        from rasterlab.diff import assert_images_close
 
         def test_differ():
             a = np.zeros((10, 10, 3), np.uint8)
@@ -281,7 +281,7 @@ def test_assert_images_close_fails_shortly_under_pytest(pytester: pytest.Pyteste
 
 
 def test_importing_the_plugin_imports_no_backend() -> None:
-    code = ("import sys, rasterlab.pytest_plugin; print(' '.join(m for m in "
+    code = ("import sys, rasterlab.diff.pytest_plugin; print(' '.join(m for m in "
             "('numba', 'moderngl', 'cpu_raster', 'gpu_ref') if m in sys.modules))")
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
@@ -326,7 +326,7 @@ def test_the_readme_snippet_runs_as_it_stands(pytester: pytest.Pytester) -> None
     pytester.makepyfile(test_readme_scene=snippet, my_project="""
         from cpu_raster import render
         from rasterlab import load_scene
-        from rasterlab.check.compare import save_png
+        from rasterlab.diff.compare import save_png
 
         def my_renderer(scene_path):
             return save_png(scene_path.with_name("mine.png"), render(load_scene(scene_path)).color)

@@ -1,4 +1,4 @@
-"""Tests for rasterlab.check.report: report.html and report.json."""
+"""Tests for rasterlab.diff.report: report.html and report.json."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ import re
 import numpy as np
 import pytest
 
-from rasterlab.check.compare import compare_images
-from rasterlab.check.report import CaseResult, default_environment, write_report
+from rasterlab.diff.compare import compare_images
+from rasterlab.diff.report import CaseResult, default_environment, write_report
 from rasterlab.errors import RasterlabError
 
 ENV = {"platform": "Linux-test", "python": "3.11.7", "numpy": "2.4.6", "gl": "llvmpipe <x>"}

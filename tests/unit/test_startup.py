@@ -126,8 +126,8 @@ def test_fresh_process_compiles_nothing_with_shipped_kernels(tmp_path, cpu):
         pytest.skip(msg)
     import shutil
 
-    from rasterlab.check.course_standins import write_standin
-    from rasterlab.check.startup import sphere_scene
+    from rasterlab.bench.startup import sphere_scene
+    from rasterlab.course.standins import write_standin
 
     sphere = sphere_scene(tmp_path)
     course = tmp_path / "lab4-gouraud-texture.toml"  # on the stand-in of the course model
@@ -155,7 +155,7 @@ USED = """
 import json
 from numba.core.dispatcher import Dispatcher
 import cpu_raster.clip, cpu_raster.course, cpu_raster.fragment, cpu_raster.gouraud
-import cpu_raster.raster, cpu_raster.shading, rasterlab.obj_fast
+import cpu_raster.raster, cpu_raster.shading, rasterlab.io.obj_fast
 from cpu_raster.render import render
 from rasterlab import shapes
 from rasterlab.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
@@ -163,7 +163,7 @@ obj = SceneObject(mesh=shapes.uv_sphere(12, 24), shading="phong")
 render(Scene(Image(48, 36), Camera(eye=(0.0, 0.0, 3.0)), (Light(),), RenderSettings(), (obj,)))
 used = []
 for m in (cpu_raster.clip, cpu_raster.course, cpu_raster.fragment, cpu_raster.gouraud,
-          cpu_raster.raster, cpu_raster.shading, rasterlab.obj_fast):
+          cpu_raster.raster, cpu_raster.shading, rasterlab.io.obj_fast):
     for name, f in vars(m).items():
         if isinstance(f, Dispatcher) and f.py_func.__module__ == m.__name__ and f.overloads:
             used.append(m.__name__ + "." + name)
@@ -183,7 +183,7 @@ def test_a_scene_loads_only_the_kernels_it_needs(tmp_path):
     used = set(json.loads(proc.stdout.strip().splitlines()[-1]))
     assert "cpu_raster.fragment.shade_part" in used  # the probe sees what ran
     unneeded = {u for u in used if u.startswith(("cpu_raster.clip.", "cpu_raster.course.",
-                                                 "rasterlab.obj_fast."))}
+                                                 "rasterlab.io.obj_fast."))}
     unneeded |= used & {"cpu_raster.gouraud._corner_terms_part"}
     assert unneeded == set()
 

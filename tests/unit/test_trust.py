@@ -16,12 +16,12 @@ import pytest
 from PIL import Image
 
 from rasterlab import load_scene
-from rasterlab.check.catalogue import BIT, DESCRIPTION, FIX, MISTAKES, mistake_names
-from rasterlab.check.course_standins import write_standin
-from rasterlab.check.explain import explain
-from rasterlab.check.student import load_student
-from rasterlab.check.variants import render_variants
 from rasterlab.cli import main
+from rasterlab.course.catalogue import BIT, DESCRIPTION, FIX, MISTAKES, mistake_names
+from rasterlab.course.standins import write_standin
+from rasterlab.grading.explain import explain
+from rasterlab.grading.student import load_student
+from rasterlab.grading.variants import render_variants
 
 QUALITIES = (75, 85, 90, 98)
 
@@ -246,7 +246,7 @@ def test_cli_json_names_the_file_and_says_how_to_mend(course, tmp_path, capsys):
     path, scene, vs = course["lab4"]
     student = jpeg(np.asarray(vs.image(BIT["light-sign"] | BIT["no-final-flip"])),
                    tmp_path / "pair.jpg", 85)
-    from rasterlab.check.variants import save_variants
+    from rasterlab.grading.variants import save_variants
 
     npz = save_variants(vs, tmp_path / "v.npz")
     code = main(["explain", str(student), str(path), "--json", "--variants", str(npz),
@@ -302,7 +302,7 @@ def test_a_patch_says_where_it_is_and_the_page_shows_it(course, tmp_path, capsys
     assert (np.abs(student.astype(int) - correct).max(axis=2) > 2).sum() >= 12
     file = tmp_path / "patch.png"
     Image.fromarray(student).save(file)
-    from rasterlab.check.variants import save_variants
+    from rasterlab.grading.variants import save_variants
 
     npz = save_variants(vs, tmp_path / "v.npz")
     code = main(["explain", str(file), str(path), "--json", "--variants", str(npz),
@@ -325,7 +325,7 @@ def test_a_mistakes_own_tie_pixels_are_harmless(course):
     pixels lie on the edges of the upside-down picture (the correct render's tie pixels
     flipped, as the mistake flips everything), not on the correct render's own: still
     no-final-flip, not "unknown"."""
-    from rasterlab.check.verdict import TiePixels
+    from rasterlab.grading.verdict import TiePixels
 
     _, scene, vs = course["lab4"]
     flipped_ties = TiePixels(scene).mask(0)[::-1]

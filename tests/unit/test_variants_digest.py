@@ -17,8 +17,8 @@ import pytest
 from PIL import Image
 
 from rasterlab import load_scene
-from rasterlab.check.variants import from_images, load_variants, save_variants
 from rasterlab.errors import RasterlabError
+from rasterlab.grading.variants import from_images, load_variants, save_variants
 
 OBJ = """mtllib model.mtl
 v -0.5 -0.5 0.0

@@ -13,7 +13,8 @@ import pytest
 import cpu_raster
 from rasterlab import Camera, Image, Light, RasterlabError, Scene, SceneObject, shapes
 from rasterlab.scene import RenderSettings
-from rasterlab.views import check_cameras, turntable, view_prepared
+from rasterlab.scene.camera_checks import check_cameras
+from rasterlab.views import turntable, view_prepared
 
 FIELDS = ("color", "depth", "coverage", "object_id", "normal")
 

@@ -4,7 +4,7 @@ says so once."""
 from __future__ import annotations
 
 from rasterlab import cli
-from rasterlab.check.course_standins import write_standin
+from rasterlab.course.standins import write_standin
 
 
 def test_course_render_says_it_compiles_only_when_not_cached(tmp_path, capsys, monkeypatch):
