@@ -113,12 +113,17 @@ def load_mesh(path: str | os.PathLike[str], parser: str = "auto") -> Mesh:
               mesh.face_nrm, mesh.face_mat):
         _frozen(a)
     sigs = (sig, *(s for s in map(_signature, mtl_paths) if s is not None))
-    with _lock:
-        _meshes[key] = (sigs, mesh)
-        _meshes.move_to_end(key)
-        while len(_meshes) > MAX_MESHES:
-            _meshes.popitem(last=False)
+    _remember(_meshes, key, (sigs, mesh), MAX_MESHES)
     return mesh
+
+
+def _remember(table: OrderedDict, key, value, limit: int) -> None:
+    """``table[key] = value`` as its newest entry, the oldest dropped past ``limit``."""
+    with _lock:
+        table[key] = value
+        table.move_to_end(key)
+        while len(table) > limit:
+            table.popitem(last=False)
 
 
 def load_image(path: str | os.PathLike[str], what: str,
@@ -137,11 +142,7 @@ def load_image(path: str | os.PathLike[str], what: str,
             _images.move_to_end(key)
             return hit[1]
     image = _frozen(loader(Path(path), what))
-    with _lock:
-        _images[key] = (sig, image)
-        _images.move_to_end(key)
-        while len(_images) > MAX_IMAGES:
-            _images.popitem(last=False)
+    _remember(_images, key, (sig, image), MAX_IMAGES)
     return image
 
 
@@ -182,8 +183,4 @@ def put_prepared(key: object, deps: tuple, value: object) -> None:
         hash(key)
     except TypeError:
         return
-    with _lock:
-        _prepared[key] = (deps, value)
-        _prepared.move_to_end(key)
-        while len(_prepared) > MAX_PREPARED:
-            _prepared.popitem(last=False)
+    _remember(_prepared, key, (deps, value), MAX_PREPARED)

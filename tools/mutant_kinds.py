@@ -48,7 +48,7 @@ DISTRIBUTED = "tests/unit/test_distributed.py"
 KERNEL_CACHE = "tests/unit/test_kernel_cache.py"
 API_CHECKS = "tests/unit/test_api_checks.py"
 ROBUSTNESS = "tests/unit/test_robustness.py"
-# the grader (issue 25): its unit tests, and the acceptance corpus (slow: set
+# the grader: its unit tests, and the acceptance corpus (slow: set
 # RASTERLAB_CORPUS_DIR to a corpus written by `python -m tests.corpus.make_corpus DIR`)
 TRUST = "tests/unit/test_trust.py"
 GRADE = "tests/unit/test_grade.py"
@@ -72,7 +72,7 @@ class Mutant:
 
     @property
     def independent(self) -> bool:
-        """Written from the contract and the code without reading the tests (issue 17):
+        """Written from the contract and the code without reading the tests:
         the names that start with "I-"; the others are curated with the tests."""
         return self.name.startswith(INDEPENDENT_PREFIX)
 

@@ -15,6 +15,7 @@ from rasterlab.scene import Invalid, check_size, show
 
 PROG = "rasterlab"
 
+
 class UsageError(Exception):
     """A command-line mistake found by argparse or by the checks here (exit 2)."""
 

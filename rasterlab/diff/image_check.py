@@ -1,7 +1,7 @@
 """The assertion of image tests: :func:`check_images` (the verdict, the metrics, a short
 message and the failure images saved) and :func:`assert_images_close`, its pytest form,
 on :mod:`rasterlab.diff.compare`'s metrics, heat maps and strips. Both are also
-importable from :mod:`rasterlab.diff.compare`, where they were first documented.
+importable from :mod:`rasterlab.diff`.
 """
 
 from __future__ import annotations

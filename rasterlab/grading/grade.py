@@ -42,11 +42,10 @@ except ModuleNotFoundError:  # pragma: no cover - Python 3.10
 
 from rasterlab.course.catalogue import DESCRIPTION, FIX, MISTAKES
 from rasterlab.errors import RasterlabError
+from rasterlab.grading.pages import VERDICTS, write_submission_page
 
 COLUMNS = ("name", "verdict", "mistakes", "description", "fix", "hint", "agreement",
            "score", "max_score", "message")
-VERDICTS = ("correct", "mistake", "unknown", "error")
-THUMB = 160  # px: the gallery's thumbnails
 
 
 # ------------------------------------------------------------------------- [grade]
@@ -241,30 +240,11 @@ def grade_one(sub: Submission, out: str | None = None, index: int = 0) -> Row:
               round(agreement(student.pixels, reference, vs.background, MAX_DIFF), 6),
               score(ex.verdict, named, table), table.points, ex.note)
     if out is not None:
-        row.page = _write_page(Path(out), sub, row, ex, student.pixels, vs, reference, index)
+        folder = Path(out) / "submissions" / _safe(sub.name, index)
+        page = write_submission_page(folder, ex, student.pixels, vs, reference, sub.name,
+                                     str(_STATE["scene"].source))
+        row.page = page.relative_to(out).as_posix()
     return row
-
-
-def _write_page(out: Path, sub: Submission, row: Row, ex, pixels, vs, reference,
-                index: int) -> str:
-    from PIL import Image
-
-    from rasterlab.diff.compare import heatmap
-    from rasterlab.grading.explain import MAX_DIFF, write_html
-    from rasterlab.grading.judge import crop_box, drawn_mask
-    from rasterlab.io.images import save_png
-
-    folder = out / "submissions" / _safe(sub.name, index)
-    write_html(folder, ex, pixels, np.asarray(vs.correct), np.asarray(vs.image(ex.best.bits)),
-               5, sub.name, str(_STATE["scene"].source), vs.background)
-    heat = heatmap(pixels, reference, max_diff=MAX_DIFF, background=vs.background)
-    # the thumbnails show the drawn region (either picture's), not the whole image
-    box = crop_box([drawn_mask(pixels, np.asarray(vs.correct), vs.background)], margin=8)
-    for name, image in (("thumb.png", pixels), ("thumb-heat.png", heat)):
-        im = Image.fromarray(np.ascontiguousarray(image[box]))
-        im.thumbnail((THUMB, THUMB))
-        save_png(folder / name, np.asarray(im))
-    return (folder / "explain.html").relative_to(out).as_posix()
 
 
 def _grade_indexed(args: tuple[int, Submission, str | None]) -> tuple[int, Row]:

@@ -14,9 +14,11 @@ from rasterlab.course.catalogue import DESCRIPTION, FIX, MISTAKES, SUMMARY, name
 from rasterlab.diff.compare import heatmap
 from rasterlab.diff.report import CSS
 from rasterlab.grading.explain import Explanation, details, pictures, verdict_line
-from rasterlab.grading.grade import VERDICTS, Row
-from rasterlab.grading.judge import MAX_DIFF
+from rasterlab.grading.judge import MAX_DIFF, crop_box, drawn_mask
 from rasterlab.io.images import save_png
+
+VERDICTS = ("correct", "mistake", "unknown", "error")  # grade's verdicts: the gallery's groups
+THUMB = 160  # px: the gallery's thumbnails
 
 
 def _catalogue_html(names) -> str:
@@ -116,9 +118,10 @@ above it, magenta where only one of the two drew (background {tuple(background o
     return path
 
 
-def write_gallery(out: Path, rows: list[Row], scene_name: str) -> Path:
-    """``out/index.html``: one line per submission (thumbnail, heat map against the
-    correct render, verdict, feedback, a link to its explain page), grouped by verdict."""
+def write_gallery(out: Path, rows: list, scene_name: str) -> Path:
+    """``out/index.html``: one line per submission of ``rows`` (grade's Rows: thumbnail,
+    heat map against the correct render, verdict, feedback, a link to its explain page),
+    grouped by verdict."""
 
     e = html.escape
     parts = []
@@ -157,3 +160,22 @@ magenta where only one of the two drew.</p>
     path = out / "index.html"
     write_atomic(path, lambda f: f.write(page.encode("utf-8")), "HTML")
     return path
+
+
+def write_submission_page(folder: Path, ex: Explanation, pixels: np.ndarray, vs,
+                          reference: np.ndarray, name: str, scene_name: str) -> Path:
+    """One submission's explain page in ``folder`` (:func:`write_html`) and the gallery's
+    two thumbnails beside it: the picture and its heat map against ``reference`` (the
+    correct render), both cut to the drawn region of either. Returns the page's path."""
+    from PIL import Image
+
+    page = write_html(folder, ex, pixels, np.asarray(vs.correct),
+                      np.asarray(vs.image(ex.best.bits)), 5, name, scene_name, vs.background)
+    heat = heatmap(pixels, reference, max_diff=MAX_DIFF, background=vs.background)
+    # the thumbnails show the drawn region (either picture's), not the whole image
+    box = crop_box([drawn_mask(pixels, np.asarray(vs.correct), vs.background)], margin=8)
+    for file, image in (("thumb.png", pixels), ("thumb-heat.png", heat)):
+        im = Image.fromarray(np.ascontiguousarray(image[box]))
+        im.thumbnail((THUMB, THUMB))
+        save_png(folder / file, np.asarray(im))
+    return page

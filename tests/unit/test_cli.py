@@ -20,6 +20,8 @@ from PIL import Image
 
 from cpu_raster.render import render
 from rasterlab import cli
+from rasterlab.commands import diff as diff_command
+from rasterlab.commands import render as render_command
 from rasterlab.scene import apply_overrides, load_scene
 from tests.helpers import one_error_line
 
@@ -135,8 +137,8 @@ def test_depth_png_is_16_bit_near_bright(tmp_path, capsys):
 
 def test_depth_to_png16_constant_depth():
     depth = np.array([[0.0, 2.0], [2.0, 2.0]], np.float32)
-    assert cli.depth_to_png16(depth).tolist() == [[0, 65535], [65535, 65535]]
-    assert not cli.depth_to_png16(np.zeros((2, 3), np.float32)).any()
+    assert render_command.depth_to_png16(depth).tolist() == [[0, 65535], [65535, 65535]]
+    assert not render_command.depth_to_png16(np.zeros((2, 3), np.float32)).any()
 
 
 def test_obj_warnings_printed_once(tmp_path, capsys):
@@ -156,7 +158,7 @@ def test_compiling_note_only_when_kernels_are_not_cached(tmp_path, capsys, monke
     compiled = []
     monkeypatch.setattr(warmup, "compile_kernels", lambda: compiled.append(True))
     rc, _, err = run(capsys, *args)
-    assert rc == 0 and err.splitlines() == [cli.COMPILING_NOTE]
+    assert rc == 0 and err.splitlines() == [render_command.COMPILING_NOTE]
     assert compiled == [True]
     monkeypatch.setattr(warmup, "kernels_cached", lambda course=False: True)
     rc, _, err = run(capsys, *args)
@@ -453,7 +455,7 @@ def test_diff_json(images, capsys):
                 "max_bad_fraction"):
         assert key in record
     assert record["passed"] is False and record["bad_pixels"] == 10
-    assert record["max_bad_fraction"] == cli.DEFAULT_MAX_BAD_FRACTION
+    assert record["max_bad_fraction"] == diff_command.DEFAULT_MAX_BAD_FRACTION
     rc, out, _ = run(capsys, "diff", images["a"], images["a"], "--json")
     assert rc == 0 and json.loads(out)["passed"] is True and json.loads(out)["psnr"] == "inf"
 
@@ -505,24 +507,24 @@ def test_diff_bad_flags_exit_2(images, capsys, flags):
 # --------------------------------------------------------------------------- delegation
 
 
-@pytest.mark.parametrize("command", ["conformance", "bench"])
-def test_conformance_and_bench_get_the_rest_of_argv(command, capsys, monkeypatch):
+@pytest.mark.parametrize(("command", "argv"), [
+    ("conformance", ["--out", "DIR", "-k", "pat"]),
+    ("bench", ["-k", "pat", "--json", "--no-cold"]),
+])
+def test_conformance_and_bench_are_subcommands_like_the_others(command, argv, monkeypatch):
+    """One protocol for every subcommand: rasterlab.commands.<name>.run gets the parsed
+    flags; a flag it does not know is a one-line usage error (exit 2) like anywhere."""
     seen = []
-    fake = type(sys)(f"rasterlab.diff.{command}")
-    fake.main = lambda argv: seen.append(argv) or 7
-    monkeypatch.setitem(sys.modules, f"rasterlab.diff.{command}", fake)
-    assert cli.main([command, "--out", "DIR", "-k", "pat", "--json", "-h"]) == 7
-    assert seen == [["--out", "DIR", "-k", "pat", "--json", "-h"]]
-    assert cli.main(["--debug", command, "x"]) == 7
-    assert seen[-1] == ["x"]
+    monkeypatch.setattr(cli.command(command), "run", lambda args: seen.append(args) or 7)
+    assert cli.main([command, *argv]) == 7
+    assert seen[-1].pattern == "pat"
+    assert cli.main(["--debug", command, "--no-such-flag"]) == 2
+    assert len(seen) == 1
 
 
 @pytest.mark.parametrize("command", ["conformance", "bench"])
-def test_conformance_and_bench_reach_their_real_modules(command, capsys):
-    # no stand-in module here: the real rasterlab.diff.<command> parses --help
-    with pytest.raises(SystemExit) as exit_info:
-        cli.main([command, "--help"])
-    assert exit_info.value.code == 0
+def test_conformance_and_bench_help(command, capsys):
+    assert cli.main([command, "--help"]) == 0
     out = capsys.readouterr().out
     assert out.startswith("usage: ") and command in out.splitlines()[0]
 

@@ -9,9 +9,12 @@ from pathlib import Path
 
 import pytest
 
-import rasterlab.conformance.cases as cases_module
+import rasterlab.conformance.cases.base as cases_module
+from rasterlab import cli
 from rasterlab.conformance import runner as conformance
-from rasterlab.conformance.cases import Skipped, _course_cases, _model_cases
+from rasterlab.conformance.cases import Skipped
+from rasterlab.conformance.cases.course import course_cases
+from rasterlab.conformance.cases.geometry import model_cases
 from rasterlab.conformance.cases.lights import shadow_cases
 from rasterlab.paths import models_dir
 
@@ -29,7 +32,7 @@ MODEL_CASES = {
 
 def model_builders(work: Path, skipped: list[Skipped]) -> list[str]:
     """The names of the cases built by the three builders that use the shared models."""
-    built = _model_cases(skipped) + _course_cases(work, skipped) + shadow_cases(skipped)
+    built = model_cases(skipped) + course_cases(work, skipped) + shadow_cases(skipped)
     return [c.name for c in built]
 
 
@@ -81,7 +84,7 @@ def test_the_log_the_summary_and_the_report_name_the_skipped(tmp_path, monkeypat
 
     monkeypatch.setattr(conformance, "all_cases", all_cases)
     monkeypatch.setattr(conformance, "open_backend", _no_backend)
-    assert conformance.main(["--out", str(tmp_path), "-k", "model-b*"]) == 0
+    assert cli.main(["conformance", "--out", str(tmp_path), "-k", "model-b*"]) == 0
     out, err = capsys.readouterr()
     assert "[skip] model-bob: needs the shared model bob/bob_tri.obj: x" in err
     assert "model-spot" not in err + out  # not selected by -k

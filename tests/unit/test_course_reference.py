@@ -568,7 +568,7 @@ def variant(folder: Path, model: Path, s: dict, names: tuple[str, ...]) -> np.nd
     from cpu_raster.course import draw_course
     from rasterlab.course.catalogue import mistake_bits
     from rasterlab.course.conventions import prepare_course
-    from rasterlab.grading.explain import CourseVariants
+    from rasterlab.grading.renderer import CourseVariants
 
     folder.mkdir(exist_ok=True)
     scene = load_scene(write_scene(folder, model, s))

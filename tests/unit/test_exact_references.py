@@ -1,4 +1,4 @@
-"""Held to computations that share no code with the pipeline (issue 13).
+"""Held to computations that share no code with the pipeline.
 
 Both backends draw from the same prepared arrays, so a bug in ``rasterlab/prepare.py`` or
 in a formula both follow cannot show as a CPU/GPU difference. Each test here computes what

@@ -19,7 +19,8 @@ from rasterlab import load_scene
 from rasterlab.cli import main
 from rasterlab.course.catalogue import BIT, MISTAKES, mistake_names
 from rasterlab.course.standins import standin_arrays, write_standin
-from rasterlab.grading.explain import CourseVariants, explain, variant_list
+from rasterlab.grading.explain import explain, variant_list
+from rasterlab.grading.renderer import CourseVariants
 from rasterlab.paths import models_dir
 
 REQUIRE_MODELS = os.environ.get("RASTERLAB_REQUIRE_MODELS") == "1"

@@ -162,7 +162,7 @@ def test_tolerance_keywords(pytester: pytest.Pytester, tmp_path: Path,
     save_png(pytester.path / "base.png", base)
     pytester.makepyfile(test_tol="""
         import numpy as np
-        from rasterlab.diff.compare import load_rgb
+        from rasterlab.io.images import load_rgb
 
         def image(n, by):
             a = np.array(load_rgb("base.png"))
@@ -326,7 +326,7 @@ def test_the_readme_snippet_runs_as_it_stands(pytester: pytest.Pytester) -> None
     pytester.makepyfile(test_readme_scene=snippet, my_project="""
         from cpu_raster import render
         from rasterlab import load_scene
-        from rasterlab.diff.compare import save_png
+        from rasterlab.io.images import save_png
 
         def my_renderer(scene_path):
             return save_png(scene_path.with_name("mine.png"), render(load_scene(scene_path)).color)

@@ -593,7 +593,7 @@ def test_real_process_bad_scene_and_bad_texture(folder):
 
 # The next two show a bug (reported): Python warnings raised while rendering reach stderr
 # as raw ``path:line: UserWarning: ...`` plus a source line, not as the CLI's one-line
-# ``rasterlab: warning: ...`` that OBJ warnings get. They fail until cli.cmd_render
+# ``rasterlab: warning: ...`` that OBJ warnings get. They fail until the render command
 # routes ``warnings`` through its own format.
 
 GPU_SMALL_MAX = textwrap.dedent("""\

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from rasterlab.cli import parse_size, parse_vec3
+from rasterlab.commands.args import parse_size, parse_vec3
 from rasterlab.errors import RasterlabError
 from rasterlab.scene import (
     Camera,

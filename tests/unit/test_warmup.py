@@ -4,6 +4,7 @@ says so once."""
 from __future__ import annotations
 
 from rasterlab import cli
+from rasterlab.commands import render as render_command
 from rasterlab.course.standins import write_standin
 
 
@@ -22,7 +23,7 @@ def test_course_render_says_it_compiles_only_when_not_cached(tmp_path, capsys, m
     monkeypatch.setattr(warmup, "kernels_cached", lambda course=False: not course)
     monkeypatch.setattr(warmup, "compile_course", lambda: compiled.append(True))
     assert cli.main(["render", str(scene), "-o", str(tmp_path / "a.png")]) == 0
-    assert capsys.readouterr().err.splitlines() == [cli.COURSE_COMPILING_NOTE]
+    assert capsys.readouterr().err.splitlines() == [render_command.COURSE_COMPILING_NOTE]
     assert compiled == [True]
     monkeypatch.setattr(warmup, "kernels_cached", lambda course=False: True)
     assert cli.main(["render", str(scene), "-o", str(tmp_path / "b.png")]) == 0

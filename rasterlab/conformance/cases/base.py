@@ -59,6 +59,7 @@ class Tolerance:
                 "max_normal_bad_fraction": self.max_normal_bad_fraction,
                 "normal_reason": self.normal_reason}
 
+
 DEFAULT = Tolerance(
     "Same arrays and matrices on both; what differs is float32 rounding in the GPU's "
     "interpolation and 8-bit fixed-point filter weights in llvmpipe's bilinear sampler "
@@ -78,6 +79,7 @@ EXACT_COVERAGE = Tolerance(
     max_coverage_fraction=0.0,
 )
 
+
 @dataclass(frozen=True)
 class Reference:
     """An exact expected image that each backend is held to (on ``mask`` pixels)."""
@@ -87,6 +89,7 @@ class Reference:
     max_diff: int
     min_fraction: float  # of mask pixels within max_diff
     reason: str
+
 
 @dataclass(frozen=True)
 class Case:
@@ -101,6 +104,7 @@ class Case:
     reference: Reference | None = None
     passes: tuple[Scene, ...] = field(default=())
 
+
 @dataclass(frozen=True)
 class Skipped:
     """A case that could not be built here, and why (e.g. a shared model is missing)."""
@@ -108,7 +112,9 @@ class Skipped:
     name: str
     reason: str
 
+
 MODELS_HINT = "../shared/models beside the checkout, or RASTERLAB_MODELS"
+
 
 def model_file(rel: str, case: str, skipped: list[Skipped] | None) -> Path | None:
     """The shared model file ``rel`` (a path below :func:`models_dir`), or None when it is
@@ -122,11 +128,13 @@ def model_file(rel: str, case: str, skipped: list[Skipped] | None) -> Path | Non
         skipped.append(Skipped(case, f"needs the shared model {rel}: {where}"))
     return None
 
+
 def pixel_camera(width: int, height: int) -> Camera:
     """A camera under which the point (x, -y, 0) lands exactly at column x, row y (w = 1):
     intrinsics fx = fy = 1, cx = cy = 0, eye (0, 0, 1). For exact 2D tests."""
     return Camera(eye=(0.0, 0.0, 1.0), target=(0.0, 0.0, 0.0), up=(0.0, 1.0, 0.0), fov=None,
                   fx=1.0, fy=1.0, cx=0.0, cy=0.0, near=0.5, far=2.0)
+
 
 def make_scene(objects, w=320, h=240, camera=None, lights=None, ambient=0.1, render=None,
            bg=(20, 24, 32)):
@@ -134,10 +142,12 @@ def make_scene(objects, w=320, h=240, camera=None, lights=None, ambient=0.1, ren
     return Scene(Image(w, h, bg), camera or Camera(eye=(0.0, 0.6, 3.2), fov=45.0), lights,
                  render or RenderSettings(), tuple(objects))
 
+
 def with_ambient(lights, ambient: float) -> tuple[Light, ...]:
     """``lights`` with the scene's ambient term carried by the first one."""
     lights = tuple(lights)
     return (replace(lights[0], ambient=ambient),) + lights[1:]
+
 
 def checker_texture(path: Path, n: int = 8, size: int = 64) -> Path:
     """An n x n checker PNG (row 0 at the top as stored), red-ish and white, with a blue
@@ -148,6 +158,7 @@ def checker_texture(path: Path, n: int = 8, size: int = 64) -> Path:
     img[:cell, :cell] = [40, 80, 220]
     save_png(path, img.astype(np.uint8))
     return path
+
 
 def pixel_rays(cam: Camera, w: int, h: int) -> tuple[np.ndarray, np.ndarray]:
     """The eye (3,) and, for every pixel center, a direction (H, W, 3) float64 from the
@@ -162,18 +173,27 @@ def pixel_rays(cam: Camera, w: int, h: int) -> tuple[np.ndarray, np.ndarray]:
     eye = np.asarray(cam.eye, np.float64)
     return eye, far[..., :3] / far[..., 3:] - eye
 
-def sphere_hits(w: int, h: int, cam: Camera):
-    """Ray-traced unit sphere at the origin: (hit (H, W) bool, points (H, W, 3), unit
-    normals, unit vectors to the eye, interior mask two pixels inside the silhouette)."""
+
+def sphere_rays(cam: Camera, w: int, h: int):
+    """The pixel centers' rays met with the unit sphere at the origin: (eye (3,), unit
+    directions d (H, W, 3), hit (H, W) bool, the discriminant (H, W), the distance t
+    (H, W) to the nearer hit where hit)."""
     eye, d = pixel_rays(cam, w, h)
     d /= np.linalg.norm(d, axis=-1, keepdims=True)
     b = d @ eye
     disc = b * b - (eye @ eye - 1.0)
     hit = disc > 0
-    t = -b - np.sqrt(np.where(hit, disc, 0.0))
+    return eye, d, hit, disc, -b - np.sqrt(np.where(hit, disc, 0.0))
+
+
+def sphere_hits(w: int, h: int, cam: Camera):
+    """Ray-traced unit sphere at the origin: (hit (H, W) bool, points (H, W, 3), unit
+    normals, unit vectors to the eye, interior mask two pixels inside the silhouette)."""
+    eye, d, hit, disc, t = sphere_rays(cam, w, h)
     p = eye + t[..., None] * d
     n = p / np.maximum(np.linalg.norm(p, axis=-1, keepdims=True), 1e-300)
     e = -d
     return hit, p, n, e, hit & (np.sqrt(np.maximum(disc, 0.0)) > 0.03)
+
 
 CaseFilter = Callable[[Case], bool]

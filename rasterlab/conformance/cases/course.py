@@ -40,6 +40,7 @@ COURSE_POINTS = Tolerance(
     "as 1-pixel points at their centers: exact.", max_diff=0, max_bad_fraction=0.0,
     max_coverage_fraction=0.0)
 
+
 def course_cases(workdir: Path, skipped: list[Skipped] | None = None) -> list[Case]:
     """The course conventions (docs/contract.md section 7) on both backends: the labs'
     pictures of a generated stand-in of the course's model, a tie grid, african_head."""

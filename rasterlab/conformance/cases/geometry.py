@@ -76,6 +76,7 @@ def mode_cases(tex: Path, nmap: Path) -> list[Case]:
                         NORMAL_MAP_NEAREST if filt == "nearest" else DEFAULT))
     return out
 
+
 def structure_cases(tex: Path) -> list[Case]:
     sphere = shapes.uv_sphere(32, 64)
     cube = shapes.box(0.9)
@@ -100,6 +101,7 @@ def structure_cases(tex: Path) -> list[Case]:
                     camera=inside, render=RenderSettings(cull="none"))),
     ]
 
+
 def _lambert_reference(w: int, h: int, cam: Camera, light: np.ndarray) -> Reference:
     """The exact Lambert image of a unit sphere at the origin (ray-sphere normals)."""
     # the hit point of a unit sphere is its normal; the interior is at least two pixels
@@ -111,11 +113,13 @@ def _lambert_reference(w: int, h: int, cam: Camera, light: np.ndarray) -> Refere
                      "Phong on a 512x1024-segment sphere: interpolated normals are within "
                      "~1e-5 of the true normal, so the exact image is met to 1 LSB")
 
+
 def _pixel_scene(base: Scene, pix: np.ndarray, tris: np.ndarray) -> Scene:
     """``base`` with one flat object made of triangles given in pixel coordinates."""
     w, h = base.image.width, base.image.height
     return replace(base, objects=(SceneObject(mesh=shapes.pixel_plane_mesh(pix, tris, w, h),
                                               shading="flat"),))
+
 
 def analytic_cases(workdir: Path) -> list[Case]:
     out = []
@@ -173,6 +177,7 @@ def analytic_cases(workdir: Path) -> list[Case]:
     out.append(checker_case(tex))
     return out
 
+
 def checker_case(tex: Path) -> Case:
     w, h = 256, 192
     cam = Camera(eye=(0.0, 1.0, 2.5), target=(0.0, 0.0, -1.0), fov=50.0, near=0.2, far=20.0)
@@ -203,6 +208,7 @@ def checker_case(tex: Path) -> Case:
                     "from ray-plane intersection, away from texel edges")
     return Case("analytic-checker-plane", "a receding checker plane: perspective-correct "
                 "nearest texturing against ray-plane intersection", scene, reference=ref)
+
 
 def model_cases(skipped: list[Skipped] | None = None) -> list[Case]:
     """The real models of ../shared/models; each one missing goes to ``skipped``."""

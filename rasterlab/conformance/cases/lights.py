@@ -18,8 +18,8 @@ from rasterlab.conformance.cases.base import (
     Tolerance,
     make_scene,
     model_file,
-    pixel_rays,
     sphere_hits,
+    sphere_rays,
     with_ambient,
 )
 from rasterlab.paths import assets_dir
@@ -179,6 +179,7 @@ def light_cases() -> list[Case]:
 # Shadows (docs/contract.md §8, rasterlab.shadow), appended after the cases above
 # --------------------------------------------------------------------------------------------
 
+
 SHADOWS = Tolerance(
     "DEFAULT's float32 rounding, and on shadow edges: a pixel whose shadow-map coordinates "
     "land within float32 rounding of a texel boundary (or whose depth is within it of the "
@@ -195,12 +196,7 @@ def _exact_shadow_disc(w: int, h: int, cam: Camera, ambient: float, floor_half: 
     """The exact image of the shadow-disc case: a unit sphere at the origin lit from
     straight above (Lambert, no occluder), over a floor y = DISC_FLOOR_Y whose points with
     x^2 + z^2 < 1 are in the sphere's shadow (an exact disc of radius 1)."""
-    eye, d = pixel_rays(cam, w, h)
-    d /= np.linalg.norm(d, axis=-1, keepdims=True)
-    b = d @ eye
-    disc = b * b - (eye @ eye - 1.0)
-    on_sphere = disc > 0
-    t_s = -b - np.sqrt(np.where(on_sphere, disc, 0.0))
+    eye, d, on_sphere, _, t_s = sphere_rays(cam, w, h)
     t_f = (DISC_FLOOR_Y - eye[1]) / np.where(d[..., 1] < 0, d[..., 1], -1.0)
     q = eye + t_f[..., None] * d
     on_floor = (d[..., 1] < 0) & (np.abs(q[..., 0]) < floor_half) \
