@@ -26,4 +26,18 @@ from rasterlab.scene import Camera, Image, Light, RenderSettings, Scene, SceneOb
 
 __all__ = ["Camera", "Frame", "GpuUnavailableError", "Image", "Light", "Mesh",
            "RasterlabError", "RenderSettings", "Scene", "SceneObject", "__version__",
-           "load_scene"]
+           "explain", "grade", "load_scene"]
+
+_TOOLS = ("explain", "grade")  # rasterlab.grading.api's, loaded on first use
+
+
+def __getattr__(name: str):
+    if name in _TOOLS:
+        from rasterlab.grading import api
+
+        return getattr(api, name)
+    raise AttributeError(f"module 'rasterlab' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_TOOLS))

@@ -135,13 +135,15 @@ def _trimesh_texture(visual: Any) -> tuple[Any, Any]:
     return uv, (image if uv is not None else None)
 
 
-def trimesh_fields(tm: Any) -> dict[str, Any]:
-    """The Mesh fields (:func:`mesh_fields`) of a ``trimesh.Trimesh``: its vertices and
-    faces, and, when its
+def trimesh_fields(tm: Any, smooth: bool = True) -> dict[str, Any]:
+    """The Mesh fields (:func:`mesh_fields`) of a ``trimesh.Trimesh``, as pyrender's
+    ``Mesh.from_trimesh(tm, smooth=...)`` reads one: its vertices and faces; when its
     visual is a texture (``visual.kind == "texture"``), its per-vertex uv and the
-    material's image (the texture). Normals are not taken: rasterlab averages them (as
-    for an OBJ without ``vn``); use ``shading="flat"`` for hard edges. A trimesh.Scene
-    is refused (pass ``scene.to_mesh()`` or one of its geometries)."""
+    material's image; ``smooth=True``: trimesh's ``vertex_normals`` (the file's normals
+    where it gave them, a ``vn`` of an OBJ; else trimesh's own average), interpolated
+    across each face; ``smooth=False``: each face's corners take the face's normal
+    (``face_normals``), so a box shows its flat sides whatever the shading. A
+    trimesh.Scene is refused (pass ``scene.to_mesh()`` or one of its geometries)."""
     kind = type(tm).__name__
     if kind == "Scene" and hasattr(tm, "geometry"):
         raise RasterlabError("tm is a trimesh.Scene: pass one Trimesh (tm.to_mesh() joins "
@@ -150,4 +152,24 @@ def trimesh_fields(tm: Any) -> dict[str, Any]:
         raise RasterlabError(f"tm must be a trimesh.Trimesh (with vertices and faces), got "
                              f"{kind}")
     uv, image = _trimesh_texture(getattr(tm, "visual", None))
-    return mesh_fields(tm.vertices, tm.faces, uvs=uv, texture=image)
+    if smooth:
+        return mesh_fields(tm.vertices, tm.faces, uvs=uv, normals=_unit_rows(
+            getattr(tm, "vertex_normals", None), len(tm.vertices)), texture=image)
+    fields = mesh_fields(tm.vertices, tm.faces, uvs=uv, texture=image)
+    m = len(fields["face_pos"])
+    fields["normals"] = _unit_rows(getattr(tm, "face_normals", None), m)
+    fields["face_nrm"] = np.repeat(np.arange(m, dtype=np.int32)[:, None], 3, axis=1)
+    return fields
+
+
+def _unit_rows(normals: Any, n: int) -> np.ndarray:
+    """``normals`` (n, 3) as float64 with the zero rows (trimesh's for a degenerate face
+    or a lone vertex) made +z, so that every normal has a direction; an empty (n, 3)
+    of +z when trimesh gave none."""
+    if normals is None:
+        out = np.zeros((n, 3))
+    else:
+        out = np.array(real_rows(normals, "tm normals", 3, rows=n), dtype=np.float64)
+    zero = ~np.any(out != 0.0, axis=1)
+    out[zero] = (0.0, 0.0, 1.0)
+    return out

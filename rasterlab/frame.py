@@ -30,6 +30,21 @@ class Frame:
     object_id: np.ndarray | None = None
     normal: np.ndarray | None = None
 
+    def __repr__(self) -> str:
+        h, w = self.color.shape[:2]
+        maps = ", object_id, normal" if self.object_id is not None else ""
+        return f"Frame({w}x{h}: color, depth, coverage{maps}; {int(self.coverage.sum())} drawn)"
+
+    def _repr_png_(self) -> bytes:
+        """The color image as PNG bytes: what Jupyter shows for a Frame."""
+        import io
+
+        from PIL import Image
+
+        buf = io.BytesIO()
+        Image.fromarray(np.ascontiguousarray(self.color), mode="RGB").save(buf, format="PNG")
+        return buf.getvalue()
+
 
 def frame_from_buffers(color: np.ndarray, zbuf: np.ndarray, drawn: np.ndarray,
                        proj: np.ndarray, object_id: np.ndarray | None = None,

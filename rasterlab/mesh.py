@@ -64,10 +64,13 @@ class Mesh:
         return cls(**mesh_fields(positions, faces, uvs, normals, texture))
 
     @classmethod
-    def from_trimesh(cls, tm: Any) -> Mesh:
-        """A mesh from a ``trimesh.Trimesh``, with its uvs and texture image when it has
-        them (:func:`rasterlab.arrays.trimesh_fields`; trimesh itself is optional)."""
-        return cls(**trimesh_fields(tm))
+    def from_trimesh(cls, tm: Any, smooth: bool = True) -> Mesh:
+        """A mesh from a ``trimesh.Trimesh``, as pyrender's ``from_trimesh(tm, smooth=)``:
+        its uvs and texture image when it has them, its vertex normals (``smooth=True``:
+        the file's normals where it gave them) or each face's own normal
+        (``smooth=False``: flat sides; :func:`rasterlab.arrays.trimesh_fields`; trimesh
+        itself is optional)."""
+        return cls(**trimesh_fields(tm, smooth))
 
     @property
     def has_uvs(self) -> bool:

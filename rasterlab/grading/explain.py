@@ -38,8 +38,18 @@ from rasterlab.course.catalogue import (
     names_text,
     variant_list,
 )
+from rasterlab.diff.compare import heatmap
 from rasterlab.errors import RasterlabError
-from rasterlab.grading.judge import LOSSY_MAX_DIFF, MAX_DIFF, MIN_CORRECT_QUALITY, Fit, Region
+from rasterlab.grading.card import card_html
+from rasterlab.grading.judge import (
+    LOSSY_MAX_DIFF,
+    MAX_DIFF,
+    MIN_CORRECT_QUALITY,
+    Fit,
+    Region,
+    crop_box,
+    drawn_mask,
+)
 from rasterlab.grading.renderer import CourseVariants
 from rasterlab.grading.student import Lossy, Student, resolve_lossy, student_from_array
 from rasterlab.grading.variants import VariantSet, render_variants
@@ -99,6 +109,38 @@ class Explanation:
     #: lossy: names this file cannot show (pictures that add them explain it as well)
     hidden: tuple[str, ...] = ()
     extra: dict[str, Any] = field(default_factory=dict)
+    #: the pictures judged, for the card: the student's, the correct render, the best
+    #: picture (H, W, 3) uint8 each, and the background
+    student: np.ndarray | None = field(default=None, repr=False, compare=False)
+    correct: np.ndarray | None = field(default=None, repr=False, compare=False)
+    best_picture: np.ndarray | None = field(default=None, repr=False, compare=False)
+    background: tuple[int, ...] = ()
+
+    def __repr__(self) -> str:
+        names = f" {names_text(self.named)}" if self.named else ""
+        why = f" ({self.reason})" if self.verdict == "unknown" and self.reason else ""
+        return (f"Explanation({self.verdict}{names}{why}, {self.width}x{self.height}, "
+                f"{len(self.ranking)} variants ranked)")
+
+    def _repr_html_(self) -> str:
+        """The verdict card (:func:`rasterlab.grading.card.card_html`): what a notebook
+        shows for an explanation."""
+        pictures = []
+        if self.student is not None and self.correct is not None:
+            box = crop_box([drawn_mask(self.student, self.correct, self.background)],
+                           margin=8)
+            heat = heatmap(self.student, self.correct, max_diff=self.max_diff,
+                           background=self.background or None)
+            pictures = [(self.student[box], "the student's picture"),
+                        (self.correct[box], "the correct render"),
+                        (heat[box], "their differences (heat map)")]
+            if self.verdict == "mistake" and self.best_picture is not None:
+                pictures.append((self.best_picture[box], names_text(self.named)))
+        notes = [self.feedback()] if self.verdict != "mistake" else []
+        if self.note:
+            notes.append(f"Note: {self.note}.")
+        line = verdict_line(self).removeprefix("verdict: ").removeprefix(f"{self.verdict}: ")
+        return card_html(self.verdict, line, pictures, details(self.named), notes)
 
     @property
     def note(self) -> str | None:
@@ -268,7 +310,8 @@ def explain(student: np.ndarray | Student, scene, *, progress=None,
                        time.perf_counter() - start,
                        None if student.path == "<array>" else student.path, lossy, indist,
                        hint, md, dec.reason, rival, dec.region, dec.fits.get(dec.picture),
-                       dec.hidden)
+                       dec.hidden, student=pixels, correct=np.asarray(vs.correct),
+                       best_picture=np.asarray(vs.image(best.bits)), background=tuple(bg))
 
 
 # ------------------------------------------------------------------------- output

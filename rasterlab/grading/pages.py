@@ -118,11 +118,10 @@ above it, magenta where only one of the two drew (background {tuple(background o
     return path
 
 
-def write_gallery(out: Path, rows: list, scene_name: str) -> Path:
-    """``out/index.html``: one line per submission of ``rows`` (grade's Rows: thumbnail,
-    heat map against the correct render, verdict, feedback, a link to its explain page),
-    grouped by verdict."""
-
+def rows_html(rows: list, pictures: bool = False) -> str:
+    """grade's ``rows`` as the gallery's tables, one per verdict (correct, mistake,
+    unknown, error), each row the submission, its verdict, score and feedback; with
+    ``pictures`` also its thumbnail and heat map (the files beside its explain page)."""
     e = html.escape
     parts = []
     for verdict in VERDICTS:
@@ -131,22 +130,31 @@ def write_gallery(out: Path, rows: list, scene_name: str) -> Path:
             continue
         lines = []
         for r in group:
-            if r.page:
+            imgs = ""
+            if pictures and r.page:
                 folder = r.page.rsplit("/", 1)[0]
-                imgs = (f'<a href="{e(r.page)}"><img src="{e(folder)}/thumb.png" '
+                imgs = (f'<td><a href="{e(r.page)}"><img src="{e(folder)}/thumb.png" '
                         f'alt="{e(r.name)}"></a></td><td><img src="{e(folder)}/thumb-heat.png" '
                         f'alt="heat map"></td>')
-            else:
-                imgs = "</td><td></td>"
+            elif pictures:
+                imgs = "<td></td><td></td>"
             feedback = (" ".join(f"{m}: {DESCRIPTION[m]} Fix: {FIX[m]}" for m in r.mistakes)
                         or (f"Hint: {r.hint}" if r.hint else "") or r.message or "")
-            lines.append(f"<tr><td>{imgs}<td class=\"name\">{e(r.name)}</td>"
+            lines.append(f"<tr>{imgs}<td class=\"name\">{e(r.name)}</td>"
                          f"<td>{e(r.verdict)} {e(' + '.join(r.mistakes))}</td>"
                          f"<td>{r.score:g}/{r.max_score:g}</td><td>{e(feedback)}</td></tr>")
-        parts.append(f"<h2>{e(verdict)} ({len(group)})</h2><table><thead><tr><th>picture</th>"
-                     "<th>against the correct render</th><th>submission</th><th>verdict</th>"
-                     "<th>score</th><th>feedback</th></tr></thead><tbody>"
-                     + "\n".join(lines) + "</tbody></table>")
+        heads = ("<th>picture</th><th>against the correct render</th>" if pictures else "")
+        parts.append(f"<h2>{e(verdict)} ({len(group)})</h2><table><thead><tr>{heads}"
+                     "<th>submission</th><th>verdict</th><th>score</th><th>feedback</th>"
+                     "</tr></thead><tbody>" + "\n".join(lines) + "</tbody></table>")
+    return "\n".join(parts)
+
+
+def write_gallery(out: Path, rows: list, scene_name: str) -> Path:
+    """``out/index.html``: one line per submission of ``rows`` (grade's Rows: thumbnail,
+    heat map against the correct render, verdict, feedback, a link to its explain page),
+    grouped by verdict (:func:`rows_html`)."""
+    e = html.escape
     page = f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>rasterlab grade: {e(scene_name)}</title>
 <style>{CSS}</style></head><body>
@@ -154,7 +162,7 @@ def write_gallery(out: Path, rows: list, scene_name: str) -> Path:
 <p class="env">{len(rows)} submissions against <code>{e(scene_name)}</code>. Heat maps:
 black where equal to the correct render, gray-blue within 2, yellow to red above it,
 magenta where only one of the two drew.</p>
-{chr(10).join(parts)}
+{rows_html(rows, pictures=True)}
 </body></html>
 """
     path = out / "index.html"

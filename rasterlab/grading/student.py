@@ -152,9 +152,15 @@ def resolve_lossy(lossy: Lossy | None, pixels: np.ndarray, correct: np.ndarray
     return webp_lossy(best)
 
 
-def _lossy_of(img: Image.Image, path) -> Lossy | None:
+def lossy_of(img: Image.Image, path) -> Lossy | None:
+    """How ``img`` (read from the file ``path``) was compressed: a JPEG's tables,
+    subsampling and quality, a lossy WebP; None for a lossless file. A WebP whose file
+    cannot be read again is judged as lossless (the strict rules)."""
     if img.format == "WEBP":
-        return Lossy("WebP", (), 2, -1) if _is_lossy_webp(path) else None
+        try:
+            return Lossy("WebP", (), 2, -1) if _is_lossy_webp(path) else None
+        except OSError:
+            return None
     if img.format != "JPEG" or not getattr(img, "quantization", None):
         return None
     from PIL import JpegImagePlugin
@@ -177,7 +183,7 @@ def load_student(path: str | os.PathLike) -> Student:
     lossy = None
     try:
         with Image.open(path) as img:
-            lossy = _lossy_of(img, path)
+            lossy = lossy_of(img, path)
     except (OSError, ValueError, SyntaxError) as e:  # load_rgb read it: not expected
         raise RasterlabError(f"cannot read image: {e}", file=path) from None
     return Student(str(path), pixels, lossy)

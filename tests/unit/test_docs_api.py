@@ -3,9 +3,10 @@ docs/library.md and docs/contract.md runs, and every dotted name (``rasterlab.x.
 ``cpu_raster.x``, ``gpu_ref.x``) and source path (``rasterlab/x.py``) the project's
 documents mention exists, so the docs cannot drift from the code.
 
-A block's placeholders (the files ``scene.toml``, ``teapot.toml``, ``model.obj``, the
-arrays ``actual``, ``expected``, ``positions``, ``faces``, a ``tm`` with vertices and
-faces, ``my_project.my_renderer``) are given by :func:`_placeholders`; the blocks of one
+A block's placeholders (the files ``scene.toml``, ``teapot.toml``, ``model.obj``,
+``expected.png`` (the render of scene.toml), a folder ``submissions``, the arrays
+``actual``, ``expected``, ``positions``, ``faces``, a ``tm`` with vertices and faces,
+``my_project.my_renderer``) are given by :func:`_placeholders`; the blocks of one
 document run in order in one namespace, as a reader reads them. A block that defines
 ``test_*`` functions has them called, with a stand-in ``image_snapshot`` that records
 what it was given. The GPU is not needed: the blocks import gpu_ref but draw on the CPU.
@@ -53,8 +54,10 @@ def _placeholders(folder: Path) -> dict:
     obj = next(p for p in sorted(demo.glob("*.obj")))
     shutil.copy(obj, folder / "model.obj")
     scene = apply_overrides(load_scene(folder / "scene.toml"), size=(64, 48))
-    image = cpu_raster.render(scene).color
+    image = cpu_raster.render(load_scene(folder / "scene.toml")).color  # its own size
     save_png(folder / "expected.png", image)
+    (folder / "submissions").mkdir()
+    shutil.copy(folder / "expected.png", folder / "submissions" / "alice.png")
     positions = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], float)
     faces = np.array([[0, 1, 2], [0, 2, 3]])
     mine = types.ModuleType("my_project")

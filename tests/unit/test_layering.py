@@ -11,7 +11,8 @@ Four layers, each importing only its own and those below it:
 3. the tools: ``rasterlab.diff``, ``rasterlab.conformance``, ``rasterlab.grading``,
    ``rasterlab.bench`` and ``rasterlab.backends``, which import the backends only inside
    functions, so that importing them loads neither numba nor moderngl;
-4. the top: ``rasterlab.cli``, ``rasterlab.commands`` and ``rasterlab.distributed``.
+4. the top: ``rasterlab.cli``, ``rasterlab.commands``, ``rasterlab.distributed`` and the
+   package's face ``rasterlab/__init__.py`` (``rasterlab.explain`` on first use).
 
 No import circles at all: the strongly connected components of the graph of every import
 (module level and inside functions) are single modules. No private name (``_x``) is
@@ -77,8 +78,10 @@ NUMBA_MODULES = ("rasterlab/io/obj_fast.py", "rasterlab/io/obj_bytes.py",
 
 TOOLS = ("rasterlab/diff/", "rasterlab/conformance/", "rasterlab/grading/", "rasterlab/bench/",
          "rasterlab/backends.py")
+# rasterlab/__init__.py is the public face of every layer: it imports the core's types
+# and, on first use, rasterlab.explain and rasterlab.grade (rasterlab.grading.api)
 TOP = ("rasterlab/cli.py", "rasterlab/commands/", "rasterlab/distributed.py",
-       "rasterlab/__main__.py")
+       "rasterlab/__main__.py", "rasterlab/__init__.py")
 
 
 def layer(rel: str) -> int:
