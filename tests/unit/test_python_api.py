@@ -203,7 +203,7 @@ def test_a_flat_trimesh_box_has_the_face_normal_everywhere_on_a_side(trimesh, sh
     drawn = flat.coverage
     assert drawn.sum() > 200
     # the +z side fills the view's middle: every pixel of it is lit with (0, 0, 1)
-    np.testing.assert_allclose(flat.normal[drawn], [[0.0, 0.0, 1.0]], atol=1e-6)
+    assert np.abs(flat.normal[drawn] - (0.0, 0.0, 1.0)).max() < 1e-6
     smooth = _front_view(Mesh.from_trimesh(box), shading)  # trimesh's averaged corners
     tilt = np.abs(smooth.normal[drawn][:, :2]).max()
     assert tilt > 0.2  # the blob a smooth box is: the corners' normals lean out
@@ -215,6 +215,7 @@ def test_the_normals_of_the_file_are_used(trimesh, tmp_path):
     obj = tmp_path / "quad.obj"
     obj.write_text("v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvn 0.6 0 0.8\n"
                    "f 1//1 2//1 3//1\nf 1//1 3//1 4//1\n", encoding="utf-8")
-    tm = trimesh.load(obj, process=False, force="mesh")
+    tm = trimesh.load(obj, process=False)  # (force="mesh" would drop them: trimesh's way)
+    np.testing.assert_allclose(tm.vertex_normals, [[0.6, 0.0, 0.8]] * 4)
     frame = _front_view(Mesh.from_trimesh(tm), "phong")
     np.testing.assert_allclose(frame.normal[32, 32], [0.6, 0.0, 0.8], atol=1e-5)
