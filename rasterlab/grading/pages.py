@@ -19,6 +19,9 @@ from rasterlab.io.images import save_png
 
 VERDICTS = ("correct", "mistake", "unknown", "error")  # grade's verdicts: the gallery's groups
 THUMB = 160  # px: the gallery's thumbnails
+# a long file name (an LMS's "Name_12345_assignsubmission_file_...png") or the path in an
+# error wraps inside its cell instead of widening the table past the window
+GALLERY_CSS = "td.name, td.feedback { overflow-wrap: anywhere; }"
 
 
 def _catalogue_html(names) -> str:
@@ -142,14 +145,15 @@ def write_gallery(out: Path, rows: list, scene_name: str) -> Path:
                         or (f"Hint: {r.hint}" if r.hint else "") or r.message or "")
             lines.append(f"<tr><td>{imgs}<td class=\"name\">{e(r.name)}</td>"
                          f"<td>{e(r.verdict)} {e(' + '.join(r.mistakes))}</td>"
-                         f"<td>{r.score:g}/{r.max_score:g}</td><td>{e(feedback)}</td></tr>")
+                         f"<td>{r.score:g}/{r.max_score:g}</td>"
+                         f"<td class=\"feedback\">{e(feedback)}</td></tr>")
         parts.append(f"<h2>{e(verdict)} ({len(group)})</h2><table><thead><tr><th>picture</th>"
                      "<th>against the correct render</th><th>submission</th><th>verdict</th>"
                      "<th>score</th><th>feedback</th></tr></thead><tbody>"
                      + "\n".join(lines) + "</tbody></table>")
     page = f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>rasterlab grade: {e(scene_name)}</title>
-<style>{CSS}</style></head><body>
+<style>{CSS}{GALLERY_CSS}</style></head><body>
 <h1>rasterlab grade</h1>
 <p class="env">{len(rows)} submissions against <code>{e(scene_name)}</code>. Heat maps:
 black where equal to the correct render, gray-blue within 2, yellow to red above it,
