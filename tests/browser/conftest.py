@@ -38,9 +38,13 @@ def chromium_path() -> str | None:
     return next(filter(None, map(shutil.which, ("chromium", "chromium-browser"))), None)
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def browser():
-    """One headless Chromium (a Playwright Browser) for the session."""
+    """One headless Chromium (a Playwright Browser) for a test module. Not for the session:
+    while Playwright's sync API runs it marks its asyncio loop as the thread's running
+    loop between calls, so ``asyncio.run`` in any later test of the session would fail;
+    a module's tests run together (pytest-randomly shuffles modules whole), and the
+    browser is stopped when they end."""
     exe = chromium_path()
     if exe is None:
         named = os.environ.get("RASTERLAB_CHROMIUM")
