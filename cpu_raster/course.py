@@ -226,7 +226,7 @@ def _cosines(normals, fnorm, light, normalized, corner_cos, face_cos):
 
 
 class Surface(NamedTuple):
-    """What :func:`_shade` reads per triangle (F of them) and vertex: faces (F, 3) the
+    """What :func:`shade_course` reads per triangle (F of them) and vertex: faces (F, 3) the
     vertex indices, vz (P,) float64 the vertices' camera z, normals (F, 3, 3) the corner
     normals, corner_cos (F, 3) and face_cos (F,) of :func:`_cosines`, uvs (F, 3, 2),
     tri_object (F,) the object of each triangle."""
@@ -241,7 +241,7 @@ class Surface(NamedTuple):
 
 
 class Paint(NamedTuple):
-    """What :func:`_shade` reads per object: shading (K,) 0 flat, 1 Gouraud, 2 Phong; color
+    """What :func:`shade_course` reads per object: shading (K,) 0 flat, 1 Gouraud, 2 Phong; color
     (K, 3); the textures as one flat texel buffer ``texels`` (N, 3) and each object's rows
     ``tex_rows`` (K, 3) (offset, w, h; w = 0: none)."""
 
@@ -252,7 +252,7 @@ class Paint(NamedTuple):
 
 
 @njit(cache=True)
-def _shade(ids, b0, b1, surface, paint, light, flags, out):
+def shade_course(ids, b0, b1, surface, paint, light, flags, out):
     """Shade every won pixel of the visibility buffer (ids, b0, b1 of :class:`Visibility`)
     into out (H, W, 3) uint8 (rows from the bottom), from the :class:`Surface` and
     :class:`Paint` bundles. Background pixels are left as they are."""
@@ -329,7 +329,7 @@ def shade(prep: CoursePrepared, vis: Visibility, mistakes: int = 0,
     surface = Surface(prep.faces, np.ascontiguousarray(prep.vertices[:, 2]), prep.normals,
                       corner_cos, face_cos, prep.uvs, prep.tri_object)
     paint = Paint(prep.shading, prep.color, prep.texels, prep.tex_rows)
-    _shade(vis.ids, vis.l0, vis.l1, surface, paint, prep.light, int(mistakes), out)
+    shade_course(vis.ids, vis.l0, vis.l1, surface, paint, prep.light, int(mistakes), out)
     return out
 
 

@@ -7,19 +7,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from cpu_raster.fragment import L_B, L_G, L_R, L_SHADOW, light_terms
+from cpu_raster.lights import L_B, L_G, L_R, L_SHADOW, light_row, light_terms
 from cpu_raster.shading import lambert, normalize3, specular_term
 from cpu_raster.threads import Workers, parts_for, run_parts, thread_count
 from rasterlab.enums import Shading
 from rasterlab.kernel_cache import ship
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _row16(rows, j):
-    """Row j of a (L, LIGHT_FIELDS = 16) float64 array of light rows as a 16-tuple."""
-    return (rows[j, 0], rows[j, 1], rows[j, 2], rows[j, 3], rows[j, 4], rows[j, 5],
-            rows[j, 6], rows[j, 7], rows[j, 8], rows[j, 9], rows[j, 10], rows[j, 11],
-            rows[j, 12], rows[j, 13], rows[j, 14], rows[j, 15])
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
@@ -41,7 +33,7 @@ def _corner_terms_part(part, parts, normals, world, tri_object, shading, ns, hig
             e = normalize3((eye[0] - p[0], eye[1] - p[1], eye[2] - p[2]))
             sr = sg = sb = 0.0
             for j in range(n_lights):
-                lk = _row16(rows, j)
+                lk = light_row(rows, j)
                 l_dir, a = light_terms(lk, p)
                 out[t, v, j] = lambert(n, l_dir) * a
                 if highlights:
@@ -70,13 +62,37 @@ def corner_terms(normals: np.ndarray, world: np.ndarray, tri_object: np.ndarray,
     attenuation, 1 for directional lights), then, where ``highlights``, the rgb sum
     sum_k L_k a_k spec_k over the lights without a shadow map, then a_k spec_k of each
     shadowing light in shadow-map order (its radiance and shadow factor are applied per
-    pixel). Other objects' corners are 0. On the threads of ``workers`` (or new ones),
-    the same bytes for any number.
+    pixel). Other objects' corners are 0. The same bytes for any number of threads.
 
-    normals, world: (F, 3, 3) float32; tri_object (F,); shading, ns (K,) per object;
-    rows: (L, LIGHT_FIELDS) float64 the light rows (:attr:`Prepared.lights`);
-    n_shadows: the number of shadow maps -> (F, 3, L + (3 + n_shadows) · highlights)
-    float32.
+    Parameters
+    ----------
+    normals : (F, 3, 3) float32
+        The unit world corner normals of the F triangles.
+    world : (F, 3, 3) float32
+        The world corner positions.
+    tri_object : (F,) int32
+        The object of each triangle.
+    shading : (K,) int64
+        Each object's :class:`~rasterlab.enums.Shading` value.
+    ns : (K,) float64
+        Each object's specular exponent.
+    highlights : bool
+        Whether any Gouraud-shaded object has ks > 0 (the highlights' columns).
+    rows : (L, LIGHT_FIELDS) float64
+        The light rows (:attr:`rasterlab.prepare.Prepared.lights`).
+    model : int
+        A :class:`~rasterlab.enums.Specular` value.
+    eye : (3,) tuple of float
+        The camera position (world).
+    n_shadows : int
+        The number of shadow maps.
+    workers : Workers, optional
+        The threads to run on (default: new ones, see :func:`~cpu_raster.threads.run_parts`).
+
+    Returns
+    -------
+    (F, 3, L + (3 + n_shadows) * highlights) float32
+        The corner terms (:attr:`cpu_raster.bundles.Geometry.corner_light`).
     """
     f = normals.shape[0]
     c = rows.shape[0] + (3 + n_shadows if highlights else 0)

@@ -45,14 +45,14 @@ def _stamp_text() -> str:
 
 def kernels_cached(course: bool = False) -> bool:
     """Whether the render kernels need not be compiled: the shading kernel
-    (``fragment.shade_part``; ``course=True``: the course kernels', ``course._shade``) is
+    (``fragment.shade_part``; ``course=True``: the course kernels', ``course.shade_course``) is
     held, fresh, by the shipped folder or numba's cache, for this CPU or as the shipped
     generic kernel (:func:`rasterlab.kernel_cache.holds`: what the caches' index files
     hold, not their dates). A heuristic: it looks at that one kernel."""
     from rasterlab.kernel_cache import holds
 
     if course:
-        from cpu_raster.course import _shade as kernel
+        from cpu_raster.course import shade_course as kernel
     else:
         from cpu_raster.fragment import shade_part as kernel
     return holds(kernel)
@@ -112,12 +112,12 @@ def compile_geometry() -> None:
 
     scan_bytes(b"v 0 0 0\nf 1 1 1\n")
 
-    from cpu_raster.render import _read_only
+    from cpu_raster.render import read_only
 
     prep = _tiny_prepared()
-    setup = setup_triangles(_read_only(prep.world), _read_only(prep.view_proj), prep.width,
-                            prep.height, False, positions=_read_only(prep.positions),
-                            corners=_read_only(prep.corner_index))  # as draw() passes them
+    setup = setup_triangles(read_only(prep.world), read_only(prep.view_proj), prep.width,
+                            prep.height, False, positions=read_only(prep.positions),
+                            corners=read_only(prep.corner_index))  # as draw() passes them
     rasterize(setup, prep.width, prep.height)
 
 
@@ -128,7 +128,7 @@ def _bundles(shading: str | None = None):
     depend on the shading), and the Target to shade into (with the maps)."""
     from dataclasses import replace
 
-    from cpu_raster.fragment import Target
+    from cpu_raster.bundles import Target
     from cpu_raster.raster import empty_setup
     from cpu_raster.render import bundles
     from rasterlab.enums import Shading
@@ -139,8 +139,9 @@ def _bundles(shading: str | None = None):
                                            for o in prep.objects))
     shape = (prep.height, prep.width)
     zbuf = np.ones(shape, np.float32)
-    out = Target(np.empty(shape + (3,), np.uint8), zbuf, np.empty(shape, np.bool_),
-                 np.empty(shape, np.int32), np.empty(shape + (3,), np.float32), True)
+    out = Target(color=np.empty(shape + (3,), np.uint8), depth=zbuf,
+                 cover=np.empty(shape, np.bool_), object_id=np.empty(shape, np.int32),
+                 normal=np.empty(shape + (3,), np.float32), maps=True)
     return bundles(prep, empty_setup(), np.full(shape, -1, np.int32), zbuf), out
 
 
@@ -209,13 +210,13 @@ def compile_clipper() -> None:
     """Compile (or load) the clipper's kernels: the setup and rasterization of
     :func:`_clipped_scene`, as draw() passes its arrays (no shading)."""
     from cpu_raster.raster import rasterize, setup_triangles
-    from cpu_raster.render import _read_only
+    from cpu_raster.render import read_only
     from rasterlab.prepare import prepare_scene
 
     prep = prepare_scene(_clipped_scene())
-    setup = setup_triangles(_read_only(prep.world), _read_only(prep.view_proj), prep.width,
-                            prep.height, False, positions=_read_only(prep.positions),
-                            corners=_read_only(prep.corner_index))
+    setup = setup_triangles(read_only(prep.world), read_only(prep.view_proj), prep.width,
+                            prep.height, False, positions=read_only(prep.positions),
+                            corners=read_only(prep.corner_index))
     rasterize(setup, prep.width, prep.height)
 
 

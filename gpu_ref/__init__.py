@@ -7,8 +7,8 @@
 
 from rasterlab.errors import GpuUnavailableError
 
-from .backend import GpuBackend
-from .render import GpuRenderer, render, render_views
+from .backend import GpuBackend, render, render_views
+from .render import GpuRenderer
 from .shaders import ShaderError
 
 __all__ = ["GpuBackend", "GpuRenderer", "GpuUnavailableError", "ShaderError", "render",

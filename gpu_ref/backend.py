@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from rasterlab.backend import Backend
 from rasterlab.course import CoursePrepared
 from rasterlab.frame import Frame
 from rasterlab.prepare import Prepared
+from rasterlab.scene import Camera, Scene
 
 from .course import draw_course
 from .render import GpuRenderer
@@ -39,3 +42,18 @@ class GpuBackend(Backend):
     def close(self) -> None:
         if self._owned:
             self.renderer.release()
+
+
+def render(scene: Scene, maps: bool = True) -> Frame:
+    """Render a scene with OpenGL (docs/contract.md §5), under its conventions (a course
+    scene by :mod:`gpu_ref.course`, §7); ``maps``: also the Frame's object_id and normal
+    (§11); raises GpuUnavailableError."""
+    with GpuBackend() as backend:
+        return backend.render(scene, maps)
+
+
+def render_views(scene: Scene, cameras: Sequence[Camera], maps: bool = True) -> list[Frame]:
+    """One Frame per camera (docs/contract.md §11), in one GL context: the geometry
+    uploaded once, a draw per view (:meth:`rasterlab.backend.Backend.render_views`)."""
+    with GpuBackend() as backend:
+        return backend.render_views(scene, cameras, maps)

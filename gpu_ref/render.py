@@ -1,4 +1,5 @@
-"""``render(scene) -> Frame`` on OpenGL: the same prepared arrays as the CPU backend.
+"""The OpenGL passes (:class:`GpuRenderer`) behind ``gpu_ref.render(scene) -> Frame`` (in
+:mod:`gpu_ref.backend`): the same prepared arrays as the CPU backend.
 
 The scene is prepared once in numpy by :func:`rasterlab.prepare.prepare_scene` (the very
 arrays the CPU rasterizer draws); this module only uploads them, sets the GL state that
@@ -8,7 +9,6 @@ docs/contract.md §4 asks for, draws every object in order into one z-buffer, an
 from __future__ import annotations
 
 import warnings
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -17,7 +17,6 @@ import numpy as np
 from rasterlab.enums import Cull, Filter, Interpolation, Shading, Wrap
 from rasterlab.frame import Frame, frame_from_buffers
 from rasterlab.prepare import Prepared, face_centers
-from rasterlab.scene import Camera, Scene
 
 from .context import create_context, create_target, renderer_name
 from .shaders import compile_program, variant_defines
@@ -416,22 +415,3 @@ def _set(prog, name: str, value) -> None:
             u.write(value)
         else:
             u.value = value
-
-
-def render(scene: Scene, maps: bool = True) -> Frame:
-    """Render a scene with OpenGL (docs/contract.md §5), under its conventions (a course
-    scene by :mod:`gpu_ref.course`, §7); ``maps``: also the Frame's object_id and normal
-    (§11); raises GpuUnavailableError."""
-    from .backend import GpuBackend
-
-    with GpuBackend() as backend:
-        return backend.render(scene, maps)
-
-
-def render_views(scene: Scene, cameras: Sequence[Camera], maps: bool = True) -> list[Frame]:
-    """One Frame per camera (docs/contract.md §11), in one GL context: the geometry
-    uploaded once, a draw per view (:meth:`rasterlab.backend.Backend.render_views`)."""
-    from .backend import GpuBackend
-
-    with GpuBackend() as backend:
-        return backend.render_views(scene, cameras, maps)

@@ -156,4 +156,4 @@ def test_kernels_cached_is_what_the_shading_kernel_holds():
     from cpu_raster import course, fragment, warmup
 
     assert warmup.kernels_cached() is kernel_cache.holds(fragment.shade_part)
-    assert warmup.kernels_cached(course=True) is kernel_cache.holds(course._shade)
+    assert warmup.kernels_cached(course=True) is kernel_cache.holds(course.shade_course)

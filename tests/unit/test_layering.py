@@ -199,7 +199,7 @@ def test_rooms_do_not_lean_on_each_other(module, forbidden):
 
 
 def test_no_module_but_the_numba_kernels_is_over_700_lines():
-    kernels = {"cpu_raster/fragment.py", "rasterlab/obj_fast.py"}
+    kernels = {"rasterlab/obj_fast.py"}
     long = {}
     for package in ("rasterlab", "cpu_raster", "gpu_ref", "assets", "tools"):
         for path in (REPO / package).rglob("*.py"):

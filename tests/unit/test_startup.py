@@ -154,7 +154,8 @@ def test_fresh_process_compiles_nothing_with_shipped_kernels(tmp_path, cpu):
 USED = """
 import json
 from numba.core.dispatcher import Dispatcher
-import cpu_raster.clip, cpu_raster.course, cpu_raster.fragment, cpu_raster.gouraud
+import cpu_raster.bundles, cpu_raster.clip, cpu_raster.course, cpu_raster.fragment
+import cpu_raster.gouraud, cpu_raster.interpolate, cpu_raster.lights
 import cpu_raster.raster, cpu_raster.shading, rasterlab.obj_fast
 from cpu_raster.render import render
 from rasterlab import shapes
@@ -162,8 +163,9 @@ from rasterlab.scene import Camera, Image, Light, RenderSettings, Scene, SceneOb
 obj = SceneObject(mesh=shapes.uv_sphere(12, 24), shading="phong")
 render(Scene(Image(48, 36), Camera(eye=(0.0, 0.0, 3.0)), (Light(),), RenderSettings(), (obj,)))
 used = []
-for m in (cpu_raster.clip, cpu_raster.course, cpu_raster.fragment, cpu_raster.gouraud,
-          cpu_raster.raster, cpu_raster.shading, rasterlab.obj_fast):
+for m in (cpu_raster.bundles, cpu_raster.clip, cpu_raster.course, cpu_raster.fragment,
+          cpu_raster.gouraud, cpu_raster.interpolate, cpu_raster.lights, cpu_raster.raster,
+          cpu_raster.shading, rasterlab.obj_fast):
     for name, f in vars(m).items():
         if isinstance(f, Dispatcher) and f.py_func.__module__ == m.__name__ and f.overloads:
             used.append(m.__name__ + "." + name)
