@@ -150,8 +150,17 @@ def _clip_polygons(clip, cand):
 def clip_triangles(clip: np.ndarray) -> Clipped:
     """Cut triangles that cross a clip plane into their visible sub-triangles.
 
-    clip: (C, 3, 4) clip coordinates. Returns the sub-triangles as a :class:`Clipped`
-    (``orig`` indexes ``clip``), in input order.
+    Parameters
+    ----------
+    clip : (C, 3, 4) float32
+        The clip coordinates of the C triangles' corners (as
+        :func:`~cpu_raster.raster.transform_corners` makes them).
+
+    Returns
+    -------
+    Clipped
+        The M sub-triangles, in input order: clip (M, 3, 4) float64, orig (M,) int32 (an
+        index into ``clip``), bary and bary_np (M, 3, 3) float64 (see :class:`Clipped`).
     """
     cand = np.arange(len(clip), dtype=np.int64)
     if cand.size == 0:

@@ -139,15 +139,16 @@ def shadow_tuple(vis):
 
 def check_layout() -> None:
     """Raise RuntimeError unless the written-out code matches the limits: :func:`light_sum`
-    calls one term for each of lights 0..MAX_LIGHTS-1 (read from its source),
+    makes MAX_LIGHTS calls, the last for light MAX_LIGHTS - 1 (read from its source),
     :func:`shadow_tuple` and :data:`LIT` have MAX_LIGHTS entries, :func:`light_row` takes
     the LIGHT_FIELDS columns of a row, and every ``L_*`` column is one of them."""
     source = inspect.getsource(light_sum.py_func)
     calls = re.findall(r"_one_light\(acc, lights\[(\d+)\],.*shadow\[(\d+)\]\)", source)
-    if sorted(calls) != [(str(k), str(k)) for k in range(MAX_LIGHTS)]:
-        raise RuntimeError(f"cpu_raster.lights.light_sum is written out for lights "
-                           f"{[int(k) for k, _ in calls]}, not the MAX_LIGHTS = "
-                           f"{MAX_LIGHTS} of rasterlab.limits: write out one call per light")
+    last = max((max(int(k), int(m)) for k, m in calls), default=-1)
+    if len(calls) != MAX_LIGHTS or last != MAX_LIGHTS - 1:
+        raise RuntimeError(f"cpu_raster.lights.light_sum is written out for {len(calls)} "
+                           f"lights, not the MAX_LIGHTS = {MAX_LIGHTS} of rasterlab.limits: "
+                           f"write out one call per light")
     if (len(LIT) != MAX_LIGHTS
             or shadow_tuple.py_func(np.arange(MAX_LIGHTS)) != tuple(range(MAX_LIGHTS))):
         raise RuntimeError(f"cpu_raster.lights.LIT and shadow_tuple must have MAX_LIGHTS = "

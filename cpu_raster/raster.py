@@ -378,11 +378,30 @@ def setup_triangles(world: np.ndarray, view_proj: np.ndarray, width: int, height
                     workers: Workers | None = None) -> Setup:
     """Transform, clip, project, snap and cull triangles given by their world corners.
 
-    world: (F, 3, 3) float32; view_proj: (4, 4) float32. Returns a :class:`Setup`.
-    ``positions`` (V, 3) float32 and ``corners`` (F, 3) int32, if given, say the same
-    corners as shared vertices (world == positions[corners]): then each vertex is
-    transformed and snapped once rather than once per triangle, with the same results.
-    ``workers``: the threads to use (see :func:`~cpu_raster.threads.run_parts`).
+    Parameters
+    ----------
+    world : (F, 3, 3) float32
+        The world corners of the F submitted triangles.
+    view_proj : (4, 4) float32
+        The projection times the view matrix (world -> clip space).
+    width, height : int
+        The viewport in pixels.
+    cull_back : bool
+        Drop the triangles whose window winding is clockwise.
+    positions : (V, 3) float32, optional
+        With ``corners``: the same corners as shared vertices (world ==
+        positions[corners]), so that each vertex is transformed and snapped once rather
+        than once per triangle, with the same results.
+    corners : (F, 3) int32, optional
+        Each triangle's vertex indices into ``positions``.
+    workers : Workers, optional
+        The threads to use (see :func:`~cpu_raster.threads.run_parts`).
+
+    Returns
+    -------
+    Setup
+        The rows that can cover a pixel, sub-triangles of the clipped ones after the
+        others (see :class:`Setup` for its arrays' shapes and dtypes).
     """
     world = np.ascontiguousarray(world, np.float32)
     m = np.ascontiguousarray(view_proj, np.float32)
@@ -526,11 +545,25 @@ def rasterize(setup: Setup, width: int, height: int, nbands: int | None = None, 
               workers: Workers | None = None):
     """Coverage and depth test of every triangle, in submission order.
 
-    Returns ``(ids, depth)``: ids (H, W) int32, the winning row of ``setup`` per pixel or
-    -1; depth (H, W) float32 window depth, 1.0 (the cleared value) where nothing was drawn.
-    ``nbands`` defaults to ``BANDS_PER_THREAD`` per thread (see
-    :func:`~cpu_raster.threads.thread_count`); it is rounded down to a power of two, and
-    any value gives the same bytes. ``workers``: see :func:`~cpu_raster.threads.run_parts`.
+    Parameters
+    ----------
+    setup : Setup
+        The rows of :func:`setup_triangles` for this viewport.
+    width, height : int
+        W and H, the viewport in pixels.
+    nbands : int, optional
+        The bands of rows to deal out to the threads (default ``BANDS_PER_THREAD`` per
+        thread, see :func:`~cpu_raster.threads.thread_count`), rounded down to a power of
+        two; any value gives the same bytes.
+    workers : Workers, optional
+        The threads to use (see :func:`~cpu_raster.threads.run_parts`).
+
+    Returns
+    -------
+    ids : (H, W) int32
+        The winning row of ``setup`` per pixel, -1 where nothing was drawn.
+    depth : (H, W) float32
+        The window depth in [0, 1], 1.0 (the cleared value) where nothing was drawn.
     """
     if nbands is None:
         nbands = parts_for(thread_count(), BANDS_PER_THREAD)

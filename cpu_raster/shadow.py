@@ -14,11 +14,30 @@ from rasterlab.prepare import Prepared
 def shadow_maps(prep: Prepared, world: np.ndarray | None = None,
                 positions: np.ndarray | None = None, corners: np.ndarray | None = None, *,
                 workers: Workers | None = None) -> np.ndarray:
-    """(N, S, S) float32: the window depth of the nearest caster per texel of each of the
-    N shadowing lights' maps (S = ``prep.shadow_map_size``), rows from the BOTTOM (row 0
-    is the map's bottom, as GL stores it), 1.0 where nothing was drawn. (0, S, S) for a
-    scene without shadows. ``world``, ``positions``, ``corners``: the arrays to draw, as
-    :func:`~cpu_raster.raster.setup_triangles` takes them (default ``prep.world`` alone)."""
+    """The shadow maps of the shadowing lights of ``prep``.
+
+    Parameters
+    ----------
+    prep : Prepared
+        The scene's arrays; its ``shadow_view_proj`` (N, 4, 4) float32 are the N lights'
+        clip matrices, ``shadow_map_size`` S the texels per side.
+    world : (F, 3, 3) float32, optional
+        The world corners to draw (default ``prep.world``).
+    positions : (V, 3) float32, optional
+        With ``corners``: the shared vertices, as
+        :func:`~cpu_raster.raster.setup_triangles` takes them.
+    corners : (F, 3) int32, optional
+        Each triangle's vertex indices into ``positions``.
+    workers : Workers, optional
+        The threads to use (see :func:`~cpu_raster.threads.run_parts`).
+
+    Returns
+    -------
+    (N, S, S) float32
+        The window depth of the nearest caster per texel of each map, rows from the BOTTOM
+        (row 0 is the map's bottom, as GL stores it), 1.0 where nothing was drawn;
+        (0, S, S) for a scene without shadows.
+    """
     mats = prep.shadow_view_proj
     size = int(prep.shadow_map_size)
     n = 0 if mats is None else len(mats)

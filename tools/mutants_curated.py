@@ -82,7 +82,7 @@ CURATED: list[Mutant] = [
            "return b / (2.0 * np.float64(z) - 1.0 + a)",
            "return b / (2.0 * np.float64(z) - 1.0 - a)",
            (EXACT,), "window depth -> distance formula wrong"),
-    Mutant("fragment-flip-weights", "cpu_raster/fragment.py",
+    Mutant("fragment-flip-weights", "cpu_raster/interpolate.py",
            "q1, q2 = q2, q1", "q1, q2 = q1, q2",
            (SHADING,), "a flipped triangle's corner weights are not swapped back"),
     Mutant("fragment-round-to-8-bits", "cpu_raster/fragment.py",
@@ -94,8 +94,8 @@ CURATED: list[Mutant] = [
            "g = min(max((gp[k, 0] * di + gp[k, 1]), 0.0), 1.0)",
            (SHADING,), "Gouraud intensity not divided by the interpolated 1/w"),
     Mutant("fragment-handedness", "cpu_raster/fragment.py",
-           "handedness = -1.0 if _at(pl.tangent[3], di) < 0.0 else 1.0",
-           "handedness = 1.0 if _at(pl.tangent[3], di) < 0.0 else 1.0",
+           "handedness = -1.0 if at(pl.tangent[3], di) < 0.0 else 1.0",
+           "handedness = 1.0 if at(pl.tangent[3], di) < 0.0 else 1.0",
            (EXACT,), "mirrored UVs lose their tangent handedness"),
     # -------------------------------------------------------------- cpu_raster/shading.py
     Mutant("shading-lambert-sign", "cpu_raster/shading.py",
@@ -332,7 +332,7 @@ CURATED: list[Mutant] = [
            "    if lambert(n, l) <= 0.0:\n        return 0.0\n    h = normalize3",
            "    if lambert(n, l) <= -1.0:\n        return 0.0\n    h = normalize3",
            (TWINS_LIGHTS,), "a Blinn highlight from a light behind the surface"),
-    Mutant("light-second-light-skipped", "cpu_raster/fragment.py",
+    Mutant("light-second-light-skipped", "cpu_raster/lights.py",
            "    if n_lights > 1:\n        acc = _one_light(acc, lights[1]",
            "    if n_lights > 2:\n        acc = _one_light(acc, lights[1]",
            (LIGHTS,), "Phong and flat light only the first of two lights"),
@@ -346,7 +346,7 @@ CURATED: list[Mutant] = [
            "return 1.0 / (att.x + att.y * d + att.z * d * d);",
            "return 1.0 / (att.x + att.y * d + att.z * d);",
            (TWINS_LIGHTS,), "the GPU's quadratic attenuation is linear"),
-    Mutant("fragment-face-center", "cpu_raster/fragment.py",
+    Mutant("fragment-face-center", "cpu_raster/interpolate.py",
            "    return (np.float64(np.float32((np.float64(world[o, 0, 0]) + "
            "np.float64(world[o, 1, 0])\n                                   + "
            "np.float64(world[o, 2, 0])) / 3.0)),",
@@ -400,7 +400,7 @@ CURATED: list[Mutant] = [
            (SHADOWS, LIGHT_REF), "flat objects keep the shadow of their run's first "
            "pixel"),
     Mutant("fragment-flat-sums-not-reset", "cpu_raster/fragment.py",
-           "            flat = (False, (_BLACK, _BLACK))  # a flat run's sums",
+           "            flat = (False, (BLACK, BLACK))  # a flat run's sums",
            "            flat = (flat[0], flat[1])  # a flat run's sums",
            (SHADING, LIGHTS), "a flat run takes the light sums of the run before it"),
     Mutant("glsl-shadow-visible-sign", "shaders/lighting.glsl",
@@ -436,7 +436,7 @@ CURATED: list[Mutant] = [
            "ks = ks * texture(u_specular_map, v_uv).rgb;",
            "ks = ks * texture(u_specular_map, v_uv).rrr;",
            (LIGHT_REF_GPU,), "the GPU reads the specular map's red channel for all three"),
-    Mutant("light-ref-cpu-fourth-light", "cpu_raster/fragment.py",
+    Mutant("light-ref-cpu-fourth-light", "cpu_raster/lights.py",
            "acc = _one_light(acc, lights[3], n, unit, nn, p, e, model, ns, highlights, "
            "shadow[3])",
            "acc = _one_light(acc, lights[2], n, unit, nn, p, e, model, ns, highlights, "
@@ -591,8 +591,8 @@ CURATED: list[Mutant] = [
            "kernels are cached"),
     # ------------------------------------ the maps in the color kernel (cpu_raster/fragment.py)
     Mutant("maps-gouraud-normal-planes", "cpu_raster/fragment.py",
-           "if mode == Shading.PHONG or (maps and mode == Shading.GOURAUD) else _ZERO3,",
-           "if mode == Shading.PHONG else _ZERO3,",
+           "if mode == Shading.PHONG or (maps and mode == Shading.GOURAUD) else ZERO3,",
+           "if mode == Shading.PHONG else ZERO3,",
            (MAPS,), "a Gouraud object's normal map is made without its normals' planes"),
     Mutant("maps-gouraud-not-renormalised", "cpu_raster/fragment.py",
            "                unit = False\n            if not unit:\n",
