@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+from cpu_raster import warmup
 from cpu_raster.render import CpuDrawing
-from cpu_raster.warmup import compile_course, compile_kernels, kernels_cached
 
 
 class CpuBackend(CpuDrawing):
@@ -15,8 +15,8 @@ class CpuBackend(CpuDrawing):
     (:mod:`cpu_raster.warmup`)."""
 
     def warm_up(self, course: bool = False, note: Callable[[], None] | None = None) -> None:
-        if kernels_cached(course=course):
+        if warmup.kernels_cached(course=course):
             return
         if note is not None:
             note()
-        (compile_course if course else compile_kernels)()
+        (warmup.compile_course if course else warmup.compile_kernels)()
