@@ -182,7 +182,7 @@ GRADER: list[Mutant] = [
            "if len(images) == 1:", "if len(images) >= 1:",
            (GRADE,),
            "a sub-folder holding several images is graded by its first, not an 'error' row"),
-    Mutant("I-grader-thumbnail-whole-image", "rasterlab/grading/grade.py",
+    Mutant("I-grader-thumbnail-whole-image", "rasterlab/grading/pages.py",
            "im = Image.fromarray(np.ascontiguousarray(image[box]))",
            "im = Image.fromarray(np.ascontiguousarray(image))",
            (GRADE,),
