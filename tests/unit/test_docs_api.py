@@ -143,7 +143,7 @@ def test_the_name_finder_finds_a_stale_name():
     """The checks themselves: a moved module and a missing path are caught."""
     assert _resolves("rasterlab.diff.compare.compare_images")
     assert _resolves("rasterlab.scene.Camera.from_opencv")
-    assert not _resolves("rasterlab.diff.compare")
+    assert not _resolves("rasterlab.nowhere.compare")  # a module that is not there
     assert not _resolves("rasterlab.diff.compare.no_such_function")
-    assert DOTTED.findall("see `rasterlab.grading.explain` and") == ["rasterlab.grading.explain"]
-    assert PATH.findall("(rasterlab/grading/judge.py)") == ["rasterlab/grading/judge.py"]
+    assert DOTTED.findall("see `rasterlab.nowhere.explain` and") == ["rasterlab.nowhere.explain"]
+    assert PATH.findall("(rasterlab/nowhere/judge.py)") == ["rasterlab/nowhere/judge.py"]
