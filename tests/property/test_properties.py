@@ -131,7 +131,7 @@ def _exact_answer(pix: np.ndarray, idx: np.ndarray, rows: np.ndarray, cols: np.n
 def _tri_mesh(positions: np.ndarray) -> Mesh:
     """Independent triangles from (F, 3, 3) world corners (no vt, no vn)."""
     f = np.arange(positions.shape[0] * 3, dtype=np.int32).reshape(-1, 3)
-    return shapes._mesh(positions.reshape(-1, 3), np.zeros((0, 2)), np.zeros((0, 3)), f)
+    return shapes.indexed_mesh(positions.reshape(-1, 3), np.zeros((0, 2)), np.zeros((0, 3)), f)
 
 
 def pixel_scene(pixels: np.ndarray, tris: np.ndarray, cull: str, w: int = W,
