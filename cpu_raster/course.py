@@ -82,6 +82,33 @@ class Visibility:
 
 
 @njit(cache=True)
+def lab_den(x0, y0, x1, y1, x2, y2):
+    """The labs' denominator of l0 and l1: (x0 - x2)(y1 - y2) - (x1 - x2)(y0 - y2) (0 for a
+    triangle of zero area, which is not filled). Used by :func:`_fill` and the trace."""
+    return (x0 - x2) * (y1 - y2) - (x1 - x2) * (y0 - y2)
+
+
+@njit(cache=True)
+def lab_barycentric(x, y, x0, y0, x1, y1, x2, y2, den):
+    """The labs' barycentric coordinates of the point (x, y) in the triangle of screen
+    corners (x_i, y_i), ``den`` = :func:`lab_den` of them:
+    l0 = ((x - x2)(y1 - y2) - (x1 - x2)(y - y2)) / den,
+    l1 = ((x0 - x2)(y - y2) - (x - x2)(y0 - y2)) / den, l2 = 1 - l0 - l1 (float64, in this
+    order). -> (l0, l1, l2). Used by :func:`_fill` and the trace."""
+    l0 = ((x - x2) * (y1 - y2) - (x1 - x2) * (y - y2)) / den
+    l1 = ((x0 - x2) * (y - y2) - (x - x2) * (y0 - y2)) / den
+    return l0, l1, 1.0 - l0 - l1
+
+
+@njit(cache=True)
+def lab_blend(l0, l1, l2, a0, a1, a2):
+    """An attribute interpolated with the screen-space barycentric coordinates:
+    l0 a0 + l1 a1 + l2 a2 (summed left to right). The z of :func:`_fill`, and Gouraud's
+    intensity, Phong's normal and the uv of :func:`shade_course` (and of the trace)."""
+    return l0 * a0 + l1 * a1 + l2 * a2
+
+
+@njit(cache=True)
 def _fill(u, v, zc, faces, keep, offset, zmode, ids, b0, b1, zbuf):
     """Fill every kept triangle (file order) into ids, b0, b1, zbuf (H, W), in place.
     u, v, zc (P,) float64 screen positions and camera z of the vertices; faces (F, 3)."""
@@ -96,7 +123,7 @@ def _fill(u, v, zc, faces, keep, offset, zmode, ids, b0, b1, zbuf):
         if not (math.isfinite(x0) and math.isfinite(x1) and math.isfinite(x2)
                 and math.isfinite(y0) and math.isfinite(y1) and math.isfinite(y2)):
             continue
-        den = (x0 - x2) * (y1 - y2) - (x1 - x2) * (y0 - y2)
+        den = lab_den(x0, y0, x1, y1, x2, y2)
         if den == 0.0:
             continue  # zero area: the labs' division has no result
         xmin = max(math.floor(min(x0, x1, x2)), 0.0)
@@ -134,11 +161,9 @@ def _fill(u, v, zc, faces, keep, offset, zmode, ids, b0, b1, zbuf):
                     continue
             for xi in range(int(lo), int(hi) + 1):
                 x = xi + offset
-                l0 = ((x - x2) * (y1 - y2) - (x1 - x2) * (y - y2)) / den
-                l1 = ((x0 - x2) * (y - y2) - (x - x2) * (y0 - y2)) / den
-                l2 = 1.0 - l0 - l1
+                l0, l1, l2 = lab_barycentric(x, y, x0, y0, x1, y1, x2, y2, den)
                 if l0 >= 0.0 and l1 >= 0.0 and l2 >= 0.0:
-                    z = l0 * z0 + l1 * z1 + l2 * z2
+                    z = lab_blend(l0, l1, l2, z0, z1, z2)
                     if zmode == Z_NONE or (zmode == Z_LESS and z < zbuf[yi, xi]) or (
                             zmode == Z_GREATER and z > zbuf[yi, xi]):
                         zbuf[yi, xi] = z
@@ -279,12 +304,15 @@ def shade_course(ids, b0, b1, surface, paint, light, flags, out):
             if mode == FLAT:
                 inten = sign * face_cos[f]
             elif mode == GOURAUD:
-                inten = sign * (l0 * corner_cos[f, 0] + l1 * corner_cos[f, 1]
-                                + l2 * corner_cos[f, 2])
+                inten = sign * lab_blend(l0, l1, l2, corner_cos[f, 0], corner_cos[f, 1],
+                                         corner_cos[f, 2])
             else:
-                nx = l0 * normals[f, 0, 0] + l1 * normals[f, 1, 0] + l2 * normals[f, 2, 0]
-                ny = l0 * normals[f, 0, 1] + l1 * normals[f, 1, 1] + l2 * normals[f, 2, 1]
-                nz = l0 * normals[f, 0, 2] + l1 * normals[f, 1, 2] + l2 * normals[f, 2, 2]
+                nx = lab_blend(l0, l1, l2, normals[f, 0, 0], normals[f, 1, 0],
+                               normals[f, 2, 0])
+                ny = lab_blend(l0, l1, l2, normals[f, 0, 1], normals[f, 1, 1],
+                               normals[f, 2, 1])
+                nz = lab_blend(l0, l1, l2, normals[f, 0, 2], normals[f, 1, 2],
+                               normals[f, 2, 2])
                 inten = sign * course_cos(nx, ny, nz, lx, ly, lz, normalized)
             tw = tex_rows[o, 1]
             if tw == 0:
@@ -292,8 +320,8 @@ def shade_course(ids, b0, b1, surface, paint, light, flags, out):
                     out[y, x, k] = course_quantize(inten * color[o, k], clamp)
             else:
                 th = tex_rows[o, 2]
-                tu = l0 * uvs[f, 0, 0] + l1 * uvs[f, 1, 0] + l2 * uvs[f, 2, 0]
-                tv = l0 * uvs[f, 0, 1] + l1 * uvs[f, 1, 1] + l2 * uvs[f, 2, 1]
+                tu = lab_blend(l0, l1, l2, uvs[f, 0, 0], uvs[f, 1, 0], uvs[f, 2, 0])
+                tv = lab_blend(l0, l1, l2, uvs[f, 0, 1], uvs[f, 1, 1], uvs[f, 2, 1])
                 if flags & UV_SWAPPED:  # tex[int(w u), int(h v)]
                     row = course_texel(tw * tu, th)
                     col = course_texel(th * tv, tw)
@@ -308,12 +336,12 @@ def shade_course(ids, b0, b1, surface, paint, light, flags, out):
                     out[y, x, k] = course_quantize(value, clamp)
 
 
-def shade(prep: CoursePrepared, vis: Visibility, mistakes: int = 0,
-          fnorm: np.ndarray | None = None) -> np.ndarray:
-    """The shading stage: (H, W, 3) uint8, rows from the bottom (v), the background where
-    no triangle won. ``fnorm``: the face normals if already made (F, 3) float64."""
-    out = np.empty((prep.height, prep.width, 3), np.uint8)
-    out[:] = prep.background
+def bundles(prep: CoursePrepared, mistakes: int = 0,
+            fnorm: np.ndarray | None = None) -> tuple[Surface, Paint]:
+    """What :func:`shade_course` reads (and the trace of a pixel): the :class:`Surface`
+    (with the cosines of :func:`_cosines`, made once per triangle) and the :class:`Paint`
+    of the prepared arrays, under the mistakes of the bit set ``mistakes``. ``fnorm``: the face
+    normals if already made (F, 3) float64."""
     if fnorm is None:
         fnorm = face_normals(prep)
     f = len(prep.faces)
@@ -322,9 +350,29 @@ def shade(prep: CoursePrepared, vis: Visibility, mistakes: int = 0,
              not mistakes & UNNORMALIZED, corner_cos, face_cos)
     surface = Surface(prep.faces, np.ascontiguousarray(prep.vertices[:, 2]), prep.normals,
                       corner_cos, face_cos, prep.uvs, prep.tri_object)
-    paint = Paint(prep.shading, prep.color, prep.texels, prep.tex_rows)
+    return surface, Paint(prep.shading, prep.color, prep.texels, prep.tex_rows)
+
+
+def shade(prep: CoursePrepared, vis: Visibility, mistakes: int = 0,
+          fnorm: np.ndarray | None = None) -> np.ndarray:
+    """The shading stage: (H, W, 3) uint8, rows from the bottom (v), the background where
+    no triangle won. ``fnorm``: the face normals if already made (F, 3) float64."""
+    out = np.empty((prep.height, prep.width, 3), np.uint8)
+    out[:] = prep.background
+    surface, paint = bundles(prep, mistakes, fnorm)
     shade_course(vis.ids, vis.l0, vis.l1, surface, paint, prep.light, int(mistakes), out)
     return out
+
+
+def shade_at(surface: Surface, paint: Paint, light: np.ndarray, f: int, l0: float, l1: float,
+             mistakes: int = 0) -> np.ndarray:
+    """The shading kernel :func:`shade_course` itself on one pixel: triangle ``f`` at the
+    barycentric (l0, l1), the bundles of :func:`bundles`. -> (3,) uint8 (what the trace of
+    a pixel checks its own numbers against, before the render's pixel)."""
+    out = np.zeros((1, 1, 3), np.uint8)
+    shade_course(np.full((1, 1), f, np.int64), np.full((1, 1), l0), np.full((1, 1), l1),
+                 surface, paint, light, int(mistakes), out)
+    return out[0, 0]
 
 
 # ----------------------------------------------------------------------------- lines, points

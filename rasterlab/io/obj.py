@@ -94,8 +94,9 @@ from rasterlab.io.textfile import (
 from rasterlab.limits import MAX_COORDINATE
 from rasterlab.mesh import Mesh
 
-__all__ = ["FAST_MIN_BYTES", "PARSERS", "Material", "Mesh", "load_obj", "load_obj_and_sources",
-           "parse_obj_bytes", "parse_obj_text", "read_bytes", "read_text"]
+__all__ = ["FAST_MIN_BYTES", "PARSERS", "Material", "Mesh", "face_lines", "load_obj",
+           "load_obj_and_sources", "parse_obj_bytes", "parse_obj_text", "read_bytes",
+           "read_text"]
 
 
 # ------------------------------------------------------------------------------------------
@@ -133,6 +134,18 @@ def load_obj_and_sources(path: str | os.PathLike[str], *, parser: str = "auto",
     mesh = parse_obj_bytes(read_bytes(source), source, parser=parser, _mtl_paths=mtl_paths,
                            materials=materials)
     return mesh, tuple(mtl_paths)
+
+
+def face_lines(path: str | os.PathLike[str]) -> tuple[np.ndarray, np.ndarray]:
+    """Where each triangle of ``load_obj(path)`` comes from: (F,) int64 the 0-based index of
+    its ``f`` line among the file's faces (a polygon's fan triangles share one), and (F,)
+    int64 the 1-based line number of that ``f`` line in the file. Reads the file's lines
+    again (one Python step per line); for a file :func:`load_obj` has read."""
+    sc = _scan_lines(_split_lines(read_text(Path(path))))
+    _, f_lens, f_lines = sc.f
+    owner = np.repeat(np.arange(len(f_lens), dtype=np.int64),
+                      np.asarray(f_lens, np.int64) - 2)
+    return owner, np.asarray(f_lines, np.int64)[owner]
 
 
 def parse_obj_text(text: str, source: str | os.PathLike[str], *, parser: str = "auto") -> Mesh:
