@@ -16,6 +16,7 @@ one-line errors. Each subcommand is a module of :mod:`rasterlab.commands` with `
     rasterlab [--debug] bench [--json] [-k PATTERN] [--repeat N] [--no-cold] [...]
     rasterlab [--debug] explain STUDENT.png SCENE.toml [--json] [--out DIR] [--top N]
                         [--variants VARIANTS.npz] [--gradescope FILE]
+    rasterlab [--debug] trace SCENE.toml --pixel X,Y [--json]
     rasterlab [--debug] variants SCENE.toml -o VARIANTS.npz
     rasterlab [--debug] grade SUBMISSIONS SCENE.toml [--variants VARIANTS.npz] [--csv FILE]
                         [--json] [--out DIR] [--jobs N]
@@ -76,7 +77,8 @@ from rasterlab.commands.args import PROG, UsageError, say
 from rasterlab.errors import GpuUnavailableError, RasterlabError
 
 # the subcommands in the order of --help: each a module of rasterlab.commands
-COMMANDS = ("render", "diff", "explain", "variants", "grade", "conformance", "bench")
+COMMANDS = ("render", "diff", "explain", "trace", "variants", "grade", "conformance",
+            "bench")
 
 
 class _Parser(argparse.ArgumentParser):
