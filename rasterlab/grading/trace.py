@@ -33,14 +33,13 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from rasterlab.enums import Mode, Shading
 from rasterlab.errors import RasterlabError
 from rasterlab.mesh import Mesh
 from rasterlab.scene import Scene, load_scene
 
 #: at most this many rival faces (covered but lost, culled, near the pixel) are listed
 MAX_LISTED = 12
-SHADINGS = ("flat", "gouraud", "phong")
-MODES = {0: "fill", 1: "wireframe", 2: "points"}
 
 
 class TraceMismatch(AssertionError):
@@ -239,12 +238,11 @@ def _trace_opengl(frame, base: dict) -> Trace:
 def _trace_course(sc: Scene, frame, base: dict) -> Trace:
     from rasterlab.backend import prepare_for_drawing
     from rasterlab.course.conventions import project
-    from rasterlab.enums import Mode
 
     prep, _ = prepare_for_drawing(sc)
     x, y = base["x"], base["y"]
     u, v = x, prep.height - 1 - y  # the labs' img[v, u], v from the bottom (final flip)
-    base.update(u=u, v=v, mode=MODES.get(prep.mode, str(prep.mode)),
+    base.update(u=u, v=v, mode=Mode(prep.mode).name.lower(),
                 light=_vec(prep.light))
     us, vs = project(prep)
     if prep.mode == Mode.POINTS:
@@ -420,7 +418,7 @@ def _shade_traced(sc, prep, us, vs, frame, base, f, lam, z, rivals, fnorm) -> Tr
     return Trace(drawn=True, object=o, face=local, f_index=f_index, obj_file=obj_file,
                  obj_line=obj_line, corners=tuple(corners), barycentric=(l0, l1, l2), z=z,
                  zbuffer=z,
-                 rivals=rivals, shading=SHADINGS[mode], face_normal=_vec(fnorm[f]),
+                 rivals=rivals, shading=Shading(mode).name.lower(), face_normal=_vec(fnorm[f]),
                  normal=normal, cos=cos, intensity=inten, texel=tex,
                  object_color=_vec(col), **base)
 
