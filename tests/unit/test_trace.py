@@ -292,3 +292,74 @@ def test_trace_html_escapes(scenes):
     assert page.startswith("<table") and page.endswith("</table>")
     assert "<script" not in trace_html(trace_mod.Trace(**{**t.__dict__,
                                                           "scene": "<script>"}))
+
+
+# ------------------------------------------------------------------ ties, polygons, objects
+
+TIE_OBJ = """\
+# a square as one quad: its fan's diagonal runs through the sampled pixels
+v 0 0 1
+v 10 0 1
+v 10 10 1
+v 0 10 1
+f 1 2 \\
+  3 4
+f 1 2
+"""
+
+TIE_SCENE = """\
+[image]
+width = 16
+height = 16
+
+[camera]
+projection = "scale"
+fx = 1.0
+fy = 1.0
+cx = 2.0
+cy = 2.0
+
+[light]
+direction = [0.0, 0.0, -1.0]
+
+[render]
+conventions = "course"
+cull = "none"
+
+[[object]]
+mesh = "square.obj"
+shading = "flat"
+{more}"""
+
+
+@pytest.fixture()
+def square(tmp_path):
+    (tmp_path / "square.obj").write_text(TIE_OBJ)
+    path = tmp_path / "square.toml"
+    path.write_text(TIE_SCENE.format(more=""))
+    return path
+
+
+def test_a_tie_goes_to_the_first_face_and_the_quad_is_one_f_line(square):
+    from rasterlab.io.obj import face_lines
+
+    assert [a.tolist() for a in face_lines(square.parent / "square.obj")] == [[0, 0], [6, 6]]
+    t = trace(square, 5, 16 - 1 - 5)  # lab pixel (5, 5), on the diagonal
+    assert (t.u, t.v) == (5, 5) and t.face == 0 and t.color == (255, 255, 255)
+    assert (t.f_index, t.obj_line) == (0, 6)
+    assert [(r.face, r.why, r.z) for r in t.rivals] == [(1, "lost the z test", t.z)]
+    assert min(t.barycentric) == 0.0  # on the shared edge: inclusive
+    t = trace(square, 3, 16 - 1 - 8)  # lab (3, 8): the fan's second triangle
+    assert t.face == 1 and (t.f_index, t.obj_line) == (0, 6) and t.rivals == ()
+    t = trace(square, 14, 0)
+    assert not t.drawn and t.rivals == ()
+
+
+def test_two_objects(square):
+    square.write_text(TIE_SCENE.format(more='\n[[object]]\nmesh = "square.obj"\n'
+                                       'shading = "flat"\ntranslate = [1.0, 0.0, -0.5]\n'))
+    t = trace(square, 7, 16 - 1 - 4)  # lab (7, 4): both squares, the second one nearer
+    assert t.object == 1 and t.face == 0 and t.z == 0.5
+    assert [c.vertex for c in t.corners] == [0, 1, 2]  # the object's own v lines
+    assert [(r.object, r.face, r.why) for r in t.rivals] == [(0, 0, "lost the z test")]
+    assert "object 1, triangle 0" in t.format()
