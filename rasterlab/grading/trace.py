@@ -266,6 +266,11 @@ def _trace_points(prep, us, vs, base: dict) -> Trace:
                            _f(prep.vertices[i, 2]), (0.0, 0.0, 0.0), 0.0, (0.0, 0.0))
                     for i in idx[:MAX_LISTED])
     obj = int(prep.vertex_object[idx[-1]]) if len(idx) else None
+    want = base["background"] if obj is None else tuple(
+        int(c) for c in prep.color[obj].astype(np.uint8))
+    if want != base["color"]:
+        raise TraceMismatch(f"trace: at ({base['x']}, {base['y']}) the traced vertices give "
+                            f"{want}, the render's pixel is {base['color']}")
     return Trace(drawn=len(idx) > 0, object=obj, corners=corners,
                  notes=("points (lab 1): the vertices whose (int(u), int(v)) is the pixel; "
                         "the last one drawn gives the color",), **base)

@@ -363,3 +363,15 @@ def test_two_objects(square):
     assert [c.vertex for c in t.corners] == [0, 1, 2]  # the object's own v lines
     assert [(r.object, r.face, r.why) for r in t.rivals] == [(0, 0, "lost the z test")]
     assert "object 1, triangle 0" in t.format()
+
+
+@pytest.mark.parametrize("mode", ["points", "wireframe"])
+def test_lab1_modes(square, mode):
+    square.write_text(TIE_SCENE.format(more="").replace('cull = "none"',
+                                                        f'cull = "none"\nmode = "{mode}"'))
+    t = trace(square, 2, 16 - 1 - 2)  # lab (2, 2): vertex 0
+    assert t.mode == mode and t.drawn and t.color == (255, 255, 255)
+    if mode == "points":
+        assert [(c.vertex, c.u, c.v) for c in t.corners] == [(0, 2.0, 2.0)]
+    assert not trace(square, 7, 16 - 1 - 7).drawn or mode == "wireframe"
+    assert not trace(square, 0, 0).drawn
