@@ -375,3 +375,20 @@ def test_lab1_modes(square, mode):
         assert [(c.vertex, c.u, c.v) for c in t.corners] == [(0, 2.0, 2.0)]
     assert not trace(square, 7, 16 - 1 - 7).drawn or mode == "wireframe"
     assert not trace(square, 0, 0).drawn
+
+
+def test_explain_traces_where_a_student_differs_most(scenes):
+    """What explain's page does: the pixel where the student's picture is most off, and
+    the numbers of the correct render there."""
+    from cpu_raster.course import draw_course
+
+    scene = load_scene(scenes["gouraud"])
+    prep = prepare_course(scene)
+    correct = draw_course(prep).color
+    student = draw_course(prep, ("texture-not-flipped",)).color
+    x, y = differs_most(student, correct, scene.image.background)
+    d = np.abs(student.astype(int) - correct.astype(int)).max(axis=2)
+    assert d[y, x] == d.max() and np.flatnonzero(d == d.max())[0] == y * d.shape[1] + x
+    t = trace(scene, x, y)
+    assert t.color == tuple(int(c) for c in correct[y, x]) != tuple(student[y, x])
+    assert f"({x}, {y})" in trace_html(t)
