@@ -67,7 +67,7 @@ class Corner:
 class Rival:
     """Another face at the pixel: ``why`` is "lost the z test" (it covers the pixel, its
     z >= the z-buffer's), "culled" (a back face that covers it), "behind near" (a corner at
-    z <= near), or "outside" (only its bounding box holds the pixel; some l_i < 0)."""
+    z <= near), or "bounding box only" (its bounding box holds the pixel, some l_i < 0)."""
 
     object: int
     face: int
@@ -335,7 +335,7 @@ def _trace_fill(sc: Scene, prep, us, vs, frame, base: dict) -> Trace:
         elif not keep[f]:
             continue
         else:
-            others.append(Rival(o, f - int(first_face[o]), "outside", z, _vec(lam)))
+            others.append(Rival(o, f - int(first_face[o]), "bounding box only", z, _vec(lam)))
     kernel_win = int(vis.ids[v, u])
     if win != kernel_win:
         raise TraceMismatch(f"trace: at ({base['x']}, {base['y']}) the fill kernel kept "
@@ -353,7 +353,7 @@ def _trace_fill(sc: Scene, prep, us, vs, frame, base: dict) -> Trace:
             win_l[0], win_l[1], zbuf):
         raise TraceMismatch(f"trace: at ({base['x']}, {base['y']}) the traced barycentric "
                             "coordinates or z differ from the fill kernel's")
-    rivals = tuple((lost + [r for r in others if r.why != "outside"])[:MAX_LISTED])
+    rivals = tuple((lost + [r for r in others if r.why != "bounding box only"])[:MAX_LISTED])
     return _shade_traced(sc, prep, us, vs, frame, base, win, win_l, zbuf, rivals,
                          face_normals(prep))
 

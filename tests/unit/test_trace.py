@@ -114,6 +114,14 @@ def test_undrawn_pixel(scenes):
     assert not t.drawn and t.color == t.background == (10, 20, 30)
     assert t.face is None and t.zbuffer is None
     assert "background" in t.format()
+    # beside the model: faces whose bounding box holds the pixel, each with an l_i < 0
+    scene = load_scene(scenes["gouraud"])
+    cov = cpu_raster.render(scene).coverage
+    ys, xs = np.nonzero(~cov & np.roll(cov, 1, axis=1))
+    t = trace(scene, int(xs[len(xs) // 2]), int(ys[len(ys) // 2]))
+    assert not t.drawn and t.rivals
+    assert {r.why for r in t.rivals} <= {"bounding box only", "culled"}
+    assert all(min(r.barycentric) < 0 for r in t.rivals if r.why == "bounding box only")
 
 
 def test_rivals_lost_the_z_test(scenes):
