@@ -26,9 +26,9 @@ from rasterlab.scene import Camera, Image, Light, RenderSettings, Scene, SceneOb
 
 __all__ = ["Camera", "Frame", "GpuUnavailableError", "Image", "Light", "Mesh",
            "RasterlabError", "RenderSettings", "Scene", "SceneObject", "__version__",
-           "explain", "grade", "load_scene"]
+           "explain", "grade", "load_scene", "trace"]
 
-_TOOLS = ("explain", "grade")  # rasterlab.grading.api's, loaded on first use
+_TOOLS = ("explain", "grade", "trace")  # rasterlab.grading.api's, loaded on first use
 
 
 def __getattr__(name: str):

@@ -1,5 +1,6 @@
 """explain and grade from Python (docs/contract.md §14): what ``rasterlab.explain`` and
-``rasterlab.grade`` are. The command line's checks apply, and bad input raises
+``rasterlab.grade`` are (and ``rasterlab.trace``, :func:`rasterlab.grading.trace.trace`).
+The command line's checks apply, and bad input raises
 :class:`~rasterlab.errors.RasterlabError` with the reason, as ``rasterlab explain`` and
 ``rasterlab grade`` exit 2 with it.
 
@@ -26,6 +27,7 @@ from rasterlab.grading.grade import Row, find_submissions, grade_table
 from rasterlab.grading.grade import grade as grade_submissions
 from rasterlab.grading.pages import rows_html
 from rasterlab.grading.student import Student, load_student, lossy_of, student_from_array
+from rasterlab.grading.trace import trace
 from rasterlab.grading.variants import (
     VariantSet,
     load_variants,
@@ -35,6 +37,7 @@ from rasterlab.grading.variants import (
 from rasterlab.scene import Scene, load_scene
 
 ScenePath = str | os.PathLike
+__all__ = ["explain", "grade", "trace"]
 
 
 def scene_of(scene: Scene | ScenePath, who: str) -> Scene:

@@ -109,6 +109,17 @@ def test_traced_pixels_are_the_render(scenes, name):
         assert f"({x}, {y})" in repr(t) and "<table" in t._repr_html_()
 
 
+def test_rasterlab_trace_is_public_and_lazy():
+    import subprocess
+    import sys
+
+    import rasterlab
+
+    assert rasterlab.trace is trace and "trace" in rasterlab.__all__
+    code = "import sys, rasterlab; rasterlab.trace; assert 'numba' not in sys.modules"
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
 def test_undrawn_pixel(scenes):
     t = trace(scenes["gouraud"], 0, 0)
     assert not t.drawn and t.color == t.background == (10, 20, 30)
