@@ -52,6 +52,8 @@ from rasterlab.grading.judge import (
 )
 from rasterlab.grading.renderer import CourseVariants
 from rasterlab.grading.student import Lossy, Student, resolve_lossy, student_from_array
+from rasterlab.grading.trace import differs_most, trace
+from rasterlab.grading.trace_text import trace_html
 from rasterlab.grading.variants import VariantSet, render_variants
 from rasterlab.grading.verdict import TiePixels, decide_lossless, decide_lossy
 
@@ -115,6 +117,19 @@ class Explanation:
     correct: np.ndarray | None = field(default=None, repr=False, compare=False)
     best_picture: np.ndarray | None = field(default=None, repr=False, compare=False)
     background: tuple[int, ...] = ()
+    scene: Any = field(default=None, repr=False, compare=False)  # for the trace
+    _trace: Any = field(default=None, repr=False, compare=False)
+
+    def traced(self):
+        """The :func:`~rasterlab.grading.trace.trace` of the correct render at the pixel
+        where the student's picture differs most from it (``(x, y)``, the trace), made on
+        first use; None for a correct picture, or where nothing differs."""
+        if self.verdict == "correct" or self.scene is None or self.student is None:
+            return None
+        if self._trace is None:
+            xy = differs_most(self.student, self.correct, self.background)
+            self._trace = (None,) if xy is None else (xy, trace(self.scene, *xy))
+        return None if self._trace[0] is None else self._trace
 
     def __repr__(self) -> str:
         names = f" {names_text(self.named)}" if self.named else ""
@@ -140,7 +155,20 @@ class Explanation:
         if self.note:
             notes.append(f"Note: {self.note}.")
         line = verdict_line(self).removeprefix("verdict: ").removeprefix(f"{self.verdict}: ")
-        return card_html(self.verdict, line, pictures, details(self.named), notes)
+        card = card_html(self.verdict, line, pictures, details(self.named), notes)
+        return card + trace_section(self)
+
+
+def trace_section(ex: Explanation) -> str:
+    """The HTML of :meth:`Explanation.traced`: what the correct render computes at the
+    pixel where the picture differs most ("" when there is none)."""
+    found = ex.traced()
+    if found is None:
+        return ""
+    (x, y), t = found
+    return (f"<p>Where the picture differs most, at pixel ({x}, {y}) (column, row from the "
+            "top), the correct render computes (compare your program's numbers there):</p>"
+            + trace_html(t))
 
     @property
     def note(self) -> str | None:
@@ -311,7 +339,8 @@ def explain(student: np.ndarray | Student, scene, *, progress=None,
                        None if student.path == "<array>" else student.path, lossy, indist,
                        hint, md, dec.reason, rival, dec.region, dec.fits.get(dec.picture),
                        dec.hidden, student=pixels, correct=np.asarray(vs.correct),
-                       best_picture=np.asarray(vs.image(best.bits)), background=tuple(bg))
+                       best_picture=np.asarray(vs.image(best.bits)), background=tuple(bg),
+                       scene=scene)
 
 
 # ------------------------------------------------------------------------- output

@@ -13,7 +13,13 @@ from rasterlab.atomic import write_atomic
 from rasterlab.course.catalogue import DESCRIPTION, FIX, MISTAKES, SUMMARY, names_text
 from rasterlab.diff.compare import heatmap
 from rasterlab.diff.report import CSS
-from rasterlab.grading.explain import Explanation, details, pictures, verdict_line
+from rasterlab.grading.explain import (
+    Explanation,
+    details,
+    pictures,
+    trace_section,
+    verdict_line,
+)
 from rasterlab.grading.judge import MAX_DIFF, crop_box, drawn_mask
 from rasterlab.io.images import save_png
 
@@ -79,6 +85,9 @@ def write_html(out_dir: Path, ex: Explanation, student: np.ndarray, correct: np.
                      'style="image-rendering: pixelated" alt="the region, student">'
                      '<img src="region-correct.png" width="300" '
                      'style="image-rendering: pixelated" alt="the region, correct"></p>')
+    section = trace_section(ex)
+    if section:
+        notes.append("<h2>The numbers behind one pixel</h2>" + section)
     if ex.indistinguishable:
         notes.append("<p class=\"desc\">These mistakes cannot change this scene's picture, "
                      "so explain cannot tell them apart here: "

@@ -111,7 +111,7 @@ def test_explain_refuses_bad_input_as_the_cli_does(lab, student, scene, message)
 
 
 def test_an_explanation_shows_its_verdict_card(lab):
-    _, scene, _, flipped, vs = lab
+    _, scene, correct, flipped, vs = lab
     ex = rasterlab.explain(flipped, scene, variants=vs)
     text = repr(ex)
     assert text.startswith("Explanation(mistake no-final-flip") and len(text) < 120
@@ -119,6 +119,13 @@ def test_an_explanation_shows_its_verdict_card(lab):
     images = re.findall(r'<img src="data:image/png;base64,([A-Za-z0-9+/=]+)"', card)
     assert len(images) == 4  # the student's, the correct render, the heat map, the mistake's
     assert "img = np.flipud(img)" in card  # what to mend: the fix of the catalogue
+    # the numbers behind the pixel that differs most, traced in the correct render
+    (x, y), t = ex.traced()
+    diff = np.abs(flipped.astype(int) - correct.astype(int)).max(axis=2)
+    assert diff[y, x] == diff.max()
+    assert tuple(t.color) == tuple(correct[y, x])
+    assert "rasterlab-trace" in card and f"({x}, {y})" in card
+    assert rasterlab.explain(correct, scene, variants=vs).traced() is None
     assert "src=\"http" not in card and "src=\"file" not in card
 
 
