@@ -54,7 +54,8 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else None
     if out is not None and out.exists() and not out.is_dir():
         raise RasterlabError("--out: is not a directory", file=out)
-    vs = variants_for(scene, getattr(args, "variants", None), "explain", args.scene)
+    vs = variants_for(scene, getattr(args, "variants", None), "explain", args.scene,
+                      announce=True)
     ex = explain(student, scene, variants=vs)
     if args.json:
         print(json.dumps(ex.to_dict()))

@@ -277,16 +277,26 @@ def load_variants(path: str | os.PathLike, scene, scene_path: str | None = None
 
 
 def variants_for(scene, path: str | os.PathLike | None, who: str,
-                 scene_path: str | None = None) -> VariantSet:
+                 scene_path: str | None = None, announce: bool = False) -> VariantSet:
     """``--variants PATH`` checked against the scene, or (``path`` None) the variants
     rendered now, with a progress bar on stderr named after ``who`` (the subcommand) and
-    a line first when the course kernels will compile."""
+    a line first when the course kernels will compile; ``announce``: that line says how
+    many variants are rendered and that ``rasterlab variants`` renders them once."""
     if path is not None:
         return load_variants(path, scene, scene_path)
     from rasterlab.progress import ProgressBar
 
-    say_if_compiling(scene, who)
     course = scene.render.conventions == "course"
+    if announce and course:
+        from cpu_raster.warmup import kernels_cached
+
+        compiling = ("" if kernels_cached(course=True) else
+                     "this run also compiles the course kernels, about 15 s; ")
+        print(f"{who}: rendering {len(variant_list())} variants of "
+              f"{scene_path or scene.source} ({compiling}rasterlab variants renders them "
+              "once)", file=sys.stderr, flush=True)
+    else:
+        say_if_compiling(scene, who)
     bar = ProgressBar(who if who == "variants" else f"{who}: variants",
                       len(variant_list()) if course else 1)
     vs = render_variants(scene, bar)
