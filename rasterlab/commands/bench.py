@@ -7,9 +7,10 @@ import argparse
 import json
 import sys
 
+from rasterlab.bench import renders
+
 HELP = "time the CPU renderer"
-DESCRIPTION = ("Time the CPU and GPU backends on the standard scenes: warm draws, cold "
-               "first renders in fresh processes, whole renders from OBJ files, views.")
+DESCRIPTION = renders.__doc__.split("\n\n")[1]  # what the bench renders, and how
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -29,8 +30,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Print the tables (or JSON); exit 0."""
-    from rasterlab.bench import renders
-
     def progress(row: dict) -> None:
         print(f"{row['scene']}: cpu {row['cpu_ms']:.1f} ms, gpu {row['gpu_ms']:.1f} ms",
               file=sys.stderr, flush=True)
