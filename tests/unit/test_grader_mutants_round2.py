@@ -143,7 +143,7 @@ PAIRS_SAVED_TWICE = (("zbuffer-reversed", "rotation-transposed"),
 @pytest.mark.parametrize("pair", PAIRS_SAVED_TWICE, ids="+".join)
 def test_a_jpeg_saved_twice_of_a_pair_names_the_pair(lab4, tmp_path, pair):
     """A second save pulls the file a little way from the picture it was made from
-    toward any other (docs/explain.md: about a quarter of the way, measured on lab 4),
+    toward any other (about a quarter of the way, measured on lab 4: judge.TOLD_APART),
     never near half way: the file stays nearer its own picture by far more than a fifth
     of their squared separation, so a pair whose picture differs visibly from its single
     mistakes' pictures is told apart from them and named, not reported as one of its
@@ -171,6 +171,41 @@ def test_a_jpeg_saved_twice_of_a_pair_names_the_pair(lab4, tmp_path, pair):
     assert not set(pair) & set(ex.hidden), ex.hidden  # the file shows both
 
 
+# ---------------------------------------------------------------- tie pixels in a JPEG
+
+
+@pytest.mark.parametrize("name", ["correct", "no-final-flip"])
+@pytest.mark.parametrize("quality", [85, 90, 95])
+def test_cracks_on_tie_pixels_are_harmless_in_a_jpeg_too(lab4, tmp_path, name, quality):
+    """A student whose edge ties went the other way (a `>` for the labs' `>=`): a crack
+    of background on some tie pixels of the picture (every tie pixel on the 5-px grid:
+    a few dozen, apart). As a PNG that is the variant (tie pixels may be anything: the
+    lossless rule); docs/explain.md: a lossy file is compared with the variant saved the
+    same way "its tie pixels taken from the file (a tie pixel may be anything)", so the
+    JPEG of that PNG is the variant too, at any quality. Saved without the file's tie
+    pixels, the variant's copy lacks the cracks, which a JPEG of quality 85 and up keeps
+    as several quantisation steps in their blocks (kills
+    I-grader-lossy-no-tie-substitution). For no-final-flip, the mistake's own tie
+    pixels (the correct render's, flipped)."""
+    scene, vs = lab4
+    bits = 0 if name == "correct" else BIT[name]
+    picture = np.asarray(vs.image(bits))
+    bg = np.asarray(vs.background, np.uint8)
+    ties = TiePixels(scene).mask(bits)
+    ys, xs = np.nonzero(ties & (picture != bg).any(axis=2))
+    pick = (ys % 5 == 0) & (xs % 5 == 0)
+    assert pick.sum() >= 10  # the premise: more than the 4 other pixels a match allows
+    student = picture.copy()
+    student[ys[pick], xs[pick]] = bg
+    ex = explain(student, scene, variants=vs)  # the PNG: the lossless rule
+    assert ex.verdict == ("correct" if bits == 0 else "mistake") and ex.best.bits == bits
+    path = tmp_path / "t.jpg"
+    Image.fromarray(student).save(path, "JPEG", quality=quality)
+    ex = explain(load_student(path), scene, variants=vs)
+    assert ex.verdict == ("correct" if bits == 0 else "mistake"), (ex.verdict, ex.reason)
+    assert ex.best.bits == bits, ex.best.mistakes
+
+
 # ---------------------------------------------------------------- too lossy to tell
 
 
@@ -195,8 +230,10 @@ def _twin_cases():
                 # flat-instead-of-gouraud for this file, told apart from its own picture,
                 # which differs from that one in 6 pixels (2 by more than 6 levels, at
                 # most 10): a wrong name where "too lossy to tell" is the contract's
-                # answer. Strict: it shows when the rule is mended.
-                marks = (pytest.mark.xfail(strict=True, reason="told apart from its own "
+                # answer. Not strict: some mutants of the grader make it pass by chance
+                # (tools/mutants.py must not count that as a kill); XPASS shows when the
+                # rule is mended.
+                marks = (pytest.mark.xfail(strict=False, reason="told apart from its own "
                                            "picture 6 pixels away: a wrong name"),)
             yield pytest.param(names, saves, marks=marks,
                                id=f"{'+'.join(names)}-q{saves[0]}-then-q{saves[1]}")
