@@ -14,6 +14,9 @@ from mutant_kinds import (
     Mutant,
 )
 
+#: issue 28: the tests that hold the six mutants the files above let survive
+ROUND2 = "tests/unit/test_grader_mutants_round2.py"
+
 GRADER: list[Mutant] = [
     # ---- issue 25: the grader (rasterlab explain / grade): written from docs/contract.md
     # §9-10, docs/explain.md and the code, without reading the tests
@@ -66,7 +69,7 @@ GRADER: list[Mutant] = [
            "rounding or a second save looks like a real difference"),
     Mutant("I-grader-chroma-with-luma-table", "rasterlab/check/judge.py",
            "q = tables[0 if c == 0 else 1]", "q = tables[0]",
-           (TRUST, CORPUS_VERDICTS),
+           (ROUND2, TRUST, CORPUS_VERDICTS),
            "Cb and Cr coefficients measured in units of the luminance table's steps"),
     Mutant("I-grader-lossy-hard-40", "rasterlab/check/judge.py",
            "LOSSY_HARD = 4.0", "LOSSY_HARD = 40.0",
@@ -86,7 +89,7 @@ GRADER: list[Mutant] = [
     # ............................................................ verdict.py: told apart, common
     Mutant("I-grader-told-apart-strict", "rasterlab/check/judge.py",
            "TOLD_APART = 0.2", "TOLD_APART = 0.9",
-           (TRUST, CORPUS_VERDICTS),
+           (ROUND2, TRUST, CORPUS_VERDICTS),
            "told apart only when the file is nearer by 0.9 of the squared separation: a "
            "JPEG of a mistake saved twice is 'too lossy to tell'"),
     Mutant("I-grader-told-apart-identical-copies", "rasterlab/check/judge.py",
@@ -104,7 +107,7 @@ GRADER: list[Mutant] = [
            'if common is None:\n        return Decision("unknown", best, "too-lossy", '
            "tied[1], None, fits), copies",
            "if common is None:\n        common = best",
-           (TRUST, CORPUS_VERDICTS),
+           (ROUND2, TRUST, CORPUS_VERDICTS),
            "a file too lossy to tell A from B names the nearer one instead of 'unknown: "
            "too lossy to tell'"),
     # ............................................................ quality
@@ -134,7 +137,7 @@ GRADER: list[Mutant] = [
            "a lossless WebP (VP8L) is judged as a lossy file"),
     Mutant("I-grader-lossy-no-tie-substitution", "rasterlab/check/verdict.py",
            "out[far] = pixels[far]", "out[far] = picture[far]",
-           (TRUST, CORPUS_VERDICTS),
+           (ROUND2, TRUST, CORPUS_VERDICTS),
            "the lossy copies keep the variant's tie pixels instead of the file's: a student "
            "whose ties go the other way is off at every edge of a JPEG"),
     # ............................................................ explain.py, judge regions
@@ -152,12 +155,12 @@ GRADER: list[Mutant] = [
     Mutant("I-grader-hint-lossy-not-saved", "rasterlab/check/hints.py",
            "theirs = judge.coefficients(saved, tables, sub)",
            "theirs = judge.coefficients(image, tables, sub)",
-           (TRUST, HINTS_LUMA),
+           (ROUND2, TRUST, HINTS_LUMA),
            "a lossy file's hint candidate is not saved like the file: no hint for a JPEG"),
     Mutant("I-grader-hint-mirror-ties-unmoved", "rasterlab/check/hints.py",
            "np.ascontiguousarray(correct[:, ::-1]), lambda m: m[:, ::-1]):",
            "np.ascontiguousarray(correct[:, ::-1]), _same):",
-           (TRUST, HINTS_LUMA),
+           (ROUND2, TRUST, HINTS_LUMA),
            "the mirrored candidate is judged with the correct render's tie pixels unmirrored"),
     Mutant("I-grader-hint-shift-max-2", "rasterlab/check/hints.py",
            "MAX_SHIFT = 12", "MAX_SHIFT = 2",
