@@ -135,6 +135,9 @@ GRADER: list[Mutant] = [
            'b"VP8 " in head', 'b"VP8" in head',
            (TRUST, CORPUS_VERDICTS),
            "a lossless WebP (VP8L) is judged as a lossy file"),
+    # issue 28: also killed by the corpus alone (CORPUS_VERDICTS::test_correct_work_is_correct,
+    # the default corpus and RASTERLAB_CORPUS_FULL=1 alike: lab2-flat/strict-edges__jpeg-q90.jpg
+    # and, in the full one, strict-edges__numpy-jpeg-q85.jpg are "unknown", not correct)
     Mutant("I-grader-lossy-no-tie-substitution", "rasterlab/check/verdict.py",
            "out[far] = pixels[far]", "out[far] = picture[far]",
            (ROUND2, TRUST, CORPUS_VERDICTS),
