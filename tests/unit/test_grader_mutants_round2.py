@@ -156,8 +156,9 @@ def test_a_jpeg_saved_twice_of_a_pair_names_the_pair(lab4, tmp_path, pair):
     members = vs.members()
     for other in range(len(vs.pictures)):
         # the premise: every other picture that shares a mistake with the pair, or has
-        # none of its own (the correct render), differs from it visibly: not within a
-        # JPEG's noise
+        # none of its own (the correct render), differs from it visibly: 20 pixels off
+        # by more than a JPEG's noise are a region of several 8x8 blocks, not a rounding
+        # flip of a coefficient or two
         if other == k or not any(b & bits or b == 0 for b in members[other]):
             continue
         off = np.abs(image.astype(int) - np.asarray(vs.pictures[other])).max(axis=2)
