@@ -73,8 +73,15 @@ class Mutant:
     @property
     def independent(self) -> bool:
         """Written from the contract and the code without reading the tests:
-        the names that start with "I-"; the others are curated with the tests."""
-        return self.name.startswith(INDEPENDENT_PREFIX)
+        the names that start with "I-" (or "I2-", "I2k-": this round's); the others are
+        curated with the tests."""
+        return self.name.startswith((INDEPENDENT_PREFIX, ROUND2_PREFIX))
+
+    @property
+    def round2(self) -> bool:
+        """Of the fresh independent set written for this round's code (reported apart)."""
+        return self.name.startswith(ROUND2_PREFIX)
 
 
 INDEPENDENT_PREFIX = "I-"
+ROUND2_PREFIX = "I2"  # "I2-" the Python API, card, pages, CLI; "I2k-" the trace, kernels

@@ -17,9 +17,10 @@ every mutant look killed.
     python tools/mutants.py -k clip --jobs 2
 
 The lists live beside this file: tools/mutants_curated.py (written beside the tests) and
-tools/mutants_independent.py (issue 17: written from the contract and the code without
-reading the tests; names start with "I-"); tools/mutant_kinds.py has the Mutant type and
-the test files they name.
+tools/mutants_independent.py (written from the contract and the code without reading
+the tests; names start with "I-"; with tools/mutants_grader.py, and this round's fresh sets
+tools/mutants_round2.py and tools/mutants_round2_kernels.py, names "I2-" and "I2k-",
+reported apart); tools/mutant_kinds.py has the Mutant type and the test files they name.
 
 Exit status 0 only when every selected mutant was killed (and the baseline passed).
 Not part of CI; run it after changing kernels, shaders, prepare, clip, obj or compare.
@@ -175,7 +176,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="skip the run of the named tests on the unmutated code")
     parser.add_argument("--keep", action="store_true", help="keep the temporary copies")
     parser.add_argument("--independent", action="store_true",
-                        help=f"only the independent mutants (names {INDEPENDENT_PREFIX}*, "
+                        help=f"only the independent mutants (names {INDEPENDENT_PREFIX}*, I2*, "
                         "written without reading the tests); their score is always "
                         "reported apart")
     args = parser.parse_args(argv)
@@ -234,6 +235,8 @@ def _run_all(mutants: list[Mutant], snapshot: Path, files: list[str],
               for r in ("killed", "survived", "stale", "timeout")}
     print("\n" + ", ".join(f"{v} {k}" for k, v in counts.items()))
     for label, group in (("independent", [o for o in outcomes if o.mutant.independent]),
+                         ("  of them this round's (I2*)",
+                          [o for o in outcomes if o.mutant.round2]),
                          ("curated", [o for o in outcomes if not o.mutant.independent])):
         if group:
             killed = sum(o.result == "killed" for o in group)

@@ -159,17 +159,6 @@ class Explanation:
         return card + trace_section(self)
 
 
-def trace_section(ex: Explanation) -> str:
-    """The HTML of :meth:`Explanation.traced`: what the correct render computes at the
-    pixel where the picture differs most ("" when there is none)."""
-    found = ex.traced()
-    if found is None:
-        return ""
-    (x, y), t = found
-    return (f"<p>Where the picture differs most, at pixel ({x}, {y}) (column, row from the "
-            "top), the correct render computes (compare your program's numbers there):</p>"
-            + trace_html(t))
-
     @property
     def note(self) -> str | None:
         if self.lossy is None:
@@ -234,6 +223,19 @@ def trace_section(ex: Explanation) -> str:
 
 
 # ------------------------------------------------------------------------- ranking
+
+
+def trace_section(ex: Explanation) -> str:
+    """The HTML of :meth:`Explanation.traced`: what the correct render computes at the
+    pixel where the picture differs most ("" when there is none)."""
+    found = ex.traced()
+    if found is None:
+        return ""
+    (x, y), t = found
+    return (f"<p>Where the picture differs most, at pixel ({x}, {y}) (column, row from the "
+            "top), the correct render computes (compare your program's numbers there):</p>"
+            + trace_html(t))
+
 
 
 def distance(student: np.ndarray, image: np.ndarray, background,
