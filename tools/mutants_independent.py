@@ -41,9 +41,11 @@ from mutant_kinds import (
     Mutant,
 )
 from mutants_grader import GRADER
+from mutants_round2 import MUTANTS_ROUND2
+from mutants_round2_kernels import MUTANTS_ROUND2_KERNELS
 
 INDEPENDENT: list[Mutant] = [
-    # ---- independent mutants (issue 17): written from the contract and the code,
+    # ---- independent mutants: written from the contract and the code,
     # without reading the tests
     # (names start with "I-"; `--independent` selects them and reports their score apart)
     # ............................................................ rasterlab/shadow.py: the fit
@@ -670,6 +672,6 @@ INDEPENDENT: list[Mutant] = [
            "Mesh.from_arrays accepts coordinates beyond MAX_COORDINATE"),
 ]
 
-# issue 25's grader, in a file of its own (the lists are tabular data, but one file past
-# 700 lines is two)
-INDEPENDENT += GRADER
+# the grader's, in a file of its own (the lists are tabular data, but one file past 700
+# lines is two); this round's fresh sets (names I2-, I2k-: reported apart by mutants.py)
+INDEPENDENT += GRADER + MUTANTS_ROUND2 + MUTANTS_ROUND2_KERNELS

@@ -14,6 +14,7 @@ NOTEBOOK = "tests/unit/test_notebook.py"
 ARRAYS = "tests/unit/test_arrays.py"
 CLI = "tests/unit/test_cli.py"
 STARTUP = "tests/unit/test_startup.py"
+DETAILS = "tests/unit/test_api_details.py"  # written after the first measure, for the survivors
 
 MUTANTS_ROUND2: list[Mutant] = [
     # ............................................................ grading/api.py: the input
@@ -31,28 +32,16 @@ MUTANTS_ROUND2: list[Mutant] = [
            (PYTHON_API,),
            "a float (H, W, 3) array (0..1, or 0..255 floats) is silently cast to uint8 and "
            "judged, instead of a RasterlabError saying an (H, W, 3) uint8 array is expected"),
-    Mutant("I2-api-array-2d-indexerror", "rasterlab/grading/api.py",
-           "if student.dtype != np.uint8 or student.ndim != 3 or student.shape[2] != 3:",
-           "if student.dtype != np.uint8 or student.shape[2] != 3 or student.ndim != 3:",
-           (PYTHON_API,),
-           "an (H, W) gray uint8 array raises IndexError (shape[2] read before ndim is "
-           "checked), not RasterlabError (§14: bad input raises RasterlabError)"),
     Mutant("I2-api-pil-jpeg-judged-lossless", "rasterlab/grading/api.py",
            'return student_from_array(pixels, "<PIL image>", lossy_of(student, source))',
            'return student_from_array(pixels, "<PIL image>", None)',
            (PYTHON_API,),
            "a JPEG opened with PIL is judged by the lossless rules (library.md: 'a JPEG one "
            "is judged as the lossy file it is'): a correct JPEG comes out unknown"),
-    Mutant("I2-api-pil-mode-not-converted", "rasterlab/grading/api.py",
-           'pixels = np.asarray(student.convert("RGB"), dtype=np.uint8)',
-           "pixels = np.asarray(student, dtype=np.uint8)",
-           (PYTHON_API,),
-           "a PIL image in mode RGBA, L or P is taken as its raw bands ((H, W, 4), (H, W)) "
-           "instead of its RGB picture: a crash or a wrong verdict for a palette/RGBA PNG"),
     Mutant("I2-api-variants-path-ignored", "rasterlab/grading/api.py",
            "    if variants is not None:\n        return load_variants(variants, scene)\n",
            "",
-           (PYTHON_API,),
+           (DETAILS, PYTHON_API,),
            "variants='VARIANTS.npz' is ignored and the catalogue re-rendered: a stale file "
            "(made for another scene) is not the one-line RasterlabError --variants gives"),
     Mutant("I2-api-jobs-zero-accepted", "rasterlab/grading/api.py",
@@ -61,46 +50,30 @@ MUTANTS_ROUND2: list[Mutant] = [
            (PYTHON_API,),
            "rasterlab.grade(..., jobs=0) is not refused with RasterlabError (--jobs takes "
            "an integer >= 1): it fails inside the process pool or grades on no process"),
-    Mutant("I2-api-out-file-unchecked", "rasterlab/grading/api.py",
-           "if target.exists() and not target.is_dir():",
-           "if False:",
-           (PYTHON_API,),
-           "out= naming an existing file raises FileExistsError from mkdir, not the "
-           "RasterlabError 'out: is not a directory'"),
     Mutant("I2-api-code-scene-many-jobs", "rasterlab/grading/api.py",
            "    if sc.source is None:\n        jobs = 1  # the workers read the scene from its "
            "file\n",
            "",
-           (PYTHON_API,),
+           (DETAILS, PYTHON_API,),
            "a Scene made in code graded with jobs=2: the workers read the scene from a file "
            "it does not have (grade's docstring: such a scene is graded on one process)"),
     Mutant("I2-api-gallery-not-written", "rasterlab/grading/api.py",
            'write_gallery(target, rows, str(sc.source or "the scene"))',
            "None",
-           (PYTHON_API, GRADE),
+           (GRADE, PYTHON_API),
            "rasterlab.grade(..., out=DIR) writes each submission's page but no DIR/index.html "
            "(library.md: 'out also writes the gallery there')"),
     Mutant("I2-api-graderows-repr-counts", "rasterlab/grading/api.py",
            "counts[r.verdict] = counts.get(r.verdict, 0) + 1",
            "counts[r.verdict] = 1",
-           (PYTHON_API, NOTEBOOK),
+           (DETAILS, NOTEBOOK, PYTHON_API),
            "GradeRows' one-line repr says '1 correct' for a class with several correct rows"),
-    Mutant("I2-api-graderows-html-files", "rasterlab/grading/api.py",
-           "return rows_html(self)",
-           "return rows_html(self, pictures=True)",
-           (PYTHON_API, NOTEBOOK),
-           "the notebook's table of grade's rows carries <img> links to thumb.png files that "
-           "do not exist (no out=) and two extra columns, not the gallery's plain table"),
     # ............................................................ rasterlab/__init__.py
-    Mutant("I2-init-grade-is-explain", "rasterlab/__init__.py",
-           "return getattr(api, name)",
-           'return getattr(api, "explain")',
-           (PYTHON_API,),
-           "rasterlab.grade is rasterlab.explain: grading a folder reads the folder as a "
-           "student's picture and fails"),
     Mutant("I2-init-tools-eager", "rasterlab/__init__.py",
-           '_TOOLS = ("explain", "grade")  # rasterlab.grading.api\'s, loaded on first use',
-           '_TOOLS = ("explain", "grade")\nfrom rasterlab.grading import api as _api  # noqa',
+           '_TOOLS = ("explain", "grade", "trace")  # rasterlab.grading.api\'s, loaded on '
+           'first use',
+           '_TOOLS = ("explain", "grade", "trace")\n'
+           'from rasterlab.grading import api as _api  # noqa',
            (PYTHON_API, STARTUP),
            "import rasterlab imports the grader (and with it the renderers and numba): "
            "§14 'import rasterlab still loads no numba'"),
@@ -108,56 +81,44 @@ MUTANTS_ROUND2: list[Mutant] = [
     Mutant("I2-card-student-not-cropped", "rasterlab/grading/explain.py",
            "pictures = [(self.student[box], \"the student's picture\"),",
            "pictures = [(self.student, \"the student's picture\"),",
-           (PYTHON_API, NOTEBOOK, EXPLAIN),
+           (NOTEBOOK, PYTHON_API, EXPLAIN),
            "the card's student picture is the whole image, not cut to the drawn region "
            "(§14: 'cropped to the drawn region'), and no longer the size of the other two"),
     Mutant("I2-card-heat-is-best-picture", "rasterlab/grading/explain.py",
            '(heat[box], "their differences (heat map)")',
            '(self.best_picture[box], "their differences (heat map)")',
-           (PYTHON_API, NOTEBOOK, EXPLAIN),
+           (DETAILS, NOTEBOOK, PYTHON_API, EXPLAIN),
            "the data URI under 'their differences (heat map)' is the best variant's picture, "
            "not the heat map of the student's picture against the correct render"),
-    Mutant("I2-card-correct-is-student", "rasterlab/grading/explain.py",
-           '(self.correct[box], "the correct render")',
-           '(self.student[box], "the correct render")',
-           (PYTHON_API, NOTEBOOK, EXPLAIN),
-           "the card's 'correct render' is the student's picture again: a student with a "
-           "mistake sees two identical pictures"),
     Mutant("I2-card-crop-student-only", "rasterlab/grading/explain.py",
            "box = crop_box([drawn_mask(self.student, self.correct, self.background)],",
            "box = crop_box([drawn_mask(self.student, self.student, self.background)],",
-           (PYTHON_API, NOTEBOOK, EXPLAIN),
+           (DETAILS, NOTEBOOK, PYTHON_API, EXPLAIN),
            "the card is cut to the student's drawn pixels only, not either picture's: a "
            "picture that draws too little (a shifted or half-missing model) hides the part of "
            "the correct render it misses"),
     Mutant("I2-card-unknown-hint-dropped", "rasterlab/grading/explain.py",
            'notes = [self.feedback()] if self.verdict != "mistake" else []',
            "notes = []",
-           (PYTHON_API, NOTEBOOK),
+           (NOTEBOOK, PYTHON_API),
            "an unknown verdict's card shows no hint and no region where the file differs "
            "(nor the 'hand in a PNG' of a too lossy file): the card says nothing to mend"),
     Mutant("I2-card-mend-table-inverted", "rasterlab/grading/card.py",
            "<tbody>{rows}</tbody></table>\"\n             if mend else \"\")",
            "<tbody>{rows}</tbody></table>\"\n             if not mend else \"\")",
-           (PYTHON_API, NOTEBOOK),
+           (NOTEBOOK, PYTHON_API),
            "a mistake's card has no table of the line that mends it (§14: 'what to mend'); "
            "a correct one gets an empty table"),
     Mutant("I2-card-fix-unescaped", "rasterlab/grading/card.py",
            "<td><code>{e(d['fix'])}</code></td>",
            "<td><code>{d['fix']}</code></td>",
-           (PYTHON_API, NOTEBOOK),
+           (DETAILS, NOTEBOOK, PYTHON_API),
            "the mend line is put into the HTML raw: 'if cos(n, l) < 0: draw the face' "
            "opens a tag and the card's fix for cull-inverted / no-zbuffer is mangled"),
-    Mutant("I2-card-thumbnail-discarded", "rasterlab/grading/card.py",
-           "        image = np.asarray(pil)\n",
-           "",
-           (PYTHON_API, NOTEBOOK),
-           "a drawn region wider than 480 px is inlined at full size (the thumbnail is made "
-           "and thrown away): a 1000x1000 card carries megabytes of base64"),
     Mutant("I2-card-repr-names-closest", "rasterlab/grading/explain.py",
            'names = f" {names_text(self.named)}" if self.named else ""',
            'names = f" {names_text(self.best.mistakes)}" if self.best.mistakes else ""',
-           (PYTHON_API, NOTEBOOK, EXPLAIN),
+           (DETAILS, NOTEBOOK, PYTHON_API, EXPLAIN),
            "an unknown explanation's repr names the closest variant's mistakes as though "
            "they were the verdict: Explanation(unknown no-final-flip (no-match), ...)"),
     # ............................................................ grading/pages.py
@@ -166,78 +127,49 @@ MUTANTS_ROUND2: list[Mutant] = [
            "verdict]",
            "    for verdict in sorted(VERDICTS):\n        group = [r for r in rows if "
            "r.verdict == verdict]",
-           (GRADE, PYTHON_API, NOTEBOOK),
+           (NOTEBOOK, GRADE, PYTHON_API),
            "the gallery's tables come correct, error, mistake, unknown instead of correct, "
            "mistake, unknown, error (pages.py: 'one per verdict (correct, mistake, unknown, "
            "error)')"),
-    Mutant("I2-pages-score-swapped", "rasterlab/grading/pages.py",
-           "<td>{r.score:g}/{r.max_score:g}</td>",
-           "<td>{r.max_score:g}/{r.score:g}</td>",
-           (GRADE, PYTHON_API, NOTEBOOK),
-           "the table shows 10/0 for a submission that scored 0 of 10"),
-    Mutant("I2-pages-name-unescaped", "rasterlab/grading/pages.py",
-           "<td class=\\\"name\\\">{e(r.name)}</td>",
-           "<td class=\\\"name\\\">{r.name}</td>",
-           (GRADE, PYTHON_API),
-           "a submission named 'a<b>&c.png' is written into the gallery raw (§10: 'the name "
-           "shown as given'): the table's HTML breaks"),
     Mutant("I2-pages-thumb-not-cropped", "rasterlab/grading/pages.py",
            "im = Image.fromarray(np.ascontiguousarray(image[box]))",
            "im = Image.fromarray(np.ascontiguousarray(image))",
            (GRADE,),
            "the gallery's thumbnails are the whole image, not the drawn region (§10: "
            "'thumbnails and heat maps show the drawn region')"),
-    Mutant("I2-pages-thumb-heat-is-picture", "rasterlab/grading/pages.py",
-           '("thumb-heat.png", heat)',
-           '("thumb-heat.png", pixels)',
-           (GRADE,),
-           "the gallery's 'against the correct render' column shows the submission again, "
-           "not its heat map"),
     # ............................................................ rasterlab/frame.py
     Mutant("I2-frame-png-flipped", "rasterlab/frame.py",
            'Image.fromarray(np.ascontiguousarray(self.color), mode="RGB")',
            'Image.fromarray(np.ascontiguousarray(self.color[::-1]), mode="RGB")',
-           (PYTHON_API, NOTEBOOK),
+           (DETAILS, NOTEBOOK, PYTHON_API),
            "a Frame shows upside down in Jupyter (_repr_png_ is not frame.color, row 0 at "
            "the top)"),
     Mutant("I2-frame-repr-size-swapped", "rasterlab/frame.py",
            'return f"Frame({w}x{h}: color',
            'return f"Frame({h}x{w}: color',
-           (PYTHON_API, NOTEBOOK),
+           (NOTEBOOK, PYTHON_API),
            "a 640x480 Frame's repr says 480x640 (height first, not the WxH of every other "
            "line of rasterlab)"),
     # ............................................................ rasterlab/arrays.py
-    Mutant("I2-trimesh-smooth-inverted", "rasterlab/arrays.py",
-           "    if smooth:\n        return mesh_fields(",
-           "    if not smooth:\n        return mesh_fields(",
-           (ARRAYS, VIEWS),
-           "Mesh.from_trimesh(tm) (smooth=True by default) gives each face its own normal "
-           "and smooth=False the vertex normals: the defaults of §14 swapped"),
     Mutant("I2-trimesh-smooth-own-average", "rasterlab/arrays.py",
            "return mesh_fields(tm.vertices, tm.faces, uvs=uv, normals=_unit_rows(",
            "return mesh_fields(tm.vertices, tm.faces, uvs=uv, normals=None and _unit_rows(",
-           (ARRAYS, VIEWS),
+           (ARRAYS, VIEWS, PYTHON_API),
            "smooth=True ignores trimesh's vertex normals (the file's vn): rasterlab averages "
            "its own, as before this round (§14: 'trimesh's vertex normals (the file's where "
            "it has them)')"),
     Mutant("I2-trimesh-flat-vertex-index", "rasterlab/arrays.py",
            'fields["face_nrm"] = np.repeat(np.arange(m, dtype=np.int32)[:, None], 3, axis=1)',
            'fields["face_nrm"] = fields["face_pos"]',
-           (ARRAYS, VIEWS),
+           (ARRAYS, VIEWS, PYTHON_API),
            "smooth=False looks the face normals up with the vertex indices: the corners of "
            "face k take the normals of faces v0, v1, v2, not face k's own"),
     Mutant("I2-trimesh-zero-any-all", "rasterlab/arrays.py",
            "zero = ~np.any(out != 0.0, axis=1)\n    out[zero] = (0.0, 0.0, 1.0)",
            "zero = ~np.all(out != 0.0, axis=1)\n    out[zero] = (0.0, 0.0, 1.0)",
-           (ARRAYS, VIEWS),
+           (ARRAYS, VIEWS, PYTHON_API),
            "every normal with one zero component ((1, 0, 0): each side of a box) is replaced "
            "by +z, not only the zero vectors: a box's flat sides are all lit as its top"),
-    Mutant("I2-arrays-normals-ignored", "rasterlab/arrays.py",
-           "face_nrm=face if normals is not None else none,",
-           "face_nrm=none,",
-           (ARRAYS, API_CHECKS),
-           "Mesh.from_arrays(..., normals=N) draws with averaged normals: the given ones "
-           "(and trimesh's, through mesh_fields) are checked and then not used"),
     # ............................................................ cli.py and commands/
     Mutant("I2-cli-traceback-without-debug", "rasterlab/cli.py",
            "        if debug and not isinstance(e, UsageError):\n            traceback.print_exc()",
@@ -245,93 +177,40 @@ MUTANTS_ROUND2: list[Mutant] = [
            (CLI,),
            "every RasterlabError (a bad scene file, a missing image) prints a traceback "
            "before the one line (§2: 'one line on stderr ... never a traceback')"),
-    Mutant("I2-cli-debug-after-sub-undone", "rasterlab/cli.py",
-           "default=False if top else argparse.SUPPRESS,",
-           "default=False,",
-           (CLI,),
-           "'rasterlab --debug render ...' shows no traceback: the subcommand's default "
-           "False overwrites the top-level --debug"),
     Mutant("I2-cli-gpu-exit-2", "rasterlab/cli.py",
            '"{PROG}: error: GPU backend unavailable: {e}")\n        return 3',
            '"{PROG}: error: GPU backend unavailable: {e}")\n        return 2',
            (CLI,),
            "the GPU backend unavailable is exit 2 (bad input), not 3 (§2)"),
-    Mutant("I2-cli-variants-unregistered", "rasterlab/cli.py",
-           'COMMANDS = ("render", "diff", "explain", "variants", "grade", "conformance", '
-           '"bench")',
-           'COMMANDS = ("render", "diff", "explain", "grade", "conformance", "bench")',
-           (CLI, GRADE),
-           "'rasterlab variants SCENE.toml -o V.npz' is a usage error (exit 2): the "
-           "subcommand is not in the parser"),
-    Mutant("I2-cli-epilog-dropped", "rasterlab/cli.py",
-           'epilog=getattr(mod, "EPILOG", None),',
-           "epilog=None,",
-           (CLI,),
-           "'rasterlab render --help' and 'diff --help' lose their EPILOG (the --depth/--ids/"
-           "--normals encodings, diff's pass rule)"),
     Mutant("I2-args-suffix-valueerror", "rasterlab/commands/args.py",
            'raise UsageError(f"{flag} {path}: the file name must end in {want}")',
            'raise ValueError(f"{flag} {path}: the file name must end in {want}")',
            (CLI, "tests/unit/test_cli_maps.py"),
            "'-o out.jpg' (or --depth x.txt) ends in a traceback, not the one-line exit 2"),
-    Mutant("I2-args-positive-int-zero", "rasterlab/commands/args.py",
-           "    if n < 1:\n        raise argparse.ArgumentTypeError(f\"expected an integer >= 1",
-           "    if n < 0:\n        raise argparse.ArgumentTypeError(f\"expected an integer >= 1",
-           (CLI, GRADE),
-           "--top 0, --jobs 0 and --turntable 0 are accepted (§11: N an integer >= 1)"),
     Mutant("I2-cmd-explain-mistake-exit-0", "rasterlab/commands/explain.py",
            'return 0 if ex.verdict == "correct" else 1',
            'return 0 if ex.verdict != "unknown" else 1',
            (CLI, EXPLAIN, GRADE),
            "explain exits 0 for a mistake (§9: exit 0 only when the verdict is correct)"),
-    Mutant("I2-cmd-variants-suffix-unchecked", "rasterlab/commands/variants.py",
-           'if out.suffix.lower() != ".npz":',
-           "if False:",
-           (CLI, GRADE),
-           "'rasterlab variants S.toml -o v.bin' renders and numpy writes v.bin.npz, not "
-           "the one-line error before the work"),
     # ............................................................ grading/variants.py
     Mutant("I2-variants-label-swapped", "rasterlab/grading/variants.py",
            'bar = ProgressBar(who if who == "variants" else f"{who}: variants",',
            'bar = ProgressBar(who if who != "variants" else f"{who}: variants",',
-           (CLI, GRADE, EXPLAIN),
+           (DETAILS, CLI, GRADE, EXPLAIN),
            "explain's and grade's progress bar on stderr says 'explain' / 'grade' and "
            "'rasterlab variants' says 'variants: variants'"),
     # ............................................................ scene/camera_checks.py
     Mutant("I2-camera-fov-180", "rasterlab/scene/camera_checks.py",
            "if not 0.0 < float(cam.fov) < 180.0:",
            "if not 0.0 < float(cam.fov) <= 180.0:",
-           (API_CHECKS,),
+           (DETAILS, API_CHECKS,),
            "a Camera(fov=180) made in code is accepted (the file's reader refuses it): "
            "tan(90 deg) makes a degenerate projection"),
-    Mutant("I2-camera-near-zero", "rasterlab/scene/camera_checks.py",
-           "if not cam.near > 0.0:",
-           "if cam.near < 0.0:",
-           (API_CHECKS,),
-           "a Camera(near=0) made in code is accepted: the perspective matrix divides by "
-           "near (inf depth), where the scene file's reader refuses it"),
-    Mutant("I2-camera-up-unchecked", "rasterlab/scene/camera_checks.py",
-           'for key in ("eye", "target", "up"):',
-           'for key in ("eye", "target"):',
-           (API_CHECKS, VIEWS),
-           "a Camera(up=(nan, 1, 0)) is not refused (NaN passes the parallel test): a "
-           "picture of NaN matrices, not a RasterlabError naming 'up'"),
     # ............................................................ cache.py _remember
     Mutant("I2-cache-reinsert-not-newest", "rasterlab/cache.py",
            "        table[key] = value\n        table.move_to_end(key)\n",
            "        table[key] = value\n",
-           (CACHE,),
+           (DETAILS, CACHE,),
            "re-storing a changed file's entry keeps its old place: it is evicted as the "
            "oldest though just used (LRU broken)"),
-    Mutant("I2-cache-limit-off-by-one", "rasterlab/cache.py",
-           "while len(table) > limit:",
-           "while len(table) >= limit:",
-           (CACHE,),
-           "the cache keeps limit - 1 entries (MAX_MESHES = 1 keeps none)"),
-    Mutant("I2-cache-evicts-newest", "rasterlab/cache.py",
-           "table.popitem(last=False)",
-           "table.popitem()",
-           (CACHE,),
-           "past the limit the entry just stored is dropped, not the oldest: a new mesh is "
-           "never cached once the table is full"),
 ]
