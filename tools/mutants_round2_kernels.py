@@ -141,7 +141,7 @@ MUTANTS_ROUND2_KERNELS: list[Mutant] = [
     Mutant("I2k-bundles-has-specular-map-reads-texture", "cpu_raster/bundles.py",
            "return obj.spec[1] > 0",
            "return obj.tex[1] > 0",
-           (MAPS, SHADING),
+           ("tests/unit/test_light_reference.py", MAPS, SHADING),
            "has_specular_map copied from has_texture: a textured object without a map_Ks "
            "reads the specular texels; one with a map_Ks but no texture ignores it"),
     # ............................................................ lights.py: the light sum
@@ -154,7 +154,7 @@ MUTANTS_ROUND2_KERNELS: list[Mutant] = [
     Mutant("I2k-lights-light1-takes-shadow0", "cpu_raster/lights.py",
            "lights[1], n, unit, nn, p, e, model, ns, highlights, shadow[1])",
            "lights[1], n, unit, nn, p, e, model, ns, highlights, shadow[0])",
-           (LIGHTS, SHADOWS),
+           ("tests/unit/test_light_reference.py", LIGHTS, SHADOWS),
            "light 1 is darkened by light 0's shadow map (check_layout's regex still passes)"),
     Mutant("I2k-lights-diffuse-green-blue-swapped", "cpu_raster/lights.py",
            "d = (d[0] + lk[L_R] * i, d[1] + lk[L_G] * i, d[2] + lk[L_B] * i)",

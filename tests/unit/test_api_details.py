@@ -110,7 +110,9 @@ def test_a_scene_made_in_code_is_graded_where_workers_cannot_fork(lab, tmp_path,
 
     path, scene, correct, _, vs = lab
     in_code = dataclasses.replace(scene, source=None)
+    spawn = multiprocessing.get_context("spawn")
     monkeypatch.setattr(multiprocessing, "get_all_start_methods", lambda: ["spawn"])
+    monkeypatch.setattr(multiprocessing, "get_context", lambda method=None: spawn)
     for name in ("a.png", "b.png"):
         Image.fromarray(correct).save(tmp_path / name)
     rows = rasterlab.grade(tmp_path, in_code, variants=vs, jobs=2)

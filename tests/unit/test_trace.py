@@ -152,6 +152,28 @@ def test_rivals_lost_the_z_test(scenes):
     assert found
 
 
+def test_back_faces_at_a_pixel_are_culled_rivals(scenes):
+    """With culling the back faces that cover a pixel are listed as "culled"; without it the
+    same faces lose the z test instead: culled + lost with culling = lost without."""
+    from dataclasses import replace
+
+    scene = load_scene(scenes["flat"])
+    open_scene = replace(scene, render=replace(scene.render, cull="none"))
+    frame = cpu_raster.render(scene)
+    seen_culled = False
+    for x, y in drawn_pixels(frame, 10):
+        t, u = trace(scene, x, y), trace(open_scene, x, y)
+        if t.face != u.face:
+            continue  # a back face nearer than the front: not this property's case
+        culled = {(r.object, r.face) for r in t.rivals if r.why == "culled"}
+        lost = {(r.object, r.face) for r in t.rivals if r.why == "lost the z test"}
+        lost_open = {(r.object, r.face) for r in u.rivals if r.why == "lost the z test"}
+        if len(t.rivals) < 12 and len(u.rivals) < 12:  # the lists are cut at 12
+            assert culled | lost == lost_open
+        seen_culled = seen_culled or bool(culled)
+    assert seen_culled  # the stand-in's back lies behind its front
+
+
 # ------------------------------------------------------------------ by hand, from docs/course.md
 
 
@@ -366,6 +388,8 @@ def test_a_tie_goes_to_the_first_face_and_the_quad_is_one_f_line(square):
     t = trace(square, 5, 16 - 1 - 5)  # lab pixel (5, 5), on the diagonal
     assert (t.u, t.v) == (5, 5) and t.face == 0 and t.color == (255, 255, 255)
     assert (t.f_index, t.obj_line) == (0, 6)
+    # the text names the f line as the student counts them: the first one, line 6
+    assert "square.obj:6, f line #1)" in t.format()
     assert [(r.face, r.why, r.z) for r in t.rivals] == [(1, "lost the z test", t.z)]
     assert min(t.barycentric) == 0.0  # on the shared edge: inclusive
     t = trace(square, 3, 16 - 1 - 8)  # lab (3, 8): the fan's second triangle
