@@ -98,6 +98,23 @@ _C_LINES, _C_V, _C_VT, _C_VN, _C_TRI, _C_POLY = 0, 1, 2, 3, 4, 5
 _NCOUNTS = 6
 
 
+
+@njit(cache=True, inline="always")
+def _fan_triangle(fp, ft, fn, owner, k, poly, p0, t0, n0, p1, t1, n1, p2, t2, n2):
+    """Triangle ``k`` of polygon ``poly``'s fan: corners (p, t, n) 0, 1 and 2 into the
+    face arrays (a polygon's corners 0, i - 1, i)."""
+    fp[k, 0] = p0
+    fp[k, 1] = p1
+    fp[k, 2] = p2
+    ft[k, 0] = t0
+    ft[k, 1] = t1
+    ft[k, 2] = t2
+    fn[k, 0] = n0
+    fn[k, 1] = n1
+    fn[k, 2] = n2
+    owner[k] = poly
+
+
 @njit(cache=True, nogil=True)
 def _count_chunk(b, lo, hi, counts):
     """Pass 1 over the bytes lo..hi-1 (whole lines): ``counts`` (_NCOUNTS,) gets the lines,
@@ -317,16 +334,7 @@ def _fast_lines(b, i, hi, st, pow10, pos, uv, nrm, fp, ft, fn, owner):
                     if ntri >= tri_end:
                         good = False
                         break
-                    fp[ntri, 0] = p0
-                    fp[ntri, 1] = p1
-                    fp[ntri, 2] = p
-                    ft[ntri, 0] = t0
-                    ft[ntri, 1] = t1
-                    ft[ntri, 2] = t
-                    fn[ntri, 0] = n0
-                    fn[ntri, 1] = n1
-                    fn[ntri, 2] = q
-                    owner[ntri] = npoly
+                    _fan_triangle(fp, ft, fn, owner, ntri, npoly, p0, t0, n0, p1, t1, n1, p, t, q)
                     ntri += 1
                 p1, t1, n1 = p, t, q
                 m += 1
@@ -565,16 +573,7 @@ def _parse_chunk(b, lo, hi, base, pow10, pos, uv, nrm, fp, ft, fn, owner, max_in
                     if ntri >= tri_end:
                         ok = False  # more triangles than pass 1 counted: not expected
                         break
-                    fp[ntri, 0] = p0
-                    fp[ntri, 1] = p1
-                    fp[ntri, 2] = p
-                    ft[ntri, 0] = t0
-                    ft[ntri, 1] = t1
-                    ft[ntri, 2] = t
-                    fn[ntri, 0] = n0
-                    fn[ntri, 1] = n1
-                    fn[ntri, 2] = q
-                    owner[ntri] = npoly
+                    _fan_triangle(fp, ft, fn, owner, ntri, npoly, p0, t0, n0, p1, t1, n1, p, t, q)
                     ntri += 1
                 p1, t1, n1 = p, t, q
                 m += 1

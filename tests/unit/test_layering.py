@@ -381,3 +381,19 @@ def test_each_limit_is_defined_once():
                 if found:
                     copies[rel] = [f[0] for f in found]
     assert copies == {}
+
+
+def test_the_wheel_ships_every_package():
+    """pyproject's [tool.setuptools] packages are exactly the folders with an __init__.py
+    (a package left out is missing from the install; one that is not there fails it)."""
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # Python 3.10
+        import tomli as tomllib
+
+    listed = set(tomllib.loads((REPO / "pyproject.toml").read_text(encoding="utf-8"))
+                 ["tool"]["setuptools"]["packages"])
+    found = {".".join(p.parent.relative_to(REPO).parts)
+             for package in ("rasterlab", *BACKENDS) for p in (REPO / package).rglob("__init__.py")}
+    assert found == {p for p in listed if not p.startswith(("rasterlab_shaders",
+                                                            "rasterlab_assets"))}
