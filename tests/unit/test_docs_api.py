@@ -134,7 +134,7 @@ def test_every_name_and_path_the_docs_mention_exists(doc):
                       if not n.endswith((".py", ".md", ".toml", ".png", ".npz", ".obj"))
                       and not _resolves(n.rstrip("."))})
     paths = sorted({p.rstrip(".") for p in PATH.findall(prose)  # built folders aside:
-                    if "*" not in p and "shipped-kernels" not in p
+                    if "*" not in p and "shipped-kernels" not in p and "__pycache__" not in p
                     and not (REPO / p.rstrip(".")).exists()})
     assert (missing, paths) == ([], []), f"{doc} names what is not there"
 
