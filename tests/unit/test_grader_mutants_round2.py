@@ -32,31 +32,7 @@ from rasterlab.grading.hints import hint, matcher
 from rasterlab.grading.student import load_student
 from rasterlab.grading.variants import render_variants
 from rasterlab.grading.verdict import TiePixels
-
-# lab 4 of the course (textured Gouraud) on the generated stand-in, small enough that the
-# whole catalogue renders in seconds (the same scene as tests/unit/test_trust.py)
-LAB4 = """
-[image]
-width = 160
-height = 150
-background = [30, 50, 80]
-[camera]
-fx = 220.0
-fy = 220.0
-cx = 80.0
-cy = 75.0
-near = 0.01
-[light]
-direction = [0.2, -0.3, 1.0]
-[render]
-conventions = "course"
-[[object]]
-mesh = "model_1.obj"
-texture = "bunny-atlas.jpg"
-shading = "gouraud"
-rotate = [20.0, 150.0, 10.0]
-translate = [0.015, -0.05, 0.2]
-"""
+from tests.unit.test_trust import LAB4  # the lab-4 scene, whose catalogue renders in seconds
 
 #: a channel difference above this is more than a JPEG's noise at quality 85 to 90 (the
 #: lossy ranking's max_diff): pixels off by more are a visible difference
