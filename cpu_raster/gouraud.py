@@ -30,7 +30,9 @@ def _corner_terms_part(part, parts, normals, world, tri_object, shading, ns, hig
                             np.float64(normals[t, v, 2])))
             p = (np.float64(world[t, v, 0]), np.float64(world[t, v, 1]),
                  np.float64(world[t, v, 2]))
-            e = normalize3((eye[0] - p[0], eye[1] - p[1], eye[2] - p[2]))
+            e = (0.0, 0.0, 0.0)
+            if highlights:  # the vector to the eye: two roots and divisions, only if used
+                e = normalize3((eye[0] - p[0], eye[1] - p[1], eye[2] - p[2]))
             sr = sg = sb = 0.0
             for j in range(n_lights):
                 lk = light_row(rows, j)
