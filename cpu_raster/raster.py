@@ -460,10 +460,12 @@ def edge_bias(ax, ay, bx, by):
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
-def _raster_band(band, nbands, rows, runs, depth, ids):
+def _raster_band(band, nbands, rows, runs, depth, ids, bottom_up):
     """Clear the rows of one band, then rasterize every row of the setup (its :class:`Rows`
     and :class:`Runs`) into them, in submission order (the runs in order; see
-    :class:`Setup`).
+    :class:`Setup`). ``ids`` of shape (0, 0): depth only (no winner is kept);
+    ``bottom_up``: picture row j is written to row H - 1 - j of ``depth`` (GL's order, as
+    a shadow map is stored), with the same coverage and depths.
 
     The loop over a triangle's pixels is written out here rather than in a helper: a helper
     given the arrays would update their reference counts (atomic operations) per triangle.
@@ -472,13 +474,15 @@ def _raster_band(band, nbands, rows, runs, depth, ids):
     x, y, z, _, area, bbox, _, tri = rows
     run_start, run_count, sub_first, sub_count = runs
     height = depth.shape[0]
+    keep_ids = ids.shape[0] > 0
     half = SUBPIXEL // 2
     # the band owns the tiles (runs of BAND_ROWS rows) band, band + nbands, band + 2 nbands...
     tile = band
     while tile * BAND_ROWS < height:
         for j in range(tile * BAND_ROWS, min(tile * BAND_ROWS + BAND_ROWS, height)):
-            depth[j, :] = 1.0
-            ids[j, :] = -1
+            depth[height - 1 - j if bottom_up else j, :] = 1.0
+            if keep_ids:
+                ids[j, :] = -1
         tile += nbands
     for p in range(run_start.shape[0]):
         for row in range(run_start[p], run_start[p] + run_count[p]):
@@ -523,6 +527,7 @@ def _raster_band(band, nbands, rows, runs, depth, ids):
                     jr1 = min(tile * BAND_ROWS + BAND_ROWS - 1, y1p)
                     for j in range(jr0, jr1 + 1):
                         py = np.int64(j) * SUBPIXEL + half
+                        jd = height - 1 - j if bottom_up else j  # the row of depth
                         e0 = (cx - bx) * (py - by) - (cy - by) * (px0 - bx) + b0
                         e1 = (ax - cx) * (py - cy) - (ay - cy) * (px0 - cx) + b1
                         e2 = (bx - ax) * (py - ay) - (by - ay) * (px0 - ax) + b2
@@ -532,9 +537,10 @@ def _raster_band(band, nbands, rows, runs, depth, ids):
                         for i in range(i0, i1 + 1):
                             if (e0 | e1 | e2) >= 0:
                                 win_z = np.float32(win_zrow + (i - i0) * win_dzdx)
-                                if win_z < depth[j, i]:
-                                    depth[j, i] = win_z
-                                    ids[j, i] = t
+                                if win_z < depth[jd, i]:
+                                    depth[jd, i] = win_z
+                                    if keep_ids:
+                                        ids[j, i] = t
                             e0 += s0
                             e1 += s1
                             e2 += s2
@@ -573,8 +579,24 @@ def rasterize(setup: Setup, width: int, height: int, nbands: int | None = None, 
     rows = Rows(setup.x, setup.y, setup.z, setup.invw, setup.area, setup.bbox, setup.flip,
                 setup.tri)
     runs = Runs(setup.run_start, setup.run_count, setup.sub_first, setup.sub_count)
-    run_parts(_raster_band, nbands, rows, runs, depth, ids, workers=workers)
+    run_parts(_raster_band, nbands, rows, runs, depth, ids, False, workers=workers)
     return ids, depth
+
+
+def rasterize_depth(setup: Setup, out: np.ndarray, *, workers: Workers | None = None) -> None:
+    """:func:`rasterize`'s depth alone, written into ``out`` (H, W) float32 C-contiguous
+    with its rows from the BOTTOM (row 0 is the picture's last row: GL's order, a shadow
+    map's), the same numbers as ``rasterize(setup, W, H)[1][::-1]``: no winner is kept
+    and no second buffer made (a shadow map's pass, :func:`cpu_raster.shadow.shadow_maps`).
+    """
+    height, width = out.shape
+    nbands = parts_for(thread_count(), BANDS_PER_THREAD)
+    nbands = 1 << (max(1, int(nbands)).bit_length() - 1)  # a power of two, at most nbands
+    rows = Rows(setup.x, setup.y, setup.z, setup.invw, setup.area, setup.bbox, setup.flip,
+                setup.tri)
+    runs = Runs(setup.run_start, setup.run_count, setup.sub_first, setup.sub_count)
+    run_parts(_raster_band, nbands, rows, runs, out, np.empty((0, 0), np.int32), True,
+              workers=workers)
 
 
 ship(globals())  # kernels compiled at install time first (rasterlab.kernel_cache)

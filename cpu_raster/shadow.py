@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from cpu_raster.raster import rasterize, setup_triangles
+from cpu_raster.raster import rasterize_depth, setup_triangles
 from cpu_raster.threads import Workers
 from rasterlab.prepare import Prepared
 
@@ -45,6 +45,5 @@ def shadow_maps(prep: Prepared, world: np.ndarray | None = None,
     for k in range(n):
         setup = setup_triangles(prep.world if world is None else world, mats[k], size, size,
                                 False, positions=positions, corners=corners, workers=workers)
-        _, depth = rasterize(setup, size, size, workers=workers)
-        out[k] = depth[::-1]
+        rasterize_depth(setup, out[k], workers=workers)  # rows from the bottom, in place
     return out
