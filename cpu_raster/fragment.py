@@ -79,7 +79,7 @@ from cpu_raster.shading import (
 from cpu_raster.threads import Workers, parts_for, run_parts, thread_count
 from rasterlab.enums import LightType, Shading
 from rasterlab.kernel_cache import ship
-from rasterlab.limits import MAX_LIGHTS
+from rasterlab.limits import MAX_LIGHTS, MAX_SHADOWS
 
 
 @intrinsic
@@ -116,7 +116,7 @@ def window_to_distance(z, a, b):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, gp, vis, flat):
+def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, sbias, gp, vis, flat):
     """One pixel's color in 0..1, di pixels into its run: the twin of mesh.frag's main().
 
     u: the :class:`~cpu_raster.bundles.Uniforms`; obj: the
@@ -126,10 +126,12 @@ def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, gp, vis, f
     the object's texture, normal map and specular map at the pixel's uv (0..1 rgb; unused
     where the object has none); radiance: :func:`_shade_row`'s per-light table (R_*);
     smaps, sm, slight: :class:`~cpu_raster.bundles.Lighting`'s shadow_maps, shadow_m and
-    shadow_light; gp (C, 2) the run's Gouraud planes (the columns of
-    ``Geometry.corner_light``: mesh.vert's v_diffuse, v_specular, v_shadow_specular); vis
-    (MAX_LIGHTS,) float64 scratch for the shadow factors, 1.0 on entry for every light
-    without a map (no entry of it but those of the maps' lights is ever written).
+    shadow_light; sbias (MAX_SHADOWS,) float64 the run's :func:`shadow_bias` per map (of
+    its face normal: the same at every pixel of the run); gp (C, 2) the run's Gouraud
+    planes (the columns of ``Geometry.corner_light``: mesh.vert's v_diffuse, v_specular,
+    v_shadow_specular); vis (MAX_LIGHTS,) float64 scratch for the shadow factors, 1.0 on
+    entry for every light without a map (no entry of it but those of the maps' lights is
+    ever written).
 
     flat: (valid, sums): a flat object's (diffuse, specular) sums without shadows, made at
     the run's first pixel (the same at every pixel of the face; valid False there).
@@ -160,12 +162,10 @@ def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, gp, vis, f
         pw = at3(pl.position, di, s)
         for j in range(n_shadows):
             k = slight[j]  # map j shadows light k
-            bias = shadow_bias(pl.face_normal, (radiance[k, R_DIR_X], radiance[k, R_DIR_Y],
-                                                radiance[k, R_DIR_Z]), u.texel_depth)
             m = (sm[j, 0], sm[j, 1], sm[j, 2], sm[j, 3], sm[j, 4], sm[j, 5], sm[j, 6],
                  sm[j, 7], sm[j, 8], sm[j, 9], sm[j, 10], sm[j, 11], sm[j, 12], sm[j, 13],
                  sm[j, 14], sm[j, 15])
-            vis[k] = shadow_factor(smaps, j, m, pw, u.shadow_size, bias)
+            vis[k] = shadow_factor(smaps, j, m, pw, u.shadow_size, sbias[j])
         shadow = shadow_tuple(vis)
     n = pl.face_normal
     unit = True
@@ -243,9 +243,11 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
             lk[L_DIR_X], lk[L_DIR_Y], lk[L_DIR_Z])
     any_point = radiance[:, R_POINT].max() > 0.0  # Phong then needs the world position
     vis = np.ones(MAX_LIGHTS)  # the pixel's shadow factor per light (see fragment)
+    sbias = np.zeros(MAX_SHADOWS)  # the run's shadow bias per map (see fragment)
     # fragment's arrays as views without a reference (see borrowed), made once per row
     b_radiance, b_smaps, b_sm = borrowed(radiance), borrowed(smaps), borrowed(sm)
     b_slight, b_gp, b_vis = borrowed(slight), borrowed(gp), borrowed(vis)
+    b_sbias = borrowed(sbias)
     width = ids.shape[1]
     last = -1
     i0 = 0  # the run's first pixel
@@ -279,8 +281,14 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
             has_nm = has_normal_map(obj)
             needs_p = obj.highlights or any_point
             flat = (False, (BLACK, BLACK))  # a flat run's sums: made at its first pixel
-            face_n = row3(face_normals, o)
-            face_c = face_center(world, o)
+            # the face's normal and center only where read (flat; the shadows' bias): two
+            # rows of the triangle's arrays fetched and three divisions less per run
+            face_n = row3(face_normals, o) if mode == Shading.FLAT or n_shadows > 0 else BLACK
+            face_c = face_center(world, o) if mode == Shading.FLAT else BLACK
+            for js in range(n_shadows):  # the bias of the face's slope to each map's light
+                ks = slight[js]
+                sbias[js] = shadow_bias(face_n, (radiance[ks, R_DIR_X], radiance[ks, R_DIR_Y],
+                                                 radiance[ks, R_DIR_Z]), lig.texel_depth)
             if mode == Shading.GOURAUD:
                 for c in range(corner_light.shape[2]):
                     gp[c, 0], gp[c, 1] = corner_plane(p, q, corner_light, o, c)
@@ -315,7 +323,8 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
             spec_texel = sample(spec_texels, obj.spec[0], obj.spec[1], obj.spec[2], u, v,
                                 wrap, bilinear)
         c, n, unit, sums = fragment(uni, obj, pl, di, s, (texel, nm_texel, spec_texel),
-                                    b_radiance, b_smaps, b_sm, b_slight, b_gp, b_vis, flat)
+                                    b_radiance, b_smaps, b_sm, b_slight, b_sbias, b_gp, b_vis,
+                                    flat)
         flat = (True, sums)
         # float -> unorm8 as GL converts: round(c * 255); c is in [0, 1]
         color[j, i, 0] = np.uint8(np.int32(c[0] * 255.0 + 0.5))
