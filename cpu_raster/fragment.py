@@ -116,6 +116,21 @@ def window_to_distance(z, a, b):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def shadow_biases(u, pl, radiance, slight, sbias):
+    """Write ``sbias[j]`` (MAX_SHADOWS,) float64, the slope-scaled :func:`shadow_bias` of
+    the run's face (``pl.face_normal``) to map j's light, for each of the ``u.n_shadows``
+    maps: the same at every pixel of the run, so made once per run, not per pixel.
+    ``radiance``, ``slight``: as in :func:`fragment`. Inlined, and handed
+    :func:`borrowed` views (no reference count updated per run)."""
+    if u.n_shadows > 0:
+        for j in range(u.n_shadows):
+            k = slight[j]  # map j shadows light k
+            bias = shadow_bias(pl.face_normal, (radiance[k, R_DIR_X], radiance[k, R_DIR_Y],
+                                                radiance[k, R_DIR_Z]), u.texel_depth)
+            sbias[j] = bias
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, sbias, gp, vis, flat):
     """One pixel's color in 0..1, di pixels into its run: the twin of mesh.frag's main().
 
@@ -162,10 +177,11 @@ def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, sbias, gp,
         pw = at3(pl.position, di, s)
         for j in range(n_shadows):
             k = slight[j]  # map j shadows light k
+            bias = sbias[j]  # the run's (see shadow_biases)
             m = (sm[j, 0], sm[j, 1], sm[j, 2], sm[j, 3], sm[j, 4], sm[j, 5], sm[j, 6],
                  sm[j, 7], sm[j, 8], sm[j, 9], sm[j, 10], sm[j, 11], sm[j, 12], sm[j, 13],
                  sm[j, 14], sm[j, 15])
-            vis[k] = shadow_factor(smaps, j, m, pw, u.shadow_size, sbias[j])
+            vis[k] = shadow_factor(smaps, j, m, pw, u.shadow_size, bias)
         shadow = shadow_tuple(vis)
     n = pl.face_normal
     unit = True
@@ -285,10 +301,6 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
             # rows of the triangle's arrays fetched and three divisions less per run
             face_n = row3(face_normals, o) if mode == Shading.FLAT or n_shadows > 0 else BLACK
             face_c = face_center(world, o) if mode == Shading.FLAT else BLACK
-            for js in range(n_shadows):  # the bias of the face's slope to each map's light
-                ks = slight[js]
-                sbias[js] = shadow_bias(face_n, (radiance[ks, R_DIR_X], radiance[ks, R_DIR_Y],
-                                                 radiance[ks, R_DIR_Z]), lig.texel_depth)
             if mode == Shading.GOURAUD:
                 for c in range(corner_light.shape[2]):
                     gp[c, 0], gp[c, 1] = corner_plane(p, q, corner_light, o, c)
@@ -303,6 +315,7 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
                 position=planes3(world, o, p, q)
                 if (mode == Shading.PHONG and needs_p) or n_shadows > 0 else ZERO3,
                 face_normal=face_n, face_center=face_c)
+            shadow_biases(uni, pl, b_radiance, b_slight, b_sbias)
         di = np.float64(i - i0)
         if perspective:
             # s = 1 / (interpolated 1 / w) = w = -z_eye: the distance along the view axis

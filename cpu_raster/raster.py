@@ -479,8 +479,9 @@ def _raster_band(band, nbands, rows, runs, depth, ids, bottom_up):
     # the band owns the tiles (runs of BAND_ROWS rows) band, band + nbands, band + 2 nbands...
     tile = band
     while tile * BAND_ROWS < height:
-        for j in range(tile * BAND_ROWS, min(tile * BAND_ROWS + BAND_ROWS, height)):
-            depth[height - 1 - j if bottom_up else j, :] = 1.0
+        for jp in range(tile * BAND_ROWS, min(tile * BAND_ROWS + BAND_ROWS, height)):
+            j = height - 1 - jp if bottom_up else jp  # the row of depth (and of ids)
+            depth[j, :] = 1.0
             if keep_ids:
                 ids[j, :] = -1
         tile += nbands
@@ -525,9 +526,9 @@ def _raster_band(band, nbands, rows, runs, depth, ids, bottom_up):
                 while tile * BAND_ROWS <= y1p:
                     jr0 = max(tile * BAND_ROWS, y0p)
                     jr1 = min(tile * BAND_ROWS + BAND_ROWS - 1, y1p)
-                    for j in range(jr0, jr1 + 1):
-                        py = np.int64(j) * SUBPIXEL + half
-                        jd = height - 1 - j if bottom_up else j  # the row of depth
+                    for jp in range(jr0, jr1 + 1):  # the picture's rows, top-down
+                        py = np.int64(jp) * SUBPIXEL + half
+                        j = height - 1 - jp if bottom_up else jp  # the row of depth and ids
                         e0 = (cx - bx) * (py - by) - (cy - by) * (px0 - bx) + b0
                         e1 = (ax - cx) * (py - cy) - (ay - cy) * (px0 - cx) + b1
                         e2 = (bx - ax) * (py - ay) - (by - ay) * (px0 - ax) + b2
@@ -537,8 +538,8 @@ def _raster_band(band, nbands, rows, runs, depth, ids, bottom_up):
                         for i in range(i0, i1 + 1):
                             if (e0 | e1 | e2) >= 0:
                                 win_z = np.float32(win_zrow + (i - i0) * win_dzdx)
-                                if win_z < depth[jd, i]:
-                                    depth[jd, i] = win_z
+                                if win_z < depth[j, i]:
+                                    depth[j, i] = win_z
                                     if keep_ids:
                                         ids[j, i] = t
                             e0 += s0
