@@ -79,7 +79,7 @@ from cpu_raster.shading import (
 from cpu_raster.threads import Workers, parts_for, run_parts, thread_count
 from rasterlab.enums import LightType, Shading
 from rasterlab.kernel_cache import ship
-from rasterlab.limits import MAX_LIGHTS, MAX_SHADOWS
+from rasterlab.limits import MAX_LIGHTS
 
 
 @intrinsic
@@ -116,22 +116,7 @@ def window_to_distance(z, a, b):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def shadow_biases(u, pl, radiance, slight, sbias):
-    """Write ``sbias[j]`` (MAX_SHADOWS,) float64, the slope-scaled :func:`shadow_bias` of
-    the run's face (``pl.face_normal``) to map j's light, for each of the ``u.n_shadows``
-    maps: the same at every pixel of the run, so made once per run, not per pixel.
-    ``radiance``, ``slight``: as in :func:`fragment`. Inlined, and handed
-    :func:`borrowed` views (no reference count updated per run)."""
-    if u.n_shadows > 0:
-        for j in range(u.n_shadows):
-            k = slight[j]  # map j shadows light k
-            bias = shadow_bias(pl.face_normal, (radiance[k, R_DIR_X], radiance[k, R_DIR_Y],
-                                                radiance[k, R_DIR_Z]), u.texel_depth)
-            sbias[j] = bias
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, sbias, gp, vis, flat):
+def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, gp, vis, flat):
     """One pixel's color in 0..1, di pixels into its run: the twin of mesh.frag's main().
 
     u: the :class:`~cpu_raster.bundles.Uniforms`; obj: the
@@ -141,12 +126,10 @@ def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, sbias, gp,
     the object's texture, normal map and specular map at the pixel's uv (0..1 rgb; unused
     where the object has none); radiance: :func:`_shade_row`'s per-light table (R_*);
     smaps, sm, slight: :class:`~cpu_raster.bundles.Lighting`'s shadow_maps, shadow_m and
-    shadow_light; sbias (MAX_SHADOWS,) float64 the run's :func:`shadow_bias` per map (of
-    its face normal: the same at every pixel of the run); gp (C, 2) the run's Gouraud
-    planes (the columns of ``Geometry.corner_light``: mesh.vert's v_diffuse, v_specular,
-    v_shadow_specular); vis (MAX_LIGHTS,) float64 scratch for the shadow factors, 1.0 on
-    entry for every light without a map (no entry of it but those of the maps' lights is
-    ever written).
+    shadow_light; gp (C, 2) the run's Gouraud planes (the columns of
+    ``Geometry.corner_light``: mesh.vert's v_diffuse, v_specular, v_shadow_specular); vis
+    (MAX_LIGHTS,) float64 scratch for the shadow factors, 1.0 on entry for every light
+    without a map (no entry of it but those of the maps' lights is ever written).
 
     flat: (valid, sums): a flat object's (diffuse, specular) sums without shadows, made at
     the run's first pixel (the same at every pixel of the face; valid False there).
@@ -177,7 +160,8 @@ def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, sbias, gp,
         pw = at3(pl.position, di, s)
         for j in range(n_shadows):
             k = slight[j]  # map j shadows light k
-            bias = sbias[j]  # the run's (see shadow_biases)
+            bias = shadow_bias(pl.face_normal, (radiance[k, R_DIR_X], radiance[k, R_DIR_Y],
+                                                radiance[k, R_DIR_Z]), u.texel_depth)
             m = (sm[j, 0], sm[j, 1], sm[j, 2], sm[j, 3], sm[j, 4], sm[j, 5], sm[j, 6],
                  sm[j, 7], sm[j, 8], sm[j, 9], sm[j, 10], sm[j, 11], sm[j, 12], sm[j, 13],
                  sm[j, 14], sm[j, 15])
@@ -259,11 +243,9 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
             lk[L_DIR_X], lk[L_DIR_Y], lk[L_DIR_Z])
     any_point = radiance[:, R_POINT].max() > 0.0  # Phong then needs the world position
     vis = np.ones(MAX_LIGHTS)  # the pixel's shadow factor per light (see fragment)
-    sbias = np.zeros(MAX_SHADOWS)  # the run's shadow bias per map (see fragment)
     # fragment's arrays as views without a reference (see borrowed), made once per row
     b_radiance, b_smaps, b_sm = borrowed(radiance), borrowed(smaps), borrowed(sm)
     b_slight, b_gp, b_vis = borrowed(slight), borrowed(gp), borrowed(vis)
-    b_sbias = borrowed(sbias)
     width = ids.shape[1]
     last = -1
     i0 = 0  # the run's first pixel
@@ -315,7 +297,6 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
                 position=planes3(world, o, p, q)
                 if (mode == Shading.PHONG and needs_p) or n_shadows > 0 else ZERO3,
                 face_normal=face_n, face_center=face_c)
-            shadow_biases(uni, pl, b_radiance, b_slight, b_sbias)
         di = np.float64(i - i0)
         if perspective:
             # s = 1 / (interpolated 1 / w) = w = -z_eye: the distance along the view axis
@@ -336,8 +317,7 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
             spec_texel = sample(spec_texels, obj.spec[0], obj.spec[1], obj.spec[2], u, v,
                                 wrap, bilinear)
         c, n, unit, sums = fragment(uni, obj, pl, di, s, (texel, nm_texel, spec_texel),
-                                    b_radiance, b_smaps, b_sm, b_slight, b_sbias, b_gp, b_vis,
-                                    flat)
+                                    b_radiance, b_smaps, b_sm, b_slight, b_gp, b_vis, flat)
         flat = (True, sums)
         # float -> unorm8 as GL converts: round(c * 255); c is in [0, 1]
         color[j, i, 0] = np.uint8(np.int32(c[0] * 255.0 + 0.5))
