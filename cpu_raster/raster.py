@@ -17,6 +17,8 @@ Pipeline (each step one function over arrays):
    buffer. Rows are split into interleaved bands of ``BAND_ROWS`` rows, a few bands per
    thread (``BANDS_PER_THREAD``, handed out as threads come free); every band walks the
    rows in submission order, so the result is byte-identical for any number of threads.
+   :func:`rasterize_depth` is the same pass for a shadow map: depth only, written with
+   its rows from the bottom straight into the map (no winner buffer, no flipped copy).
 
 Fixed point: window coordinates are integers in units of 1/256 pixel (``SUBPIXEL``); edge
 functions are exact 64-bit integers, so ties are decided exactly.
