@@ -73,15 +73,21 @@ class Mutant:
     @property
     def independent(self) -> bool:
         """Written from the contract and the code without reading the tests:
-        the names that start with "I-" (or "I2-", "I2k-": this round's); the others are
+        the names that start with "I-" (or "I2-", "I2k-", "I3k-": the later rounds'); the others are
         curated with the tests."""
-        return self.name.startswith((INDEPENDENT_PREFIX, ROUND2_PREFIX))
+        return self.name.startswith((INDEPENDENT_PREFIX, ROUND2_PREFIX, ROUND3_PREFIX))
 
     @property
     def round2(self) -> bool:
         """Of the fresh independent set written for this round's code (reported apart)."""
         return self.name.startswith(ROUND2_PREFIX)
 
+    @property
+    def round3(self) -> bool:
+        """Of the independent set written for issue 26's speed work (reported apart)."""
+        return self.name.startswith(ROUND3_PREFIX)
+
 
 INDEPENDENT_PREFIX = "I-"
 ROUND2_PREFIX = "I2"  # "I2-" the Python API, card, pages, CLI; "I2k-" the trace, kernels
+ROUND3_PREFIX = "I3"  # "I3k-": issue 26's faster kernels

@@ -18,9 +18,10 @@ every mutant look killed.
 
 The lists live beside this file: tools/mutants_curated.py (written beside the tests) and
 tools/mutants_independent.py (written from the contract and the code without reading
-the tests; names start with "I-"; with tools/mutants_grader.py, and this round's fresh sets
-tools/mutants_round2.py and tools/mutants_round2_kernels.py, names "I2-" and "I2k-",
-reported apart); tools/mutant_kinds.py has the Mutant type and the test files they name.
+the tests; names start with "I-"; with tools/mutants_grader.py, the fresh sets of round 2,
+tools/mutants_round2.py and tools/mutants_round2_kernels.py, names "I2-" and "I2k-", and
+issue 26's tools/mutants_round3_kernels.py, names "I3k-", each round reported apart);
+tools/mutant_kinds.py has the Mutant type and the test files they name.
 
 Exit status 0 only when every selected mutant was killed (and the baseline passed).
 Not part of CI; run it after changing kernels, shaders, prepare, clip, obj or compare.
@@ -177,7 +178,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--keep", action="store_true", help="keep the temporary copies")
     parser.add_argument("--independent", action="store_true",
                         help=f"only the independent mutants (names {INDEPENDENT_PREFIX}*, I2*, "
-                        "written without reading the tests); their score is always "
+                        "I3*, written without reading the tests); their score is always "
                         "reported apart")
     args = parser.parse_args(argv)
     mutants = select(MUTANTS, args.pattern)
@@ -235,8 +236,10 @@ def _run_all(mutants: list[Mutant], snapshot: Path, files: list[str],
               for r in ("killed", "survived", "stale", "timeout")}
     print("\n" + ", ".join(f"{v} {k}" for k, v in counts.items()))
     for label, group in (("independent", [o for o in outcomes if o.mutant.independent]),
-                         ("  of them this round's (I2*)",
+                         ("  of them round 2's (I2*)",
                           [o for o in outcomes if o.mutant.round2]),
+                         ("  of them round 3's (I3*)",
+                          [o for o in outcomes if o.mutant.round3]),
                          ("curated", [o for o in outcomes if not o.mutant.independent])):
         if group:
             killed = sum(o.result == "killed" for o in group)

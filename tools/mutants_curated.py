@@ -374,8 +374,8 @@ CURATED: list[Mutant] = [
            "return ((qx * 0.5 + 0.5) * size, (qy * 0.5 + 0.5) * size, qz * 0.5 + 0.5)",
            "return ((qx * 0.5 + 0.5) * size, (0.5 - qy * 0.5) * size, qz * 0.5 + 0.5)",
            (SHADOWS,), "the lookup counts the map's rows from the top"),
-    Mutant("shadow-map-rows", "cpu_raster/shadow.py",
-           "out[k] = depth[::-1]", "out[k] = depth",
+    Mutant("shadow-map-rows", "cpu_raster/raster.py",
+           "out, np.empty((0, 0), np.int32), True,", "out, np.empty((0, 0), np.int32), False,",
            (SHADOWS, SHADOWS_GPU), "the CPU's map keeps the rasterizer's top-down rows"),
     Mutant("shadow-map-culled", "cpu_raster/shadow.py",
            "size, size,\n                                False,", "size, size,\n"
