@@ -43,6 +43,7 @@ from mutant_kinds import (
 from mutants_grader import GRADER
 from mutants_round2 import MUTANTS_ROUND2
 from mutants_round2_kernels import MUTANTS_ROUND2_KERNELS
+from mutants_round3_kernels import MUTANTS_ROUND3_KERNELS
 
 INDEPENDENT: list[Mutant] = [
     # ---- independent mutants: written from the contract and the code,
@@ -673,5 +674,6 @@ INDEPENDENT: list[Mutant] = [
 ]
 
 # the grader's, in a file of its own (the lists are tabular data, but one file past 700
-# lines is two); this round's fresh sets (names I2-, I2k-: reported apart by mutants.py)
-INDEPENDENT += GRADER + MUTANTS_ROUND2 + MUTANTS_ROUND2_KERNELS
+# lines is two); the later rounds' fresh sets (names I2-, I2k-, I3k-: each reported apart
+# by mutants.py)
+INDEPENDENT += GRADER + MUTANTS_ROUND2 + MUTANTS_ROUND2_KERNELS + MUTANTS_ROUND3_KERNELS

@@ -271,3 +271,57 @@ def test_fit_radius_is_the_half_diagonal_of_the_box():
     assert center.tolist() == [0.0, 0.0, 0.0] and radius == 1.0
     center, radius = scene_sphere(np.full((1, 3, 3), 5.0))
     assert center.tolist() == [5.0, 5.0, 5.0] and radius == 1e-6
+
+
+def _box_on_floor(shading: str, size: int = 128) -> Scene:
+    """A unit box standing on a floor (its bottom face at the floor: a contact shadow),
+    both in ``shading``, under a light from above and the side (about 45 degrees), seen
+    from the side its shadow falls on; a 128² map, so that a texel depth is wide."""
+    objs = (SceneObject(mesh=shapes.box(1.0), shading=shading, color=(120, 160, 220),
+                        translate=(0.0, -1.0, 0.0)),
+            SceneObject(mesh=shapes.grid_plane(8, 8, (6.0, 6.0)), shading=shading,
+                        color=(220, 200, 170), rotate=(-90.0, 0.0, 0.0),
+                        translate=(0.0, -1.5, 0.0)))
+    cam = Camera(eye=(2.2, 1.2, 3.2), target=(0.6, -1.5, 0.0), fov=45.0, near=0.5, far=12.0)
+    light = Light(direction=(1.0, -1.0, -0.3), ambient=0.25, shadows=True)
+    return Scene(Image(160, 120, (0, 0, 0)), cam, (light,),
+                 RenderSettings(shadow_map_size=size), objs)
+
+
+def test_the_bias_is_the_face_normals_in_every_shading_mode():
+    """§8: the bias is slope-scaled by the receiving triangle's FACE normal whatever the
+    shading mode. On a flat floor under a directional light the three modes light the
+    floor alike, so the contact shadow at the box's foot (where the bias decides which
+    texels shadow) must be the same strip in all three: a receiver biased by another
+    normal (say none: the capped slope, 11 texel depths) leaves a lit strip there."""
+    frames = {m: render(_box_on_floor(m)) for m in ("flat", "gouraud", "phong")}
+    ids = frames["flat"].object_id
+    floor = ids == 1
+    for m in ("gouraud", "phong"):
+        assert np.array_equal(frames[m].object_id, ids)
+    # the floor's lit and shadowed pixels: lit ones are far above the ambient level
+    ambient = np.round(np.array([220, 200, 170]) * 0.25)
+    shade = {m: np.abs(f.color.astype(int) - ambient).max(axis=-1) <= 2
+             for m, f in frames.items()}
+    assert (shade["flat"] & floor).sum() >= 200, "no shadow of the box on the floor"
+    for m in ("gouraud", "phong"):
+        differ = (shade[m] != shade["flat"]) & floor
+        assert differ.sum() <= 3, f"{m}: {differ.sum()} floor pixels shadowed unlike flat's"
+
+
+@pytest.mark.parametrize("shading_mode", ["flat", "gouraud", "phong"])
+def test_shadows_leave_the_lit_side_of_a_shiny_object_alone(shading_mode):
+    """Turning a light's shadows on changes only pixels in its shadow: the sphere's lit
+    cap, with a highlight of the shadowing light and a point light beside it (lit at the
+    pixel, flat: at the face's center, with or without shadows), is the same picture."""
+    scene = _sphere_over_floor(shading_mode, floor_shading=shading_mode)
+    objs = tuple(dataclasses.replace(o, specular=(0.6, 0.6, 0.6), shininess=16.0)
+                 for o in scene.objects)
+    point = Light(type="point", position=(1.5, 1.0, 1.5), color=(200, 200, 255), ambient=0.0)
+    key = Light(direction=DOWN, ambient=0.25, shadows=True)
+    shadowed = render(dataclasses.replace(scene, objects=objs, lights=(key, point)))
+    lit = render(dataclasses.replace(scene, objects=objs,
+                                     lights=(dataclasses.replace(key, shadows=False), point)))
+    top = slice(0, 40)  # the sphere's upper half: no shadow of the down light falls there
+    assert (lit.object_id[top] == 0).sum() > 500
+    assert np.array_equal(lit.color[top], shadowed.color[top])
