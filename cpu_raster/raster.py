@@ -574,15 +574,9 @@ def rasterize(setup: Setup, width: int, height: int, nbands: int | None = None, 
     depth : (H, W) float32
         The window depth in [0, 1], 1.0 (the cleared value) where nothing was drawn.
     """
-    if nbands is None:
-        nbands = parts_for(thread_count(), BANDS_PER_THREAD)
-    nbands = 1 << (max(1, int(nbands)).bit_length() - 1)  # a power of two, at most nbands
     depth = np.empty((height, width), np.float32)  # cleared by the bands
     ids = np.empty((height, width), np.int32)
-    rows = Rows(setup.x, setup.y, setup.z, setup.invw, setup.area, setup.bbox, setup.flip,
-                setup.tri)
-    runs = Runs(setup.run_start, setup.run_count, setup.sub_first, setup.sub_count)
-    run_parts(_raster_band, nbands, rows, runs, depth, ids, False, workers=workers)
+    _run_bands(setup, nbands, depth, ids, False, workers)
     return ids, depth
 
 
@@ -592,14 +586,20 @@ def rasterize_depth(setup: Setup, out: np.ndarray, *, workers: Workers | None = 
     map's), the same numbers as ``rasterize(setup, W, H)[1][::-1]``: no winner is kept
     and no second buffer made (a shadow map's pass, :func:`cpu_raster.shadow.shadow_maps`).
     """
-    height, width = out.shape
-    nbands = parts_for(thread_count(), BANDS_PER_THREAD)
+    _run_bands(setup, None, out, np.empty((0, 0), np.int32), True, workers)
+
+
+def _run_bands(setup: Setup, nbands: int | None, depth: np.ndarray, ids: np.ndarray,
+               bottom_up: bool, workers: Workers | None) -> None:
+    """:func:`_raster_band` over ``nbands`` bands (None: ``BANDS_PER_THREAD`` per thread;
+    rounded down to a power of two) on the threads, into ``depth`` and ``ids``."""
+    if nbands is None:
+        nbands = parts_for(thread_count(), BANDS_PER_THREAD)
     nbands = 1 << (max(1, int(nbands)).bit_length() - 1)  # a power of two, at most nbands
     rows = Rows(setup.x, setup.y, setup.z, setup.invw, setup.area, setup.bbox, setup.flip,
                 setup.tri)
     runs = Runs(setup.run_start, setup.run_count, setup.sub_first, setup.sub_count)
-    run_parts(_raster_band, nbands, rows, runs, out, np.empty((0, 0), np.int32), True,
-              workers=workers)
+    run_parts(_raster_band, nbands, rows, runs, depth, ids, bottom_up, workers=workers)
 
 
 ship(globals())  # kernels compiled at install time first (rasterlab.kernel_cache)

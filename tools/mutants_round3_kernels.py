@@ -45,15 +45,15 @@ PARALLEL = "tests/unit/test_parallel.py"
 MUTANTS_ROUND3_KERNELS: list[Mutant] = [
     # ............................................................ raster.py: depth only, bottom-up
     Mutant("I3k-raster-depth-map-top-down", "cpu_raster/raster.py",
-           "run_parts(_raster_band, nbands, rows, runs, out, np.empty((0, 0), np.int32), True,",
-           "run_parts(_raster_band, nbands, rows, runs, out, np.empty((0, 0), np.int32), False,",
+           "_run_bands(setup, None, out, np.empty((0, 0), np.int32), True, workers)",
+           "_run_bands(setup, None, out, np.empty((0, 0), np.int32), False, workers)",
            (SHADOWS, SHADOWS_GPU, TWINS_LIGHTS),
            "a shadow map's rows run from the BOTTOM (§8: map[floor y][floor x], rows from the "
            "map's bottom; rasterize_depth = rasterize(...)[1][::-1]): written top-down, every "
            "lookup reads the mirrored row, shadows land in the wrong places"),
     Mutant("I3k-raster-main-bottom-up", "cpu_raster/raster.py",
-           "run_parts(_raster_band, nbands, rows, runs, depth, ids, False, workers=workers)",
-           "run_parts(_raster_band, nbands, rows, runs, depth, ids, True, workers=workers)",
+           "_run_bands(setup, nbands, depth, ids, False, workers)",
+           "_run_bands(setup, nbands, depth, ids, True, workers)",
            (COVERAGE, EXACT, SHADING, TWINS),
            "the picture's rows run from the top (§4: pixel (i, j), row j from the top): the "
            "rendering pass given the shadow map's bottom-up flag draws every frame upside "
