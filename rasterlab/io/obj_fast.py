@@ -98,7 +98,6 @@ _C_LINES, _C_V, _C_VT, _C_VN, _C_TRI, _C_POLY = 0, 1, 2, 3, 4, 5
 _NCOUNTS = 6
 
 
-
 @njit(cache=True, inline="always")
 def _fan_triangle(fp, ft, fn, owner, k, poly, p0, t0, n0, p1, t1, n1, p2, t2, n2):
     """Triangle ``k`` of polygon ``poly``'s fan: corners (p, t, n) 0, 1 and 2 into the
