@@ -8,10 +8,14 @@ The kernels take the bundles of :mod:`cpu_raster.bundles` (made by
 :mod:`cpu_raster.render`). A row is shaded in runs of pixels won by one triangle: when the
 triangle changes, :func:`~cpu_raster.interpolate.run_weights` and the ``planes*`` helpers
 of :mod:`cpu_raster.interpolate` set up the run's attribute planes (the varyings of
-mesh.vert), and per pixel :func:`fragment` (the twin of mesh.frag's ``main()``: the
-shadow factors per light, the diffuse and specular sums of the shading mode, then
-:func:`~cpu_raster.shading.shade_lit`) shades from them, summing over the lights with
-:mod:`cpu_raster.lights`. Helpers that take an array have no branch: an array handed to a
+mesh.vert), and per pixel :func:`fragment` (mesh.frag's ``main()`` up to its light sums:
+the base color, the shadow factors per light, Gouraud's interpolated sums, the normal and
+point that flat and Phong are lit with) works from them. The light sums of directional
+diffuse light are made there too (:func:`~cpu_raster.row_lights.diffuse_sum`), and the
+pixel's color (:func:`~cpu_raster.row_lights.lit_color`, then
+:func:`~cpu_raster.shading.shade_lit`); those with highlights or point lights are put in
+a table and lit a table at a time (:mod:`cpu_raster.row_lights`: the same numbers, a
+third less time). Helpers that take an array have no branch: an array handed to a
 helper with branches gets its reference count updated (an atomic operation) on every call,
 which triples the time of this stage (the lesson of cpu_raster.raster). The one exception
 is :func:`fragment`, inlined at its one call site and handed :func:`borrowed` views of its
@@ -63,16 +67,22 @@ from cpu_raster.lights import (
     L_G,
     L_R,
     L_TYPE,
-    LIT,
-    light_sum,
-    shadow_tuple,
+)
+from cpu_raster.row_lights import (
+    ENTRY_FIELDS,
+    ENTRY_INTS,
+    ROW_CHUNK,
+    diffuse_sum,
+    lit_color,
+    put_entry,
+    row_colors,
+    row_light_sums,
 )
 from cpu_raster.shading import (
     decode_normal,
     normalize3,
     perturb_normal,
     sample,
-    shade_lit,
     shadow_bias,
     shadow_factor,
 )
@@ -80,6 +90,7 @@ from cpu_raster.threads import Workers, parts_for, run_parts, thread_count
 from rasterlab.enums import LightType, Shading
 from rasterlab.kernel_cache import ship
 from rasterlab.limits import MAX_LIGHTS
+from rasterlab.prepare import LIGHT_FIELDS
 
 
 @intrinsic
@@ -116,8 +127,8 @@ def window_to_distance(z, a, b):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, gp, vis, flat):
-    """One pixel's color in 0..1, di pixels into its run: the twin of mesh.frag's main().
+def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, gp, vis):
+    """One pixel of mesh.frag's main(), di pixels into its run, up to its light sums.
 
     u: the :class:`~cpu_raster.bundles.Uniforms`; obj: the
     :class:`~cpu_raster.bundles.ObjectState`; pl: the run's
@@ -129,15 +140,16 @@ def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, gp, vis, f
     shadow_light; gp (C, 2) the run's Gouraud planes (the columns of
     ``Geometry.corner_light``: mesh.vert's v_diffuse, v_specular, v_shadow_specular); vis
     (MAX_LIGHTS,) float64 scratch for the shadow factors, 1.0 on entry for every light
-    without a map (no entry of it but those of the maps' lights is ever written).
+    without a map (no entry of it but those of the maps' lights is ever written): on
+    return it holds the pixel's.
 
-    flat: (valid, sums): a flat object's (diffuse, specular) sums without shadows, made at
-    the run's first pixel (the same at every pixel of the face; valid False there).
-
-    Returns (color, n, unit, sums): sums the (diffuse, specular) light sums; n the normal
-    it lit with (flat: the face's; Phong: the
-    interpolated one, normal-mapped or not; Gouraud: none, zeros), ``unit`` whether n is
-    unit already (else only its direction counts).
+    Returns (base, ks, n, unit, p, sums): the base color and ks at the pixel; n the normal
+    it is lit with (flat: the face's; Phong: the interpolated one, normal-mapped or not;
+    Gouraud: the face's, unused), ``unit`` whether n is unit already (else only its
+    direction counts), p the world point it is lit at (flat: the face center); sums the
+    Gouraud (diffuse, specular) light sums, for flat and Phong zeros: their sums are made
+    by :func:`cpu_raster.row_lights.row_light_sums` from n, unit, p and vis. The color is
+    :func:`cpu_raster.row_lights.lit_color` of them.
 
     Inlined at its one call site (a call would pass the tuple of light rows, and more,
     at every pixel), and its arrays are :func:`borrowed` views: given the arrays
@@ -155,7 +167,6 @@ def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, gp, vis, f
     # the shadow maps at the pixel's world position, biased by its face's slope
     n_lights = u.n_lights
     n_shadows = u.n_shadows
-    shadow = LIT
     if n_shadows > 0:
         pw = at3(pl.position, di, s)
         for j in range(n_shadows):
@@ -166,12 +177,11 @@ def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, gp, vis, f
                  sm[j, 7], sm[j, 8], sm[j, 9], sm[j, 10], sm[j, 11], sm[j, 12], sm[j, 13],
                  sm[j, 14], sm[j, 15])
             vis[k] = shadow_factor(smaps, j, m, pw, u.shadow_size, bias)
-        shadow = shadow_tuple(vis)
     n = pl.face_normal
+    p = pl.face_center
     unit = True
-    if obj.shading == Shading.FLAT and n_shadows == 0 and flat[0]:
-        diffuse, specular = flat[1]  # the run's sums: the same at every pixel of the face
-    elif obj.shading == Shading.GOURAUD:  # per light: clamp the interpolated diffuse term
+    sums = (BLACK, BLACK)
+    if obj.shading == Shading.GOURAUD:  # per light: clamp the interpolated diffuse term
         dr = dg = db = 0.0
         for k in range(n_lights):
             g = min(max((gp[k, 0] * di + gp[k, 1]) * s, 0.0), 1.0) * vis[k]
@@ -190,27 +200,22 @@ def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, gp, vis, f
                 specular = (specular[0] + radiance[k, R_R] * h,
                             specular[1] + radiance[k, R_G] * h,
                             specular[2] + radiance[k, R_B] * h)
-    else:  # one call of the light sum for flat and Phong: a third of the code
-        p = pl.face_center
-        if obj.shading != Shading.FLAT:
-            n = (at(pl.normal[0], di), at(pl.normal[1], di), at(pl.normal[2], di))
-            p = at3(pl.position, di, s)
-            unit = False
-            if has_normal_map(obj):
-                m = decode_normal(nm_texel)
-                t = (at(pl.tangent[0], di), at(pl.tangent[1], di), at(pl.tangent[2], di))
-                handedness = -1.0 if at(pl.tangent[3], di) < 0.0 else 1.0
-                n = perturb_normal(n, t, handedness, m)
-                unit = True
-        diffuse, specular = light_sum(u.lights, n_lights, u.model, n, unit, p, u.eye, obj.ns,
-                                      obj.highlights, shadow)
-    sums = (diffuse, specular)
-    specular = (ks[0] * specular[0], ks[1] * specular[1], ks[2] * specular[2])
-    return shade_lit(base, diffuse, specular, obj.ambient), n, unit, sums
+        sums = (diffuse, specular)
+    elif obj.shading != Shading.FLAT:
+        n = (at(pl.normal[0], di), at(pl.normal[1], di), at(pl.normal[2], di))
+        p = at3(pl.position, di, s)
+        unit = False
+        if has_normal_map(obj):
+            m = decode_normal(nm_texel)
+            t = (at(pl.tangent[0], di), at(pl.tangent[1], di), at(pl.tangent[2], di))
+            handedness = -1.0 if at(pl.tangent[3], di) < 0.0 else 1.0
+            n = perturb_normal(n, t, handedness, m)
+            unit = True
+    return base, ks, n, unit, p, sums
 
 
 @njit(cache=True, error_model="numpy", fastmath=True)
-def _shade_row(j, ras, geo, mat, lig, out, gp):
+def _shade_row(j, ras, geo, mat, lig, out, gp, lane, lane_i, rows):
     """Shade row j (see :func:`shade_pixels`): runs of pixels of one triangle share their
     planes; every pixel evaluates A (i - i0) + B per attribute, one multiply-add each,
     and one division for the perspective, then :func:`fragment`. ``gp`` (C, 2) float64
@@ -246,12 +251,16 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
     # fragment's arrays as views without a reference (see borrowed), made once per row
     b_radiance, b_smaps, b_sm = borrowed(radiance), borrowed(smaps), borrowed(sm)
     b_slight, b_gp, b_vis = borrowed(slight), borrowed(gp), borrowed(vis)
+    b_lane, b_lane_i, b_rows = borrowed(lane), borrowed(lane_i), borrowed(rows)
+    b_ambient, b_color = borrowed(mat.ambient), borrowed(color)
     width = ids.shape[1]
     last = -1
     i0 = 0  # the run's first pixel
     obj = object_state(mat, 0)
     pl = no_planes()
-    flat = (False, (BLACK, BLACK))
+    nd = 0  # the row's entries (flat and Phong pixels: cpu_raster.row_lights)
+    first = 0  # the entry of the run's first pixel
+    long_sums = False
     for i in range(width):
         t = ids[j, i]
         if t < 0:
@@ -278,7 +287,8 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
             mode = obj.shading
             has_nm = has_normal_map(obj)
             needs_p = obj.highlights or any_point
-            flat = (False, (BLACK, BLACK))  # a flat run's sums: made at its first pixel
+            # a highlight or a point light: chains of roots and divisions, made in a table
+            long_sums = needs_p and mode != Shading.GOURAUD
             # the face's normal and center only where read (flat; the shadows' bias): two
             # rows of the triangle's arrays fetched and three divisions less per run
             face_n = row3(face_normals, o) if mode == Shading.FLAT or n_shadows > 0 else BLACK
@@ -316,13 +326,28 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
         if has_specular_map(obj):
             spec_texel = sample(spec_texels, obj.spec[0], obj.spec[1], obj.spec[2], u, v,
                                 wrap, bilinear)
-        c, n, unit, sums = fragment(uni, obj, pl, di, s, (texel, nm_texel, spec_texel),
-                                    b_radiance, b_smaps, b_sm, b_slight, b_gp, b_vis, flat)
-        flat = (True, sums)
-        # float -> unorm8 as GL converts: round(c * 255); c is in [0, 1]
-        color[j, i, 0] = np.uint8(np.int32(c[0] * 255.0 + 0.5))
-        color[j, i, 1] = np.uint8(np.int32(c[1] * 255.0 + 0.5))
-        color[j, i, 2] = np.uint8(np.int32(c[2] * 255.0 + 0.5))
+        base, ks, n, unit, p, sums = fragment(
+            uni, obj, pl, di, s, (texel, nm_texel, spec_texel), b_radiance, b_smaps, b_sm,
+            b_slight, b_gp, b_vis)
+        if mode != Shading.GOURAUD and not long_sums:  # directional diffuse light only
+            sums = (diffuse_sum(lights[0], b_rows, n_lights, n, unit, p, b_vis), BLACK)
+        if mode == Shading.GOURAUD or not long_sums:  # its color now
+            c = lit_color(base, ks, sums, obj.ambient)
+            # float -> unorm8 as GL converts: round(c * 255); c is in [0, 1]
+            color[j, i, 0] = np.uint8(np.int32(c[0] * 255.0 + 0.5))
+            color[j, i, 1] = np.uint8(np.int32(c[1] * 255.0 + 0.5))
+            color[j, i, 2] = np.uint8(np.int32(c[2] * 255.0 + 0.5))
+        else:  # highlights, point lights: the sums are made ROW_CHUNK pixels at a time
+            if i == i0 or first < 0:
+                first = nd  # the run's first entry in the table
+            put_entry(b_lane, b_lane_i, nd, i, obj, (base, ks, n, unit, p), b_vis, n_lights,
+                      n_shadows, first if mode == Shading.FLAT and n_shadows == 0 else nd)
+            nd += 1
+            if nd == ROW_CHUNK:
+                row_light_sums(b_lane, b_lane_i, nd, b_rows, n_lights, model, eye, n_shadows)
+                row_colors(j, b_lane, b_lane_i, nd, b_ambient, b_color)
+                nd = 0
+                first = -1  # a flat face's next pixel makes its sums again (the same)
         if maps:  # the maps: the object, and the normal renormalised (GLSL's normalize)
             object_id[j, i] = obj.index
             if obj.shading == Shading.GOURAUD:
@@ -331,6 +356,9 @@ def _shade_row(j, ras, geo, mat, lig, out, gp):
             if not unit:
                 n = normalize3(n)
             normal[j, i, 0], normal[j, i, 1], normal[j, i, 2] = n
+    if nd > 0:
+        row_light_sums(b_lane, b_lane_i, nd, b_rows, n_lights, model, eye, n_shadows)
+        row_colors(j, b_lane, b_lane_i, nd, b_ambient, b_color)
 
 
 SHADE_PARTS_PER_THREAD = 8  # parts of the picture per thread (see threads.run_parts)
@@ -343,11 +371,17 @@ def shade_part(part, parts, ras, geo, mat, lig, out):
     part, part + parts, part + 2 parts, ... (see :func:`shade_pixels`)."""
     height = ras.ids.shape[0]
     gp = np.zeros((geo.corner_light.shape[2], 2), np.float64)
+    lane = np.empty((ROW_CHUNK, ENTRY_FIELDS), np.float64)  # a table of entries (row_lights)
+    lane_i = np.empty((ROW_CHUNK, ENTRY_INTS), np.int64)
+    rows = np.zeros((MAX_LIGHTS, LIGHT_FIELDS), np.float64)  # the light rows as an array
+    for c, lk in enumerate(lig.lights):
+        for f in range(LIGHT_FIELDS):
+            rows[c, f] = lk[f]
     band = part
     while band * SHADE_BAND_ROWS < height:
         for j in range(band * SHADE_BAND_ROWS, min(band * SHADE_BAND_ROWS + SHADE_BAND_ROWS,
                                                    height)):
-            _shade_row(j, ras, geo, mat, lig, out, gp)
+            _shade_row(j, ras, geo, mat, lig, out, gp, lane, lane_i, rows)
         band += parts
 
 

@@ -1,25 +1,18 @@
-"""The light rows and the sums over the lights, shared by Gouraud's vertex stage
-(:mod:`cpu_raster.gouraud`) and the fragment stage (:mod:`cpu_raster.fragment`).
+"""The light rows, one light's terms and the sum over the lights (:func:`light_sum`,
+mesh.frag's twin), shared by Gouraud's vertex stage (:mod:`cpu_raster.gouraud`) and the
+fragment stage's light sums (:mod:`cpu_raster.row_lights`).
 
 A light is a row of ``LIGHT_FIELDS`` floats (:attr:`rasterlab.prepare.Prepared.lights`,
-columns ``rasterlab.prepare.LIGHT_*``); the kernels take it as a tuple, one name per
-column here (``L_*``): numba reads a tuple at a constant index without copying it. The sum
-over the lights (:func:`light_sum`) is written out for ``MAX_LIGHTS`` lights, and
-:func:`shadow_tuple` for as many shadow factors: a tuple indexed by a variable is copied
-to memory at every access. Both are tied to ``MAX_LIGHTS`` and the rows to
-``LIGHT_FIELDS`` by :func:`check_layout`, run at import, so that a raised limit or a new
-column fails here instead of dropping lights in silence.
+columns ``rasterlab.prepare.LIGHT_*``); the kernels take it as a tuple (:func:`light_row`),
+one name per column here (``L_*``): numba reads a tuple at a constant index without
+copying it, and a tuple handed to a loop keeps its numbers in registers. The rows are tied
+to ``LIGHT_FIELDS`` by :func:`check_layout`, run at import, so that a new column fails
+here instead of being read as another.
 
-The helpers are inlined (``inline="always"``): compiled once and called, they halve the
-fragment stage's compile time but make the Phong draws 1.5x slower (the light tuple is
-passed by value per pixel); the compile time is the build's (rasterlab.kernel_cache), not
-the first render's.
+The helpers are inlined (``inline="always"``) into the loops that call them.
 """
 
 from __future__ import annotations
-
-import inspect
-import re
 
 import numpy as np
 from numba import njit
@@ -35,7 +28,6 @@ from cpu_raster.shading import (
 )
 from rasterlab.enums import LightType
 from rasterlab.kernel_cache import ship
-from rasterlab.limits import MAX_LIGHTS
 from rasterlab.prepare import (
     LIGHT_ATTENUATION,
     LIGHT_DIRECTION,
@@ -54,7 +46,6 @@ L_R, L_G, L_B = range(LIGHT_RADIANCE.start, LIGHT_RADIANCE.stop)
 L_ATT_C, L_ATT_L, L_ATT_Q = range(LIGHT_ATTENUATION.start, LIGHT_ATTENUATION.stop)
 L_SHADOW = LIGHT_SHADOW
 BLACK = (0.0, 0.0, 0.0)
-LIT = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0)  # MAX_LIGHTS shadow factors: no shadow
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -79,80 +70,55 @@ def light_terms(lk, p):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _one_light(acc, lk, n, unit, nn, p, e, model, ns, highlights, vis):
-    """acc + light row lk's (diffuse, specular) terms times its shadow factor ``vis``
-    (see :func:`light_sum`)."""
+def diffuse_term(lk, n, unit, p, vis):
+    """(l, a, i): light row lk's unit direction of travel l and attenuation a at world
+    point p (:func:`light_terms`), and its diffuse factor i = clamp(-n·l, 0, 1) a vis for
+    the normal n (unit, else only its direction counts: lambert_normalized) and the
+    shadow factor ``vis``: one light of mesh.frag's ``light_sum``."""
     l_dir, a = light_terms(lk, p)
     i = lambert(n, l_dir) if unit else lambert_normalized(n, l_dir)
-    i = min(max(i, 0.0), 1.0) * a * vis
-    d, sp = acc
-    d = (d[0] + lk[L_R] * i, d[1] + lk[L_G] * i, d[2] + lk[L_B] * i)
+    return l_dir, a, min(max(i, 0.0), 1.0) * a * vis
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def highlight_vectors(n, unit, p, eye):
+    """(nn, e): the unit normal (n itself where ``unit``) and the unit vector from world
+    point p to the eye, for the highlights of mesh.frag's ``light_sum``."""
+    nn = n if unit else normalize3(n)
+    return nn, normalize3((eye[0] - p[0], eye[1] - p[1], eye[2] - p[2]))
+
+
+@njit(cache=True, error_model="numpy")
+def light_sum(rows, n_lights, model, n, unit, p, eye, ns, highlights, vis):
+    """(diffuse, specular) rgb at world point p with normal n: sum_k s_k L_k max(0, -n·l_k)
+    and sum_k s_k L_k spec_k over the lights (docs/contract.md §8), s_k = vis[k] the
+    shadow factors (1.0 lit, 0.0 in shadow); the twin of mesh.frag's ``light_sum``, one
+    pixel at a time.
+
+    rows: (MAX_LIGHTS, LIGHT_FIELDS) float64 the light rows, n_lights of them lights;
+    model: a :class:`~rasterlab.enums.Specular` value; unit: n is unit, else only its
+    direction counts; highlights: whether to make the specular sum (ks > 0), exponent ns,
+    the eye at ``eye``; vis: (MAX_LIGHTS,) float64. The renderer makes the same sums, term
+    by term and in this order, a row of pixels at a time
+    (:func:`cpu_raster.row_lights.row_light_sums`).
+    """
+    nn, e = n, (0.0, 0.0, 0.0)
     if highlights:
-        h = specular_term(model, nn, l_dir, e, ns) * a * vis
-        sp = (sp[0] + lk[L_R] * h, sp[1] + lk[L_G] * h, sp[2] + lk[L_B] * h)
+        nn, e = highlight_vectors(n, unit, p, eye)
+    d, sp = (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
+    for k in range(n_lights):
+        lk = light_row(rows, k)
+        l_dir, a, i = diffuse_term(lk, n, unit, p, vis[k])
+        d = (d[0] + lk[L_R] * i, d[1] + lk[L_G] * i, d[2] + lk[L_B] * i)
+        if highlights:
+            h = specular_term(model, nn, l_dir, e, ns) * a * vis[k]
+            sp = (sp[0] + lk[L_R] * h, sp[1] + lk[L_G] * h, sp[2] + lk[L_B] * h)
     return d, sp
 
 
-@njit(cache=True, error_model="numpy", inline="always")
-def light_sum(lights, n_lights, model, n, unit, p, eye, ns, highlights, shadow):
-    """(diffuse, specular) rgb: sum_k s_k L_k max(0, -n·l_k) and sum_k s_k L_k spec_k over
-    the lights (docs/contract.md §8), at world point p with normal n; ``shadow`` the
-    MAX_LIGHTS shadow factors s_k (1.0 lit, 0.0 in shadow; :data:`LIT` for none).
-
-    ``unit``: n is unit (flat, normal-mapped), else only its direction counts (the
-    interpolated normal; :func:`~cpu_raster.shading.lambert_normalized`). ``highlights``:
-    whether to compute the specular sum (ks > 0), with exponent ns and the eye at ``eye``.
-    The loop over the lights is written out (constant indices into the tuple of lights),
-    one call per light up to MAX_LIGHTS (:func:`check_layout`).
-    """
-    nn = n
-    e = (0.0, 0.0, 0.0)
-    if highlights:
-        if not unit:
-            nn = normalize3(n)
-        e = normalize3((eye[0] - p[0], eye[1] - p[1], eye[2] - p[2]))
-    acc = (BLACK, BLACK)
-    acc = _one_light(acc, lights[0], n, unit, nn, p, e, model, ns, highlights, shadow[0])
-    if n_lights > 1:
-        acc = _one_light(acc, lights[1], n, unit, nn, p, e, model, ns, highlights, shadow[1])
-        if n_lights > 2:
-            acc = _one_light(acc, lights[2], n, unit, nn, p, e, model, ns, highlights, shadow[2])
-        if n_lights > 3:
-            acc = _one_light(acc, lights[3], n, unit, nn, p, e, model, ns, highlights, shadow[3])
-        if n_lights > 4:
-            acc = _one_light(acc, lights[4], n, unit, nn, p, e, model, ns, highlights, shadow[4])
-        if n_lights > 5:
-            acc = _one_light(acc, lights[5], n, unit, nn, p, e, model, ns, highlights, shadow[5])
-        if n_lights > 6:
-            acc = _one_light(acc, lights[6], n, unit, nn, p, e, model, ns, highlights, shadow[6])
-        if n_lights > 7:
-            acc = _one_light(acc, lights[7], n, unit, nn, p, e, model, ns, highlights, shadow[7])
-    return acc
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def shadow_tuple(vis):
-    """The (MAX_LIGHTS,) float64 shadow factors ``vis`` as a MAX_LIGHTS-tuple (what
-    :func:`light_sum` takes)."""
-    return (vis[0], vis[1], vis[2], vis[3], vis[4], vis[5], vis[6], vis[7])
-
-
 def check_layout() -> None:
-    """Raise RuntimeError unless the written-out code matches the limits: :func:`light_sum`
-    makes MAX_LIGHTS calls, the last for light MAX_LIGHTS - 1 (read from its source),
-    :func:`shadow_tuple` and :data:`LIT` have MAX_LIGHTS entries, :func:`light_row` takes
-    the LIGHT_FIELDS columns of a row, and every ``L_*`` column is one of them."""
-    source = inspect.getsource(light_sum.py_func)
-    calls = re.findall(r"_one_light\(acc, lights\[(\d+)\],.*shadow\[(\d+)\]\)", source)
-    last = max((max(int(k), int(m)) for k, m in calls), default=-1)
-    if len(calls) != MAX_LIGHTS or last != MAX_LIGHTS - 1:
-        raise RuntimeError(f"cpu_raster.lights.light_sum is written out for {len(calls)} "
-                           f"lights, not the MAX_LIGHTS = {MAX_LIGHTS} of rasterlab.limits: "
-                           f"write out one call per light")
-    if (len(LIT) != MAX_LIGHTS
-            or shadow_tuple.py_func(np.arange(MAX_LIGHTS)) != tuple(range(MAX_LIGHTS))):
-        raise RuntimeError(f"cpu_raster.lights.LIT and shadow_tuple must have MAX_LIGHTS = "
-                           f"{MAX_LIGHTS} entries (rasterlab.limits)")
+    """Raise RuntimeError unless the written-out code matches the limits: :func:`light_row`
+    takes the LIGHT_FIELDS columns of a row, and every ``L_*`` column is one of them."""
     rows = np.arange(2 * LIGHT_FIELDS, dtype=np.float64).reshape(2, LIGHT_FIELDS)
     try:
         row = light_row.py_func(rows, 1)

@@ -218,6 +218,22 @@ def light_distance(kind, position, p):
 
 
 @njit(cache=True, error_model="numpy")
+def specular_power(c, ns):
+    """c^ns for 0 < c <= 1 (the highlights' pow): by repeated squaring where ns is a whole
+    number up to 4096 (the usual MTL Ns), else libm's pow."""
+    k = np.int64(ns)
+    if k != ns or k < 0 or k > 4096:
+        return math.pow(c, ns)
+    r = 1.0
+    while k > 0:
+        if k & 1:
+            r *= c
+        k >>= 1
+        c *= c
+    return r
+
+
+@njit(cache=True, error_model="numpy")
 def blinn(n, l, e, ns):  # noqa: E741 - the lectures' name for the light direction
     """Blinn's highlight max(0, n·h)^ns, h = normalize(e - l), for unit n, unit direction of
     travel l and unit vector to the eye e; 0 where the light is behind (-n·l <= 0).
@@ -228,7 +244,7 @@ def blinn(n, l, e, ns):  # noqa: E741 - the lectures' name for the light directi
         return 0.0
     h = normalize3((e[0] - l[0], e[1] - l[1], e[2] - l[2]))
     c = n[0] * h[0] + n[1] * h[1] + n[2] * h[2]
-    return math.pow(c, ns) if c > 0.0 else 0.0
+    return specular_power(c, ns) if c > 0.0 else 0.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -243,7 +259,7 @@ def phong_specular(n, l, e, ns):  # noqa: E741 - the lectures' name for the ligh
         return 0.0
     r = (l[0] - 2.0 * nl * n[0], l[1] - 2.0 * nl * n[1], l[2] - 2.0 * nl * n[2])
     c = r[0] * e[0] + r[1] * e[1] + r[2] * e[2]
-    return math.pow(c, ns) if c > 0.0 else 0.0
+    return specular_power(c, ns) if c > 0.0 else 0.0
 
 
 @njit(cache=True, error_model="numpy")

@@ -73,7 +73,7 @@ float shadow_factor(int j, vec3 p, float bias) {
 
 // The sums over the lights of s_k L_k max(0, -n.l_k) (into diffuse) and s_k L_k spec_k
 // (into specular) at p with normal n, s_k = vis[k] the shadow factors; unit: n is unit,
-// else only its direction counts. Twin: cpu_raster.fragment.light_sum
+// else only its direction counts. Twin: cpu_raster.lights.light_sum
 void light_sum(vec3 n, bool unit, vec3 p, float vis[LIGHT_COUNT], out vec3 diffuse,
                out vec3 specular) {
     diffuse = vec3(0.0);
