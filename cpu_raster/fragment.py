@@ -14,7 +14,7 @@ point that flat and Phong are lit with) works from them. The light sums of direc
 diffuse light are made there too (:func:`~cpu_raster.row_lights.diffuse_sum`), and the
 pixel's color (:func:`~cpu_raster.row_lights.lit_color`, then
 :func:`~cpu_raster.shading.shade_lit`); those with highlights or point lights are put in
-a table and lit a table at a time (:mod:`cpu_raster.row_lights`: the same numbers, a
+a table and lit a table at a time (:mod:`cpu_raster.row_lights`: the same bytes, a
 third less time). Helpers that take an array have no branch: an array handed to a
 helper with branches gets its reference count updated (an atomic operation) on every call,
 which triples the time of this stage (the lesson of cpu_raster.raster). The one exception

@@ -99,8 +99,10 @@ def light_sum(rows, n_lights, model, n, unit, p, eye, ns, highlights, vis):
     model: a :class:`~rasterlab.enums.Specular` value; unit: n is unit, else only its
     direction counts; highlights: whether to make the specular sum (ks > 0), exponent ns,
     the eye at ``eye``; vis: (MAX_LIGHTS,) float64. The renderer makes the same sums, term
-    by term and in this order, a row of pixels at a time
-    (:func:`cpu_raster.row_lights.row_light_sums`).
+    by term and in this order, a table of pixels at a time
+    (:func:`cpu_raster.row_lights.row_light_sums`; compiled inside the fragment kernels,
+    where fused multiply-adds fall differently, they agree with this to a few units in
+    the last place).
     """
     nn, e = n, (0.0, 0.0, 0.0)
     if highlights:

@@ -11,8 +11,10 @@ position, shadow factors and the object's Ns) and, every ``ROW_CHUNK`` entries a
 row's end, :func:`row_light_sums` makes the sums of the table's entries one light at a
 time, a short loop over the entries whose chains the processor runs several at once, and
 :func:`row_colors` writes their colors (:func:`lit_color`). The sums are those of
-:func:`cpu_raster.lights.light_sum`, term by term and in its order: the same numbers
-(``tools/frame_hashes.py``: the same bytes as when they were made in the run loop).
+:func:`cpu_raster.lights.light_sum`, term by term and in its order (equal to a few units
+in the last place: the fused multiply-adds fall where each function's compile puts them),
+and the pictures the bytes they were when the sums were made in the run loop
+(``tools/frame_hashes.py``: 426 frames, 1684 arrays, none changed).
 
 The table is ``lane`` (ROW_CHUNK, ENTRY_FIELDS) float64, one row per entry (``E_*``
 columns: an entry's numbers side by side, 18 KB in all: in the first-level cache between
@@ -85,7 +87,7 @@ def diffuse_sum(first, rows, n_lights, n, unit, p, vis):
     (its numbers stay in registers), rows (MAX_LIGHTS, LIGHT_FIELDS) float64 all the light
     rows, vis (MAX_LIGHTS,) float64 the shadow factors. What the pixels whose sums are
     short make in the run loop (:func:`cpu_raster.fragment._shade_row`); the same numbers
-    as :func:`row_light_sums` and :func:`~cpu_raster.lights.light_sum`."""
+    as :func:`row_light_sums` (to the last place: see the module's docstring)."""
     i = diffuse_term(first, n, unit, p, vis[0])[2]
     dr, dg, db = 0.0 + first[L_R] * i, 0.0 + first[L_G] * i, 0.0 + first[L_B] * i
     for k in range(1, n_lights):

@@ -217,12 +217,20 @@ def light_distance(kind, position, p):
     return 0.0
 
 
+SQUARED_POWERS = 1024  # the largest Ns whose power is made by squaring
+
+
 @njit(cache=True, error_model="numpy")
 def specular_power(c, ns):
     """c^ns for 0 < c <= 1 (the highlights' pow): by repeated squaring where ns is a whole
-    number up to 4096 (the usual MTL Ns), else libm's pow."""
+    number up to SQUARED_POWERS (the usual MTL Ns), else libm's pow.
+
+    Squaring is 3-4x faster than pow; its result is within ns/2 units in the last place
+    of c^ns (pow's within one), far below the 1/255 of a color's byte. GLSL twin: the
+    ``pow`` of ``blinn`` and ``phong_specular`` (float, on the GPU).
+    """
     k = np.int64(ns)
-    if k != ns or k < 0 or k > 4096:
+    if k != ns or k < 0 or k > SQUARED_POWERS:
         return math.pow(c, ns)
     r = 1.0
     while k > 0:

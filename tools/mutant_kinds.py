@@ -19,6 +19,7 @@ COURSE_REF = "tests/unit/test_course_reference.py"
 COURSE_ROTATION = "tests/unit/test_course_scene.py::test_lab_rotation_matrices"
 COURSE_TWINS = "tests/gpu/test_course_twins.py"
 LIGHTS = "tests/unit/test_lights.py"
+ROW_LIGHTS = "tests/unit/test_row_lights.py"  # the table of pixels and light_sum
 COURSE_SCENE_DEGENERATE = "tests/unit/test_course_scene.py::test_degenerate_triangle_under_course"
 SHADOWS = "tests/unit/test_shadows.py"
 TWINS_LIGHTS = "tests/gpu/test_twins_lights.py"
@@ -73,9 +74,10 @@ class Mutant:
     @property
     def independent(self) -> bool:
         """Written from the contract and the code without reading the tests:
-        the names that start with "I-" (or "I2-", "I2k-", "I3k-": the later rounds'); the others are
-        curated with the tests."""
-        return self.name.startswith((INDEPENDENT_PREFIX, ROUND2_PREFIX, ROUND3_PREFIX))
+        the names that start with "I-" (or "I2-", "I2k-", "I3k-", "I4k-": the later rounds'); the
+        others are curated with the tests."""
+        return self.name.startswith((INDEPENDENT_PREFIX, ROUND2_PREFIX, ROUND3_PREFIX,
+                                     ROUND4_PREFIX))
 
     @property
     def round2(self) -> bool:
@@ -87,7 +89,13 @@ class Mutant:
         """Of the independent set written for issue 26's speed work (reported apart)."""
         return self.name.startswith(ROUND3_PREFIX)
 
+    @property
+    def round4(self) -> bool:
+        """Of the independent set written for b96f7e9's table of light sums (reported apart)."""
+        return self.name.startswith(ROUND4_PREFIX)
+
 
 INDEPENDENT_PREFIX = "I-"
 ROUND2_PREFIX = "I2"  # "I2-" the Python API, card, pages, CLI; "I2k-" the trace, kernels
 ROUND3_PREFIX = "I3"  # "I3k-": issue 26's faster kernels
+ROUND4_PREFIX = "I4"  # "I4k-": b96f7e9's light sums a table at a time (row_lights)

@@ -20,7 +20,8 @@ The lists live beside this file: tools/mutants_curated.py (written beside the te
 tools/mutants_independent.py (written from the contract and the code without reading
 the tests; names start with "I-"; with tools/mutants_grader.py, the fresh sets of round 2,
 tools/mutants_round2.py and tools/mutants_round2_kernels.py, names "I2-" and "I2k-", and
-issue 26's tools/mutants_round3_kernels.py, names "I3k-", each round reported apart);
+issue 26's tools/mutants_round3_kernels.py, names "I3k-", and b96f7e9's
+tools/mutants_round4_kernels.py, names "I4k-", each round reported apart);
 tools/mutant_kinds.py has the Mutant type and the test files they name.
 
 Exit status 0 only when every selected mutant was killed (and the baseline passed).
@@ -178,7 +179,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--keep", action="store_true", help="keep the temporary copies")
     parser.add_argument("--independent", action="store_true",
                         help=f"only the independent mutants (names {INDEPENDENT_PREFIX}*, I2*, "
-                        "I3*, written without reading the tests); their score is always "
+                        "I3*, I4*, written without reading the tests); their score is always "
                         "reported apart")
     args = parser.parse_args(argv)
     mutants = select(MUTANTS, args.pattern)
@@ -240,6 +241,8 @@ def _run_all(mutants: list[Mutant], snapshot: Path, files: list[str],
                           [o for o in outcomes if o.mutant.round2]),
                          ("  of them round 3's (I3*)",
                           [o for o in outcomes if o.mutant.round3]),
+                         ("  of them round 4's (I4*)",
+                          [o for o in outcomes if o.mutant.round4]),
                          ("curated", [o for o in outcomes if not o.mutant.independent])):
         if group:
             killed = sum(o.result == "killed" for o in group)

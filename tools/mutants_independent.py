@@ -44,6 +44,7 @@ from mutants_grader import GRADER
 from mutants_round2 import MUTANTS_ROUND2
 from mutants_round2_kernels import MUTANTS_ROUND2_KERNELS
 from mutants_round3_kernels import MUTANTS_ROUND3_KERNELS
+from mutants_round4_kernels import MUTANTS_ROUND4_KERNELS
 
 INDEPENDENT: list[Mutant] = [
     # ---- independent mutants: written from the contract and the code,
@@ -205,16 +206,21 @@ INDEPENDENT: list[Mutant] = [
            "r = rotation_x(rx) @ rotation_y(ry) @ rotation_z(rz)",
            (TRANSFORM, EXACT), "the model rotation applies z first, x last"),
     # ................................................ cpu_raster/lights.py and fragment.py: lights
-    Mutant("I-cpu-fourth-light-row", "cpu_raster/lights.py",
-           "acc = _one_light(acc, lights[3], n, unit,", "acc = _one_light(acc, lights[2], n, unit,",
-           (LIGHTS, LIGHT_REF), "the fourth light is drawn with the third's row"),
-    Mutant("I-cpu-sixth-light-shadow", "cpu_raster/lights.py",
-           "lights[5], n, unit, nn, p, e, model, ns, highlights, shadow[5])",
-           "lights[5], n, unit, nn, p, e, model, ns, highlights, shadow[4])",
-           (LIGHTS, SHADOWS, LIGHT_REF), "the sixth light takes the fifth light's shadow factor"),
-    Mutant("I-cpu-eighth-light-skipped", "cpu_raster/lights.py",
-           "if n_lights > 7:", "if n_lights > 8:",
-           (LIGHTS, LIGHT_REF), "the eighth light is never added (Phong and flat)"),
+    Mutant("I-cpu-fourth-light-row", "cpu_raster/row_lights.py",
+           "        lk = light_row(rows, k)\n        i = diffuse_term(",
+           "        lk = light_row(rows, k - 1 if k == 3 else k)\n        i = diffuse_term(",
+           (LIGHTS, LIGHT_REF), "the fourth light is drawn with the third's row (retargeted "
+           "at issue 26: the run loop's diffuse_sum)"),
+    Mutant("I-cpu-sixth-light-shadow", "cpu_raster/row_lights.py",
+           "vis = lane[d, E_VIS + k] if n_shadows > 0 else 1.0",
+           "vis = lane[d, E_VIS + (4 if k == 5 else k)] if n_shadows > 0 else 1.0",
+           (LIGHTS, SHADOWS, LIGHT_REF), "the sixth light takes the fifth light's shadow factor "
+           "(retargeted at issue 26: the table's add_light)"),
+    Mutant("I-cpu-eighth-light-skipped", "cpu_raster/row_lights.py",
+           "    for k in range(n_lights):\n        add_light(",
+           "    for k in range(min(n_lights, 7)):\n        add_light(",
+           (LIGHTS, LIGHT_REF), "the eighth light is never added (Phong and flat; retargeted "
+           "at issue 26: the table's light loop)"),
     Mutant("I-cpu-specular-map-green", "cpu_raster/fragment.py",
            "ks[1] * spec_texel[1]", "ks[1] * spec_texel[0]",
            (LIGHTS, SHADING, LIGHT_REF), "the specular map's green channel read from its red"),
@@ -241,8 +247,8 @@ INDEPENDENT: list[Mutant] = [
            "a = attenuation((lk[L_ATT_C], lk[L_ATT_Q], lk[L_ATT_L]),",
            (LIGHTS, LIGHT_REF), "a point light's linear and quadratic attenuation swapped"),
     Mutant("I-cpu-highlight-eye-reversed", "cpu_raster/lights.py",
-           "        e = normalize3((eye[0] - p[0], eye[1] - p[1], eye[2] - p[2]))\n    acc",
-           "        e = normalize3((p[0] - eye[0], p[1] - eye[1], p[2] - eye[2]))\n    acc",
+           "    return nn, normalize3((eye[0] - p[0], eye[1] - p[1], eye[2] - p[2]))",
+           "    return nn, normalize3((p[0] - eye[0], p[1] - eye[1], p[2] - eye[2]))",
            (LIGHTS, SHADING, LIGHT_REF),
            "Phong / flat highlights with the vector from the eye, not to it"),
     Mutant("I-cpu-ambient-ka-dropped", "cpu_raster/render.py",
@@ -674,6 +680,7 @@ INDEPENDENT: list[Mutant] = [
 ]
 
 # the grader's, in a file of its own (the lists are tabular data, but one file past 700
-# lines is two); the later rounds' fresh sets (names I2-, I2k-, I3k-: each reported apart
-# by mutants.py)
-INDEPENDENT += GRADER + MUTANTS_ROUND2 + MUTANTS_ROUND2_KERNELS + MUTANTS_ROUND3_KERNELS
+# lines is two); the later rounds' fresh sets (names I2-, I2k-, I3k-, I4k-: each reported
+# apart by mutants.py)
+INDEPENDENT += (GRADER + MUTANTS_ROUND2 + MUTANTS_ROUND2_KERNELS + MUTANTS_ROUND3_KERNELS
+                + MUTANTS_ROUND4_KERNELS)

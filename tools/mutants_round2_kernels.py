@@ -145,20 +145,21 @@ MUTANTS_ROUND2_KERNELS: list[Mutant] = [
            "has_specular_map copied from has_texture: a textured object without a map_Ks "
            "reads the specular texels; one with a map_Ks but no texture ignores it"),
     # ............................................................ lights.py: the light sum
-    Mutant("I2k-lights-second-light-skipped", "cpu_raster/lights.py",
-           "    if n_lights > 1:\n",
-           "    if n_lights > 2:\n",
+    Mutant("I2k-lights-second-light-skipped", "cpu_raster/row_lights.py",
+           "    for k in range(1, n_lights):\n",
+           "    for k in range(1, n_lights - 1):\n",
            (LIGHTS, SHADING),
            "every light is summed (§8): with exactly two lights the second is dropped "
-           "(check_layout still counts MAX_LIGHTS calls)"),
-    Mutant("I2k-lights-light1-takes-shadow0", "cpu_raster/lights.py",
-           "lights[1], n, unit, nn, p, e, model, ns, highlights, shadow[1])",
-           "lights[1], n, unit, nn, p, e, model, ns, highlights, shadow[0])",
+           "(retargeted at issue 26: the run loop's diffuse_sum)"),
+    Mutant("I2k-lights-light1-takes-shadow0", "cpu_raster/row_lights.py",
+           "        i = diffuse_term(lk, n, unit, p, vis[k])[2]\n",
+           "        i = diffuse_term(lk, n, unit, p, vis[0 if k == 1 else k])[2]\n",
            ("tests/unit/test_light_reference.py", LIGHTS, SHADOWS),
-           "light 1 is darkened by light 0's shadow map (check_layout's regex still passes)"),
-    Mutant("I2k-lights-diffuse-green-blue-swapped", "cpu_raster/lights.py",
-           "d = (d[0] + lk[L_R] * i, d[1] + lk[L_G] * i, d[2] + lk[L_B] * i)",
-           "d = (d[0] + lk[L_R] * i, d[1] + lk[L_B] * i, d[2] + lk[L_G] * i)",
+           "light 1 is darkened by light 0's shadow map (retargeted at issue 26: the run "
+           "loop's diffuse_sum)"),
+    Mutant("I2k-lights-diffuse-green-blue-swapped", "cpu_raster/row_lights.py",
+           "0.0 + first[L_R] * i, 0.0 + first[L_G] * i, 0.0 + first[L_B] * i",
+           "0.0 + first[L_R] * i, 0.0 + first[L_B] * i, 0.0 + first[L_G] * i",
            (LIGHTS, SHADING),
            "the light's radiance columns G and B swapped in the diffuse sum: a colored light "
            "tints wrong"),
