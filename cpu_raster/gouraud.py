@@ -10,22 +10,40 @@ from numba import njit
 from cpu_raster.lights import L_B, L_G, L_R, L_SHADOW, light_row, light_terms
 from cpu_raster.shading import lambert, normalize3, specular_term
 from cpu_raster.threads import Workers, parts_for, run_parts, thread_count
-from rasterlab.enums import Shading
+from rasterlab.enums import LightType, Shading
 from rasterlab.kernel_cache import ship
+from rasterlab.prepare import LIGHT_TYPE
 
 
 @njit(cache=True, error_model="numpy", nogil=True)
 def _corner_terms_part(part, parts, normals, world, tri_object, shading, ns, highlights, rows,
-                       model, eye, out):
+                       view, sharing, out):
     """:func:`corner_terms` for the triangles of part ``part`` of ``parts`` (contiguous
-    ranges), into ``out``."""
+    ranges), into ``out``; view (model, eye). ``sharing`` (corners, n_vertices): corners
+    (F, 3) int64 the vertex of each corner (or (0, 3): none known), n_vertices how many:
+    a corner whose vertex an earlier corner of this part had with the same normal copies
+    that corner's terms (the same inputs: the same numbers) instead of making them
+    again."""
     f = normals.shape[0]
     n_lights = rows.shape[0]
+    model, eye = view
+    corners, n_vertices = sharing
+    shared = corners.shape[0] == f
+    seen = np.full(n_vertices if shared else 0, -1, np.int32)  # vertex -> its corner here
     for t in range(f * part // parts, f * (part + 1) // parts):
         k = tri_object[t]
         if shading[k] != Shading.GOURAUD:
             continue
         for v in range(3):
+            if shared:
+                c = seen[corners[t, v]]
+                if c >= 0 and (normals[c // 3, c % 3, 0] == normals[t, v, 0]
+                               and normals[c // 3, c % 3, 1] == normals[t, v, 1]
+                               and normals[c // 3, c % 3, 2] == normals[t, v, 2]):
+                    for j in range(out.shape[2]):
+                        out[t, v, j] = out[c // 3, c % 3, j]
+                    continue
+                seen[corners[t, v]] = 3 * t + v
             n = normalize3((np.float64(normals[t, v, 0]), np.float64(normals[t, v, 1]),
                             np.float64(normals[t, v, 2])))
             p = (np.float64(world[t, v, 0]), np.float64(world[t, v, 1]),
@@ -58,7 +76,8 @@ CORNER_PARTS_PER_THREAD = 4
 def corner_terms(normals: np.ndarray, world: np.ndarray, tri_object: np.ndarray,
                  shading: np.ndarray, ns: np.ndarray, highlights: bool, rows: np.ndarray,
                  model: int, eye: tuple, n_shadows: int, *,
-                 workers: Workers | None = None) -> np.ndarray:
+                 corners: np.ndarray | None = None, workers: Workers | None = None,
+                 ) -> np.ndarray:
     """The Gouraud vertex stage: at every corner of a Gouraud-shaded object's triangles,
     per light the signed diffuse term a_k lambert(normalize(n_i), l_k) (a_k the point
     attenuation, 1 for directional lights), then, where ``highlights``, the rgb sum
@@ -88,6 +107,12 @@ def corner_terms(normals: np.ndarray, world: np.ndarray, tri_object: np.ndarray,
         The camera position (world).
     n_shadows : int
         The number of shadow maps.
+    corners : (F, 3) int, optional
+        The vertex of each corner (:attr:`rasterlab.prepare.Prepared.corner_index`, world
+        == positions[corners]): with highlights or a point light (terms of roots, divisions
+        and a power) a vertex's terms are made once per part and copied to its other
+        corners of the same normal (the same numbers; a vertex of several normals, a
+        crease, makes them per normal). None: every corner makes its own.
     workers : Workers, optional
         The threads to run on (default: new ones, see :func:`~cpu_raster.threads.run_parts`).
 
@@ -100,9 +125,16 @@ def corner_terms(normals: np.ndarray, world: np.ndarray, tri_object: np.ndarray,
     c = rows.shape[0] + (3 + n_shadows if highlights else 0)
     out = np.zeros((f, 3, c), np.float32)
     rows = np.ascontiguousarray(rows, np.float64)
+    long_terms = highlights or bool(np.any(rows[:, LIGHT_TYPE] == LightType.POINT))
+    if corners is None or not long_terms:  # a short term costs what finding it does
+        corners, n_vertices = np.zeros((0, 3), np.int64), 0
+    else:
+        corners = np.ascontiguousarray(corners, np.int64)
+        n_vertices = int(corners.max()) + 1 if corners.size else 0
     run_parts(_corner_terms_part, parts_for(thread_count(), CORNER_PARTS_PER_THREAD), normals,
-              world, tri_object, shading, ns, bool(highlights), rows, int(model),
-              tuple(float(x) for x in eye), out, workers=workers)
+              world, tri_object, shading, ns, bool(highlights), rows,
+              (int(model), tuple(float(x) for x in eye)), (corners, n_vertices), out,
+              workers=workers)
     return out
 
 

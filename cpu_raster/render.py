@@ -120,7 +120,8 @@ def bundles(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
         highlights = bool(np.any(mat.specular[mat.shading == Shading.GOURAUD] > 0.0))
         corner_light = corner_terms(geo_in.normals, geo_in.world, geo_in.tri_object, mat.shading,
                                     mat.shininess, highlights, prep.lights, lig.model,
-                                    lig.eye, lig.n_shadows, workers=workers)
+                                    lig.eye, lig.n_shadows, corners=prep.corner_index,
+                                    workers=workers)
     else:
         corner_light = np.zeros((0, 3, 1), np.float32)
     ras = Raster(ids=ids, zbuf=zbuf, x=setup.x, y=setup.y, invw=setup.invw, area=setup.area,

@@ -1,0 +1,76 @@
+"""Gouraud's vertex stage (cpu_raster.gouraud.corner_terms): a vertex's terms made once and
+copied to its other corners (``corners``) are the bytes of every corner making its own,
+also where a vertex has several normals (a crease) and across parts."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+from cpu_raster.gouraud import corner_terms
+from cpu_raster.render import lighting
+from rasterlab import shapes
+from rasterlab.prepare import LIGHT_SHADOW, prepare_scene
+from rasterlab.scene import Camera, Image, Light, RenderSettings, Scene, SceneObject
+
+
+def shared_cube() -> shapes.Mesh:
+    """A cube of 8 shared vertices with one normal per face: every vertex has three."""
+    pos = [(x, y, z) for x, y, z in itertools.product((-0.5, 0.5), repeat=3)]
+    quads = [((1, 3, 7, 5), (1, 0, 0)), ((0, 4, 6, 2), (-1, 0, 0)),
+             ((2, 6, 7, 3), (0, 1, 0)), ((0, 1, 5, 4), (0, -1, 0)),
+             ((4, 5, 7, 6), (0, 0, 1)), ((0, 2, 3, 1), (0, 0, -1))]
+    tri, nrm = [], []
+    for k, (q, _) in enumerate(quads):
+        tri += [(q[0], q[1], q[2]), (q[0], q[2], q[3])]
+        nrm += [(k, k, k)] * 2
+    uv = [(0.0, 0.0)] * 8
+    return shapes.indexed_mesh(pos, uv, [n for _, n in quads], tri, tri, nrm)
+
+
+def scene(shininess: float, specular: tuple) -> Scene:
+    lights = (Light(direction=(-0.4, -0.5, -0.75), ambient=0.1),
+              Light(type="point", position=(1.5, 1.5, 2.0), color=(255, 200, 150),
+                    attenuation=(1.0, 0.1, 0.05)))
+    objs = (SceneObject(mesh=shapes.uv_sphere(12, 24), shading="gouraud",
+                        specular=specular, shininess=shininess, translate=(-0.6, 0.0, 0.0)),
+            SceneObject(mesh=shared_cube(), shading="gouraud", specular=specular,
+                        shininess=shininess, translate=(0.8, 0.0, 0.0),
+                        rotate=(20.0, 30.0, 0.0)),
+            SceneObject(mesh=shapes.uv_sphere(6, 8), shading="phong", translate=(0, 1, 0)))
+    return Scene(Image(32, 32, (0, 0, 0)), Camera(eye=(0.0, 0.0, 4.0)), lights,
+                 RenderSettings(), objs)
+
+
+@pytest.mark.parametrize(("shininess", "specular"), [(16.0, (0.5, 0.5, 0.5)),
+                                                     (7.5, (0.0, 0.3, 0.0)),
+                                                     (16.0, (0.0, 0.0, 0.0))])
+@pytest.mark.parametrize("shadows", [0, 1])
+def test_shared_corners_are_the_bytes_of_corners_on_their_own(shininess, specular, shadows):
+    prep = prepare_scene(scene(shininess, specular))
+    assert prep.corner_index is not None
+    lig = lighting(prep)
+    shading = np.array([int(o.shading) for o in prep.objects], np.int64)
+    ns = np.array([o.shininess for o in prep.objects], np.float64)
+    rows = prep.lights.copy()
+    if shadows:
+        rows[0, LIGHT_SHADOW] = 0.0  # light 0 owns map 0: its highlights get a column
+    highlights = max(specular) > 0.0
+    args = (prep.normals, prep.world, prep.tri_object, shading, ns, highlights, rows,
+            lig.model, lig.eye, shadows)
+    alone = corner_terms(*args)
+    shared = corner_terms(*args, corners=prep.corner_index)
+    assert alone.shape == shared.shape
+    assert alone.tobytes() == shared.tobytes()
+    gouraud = shading[prep.tri_object] == 1
+    assert np.abs(alone[gouraud]).max() > 0.1  # lit, not zeros
+    if highlights:
+        assert np.abs(alone[gouraud][..., 2:]).max() > 1e-3  # the highlights' columns
+    assert not alone[~gouraud].any()  # other objects' corners are 0
+    # the cube's corners at one vertex have three normals, and so three different terms
+    cube = np.flatnonzero(prep.tri_object == 1)
+    v0 = prep.corner_index[cube] == prep.corner_index[cube][0, 0]
+    terms = {alone[cube][v0][k].tobytes() for k in range(int(v0.sum()))}
+    assert len(terms) == 3
