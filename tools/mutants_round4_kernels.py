@@ -39,7 +39,33 @@ reads E_VIS only with maps); specular_power's ``k & 1 == 1`` (Python's precedenc
 == 1) is k & 1), its SQUARED_POWERS bound moved or dropped (squaring is within Ns/2 ulps of
 pow for any Ns up to MAX_SHININESS, far below a byte's 1/255) and ``k < 0`` dropped (Ns is
 0..MAX_SHININESS wherever it enters: scene, --specular, MTL); diffuse_term's upper clamp
-at 1 dropped (-n·l of unit vectors is 1 at most, an ulp over at worst)."""
+at 1 dropped (-n·l of unit vectors is 1 at most, an ulp over at worst).
+
+Appended, "I4k-gouraud-": c352500's sharing in Gouraud's vertex stage
+(cpu_raster/gouraud.py ``_corner_terms_part``: with highlights or a point light a
+vertex's corner terms are made once per part and copied to its later corners of the same
+normal through ``seen``, vertex -> its last corner made; ``corner_terms``'s ``long_terms``
+and ``n_vertices``; render.py passing ``corners=prep.corner_index``), written from ``git
+show c352500 -- cpu_raster``, SPEC §4 and §8 (Gouraud lights at each corner from its own
+normal and position, interpolates per pixel), docs/conventions.md, shaders/mesh.vert and
+the docstrings, without reading the tests. Left out as equivalent or unsound: every
+mutant that only copies LESS (a copied corner's terms are the same numbers its own
+making gives: the same vertex, so the same world point and object, and the same normal):
+the normal test made stricter or compared with a component or corner that seldom agrees,
+``c >= 0`` as ``c > 0``, ``seen`` never updated or updated only when copying (nothing is
+ever copied), ``shared = False``, ``long_terms`` False or ``= highlights`` (point lights
+without highlights not shared) or True (short terms shared: the same numbers, only a
+different speed), render.py passing ``corners=None``, ``n_vertices`` too large; every
+mutant that only copies the same numbers again: ``seen`` updated on the copy too (a chain
+of copies of one corner), only on a vertex's first sight (a crease's later corners
+compare with the first normal and make their own), the ``continue`` after the copy
+dropped (the corner makes its own terms over the copy), ``=`` as ``+=`` in the copy
+(``out`` starts at zero); unsound: ``n_vertices`` one short (``seen`` written past its
+end at the last vertex), ``c // 3`` and ``c % 3`` swapped or the corner encoded as ``3 *
+t + v + 1`` (triangles past F read), the copy loop as ``range(n_lights + 3)`` (past a
+corner's columns without highlights), ``shared`` always true (``corners`` (0, 3) read
+at t), ``seen`` starting at 0 (corner (0, 0) read from parts other threads are still
+writing: a race, not a verdict)."""
 
 from __future__ import annotations
 
@@ -56,6 +82,8 @@ from mutant_kinds import (
     TWINS_LIGHTS,
     Mutant,
 )
+
+GOURAUD_CORNERS = "tests/unit/test_gouraud_corners.py"
 
 MUTANTS_ROUND4_KERNELS: list[Mutant] = [
     # ............................................................ row_lights.py: put_entry
@@ -263,4 +291,78 @@ MUTANTS_ROUND4_KERNELS: list[Mutant] = [
            "squaring is for a WHOLE Ns only (specular_power's docstring; Ns is any real "
            "0..MAX_SHININESS, MTL Ns 96.078431 and the like): without the integer test a "
            "fractional Ns is truncated (Ns 0.5: c^0 = 1, a flat highlight; 2.5: c^2)"),
+    # ............................................................ gouraud.py: shared corners
+    Mutant("I4k-gouraud-share-ignores-normal", "cpu_raster/gouraud.py",
+           "                if c >= 0 and (normals[c // 3, c % 3, 0] == normals[t, v, 0]\n"
+           "                               and normals[c // 3, c % 3, 1] == normals[t, v, 1]\n"
+           "                               and normals[c // 3, c % 3, 2] == normals[t, v, 2]):\n",
+           "                if c >= 0:\n",
+           (GOURAUD_CORNERS, LIGHTS, LIGHT_REF, SHADING, TWINS_LIGHTS),
+           "Gouraud lights each corner from ITS OWN normal (§4: I_i from the corner's unit "
+           "normal; mesh.vert's normalize(a_normal)); a crease's corners share a vertex but "
+           "not a normal, so they make their own terms: shared by vertex alone, every "
+           "corner of a cube's vertex takes the first face's diffuse and highlight terms "
+           "(a Gouraud cube with highlights or a point light lit as if one face)"),
+    Mutant("I4k-gouraud-share-normal-z-unchecked", "cpu_raster/gouraud.py",
+           "                               and normals[c // 3, c % 3, 1] == normals[t, v, 1]\n"
+           "                               and normals[c // 3, c % 3, 2] == normals[t, v, 2]):\n",
+           "                               and normals[c // 3, c % 3, 1] == normals[t, v, 1]):\n",
+           (GOURAUD_CORNERS, LIGHTS, LIGHT_REF),
+           "a corner copies only a corner of the SAME normal (all three components): with z "
+           "unchecked, a crease whose two normals differ in z alone ((a, b, c) and (a, b, "
+           "-c): a roof's ridge along x, an octahedron's equator) lights both sides with "
+           "one side's terms (an axis-aligned cube's normals differ in two components, so "
+           "it cannot show this)"),
+    Mutant("I4k-gouraud-copy-from-same-slot", "cpu_raster/gouraud.py",
+           "                        out[t, v, j] = out[c // 3, c % 3, j]\n",
+           "                        out[t, v, j] = out[c // 3, v, j]\n",
+           (GOURAUD_CORNERS, LIGHTS, LIGHT_REF, SHADING, TWINS_LIGHTS),
+           "the copy is of the corner ``seen`` names, (c // 3, c % 3), the same vertex: taken "
+           "from that triangle's corner in slot v instead, a shared corner gets ANOTHER "
+           "vertex's terms (its normal and point) wherever the vertex sits in a different "
+           "slot of its earlier triangle: a smooth sphere's highlights and point-light "
+           "falloff scrambled per corner"),
+    Mutant("I4k-gouraud-copy-reversed", "cpu_raster/gouraud.py",
+           "                        out[t, v, j] = out[c // 3, c % 3, j]\n",
+           "                        out[c // 3, c % 3, j] = out[t, v, j]\n",
+           (GOURAUD_CORNERS, LIGHTS, LIGHT_REF, SHADING, EXACT, TWINS_LIGHTS),
+           "every Gouraud corner carries its terms (§4, §8): copying the new corner's "
+           "still-zero terms over the made one leaves both at zero, so with highlights or a "
+           "point light a shared vertex's corners go dark (no diffuse light, no highlight: "
+           "ambient only, interpolated into dark blotches)"),
+    Mutant("I4k-gouraud-seen-first-vertex", "cpu_raster/gouraud.py",
+           "                seen[corners[t, v]] = 3 * t + v\n",
+           "                seen[corners[t, 0]] = 3 * t + v\n",
+           (GOURAUD_CORNERS, LIGHTS, LIGHT_REF, SHADING),
+           "``seen`` maps a vertex to ITS corner: recorded under the triangle's first "
+           "vertex, that vertex points at the triangle's other corners (other points), and "
+           "a later corner of it with the same normal (any corner of a flat face: a cube's, "
+           "a floor's) copies another vertex's highlights and point-light terms"),
+    Mutant("I4k-gouraud-copy-diffuse-columns-only", "cpu_raster/gouraud.py",
+           "                    for j in range(out.shape[2]):\n",
+           "                    for j in range(n_lights):\n",
+           (GOURAUD_CORNERS, LIGHTS, LIGHT_REF, SHADING, TWINS_LIGHTS),
+           "a corner's terms are the diffuse term per light AND the highlights' rgb sum and "
+           "each shadowing light's a spec (§8: Gouraud computes spec_k at the corners too): "
+           "copying the diffuse columns only leaves the shared corners' highlights at zero, "
+           "so Gouraud highlights survive at each vertex's first corner only (spotty)"),
+    Mutant("I4k-gouraud-copy-without-shadow-columns", "cpu_raster/gouraud.py",
+           "                    for j in range(out.shape[2]):\n",
+           "                    for j in range(n_lights + 3 if highlights else n_lights):\n",
+           (GOURAUD_CORNERS, SHADOWS, SHADOWS_GPU, TWINS_LIGHTS),
+           "with shadows a shadowing light's highlight is its own column per corner "
+           "(shadow-map order after the rgb sum, shadowed per pixel; mesh.vert's "
+           "v_shadow_specular): not copied, a shared corner's highlights of every light with "
+           "a shadow map are zero, so Gouraud highlights of shadowing lights fade toward "
+           "the shared corners (with highlights and shadows only)"),
+    # ............................................................ render.py: the corner index
+    Mutant("I4k-gouraud-render-corners-reversed", "cpu_raster/render.py",
+           "corners=prep.corner_index,\n",
+           "corners=None if prep.corner_index is None else prep.corner_index[:, ::-1],\n",
+           (LIGHTS, LIGHT_REF, SHADING, EXACT, TWINS_LIGHTS),
+           "corners must be the vertex of EACH corner (world == positions[corners], "
+           "Prepared.corner_index): with each triangle's corners reversed a corner is "
+           "filed under another vertex, and wherever two corners so filed have the same "
+           "normal (a flat face: the Gouraud cube's, a floor's) one copies the other's "
+           "highlight and point-light terms from another point"),
 ]

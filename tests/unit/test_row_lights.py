@@ -172,13 +172,21 @@ class WideLightScene(LightScene):
 WIDE = 3 * rl.ROW_CHUNK + 13
 
 
+# directional lights only, no highlights (the run loop's diffuse_sum, not the table), the
+# second light shadowing: its factor is not the first light's
+DIFFUSE_SHADOWS = dataclasses.replace(
+    light_reference.GOURAUD_FLOOR, sphere_shading="phong", floor_shading="flat",
+    sphere_ks=(0.0, 0.0, 0.0), floor_ks=(0.0, 0.0, 0.0))
+
+
 @pytest.mark.parametrize("name", ["FIVE_LIGHTS", "EIGHT_LIGHTS", "SHADOWS_NOT_FIRST",
-                                  "GOURAUD_SHADOWS"])
+                                  "GOURAUD_SHADOWS", "DIFFUSE_SHADOWS"])
 def test_rows_longer_than_a_table_match_the_light_reference(name):
     """tests/light_reference.py's directed examples (flat and Phong objects with highlights,
-    point lights, shadows) at a size where every row's entries fill several tables: the
-    CPU picture against the independent reference (within its 1 LSB)."""
-    ls = WideLightScene(**{f.name: getattr(getattr(light_reference, name), f.name)
+    point lights, shadows) and DIFFUSE_SHADOWS at a size where every row's entries fill
+    several tables: the CPU picture against the independent reference (within its 1 LSB)."""
+    example = DIFFUSE_SHADOWS if name == "DIFFUSE_SHADOWS" else getattr(light_reference, name)
+    ls = WideLightScene(**{f.name: getattr(example, f.name)
                            for f in dataclasses.fields(LightScene)})
     f = render(ls.scene())
     assert f.color.shape[:2] == (WIDE, WIDE)
