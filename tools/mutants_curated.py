@@ -25,6 +25,7 @@ from mutant_kinds import (
     LIGHTS,
     MAPS,
     OBJ,
+    ROW_LIGHTS,
     SHADING,
     SHADOW_FIT,
     SHADOW_FIT_RADIUS,
@@ -335,7 +336,8 @@ CURATED: list[Mutant] = [
     Mutant("light-second-light-skipped", "cpu_raster/row_lights.py",
            "    for k in range(n_lights):\n        add_light(",
            "    for k in range(min(n_lights, 1)):\n        add_light(",
-           (LIGHTS,), "Phong and flat light only the first of two lights (retargeted at "
+           (LIGHTS, LIGHT_REF, ROW_LIGHTS),
+           "Phong and flat light only the first of two lights (retargeted at "
            "issue 26: the table's light loop, highlights and point lights)"),
     Mutant("light-gouraud-specular-radiance", "cpu_raster/gouraud.py",
            "                        sr += lk[L_R] * h", "                        sr += h",

@@ -29,6 +29,7 @@ from mutant_kinds import (
     OBJ,
     OPENCV_GPU,
     ROBUSTNESS,
+    ROW_LIGHTS,
     SCENE,
     SHADING,
     SHADOWS,
@@ -209,7 +210,8 @@ INDEPENDENT: list[Mutant] = [
     Mutant("I-cpu-fourth-light-row", "cpu_raster/row_lights.py",
            "        lk = light_row(rows, k)\n        i = diffuse_term(",
            "        lk = light_row(rows, k - 1 if k == 3 else k)\n        i = diffuse_term(",
-           (LIGHTS, LIGHT_REF), "the fourth light is drawn with the third's row (retargeted "
+           (LIGHTS, LIGHT_REF, ROW_LIGHTS), "the fourth light is drawn with the third's row "
+           "(retargeted "
            "at issue 26: the run loop's diffuse_sum)"),
     Mutant("I-cpu-sixth-light-shadow", "cpu_raster/row_lights.py",
            "vis = lane[d, E_VIS + k] if n_shadows > 0 else 1.0",

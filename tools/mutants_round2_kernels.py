@@ -15,6 +15,7 @@ from mutant_kinds import (
     KERNEL_CACHE,
     LIGHTS,
     MAPS,
+    ROW_LIGHTS,
     SHADING,
     SHADOWS,
     Mutant,
@@ -154,13 +155,13 @@ MUTANTS_ROUND2_KERNELS: list[Mutant] = [
     Mutant("I2k-lights-light1-takes-shadow0", "cpu_raster/row_lights.py",
            "        i = diffuse_term(lk, n, unit, p, vis[k])[2]\n",
            "        i = diffuse_term(lk, n, unit, p, vis[0 if k == 1 else k])[2]\n",
-           ("tests/unit/test_light_reference.py", LIGHTS, SHADOWS),
+           ("tests/unit/test_light_reference.py", LIGHTS, SHADOWS, ROW_LIGHTS),
            "light 1 is darkened by light 0's shadow map (retargeted at issue 26: the run "
            "loop's diffuse_sum)"),
     Mutant("I2k-lights-diffuse-green-blue-swapped", "cpu_raster/row_lights.py",
            "0.0 + first[L_R] * i, 0.0 + first[L_G] * i, 0.0 + first[L_B] * i",
            "0.0 + first[L_R] * i, 0.0 + first[L_B] * i, 0.0 + first[L_G] * i",
-           (LIGHTS, SHADING),
+           (LIGHTS, SHADING, ROW_LIGHTS),
            "the light's radiance columns G and B swapped in the diffuse sum: a colored light "
            "tints wrong"),
     Mutant("I2k-lights-attenuation-l-q-swapped", "cpu_raster/lights.py",

@@ -179,13 +179,22 @@ DIFFUSE_SHADOWS = dataclasses.replace(
     sphere_ks=(0.0, 0.0, 0.0), floor_ks=(0.0, 0.0, 0.0))
 
 
+# five directional lights of five colors, no highlights: the run loop's loop over lights
+DIFFUSE_FIVE = dataclasses.replace(
+    light_reference.FIVE_LIGHTS, sphere_shading="phong", floor_shading="flat",
+    lights=light_reference.FIVE_LIGHTS.lights[:4] + (dataclasses.replace(
+        light_reference.FIVE_LIGHTS.lights[0], vector=(0.0, -0.8, -0.6), color=(40, 200, 255),
+        intensity=0.4),), sphere_ks=(0.0, 0.0, 0.0), floor_ks=(0.0, 0.0, 0.0))
+EXTRA = {"DIFFUSE_SHADOWS": DIFFUSE_SHADOWS, "DIFFUSE_FIVE": DIFFUSE_FIVE}
+
+
 @pytest.mark.parametrize("name", ["FIVE_LIGHTS", "EIGHT_LIGHTS", "SHADOWS_NOT_FIRST",
-                                  "GOURAUD_SHADOWS", "DIFFUSE_SHADOWS"])
+                                  "GOURAUD_SHADOWS", "DIFFUSE_SHADOWS", "DIFFUSE_FIVE"])
 def test_rows_longer_than_a_table_match_the_light_reference(name):
     """tests/light_reference.py's directed examples (flat and Phong objects with highlights,
-    point lights, shadows) and DIFFUSE_SHADOWS at a size where every row's entries fill
+    point lights, shadows) and the diffuse ones above at a size where every row's entries fill
     several tables: the CPU picture against the independent reference (within its 1 LSB)."""
-    example = DIFFUSE_SHADOWS if name == "DIFFUSE_SHADOWS" else getattr(light_reference, name)
+    example = EXTRA[name] if name in EXTRA else getattr(light_reference, name)
     ls = WideLightScene(**{f.name: getattr(example, f.name)
                            for f in dataclasses.fields(LightScene)})
     f = render(ls.scene())
