@@ -30,6 +30,18 @@ def shared_cube() -> shapes.Mesh:
     return shapes.indexed_mesh(pos, uv, [n for _, n in quads], tri, tri, nrm)
 
 
+def tent() -> shapes.Mesh:
+    """Two slopes meeting at a ridge along x, one normal each: the ridge's vertices have
+    normals (0, s, s) and (0, s, -s), which differ in z alone."""
+    pos = [(-0.5, 0.5, 0.0), (0.5, 0.5, 0.0), (-0.5, 0.0, 0.5), (0.5, 0.0, 0.5),
+           (-0.5, 0.0, -0.5), (0.5, 0.0, -0.5)]
+    s = 0.5 ** 0.5
+    tri = [(0, 2, 3), (0, 3, 1), (0, 1, 5), (0, 5, 4)]
+    nrm = [(0, 0, 0), (0, 0, 0), (1, 1, 1), (1, 1, 1)]
+    return shapes.indexed_mesh(pos, [(0.0, 0.0)] * 6, [(0.0, s, s), (0.0, s, -s)], tri, tri,
+                               nrm)
+
+
 def scene(shininess: float, specular: tuple) -> Scene:
     lights = (Light(direction=(-0.4, -0.5, -0.75), ambient=0.1),
               Light(type="point", position=(1.5, 1.5, 2.0), color=(255, 200, 150),
@@ -39,7 +51,10 @@ def scene(shininess: float, specular: tuple) -> Scene:
             SceneObject(mesh=shared_cube(), shading="gouraud", specular=specular,
                         shininess=shininess, translate=(0.8, 0.0, 0.0),
                         rotate=(20.0, 30.0, 0.0)),
-            SceneObject(mesh=shapes.uv_sphere(6, 8), shading="phong", translate=(0, 1, 0)))
+            SceneObject(mesh=shapes.uv_sphere(6, 8), shading="phong", translate=(0, 1, 0)),
+            SceneObject(mesh=tent(), shading="gouraud", specular=specular,
+                        shininess=shininess, translate=(0.0, -1.0, 0.0),
+                        rotate=(30.0, 0.0, 0.0)))
     return Scene(Image(32, 32, (0, 0, 0)), Camera(eye=(0.0, 0.0, 4.0)), lights,
                  RenderSettings(), objs)
 
@@ -74,3 +89,6 @@ def test_shared_corners_are_the_bytes_of_corners_on_their_own(shininess, specula
     v0 = prep.corner_index[cube] == prep.corner_index[cube][0, 0]
     terms = {alone[cube][v0][k].tobytes() for k in range(int(v0.sum()))}
     assert len(terms) == 3
+    ridge = np.flatnonzero(prep.tri_object == 3)  # the tent's: two normals at a ridge vertex
+    r0 = prep.corner_index[ridge] == prep.corner_index[ridge][0, 0]
+    assert len({alone[ridge][r0][k].tobytes() for k in range(int(r0.sum()))}) == 2
