@@ -53,8 +53,7 @@ def scene(shininess: float, specular: tuple) -> Scene:
                         rotate=(20.0, 30.0, 0.0)),
             SceneObject(mesh=shapes.uv_sphere(6, 8), shading="phong", translate=(0, 1, 0)),
             SceneObject(mesh=tent(), shading="gouraud", specular=specular,
-                        shininess=shininess, translate=(0.0, -1.0, 0.0),
-                        rotate=(30.0, 0.0, 0.0)))
+                        shininess=shininess, translate=(0.0, -1.0, 0.0)))  # not turned
     return Scene(Image(32, 32, (0, 0, 0)), Camera(eye=(0.0, 0.0, 4.0)), lights,
                  RenderSettings(), objs)
 
