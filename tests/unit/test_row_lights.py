@@ -179,12 +179,14 @@ DIFFUSE_SHADOWS = dataclasses.replace(
     sphere_ks=(0.0, 0.0, 0.0), floor_ks=(0.0, 0.0, 0.0))
 
 
-# five directional lights of five colors, no highlights: the run loop's loop over lights
+# five directional lights of five colors (the first with green and blue apart), no
+# highlights: the run loop's loop over lights
+_FIVE = light_reference.FIVE_LIGHTS.lights
 DIFFUSE_FIVE = dataclasses.replace(
     light_reference.FIVE_LIGHTS, sphere_shading="phong", floor_shading="flat",
-    lights=light_reference.FIVE_LIGHTS.lights[:4] + (dataclasses.replace(
-        light_reference.FIVE_LIGHTS.lights[0], vector=(0.0, -0.8, -0.6), color=(40, 200, 255),
-        intensity=0.4),), sphere_ks=(0.0, 0.0, 0.0), floor_ks=(0.0, 0.0, 0.0))
+    lights=(dataclasses.replace(_FIVE[0], color=(255, 90, 30)),) + _FIVE[1:4]
+    + (dataclasses.replace(_FIVE[0], vector=(0.0, -0.8, -0.6), color=(40, 200, 255),
+                           intensity=0.4),), sphere_ks=(0.0, 0.0, 0.0), floor_ks=(0.0, 0.0, 0.0))
 EXTRA = {"DIFFUSE_SHADOWS": DIFFUSE_SHADOWS, "DIFFUSE_FIVE": DIFFUSE_FIVE}
 
 
