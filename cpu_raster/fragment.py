@@ -148,7 +148,9 @@ def fragment(u, obj, pl, di, s, samples, radiance, smaps, sm, slight, gp, vis):
     Gouraud: the face's, unused), ``unit`` whether n is unit already (else only its
     direction counts), p the world point it is lit at (flat: the face center); sums the
     Gouraud (diffuse, specular) light sums, for flat and Phong zeros: their sums are made
-    by :func:`cpu_raster.row_lights.row_light_sums` from n, unit, p and vis. The color is
+    from n, unit, p and vis by :func:`cpu_raster.row_lights.diffuse_sum` (directional
+    light only) or a table at a time (highlights, point lights:
+    :func:`cpu_raster.row_lights.row_light_sums`). The color is
     :func:`cpu_raster.row_lights.lit_color` of them.
 
     Inlined at its one call site (a call would pass the tuple of light rows, and more,
@@ -258,7 +260,7 @@ def _shade_row(j, ras, geo, mat, lig, out, gp, lane, lane_i, rows):
     i0 = 0  # the run's first pixel
     obj = object_state(mat, 0)
     pl = no_planes()
-    nd = 0  # the row's entries (flat and Phong pixels: cpu_raster.row_lights)
+    nd = 0  # the table's entries (flat and Phong pixels with long sums: row_lights)
     first = 0  # the entry of the run's first pixel
     long_sums = False
     for i in range(width):
