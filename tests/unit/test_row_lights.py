@@ -91,11 +91,16 @@ def test_a_table_of_pixels_is_lit_as_light_sum_lights_one(n_lights, model, shado
                                       tuple(lane[d, rl.E_P:rl.E_P + 3]), eye,
                                       lane[d, rl.E_NS], lane[d, rl.E_HIGHLIGHTS] > 0, vis)
         # the same terms in the same order; the kernels' fused multiply-adds fall
-        # differently from light_sum's own: equal to a few units in the last place
+        # differently from light_sum's own (and not at all in the shipped kernels, made
+        # for any CPU). A term's rounding is a few units in the last place of 1 (n·l of
+        # unit vectors: near 0 its relative error is large, its absolute one is not),
+        # and c^Ns multiplies c's by Ns: the diffuse sums within 64 units of 2^-52, the
+        # highlights within 4 Ns + 8
         np.testing.assert_allclose(lane[d, rl.E_DIFFUSE:rl.E_DIFFUSE + 3], diffuse,
-                                   rtol=ULPS, atol=1e-300, err_msg=str(d))
+                                   rtol=ULPS, atol=64 * 2.0 ** -52, err_msg=str(d))
+        spec_ulps = (4.0 * lane[d, rl.E_NS] + 8.0) * 2.0 ** -52
         np.testing.assert_allclose(lane[d, rl.E_SPECULAR:rl.E_SPECULAR + 3], specular,
-                                   rtol=ULPS, atol=1e-300, err_msg=str(d))
+                                   rtol=spec_ulps, atol=spec_ulps, err_msg=str(d))
     # the colors: each entry's own base color and ks with its source's sums
     ambient = np.array([[0.1, 0.0, 0.05], [0.0, 0.2, 0.0], [0.05, 0.05, 0.3]])
     color = np.zeros((2, 2 * rl.ROW_CHUNK + 2, 3), np.uint8)
