@@ -20,7 +20,7 @@ def _corner_terms_part(part, parts, normals, world, tri_object, shading, ns, hig
                        view, sharing, out):
     """:func:`corner_terms` for the triangles of part ``part`` of ``parts`` (contiguous
     ranges), into ``out``; view (model, eye). ``sharing`` (corners, n_vertices): corners
-    (F, 3) int64 the vertex of each corner (or (0, 3): none known), n_vertices how many:
+    (F, 3) int32 the vertex of each corner (or (0, 3): none known), n_vertices how many:
     a corner whose vertex an earlier corner of this part had with the same normal copies
     that corner's terms (the same inputs: the same numbers) instead of making them
     again."""
@@ -127,9 +127,9 @@ def corner_terms(normals: np.ndarray, world: np.ndarray, tri_object: np.ndarray,
     rows = np.ascontiguousarray(rows, np.float64)
     long_terms = highlights or bool(np.any(rows[:, LIGHT_TYPE] == LightType.POINT))
     if corners is None or not long_terms:  # a short term costs what finding it does
-        corners, n_vertices = np.zeros((0, 3), np.int64), 0
+        corners, n_vertices = np.zeros((0, 3), np.int32), 0
     else:
-        corners = np.ascontiguousarray(corners, np.int64)
+        corners = np.ascontiguousarray(corners, np.int32)  # Prepared's: no copy
         n_vertices = int(corners.max()) + 1 if corners.size else 0
     run_parts(_corner_terms_part, parts_for(thread_count(), CORNER_PARTS_PER_THREAD), normals,
               world, tri_object, shading, ns, bool(highlights), rows,

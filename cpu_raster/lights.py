@@ -9,7 +9,9 @@ copying it, and a tuple handed to a loop keeps its numbers in registers. The row
 to ``LIGHT_FIELDS`` by :func:`check_layout`, run at import, so that a new column fails
 here instead of being read as another.
 
-The helpers are inlined (``inline="always"``) into the loops that call them.
+The per-light helpers (:func:`light_row`, :func:`light_terms`, :func:`diffuse_term`,
+:func:`highlight_vectors`) are inlined (``inline="always"``) into the loops that call
+them; :func:`light_sum`, the twin, is compiled on its own.
 """
 
 from __future__ import annotations
