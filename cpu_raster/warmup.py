@@ -26,6 +26,7 @@ def shipped_kernels_fresh() -> bool:
 
     if os.environ.get(kernel_cache.OFF_ENV, "") not in ("", "0"):
         return False
+    kernel_cache.wait_for_build()
     from cpu_raster import fragment
 
     stamp = Path(fragment.__file__).resolve().parent / kernel_cache.KERNELS_DIR / "STAMP"

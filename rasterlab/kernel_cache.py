@@ -21,7 +21,9 @@ At run time :func:`ship` makes each cached kernel of a module look, in order, fo
    for next time when it ends, in a process of its own at the lowest priority
    (:func:`compile_host`; :data:`NO_HOST_ENV` turns that off): never before the picture.
 
-Only then does numba compile. The shipped entries carry a stamp of every source file of
+Only then does numba compile. Where ``pip install -e .`` is still compiling the shipped
+kernels in the background (:mod:`rasterlab.build_lock`), the first look waits for it
+(:func:`wait_for_build`). The shipped entries carry a stamp of every source file of
 the two packages (:mod:`rasterlab.sources`): a kernel compiled from other sources (an
 edited checkout) or by another numba does not match and is compiled as before, so the
 JIT is always the fallback. ``RASTERLAB_NO_SHIPPED_KERNELS=1`` ignores the shipped folder
@@ -36,6 +38,7 @@ from __future__ import annotations
 
 import atexit
 import contextlib
+import functools
 import importlib
 import os
 import pickle
@@ -48,6 +51,7 @@ from pathlib import Path
 from numba.core.caching import FunctionCache, IndexDataCacheFile
 from numba.core.dispatcher import Dispatcher
 
+from rasterlab import build_lock
 from rasterlab.sources import installed_stamp
 
 KERNELS_DIR = "shipped-kernels"
@@ -69,6 +73,22 @@ def _set(name: str) -> bool:
 def building() -> bool:
     """Whether this process is the build step that writes the shipped kernels."""
     return _set(BUILD_ENV)
+
+
+BUILD_WAIT_NOTE = ("rasterlab: waiting for the CPU kernels that `pip install` is compiling "
+                   "(once, about 20 s)...")
+
+
+@functools.cache
+def wait_for_build(folder: Path | None = None) -> bool:
+    """Wait, once per process, while the install's compile of the shipped kernels runs (its
+    lock, :data:`rasterlab.build_lock.LOCK_NAME` in ``folder``, default this module's, is
+    held), saying so on stderr (:data:`BUILD_WAIT_NOTE`). Whether it waited; never in the
+    build itself."""
+    if building():
+        return False
+    path = (Path(__file__).resolve().parent if folder is None else folder) / build_lock.LOCK_NAME
+    return build_lock.wait(path, lambda: print(BUILD_WAIT_NOTE, file=sys.stderr, flush=True))
 
 
 def generic_key(key: tuple) -> tuple:
@@ -96,6 +116,7 @@ class ShippedFirstCache(FunctionCache):
     def _load_overload(self, sig, target_context):
         if not self._enabled:
             return None
+        wait_for_build()
         key = self._index_key(sig, target_context.codegen())
         data = self._shipped.load(key)
         if data is None and not building():
@@ -121,6 +142,7 @@ class ShippedFirstCache(FunctionCache):
         an entry of the shipped folder or of numba's cache that is fresh (each file's own
         stamp), for this bytecode and for this CPU, or in the shipped folder for the
         generic one. Read from the index files, never from file dates."""
+        wait_for_build()
         key = self._index_key((), codegen)
         wanted = {key[1]}
         if not _set(NO_GENERIC_ENV):

@@ -8,7 +8,10 @@ packages and one small real kernel (``cpu_raster.fragment.window_to_distance``):
   shipped folder;
 - kernels built for the generic CPU run, uncompiled, on this CPU and on another
   (``NUMBA_CPU_NAME``), and this CPU's version compiled afterwards is used next time;
-- whether a kernel is cached is read from the caches' index files, not from file dates.
+- whether a kernel is cached is read from the caches' index files, not from file dates;
+- while an editable install's compile runs (its lock, rasterlab.build_lock), a kernel's
+  first call and ``holds`` wait for it, once, saying so, and load what it wrote; the build
+  itself never waits.
 """
 
 from __future__ import annotations
@@ -18,11 +21,13 @@ import os
 import shutil
 import subprocess
 import sys
+import threading
+import time
 from pathlib import Path
 
 import pytest
 
-from rasterlab import kernel_cache
+from rasterlab import build_lock, kernel_cache
 
 ROOT = Path(__file__).resolve().parents[2]
 KERNEL = "cpu_raster.fragment.window_to_distance"
@@ -157,3 +162,111 @@ def test_kernels_cached_is_what_the_shading_kernel_holds():
 
     assert warmup.kernels_cached() is kernel_cache.holds(fragment.shade_part)
     assert warmup.kernels_cached(course=True) is kernel_cache.holds(course.shade_course)
+
+
+# --- the wait for an editable install's compile (rasterlab.build_lock) -----------------
+
+needs_flock = pytest.mark.skipif(not build_lock.can_lock(), reason="no flock here")
+
+
+def release_later(fd: int, seconds: float) -> threading.Timer:
+    timer = threading.Timer(seconds, os.close, (fd,))
+    timer.start()
+    return timer
+
+
+FIRST_CALL = """
+import json, sys, time
+from numba.core import event
+names = []
+class Recorder(event.Listener):
+    def on_start(self, ev):
+        pass
+    def on_end(self, ev):
+        names.append(ev.data["dispatcher"].py_func.__name__)
+event.register("numba:compile", Recorder())
+from cpu_raster import fragment
+from rasterlab import kernel_cache
+held = kernel_cache.holds(fragment.window_to_distance) if "--holds" in sys.argv else None
+asked = time.time()
+assert fragment.window_to_distance(0.75, 1.0, 3.0) == 2.0  # without --holds: the call first
+print(json.dumps({"asked": asked, "held": held, "end": time.time(), "compiled": names}))
+"""
+
+
+def first_call_during_a_compile(packages: Path, *args: str) -> tuple[dict, str, float]:
+    """FIRST_CALL in a fresh process on the copy's build kernels while the copy's install
+    lock is held, released 1.5 s after the start: its JSON, its stderr, the release time."""
+    built = call(packages, "c-build", RASTERLAB_BUILD_KERNELS="1")
+    assert built["compiled"] == [KERNEL]
+    fd = build_lock.take(packages / "rasterlab" / build_lock.LOCK_NAME)
+    released = time.time() + 1.5
+    timer = release_later(fd, 1.5)
+    env = dict(os.environ)
+    for name in (kernel_cache.BUILD_ENV, kernel_cache.OFF_ENV, "NUMBA_CPU_NAME",
+                 "NUMBA_CPU_FEATURES"):
+        env.pop(name, None)
+    env.update(NUMBA_CACHE_DIR=str(packages / "c-wait"), PYTHONPATH=str(packages))
+    env[kernel_cache.NO_HOST_ENV] = "1"
+    proc = subprocess.run([sys.executable, "-c", FIRST_CALL, *args], cwd=packages, env=env,
+                          capture_output=True, text=True, timeout=300)
+    timer.join()
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    return json.loads(proc.stdout.strip().splitlines()[-1]), proc.stderr, released
+
+
+@needs_flock
+def test_a_kernels_first_call_waits_for_the_install_compile(packages):
+    """A first call (the Python API: no CLI warm-up asked ``holds`` before) while the
+    install's compile holds the lock waits for it, says so once, and loads the kernel the
+    compile wrote instead of compiling it."""
+    out, err, released = first_call_during_a_compile(packages)
+    assert out["end"] >= released - 0.05  # it waited for the compile's end
+    assert err.count(kernel_cache.BUILD_WAIT_NOTE) == 1
+    assert out["compiled"] == []  # and loaded what the compile shipped
+
+
+@needs_flock
+def test_holds_waits_for_the_install_compile(packages):
+    """The CLI's warm-up asks ``holds`` before any call: it waits too (else it would find
+    the kernels not yet written and compile them itself), once: the call after it does
+    not say so again."""
+    out, err, released = first_call_during_a_compile(packages, "--holds")
+    assert out["held"] is True
+    assert out["asked"] >= released - 0.05
+    assert err.count(kernel_cache.BUILD_WAIT_NOTE) == 1
+    assert out["compiled"] == []
+
+
+@needs_flock
+def test_a_render_waits_for_a_running_compile_and_says_so(tmp_path, capsys, monkeypatch):
+    monkeypatch.delenv(kernel_cache.BUILD_ENV, raising=False)
+    fd = build_lock.take(tmp_path / build_lock.LOCK_NAME)
+    timer = release_later(fd, 0.4)
+    start = time.monotonic()
+    assert kernel_cache.wait_for_build.__wrapped__(tmp_path) is True
+    waited = time.monotonic() - start
+    timer.join()
+    assert waited >= 0.35
+    err = capsys.readouterr().err
+    assert err.count(kernel_cache.BUILD_WAIT_NOTE) == 1
+
+
+def test_a_render_does_not_wait_without_a_compile(tmp_path, capsys, monkeypatch):
+    monkeypatch.delenv(kernel_cache.BUILD_ENV, raising=False)
+    (tmp_path / build_lock.LOCK_NAME).write_text("ok 20.0\n")
+    assert kernel_cache.wait_for_build.__wrapped__(tmp_path) is False
+    assert capsys.readouterr().err == ""
+
+
+@needs_flock
+def test_the_build_itself_never_waits_for_its_own_lock(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv(kernel_cache.BUILD_ENV, "1")
+    fd = build_lock.take(tmp_path / build_lock.LOCK_NAME)
+    timer = release_later(fd, 2.0)  # a wrong wait ends here, not after WAIT_SECONDS
+    start = time.monotonic()
+    assert kernel_cache.wait_for_build.__wrapped__(tmp_path) is False
+    assert time.monotonic() - start < 1.5
+    timer.join()
+    assert capsys.readouterr().err == ""
+
