@@ -184,8 +184,11 @@ def test_a_scene_loads_only_the_kernels_it_needs(tmp_path):
     assert proc.returncode == 0, proc.stderr[-2000:]
     used = set(json.loads(proc.stdout.strip().splitlines()[-1]))
     assert "cpu_raster.fragment.shade_part" in used  # the probe sees what ran
+    # clip.point_plane_distance is the setup's own near-plane test (raster.py calls it): a
+    # setup compiled here, not loaded, gives its callee an overload too
     unneeded = {u for u in used if u.startswith(("cpu_raster.clip.", "cpu_raster.course.",
-                                                 "rasterlab.io.obj_fast."))}
+                                                 "rasterlab.io.obj_fast."))
+                and u != "cpu_raster.clip.point_plane_distance"}
     unneeded |= used & {"cpu_raster.gouraud._corner_terms_part"}
     assert unneeded == set()
 
