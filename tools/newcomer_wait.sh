@@ -7,6 +7,9 @@
 #   2. clone -> first picture: a `git clone` of this checkout's HEAD, then the README's
 #      first command (`python3 -m venv .venv && . .venv/bin/activate && pip install -e
 #      ".[test]" && rasterlab render -o demo.png`) with an empty numba cache;
+#      (an editable install's kernel compile runs on beside pip's install of the other
+#      dependencies: the first render waits for what is left of it), and a first render
+#      again once it is done (another empty numba cache);
 #   3. the GPU backend's process on the demo in that venv;
 #   4. the same install with the build's kernel compile skipped (RASTERLAB_NO_PREBUILD=1):
 #      the install's floor, pip's build environment included, no compile;
@@ -52,6 +55,9 @@ install=$(sub "$t2" "$t3"); first=$(sub "$t3" "$t4"); clone=$(sub "$t2" "$t4")
 echo "install: $(f1 "$install") s; first render: $(f1 "$first") s; clone -> first picture: $(f1 "$clone") s"
 if cmp -s demo.png docs/demo.png; then echo "demo.png: the bytes of docs/demo.png"
 else echo "demo.png DIFFERS from docs/demo.png"; fi
+export NUMBA_CACHE_DIR="$W/numba-cache-2"
+t4b=$(now); RASTERLAB_NO_HOST_KERNELS=1 rasterlab render -o demo2.png >/dev/null; t4c=$(now)
+echo "first render once the compile is done (another empty numba cache): $(f1 "$(sub "$t4b" "$t4c")") s"
 t5=$(now); rasterlab render --backend gpu -o gpu.png >/dev/null; t6=$(now)
 gpu=$(sub "$t5" "$t6")
 echo "GPU process on the demo: $(f1 "$gpu") s"
@@ -83,8 +89,8 @@ for cpu in this nehalem; do
 done
 unset NUMBA_CPU_NAME
 cd "$W"
-b0=$(now); quiet python3 -m pip install -q --target "$W/benv" setuptools wheel numpy numba pillow; b1=$(now)
-echo "pip's build environment alone (pyproject's build requires): $(f1 "$(sub "$b0" "$b1")") s"
+b0=$(now); quiet python3 -m pip install -q --target "$W/benv" setuptools; b1=$(now)
+echo "pip's build environment of the editable install alone (pyproject's build requires): $(f1 "$(sub "$b0" "$b1")") s"
 deps2=$(deps_alone)
 echo "dependencies alone, again: $(f1 "$deps2") s"
 deps=$deps1
@@ -94,5 +100,5 @@ echo "against the dependencies alone ($(f1 "$deps") s, the shorter run):"
 echo "  clone -> first picture: $(ratio "$clone" "$deps")x"
 echo "  the install without the compile: $(ratio "$floor" "$deps")x"
 echo "  wheel install -> first picture: $(ratio "$(echo "$winstall + $wfirst" | bc)" "$deps")x"
-echo "first render / GPU process: $(ratio "$first" "$gpu")x"
+echo "first render / GPU process: $(ratio "$first" "$gpu")x (once the compile is done: $(ratio "$(sub "$t4b" "$t4c")" "$gpu")x)"
 echo "load $(cut -d' ' -f1-3 /proc/loadavg)"
