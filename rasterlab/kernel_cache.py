@@ -39,6 +39,7 @@ from __future__ import annotations
 import atexit
 import contextlib
 import functools
+import hashlib
 import importlib
 import os
 import pickle
@@ -202,7 +203,11 @@ def start_host_compile() -> subprocess.Popen | None:
 
 
 def _lock_path() -> Path:
-    return Path(tempfile.gettempdir()) / f"rasterlab-host-kernels-{installed_stamp()[:16]}.lock"
+    """The host compile's lock: one per installation, its folder and its sources' stamp
+    (two checkouts of the same sources compile into caches of their own: neither waits)."""
+    root = str(Path(__file__).resolve().parent.parent)
+    key = hashlib.sha256(f"{root}\0{installed_stamp()}".encode()).hexdigest()[:16]
+    return Path(tempfile.gettempdir()) / f"rasterlab-host-kernels-{key}.lock"
 
 
 def compile_host(pending: list[tuple[str, str, tuple]]) -> int:

@@ -137,6 +137,23 @@ def test_generic_kernels_run_on_any_cpu_and_this_cpus_follow(packages):
     assert later["compiled"] == [] and later["generic"] == []  # this CPU's, from the cache
 
 
+def test_another_installations_host_compile_does_not_block_this_one(packages):
+    """The host compile's lock is per installation: while this checkout's is held (as
+    after a fresh clone's first render, whose lowest-priority compile of this CPU's
+    kernels may run for minutes), a copy of the same sources still compiles its own."""
+    lock = kernel_cache._lock_path()  # this checkout's, as its own host compile takes it
+    made = not lock.exists()
+    lock.touch()
+    try:
+        call(packages, "c-build", RASTERLAB_BUILD_KERNELS="1", NUMBA_CPU_NAME="generic")
+        here = call(packages, "c-here", "--host")
+    finally:
+        if made:
+            lock.unlink(missing_ok=True)
+    assert here["generic"] != [] and here["host"] == 0
+    assert list((packages / "c-here").rglob("fragment.window_to_distance-*.nbi"))
+
+
 def test_cached_is_read_from_the_index_not_from_dates(packages):
     """A checkout that only touches a source file (same bytes, a newer date than every
     cache file) leaves the kernels in use, the shipped ones and numba's own (which this
