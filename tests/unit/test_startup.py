@@ -269,3 +269,25 @@ def test_shipped_kernels_fresh_reads_the_stamp(tmp_path, monkeypatch):
     (folder / "shipped-kernels" / "STAMP").write_text(warmup._stamp_text() + "\n")
     monkeypatch.setenv(kernel_cache.OFF_ENV, "1")
     assert warmup.shipped_kernels_fresh() is False
+
+
+def test_shipped_kernels_fresh_waits_for_a_running_install_compile(tmp_path, monkeypatch):
+    """During `pip install -e .` the compile writes STAMP last: the question waits for the
+    compile (kernel_cache.wait_for_build) before it reads the file, so it is not answered
+    "stale" by a compile about to finish."""
+    from cpu_raster import fragment, warmup
+
+    folder = tmp_path / "cpu_raster"
+    (folder / "shipped-kernels").mkdir(parents=True)
+    monkeypatch.setattr(fragment, "__file__", str(folder / "fragment.py"))
+    monkeypatch.delenv(kernel_cache.OFF_ENV, raising=False)
+    waits = []
+
+    def compile_ends():  # the wait returns once the compile has written its STAMP
+        (folder / "shipped-kernels" / "STAMP").write_text(warmup._stamp_text() + "\n")
+        waits.append(1)
+        return True
+
+    monkeypatch.setattr(kernel_cache, "wait_for_build", compile_ends)
+    assert warmup.shipped_kernels_fresh() is True
+    assert waits == [1]
