@@ -93,9 +93,12 @@ def start_compile(installer: int | None = None) -> bool:
     env = _compile_env(str(Path(scratch) / "numba-cache"), [])
     env.pop("PYTHONNOUSERSITE", None)  # pip's build environment's, not the user's
     pip = os.getppid() if installer is None else installer
-    command = [sys.executable, str(ROOT / "rasterlab" / "build_lock.py"), str(fd), str(ROOT),
-               scratch, str(pip), repr(time.time()), ",".join(COMPILE_DISTS), "--",
-               sys.executable, "-m", "cpu_raster.warmup"]
+    # -I: the runner (standard library only) without rasterlab/ first on its sys.path
+    # (the script's folder: rasterlab/io would be "io") and without PYTHON* variables;
+    # the warm-up it runs gets env as it is
+    command = [sys.executable, "-I", str(ROOT / "rasterlab" / "build_lock.py"), str(fd),
+               str(ROOT), scratch, str(pip), repr(time.time()), ",".join(COMPILE_DISTS),
+               "--", sys.executable, "-m", "cpu_raster.warmup"]
     try:
         subprocess.Popen(command, cwd=ROOT, env=env, pass_fds=(fd,), start_new_session=True,
                          stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,

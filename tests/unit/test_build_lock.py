@@ -276,7 +276,7 @@ def run_main(tmp_path, args: list[str], command: list[str]) -> tuple[int, Path]:
     path = tmp_path / build_lock.LOCK_NAME
     fd = build_lock.take(path)
     try:
-        proc = subprocess.run([sys.executable, str(LOCK_FILE), str(fd), str(tmp_path)] + args
+        proc = subprocess.run([sys.executable, "-I", str(LOCK_FILE), str(fd), str(tmp_path)] + args
                               + ["--"] + command, pass_fds=(fd,), timeout=120)
     finally:
         os.close(fd)
