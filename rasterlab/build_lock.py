@@ -151,27 +151,31 @@ def wait_for_dists(names: tuple[str, ...], site_dirs: list[str], installer: int,
         time.sleep(POLL_SECONDS)
 
 
-def run(fd: int, command: list[str], env: dict[str, str], cwd: str,
-        cleanup: list[str]) -> int:
-    """Run ``command`` holding the lock ``fd``, write how it went into the lock file, remove
-    the folders of ``cleanup``, and release the lock (by ending). 0, or the command's
-    status."""
-    import shutil
-
+def outcome(command: list[str], env: dict[str, str], cwd: str) -> tuple[int, str]:
+    """Run ``command`` and wait: its status (1 where it could not start) and the line a
+    compile leaves in the lock file, ``ok SECONDS`` or ``failed: REASON`` (the last line of
+    its stderr, else of its stdout)."""
     start = time.perf_counter()
     try:
         proc = subprocess.run(command, cwd=cwd, env=env, capture_output=True, text=True,
                               stdin=subprocess.DEVNULL)
     except OSError as e:
-        _write(fd, f"failed: {e}")
-        code = 1
-    else:
-        code = proc.returncode
-        if code == 0:
-            _write(fd, f"ok {time.perf_counter() - start:.1f}")
-        else:
-            tail = (proc.stderr or proc.stdout).strip().splitlines()[-1:] or ["(no output)"]
-            _write(fd, f"failed: {tail[0]}")
+        return 1, f"failed: {e}"
+    if proc.returncode == 0:
+        return 0, f"ok {time.perf_counter() - start:.1f}"
+    tail = (proc.stderr or proc.stdout).strip().splitlines()[-1:] or ["(no output)"]
+    return proc.returncode, f"failed: {tail[0]}"
+
+
+def run(fd: int, command: list[str], env: dict[str, str], cwd: str,
+        cleanup: list[str]) -> int:
+    """Run ``command`` holding the lock ``fd``, write how it went into the lock file
+    (:func:`outcome`), remove the folders of ``cleanup``, and release the lock (by ending).
+    0, or the command's status."""
+    import shutil
+
+    code, line = outcome(command, env, cwd)
+    _write(fd, line)
     for folder in cleanup:
         shutil.rmtree(folder, ignore_errors=True)
     with contextlib.suppress(OSError):

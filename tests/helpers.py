@@ -10,6 +10,8 @@ fx = fy = 1, cx = 0, cy = height. A world point (x, y, 0) lands at column x and 
 from __future__ import annotations
 
 import dataclasses
+import os
+import threading
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -280,3 +282,10 @@ def ka_quad_scene(folder: Path) -> Scene:
     return Scene(Image(8, 8, (0, 0, 0)), Camera(eye=(0.0, 0.0, 3.0), near=1.0, far=5.0),
                  (Light((0.0, 0.0, 1.0), 0.5),), RenderSettings(),
                  (SceneObject(mesh=folder / "ka.obj", shading="flat", color=(200, 100, 50)),))
+
+
+def release_later(fd: int, seconds: float) -> threading.Timer:
+    """Close ``fd`` (releasing a lock it holds) ``seconds`` from now, in a timer thread."""
+    timer = threading.Timer(seconds, os.close, (fd,))
+    timer.start()
+    return timer

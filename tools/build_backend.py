@@ -25,6 +25,7 @@ compile on first use, as numba does. ``RASTERLAB_NO_PREBUILD=1`` skips the compi
 
 from __future__ import annotations
 
+import functools
 import importlib.util
 import os
 import subprocess
@@ -50,8 +51,9 @@ def _skipped() -> bool:
     return os.environ.get("RASTERLAB_NO_PREBUILD", "") not in ("", "0")
 
 
+@functools.cache
 def _build_lock():
-    """rasterlab/build_lock.py, loaded by its path (no import of the package, whose
+    """rasterlab/build_lock.py, loaded by its path, once (no import of the package, whose
     ``__init__`` needs numpy)."""
     spec = importlib.util.spec_from_file_location("rasterlab_build_lock",
                                                   ROOT / "rasterlab" / "build_lock.py")
@@ -86,7 +88,7 @@ def start_compile(installer: int | None = None) -> bool:
     if _skipped():
         return False
     lock = _build_lock()
-    fd = lock.take(ROOT / "rasterlab" / lock.LOCK_NAME)
+    fd = lock.take(lock_path())
     if fd is None:
         return False
     scratch = tempfile.mkdtemp(prefix="rasterlab-build-")
@@ -120,24 +122,13 @@ def compile_here() -> None:
     if _skipped():
         return
     lock = _build_lock()
-    path = ROOT / "rasterlab" / lock.LOCK_NAME
+    path = lock_path()
     lock.wait(path)
     fd = lock.take(path)
-    start = time.perf_counter()
-    try:
-        with tempfile.TemporaryDirectory() as cache:
-            keep = [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
-            proc = subprocess.run([sys.executable, "-m", "cpu_raster.warmup"], cwd=ROOT,
-                                  env=_compile_env(cache, keep), capture_output=True,
-                                  text=True)
-    except OSError as e:
-        done = f"failed: {e}"
-    else:
-        if proc.returncode == 0:
-            done = f"ok {time.perf_counter() - start:.1f}"
-        else:
-            tail = (proc.stderr or proc.stdout).strip().splitlines()[-1:] or ["(no output)"]
-            done = f"failed: {tail[0]}"
+    with tempfile.TemporaryDirectory() as cache:
+        keep = [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
+        _, done = lock.outcome([sys.executable, "-m", "cpu_raster.warmup"],
+                               _compile_env(cache, keep), str(ROOT))
     if fd is not None:
         lock._write(fd, done)
         os.close(fd)

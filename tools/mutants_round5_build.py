@@ -191,12 +191,10 @@ MUTANTS_ROUND5_BUILD: list[Mutant] = [
            "the compile's scratch folder (its NUMBA_CACHE_DIR) is removed after: without "
            "the rmtree every editable install leaves a rasterlab-build-* folder in the "
            "temp directory"),
-    Mutant("I5b-run-unlock-early", LOCK,
-           "    start = time.perf_counter()\n    try:\n"
-           "        proc = subprocess.run(command, cwd=cwd, env=env",
+    Mutant("I5b-run-unlock-early", LOCK,  # retargeted: the run moved into outcome()
+           "    code, line = outcome(command, env, cwd)\n",
            "    fcntl.flock(fd, fcntl.LOCK_UN)\n"
-           "    start = time.perf_counter()\n    try:\n"
-           "        proc = subprocess.run(command, cwd=cwd, env=env",
+           "    code, line = outcome(command, env, cwd)\n",
            (BUILD_LOCK, BUILD_BACKEND, KERNEL_CACHE),
            "the lock is held until the command has ended and its result is written: "
            "released before the command, held() is False while the warm-up compiles, so "
@@ -250,9 +248,9 @@ MUTANTS_ROUND5_BUILD: list[Mutant] = [
            "the editable compile's PYTHONPATH is the checkout ONLY (pip's build-env "
            "entries dropped): keeping them, the detached process imports from pip's "
            "temporary build environment, which pip deletes while the compile runs"),
-    Mutant("I5b-here-drops-pythonpath", BACKEND,
-           "env=_compile_env(cache, keep)",
-           "env=_compile_env(cache, [])",
+    Mutant("I5b-here-drops-pythonpath", BACKEND,  # retargeted: outcome() takes env by position
+           "_compile_env(cache, keep), str(ROOT)",
+           "_compile_env(cache, []), str(ROOT)",
            (BUILD_BACKEND,),
            "compile_here keeps the hook's PYTHONPATH after the checkout (pip's build env "
            "holds numba there): dropped, the wheel's warm-up cannot import numba and the "

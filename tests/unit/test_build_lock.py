@@ -14,16 +14,11 @@ from pathlib import Path
 import pytest
 
 from rasterlab import build_lock
+from tests.helpers import release_later
 
 pytestmark = pytest.mark.skipif(not build_lock.can_lock(), reason="no flock on this platform")
 
 LOCK_FILE = Path(build_lock.__file__)
-
-
-def release_later(fd: int, seconds: float) -> threading.Timer:
-    timer = threading.Timer(seconds, os.close, (fd,))
-    timer.start()
-    return timer
 
 
 def test_take_is_exclusive_and_starts_an_empty_file(tmp_path):

@@ -21,13 +21,13 @@ import os
 import shutil
 import subprocess
 import sys
-import threading
 import time
 from pathlib import Path
 
 import pytest
 
 from rasterlab import build_lock, kernel_cache
+from tests.helpers import release_later
 
 ROOT = Path(__file__).resolve().parents[2]
 KERNEL = "cpu_raster.fragment.window_to_distance"
@@ -184,12 +184,6 @@ def test_kernels_cached_is_what_the_shading_kernel_holds():
 # --- the wait for an editable install's compile (rasterlab.build_lock) -----------------
 
 needs_flock = pytest.mark.skipif(not build_lock.can_lock(), reason="no flock here")
-
-
-def release_later(fd: int, seconds: float) -> threading.Timer:
-    timer = threading.Timer(seconds, os.close, (fd,))
-    timer.start()
-    return timer
 
 
 FIRST_CALL = """
