@@ -248,7 +248,9 @@ def _shade_row(j, ras, geo, mat, lig, out, gp, lane, lane_i, rows):
                                 else 0.0)
         radiance[c, R_DIR_X], radiance[c, R_DIR_Y], radiance[c, R_DIR_Z] = (
             lk[L_DIR_X], lk[L_DIR_Y], lk[L_DIR_Z])
-    any_point = radiance[:, R_POINT].max() > 0.0  # Phong then needs the world position
+    any_point = False  # Phong then needs the world position
+    for c in range(MAX_LIGHTS):
+        any_point = any_point or radiance[c, R_POINT] > 0.0
     vis = np.ones(MAX_LIGHTS)  # the pixel's shadow factor per light (see fragment)
     # fragment's arrays as views without a reference (see borrowed), made once per row
     b_radiance, b_smaps, b_sm = borrowed(radiance), borrowed(smaps), borrowed(sm)
@@ -260,7 +262,9 @@ def _shade_row(j, ras, geo, mat, lig, out, gp, lane, lane_i, rows):
     i0 = 0  # the run's first pixel
     obj = object_state(mat, 0)
     pl = no_planes()
-    nd = 0  # the table's entries (flat and Phong pixels with long sums: row_lights)
+    # the table's entries (flat and Phong pixels with long sums: row_lights); an int64
+    # from the start: a literal 0 would compile a second version of each row_lights kernel
+    nd = np.int64(0)
     first = 0  # the entry of the run's first pixel
     long_sums = False
     for i in range(width):

@@ -127,7 +127,9 @@ def corner_terms(normals: np.ndarray, world: np.ndarray, tri_object: np.ndarray,
     rows = np.ascontiguousarray(rows, np.float64)
     long_terms = highlights or bool(np.any(rows[:, LIGHT_TYPE] == LightType.POINT))
     if corners is None or not long_terms:  # a short term costs what finding it does
+        # read-only, as Prepared's corners are: one compiled version for both
         corners, n_vertices = np.zeros((0, 3), np.int32), 0
+        corners.flags.writeable = False
     else:
         corners = np.ascontiguousarray(corners, np.int32)  # Prepared's: no copy
         n_vertices = int(corners.max()) + 1 if corners.size else 0

@@ -3,10 +3,11 @@
 numba compiles each kernel the first time it is called and keeps the machine code in its
 cache (``cache=True``), so only the first render on a machine pays for compilation. That
 first compilation is split in two here: a second process compiles the fragment kernel
-while this one compiles the others (the OBJ reader, setup, clipping, rasterization,
-Gouraud's vertex stage), and then this process loads the fragment kernel from the cache
-the other one wrote. The build (tools/build_backend.py) runs :func:`compile_all`; the
-course mode's kernels (:func:`compile_course`) compile on their first use instead.
+while this one compiles the others (the OBJ reader, setup, rasterization, Gouraud's vertex
+stage), and then this process loads the fragment kernel from the cache the other one
+wrote. The build (tools/build_backend.py) runs :func:`compile_all`, which compiles the
+clipper's kernels last, after a render's wait for it has ended; the course mode's kernels
+(:func:`compile_course`) compile on their first use instead.
 """
 
 from __future__ import annotations
@@ -162,14 +163,18 @@ def compile_shading_extras() -> None:
 
 
 def compile_kernels() -> None:
-    """Compile every render kernel: the fragment kernel in a second process, the rest here
-    meanwhile (the geometry kernels and the OBJ reader, the clipper's and Gouraud's vertex
-    stage: about 40% of the compile time against the fragment kernel's 60%).
+    """Compile the kernels of a render with nothing to clip: the fragment kernel in a
+    second process, the rest here meanwhile (the geometry kernels and the OBJ reader,
+    Gouraud's vertex stage: about as long). The clipper's compile when a scene first
+    needs them (:func:`compile_clipper`; the build compiles them last).
 
     Falls back to compiling everything here if the second process cannot run.
     """
     cmd = [sys.executable, "-c", "from cpu_raster.warmup import compile_shading as c; c()"]
+    from rasterlab.build_lock import RENDER_FD_ENV
+
     env = dict(os.environ)
+    env.pop(RENDER_FD_ENV, None)  # the lock's descriptor is this process's, not the helper's
     root = str(Path(__file__).resolve().parent.parent)
     env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
     try:
@@ -178,7 +183,6 @@ def compile_kernels() -> None:
     except OSError:
         helper = None
     compile_geometry()
-    compile_clipper()
     compile_shading_extras()
     if helper is not None:
         helper.wait()
@@ -232,8 +236,10 @@ def compile_all() -> None:
     """Every kernel the render path calls, with the argument types it passes, compiled
     (or loaded): what the build step ships (:mod:`rasterlab.kernel_cache`). The course
     mode's and explain's kernels are not among them: they compile on first use (the CLI
-    and explain say so). Writes the shipped folders' ``STAMP`` files when building."""
-    from rasterlab import kernel_cache
+    and explain say so). Writes the shipped folders' ``STAMP`` files when building, after
+    the kernels of a render with nothing to clip; then releases the lock renders wait for
+    (:func:`rasterlab.build_lock.release_render`) and compiles the clipper's last."""
+    from rasterlab import build_lock, kernel_cache
 
     if kernel_cache.building() and not shipped_kernels_fresh():
         import shutil
@@ -246,7 +252,6 @@ def compile_all() -> None:
                           ignore_errors=True)
     compile_kernels()
     _render_demo()
-    _render_clipped()
     if kernel_cache.building():
         from cpu_raster import fragment
         from rasterlab.io import obj_fast
@@ -255,6 +260,11 @@ def compile_all() -> None:
             folder = Path(module.__file__).resolve().parent / kernel_cache.KERNELS_DIR
             folder.mkdir(exist_ok=True)
             (folder / "STAMP").write_text(_stamp_text() + "\n")
+    # a render with nothing to clip has its kernels now: the renders waiting for this
+    # compile go on (rasterlab.build_lock), and the clipper's compile beside them
+    build_lock.release_render()
+    compile_clipper()
+    _render_clipped()
 
 
 if __name__ == "__main__":

@@ -6,8 +6,10 @@ dependencies, which keeps one core busy: the compile no longer waits for pip, no
 the compile. While it runs, the compile holds an exclusive ``flock`` on the file
 :data:`LOCK_NAME` beside :mod:`rasterlab.kernel_cache` (in the checkout), and a render that
 needs the shipped kernels waits for it (:func:`wait`): it takes the lock shared, and a
-build that died has released it. When done, the file holds one line: ``ok SECONDS`` or
-``failed: REASON``.
+build that died has released it. The warm-up releases it once a render's kernels are
+written (:func:`release_render`) and compiles the clipper's after, holding
+:data:`WHOLE_NAME` until it ends, which only another compile waits for. When done, the
+file holds one line: ``ok SECONDS`` or ``failed: REASON``.
 
 Standard library only, no import of :mod:`rasterlab` (the build backend loads this file
 by its path, in pip's build environment). Where ``fcntl`` is missing (Windows) nothing is
@@ -30,6 +32,11 @@ except ImportError:  # Windows: no flock; the build waits for its compile instea
     fcntl = None
 
 LOCK_NAME = "shipped-kernels.building"  # beside rasterlab/kernel_cache.py
+#: held by the compile from its start to its end: its last kernels (the clipper's) compile
+#: after it has released LOCK_NAME, the lock a render waits for (:func:`release_render`)
+WHOLE_NAME = "shipped-kernels.compiling"
+#: the variable that tells the warm-up which of its file descriptors is LOCK_NAME's
+RENDER_FD_ENV = "RASTERLAB_BUILD_LOCK_FD"
 WAIT_SECONDS = 900.0  # a compile still holding the lock after this is not waited for
 POLL_SECONDS = 0.1
 
@@ -41,11 +48,14 @@ def can_lock() -> bool:
 
 def take(path: Path) -> int | None:
     """Open ``path`` (made if missing) and lock it exclusively without blocking: the file
-    descriptor, or None where another process holds it (a compile is running) or this
-    platform cannot lock."""
+    descriptor, or None where another process holds it (a compile is running), this
+    platform cannot lock or the file cannot be made."""
     if fcntl is None:
         return None
-    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+    except OSError:
+        return None
     try:
         fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
     except OSError:
@@ -84,6 +94,20 @@ def wait(path: Path, note: Callable[[], None] | None = None,
     while held(path) and time.monotonic() < end:
         time.sleep(POLL_SECONDS)
     return True
+
+
+def release_render() -> bool:
+    """In the warm-up: release the lock renders wait for (:data:`LOCK_NAME`, the file
+    descriptor the compile's runner passed in :data:`RENDER_FD_ENV`) once the kernels a
+    render needs are written, while the rest compiles on. Whether it held one."""
+    fd = os.environ.pop(RENDER_FD_ENV, "")
+    if not fd or fcntl is None:
+        return False
+    with contextlib.suppress(OSError, ValueError):
+        fcntl.flock(int(fd), fcntl.LOCK_UN)
+        os.close(int(fd))
+        return True
+    return False
 
 
 def result(path: Path) -> str:
@@ -151,14 +175,15 @@ def wait_for_dists(names: tuple[str, ...], site_dirs: list[str], installer: int,
         time.sleep(POLL_SECONDS)
 
 
-def outcome(command: list[str], env: dict[str, str], cwd: str) -> tuple[int, str]:
+def outcome(command: list[str], env: dict[str, str], cwd: str,
+            pass_fds: tuple[int, ...] = ()) -> tuple[int, str]:
     """Run ``command`` and wait: its status (1 where it could not start) and the line a
     compile leaves in the lock file, ``ok SECONDS`` or ``failed: REASON`` (the last line of
-    its stderr, else of its stdout)."""
+    its stderr, else of its stdout). ``pass_fds``: file descriptors it inherits."""
     start = time.perf_counter()
     try:
         proc = subprocess.run(command, cwd=cwd, env=env, capture_output=True, text=True,
-                              stdin=subprocess.DEVNULL)
+                              stdin=subprocess.DEVNULL, pass_fds=pass_fds)
     except OSError as e:
         return 1, f"failed: {e}"
     if proc.returncode == 0:
@@ -168,18 +193,22 @@ def outcome(command: list[str], env: dict[str, str], cwd: str) -> tuple[int, str
 
 
 def run(fd: int, command: list[str], env: dict[str, str], cwd: str,
-        cleanup: list[str]) -> int:
-    """Run ``command`` holding the lock ``fd``, write how it went into the lock file
-    (:func:`outcome`), remove the folders of ``cleanup``, and release the lock (by ending).
-    0, or the command's status."""
+        cleanup: list[str], whole: Path | None = None) -> int:
+    """Run ``command`` holding the lock ``fd`` (:data:`LOCK_NAME`, which it may release
+    early: :func:`release_render`) and the lock ``whole`` (:data:`WHOLE_NAME` beside it;
+    None: none), write how it went into the lock file (:func:`outcome`), remove the folders
+    of ``cleanup``, and release both locks (by ending). 0, or the command's status."""
     import shutil
 
-    code, line = outcome(command, env, cwd)
+    whole = None if whole is None else take(whole)
+    code, line = outcome(command, {**env, RENDER_FD_ENV: str(fd)}, cwd, pass_fds=(fd,))
     _write(fd, line)
     for folder in cleanup:
         shutil.rmtree(folder, ignore_errors=True)
-    with contextlib.suppress(OSError):
-        os.close(fd)
+    for held_fd in (fd, whole):
+        if held_fd is not None:
+            with contextlib.suppress(OSError):
+                os.close(held_fd)
     return code
 
 
@@ -203,7 +232,8 @@ def _main(argv: list[str]) -> int:
             _write(fd, f"failed: {missing}")
             os.close(fd)
             return 1
-    return run(fd, argv[sep + 1:], dict(os.environ), cwd, cleanup)
+    return run(fd, argv[sep + 1:], dict(os.environ), cwd, cleanup,
+               Path(cwd) / "rasterlab" / WHOLE_NAME)
 
 
 if __name__ == "__main__":

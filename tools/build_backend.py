@@ -91,6 +91,9 @@ def start_compile(installer: int | None = None) -> bool:
     fd = lock.take(lock_path())
     if fd is None:
         return False
+    if lock.held(lock_path().parent / lock.WHOLE_NAME):  # one compiling its last kernels
+        os.close(fd)
+        return False
     scratch = tempfile.mkdtemp(prefix="rasterlab-build-")
     env = _compile_env(str(Path(scratch) / "numba-cache"), [])
     env.pop("PYTHONNOUSERSITE", None)  # pip's build environment's, not the user's
@@ -124,6 +127,7 @@ def compile_here() -> None:
     lock = _build_lock()
     path = lock_path()
     lock.wait(path)
+    lock.wait(path.parent / lock.WHOLE_NAME)
     fd = lock.take(path)
     with tempfile.TemporaryDirectory() as cache:
         keep = [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]

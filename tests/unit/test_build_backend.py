@@ -185,6 +185,42 @@ def test_a_wheel_compiles_before_packing_after_a_running_compile(checkout, backe
     assert "rasterlab build: kernels compiled in" in capfd.readouterr().err
 
 
+def test_a_compile_finishing_its_last_kernels_is_not_joined_by_another(checkout, backend):
+    """While a compile holds only the whole compile's lock (it has let renders go on and
+    compiles the clipper's kernels), a second editable install starts none, and a wheel's
+    compile waits for it to end."""
+    lock = checkout / "rasterlab" / build_lock.LOCK_NAME
+    whole = build_lock.take(checkout / "rasterlab" / build_lock.WHOLE_NAME)
+    released = []
+
+    def release():
+        released.append(time.time())
+        os.close(whole)
+
+    timer = threading.Timer(0.5, release)
+    try:
+        assert backend.start_compile(installer=0) is False
+        assert not build_lock.held(lock)  # and it let go of the lock it took
+        timer.start()
+        backend.compile_here()
+    finally:
+        timer.join()
+    assert ran(checkout)["start"] >= released[0]
+
+
+def test_an_editable_compile_holds_the_whole_lock_to_its_end(checkout, backend,
+                                                             monkeypatch):
+    monkeypatch.setenv("FAKE_WARMUP_SECONDS", "1.0")
+    whole = checkout / "rasterlab" / build_lock.WHOLE_NAME
+    assert backend.start_compile(installer=0) is True
+    end = time.monotonic() + 30
+    while not (checkout / "ran.json").exists() and time.monotonic() < end:
+        time.sleep(0.05)
+    assert build_lock.held(whole)  # taken before the warm-up began
+    wait_free(whole)
+    assert build_lock.result(checkout / "rasterlab" / build_lock.LOCK_NAME).startswith("ok ")
+
+
 def test_a_wheel_whose_compile_fails_still_builds_and_says_why(checkout, backend, capfd):
     (checkout / "fail").write_text("")
     backend.compile_here()

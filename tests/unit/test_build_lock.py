@@ -307,3 +307,57 @@ def test_main_without_dists_runs_at_once(tmp_path):
                           [sys.executable, "-c", f"open({str(out)!r}, 'w').write('yes')"])
     assert code == 0
     assert out.exists()
+
+
+#: a stand-in warm-up: releases the render's lock as the real one does after the kernels
+#: of a render with nothing to clip, then compiles on ("the clipper's") until told to end
+RELEASING = """
+import importlib.util, os, sys, time
+spec = importlib.util.spec_from_file_location("bl", sys.argv[1])
+bl = importlib.util.module_from_spec(spec); spec.loader.exec_module(bl)
+open(sys.argv[2], "w").write(os.environ.get(bl.RENDER_FD_ENV, ""))
+assert bl.release_render() is True
+assert bl.release_render() is False  # once: the variable is gone
+end = time.monotonic() + 60
+while not os.path.exists(sys.argv[3]) and time.monotonic() < end:
+    time.sleep(0.05)
+"""
+
+
+def test_run_lets_renders_go_on_before_the_last_kernels(tmp_path):
+    """The warm-up releases the lock renders wait for (release_render, through the
+    descriptor run passes it) while the whole compile's lock stays held until it ends."""
+    path = tmp_path / build_lock.LOCK_NAME
+    whole = tmp_path / build_lock.WHOLE_NAME
+    seen, go = tmp_path / "fd", tmp_path / "go"
+    fd = build_lock.take(path)
+    command = [sys.executable, "-c", RELEASING, str(LOCK_FILE), str(seen), str(go)]
+    codes = []
+    runner = threading.Thread(target=lambda: codes.append(build_lock.run(
+        fd, command, dict(os.environ), str(tmp_path), [], whole)))
+    runner.start()
+    try:
+        end = time.monotonic() + 60
+        while (not seen.exists() or build_lock.held(path)) and time.monotonic() < end:
+            time.sleep(0.05)
+        assert seen.read_text() == str(fd)
+        assert not build_lock.held(path)  # a render goes on
+        assert build_lock.held(whole)  # another compile does not start yet
+        assert build_lock.result(path) == ""  # no result before the end
+    finally:
+        go.write_text("")
+        runner.join(60)
+    assert codes == [0]
+    assert build_lock.result(path).startswith("ok ")
+    assert not build_lock.held(whole)
+
+
+def test_release_render_without_a_runner_does_nothing(monkeypatch, tmp_path):
+    monkeypatch.delenv(build_lock.RENDER_FD_ENV, raising=False)
+    assert build_lock.release_render() is False
+    monkeypatch.setenv(build_lock.RENDER_FD_ENV, "not-a-number")
+    assert build_lock.release_render() is False
+
+
+def test_a_lock_that_cannot_be_made_is_not_taken(tmp_path):
+    assert build_lock.take(tmp_path / "no-such-folder" / build_lock.LOCK_NAME) is None

@@ -28,3 +28,75 @@ def test_course_render_says_it_compiles_only_when_not_cached(tmp_path, capsys, m
     monkeypatch.setattr(warmup, "kernels_cached", lambda course=False: True)
     assert cli.main(["render", str(scene), "-o", str(tmp_path / "b.png")]) == 0
     assert capsys.readouterr().err == ""
+
+
+def test_the_build_lets_renders_go_on_before_it_compiles_the_clipper(tmp_path, monkeypatch):
+    """compile_all (the install's warm-up): the kernels of a render with nothing to clip
+    and the STAMP files first, then the lock renders wait for is released, then the
+    clipper's kernels; the warm-up's helper process never gets the lock's descriptor."""
+    from cpu_raster import warmup
+    from rasterlab import build_lock, kernel_cache
+
+    steps = []
+    folder = tmp_path / "shipped"
+    monkeypatch.setenv(kernel_cache.BUILD_ENV, "1")
+    monkeypatch.setattr(kernel_cache, "KERNELS_DIR", str(folder))  # absolute: both modules'
+    monkeypatch.setattr(warmup, "shipped_kernels_fresh", lambda: True)
+    monkeypatch.setattr(warmup, "_stamp_text", lambda: "stamp of the test")
+    for name in ("compile_kernels", "_render_demo", "compile_clipper", "_render_clipped"):
+        monkeypatch.setattr(warmup, name, lambda name=name: steps.append(name))
+
+    def release():
+        stamp = folder / "STAMP"
+        steps.append(("release", stamp.read_text() if stamp.exists() else None))
+        return True
+
+    monkeypatch.setattr(build_lock, "release_render", release)
+    warmup.compile_all()
+    assert steps == ["compile_kernels", "_render_demo", ("release", "stamp of the test\n"),
+                     "compile_clipper", "_render_clipped"]
+
+
+def test_compile_kernels_leaves_the_clipper_and_the_locks_descriptor_out(monkeypatch):
+    import subprocess
+
+    from cpu_raster import warmup
+    from rasterlab import build_lock
+
+    envs = []
+
+    class Helper:
+        def __init__(self, cmd, env=None, **kwargs):
+            envs.append(env)
+
+        def wait(self):
+            return 0
+
+    monkeypatch.setenv(build_lock.RENDER_FD_ENV, "7")
+    monkeypatch.setattr(subprocess, "Popen", Helper)
+    calls = []
+    for name in ("compile_geometry", "compile_shading_extras", "compile_shading",
+                 "compile_clipper"):
+        monkeypatch.setattr(warmup, name, lambda name=name: calls.append(name))
+    warmup.compile_kernels()
+    assert len(envs) == 1 and build_lock.RENDER_FD_ENV not in envs[0]
+    # a render with nothing to clip: the clipper's kernels are not among them
+    assert calls == ["compile_geometry", "compile_shading_extras", "compile_shading"]
+
+
+def test_one_compiled_version_of_each_kernel_a_render_meets():
+    """The build compiled the row_lights kernels and Gouraud's corner stage for one set of
+    argument types each (a literal 0 for a count, or a writable placeholder where
+    Prepared's arrays are read-only, made a second version of each: about 4 CPU s of the
+    install's compile): the shipped folder's index holds one signature of each."""
+    import pytest
+
+    from cpu_raster import gouraud, row_lights, warmup
+
+    if not warmup.shipped_kernels_fresh():
+        pytest.skip("no fresh kernels from the build here (run `pip install -e .` again "
+                    "after changing the sources)")
+    for kernel in (row_lights.row_light_sums, row_lights.add_light, row_lights.row_colors,
+                   gouraud._corner_terms_part):
+        sigs = {key[0] for key in kernel._cache._shipped._load_index()}
+        assert len(sigs) == 1, (kernel.__name__, sigs)
