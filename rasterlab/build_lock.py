@@ -200,12 +200,12 @@ def run(fd: int, command: list[str], env: dict[str, str], cwd: str,
     of ``cleanup``, and release both locks (by ending). 0, or the command's status."""
     import shutil
 
-    whole = None if whole is None else take(whole)
+    whole_fd = None if whole is None else take(whole)
     code, line = outcome(command, {**env, RENDER_FD_ENV: str(fd)}, cwd, pass_fds=(fd,))
     _write(fd, line)
     for folder in cleanup:
         shutil.rmtree(folder, ignore_errors=True)
-    for held_fd in (fd, whole):
+    for held_fd in (fd, whole_fd):
         if held_fd is not None:
             with contextlib.suppress(OSError):
                 os.close(held_fd)

@@ -227,8 +227,17 @@ EIGHT_LIGHTS = LightScene(
           for k in range(7))
     + (LightSpec(True, (-1.5, 3.0, 2.5), (255, 200, 120), 0.9, (1.0, 0.05, 0.02)),),
     sphere_shading="phong", floor_shading="flat", model="blinn")
+# No highlights (ks 0) and a point light after a directional one, on Phong objects: a Phong
+# pixel is lit at its interpolated world point only because of the point light (nothing
+# else asks for it), so a backend that looks at the first light alone to decide whether
+# any light is a point light lights every pixel from the world's origin.
+MATTE_POINT_SECOND = LightScene(
+    (LightSpec(False, _unit((0.2, -1.0, -0.3)), (255, 255, 255), 0.3),
+     LightSpec(True, (1.5, 1.0, 1.5), (255, 200, 120), 0.9, (1.0, 0.1, 0.02))),
+    sphere_shading="phong", floor_shading="phong", model="blinn",
+    sphere_ks=(0.0, 0.0, 0.0), floor_ks=(0.0, 0.0, 0.0))
 EXAMPLES = (SHADOWS_NOT_FIRST, FIVE_LIGHTS, GOURAUD_SHADOWS, SIX_LIGHTS, GOURAUD_FLOOR,
-            KS_WITHOUT_RED, EIGHT_LIGHTS)
+            KS_WITHOUT_RED, EIGHT_LIGHTS, MATTE_POINT_SECOND)
 
 
 # -------------------------------------------------------------------------- the reference

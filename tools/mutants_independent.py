@@ -47,6 +47,7 @@ from mutants_round2_kernels import MUTANTS_ROUND2_KERNELS
 from mutants_round3_kernels import MUTANTS_ROUND3_KERNELS
 from mutants_round4_kernels import MUTANTS_ROUND4_KERNELS
 from mutants_round5_build import MUTANTS_ROUND5_BUILD
+from mutants_round6_build import MUTANTS_ROUND6_BUILD
 
 INDEPENDENT: list[Mutant] = [
     # ---- independent mutants: written from the contract and the code,
@@ -686,4 +687,4 @@ INDEPENDENT: list[Mutant] = [
 # lines is two); the later rounds' fresh sets (names I2-, I2k-, I3k-, I4k-: each reported
 # apart by mutants.py)
 INDEPENDENT += (GRADER + MUTANTS_ROUND2 + MUTANTS_ROUND2_KERNELS + MUTANTS_ROUND3_KERNELS
-                + MUTANTS_ROUND4_KERNELS + MUTANTS_ROUND5_BUILD)
+                + MUTANTS_ROUND4_KERNELS + MUTANTS_ROUND5_BUILD + MUTANTS_ROUND6_BUILD)

@@ -192,9 +192,11 @@ MUTANTS_ROUND5_BUILD: list[Mutant] = [
            "the rmtree every editable install leaves a rasterlab-build-* folder in the "
            "temp directory"),
     Mutant("I5b-run-unlock-early", LOCK,  # retargeted: the run moved into outcome()
-           "    code, line = outcome(command, env, cwd)\n",
+           "    code, line = outcome(command, {**env, RENDER_FD_ENV: str(fd)}, cwd, "
+           "pass_fds=(fd,))\n",
            "    fcntl.flock(fd, fcntl.LOCK_UN)\n"
-           "    code, line = outcome(command, env, cwd)\n",
+           "    code, line = outcome(command, {**env, RENDER_FD_ENV: str(fd)}, cwd, "
+           "pass_fds=(fd,))\n",
            (BUILD_LOCK, BUILD_BACKEND, KERNEL_CACHE),
            "the lock is held until the command has ended and its result is written: "
            "released before the command, held() is False while the warm-up compiles, so "
@@ -264,8 +266,8 @@ MUTANTS_ROUND5_BUILD: list[Mutant] = [
            "exec, the lock is released as soon as the hook closes its copy (start_compile "
            "returns with nothing held), and the child's ok/failed write fails"),
     Mutant("I5b-here-no-wait", BACKEND,
-           "    lock.wait(path)\n    fd = lock.take(path)\n",
-           "    fd = lock.take(path)\n",
+           "    lock.wait(path)\n    lock.wait(path.parent / lock.WHOLE_NAME)\n",
+           "    lock.wait(path.parent / lock.WHOLE_NAME)\n",
            (BUILD_BACKEND,),
            "compile_here first waits for a running compile of the same checkout: without "
            "the wait its take fails (fd None) and it compiles beside the editable "

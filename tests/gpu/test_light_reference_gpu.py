@@ -12,6 +12,7 @@ from tests.light_reference import (
     GOURAUD_FLOOR,
     GOURAUD_SHADOWS,
     KS_WITHOUT_RED,
+    MATTE_POINT_SECOND,
     SHADOWS_NOT_FIRST,
     SIX_LIGHTS,
     check_against_reference,
@@ -33,6 +34,7 @@ SETTINGS = settings(max_examples=12, deadline=None, derandomize=True, database=N
 @example(ls=GOURAUD_FLOOR)
 @example(ls=KS_WITHOUT_RED)
 @example(ls=EIGHT_LIGHTS)
+@example(ls=MATTE_POINT_SECOND)
 def test_gpu_matches_the_light_reference(renderer, ls):
     f = renderer.draw(prepare_scene(ls.scene()))
     check_against_reference(f.color, f.coverage, reference(ls), "gpu-light-reference")

@@ -361,3 +361,20 @@ def test_release_render_without_a_runner_does_nothing(monkeypatch, tmp_path):
 
 def test_a_lock_that_cannot_be_made_is_not_taken(tmp_path):
     assert build_lock.take(tmp_path / "no-such-folder" / build_lock.LOCK_NAME) is None
+
+
+def test_release_render_unlocks_closes_and_forgets_the_descriptor(tmp_path, monkeypatch):
+    """In the warm-up: the lock is free at once, the runner's descriptor is closed (not
+    left open in a process that compiles on for seconds) and its variable gone, so no
+    process the warm-up starts afterwards is told a descriptor number it does not hold."""
+    path = tmp_path / build_lock.LOCK_NAME
+    fd = build_lock.take(path)
+    monkeypatch.setenv(build_lock.RENDER_FD_ENV, str(fd))
+    released = build_lock.release_render()
+    if not released:
+        os.close(fd)
+    assert released is True
+    assert build_lock.RENDER_FD_ENV not in os.environ
+    assert not build_lock.held(path)
+    with pytest.raises(OSError):
+        os.fstat(fd)

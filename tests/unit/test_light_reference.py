@@ -15,6 +15,7 @@ from tests.light_reference import (
     GOURAUD_FLOOR,
     GOURAUD_SHADOWS,
     KS_WITHOUT_RED,
+    MATTE_POINT_SECOND,
     SHADOWS_NOT_FIRST,
     SIX_LIGHTS,
     check_against_reference,
@@ -35,6 +36,7 @@ SETTINGS = settings(max_examples=20, deadline=None, derandomize=True, database=N
 @example(GOURAUD_FLOOR)
 @example(KS_WITHOUT_RED)
 @example(EIGHT_LIGHTS)
+@example(MATTE_POINT_SECOND)
 def test_cpu_matches_the_light_reference(ls):
     f = render(ls.scene())
     check_against_reference(f.color, f.coverage, reference(ls), "cpu-light-reference")
@@ -44,8 +46,10 @@ def test_the_directed_examples_exercise_what_they_aim_at():
     """The directed examples have what they are there for: shadowing lights that are not
     first, five lights and more, highlights, and a shadow in the picture; six lights whose
     fifth and sixth cast shadows apart; a shiny Gouraud floor in a shadow; ks without red;
-    eight lights."""
-    assert len(EXAMPLES) == 7
+    eight lights; a matte Phong scene whose point light comes second."""
+    assert len(EXAMPLES) == 8
+    assert [k.point for k in MATTE_POINT_SECOND.lights] == [False, True]
+    assert MATTE_POINT_SECOND.sphere_ks == MATTE_POINT_SECOND.floor_ks == (0.0, 0.0, 0.0)
     assert [k.shadows for k in SHADOWS_NOT_FIRST.lights] == [False, False, True, True]
     assert len(FIVE_LIGHTS.lights) == 5
     ref = reference(SHADOWS_NOT_FIRST)

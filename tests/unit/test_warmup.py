@@ -84,19 +84,36 @@ def test_compile_kernels_leaves_the_clipper_and_the_locks_descriptor_out(monkeyp
     assert calls == ["compile_geometry", "compile_shading_extras", "compile_shading"]
 
 
-def test_one_compiled_version_of_each_kernel_a_render_meets():
-    """The build compiled the row_lights kernels and Gouraud's corner stage for one set of
-    argument types each (a literal 0 for a count, or a writable placeholder where
-    Prepared's arrays are read-only, made a second version of each: about 4 CPU s of the
-    install's compile): the shipped folder's index holds one signature of each."""
-    import pytest
+def test_one_compiled_version_of_each_kernel_a_render_meets(tmp_path):
+    """The fragment kernel calls the row_lights kernels with one set of argument types (a
+    literal 0 for the table's count compiled a second version of each), and Gouraud's
+    corner stage gets read-only corners both ways (a writable placeholder for the short
+    terms compiled a second version): about 4 CPU s of the install's compile. Compiled
+    afresh in a fresh process (an empty numba cache, the shipped kernels ignored), so that
+    every version compiled is counted and no other test's calls are."""
+    import os
+    import subprocess
+    import sys
 
-    from cpu_raster import gouraud, row_lights, warmup
-
-    if not warmup.shipped_kernels_fresh():
-        pytest.skip("no fresh kernels from the build here (run `pip install -e .` again "
-                    "after changing the sources)")
-    for kernel in (row_lights.row_light_sums, row_lights.add_light, row_lights.row_colors,
-                   gouraud._corner_terms_part):
-        sigs = {key[0] for key in kernel._cache._shipped._load_index()}
-        assert len(sigs) == 1, (kernel.__name__, sigs)
+    code = """
+from dataclasses import replace
+import numpy as np
+from cpu_raster import gouraud, row_lights, warmup
+from cpu_raster.raster import empty_setup
+from cpu_raster.render import bundles
+warmup.compile_shading()
+warmup.compile_shading_extras()  # a Gouraud quad without highlights: the short terms
+prep = warmup._tiny_prepared()   # and with: Prepared's corners
+prep = replace(prep, objects=tuple(replace(o, specular=(0.5, 0.5, 0.5)) for o in prep.objects))
+shape = (prep.height, prep.width)
+bundles(prep, empty_setup(), np.full(shape, -1, np.int32), np.ones(shape, np.float32))
+ks = (row_lights.row_light_sums, row_lights.add_light, row_lights.row_colors,
+      gouraud._corner_terms_part)
+print([len(k.signatures) for k in ks])
+"""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path), "RASTERLAB_NO_SHIPPED_KERNELS": "1",
+           "RASTERLAB_NO_HOST_KERNELS": "1"}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env=env, timeout=900)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split("\n")[-2] == "[1, 1, 1, 1]"
