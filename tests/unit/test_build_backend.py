@@ -197,11 +197,11 @@ def test_a_compile_finishing_its_last_kernels_is_not_joined_by_another(checkout,
         released.append(time.time())
         os.close(whole)
 
+    assert backend.start_compile(installer=0) is False
+    assert not build_lock.held(lock)  # and it let go of the lock it took
     timer = threading.Timer(0.5, release)
+    timer.start()
     try:
-        assert backend.start_compile(installer=0) is False
-        assert not build_lock.held(lock)  # and it let go of the lock it took
-        timer.start()
         backend.compile_here()
     finally:
         timer.join()
