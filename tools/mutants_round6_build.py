@@ -49,15 +49,11 @@ I6b-kernels-fd-env-kept changes only the helper's environment (the helper never 
 from __future__ import annotations
 
 from mutant_kinds import KERNEL_CACHE, LIGHT_REF, LIGHTS, ROW_LIGHTS, SHADING, Mutant
+from mutants_round5_build import BACKEND, BUILD_BACKEND, BUILD_LOCK, LOCK, STARTUP
 
-BUILD_LOCK = "tests/unit/test_build_lock.py"
-BUILD_BACKEND = "tests/unit/test_build_backend.py"
-STARTUP = "tests/unit/test_startup.py"
 WARMUP = "tests/unit/test_warmup.py"
 GOURAUD_CORNERS = "tests/unit/test_gouraud_corners.py"
 
-LOCK = "rasterlab/build_lock.py"
-BACKEND = "tools/build_backend.py"
 WARMUP_PY = "cpu_raster/warmup.py"
 FRAGMENT = "cpu_raster/fragment.py"
 GOURAUD = "cpu_raster/gouraud.py"
