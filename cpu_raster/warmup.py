@@ -107,13 +107,16 @@ def _tiny_prepared():
     return replace(prep, objects=(textured,))
 
 
-def compile_geometry() -> None:
-    """Compile (or load) the setup and rasterization kernels, and the OBJ fast path."""
-    from cpu_raster.raster import rasterize, setup_triangles
+def compile_reader() -> None:
+    """Compile (or load) the OBJ reader's fast path (:mod:`rasterlab.io.obj_fast`)."""
     from rasterlab.io.obj_fast import scan_bytes
 
     scan_bytes(b"v 0 0 0\nf 1 1 1\n")
 
+
+def compile_geometry() -> None:
+    """Compile (or load) the setup and rasterization kernels (the shadow maps' too)."""
+    from cpu_raster.raster import rasterize, setup_triangles
     from cpu_raster.render import read_only
 
     prep = _tiny_prepared()
@@ -147,6 +150,50 @@ def _bundles(shading: str | None = None):
     return bundles(prep, empty_setup(), np.full(shape, -1, np.int32), zbuf), out
 
 
+def compile_fragment_helpers() -> None:
+    """Compile (or load) the kernels the fragment kernel calls without inlining them (the
+    table's light sums of :mod:`cpu_raster.row_lights`, the per-pixel helpers of
+    :mod:`cpu_raster.shading`), each with the argument types the fragment kernel passes
+    it. :func:`compile_kernels` runs this first, beside the fragment kernel's compile in
+    the second process: numba looks in its cache when a call first needs a kernel, so
+    that compile loads these instead of compiling them itself (about a quarter of its
+    CPU time; the test that it compiles none of them: tests/unit/test_warmup.py)."""
+    from cpu_raster import fragment, row_lights, shading
+    from rasterlab.limits import MAX_LIGHTS
+    from rasterlab.prepare import LIGHT_FIELDS
+
+    lane = np.zeros((row_lights.ROW_CHUNK, row_lights.ENTRY_FIELDS), np.float64)
+    lane_i = np.zeros((row_lights.ROW_CHUNK, row_lights.ENTRY_INTS), np.int64)
+    rows = np.zeros((MAX_LIGHTS, LIGHT_FIELDS), np.float64)
+    ambient = np.zeros((1, 3), np.float64)
+    ambient.flags.writeable = False  # Materials' arrays are read-only (render.read_only)
+    v = (0.0, 0.0, 1.0)
+    # in about the order the fragment kernel's compile meets them: the samplers first
+    texels = np.zeros((1, 3), np.uint8)
+    texels.flags.writeable = False
+    shading.sample_bilinear(texels, 0, 1, 1, 0.5, 0.5, 0)  # blend, wrap_index, ifloor
+    shading.perturb_normal(v, v, 1.0, v)
+    shading.decode_normal(v)
+    shading.shadow_coords((0.0,) * 16, v, 1.0)
+    shading.shadow_bias(v, v, 1.0)
+    shading.shadow_visible(0.0, 0.0, np.float32(1.0))
+    for model in (0, 1):  # specular_term: blinn or phong_specular
+        shading.specular_term(model, v, v, v, 1.0)
+    shading.specular_power(0.5, 1.0)
+    shading.shade_lit(v, v, v, v)
+    shading.normalize3(v)
+    shading.lambert(v, v)
+    shading.lambert_normalized(v, v)
+    shading.light_direction(0, v, v, v)
+    shading.light_distance(0, v, v)
+    shading.attenuation(v, 1.0)
+    fragment.window_to_distance(np.float32(0.5), 0.0, 1.0)
+    # last: the fragment kernel's compile meets them last (the table's, at a row's end)
+    row_lights.row_light_sums(lane, lane_i, 0, rows, 0, 0, v, 0)
+    row_lights.add_light(lane, lane_i, 0, (0.0,) * LIGHT_FIELDS, 0, 0, 0)
+    row_lights.row_colors(0, lane, lane_i, 0, ambient, np.zeros((1, 1, 3), np.uint8))
+
+
 def compile_shading() -> None:
     """Compile (or load) the fragment kernel (``fragment.shade_part``, the maps' too),
     alone: the build's longest compile, given a process of its own
@@ -162,11 +209,15 @@ def compile_shading_extras() -> None:
     _bundles()
 
 
-def compile_kernels() -> None:
+def compile_kernels(reader: bool = True) -> None:
     """Compile the kernels of a render with nothing to clip: the fragment kernel in a
-    second process, the rest here meanwhile (the geometry kernels and the OBJ reader,
-    Gouraud's vertex stage: about as long). The clipper's compile when a scene first
-    needs them (:func:`compile_clipper`; the build compiles them last).
+    second process, the rest here meanwhile (the geometry kernels, Gouraud's vertex
+    stage and, with ``reader``, the OBJ reader's fast path: about as long). Without the
+    reader (the build's first phase, :func:`compile_all`) this process compiles the
+    fragment kernel's helpers first instead (:func:`compile_fragment_helpers`), which
+    that compile then loads: the two processes again take about as long. The clipper's
+    compile when a scene first needs them (:func:`compile_clipper`; the build compiles
+    them last).
 
     Falls back to compiling everything here if the second process cannot run.
     """
@@ -182,8 +233,12 @@ def compile_kernels() -> None:
                                   stderr=subprocess.DEVNULL)
     except OSError:
         helper = None
+    if not reader:
+        compile_fragment_helpers()
     compile_geometry()
     compile_shading_extras()
+    if reader:
+        compile_reader()
     if helper is not None:
         helper.wait()
     compile_shading()  # loads what the helper cached, or compiles it here
@@ -250,8 +305,7 @@ def compile_all() -> None:
         for module in (fragment, obj_fast):  # what an older build left
             shutil.rmtree(Path(module.__file__).resolve().parent / kernel_cache.KERNELS_DIR,
                           ignore_errors=True)
-    compile_kernels()
-    _render_demo()
+    compile_kernels(reader=False)
     if kernel_cache.building():
         from cpu_raster import fragment
         from rasterlab.io import obj_fast
@@ -263,6 +317,8 @@ def compile_all() -> None:
     # a render with nothing to clip has its kernels now: the renders waiting for this
     # compile go on (rasterlab.build_lock), and the clipper's compile beside them
     build_lock.release_render()
+    compile_reader()
+    _render_demo()
     compile_clipper()
     _render_clipped()
 

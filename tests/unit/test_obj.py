@@ -392,3 +392,48 @@ def test_african_head_vt_with_three_values():
     np.testing.assert_array_equal(mesh.uvs[0], [u, v])
     assert mesh.texture_path is None
     assert len(mesh.face_pos) == 2492
+
+
+# -- the fast path while the install compiles it ----------------------------------------------
+
+
+def test_auto_reads_with_the_general_parser_while_the_install_compiles_the_fast_path(
+        tmp_path, monkeypatch):
+    """While ``pip install`` compiles the kernels (its whole lock held) and has not yet
+    written the fast path's, "auto" reads with the general parser instead of compiling the
+    fast path beside it: the same mesh. "fast" still takes the fast path, and so do "auto"
+    once the fast path's kernels are there, with no compile running, and the build itself."""
+    from rasterlab import build_lock, kernel_cache
+    from rasterlab.io import obj_fast
+
+    path = write(tmp_path, "m.obj", TRI + "vt 0 0\nvn 0 0 1\nf 1/1/1 2/1/1 3/1/1\n")
+    scans = []
+    scan = obj_fast.scan_bytes
+    monkeypatch.setattr(obj_fast, "scan_bytes", lambda data, *a: scans.append(1) or scan(data, *a))
+    compiling_now = {"held": False, "holds": False}
+    monkeypatch.setattr(build_lock, "held", lambda p: compiling_now["held"]
+                        and p.name == build_lock.WHOLE_NAME
+                        and p.parent == Path(kernel_cache.__file__).resolve().parent)
+    monkeypatch.setattr(kernel_cache, "holds", lambda d: compiling_now["holds"]
+                        and d is obj_fast._parse_chunk)
+    monkeypatch.delenv(kernel_cache.BUILD_ENV, raising=False)
+
+    def read(parser="auto"):
+        scans.clear()
+        mesh = load_obj(path, parser=parser)
+        return mesh, len(scans)
+
+    fast, n = read()  # no compile running: the fast path (numba is loaded here)
+    assert n == 1 and not obj_fast.compiling()
+    compiling_now["held"] = True
+    assert obj_fast.compiling()
+    general, n = read()
+    assert n == 0
+    for name in ("positions", "uvs", "normals", "face_pos", "face_uv", "face_nrm"):
+        np.testing.assert_array_equal(getattr(general, name), getattr(fast, name))
+    assert read("fast")[1] == 1
+    monkeypatch.setenv(kernel_cache.BUILD_ENV, "1")  # the build compiles it, never declines
+    assert not obj_fast.compiling() and read()[1] == 1
+    monkeypatch.delenv(kernel_cache.BUILD_ENV)
+    compiling_now["holds"] = True  # the build has written the fast path's kernels
+    assert not obj_fast.compiling() and read()[1] == 1

@@ -43,8 +43,10 @@ def test_the_build_lets_renders_go_on_before_it_compiles_the_clipper(tmp_path, m
     monkeypatch.setattr(kernel_cache, "KERNELS_DIR", str(folder))  # absolute: both modules'
     monkeypatch.setattr(warmup, "shipped_kernels_fresh", lambda: True)
     monkeypatch.setattr(warmup, "_stamp_text", lambda: "stamp of the test")
-    for name in ("compile_kernels", "_render_demo", "compile_clipper", "_render_clipped"):
+    for name in ("compile_reader", "_render_demo", "compile_clipper", "_render_clipped"):
         monkeypatch.setattr(warmup, name, lambda name=name: steps.append(name))
+    monkeypatch.setattr(warmup, "compile_kernels",
+                        lambda reader=True: steps.append(("compile_kernels", reader)))
 
     def release():
         stamp = folder / "STAMP"
@@ -53,8 +55,9 @@ def test_the_build_lets_renders_go_on_before_it_compiles_the_clipper(tmp_path, m
 
     monkeypatch.setattr(build_lock, "release_render", release)
     warmup.compile_all()
-    assert steps == ["compile_kernels", "_render_demo", ("release", "stamp of the test\n"),
-                     "compile_clipper", "_render_clipped"]
+    # the OBJ reader's fast path and the demo (which compiles nothing more) after it too
+    assert steps == [("compile_kernels", False), ("release", "stamp of the test\n"),
+                     "compile_reader", "_render_demo", "compile_clipper", "_render_clipped"]
 
 
 def test_compile_kernels_leaves_the_clipper_and_the_locks_descriptor_out(monkeypatch):
@@ -75,22 +78,32 @@ def test_compile_kernels_leaves_the_clipper_and_the_locks_descriptor_out(monkeyp
     monkeypatch.setenv(build_lock.RENDER_FD_ENV, "7")
     monkeypatch.setattr(subprocess, "Popen", Helper)
     calls = []
-    for name in ("compile_geometry", "compile_shading_extras", "compile_shading",
-                 "compile_clipper"):
+    for name in ("compile_fragment_helpers", "compile_geometry", "compile_shading_extras",
+                 "compile_reader", "compile_shading", "compile_clipper"):
         monkeypatch.setattr(warmup, name, lambda name=name: calls.append(name))
     warmup.compile_kernels()
     assert len(envs) == 1 and build_lock.RENDER_FD_ENV not in envs[0]
-    # a render with nothing to clip: the clipper's kernels are not among them
-    assert calls == ["compile_geometry", "compile_shading_extras", "compile_shading"]
+    # a render with nothing to clip: the clipper's kernels are not among them; the
+    # fragment kernel (compile_shading) in the helper process, loaded here last
+    assert calls == ["compile_geometry", "compile_shading_extras", "compile_reader",
+                     "compile_shading"]
+    calls.clear()
+    warmup.compile_kernels(reader=False)  # the build's first phase: the reader left out,
+    assert len(envs) == 2 and build_lock.RENDER_FD_ENV not in envs[1]
+    # and the fragment kernel's helpers compiled here first, for the helper to load
+    assert calls == ["compile_fragment_helpers", "compile_geometry", "compile_shading_extras",
+                     "compile_shading"]
 
 
 def test_one_compiled_version_of_each_kernel_a_render_meets(tmp_path):
     """The fragment kernel calls the row_lights kernels with one set of argument types (a
     literal 0 for the table's count compiled a second version of each), and Gouraud's
     corner stage gets read-only corners both ways (a writable placeholder for the short
-    terms compiled a second version): about 4 CPU s of the install's compile. Compiled
-    afresh in a fresh process (an empty numba cache, the shipped kernels ignored), so that
-    every version compiled is counted and no other test's calls are."""
+    terms compiled a second version): about 4 CPU s of the install's compile. And after
+    compile_fragment_helpers (the build's other process), the fragment kernel's compile
+    loads every kernel it calls: it compiles only its own two. Compiled afresh in fresh
+    processes (an empty numba cache, the shipped kernels ignored), so that every version
+    compiled is counted and no other test's calls are."""
     import os
     import subprocess
     import sys
@@ -98,22 +111,39 @@ def test_one_compiled_version_of_each_kernel_a_render_meets(tmp_path):
     code = """
 from dataclasses import replace
 import numpy as np
-from cpu_raster import gouraud, row_lights, warmup
+from numba.core import event
+from cpu_raster import gouraud, warmup
 from cpu_raster.raster import empty_setup
 from cpu_raster.render import bundles
+compiled = []
+class Listener(event.Listener):
+    def on_start(self, ev):
+        f = ev.data["dispatcher"].py_func
+        if f.__module__.startswith(("cpu_raster", "rasterlab")):
+            compiled.append(f.__module__ + "." + f.__name__)
+    def on_end(self, ev):
+        pass
+event.register("numba:compile", Listener())
 warmup.compile_shading()
+print(sorted(set(compiled)))
 warmup.compile_shading_extras()  # a Gouraud quad without highlights: the short terms
 prep = warmup._tiny_prepared()   # and with: Prepared's corners
 prep = replace(prep, objects=tuple(replace(o, specular=(0.5, 0.5, 0.5)) for o in prep.objects))
 shape = (prep.height, prep.width)
 bundles(prep, empty_setup(), np.full(shape, -1, np.int32), np.ones(shape, np.float32))
-ks = (row_lights.row_light_sums, row_lights.add_light, row_lights.row_colors,
-      gouraud._corner_terms_part)
-print([len(k.signatures) for k in ks])
+print(len(gouraud._corner_terms_part.signatures))
 """
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path), "RASTERLAB_NO_SHIPPED_KERNELS": "1",
            "RASTERLAB_NO_HOST_KERNELS": "1"}
+    helpers = subprocess.run([sys.executable, "-c", "from cpu_raster import warmup; "
+                              "warmup.compile_fragment_helpers()"],
+                             capture_output=True, text=True, env=env, timeout=900)
+    assert helpers.returncode == 0, helpers.stderr
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          env=env, timeout=900)
     assert out.returncode == 0, out.stderr
-    assert out.stdout.split("\n")[-2] == "[1, 1, 1, 1]"
+    lines = out.stdout.split("\n")
+    assert lines[-3] == "['cpu_raster.fragment._shade_row', 'cpu_raster.fragment.shade_part']"
+    # the row_lights kernels were loaded, none compiled (a second version would be): the
+    # line above; Gouraud's corner stage compiled once for both its calls
+    assert lines[-2] == "1"
