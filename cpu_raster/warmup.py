@@ -12,12 +12,16 @@ clipper's kernels last, after a render's wait for it has ended; the course mode'
 
 from __future__ import annotations
 
+import contextlib
 import os
 import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
+
+#: the niceness the build's compile adds once renders no longer wait for it
+RELEASED_NICENESS = 10
 
 
 def shipped_kernels_fresh() -> bool:
@@ -293,7 +297,9 @@ def compile_all() -> None:
     mode's and explain's kernels are not among them: they compile on first use (the CLI
     and explain say so). Writes the shipped folders' ``STAMP`` files when building, after
     the kernels of a render with nothing to clip; then releases the lock renders wait for
-    (:func:`rasterlab.build_lock.release_render`) and compiles the clipper's last."""
+    (:func:`rasterlab.build_lock.release_render`) and compiles the OBJ reader's fast path
+    and the clipper's last, at a lower priority (``RELEASED_NICENESS``) where a render may
+    be running beside it."""
     from rasterlab import build_lock, kernel_cache
 
     if kernel_cache.building() and not shipped_kernels_fresh():
@@ -315,8 +321,11 @@ def compile_all() -> None:
             folder.mkdir(exist_ok=True)
             (folder / "STAMP").write_text(_stamp_text() + "\n")
     # a render with nothing to clip has its kernels now: the renders waiting for this
-    # compile go on (rasterlab.build_lock), and the clipper's compile beside them
-    build_lock.release_render()
+    # compile go on (rasterlab.build_lock), and the rest compiles beside them, giving
+    # them the processor first
+    if build_lock.release_render():
+        with contextlib.suppress(OSError):
+            os.nice(RELEASED_NICENESS)
     compile_reader()
     _render_demo()
     compile_clipper()

@@ -138,12 +138,15 @@ class ShippedFirstCache(FunctionCache):
         self._shipped.save(key, self._impl.reduce(data))
         return None
 
-    def holds(self, codegen) -> bool:
+    def holds(self, codegen, wait: bool = True) -> bool:
         """Whether a load would find this kernel (for some signature) without compiling:
         an entry of the shipped folder or of numba's cache that is fresh (each file's own
         stamp), for this bytecode and for this CPU, or in the shipped folder for the
-        generic one. Read from the index files, never from file dates."""
-        wait_for_build()
+        generic one. Read from the index files, never from file dates; ``wait``: first
+        wait for a running install's compile (:func:`wait_for_build`), else what the
+        index files hold now."""
+        if wait:
+            wait_for_build()
         key = self._index_key((), codegen)
         wanted = {key[1]}
         if not _set(NO_GENERIC_ENV):
@@ -158,14 +161,14 @@ class ShippedFirstCache(FunctionCache):
         return False
 
 
-def holds(dispatcher: Dispatcher) -> bool:
+def holds(dispatcher: Dispatcher, wait: bool = True) -> bool:
     """Whether ``dispatcher`` (a cached kernel) would be loaded, not compiled, by its
-    first call in a new process (:meth:`ShippedFirstCache.holds`; numba's own cache alone
-    where the shipped folders are off)."""
+    first call in a new process (:meth:`ShippedFirstCache.holds`, which ``wait`` is
+    handed to; numba's own cache alone where the shipped folders are off)."""
     cache = dispatcher._cache
     codegen = dispatcher.targetctx.codegen()
     if isinstance(cache, ShippedFirstCache):
-        return cache.holds(codegen)
+        return cache.holds(codegen, wait)
     if not isinstance(cache, FunctionCache):
         return False
     key = cache._index_key((), codegen)

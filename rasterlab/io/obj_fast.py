@@ -703,13 +703,15 @@ def compiling() -> bool:
     and has not yet written this fast path's: the install compiles them after a render's
     kernels (cpu_raster.warmup.compile_all), so a render in that time reads its OBJ files
     with the general parser (the same arrays) instead of compiling its own copy of the
-    fast path beside the build's. Never in the build itself."""
+    fast path beside the build's, and does not wait for the build to do so: it reads
+    them while the build compiles the kernels it waits for later. Never in the build
+    itself."""
     if kernel_cache.building():
         return False
     folder = Path(kernel_cache.__file__).resolve().parent
     if not build_lock.held(folder / build_lock.WHOLE_NAME):
         return False
-    return not kernel_cache.holds(_parse_chunk)
+    return not kernel_cache.holds(_parse_chunk, wait=False)
 
 
 ship(globals())  # kernels compiled at install time first (rasterlab.kernel_cache)

@@ -414,8 +414,9 @@ def test_auto_reads_with_the_general_parser_while_the_install_compiles_the_fast_
     monkeypatch.setattr(build_lock, "held", lambda p: compiling_now["held"]
                         and p.name == build_lock.WHOLE_NAME
                         and p.parent == Path(kernel_cache.__file__).resolve().parent)
-    monkeypatch.setattr(kernel_cache, "holds", lambda d: compiling_now["holds"]
-                        and d is obj_fast._parse_chunk)
+    waits = []
+    monkeypatch.setattr(kernel_cache, "holds", lambda d, wait=True: waits.append(wait) or (
+        compiling_now["holds"] and d is obj_fast._parse_chunk))
     monkeypatch.delenv(kernel_cache.BUILD_ENV, raising=False)
 
     def read(parser="auto"):
@@ -437,3 +438,6 @@ def test_auto_reads_with_the_general_parser_while_the_install_compiles_the_fast_
     monkeypatch.delenv(kernel_cache.BUILD_ENV)
     compiling_now["holds"] = True  # the build has written the fast path's kernels
     assert not obj_fast.compiling() and read()[1] == 1
+    # it looks at what the index holds now: a render reads its files while the build
+    # compiles the kernels it waits for afterwards
+    assert waits and not any(waits)

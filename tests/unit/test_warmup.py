@@ -34,6 +34,8 @@ def test_the_build_lets_renders_go_on_before_it_compiles_the_clipper(tmp_path, m
     """compile_all (the install's warm-up): the kernels of a render with nothing to clip
     and the STAMP files first, then the lock renders wait for is released, then the
     clipper's kernels; the warm-up's helper process never gets the lock's descriptor."""
+    import os
+
     from cpu_raster import warmup
     from rasterlab import build_lock, kernel_cache
 
@@ -54,10 +56,17 @@ def test_the_build_lets_renders_go_on_before_it_compiles_the_clipper(tmp_path, m
         return True
 
     monkeypatch.setattr(build_lock, "release_render", release)
+    monkeypatch.setattr(os, "nice", lambda n: steps.append(("nice", n)))
     warmup.compile_all()
-    # the OBJ reader's fast path and the demo (which compiles nothing more) after it too
+    # the OBJ reader's fast path and the demo (which compiles nothing more) after it too,
+    # at a lower priority: renders may be running beside them
     assert steps == [("compile_kernels", False), ("release", "stamp of the test\n"),
-                     "compile_reader", "_render_demo", "compile_clipper", "_render_clipped"]
+                     ("nice", warmup.RELEASED_NICENESS), "compile_reader", "_render_demo",
+                     "compile_clipper", "_render_clipped"]
+    steps.clear()
+    monkeypatch.setattr(build_lock, "release_render", lambda: False)  # no render could wait
+    warmup.compile_all()
+    assert ("nice", warmup.RELEASED_NICENESS) not in steps and len(steps) == 5
 
 
 def test_compile_kernels_leaves_the_clipper_and_the_locks_descriptor_out(monkeypatch):
