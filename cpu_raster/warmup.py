@@ -22,6 +22,8 @@ import numpy as np
 
 #: the niceness the build's compile adds once renders no longer wait for it
 RELEASED_NICENESS = 10
+#: and once the fragment kernel's helpers are compiled (:func:`compile_kernels`)
+HELPED_NICENESS = 5
 
 
 def shipped_kernels_fresh() -> bool:
@@ -219,7 +221,8 @@ def compile_kernels(reader: bool = True) -> None:
     stage and, with ``reader``, the OBJ reader's fast path: about as long). Without the
     reader (the build's first phase, :func:`compile_all`) this process compiles the
     fragment kernel's helpers first instead (:func:`compile_fragment_helpers`), which
-    that compile then loads: the two processes again take about as long. The clipper's
+    that compile then loads, and the rest at a lower priority (``HELPED_NICENESS``): it
+    has time to spare, the fragment kernel's compile none. The clipper's
     compile when a scene first needs them (:func:`compile_clipper`; the build compiles
     them last).
 
@@ -239,6 +242,10 @@ def compile_kernels(reader: bool = True) -> None:
         helper = None
     if not reader:
         compile_fragment_helpers()
+        # the rest here has time to spare and the helper has none: where pip is still
+        # installing beside them (an editable install), the helper gets the processor first
+        with contextlib.suppress(OSError):
+            os.nice(HELPED_NICENESS)
     compile_geometry()
     compile_shading_extras()
     if reader:

@@ -97,11 +97,15 @@ def test_compile_kernels_leaves_the_clipper_and_the_locks_descriptor_out(monkeyp
     assert calls == ["compile_geometry", "compile_shading_extras", "compile_reader",
                      "compile_shading"]
     calls.clear()
+    import os
+
+    monkeypatch.setattr(os, "nice", lambda n: calls.append(("nice", n)))
     warmup.compile_kernels(reader=False)  # the build's first phase: the reader left out,
     assert len(envs) == 2 and build_lock.RENDER_FD_ENV not in envs[1]
-    # and the fragment kernel's helpers compiled here first, for the helper to load
-    assert calls == ["compile_fragment_helpers", "compile_geometry", "compile_shading_extras",
-                     "compile_shading"]
+    # and the fragment kernel's helpers compiled here first, for the helper to load, the
+    # rest at a lower priority than the helper's compile
+    assert calls == ["compile_fragment_helpers", ("nice", warmup.HELPED_NICENESS),
+                     "compile_geometry", "compile_shading_extras", "compile_shading"]
 
 
 def test_one_compiled_version_of_each_kernel_a_render_meets(tmp_path):
