@@ -62,6 +62,9 @@ _RUN_OUTCOME = ("    code, line = outcome(command, {**env, RENDER_FD_ENV: str(fd
                 "pass_fds=(fd,))\n")
 _RUN_TAKE_WHOLE = "    whole_fd = None if whole is None else take(whole)\n"
 
+_ALL_RELEASE = ("    if build_lock.release_render():\n        with contextlib.suppress(OSError):\n"
+                "            os.nice(RELEASED_NICENESS)\n")
+
 MUTANTS_ROUND6_BUILD: list[Mutant] = [
     # ............................................................ build_lock.py: release_render
     Mutant("I6b-release-keeps-env", LOCK,
@@ -188,22 +191,23 @@ MUTANTS_ROUND6_BUILD: list[Mutant] = [
            "release_render): compiled here too, the clipper's kernels compile before the "
            "lock is released, and renders wait for them again"),
     Mutant("I6b-all-release-before-stamp", WARMUP_PY,
-           "    _render_demo()\n    if kernel_cache.building():\n",
-           "    _render_demo()\n    build_lock.release_render()\n"
+           "    compile_kernels(reader=False)\n    if kernel_cache.building():\n",
+           "    compile_kernels(reader=False)\n    build_lock.release_render()\n"
            "    if kernel_cache.building():\n",
            (WARMUP,),
            "compile_all releases the lock AFTER writing the STAMP files: released before, "
            "a render that was waiting reads no (or an old) STAMP, finds the shipped "
            "kernels not fresh and compiles its own"),
     Mutant("I6b-all-clipper-before-release", WARMUP_PY,
-           "    build_lock.release_render()\n    compile_clipper()\n",
-           "    compile_clipper()\n    build_lock.release_render()\n",
+           _ALL_RELEASE + "    compile_reader()\n    _render_demo()\n    compile_clipper()\n",
+           "    compile_reader()\n    _render_demo()\n    compile_clipper()\n" + _ALL_RELEASE,
            (WARMUP,),
-           "the clipper's kernels compile AFTER release_render: compiled before it, the "
-           "renders waiting for the compile wait for them too"),
+           "the OBJ reader's and the clipper's kernels compile AFTER release_render (since "
+           "a0e8723): compiled before it, the renders waiting for the compile "
+           "wait for them too"),
     Mutant("I6b-all-no-release", WARMUP_PY,
-           "    build_lock.release_render()\n",
-           "",
+           "    if build_lock.release_render():\n",
+           "    if False:\n",
            (WARMUP,),
            "compile_all releases the lock renders wait for once their kernels and the "
            "STAMP files are written: without the call renders wait until the clipper's "
