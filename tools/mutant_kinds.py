@@ -74,10 +74,11 @@ class Mutant:
     @property
     def independent(self) -> bool:
         """Written from the contract and the code without reading the tests:
-        the names that start with "I-" (or "I2-", "I2k-", "I3k-", "I4k-", "I5b-", "I6b-":
-        the later rounds'); the others are curated with the tests."""
+        the names that start with "I-" (or "I2-", "I2k-", "I3k-", "I4k-", "I5b-", "I6b-",
+        "I7b-": the later rounds'); the others are curated with the tests."""
         return self.name.startswith((INDEPENDENT_PREFIX, ROUND2_PREFIX, ROUND3_PREFIX,
-                                     ROUND4_PREFIX, ROUND5_PREFIX, ROUND6_PREFIX))
+                                     ROUND4_PREFIX, ROUND5_PREFIX, ROUND6_PREFIX,
+                                     ROUND7_PREFIX))
 
     @property
     def round2(self) -> bool:
@@ -102,6 +103,13 @@ class Mutant:
         return self.name.startswith(ROUND6_PREFIX)
 
     @property
+    def round7(self) -> bool:
+        """Of the independent set written for the fragment kernel's helpers compiled first,
+        the OBJ reader after the release and its general parser while the install compiles
+        it (reported apart)."""
+        return self.name.startswith(ROUND7_PREFIX)
+
+    @property
     def round4(self) -> bool:
         """Of the independent set written for b96f7e9's table of light sums (reported apart)."""
         return self.name.startswith(ROUND4_PREFIX)
@@ -111,5 +119,6 @@ INDEPENDENT_PREFIX = "I-"
 ROUND2_PREFIX = "I2"  # "I2-" the Python API, card, pages, CLI; "I2k-" the trace, kernels
 ROUND5_PREFIX = "I5"  # "I5b-": the editable install's compile beside pip (build_lock)
 ROUND6_PREFIX = "I6"  # "I6b-": the render's lock released before the clipper's kernels
+ROUND7_PREFIX = "I7"  # "I7b-": the fragment kernel's helpers first, the OBJ reader after
 ROUND3_PREFIX = "I3"  # "I3k-": issue 26's faster kernels
 ROUND4_PREFIX = "I4"  # "I4k-": b96f7e9's light sums a table at a time (row_lights)

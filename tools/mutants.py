@@ -23,7 +23,8 @@ tools/mutants_round2.py and tools/mutants_round2_kernels.py, names "I2-" and "I2
 issue 26's tools/mutants_round3_kernels.py, names "I3k-", and b96f7e9's
 tools/mutants_round4_kernels.py, names "I4k-", and the install's background compile's
 tools/mutants_round5_build.py, names "I5b-", and the compile's two locks'
-tools/mutants_round6_build.py, names "I6b-", each round reported apart);
+tools/mutants_round6_build.py, names "I6b-", and the fragment kernel's helpers'
+tools/mutants_round7_build.py, names "I7b-", each round reported apart);
 tools/mutant_kinds.py has the Mutant type and the test files they name.
 
 Exit status 0 only when every selected mutant was killed (and the baseline passed).
@@ -249,6 +250,8 @@ def _run_all(mutants: list[Mutant], snapshot: Path, files: list[str],
                           [o for o in outcomes if o.mutant.round5]),
                          ("  of them round 6's (I6*)",
                           [o for o in outcomes if o.mutant.round6]),
+                         ("  of them round 7's (I7*)",
+                          [o for o in outcomes if o.mutant.round7]),
                          ("curated", [o for o in outcomes if not o.mutant.independent])):
         if group:
             killed = sum(o.result == "killed" for o in group)

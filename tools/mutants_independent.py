@@ -48,6 +48,7 @@ from mutants_round3_kernels import MUTANTS_ROUND3_KERNELS
 from mutants_round4_kernels import MUTANTS_ROUND4_KERNELS
 from mutants_round5_build import MUTANTS_ROUND5_BUILD
 from mutants_round6_build import MUTANTS_ROUND6_BUILD
+from mutants_round7_build import MUTANTS_ROUND7_BUILD
 
 INDEPENDENT: list[Mutant] = [
     # ---- independent mutants: written from the contract and the code,
@@ -687,4 +688,5 @@ INDEPENDENT: list[Mutant] = [
 # lines is two); the later rounds' fresh sets (names I2-, I2k-, I3k-, I4k-: each reported
 # apart by mutants.py)
 INDEPENDENT += (GRADER + MUTANTS_ROUND2 + MUTANTS_ROUND2_KERNELS + MUTANTS_ROUND3_KERNELS
-                + MUTANTS_ROUND4_KERNELS + MUTANTS_ROUND5_BUILD + MUTANTS_ROUND6_BUILD)
+                + MUTANTS_ROUND4_KERNELS + MUTANTS_ROUND5_BUILD + MUTANTS_ROUND6_BUILD
+                + MUTANTS_ROUND7_BUILD)

@@ -1,0 +1,257 @@
+"""The independent mutants of round 7's build work (checked against the change since
+fc5300f): the fragment kernel's helpers compiled first, with the fragment kernel's own
+argument types, beside its compile in the second process (cpu_raster/warmup.py:
+``compile_fragment_helpers``), the build's first phase without the OBJ reader and at a
+lower priority (``compile_kernels(reader=...)``, ``HELPED_NICENESS``), the reader and the
+demo render after the render lock's release (``compile_reader``, ``compile_all``,
+``RELEASED_NICENESS`` only when ``release_render`` released one), the OBJ reader's
+general parser while the install compiles the fast path (rasterlab/io/obj_fast.py:
+``compiling``; rasterlab/io/obj.py: ``parse_obj_bytes`` with "auto" and "fast") and
+``holds`` without waiting (rasterlab/kernel_cache.py: ``wait``). Written from
+``git diff fc5300f -- cpu_raster rasterlab``, the modules' docstrings and the contract of
+the change (``compiling()`` is True only outside the build, with
+rasterlab/shipped-kernels.compiling held and ``_parse_chunk`` not yet held, read with
+``wait=False``; "auto" skips ``scan_bytes`` while it is True, "fast" never does;
+``compile_kernels(reader=False)`` compiles the helpers first, then ``os.nice``, then the
+geometry and Gouraud's vertex stage; ``reader=True`` the geometry, the vertex stage and
+the reader, no helpers, no nice; ``compile_all`` releases, nices only when that released
+a lock, then compiles the reader, renders the demo, compiles the clipper), without
+reading the tests. Names start with "I7b-"; each ``tests`` names the test files a
+maintainer would expect to kill it (files only: the tests were not opened).
+
+Left out as equivalent or unsound (a hang is a timeout, not a verdict on the tests):
+``specular_term`` warmed with ``model`` 0 only (``for model in (0,)``: numba types both
+callees, ``blinn`` and ``phong_specular``, when it compiles ``specular_term``, and the
+signature, an int64 model, is the same: the same kernels cached); ``compile_reader()`` and
+``_render_demo()`` swapped in ``compile_all``, or ``compile_reader()`` dropped there (the
+demo reads its OBJ files with the fast path in the build, where ``compiling()`` is False,
+so the reader compiles just the same, after the release either way); ``compiling()``
+calling ``holds(_parse_chunk)`` with the default ``wait=True``, ``ShippedFirstCache.holds``
+with ``if wait:`` dropped or inverted, or the module's ``holds`` not handing ``wait`` on
+(the difference shows only while the render lock is held, and there a wrong wait lasts
+``build_lock.WAIT_SECONDS``, 900 s, unless something releases it: a timeout);
+``ShippedFirstCache.holds``' default ``wait=True`` as False (its one caller, the module's
+``holds``, always passes ``wait``); either ``os.nice`` without its
+``contextlib.suppress(OSError)`` (raising the niceness never fails on Linux, where it is
+clamped at 19: the same run); the helpers compiled after ``compile_geometry()`` and
+``compile_shading_extras()`` (still before the fragment kernel's compile in the other
+process reaches them, most of the time: a race, seen in timings only); ``row_colors``'
+count as ``np.int32(0)`` (the same kind of bug as I7b-helpers-lane-ints-int32, kept); the
+niceness constants' values (a tuning, not a behaviour: only a test that repeats the
+number sees them).
+
+Kept with a caveat: the I7b-helpers-* mutants change no picture, only which signatures the
+warm-up compiles and so what the fragment kernel's compile in the other process finds in
+the cache (it compiles its own version of a helper whose types differ: a second signature),
+which only a test that counts what that compile compiles, or the signatures, sees;
+I7b-kernels-nice-before-helpers and I7b-kernels-nice-with-reader change only the process's
+priority (seen by a test that records ``os.nice`` and the order of the calls);
+I7b-parse-compiling-not-negated and I7b-parse-fast-skips-too change which parser reads a
+file, never the mesh (seen by a test that watches ``scan_bytes``)."""
+
+from __future__ import annotations
+
+from mutant_kinds import KERNEL_CACHE, OBJ, Mutant
+from mutants_round5_build import STARTUP
+from mutants_round6_build import WARMUP, WARMUP_PY
+
+OBJ_PY = "rasterlab/io/obj.py"
+OBJ_FAST = "rasterlab/io/obj_fast.py"
+CACHE_PY = "rasterlab/kernel_cache.py"
+
+_HELPED_NICE = ("        # the rest here has time to spare and the helper has none: where pip is "
+                "still\n        # installing beside them (an editable install), the helper gets "
+                "the processor first\n        with contextlib.suppress(OSError):\n"
+                "            os.nice(HELPED_NICENESS)\n")
+_HELPED_NICE_FIRST = ("        with contextlib.suppress(OSError):\n"
+                      "            os.nice(HELPED_NICENESS)\n")
+_PARSE_FAST = ('        fast = obj_fast.scan_bytes(data) if parser == "fast" or not '
+               'obj_fast.compiling() else None\n')
+
+MUTANTS_ROUND7_BUILD: list[Mutant] = [
+    # ............................................................ warmup.py: the helpers' types
+    Mutant("I7b-helpers-ambient-writable", WARMUP_PY,
+           "    ambient.flags.writeable = False  # Materials' arrays are read-only "
+           "(render.read_only)\n",
+           "",
+           (WARMUP,),
+           "the ambient handed to row_colors is read-only like Materials' (the fragment "
+           "kernel's): writable, the warm-up compiles row_colors for another array type, "
+           "and the fragment kernel's compile in the other process compiles its own"),
+    Mutant("I7b-helpers-texels-writable", WARMUP_PY,
+           "    texels.flags.writeable = False\n",
+           "",
+           (WARMUP,),
+           "the texels handed to sample_bilinear are read-only like the fragment kernel's: "
+           "writable, sample_bilinear (and its blend, wrap_index, ifloor) is cached for "
+           "another type and the fragment kernel's compile compiles the sampler itself"),
+    Mutant("I7b-helpers-lane-ints-int32", WARMUP_PY,
+           "lane_i = np.zeros((row_lights.ROW_CHUNK, row_lights.ENTRY_INTS), np.int64)",
+           "lane_i = np.zeros((row_lights.ROW_CHUNK, row_lights.ENTRY_INTS), np.int32)",
+           (WARMUP,),
+           "the table's integer lane is int64 in the fragment kernel: an int32 one compiles "
+           "row_light_sums, add_light and row_colors for a type the fragment kernel never "
+           "passes, so its compile compiles all three again"),
+    Mutant("I7b-helpers-shadow-stored-float64", WARMUP_PY,
+           "    shading.shadow_visible(0.0, 0.0, np.float32(1.0))\n",
+           "    shading.shadow_visible(0.0, 0.0, 1.0)\n",
+           (WARMUP,),
+           "shadow_visible's stored depth is a float32 (a shadow map's texel): a float64 "
+           "compiles another signature, and the fragment kernel's compile compiles the "
+           "float32 one itself"),
+    Mutant("I7b-helpers-window-z-float64", WARMUP_PY,
+           "    fragment.window_to_distance(np.float32(0.5), 0.0, 1.0)\n",
+           "    fragment.window_to_distance(0.5, 0.0, 1.0)\n",
+           (WARMUP,),
+           "window_to_distance gets the float32 depth buffer's value: called with a float64 "
+           "the warm-up caches a version the fragment kernel does not use"),
+    Mutant("I7b-helpers-int-vectors", WARMUP_PY,
+           "    v = (0.0, 0.0, 1.0)\n",
+           "    v = (0, 0, 1)\n",
+           (WARMUP,),
+           "the helpers' vectors are tuples of three floats as the fragment kernel passes: "
+           "integer tuples compile every shading helper for UniTuple(int64), none of which "
+           "the fragment kernel's compile can load"),
+    Mutant("I7b-helpers-no-row-sums", WARMUP_PY,
+           "    row_lights.row_light_sums(lane, lane_i, 0, rows, 0, 0, v, 0)\n",
+           "",
+           (WARMUP,),
+           "compile_fragment_helpers compiles row_light_sums, the table's light loop: "
+           "without the call the fragment kernel's compile compiles it itself (add_light is "
+           "still cached, row_light_sums is not)"),
+    # ............................................................ warmup.py: compile_kernels
+    Mutant("I7b-kernels-no-helpers", WARMUP_PY,
+           "        compile_fragment_helpers()\n",
+           "",
+           (WARMUP,),
+           "the build's first phase compiles the fragment kernel's helpers first: without "
+           "them the fragment kernel's compile in the other process compiles every helper "
+           "itself (about a quarter more of its time)"),
+    Mutant("I7b-kernels-nice-before-helpers", WARMUP_PY,
+           "        compile_fragment_helpers()\n" + _HELPED_NICE,
+           _HELPED_NICE_FIRST + "        compile_fragment_helpers()\n",
+           (WARMUP,),
+           "the priority is lowered AFTER the helpers: lowered first, the helpers the "
+           "fragment kernel's compile is waiting to load compile at the lower priority, "
+           "behind pip and that compile, and are late"),
+    Mutant("I7b-kernels-nice-with-reader", WARMUP_PY,
+           _HELPED_NICE_FIRST + "    compile_geometry()\n",
+           "    with contextlib.suppress(OSError):\n        os.nice(HELPED_NICENESS)\n"
+           "    compile_geometry()\n",
+           (WARMUP,),
+           "only the build's first phase (reader=False) lowers its priority: with the nice "
+           "outside the `if`, compile_kernels() from a render (the backend's first render) "
+           "lowers the render's own process for good"),
+    Mutant("I7b-kernels-reader-in-build", WARMUP_PY,
+           "    if reader:\n        compile_reader()\n",
+           "    compile_reader()\n",
+           (WARMUP,),
+           "the build's first phase (reader=False) leaves the OBJ reader for after the "
+           "release: compiled here too, it compiles before release_render and renders wait "
+           "for it"),
+    Mutant("I7b-kernels-default-no-reader", WARMUP_PY,
+           "def compile_kernels(reader: bool = True) -> None:",
+           "def compile_kernels(reader: bool = False) -> None:",
+           (WARMUP, STARTUP),
+           "compile_kernels() (a render's warm-up, cpu_raster/backend.py) compiles the OBJ "
+           "reader and neither the helpers nor a nice: with the default False a render "
+           "never compiles the reader there and lowers its own priority"),
+    # ............................................................ warmup.py: compile_all
+    Mutant("I7b-all-kernels-with-reader", WARMUP_PY,
+           "    compile_kernels(reader=False)\n",
+           "    compile_kernels()\n",
+           (WARMUP,),
+           "compile_all's first phase is compile_kernels(reader=False): with the default it "
+           "compiles the OBJ reader before the release (renders wait for it), and no "
+           "helpers and no nice (the fragment kernel's compile compiles them all)"),
+    Mutant("I7b-all-nice-unconditional", WARMUP_PY,
+           "    if build_lock.release_render():\n        with contextlib.suppress(OSError):\n"
+           "            os.nice(RELEASED_NICENESS)\n",
+           "    build_lock.release_render()\n    with contextlib.suppress(OSError):\n"
+           "        os.nice(RELEASED_NICENESS)\n",
+           (WARMUP,),
+           "compile_all lowers its priority only when release_render released a lock (a "
+           "render may be running beside it): unconditional, a wheel's build or a "
+           "`python -m cpu_raster.warmup` with no render waiting compiles the clipper "
+           "slowly too"),
+    Mutant("I7b-all-demo-before-release", WARMUP_PY,
+           "    compile_kernels(reader=False)\n    if kernel_cache.building():\n",
+           "    compile_kernels(reader=False)\n    _render_demo()\n"
+           "    if kernel_cache.building():\n",
+           (WARMUP,),
+           "the demo render comes after the release: rendered before it too, the demo's OBJ "
+           "files compile the OBJ reader's fast path before release_render, and renders "
+           "wait for it again"),
+    # ............................................................ warmup.py: compile_reader
+    Mutant("I7b-reader-empty-bytes", WARMUP_PY,
+           '    scan_bytes(b"v 0 0 0\\nf 1 1 1\\n")\n',
+           '    scan_bytes(b"")\n',
+           (WARMUP, OBJ),
+           "compile_reader reads a tiny file with a face: empty bytes return None before "
+           "any kernel runs, so the reader's kernels are not compiled (nor shipped by "
+           "compile_kernels(), nor _parse_chunk held by the caches)"),
+    # ............................................................ obj_fast.py: compiling
+    Mutant("I7b-compiling-in-build", OBJ_FAST,
+           "    if kernel_cache.building():\n        return False\n    folder",
+           "    folder",
+           (OBJ, WARMUP),
+           "compiling() is never True in the build itself: without the test the build's "
+           "own warm-up (whose runner holds the whole lock) reads the demo's OBJ files with "
+           "the general parser while _parse_chunk is not yet shipped"),
+    Mutant("I7b-compiling-whole-inverted", OBJ_FAST,
+           "    if not build_lock.held(folder / build_lock.WHOLE_NAME):\n",
+           "    if build_lock.held(folder / build_lock.WHOLE_NAME):\n",
+           (OBJ,),
+           "compiling() needs the install's whole lock held: inverted, it is True whenever "
+           "no install runs and the fast path is not cached, so \"auto\" never uses (or "
+           "compiles) the fast path, and False during the install's compile"),
+    Mutant("I7b-compiling-render-lock", OBJ_FAST,
+           "folder / build_lock.WHOLE_NAME",
+           "folder / build_lock.LOCK_NAME",
+           (OBJ,),
+           "compiling() looks at the WHOLE lock (shipped-kernels.compiling): the render lock "
+           "(shipped-kernels.building) is released before the reader compiles, so in that "
+           "window a render compiles its own copy of the fast path beside the build's"),
+    Mutant("I7b-compiling-io-folder", OBJ_FAST,
+           "    folder = Path(kernel_cache.__file__).resolve().parent\n",
+           "    folder = Path(__file__).resolve().parent\n",
+           (OBJ,),
+           "the whole lock lies beside rasterlab/kernel_cache.py: looked for beside "
+           "obj_fast.py (rasterlab/io) it is never found held, and compiling() is always "
+           "False"),
+    Mutant("I7b-compiling-held-not-negated", OBJ_FAST,
+           "    return not kernel_cache.holds(_parse_chunk, wait=False)\n",
+           "    return kernel_cache.holds(_parse_chunk, wait=False)\n",
+           (OBJ,),
+           "compiling() is True while the caches do NOT yet hold _parse_chunk: without the "
+           "`not` a render compiles the fast path while the install does, and takes the "
+           "general parser once the shipped kernel is there"),
+    # ............................................................ obj.py: parse_obj_bytes
+    Mutant("I7b-parse-fast-skips-too", OBJ_PY,
+           _PARSE_FAST,
+           "        fast = obj_fast.scan_bytes(data) if not obj_fast.compiling() else None\n",
+           (OBJ,),
+           "parser=\"fast\" always tries scan_bytes: with the parser test dropped it too "
+           "reads with the general parser while the install compiles"),
+    Mutant("I7b-parse-auto-ignores-compiling", OBJ_PY,
+           _PARSE_FAST,
+           "        fast = obj_fast.scan_bytes(data)\n",
+           (OBJ,),
+           "\"auto\" skips scan_bytes while obj_fast.compiling(): calling it regardless, a "
+           "render during the install compiles its own copy of the fast path"),
+    Mutant("I7b-parse-compiling-not-negated", OBJ_PY,
+           'if parser == "fast" or not obj_fast.compiling() else None',
+           'if parser == "fast" or obj_fast.compiling() else None',
+           (OBJ,),
+           "\"auto\" uses the fast path unless the install is compiling it: without the "
+           "`not` it uses it only then (compiling it beside the build) and the general "
+           "parser for every large file otherwise"),
+    # ............................................................ kernel_cache.py: holds
+    Mutant("I7b-holds-default-no-wait", CACHE_PY,
+           "def holds(dispatcher: Dispatcher, wait: bool = True) -> bool:",
+           "def holds(dispatcher: Dispatcher, wait: bool = False) -> bool:",
+           (KERNEL_CACHE, WARMUP),
+           "holds() waits for a running install's compile by default: without it "
+           "kernels_cached() reads the index files before the build has written them, "
+           "says the kernels are missing, and the render compiles its own beside the build"),
+]
