@@ -17,9 +17,10 @@ from rasterlab.prepare import LIGHT_TYPE
 
 @njit(cache=True, error_model="numpy", nogil=True)
 def _corner_terms_part(part, parts, normals, world, tri_object, shading, ns, highlights, rows,
-                       view, sharing, out):
+                       view, which, out):
     """:func:`corner_terms` for the triangles of part ``part`` of ``parts`` (contiguous
-    ranges), into ``out``; view (model, eye). ``sharing`` (corners, n_vertices): corners
+    ranges), into ``out``; view (model, eye). ``which`` (live, corners, n_vertices): live
+    (F,) bool the triangles whose terms are made, corners
     (F, 3) int32 the vertex of each corner (or (0, 3): none known), n_vertices how many:
     a corner whose vertex an earlier corner of this part had with the same normal copies
     that corner's terms (the same inputs: the same numbers) instead of making them
@@ -27,12 +28,12 @@ def _corner_terms_part(part, parts, normals, world, tri_object, shading, ns, hig
     f = normals.shape[0]
     n_lights = rows.shape[0]
     model, eye = view
-    corners, n_vertices = sharing
+    live, corners, n_vertices = which
     shared = corners.shape[0] == f
     seen = np.full(n_vertices if shared else 0, -1, np.int32)  # vertex -> its corner here
     for t in range(f * part // parts, f * (part + 1) // parts):
         k = tri_object[t]
-        if shading[k] != Shading.GOURAUD:
+        if not live[t] or shading[k] != Shading.GOURAUD:
             continue
         for v in range(3):
             if shared:
@@ -75,15 +76,16 @@ CORNER_PARTS_PER_THREAD = 4
 
 def corner_terms(normals: np.ndarray, world: np.ndarray, tri_object: np.ndarray,
                  shading: np.ndarray, ns: np.ndarray, highlights: bool, rows: np.ndarray,
-                 model: int, eye: tuple, n_shadows: int, *,
-                 corners: np.ndarray | None = None, workers: Workers | None = None,
-                 ) -> np.ndarray:
+                 view: tuple, n_shadows: int, *,
+                 corners: np.ndarray | None = None, live: np.ndarray | None = None,
+                 workers: Workers | None = None) -> np.ndarray:
     """The Gouraud vertex stage: at every corner of a Gouraud-shaded object's triangles,
     per light the signed diffuse term a_k lambert(normalize(n_i), l_k) (a_k the point
     attenuation, 1 for directional lights), then, where ``highlights``, the rgb sum
     sum_k L_k a_k spec_k over the lights without a shadow map, then a_k spec_k of each
     shadowing light in shadow-map order (its radiance and shadow factor are applied per
-    pixel). Other objects' corners are 0. The same bytes for any number of threads.
+    pixel). Other objects' corners are 0, and those of the triangles not ``live``. The same
+    bytes for any number of threads.
 
     Parameters
     ----------
@@ -101,10 +103,9 @@ def corner_terms(normals: np.ndarray, world: np.ndarray, tri_object: np.ndarray,
         Whether any Gouraud-shaded object has ks > 0 (the highlights' columns).
     rows : (L, LIGHT_FIELDS) float64
         The light rows (:attr:`rasterlab.prepare.Prepared.lights`).
-    model : int
-        A :class:`~rasterlab.enums.Specular` value.
-    eye : (3,) tuple of float
-        The camera position (world).
+    view : (int, (3,) tuple of float)
+        (model, eye): a :class:`~rasterlab.enums.Specular` value and the camera position
+        (world).
     n_shadows : int
         The number of shadow maps.
     corners : (F, 3) int, optional
@@ -113,6 +114,10 @@ def corner_terms(normals: np.ndarray, world: np.ndarray, tri_object: np.ndarray,
         and a power) a vertex's terms are made once per part and copied to its other
         corners of the same normal (the same numbers; a vertex of several normals, a
         crease, makes them per normal). None: every corner makes its own.
+    live : (F,) bool, optional
+        The triangles whose terms are made (:func:`cpu_raster.raster.drawn_triangles`:
+        those the fragment stage can read); the others' are 0, as other objects' are.
+        None: all of them.
     workers : Workers, optional
         The threads to run on (default: new ones, see :func:`~cpu_raster.threads.run_parts`).
 
@@ -133,10 +138,13 @@ def corner_terms(normals: np.ndarray, world: np.ndarray, tri_object: np.ndarray,
     else:
         corners = np.ascontiguousarray(corners, np.int32)  # Prepared's: no copy
         n_vertices = int(corners.max()) + 1 if corners.size else 0
+    live = np.ones(f, np.bool_) if live is None else np.ascontiguousarray(live, np.bool_)
+    live = live.view()
+    live.flags.writeable = False  # one compiled version for both
     run_parts(_corner_terms_part, parts_for(thread_count(), CORNER_PARTS_PER_THREAD), normals,
               world, tri_object, shading, ns, bool(highlights), rows,
-              (int(model), tuple(float(x) for x in eye)), (corners, n_vertices), out,
-              workers=workers)
+              (int(view[0]), tuple(float(x) for x in view[1])), (live, corners, n_vertices),
+              out, workers=workers)
     return out
 
 

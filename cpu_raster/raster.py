@@ -366,6 +366,17 @@ def _allocate(rows: int) -> Rows:
             np.empty(rows, np.int32))
 
 
+def drawn_triangles(setup: Setup, n: int) -> np.ndarray:
+    """(n,) bool: whether submitted triangle i has a row in ``setup`` (a triangle cut by a
+    clip plane has one, standing for its sub-triangles): the triangles whose corners the
+    fragment stage can read. The rows of the parts' runs only (the rows past them are
+    never written)."""
+    live = np.zeros(n, np.bool_)
+    for start, count in zip(setup.run_start.tolist(), setup.run_count.tolist(), strict=True):
+        live[setup.tri[start:start + count]] = True
+    return live
+
+
 def empty_setup() -> Setup:
     """A Setup of no triangles, typed exactly as :func:`setup_triangles` returns one (so
     kernels can be compiled for it without drawing anything)."""

@@ -15,7 +15,7 @@ import numpy as np
 from cpu_raster.bundles import Geometry, Lighting, Materials, Raster, Target
 from cpu_raster.fragment import shade_pixels
 from cpu_raster.gouraud import corner_terms
-from cpu_raster.raster import Setup, rasterize, setup_triangles
+from cpu_raster.raster import Setup, drawn_triangles, rasterize, setup_triangles
 from cpu_raster.shadow import shadow_maps
 from cpu_raster.threads import Workers
 from rasterlab.backend import Backend
@@ -95,7 +95,9 @@ def bundles(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
     """The fragment stage's inputs (:mod:`cpu_raster.bundles`) for the
     visibility buffer ``ids`` (H, W) int32 and window depth ``zbuf`` (H, W) float32, with
     Gouraud's corner terms computed when an object is Gouraud-shaded; arguments as in
-    :func:`shade`. Every array is read-only (see :func:`read_only`)."""
+    :func:`shade` (the corner terms of the triangles ``setup`` has rows of only:
+    :func:`~cpu_raster.raster.drawn_triangles`). Every array is read-only (see
+    :func:`read_only`)."""
     perspective = prep.interpolation == Interpolation.PERSPECTIVE
     objs = prep.objects
     tex, tex_rows = _flat_textures([o.texture for o in objs])
@@ -119,8 +121,10 @@ def bundles(prep: Prepared, setup: Setup, ids: np.ndarray, zbuf: np.ndarray, *,
     if np.any(mat.shading == Shading.GOURAUD):
         highlights = bool(np.any(mat.specular[mat.shading == Shading.GOURAUD] > 0.0))
         corner_light = corner_terms(geo_in.normals, geo_in.world, geo_in.tri_object, mat.shading,
-                                    mat.shininess, highlights, prep.lights, lig.model,
-                                    lig.eye, lig.n_shadows, corners=prep.corner_index,
+                                    mat.shininess, highlights, prep.lights,
+                                    (lig.model, lig.eye), lig.n_shadows,
+                                    corners=prep.corner_index,
+                                    live=drawn_triangles(setup, len(prep.world)),
                                     workers=workers)
     else:
         corner_light = np.zeros((0, 3, 1), np.float32)

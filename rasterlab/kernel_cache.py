@@ -77,7 +77,7 @@ def building() -> bool:
 
 
 BUILD_WAIT_NOTE = ("rasterlab: waiting for the CPU kernels that `pip install` is compiling "
-                   "(once, about 20 s)...")
+                   "(once, about 15 s)...")
 
 
 @functools.cache

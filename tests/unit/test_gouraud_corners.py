@@ -73,7 +73,7 @@ def test_shared_corners_are_the_bytes_of_corners_on_their_own(shininess, specula
         rows[0, LIGHT_SHADOW] = 0.0  # light 0 owns map 0: its highlights get a column
     highlights = max(specular) > 0.0
     args = (prep.normals, prep.world, prep.tri_object, shading, ns, highlights, rows,
-            lig.model, lig.eye, shadows)
+            (lig.model, lig.eye), shadows)
     alone = corner_terms(*args)
     shared = corner_terms(*args, corners=prep.corner_index)
     assert alone.shape == shared.shape
@@ -91,3 +91,47 @@ def test_shared_corners_are_the_bytes_of_corners_on_their_own(shininess, specula
     ridge = np.flatnonzero(prep.tri_object == 3)  # the tent's: two normals at a ridge vertex
     r0 = prep.corner_index[ridge] == prep.corner_index[ridge][0, 0]
     assert len({alone[ridge][r0][k].tobytes() for k in range(int(r0.sum()))}) == 2
+
+
+def test_only_the_drawn_triangles_get_their_terms():
+    """The draw makes the corner terms of the triangles the setup has rows of only
+    (drawn_triangles: the back faces culled here have none, a triangle cut by the near
+    plane has one); those are the bytes of every triangle making its own, the others 0.
+    Every triangle the visibility buffer names is among them."""
+    from cpu_raster.raster import drawn_triangles, rasterize, setup_triangles
+    from cpu_raster.render import read_only
+
+    prep = prepare_scene(scene(16.0, (0.5, 0.5, 0.5)))
+    setup = setup_triangles(read_only(prep.world), read_only(prep.view_proj), prep.width,
+                            prep.height, True, positions=read_only(prep.positions),
+                            corners=read_only(prep.corner_index))
+    ids, _ = rasterize(setup, prep.width, prep.height)
+    live = drawn_triangles(setup, len(prep.world))
+    assert live.dtype == np.bool_ and live.shape == (len(prep.world),)
+    assert 0 < live.sum() < len(live)  # the back faces culled
+    assert live[setup.tri[ids[ids >= 0]]].all()
+    lig = lighting(prep)
+    shading = np.array([int(o.shading) for o in prep.objects], np.int64)
+    ns = np.array([o.shininess for o in prep.objects], np.float64)
+    args = (prep.normals, prep.world, prep.tri_object, shading, ns, True, prep.lights,
+            (lig.model, lig.eye), 0)
+    every = corner_terms(*args, corners=prep.corner_index)
+    drawn = corner_terms(*args, corners=prep.corner_index, live=live)
+    assert drawn[live].tobytes() == every[live].tobytes()
+    assert not drawn[~live].any() and every[~live].any()
+
+
+def test_a_triangle_cut_by_the_near_plane_is_drawn():
+    from cpu_raster.raster import drawn_triangles, setup_triangles
+    from cpu_raster.render import read_only
+
+    quad = SceneObject(mesh=shapes.grid_plane(1, 1), scale=(8.0, 8.0, 8.0),
+                       rotate=(-80.0, 0.0, 0.0))
+    prep = prepare_scene(Scene(Image(16, 16), Camera(eye=(0.0, 0.2, 0.0),
+                                                      target=(0.0, 0.2, -1.0), near=0.5),
+                               (Light(),), RenderSettings(cull="none"), (quad,)))
+    setup = setup_triangles(read_only(prep.world), read_only(prep.view_proj), prep.width,
+                            prep.height, False)
+    assert (setup.status == 2).any()  # cut
+    live = drawn_triangles(setup, len(prep.world))
+    assert live[setup.status == 2].all()

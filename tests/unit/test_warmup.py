@@ -90,16 +90,16 @@ def test_compile_kernels_leaves_the_clipper_and_the_locks_descriptor_out(monkeyp
     for name in ("compile_fragment_helpers", "compile_geometry", "compile_shading_extras",
                  "compile_reader", "compile_shading", "compile_clipper"):
         monkeypatch.setattr(warmup, name, lambda name=name: calls.append(name))
-    warmup.compile_kernels()
+    import os
+
+    monkeypatch.setattr(os, "nice", lambda n: calls.append(("nice", n)))
+    warmup.compile_kernels()  # a render's (the backend's warm-up): its priority unchanged
     assert len(envs) == 1 and build_lock.RENDER_FD_ENV not in envs[0]
     # a render with nothing to clip: the clipper's kernels are not among them; the
     # fragment kernel (compile_shading) in the helper process, loaded here last
     assert calls == ["compile_geometry", "compile_shading_extras", "compile_reader",
                      "compile_shading"]
     calls.clear()
-    import os
-
-    monkeypatch.setattr(os, "nice", lambda n: calls.append(("nice", n)))
     warmup.compile_kernels(reader=False)  # the build's first phase: the reader left out,
     assert len(envs) == 2 and build_lock.RENDER_FD_ENV not in envs[1]
     # and the fragment kernel's helpers compiled here first, for the helper to load, the
@@ -160,3 +160,17 @@ print(len(gouraud._corner_terms_part.signatures))
     # the row_lights kernels were loaded, none compiled (a second version would be): the
     # line above; Gouraud's corner stage compiled once for both its calls
     assert lines[-2] == "1"
+
+
+def test_compile_reader_runs_the_fast_paths_kernels(monkeypatch):
+    """compile_reader reads a file the fast path takes (a vertex and a face), so that its
+    kernels run (and compile, where they are not cached)."""
+    from cpu_raster import warmup
+    from rasterlab.io import obj_fast
+
+    scans = []
+    scan = obj_fast.scan_bytes
+    monkeypatch.setattr(obj_fast, "scan_bytes", lambda data, *a: scans.append(scan(data, *a)))
+    warmup.compile_reader()
+    assert len(scans) == 1 and scans[0] is not None
+    assert len(scans[0].face_pos) == 1 and len(scans[0].positions) == 1
