@@ -47,13 +47,37 @@ which only a test that counts what that compile compiles, or the signatures, see
 I7b-kernels-nice-before-helpers and I7b-kernels-nice-with-reader change only the process's
 priority (seen by a test that records ``os.nice`` and the order of the calls);
 I7b-parse-compiling-not-negated and I7b-parse-fast-skips-too change which parser reads a
-file, never the mesh (seen by a test that watches ``scan_bytes``)."""
+file, never the mesh (seen by a test that watches ``scan_bytes``).
+
+The "I7k-" mutants target 7ac42d6 (``git show 7ac42d6 -- cpu_raster``): Gouraud's corner
+terms made only for the triangles the setup has rows of (cpu_raster/raster.py:
+``drawn_triangles``, the rows of each part's run, a cut triangle's stand-in row
+included; cpu_raster/gouraud.py: ``corner_terms(..., view, n_shadows, live=...)``, the
+kernel's ``which = (live, corners, n_vertices)`` and its skip test; cpu_raster/render.py:
+``bundles`` passing ``live=drawn_triangles(setup, len(prep.world))``), written from the
+diff and its contract without reading the tests. Left out as equivalent: ``n`` as
+``setup.n_main``, ``len(prep.tri_object)`` or ``len(prep.corner_index)`` (all F) or
+``len(setup.tri)`` (F plus the sub-triangles: at least F, and the kernel reads only the
+first F); ``strict=True`` dropped (run_start and run_count are always of one length, P);
+the ``.tolist()`` calls dropped (numpy's int64 scalars slice the same rows); the
+``np.ascontiguousarray(live, np.bool_)`` as ``np.asarray`` (drawn_triangles' array is
+already contiguous bool). Left out as seen by no behaviour of the package:
+``live = live.view()`` dropped (only a caller's own array is then made read-only, and
+the render's is a fresh one it drops). Left out as redundant: the skip's ``not live[t]``
+inverted (every Gouraud picture changes, as with I7k-drawn-first-run-only); rows past a
+run read (``start + count + 1``: what the extra row holds is uninitialised memory, so the
+verdict would depend on the allocator). Kept with a caveat: I7k-skip-and-gouraud,
+I7k-live-ignored and I7k-render-no-live change no picture (the fragment stage reads only
+the drawn triangles' corners, and those of Gouraud objects), only the terms of undrawn or
+non-Gouraud triangles, seen by a test that wants them 0; I7k-live-writable changes only
+how many versions of the corner kernel numba compiles (a read-only live from a caller, or
+the build's shipped signature, is a second one), seen by a signature count."""
 
 from __future__ import annotations
 
-from mutant_kinds import KERNEL_CACHE, OBJ, Mutant
+from mutant_kinds import CLIPPING, EXACT, KERNEL_CACHE, LIGHT_REF, OBJ, SHADING, Mutant
 from mutants_round5_build import STARTUP
-from mutants_round6_build import WARMUP, WARMUP_PY
+from mutants_round6_build import GOURAUD, GOURAUD_CORNERS, WARMUP, WARMUP_PY
 
 OBJ_PY = "rasterlab/io/obj.py"
 OBJ_FAST = "rasterlab/io/obj_fast.py"
@@ -67,6 +91,23 @@ _HELPED_NICE_FIRST = ("        with contextlib.suppress(OSError):\n"
                       "            os.nice(HELPED_NICENESS)\n")
 _PARSE_FAST = ('        fast = obj_fast.scan_bytes(data) if parser == "fast" or not '
                'obj_fast.compiling() else None\n')
+
+RASTER_PY = "cpu_raster/raster.py"
+RENDER_PY = "cpu_raster/render.py"
+
+_DRAWN_LOOP = ("    for start, count in zip(setup.run_start.tolist(), setup.run_count.tolist(), "
+               "strict=True):\n")
+_DRAWN_ROWS = "        live[setup.tri[start:start + count]] = True\n"
+_SKIP = "        if not live[t] or shading[k] != Shading.GOURAUD:\n            continue\n"
+_SHARE = ("        for v in range(3):\n            if shared:\n"
+          "                c = seen[corners[t, v]]\n"
+          "                if c >= 0 and (normals[c // 3, c % 3, 0] == normals[t, v, 0]\n"
+          "                               and normals[c // 3, c % 3, 1] == normals[t, v, 1]\n"
+          "                               and normals[c // 3, c % 3, 2] == normals[t, v, 2]):\n"
+          "                    for j in range(out.shape[2]):\n"
+          "                        out[t, v, j] = out[c // 3, c % 3, j]\n"
+          "                    continue\n"
+          "                seen[corners[t, v]] = 3 * t + v\n")
 
 MUTANTS_ROUND7_BUILD: list[Mutant] = [
     # ............................................................ warmup.py: the helpers' types
@@ -254,4 +295,81 @@ MUTANTS_ROUND7_BUILD: list[Mutant] = [
            "holds() waits for a running install's compile by default: without it "
            "kernels_cached() reads the index files before the build has written them, "
            "says the kernels are missing, and the render compiles its own beside the build"),
+    # ............................................................ raster.py: drawn_triangles
+    Mutant("I7k-drawn-first-run-only", RASTER_PY,
+           _DRAWN_LOOP,
+           "    for start, count in zip(setup.run_start[:1].tolist(), "
+           "setup.run_count[:1].tolist(), strict=True):\n",
+           (GOURAUD_CORNERS, SHADING, EXACT),
+           "every part's run has rows (the setup runs in several parts even on one thread): "
+           "with the first run only, the triangles of the other parts are not live, their "
+           "corner terms stay 0 and every Gouraud object past the first part is drawn "
+           "without its diffuse light"),
+    Mutant("I7k-drawn-rows-from-zero", RASTER_PY,
+           _DRAWN_ROWS,
+           "        live[setup.tri[:count]] = True\n",
+           (GOURAUD_CORNERS, SHADING, EXACT),
+           "part p's rows start at run_start[p]: read from row 0 each run marks part 0's "
+           "triangles (and rows past part 0's run, never written) instead of its own, so "
+           "the later parts' drawn triangles get no corner terms"),
+    Mutant("I7k-drawn-run-short", RASTER_PY,
+           _DRAWN_ROWS,
+           "        live[setup.tri[start:start + count - 1]] = True\n",
+           (GOURAUD_CORNERS, SHADING, EXACT),
+           "a run is run_count[p] rows: one short, the last drawn triangle of every part is "
+           "not live, and where it wins pixels they are shaded with corner terms of 0"),
+    Mutant("I7k-drawn-cut-excluded", RASTER_PY,
+           _DRAWN_ROWS,
+           "        live[setup.tri[start:start + count][setup.area[start:start + count] > 0]] "
+           "= True\n",
+           (GOURAUD_CORNERS, CLIPPING, SHADING),
+           "a triangle cut by a clip plane has a row of area 0 standing for its "
+           "sub-triangles, which read its corner terms: taken as not drawn, a Gouraud "
+           "triangle cut by the near plane is shaded with terms of 0"),
+    # ............................................................ gouraud.py: corner_terms
+    Mutant("I7k-live-default-none", GOURAUD,
+           "    live = np.ones(f, np.bool_) if live is None",
+           "    live = np.zeros(f, np.bool_) if live is None",
+           (GOURAUD_CORNERS, LIGHT_REF),
+           "live=None means every triangle: all False, corner_terms without live (a direct "
+           "caller's) returns only zeros (the render passes live and draws the same)"),
+    Mutant("I7k-skip-and-gouraud", GOURAUD,
+           "        if not live[t] or shading[k] != Shading.GOURAUD:\n",
+           "        if not live[t] and shading[k] != Shading.GOURAUD:\n",
+           (GOURAUD_CORNERS,),
+           "a triangle is skipped when it is not live OR not Gouraud: with `and` the undrawn "
+           "Gouraud triangles and the live triangles of Phong and flat objects get terms, "
+           "where theirs must stay 0"),
+    Mutant("I7k-live-ignored", GOURAUD,
+           "        if not live[t] or shading[k] != Shading.GOURAUD:\n",
+           "        if shading[k] != Shading.GOURAUD:\n",
+           (GOURAUD_CORNERS,),
+           "the kernel skips the triangles not live: ignoring live it makes every Gouraud "
+           "triangle's terms (the old cost), and the undrawn ones' are not 0"),
+    Mutant("I7k-live-writable", GOURAUD,
+           "    live.flags.writeable = False  # one compiled version for both\n",
+           "",
+           (GOURAUD_CORNERS, WARMUP),
+           "live is passed read-only so that the kernel has one compiled version: writable, "
+           "a caller's read-only live (or the build's shipped signature) makes a second "
+           "version of _corner_terms_part, compiled or loaded apart"),
+    Mutant("I7k-seen-before-skip", GOURAUD,
+           _SKIP + _SHARE,
+           "        if shading[k] != Shading.GOURAUD:\n            continue\n" + _SHARE
+           + "            if not live[t]:\n                continue\n",
+           (GOURAUD_CORNERS, SHADING, LIGHT_REF, EXACT),
+           "a triangle not live is skipped before its corners enter `seen`: skipped after, "
+           "an undrawn (culled) triangle registers its vertices with terms of 0, a later "
+           "drawn corner of the same vertex and normal copies those zeros (dark corners "
+           "along a silhouette with highlights or a point light), and an undrawn corner "
+           "copies a drawn one's terms"),
+    # ............................................................ render.py: bundles
+    Mutant("I7k-render-no-live", RENDER_PY,
+           "                                    live=drawn_triangles(setup, len(prep.world)),\n",
+           "",
+           (GOURAUD_CORNERS, SHADING),
+           "bundles makes corner terms only for the triangles the setup has rows of: "
+           "without live every Gouraud triangle's are made (the same pictures, twice the "
+           "corner stage's time), and the bundles' corner_light of undrawn triangles is "
+           "not 0"),
 ]
