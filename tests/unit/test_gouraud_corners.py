@@ -119,6 +119,20 @@ def test_only_the_drawn_triangles_get_their_terms():
     drawn = corner_terms(*args, corners=prep.corner_index, live=live)
     assert drawn[live].tobytes() == every[live].tobytes()
     assert not drawn[~live].any() and every[~live].any()
+    # the draw's bundles make the drawn triangles' only
+    from cpu_raster.render import bundles
+
+    _, geo, _, _ = bundles(prep, setup, ids, np.ones(ids.shape, np.float32))
+    assert geo.corner_light.tobytes() == drawn.tobytes()
+    # a read-only mask and a writable one: one compiled version of the corner stage
+    from cpu_raster import gouraud
+
+    corner_terms(*args, live=live.copy())
+    versions = len(gouraud._corner_terms_part.signatures)
+    frozen = live.copy()
+    frozen.flags.writeable = False
+    corner_terms(*args, live=frozen)
+    assert len(gouraud._corner_terms_part.signatures) == versions
 
 
 def test_a_triangle_cut_by_the_near_plane_is_drawn():
