@@ -5,9 +5,11 @@ cache (``cache=True``), so only the first render on a machine pays for compilati
 first compilation is split in two here: a second process compiles the fragment kernel
 while this one compiles the others (the OBJ reader, setup, rasterization, Gouraud's vertex
 stage), and then this process loads the fragment kernel from the cache the other one
-wrote. The build (tools/build_backend.py) runs :func:`compile_all`, which compiles the
-clipper's kernels last, after a render's wait for it has ended; the course mode's kernels
-(:func:`compile_course`) compile on their first use instead.
+wrote. The build (tools/build_backend.py) runs :func:`compile_all`, which has this
+process compile the fragment kernel's helpers first instead of the OBJ reader (the other
+process then loads them), and compiles the OBJ reader's and the clipper's kernels last,
+after a render's wait for it has ended; the course mode's kernels (:func:`compile_course`)
+compile on their first use instead.
 """
 
 from __future__ import annotations
