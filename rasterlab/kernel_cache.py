@@ -175,6 +175,22 @@ def holds(dispatcher: Dispatcher, wait: bool = True) -> bool:
     return any(k[1] == key[1] and k[2] == key[2] for k in cache._cache_file._load_index())
 
 
+def install_compiling(dispatcher: Dispatcher) -> bool:
+    """Whether ``pip install`` is compiling the shipped kernels now (the runner's whole
+    lock, :data:`rasterlab.build_lock.WHOLE_NAME` beside this module, is held) and has not
+    yet written ``dispatcher``'s (:func:`holds`, without waiting): the build compiles some
+    kernels after a render's (the OBJ reader's fast path, cpu_raster.warmup.compile_all),
+    and a caller that can do without one (rasterlab.io.obj's "auto": the general parser,
+    the same arrays) does so in that time instead of compiling its own copy beside the
+    build's, and without waiting for the render's lock: a waiting render reads its files
+    while the build compiles the kernels it waits for later. Never in the build itself."""
+    if building():
+        return False
+    if not build_lock.held(Path(__file__).resolve().parent / build_lock.WHOLE_NAME):
+        return False
+    return not holds(dispatcher, wait=False)
+
+
 def _note_generic(py_func, sig) -> None:
     if not generic_loaded and not _set(NO_HOST_ENV):
         atexit.register(start_host_compile)

@@ -6,7 +6,9 @@ lower priority (``compile_kernels(reader=...)``, ``HELPED_NICENESS``), the reade
 demo render after the render lock's release (``compile_reader``, ``compile_all``,
 ``RELEASED_NICENESS`` only when ``release_render`` released one), the OBJ reader's
 general parser while the install compiles the fast path (rasterlab/io/obj_fast.py:
-``compiling``; rasterlab/io/obj.py: ``parse_obj_bytes`` with "auto" and "fast") and
+``compiling``, since moved to rasterlab/kernel_cache.py as ``install_compiling(dispatcher)``
+(obj_fast.py was past 700 lines) and the I7b-compiling-* mutants with it;
+rasterlab/io/obj.py: ``parse_obj_bytes`` with "auto" and "fast") and
 ``holds`` without waiting (rasterlab/kernel_cache.py: ``wait``). Written from
 ``git diff fc5300f -- cpu_raster rasterlab``, the modules' docstrings and the contract of
 the change (``compiling()`` is True only outside the build, with
@@ -89,8 +91,11 @@ _HELPED_NICE = ("        # the rest here has time to spare and the helper has no
                 "            os.nice(HELPED_NICENESS)\n")
 _HELPED_NICE_FIRST = ("        with contextlib.suppress(OSError):\n"
                       "            os.nice(HELPED_NICENESS)\n")
-_PARSE_FAST = ('        fast = obj_fast.scan_bytes(data) if parser == "fast" or not '
-               'obj_fast.compiling() else None\n')
+_PARSE_FAST = ('        compiling = parser == "auto" and '
+               'kernel_cache.install_compiling(obj_fast._parse_chunk)\n')
+# kernel_cache.install_compiling (obj_fast.compiling until 69ff81b; moved: obj_fast's length)
+_WHOLE_HELD = ("    if not build_lock.held(Path(__file__).resolve().parent / "
+               "build_lock.WHOLE_NAME):\n")
 
 RASTER_PY = "cpu_raster/raster.py"
 RENDER_PY = "cpu_raster/render.py"
@@ -231,38 +236,38 @@ MUTANTS_ROUND7_BUILD: list[Mutant] = [
            "compile_reader reads a tiny file with a face: empty bytes return None before "
            "any kernel runs, so the reader's kernels are not compiled (nor shipped by "
            "compile_kernels(), nor _parse_chunk held by the caches)"),
-    # ............................................................ obj_fast.py: compiling
-    Mutant("I7b-compiling-in-build", OBJ_FAST,
-           "    if kernel_cache.building():\n        return False\n    folder",
-           "    folder",
+    # ............................................ kernel_cache.py: install_compiling
+    Mutant("I7b-compiling-in-build", CACHE_PY,
+           "    if building():\n        return False\n" + _WHOLE_HELD,
+           _WHOLE_HELD,
            (OBJ, WARMUP),
            "compiling() is never True in the build itself: without the test the build's "
            "own warm-up (whose runner holds the whole lock) reads the demo's OBJ files with "
            "the general parser while _parse_chunk is not yet shipped"),
-    Mutant("I7b-compiling-whole-inverted", OBJ_FAST,
-           "    if not build_lock.held(folder / build_lock.WHOLE_NAME):\n",
-           "    if build_lock.held(folder / build_lock.WHOLE_NAME):\n",
+    Mutant("I7b-compiling-whole-inverted", CACHE_PY,
+           _WHOLE_HELD,
+           _WHOLE_HELD.replace("if not build_lock", "if build_lock"),
            (OBJ,),
            "compiling() needs the install's whole lock held: inverted, it is True whenever "
            "no install runs and the fast path is not cached, so \"auto\" never uses (or "
            "compiles) the fast path, and False during the install's compile"),
-    Mutant("I7b-compiling-render-lock", OBJ_FAST,
-           "folder / build_lock.WHOLE_NAME",
-           "folder / build_lock.LOCK_NAME",
+    Mutant("I7b-compiling-render-lock", CACHE_PY,
+           _WHOLE_HELD,
+           _WHOLE_HELD.replace("WHOLE_NAME", "LOCK_NAME"),
            (OBJ,),
            "compiling() looks at the WHOLE lock (shipped-kernels.compiling): the render lock "
            "(shipped-kernels.building) is released before the reader compiles, so in that "
            "window a render compiles its own copy of the fast path beside the build's"),
-    Mutant("I7b-compiling-io-folder", OBJ_FAST,
-           "    folder = Path(kernel_cache.__file__).resolve().parent\n",
-           "    folder = Path(__file__).resolve().parent\n",
+    Mutant("I7b-compiling-io-folder", CACHE_PY,
+           _WHOLE_HELD,
+           _WHOLE_HELD.replace("Path(__file__).resolve().parent", "Path.cwd()"),
            (OBJ,),
            "the whole lock lies beside rasterlab/kernel_cache.py: looked for beside "
            "obj_fast.py (rasterlab/io) it is never found held, and compiling() is always "
            "False"),
-    Mutant("I7b-compiling-held-not-negated", OBJ_FAST,
-           "    return not kernel_cache.holds(_parse_chunk, wait=False)\n",
-           "    return kernel_cache.holds(_parse_chunk, wait=False)\n",
+    Mutant("I7b-compiling-held-not-negated", CACHE_PY,
+           "    return not holds(dispatcher, wait=False)\n",
+           "    return holds(dispatcher, wait=False)\n",
            (OBJ,),
            "compiling() is True while the caches do NOT yet hold _parse_chunk: without the "
            "`not` a render compiles the fast path while the install does, and takes the "
@@ -270,19 +275,19 @@ MUTANTS_ROUND7_BUILD: list[Mutant] = [
     # ............................................................ obj.py: parse_obj_bytes
     Mutant("I7b-parse-fast-skips-too", OBJ_PY,
            _PARSE_FAST,
-           "        fast = obj_fast.scan_bytes(data) if not obj_fast.compiling() else None\n",
+           _PARSE_FAST.replace('parser == "auto" and ', ""),
            (OBJ,),
            "parser=\"fast\" always tries scan_bytes: with the parser test dropped it too "
            "reads with the general parser while the install compiles"),
     Mutant("I7b-parse-auto-ignores-compiling", OBJ_PY,
            _PARSE_FAST,
-           "        fast = obj_fast.scan_bytes(data)\n",
+           "        compiling = False\n",
            (OBJ,),
            "\"auto\" skips scan_bytes while obj_fast.compiling(): calling it regardless, a "
            "render during the install compiles its own copy of the fast path"),
     Mutant("I7b-parse-compiling-not-negated", OBJ_PY,
-           'if parser == "fast" or not obj_fast.compiling() else None',
-           'if parser == "fast" or obj_fast.compiling() else None',
+           "        fast = None if compiling else obj_fast.scan_bytes(data)\n",
+           "        fast = obj_fast.scan_bytes(data) if compiling else None\n",
            (OBJ,),
            "\"auto\" uses the fast path unless the install is compiling it: without the "
            "`not` it uses it only then (compiling it beside the build) and the general "

@@ -109,7 +109,8 @@ __all__ = ["FAST_MIN_BYTES", "PARSERS", "Material", "Mesh", "face_lines", "load_
 #: first, which hands every file it does not fully understand to the general parser; "auto"
 #: is "fast" when numba is already loaded or the file has at least ``FAST_MIN_BYTES``
 #: (where the fast path pays for importing numba), else "general", and "general" while
-#: ``pip install`` is still compiling the fast path (:func:`rasterlab.io.obj_fast.compiling`).
+#: ``pip install`` is still compiling the fast path
+#: (:func:`rasterlab.kernel_cache.install_compiling`).
 #: All three give the same mesh, or the same error, for every file.
 PARSERS = ("auto", "fast", "general")
 FAST_MIN_BYTES = 1 << 20
@@ -175,10 +176,12 @@ def parse_obj_bytes(data: bytes, source: str | os.PathLike[str], *,
     if _mtl_paths is not None:
         reader.mtl_paths = _mtl_paths
     if _fast_path_wanted(len(data), parser):
+        from rasterlab import kernel_cache
         from rasterlab.io import obj_fast  # numba, imported only here (CONTRIBUTING.md "Layout")
 
         # "auto" while the install compiles the fast path: the general parser, not a compile
-        fast = obj_fast.scan_bytes(data) if parser == "fast" or not obj_fast.compiling() else None
+        compiling = parser == "auto" and kernel_cache.install_compiling(obj_fast._parse_chunk)
+        fast = None if compiling else obj_fast.scan_bytes(data)
         mesh = reader.from_fast(fast) if fast is not None else None
         if mesh is not None:
             return mesh

@@ -32,13 +32,11 @@ It imports numba at module level; the core imports it only inside :mod:`rasterla
 from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor
-from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
-from rasterlab import build_lock, kernel_cache
 from rasterlab.io.obj_bytes import (
     _BACKSLASHES,
     _F,
@@ -695,23 +693,6 @@ def scan_bytes(data, threads: int | None = None) -> FastScan | None:
     other = np.concatenate([r[1] for r in results])
     short = np.concatenate([r[2] for r in results])
     return FastScan(pos, uv, nrm, fp, ft, fn, owner, other, short, data)
-
-
-def compiling() -> bool:
-    """Whether ``pip install`` is compiling the shipped kernels now (its whole lock,
-    :data:`rasterlab.build_lock.WHOLE_NAME` beside :mod:`rasterlab.kernel_cache`, is held)
-    and has not yet written this fast path's: the install compiles them after a render's
-    kernels (cpu_raster.warmup.compile_all), so a render in that time reads its OBJ files
-    with the general parser (the same arrays) instead of compiling its own copy of the
-    fast path beside the build's, and does not wait for the build to do so: it reads
-    them while the build compiles the kernels it waits for later. Never in the build
-    itself."""
-    if kernel_cache.building():
-        return False
-    folder = Path(kernel_cache.__file__).resolve().parent
-    if not build_lock.held(folder / build_lock.WHOLE_NAME):
-        return False
-    return not kernel_cache.holds(_parse_chunk, wait=False)
 
 
 ship(globals())  # kernels compiled at install time first (rasterlab.kernel_cache)

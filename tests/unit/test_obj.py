@@ -425,19 +425,19 @@ def test_auto_reads_with_the_general_parser_while_the_install_compiles_the_fast_
         return mesh, len(scans)
 
     fast, n = read()  # no compile running: the fast path (numba is loaded here)
-    assert n == 1 and not obj_fast.compiling()
+    assert n == 1 and not kernel_cache.install_compiling(obj_fast._parse_chunk)
     compiling_now["held"] = True
-    assert obj_fast.compiling()
+    assert kernel_cache.install_compiling(obj_fast._parse_chunk)
     general, n = read()
     assert n == 0
     for name in ("positions", "uvs", "normals", "face_pos", "face_uv", "face_nrm"):
         np.testing.assert_array_equal(getattr(general, name), getattr(fast, name))
     assert read("fast")[1] == 1
     monkeypatch.setenv(kernel_cache.BUILD_ENV, "1")  # the build compiles it, never declines
-    assert not obj_fast.compiling() and read()[1] == 1
+    assert not kernel_cache.install_compiling(obj_fast._parse_chunk) and read()[1] == 1
     monkeypatch.delenv(kernel_cache.BUILD_ENV)
     compiling_now["holds"] = True  # the build has written the fast path's kernels
-    assert not obj_fast.compiling() and read()[1] == 1
+    assert not kernel_cache.install_compiling(obj_fast._parse_chunk) and read()[1] == 1
     # it looks at what the index holds now: a render reads its files while the build
     # compiles the kernels it waits for afterwards
     assert waits and not any(waits)
