@@ -185,8 +185,7 @@ def compile_fragment_helpers() -> None:
     shading.shadow_coords((0.0,) * 16, v, 1.0)
     shading.shadow_bias(v, v, 1.0)
     shading.shadow_visible(0.0, 0.0, np.float32(1.0))
-    for model in (0, 1):  # specular_term: blinn or phong_specular
-        shading.specular_term(model, v, v, v, 1.0)
+    shading.specular_term(0, v, v, v, 1.0)  # and blinn, phong_specular: its callees
     shading.specular_power(0.5, 1.0)
     shading.shade_lit(v, v, v, v)
     shading.normalize3(v)
